@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages bigrasp needs, only those that are missing.
+# Usage: scripts/setup.sh   (as root, or with sudo available)
+set -euo pipefail
+PKGS=(
+  build-essential cmake pkg-config git
+  libeigen3-dev        # core math
+  libembree-dev        # ray queries: hand closing, renderer, inside tests
+  libfcl-dev           # collision checks
+  libassimp-dev        # mesh loading
+  liburdfdom-dev       # URDF parsing
+  libcgal-dev          # 3D Delaunay for the medial axis
+  libsuitesparse-dev   # CHOLMOD (see README dependency table)
+  libtbb-dev           # thread pool
+  libqhull-dev         # 6D convex hull (reentrant libqhull_r)
+  libsqlite3-dev sqlite3
+  libcli11-dev         # command line
+  nlohmann-json3-dev   # profiles, params
+  libgtest-dev libgmock-dev
+  libbenchmark-dev
+  libpng-dev           # PNG writer
+  libzstd-dev          # reachability map payload compression
+  libssl-dev           # SHA-256 of profiles, meshes (provenance)
+  ccache
+)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#PKGS[@]} packages present"
+  exit 0
+fi
+echo "setup: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO=sudo
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,20 @@
+# One gtest executable per layer (tests/<layer>/), one test file per source file.
+# Tests read third-party data from ../shared/data (BIGRASP_SHARED_DATA) and bundled data from data/.
+get_filename_component(BIGRASP_SHARED_DATA ${CMAKE_SOURCE_DIR}/../shared/data ABSOLUTE)
+function(bigrasp_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main bigrasp_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    BIGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    BIGRASP_SHARED_DATA="${BIGRASP_SHARED_DATA}"
+    BIGRASP_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+foreach(layer core kinematics geometry raycast collision medial render grasp reach planner db tools)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+    add_subdirectory(${layer})
+  endif()
+endforeach()

@@ -1,0 +1,38 @@
+#include "tools/commands.h"
+
+namespace bigrasp::tools {
+namespace {
+std::function<int()> g_action;
+int g_exit_code = 0;
+}  // namespace
+
+void SetAction(std::function<int()> action) { g_action = std::move(action); }
+
+void RunSelected() {
+  if (g_action) g_exit_code = g_action();
+}
+
+int ExitCode() { return g_exit_code; }
+
+void RegisterCommands(CLI::App& app) {
+#ifdef BIGRASP_HAVE_ROBOT_COMMANDS
+  RegisterRobotCommands(app);
+#endif
+#ifdef BIGRASP_HAVE_OBJECT_COMMANDS
+  RegisterObjectCommands(app);
+#endif
+#ifdef BIGRASP_HAVE_REACH_COMMANDS
+  RegisterReachCommands(app);
+#endif
+#ifdef BIGRASP_HAVE_GRASP_COMMANDS
+  RegisterGraspCommands(app);
+#endif
+#ifdef BIGRASP_HAVE_PLAN_COMMANDS
+  RegisterPlanCommands(app);
+#endif
+#ifdef BIGRASP_HAVE_DB_COMMANDS
+  RegisterDbCommands(app);
+#endif
+}
+
+}  // namespace bigrasp::tools

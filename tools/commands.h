@@ -1,0 +1,25 @@
+// Subcommand registration. Each tools/cmd_*.cc adds its subcommands in a Register*Commands function
+// and sets the action to run through SetAction (so that errors are reported by main()).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace bigrasp::tools {
+
+void RegisterCommands(CLI::App& app);
+/// Stores the action of the parsed subcommand; called from a CLI11 callback.
+void SetAction(std::function<int()> action);
+void RunSelected();
+int ExitCode();
+
+// One per command family (tools/cmd_<family>.cc).
+void RegisterRobotCommands(CLI::App& app);
+void RegisterObjectCommands(CLI::App& app);
+void RegisterReachCommands(CLI::App& app);
+void RegisterGraspCommands(CLI::App& app);
+void RegisterPlanCommands(CLI::App& app);
+void RegisterDbCommands(CLI::App& app);
+
+}  // namespace bigrasp::tools
