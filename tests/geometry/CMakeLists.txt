@@ -1,0 +1,1 @@
+bigrasp_add_test(test_geometry SOURCES primitives_test.cc LIBS bigrasp_geometry)
