@@ -1,6 +1,9 @@
 # geometry: triangle meshes, primitives, mesh loading (assimp, private), mesh analysis, winding numbers.
 add_library(bigrasp_geometry
   primitives.cc
+  mesh_io.cc
+  mesh_analysis.cc
+  winding_number.cc
 )
 target_include_directories(bigrasp_geometry PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(bigrasp_geometry PUBLIC bigrasp_core PRIVATE bigrasp_warnings)
+target_link_libraries(bigrasp_geometry PUBLIC bigrasp_core PRIVATE assimp::assimp bigrasp_warnings)

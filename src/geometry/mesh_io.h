@@ -1,0 +1,43 @@
+// Loading triangle meshes from files (assimp: OBJ, STL, PLY, OFF, COLLADA, glTF/GLB) and writing
+// simple OBJ / binary STL. Loaded vertices are in metres in the file's root frame: every node of the
+// scene is merged with its accumulated transform, COLLADA <unit> is honoured and COLLADA files are
+// loaded Z-up (no Y-up rotation), as URDF meshes are. Vertices at identical positions are welded.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "geometry/mesh.h"
+
+namespace bigrasp {
+
+struct MeshLoadOptions {
+  /// Uniform scale applied after the file's own unit (e.g. 0.62 for the oversized bicycle). > 0.
+  double scale = 1.0;
+  /// Files larger than this (bytes) are refused before parsing (memory cap; assimp needs a few times
+  /// the file size in memory).
+  uint64_t max_bytes = 512ull << 20;
+};
+
+/// What loading did besides producing the mesh.
+struct MeshLoadStats {
+  int scene_meshes = 0;          // assimp meshes referenced by nodes (instances counted once each)
+  int dropped_degenerate = 0;    // zero-area triangles (after welding) that were dropped
+  int dropped_non_triangles = 0; // points and lines in the file, ignored
+  int welded_vertices = 0;       // vertices merged because they had the same position
+};
+
+/// Loads `path` as one triangle mesh (frame: the file's root frame, metres, times opts.scale).
+/// Throws bigrasp::Error, one line each, for: a missing or unreadable file, an unsupported extension,
+/// a file over opts.max_bytes, a file assimp cannot parse (truncated, wrong content for its
+/// extension), a file with 0 triangles, a vertex with a NaN/inf coordinate. Degenerate (zero-area)
+/// triangles are dropped and counted in stats; open edges, non-manifold edges and several parts are
+/// kept (see AnalyzeMesh). stats may be null.
+TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& opts = {}, MeshLoadStats* stats = nullptr);
+
+/// Writes a Wavefront OBJ (vertices with 9 significant digits, 1-based faces). Throws on IO failure.
+void WriteObj(const TriangleMesh& mesh, const std::string& path);
+/// Writes a binary STL (float32). Throws on IO failure.
+void WriteStl(const TriangleMesh& mesh, const std::string& path);
+
+}  // namespace bigrasp

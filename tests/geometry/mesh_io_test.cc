@@ -1,0 +1,134 @@
+#include "geometry/mesh_io.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+#include "geometry/mesh_analysis.h"
+#include "geometry/primitives.h"
+
+namespace bigrasp {
+namespace {
+
+const std::string kObjects = std::string(BIGRASP_SHARED_DATA) + "/objects/";
+
+std::string TempPath(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "bigrasp_mesh_io_test";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+std::string WriteText(const std::string& name, const std::string& text) {
+  const std::string path = TempPath(name);
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+std::string LoadError(const std::string& path, MeshLoadOptions opts = {}) {
+  try {
+    LoadMesh(path, opts);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(MeshIo, ObjAndStlRoundTrip) {
+  const TriangleMesh box = MakeBox(Vec3(0.1, 0.2, 0.3));
+  const std::string obj = TempPath("box.obj"), stl = TempPath("box.stl");
+  WriteObj(box, obj);
+  WriteStl(box, stl);
+  for (const auto& path : {obj, stl}) {
+    MeshLoadStats stats;
+    const TriangleMesh m = LoadMesh(path, {}, &stats);
+    EXPECT_EQ(m.NumTriangles(), 12u) << path;
+    EXPECT_EQ(m.vertices.size(), 8u) << path;  // STL corners are welded back together
+    const MeshReport r = AnalyzeMesh(m);
+    EXPECT_TRUE(r.closed) << path;
+    EXPECT_TRUE(r.outward) << path;
+    EXPECT_NEAR(r.volume, 0.006, 1e-8) << path;
+  }
+  MeshLoadOptions half;
+  half.scale = 0.5;
+  EXPECT_NEAR(AnalyzeMesh(LoadMesh(obj, half)).volume, 0.006 / 8, 1e-9);
+}
+
+TEST(MeshIo, ColladaUnitsAndUpAxis) {
+  // cardboard_box.dae is authored in millimetres: 0.40 m cube after the unit is applied.
+  const TriangleMesh box = LoadMesh(kObjects + "cardboard_box.dae");
+  const Vec3 size = box.Bounds().sizes();
+  EXPECT_NEAR(size.x(), 0.40, 0.02);
+  EXPECT_NEAR(size.y(), 0.40, 0.02);
+  EXPECT_NEAR(size.z(), 0.40, 0.02);
+  // The vase is tall along z (Z-up kept, not rotated to Y-up).
+  const Vec3 vase = LoadMesh(kObjects + "vase_aws.dae").Bounds().sizes();
+  EXPECT_NEAR(vase.z(), 0.30, 0.02);
+  EXPECT_LT(vase.y(), 0.2);
+}
+
+TEST(MeshIo, RealFilesLoadAndReport) {
+  const MeshReport bike = AnalyzeMesh(LoadMesh(kObjects + "bicycle_pybullet.stl"));
+  EXPECT_GE(bike.parts, 4);
+  EXPECT_NEAR(bike.bounds.sizes().maxCoeff(), 2.77, 0.05);
+  const MeshReport vase = AnalyzeMesh(LoadMesh(kObjects + "vase_aws.dae"));
+  EXPECT_FALSE(vase.closed);
+  EXPECT_GT(vase.open_edges, 0);
+  const MeshReport cracker = AnalyzeMesh(LoadMesh(kObjects + "ycb_003_cracker_box.obj"));
+  EXPECT_GT(cracker.num_triangles, 10000u);
+  EXPECT_TRUE(cracker.closed);
+  EXPECT_GT(cracker.volume, 0.5 * 0.07 * 0.16 * 0.21);
+}
+
+TEST(MeshIo, MalformedFilesGiveOneClearMessage) {
+  EXPECT_NE(LoadError(TempPath("does_not_exist.obj")).find("no such file"), std::string::npos);
+  EXPECT_NE(LoadError(WriteText("empty.obj", "")).find("file is empty"), std::string::npos);
+  EXPECT_NE(LoadError(WriteText("no_faces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n")).find("0 triangles"),
+            std::string::npos);
+  EXPECT_NE(LoadError(WriteText("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")).find("non-finite"),
+            std::string::npos);
+  EXPECT_NE(LoadError(WriteText("inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n")).find("non-finite"),
+            std::string::npos);
+  EXPECT_NE(LoadError(WriteText("mesh.xyz", "1 2 3\n")).find("unsupported extension '.xyz'"), std::string::npos);
+  // A binary STL cut in the middle of its triangle records.
+  const TriangleMesh sphere = MakeSphere(0.1, 2);
+  const std::string full = TempPath("sphere.stl");
+  WriteStl(sphere, full);
+  std::string bytes;
+  {
+    std::ifstream in(full, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string cut = LoadError(WriteText("truncated.stl", bytes.substr(0, bytes.size() / 2)));
+  EXPECT_NE(cut.find("cannot parse .stl file"), std::string::npos) << cut;
+  // Binary STL bytes under an .obj name: wrong content for the extension.
+  const std::string wrong = LoadError(WriteText("binary_as.obj", bytes));
+  EXPECT_TRUE(wrong.find("cannot parse .obj") != std::string::npos || wrong.find("0 triangles") != std::string::npos ||
+              wrong.find("non-finite") != std::string::npos)
+      << wrong;
+  MeshLoadOptions tiny;
+  tiny.max_bytes = 100;
+  EXPECT_NE(LoadError(full, tiny).find("over the memory cap"), std::string::npos);
+  MeshLoadOptions bad_scale;
+  bad_scale.scale = -1;
+  EXPECT_NE(LoadError(full, bad_scale).find("scale must be > 0"), std::string::npos);
+  // Every message names the operation and the file.
+  EXPECT_EQ(cut.rfind("load mesh '", 0), 0u);
+}
+
+TEST(MeshIo, DegenerateTrianglesAreDroppedAndCounted) {
+  const std::string path =
+      WriteText("degenerate.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\nf 1 1 3\n");
+  MeshLoadStats stats;
+  const TriangleMesh m = LoadMesh(path, {}, &stats);
+  EXPECT_EQ(m.NumTriangles(), 1u);
+  EXPECT_EQ(stats.dropped_degenerate, 2);
+  const MeshReport r = AnalyzeMesh(m);
+  EXPECT_EQ(r.open_edges, 3);
+  EXPECT_FALSE(r.closed);
+  EXPECT_TRUE(std::isnan(r.volume));
+}
+
+}  // namespace
+}  // namespace bigrasp
