@@ -1,0 +1,297 @@
+#include "reach/reach_map.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <mutex>
+
+#include "core/error.h"
+
+namespace bigrasp {
+
+std::array<int, 3> ReachGrid::dims() const {
+  std::array<int, 3> d{};
+  for (int k = 0; k < 3; ++k) {
+    const double cells = std::ceil((upper[k] - lower[k]) / cell_size - 1e-9);
+    d[k] = std::max(1, static_cast<int>(std::min(cells, 1e9)));
+  }
+  return d;
+}
+
+void ReachGrid::Validate(const std::string& what) const {
+  if (!lower.allFinite() || !upper.allFinite()) Fail(what, ": grid bounds are not finite");
+  for (int k = 0; k < 3; ++k) {
+    if (!(upper[k] > lower[k])) {
+      Fail(what, ": grid upper bound ", upper[k], " <= lower bound ", lower[k], " on axis ", "xyz"[k]);
+    }
+  }
+  if (!(cell_size > 0.0) || !std::isfinite(cell_size)) {
+    Fail(what, ": cell size ", cell_size, " m; expected > 0");
+  }
+  if (orientation_divisions < 1 || orientation_divisions > 256) {
+    Fail(what, ": orientation divisions ", orientation_divisions, "; expected 1..256");
+  }
+  double total = 4.0 * std::pow(orientation_divisions, 3);
+  for (int k = 0; k < 3; ++k) total *= std::ceil((upper[k] - lower[k]) / cell_size);
+  if (total > std::ldexp(1.0, 62)) {
+    Fail(what, ": grid has ", total, " cells; at most 2^62 are supported (coarser cells?)");
+  }
+}
+
+ReachMap::ReachMap(const ReachGrid& grid, ReachMapInfo info)
+    : grid_(grid), info_(std::move(info)), so3_((grid.Validate("reach map"), grid.orientation_divisions)) {
+  dims_ = grid_.dims();
+  n_ori_ = static_cast<uint64_t>(so3_.num_cells());
+  total_cells_ = static_cast<uint64_t>(dims_[0]) * dims_[1] * dims_[2] * n_ori_;
+}
+
+bool ReachMap::PositionCell(const Vec3& p, int* ix, int* iy, int* iz) const {
+  int idx[3];
+  for (int k = 0; k < 3; ++k) {
+    const double f = (p[k] - grid_.lower[k]) / grid_.cell_size;
+    if (!(f >= 0.0) || f >= dims_[k]) return false;  // also rejects NaN
+    idx[k] = std::min(static_cast<int>(f), dims_[k] - 1);
+  }
+  *ix = idx[0];
+  *iy = idx[1];
+  *iz = idx[2];
+  return true;
+}
+
+uint64_t ReachMap::CellKey(const Pose& X_AB) const {
+  int ix, iy, iz;
+  if (!PositionCell(X_AB.translation(), &ix, &iy, &iz)) return kOutside;
+  return KeyOf(ix, iy, iz, so3_.CellOf(Quat(X_AB.linear())));
+}
+
+bool ReachMap::AddPose(const Pose& X_AB, uint32_t count) {
+  const uint64_t key = CellKey(X_AB);
+  if (key == kOutside) return false;
+  table_.Add(key, count);
+  const uint32_t c = table_.Get(key);
+  max_count_ = std::max(max_count_, c);
+  const uint64_t o = key % n_ori_;
+  const uint64_t iz = (key / n_ori_) % dims_[2];
+  free_xy_.Max(iz * n_ori_ + o, c);
+  return true;
+}
+
+void ReachMap::Merge(const ReachMap& other) {
+  if (other.dims_ != dims_ || other.n_ori_ != n_ori_ || !(other.grid_.lower == grid_.lower) ||
+      other.grid_.cell_size != grid_.cell_size) {
+    Fail("merge reach maps: the grids differ (bounds, cell size or orientation divisions)");
+  }
+  table_.Merge(other.table_);
+  Finish();
+}
+
+void ReachMap::Finish() {
+  max_count_ = 0;
+  free_xy_.Clear();
+  table_.ForEach([&](uint64_t key, uint32_t c) {
+    max_count_ = std::max(max_count_, c);
+    const uint64_t o = key % n_ori_;
+    const uint64_t iz = (key / n_ori_) % dims_[2];
+    free_xy_.Max(iz * n_ori_ + o, c);
+  });
+}
+
+uint32_t ReachMap::Count(const Pose& X_AB) const {
+  const uint64_t key = CellKey(X_AB);
+  return key == kOutside ? 0 : table_.Get(key);
+}
+
+uint32_t ReachMap::CountNear(const Pose& X_AB) const {
+  if (!X_AB.translation().allFinite()) return 0;
+  // Orientation cells of R_AB and of R_AB rotated by +-one bin about each axis of B.
+  int ori[7];
+  int n_ori = 0;
+  const Mat3 R_AB = X_AB.linear();
+  const double step = so3_.bin_angle();
+  for (int k = -1; k < 6; ++k) {
+    Mat3 R = R_AB;
+    if (k >= 0) {
+      const double angle = (k % 2 == 0) ? step : -step;
+      R = R_AB * Eigen::AngleAxisd(angle, Vec3::Unit(k / 2)).toRotationMatrix();
+    }
+    const int o = so3_.CellOf(Quat(R));
+    if (std::find(ori, ori + n_ori, o) == ori + n_ori) ori[n_ori++] = o;
+  }
+  const Vec3 p = X_AB.translation();
+  if (!p.allFinite()) return 0;
+  int c[3];
+  for (int k = 0; k < 3; ++k) c[k] = static_cast<int>(std::floor((p[k] - grid_.lower[k]) / grid_.cell_size));
+  uint32_t best = 0;
+  for (int dx = -1; dx <= 1; ++dx) {
+    const int ix = c[0] + dx;
+    if (ix < 0 || ix >= dims_[0]) continue;
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int iy = c[1] + dy;
+      if (iy < 0 || iy >= dims_[1]) continue;
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int iz = c[2] + dz;
+        if (iz < 0 || iz >= dims_[2]) continue;
+        for (int i = 0; i < n_ori; ++i) best = std::max(best, table_.Get(KeyOf(ix, iy, iz, ori[i])));
+      }
+    }
+  }
+  return best;
+}
+
+double ReachMap::Value(const Pose& X_AB) const {
+  return max_count_ == 0 ? 0.0 : static_cast<double>(Count(X_AB)) / max_count_;
+}
+
+std::vector<uint32_t> ReachMap::Counts(const std::vector<Pose>& X_AB, bool neighbours) const {
+  std::vector<uint32_t> out(X_AB.size());
+  for (size_t i = 0; i < X_AB.size(); ++i) out[i] = neighbours ? CountNear(X_AB[i]) : Count(X_AB[i]);
+  return out;
+}
+
+bool ReachMap::IsReachable(const Pose& X_AB, const ReachQuery& query) const {
+  const uint32_t c = query.neighbours ? CountNear(X_AB) : Count(X_AB);
+  return c >= std::max<uint32_t>(query.min_count, 1);
+}
+
+uint32_t ReachMap::CountFreeXY(const Pose& X_AB) const {
+  const double f = (X_AB.translation().z() - grid_.lower.z()) / grid_.cell_size;
+  if (!(f >= 0.0) || f >= dims_[2]) return 0;
+  const uint64_t iz = std::min(static_cast<int>(f), dims_[2] - 1);
+  return free_xy_.Get(iz * n_ori_ + so3_.CellOf(Quat(X_AB.linear())));
+}
+
+ReachSlice ReachMap::Slice(int axis_normal, double coordinate, bool orientation_fraction) const {
+  if (axis_normal < 0 || axis_normal > 2) Fail("reach map slice: axis ", axis_normal, "; expected 0, 1 or 2");
+  const double f = (coordinate - grid_.lower[axis_normal]) / grid_.cell_size;
+  if (!(f >= 0.0) || f >= dims_[axis_normal]) {
+    Fail("reach map slice: ", "xyz"[axis_normal], " = ", coordinate, " m is outside the grid [",
+         grid_.lower[axis_normal], ", ", grid_.lower[axis_normal] + dims_[axis_normal] * grid_.cell_size, ")");
+  }
+  const int cut = std::min(static_cast<int>(f), dims_[axis_normal] - 1);
+  ReachSlice s;
+  s.axis_normal = axis_normal;
+  s.axis_u = axis_normal == 0 ? 1 : 0;
+  s.axis_v = axis_normal == 2 ? 1 : 2;
+  s.coordinate = coordinate;
+  s.u0 = grid_.lower[s.axis_u];
+  s.v0 = grid_.lower[s.axis_v];
+  s.cell = grid_.cell_size;
+  s.values = MatX::Zero(dims_[s.axis_u], dims_[s.axis_v]);
+  table_.ForEach([&](uint64_t key, uint32_t c) {
+    uint64_t rest = key / n_ori_;
+    int idx[3];
+    idx[2] = static_cast<int>(rest % dims_[2]);
+    rest /= dims_[2];
+    idx[1] = static_cast<int>(rest % dims_[1]);
+    idx[0] = static_cast<int>(rest / dims_[1]);
+    if (idx[axis_normal] != cut) return;
+    double& v = s.values(idx[s.axis_u], idx[s.axis_v]);
+    if (orientation_fraction) {
+      v += 1.0 / static_cast<double>(n_ori_);
+    } else {
+      v = std::max(v, static_cast<double>(c));
+    }
+  });
+  return s;
+}
+
+ReachMap ReachMap::Build(const ReachGrid& grid, ReachMapInfo info,
+                         const PoseSamplerFactory& sampler_factory, const ReachBuildOptions& options) {
+  ReachMap result(grid, std::move(info));
+  const uint64_t total = options.samples;
+  const uint64_t blocks = (total + kBuildBlock - 1) / kBuildBlock;
+  const uint64_t seed = options.seed;
+
+  struct Local {
+    PoseSampler sampler;
+    CountTable table;
+    uint64_t accepted = 0, rejected = 0, out_of_bounds = 0;
+  };
+  tbb::enumerable_thread_specific<std::unique_ptr<Local>> locals;
+  std::atomic<uint64_t> done{0};
+  std::mutex progress_mutex;
+  auto last_report = std::chrono::steady_clock::now();
+
+  auto body = [&](const tbb::blocked_range<uint64_t>& range) {
+    std::unique_ptr<Local>& lp = locals.local();
+    if (!lp) {
+      lp = std::make_unique<Local>();
+      lp->sampler = sampler_factory();
+    }
+    Local& local = *lp;
+    Pose X_AB = Pose::Identity();
+    for (uint64_t b = range.begin(); b != range.end(); ++b) {
+      Rng rng = Rng::ForStream(seed, b);
+      const uint64_t n = std::min(kBuildBlock, total - b * kBuildBlock);
+      for (uint64_t i = 0; i < n; ++i) {
+        if (!local.sampler(rng, &X_AB)) {
+          ++local.rejected;
+          continue;
+        }
+        const uint64_t key = result.CellKey(X_AB);
+        if (key == kOutside) {
+          ++local.out_of_bounds;
+          continue;
+        }
+        local.table.Add(key);
+        ++local.accepted;
+      }
+      const uint64_t now_done = done.fetch_add(n) + n;
+      if (options.progress && progress_mutex.try_lock()) {
+        std::lock_guard<std::mutex> guard(progress_mutex, std::adopt_lock);
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_report > std::chrono::milliseconds(500)) {
+          last_report = now;
+          options.progress(now_done, total);
+        }
+      }
+    }
+  };
+  const int threads = options.threads > 0 ? options.threads : tbb::task_arena::automatic;
+  tbb::task_arena arena(threads);
+  arena.execute([&] { tbb::parallel_for(tbb::blocked_range<uint64_t>(0, blocks, 1), body); });
+
+  // Merge: adding counts is commutative, so the content does not depend on which thread did what.
+  std::vector<Local*> parts;
+  for (auto& lp : locals)
+    if (lp) parts.push_back(lp.get());
+  std::sort(parts.begin(), parts.end(),
+            [](const Local* a, const Local* b) { return a->table.size() > b->table.size(); });
+  ReachMapInfo& out = result.info_;
+  out.seed = seed;
+  out.samples = total;
+  out.accepted = out.rejected = out.out_of_bounds = 0;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (i == 0) {
+      result.table_ = std::move(parts[0]->table);
+    } else {
+      result.table_.Merge(parts[i]->table);
+      parts[i]->table = CountTable();
+    }
+    out.accepted += parts[i]->accepted;
+    out.rejected += parts[i]->rejected;
+    out.out_of_bounds += parts[i]->out_of_bounds;
+  }
+  result.Finish();
+  if (options.progress) options.progress(total, total);
+  return result;
+}
+
+std::vector<int> ReachableCandidates(const ReachMap& arms_map, const Pose& X_OL,
+                                     const std::vector<Pose>& X_OR, const ReachQuery& query) {
+  const Pose X_LO = X_OL.inverse();
+  std::vector<int> out;
+  for (size_t i = 0; i < X_OR.size(); ++i) {
+    const Pose X_LR = X_LO * X_OR[i];
+    if (arms_map.IsReachable(X_LR, query)) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+}  // namespace bigrasp

@@ -1,0 +1,213 @@
+#include "reach/reach_map.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/hash.h"
+#include "reach/toy_chain.h"
+
+namespace bigrasp {
+namespace {
+
+using testing::ToyChainPose;
+using testing::ToyChainRandomQ;
+using testing::ToyChainSampler;
+using testing::ToyGrid;
+
+ReachMap BuildToy(uint64_t samples, uint64_t seed, int threads, double reject_above = 10.0) {
+  ReachBuildOptions opt;
+  opt.samples = samples;
+  opt.seed = seed;
+  opt.threads = threads;
+  ReachMapInfo info;
+  info.chain = "toy";
+  return ReachMap::Build(ToyGrid(), info, ToyChainSampler(reject_above), opt);
+}
+
+TEST(ReachMap, BuildIsDeterministicAcrossThreadCounts) {
+  // Not a multiple of the block size, so the short last block is exercised too.
+  const uint64_t n = 20 * ReachMap::kBuildBlock + 123;
+  const ReachMap one = BuildToy(n, 42, 1);
+  const ReachMap two = BuildToy(n, 42, 2);
+  EXPECT_GT(one.num_cells(), 1000u);
+  EXPECT_EQ(one.SortedCells(), two.SortedCells());
+  EXPECT_EQ(one.info().accepted, two.info().accepted);
+  const std::string dir = BIGRASP_BINARY_DIR;
+  one.Save(dir + "/reach_det_1.reach");
+  two.Save(dir + "/reach_det_2.reach");
+  EXPECT_EQ(ReadFile(dir + "/reach_det_1.reach"), ReadFile(dir + "/reach_det_2.reach"));
+
+  const ReachMap other_seed = BuildToy(n, 43, 2);
+  EXPECT_NE(one.SortedCells(), other_seed.SortedCells());
+}
+
+TEST(ReachMap, SampleBookkeepingAddsUp) {
+  const ReachMap map = BuildToy(30000, 7, 2, /*reject_above=*/0.0);
+  const ReachMapInfo& info = map.info();
+  EXPECT_EQ(info.samples, 30000u);
+  EXPECT_EQ(info.accepted + info.rejected + info.out_of_bounds, info.samples);
+  // q0 uniform in [-2, 2]: half of the samples are rejected (binomial, sd ~ 87).
+  EXPECT_NEAR(static_cast<double>(info.rejected), 15000.0, 600.0);
+  uint64_t sum = 0;
+  for (const auto& [key, count] : map.SortedCells()) sum += count;
+  EXPECT_EQ(sum, info.accepted);
+  EXPECT_EQ(info.out_of_bounds, 0u);  // the toy chain reaches 0.7 m < 0.75 m
+}
+
+TEST(ReachMap, SampledPosesAreFoundAndFarPosesAreNot) {
+  const ReachMap map = BuildToy(200000, 1, 2);
+  Rng rng(99);
+  int found = 0, found_near = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const Pose X = ToyChainPose(ToyChainRandomQ(rng));
+    const uint32_t c = map.Count(X), cn = map.CountNear(X);
+    EXPECT_GE(cn, c);
+    found += c > 0;
+    found_near += cn > 0;
+  }
+  EXPECT_GT(found, 950);        // recall without tolerance
+  EXPECT_GE(found_near, found);
+  // The toy chain's tip is at distance >= 0.1 m from A's origin: the centre is unreachable...
+  EXPECT_EQ(map.Count(Pose::Identity()), 0u);
+  // ...and outside the grid is 0, also with neighbours.
+  Pose far = Pose::Identity();
+  far.translation() = Vec3(5, 0, 0);
+  EXPECT_EQ(map.CellKey(far), ReachMap::kOutside);
+  EXPECT_EQ(map.CountNear(far), 0u);
+  EXPECT_FALSE(map.IsReachable(far));
+}
+
+TEST(ReachMap, NeighbourToleranceReachesAdjacentCells) {
+  ReachMap map(ToyGrid(), {});
+  Pose X = Pose::Identity();
+  X.translation() = Vec3(0.125, 0.025, -0.075);  // a cell centre (grid starts at -0.75, 5 cm cells)
+  ASSERT_TRUE(map.AddPose(X, 3));
+  EXPECT_EQ(map.Count(X), 3u);
+  EXPECT_EQ(map.max_count(), 3u);
+  EXPECT_DOUBLE_EQ(map.Value(X), 1.0);
+
+  Pose shifted = X;
+  shifted.translation() += Vec3(0.05, -0.05, 0.05);  // diagonal neighbour cell
+  EXPECT_EQ(map.Count(shifted), 0u);
+  EXPECT_EQ(map.CountNear(shifted), 3u);
+  shifted.translation() += Vec3(0.05, 0, 0);  // two cells away
+  EXPECT_EQ(map.CountNear(shifted), 0u);
+
+  // Rotate about x by just under one bin: a different orientation cell or the same one, but
+  // always within the neighbourhood.
+  for (int axis = 0; axis < 3; ++axis) {
+    for (double sign : {-1.0, 1.0}) {
+      Pose rotated = X;
+      rotated.rotate(Eigen::AngleAxisd(sign * 0.9 * map.so3().bin_angle(), Vec3::Unit(axis)));
+      EXPECT_EQ(map.CountNear(rotated), 3u) << "axis " << axis << " sign " << sign;
+    }
+  }
+  ReachQuery strict;
+  strict.neighbours = false;
+  EXPECT_FALSE(map.IsReachable(shifted, strict));
+  strict.min_count = 4;
+  EXPECT_FALSE(map.IsReachable(X, strict));
+  strict.min_count = 3;
+  EXPECT_TRUE(map.IsReachable(X, strict));
+}
+
+TEST(ReachMap, BatchCountsMatchSingleCounts) {
+  const ReachMap map = BuildToy(50000, 3, 1);
+  Rng rng(4);
+  std::vector<Pose> poses;
+  for (int i = 0; i < 200; ++i) poses.push_back(ToyChainPose(ToyChainRandomQ(rng)));
+  const auto counts = map.Counts(poses);
+  const auto near = map.Counts(poses, true);
+  for (size_t i = 0; i < poses.size(); ++i) {
+    EXPECT_EQ(counts[i], map.Count(poses[i]));
+    EXPECT_EQ(near[i], map.CountNear(poses[i]));
+  }
+}
+
+TEST(ReachMap, ReachableCandidatesUsesTheRelativePose) {
+  ReachMap arms(ToyGrid(), {});
+  Rng rng(8);
+  const Pose X_LR = ToyChainPose(ToyChainRandomQ(rng));
+  arms.AddPose(X_LR);
+  Pose X_OL = Pose::Identity();
+  X_OL.rotate(Quat(rng.UniformRotation()));
+  X_OL.translation() = Vec3(1.0, -2.0, 0.5);
+  const Pose X_OR_good = X_OL * X_LR;
+  Pose X_OR_bad = X_OR_good;
+  X_OR_bad.translation() += Vec3(0.3, 0.3, 0.3);
+  const std::vector<Pose> X_OR = {X_OR_bad, X_OR_good, X_OR_bad, X_OR_good};
+  EXPECT_EQ(ReachableCandidates(arms, X_OL, X_OR), (std::vector<int>{1, 3}));
+  // Using the object frame poses directly (a frame mix-up) would not find them.
+  EXPECT_EQ(arms.Count(X_OR_good), 0u);
+}
+
+TEST(ReachMap, FreeXYLookupIgnoresPlanarTranslation) {
+  ReachMap base(ToyGrid(), {});
+  Pose X = Pose::Identity();
+  X.rotate(Eigen::AngleAxisd(0.3, Vec3::UnitY()));
+  X.translation() = Vec3(0.3, 0.2, 0.125);
+  base.AddPose(X, 5);
+  Pose moved = X;
+  moved.translation().x() = -0.6;
+  moved.translation().y() = 0.7;
+  EXPECT_EQ(base.Count(moved), 0u);
+  EXPECT_EQ(base.CountFreeXY(moved), 5u);
+  moved.translation().z() = 0.3;
+  EXPECT_EQ(base.CountFreeXY(moved), 0u);
+  moved.translation().z() = 9.0;
+  EXPECT_EQ(base.CountFreeXY(moved), 0u);
+}
+
+TEST(ReachMap, SliceMatchesCellCounts) {
+  const ReachMap map = BuildToy(50000, 5, 2);
+  // Summing the orientation fractions over every z slice counts every stored cell once.
+  double total = 0.0;
+  const int nz = map.grid().dims()[2];
+  uint32_t best = 0;
+  for (int iz = 0; iz < nz; ++iz) {
+    const double z = map.grid().lower.z() + (iz + 0.5) * map.grid().cell_size;
+    total += map.Slice(2, z, true).values.sum() * map.so3().num_cells();
+    best = std::max(best, static_cast<uint32_t>(map.Slice(2, z).values.maxCoeff()));
+  }
+  EXPECT_NEAR(total, static_cast<double>(map.num_cells()), 1e-6);
+  EXPECT_EQ(best, map.max_count());
+  const ReachSlice s = map.Slice(1, 0.0);
+  EXPECT_EQ(s.axis_u, 0);
+  EXPECT_EQ(s.axis_v, 2);
+  EXPECT_EQ(s.values.rows(), map.grid().dims()[0]);
+  try {
+    map.Slice(2, 3.0);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("outside the grid"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ReachMap, MergeAddsCounts) {
+  const ReachMap a = BuildToy(10000, 1, 1);
+  const ReachMap b = BuildToy(10000, 2, 1);
+  ReachMap sum = a;
+  sum.Merge(b);
+  uint64_t total = 0;
+  for (const auto& [key, count] : sum.SortedCells()) total += count;
+  EXPECT_EQ(total, a.info().accepted + b.info().accepted);
+  ReachGrid other = ToyGrid();
+  other.cell_size = 0.1;
+  ReachMap c(other, {});
+  EXPECT_THROW(sum.Merge(c), Error);
+}
+
+TEST(ReachMap, RejectsBadGrids) {
+  ReachGrid g = ToyGrid();
+  g.cell_size = 0.0;
+  EXPECT_THROW(ReachMap(g, {}), Error);
+  g = ToyGrid();
+  g.upper.x() = g.lower.x();
+  EXPECT_THROW(ReachMap(g, {}), Error);
+  g = ToyGrid();
+  g.cell_size = 1e-6;
+  EXPECT_THROW(ReachMap(g, {}), Error);  // too many cells
+}
+
+}  // namespace
+}  // namespace bigrasp
