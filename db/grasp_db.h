@@ -1,0 +1,172 @@
+// The grasp database: one SQLite file (schema: schemas/grasp_db.sql; design: docs/database.md).
+//
+// Durability: WAL journal, synchronous=NORMAL. A committed transaction survives a crash or SIGKILL of
+// the writing process; a power loss may roll back the last few commits (never corrupts the file);
+// resumed runs redo those attempts. Every value reaches SQLite as a bound parameter.
+//
+// Threading: a GraspDb is one connection; use it from one thread at a time. Several GraspDb objects
+// (threads or processes) may open the same file; writers wait up to 30 s for each other
+// (busy timeout). Bulk inserts from planner threads go through GraspWriter (grasp_writer.h).
+//
+// Errors: bad files and bad records throw bigrasp::Error "<operation> '<file>': <problem>".
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "db/records.h"
+
+namespace bigrasp::db {
+
+enum class OpenMode {
+  kCreate,     // create the file (and schema) if missing or empty; else open an existing bigrasp db
+  kReadWrite,  // the file must be a bigrasp database
+  kReadOnly,   // likewise; writes throw
+};
+
+enum class ExportFormat { kJson, kCsv };
+/// "json" / "csv"; throws Error otherwise.
+ExportFormat ExportFormatFromName(const std::string& name);
+
+struct InsertResult {
+  int64_t inserted = 0;  // new grasps
+  int64_t skipped = 0;   // (run, object, attempt) already stored: ignored, contacts not added
+};
+
+/// Which grasps to read; every set field must match. Order: (run_id, object_id, attempt).
+struct GraspFilter {
+  std::optional<int64_t> object_id;
+  std::optional<int64_t> run_id;
+  std::optional<double> min_epsilon;  // epsilon >= min_epsilon
+  std::optional<int64_t> limit;       // at most this many
+};
+
+/// Summary statistics of a value over a set of grasps (NaN if count == 0).
+struct Distribution {
+  int64_t count = 0;
+  double min = 0, p10 = 0, median = 0, p90 = 0, max = 0, mean = 0;
+};
+
+struct ObjectInfo {
+  ObjectRecord object;
+  int64_t grasps = 0;
+  Distribution epsilon;
+  Distribution cluster_volume;
+};
+
+struct DbInfo {
+  std::string path;
+  int schema_version = 0;
+  int64_t file_bytes = 0;
+  int64_t robots = 0, objects = 0, runs = 0, grasps = 0, contacts = 0;
+  std::vector<RobotRecord> robot_list;
+  std::vector<RunRecord> run_list;
+  std::vector<ObjectInfo> object_list;
+  std::vector<RunObjectStats> stats;
+};
+/// Human-readable multi-line rendering of Info() (what `bigrasp db info` prints).
+std::string FormatInfo(const DbInfo& info);
+
+class GraspDb {
+ public:
+  /// The schema version this library writes and reads (PRAGMA user_version).
+  static int SchemaVersion();
+  /// The embedded schemas/grasp_db.sql.
+  static const char* SchemaSql();
+
+  /// Opens (or with kCreate creates) a grasp database. Sets WAL mode (not for kReadOnly),
+  /// synchronous=NORMAL, foreign_keys=ON. Throws Error "open grasp db '<path>': <problem>" for a
+  /// missing file (kReadWrite/kReadOnly), a non-database file ("file is not a database"), a
+  /// foreign SQLite file ("not a bigrasp database (user_version 0, expected 1)"), another schema
+  /// version, or a file whose schema pages are corrupt ("database disk image is malformed").
+  /// Open does not read every page: run Verify() for a full check.
+  static GraspDb Open(const std::string& path, OpenMode mode);
+
+  GraspDb(GraspDb&&) noexcept;
+  GraspDb& operator=(GraspDb&&) noexcept;
+  ~GraspDb();
+
+  const std::string& path() const;
+
+  // ---- robots, objects, runs --------------------------------------------------------------------
+  /// Inserts the robot or returns the id of the row with the same (name, profile_sha256,
+  /// urdf_sha256) (then profile_json is not changed).
+  int64_t UpsertRobot(const RobotRecord& robot);
+  /// Inserts the object or updates the row with the same name (mesh_path, scale, com, torque_scale;
+  /// status and error are kept). Throws Error if the stored mesh_sha256 or scale differs and grasps of
+  /// the object exist (they would no longer match the mesh). Returns the id.
+  int64_t UpsertObject(const ObjectRecord& object);
+  std::optional<ObjectRecord> FindObject(const std::string& name) const;
+  std::optional<ObjectRecord> ReadObject(int64_t object_id) const;
+  std::vector<ObjectRecord> ListObjects() const;
+  std::vector<RobotRecord> ListRobots() const;
+  /// Sets status and error (error should be empty unless kFailed). Throws Error if no such object.
+  void SetObjectStatus(int64_t object_id, ObjectStatus status, const std::string& error = "");
+
+  /// Inserts a run; empty provenance fields (version, git_sha, host, cpu, started_at) are filled
+  /// from core/version.h. params_json must be valid JSON. Returns the new run id.
+  int64_t BeginRun(RunRecord run);
+  /// Sets finished_at (now) and the run summary stats_json (valid JSON).
+  void FinishRun(int64_t run_id, const std::string& stats_json = "{}");
+  std::optional<RunRecord> ReadRun(int64_t run_id) const;
+  std::vector<RunRecord> ListRuns() const;
+  /// Inserts or replaces the Table I counters of (stats.run_id, stats.object_id).
+  void UpsertRunStats(const RunObjectStats& stats);
+  /// Counters of a run (all objects), ordered by object_id.
+  std::vector<RunObjectStats> ReadRunStats(int64_t run_id) const;
+
+  // ---- grasps -----------------------------------------------------------------------------------
+  /// Inserts grasps with their contacts in ONE transaction (all or nothing), in the given order.
+  /// A grasp whose (run_id, object_id, attempt) is already stored is skipped (counted in skipped),
+  /// also within the batch: the first one wins. Throws Error (and inserts nothing) if a record is
+  /// invalid: non-finite number, quaternion not unit (|q| - 1 > 1e-6), no contacts, hand not L/R,
+  /// cluster_volume <= 0, unknown run/object. Sets each stored record's id in `grasps` if non-const
+  /// overload is used.
+  InsertResult InsertGrasps(const std::vector<GraspRecord>& grasps);
+  InsertResult InsertGrasps(std::vector<GraspRecord>* grasps);
+
+  /// Attempt indices stored for (run, object): a resumed run skips these.
+  std::set<int64_t> AttemptsDone(int64_t run_id, int64_t object_id) const;
+  /// Largest stored attempt index of (run, object), or -1 if none.
+  int64_t MaxAttempt(int64_t run_id, int64_t object_id) const;
+  int64_t CountGrasps(const GraspFilter& filter = {}) const;
+
+  /// Grasps (with contacts) of an object, filtered; ordered by (run_id, attempt).
+  std::vector<GraspRecord> ReadGrasps(int64_t object_id, GraspFilter filter = {}) const;
+  std::optional<GraspRecord> ReadGrasp(int64_t grasp_id) const;
+  /// Streams matching grasps (with contacts) without holding them all in memory.
+  void ForEachGrasp(const GraspFilter& filter,
+                    const std::function<void(const GraspRecord&)>& visit) const;
+
+  /// Ids of the object's grasps whose Center of Arms position p_OC lies in the closed box (O frame,
+  /// m), ascending. Uses the R*Tree, then filters exactly on the stored doubles.
+  std::vector<int64_t> QueryCoaBox(int64_t object_id, const Box3& box_O) const;
+
+  // ---- inspection ------------------------------------------------------------------------------
+  DbInfo Info() const;
+  /// Full check; one line per problem, empty if the database is sound: PRAGMA integrity_check,
+  /// foreign_key_check, R*Tree check, schema version, and per grasp: finite values, unit
+  /// quaternions, contacts exist (hand L/R, unit normals), joints JSON object of numbers,
+  /// cluster_extents 12 numbers with lo <= hi, cluster_volume > 0, R*Tree row containing p_OC.
+  std::vector<std::string> Verify() const;
+  /// Writes everything: kJson = one JSON document {schema_version, robots, objects, runs,
+  /// run_object_stats, grasps (with contacts)}; kCsv = one row per grasp (header first), doubles
+  /// printed with 17 significant digits (round-trip exact), joints and extents as JSON strings.
+  void Export(ExportFormat format, std::ostream& out) const;
+
+  /// Runs `body` in one transaction (BEGIN IMMEDIATE ... COMMIT; ROLLBACK if it throws).
+  void Transaction(const std::function<void()>& body);
+
+ private:
+  struct Impl;
+  explicit GraspDb(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bigrasp::db

@@ -1,0 +1,583 @@
+#include "db/grasp_db.h"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/hash.h"
+#include "db/db_test_util.h"
+
+namespace bigrasp::db {
+namespace {
+
+using testing::RandomGrasp;
+using testing::ScratchDir;
+using testing::Seed;
+
+// Runs SQL on a raw connection (to build foreign files and to tamper with a database).
+void RawExec(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* msg = nullptr;
+  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &msg);
+  EXPECT_EQ(rc, SQLITE_OK) << (msg ? msg : "");
+  sqlite3_free(msg);
+  sqlite3_close(db);
+}
+
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool Contains(const std::vector<std::string>& lines, const std::string& needle) {
+  for (const auto& l : lines) {
+    if (l.find(needle) != std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST(GraspDb, SchemaSqlIsEmbeddedFromSchemasDir) {
+  const std::string file = ReadFile(std::string(BIGRASP_SOURCE_DIR) + "/schemas/grasp_db.sql");
+  EXPECT_EQ(file, GraspDb::SchemaSql());
+  EXPECT_NE(file.find("PRAGMA user_version = " + std::to_string(GraspDb::SchemaVersion()) + ";"),
+            std::string::npos);
+}
+
+TEST(GraspDb, RoundTripsEveryFieldBitExactly) {
+  ScratchDir dir("roundtrip");
+  const std::string path = dir.File("g.db");
+  std::vector<GraspRecord> written;
+  testing::SeededDb s;
+  {
+    GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+    s = Seed(db);
+    Rng rng(7);
+    for (int a = 0; a < 20; ++a) written.push_back(RandomGrasp(rng, s.run_id, s.object_id, a, 1 + a % 13));
+    // Awkward doubles: tiny, huge, negative zero, subnormal, values not exact in decimal.
+    written[0].epsilon = 1e-300;
+    written[0].gws_volume = 1.7976931348623157e308;
+    written[0].manip_left = -0.0;
+    written[0].manip_right = 4.9406564584124654e-324;
+    written[0].cluster_extents[0] = -0.1;
+    written[0].cluster_extents[1] = 0.30000000000000004;
+    written[0].joints["weird"] = 1.0 / 3.0;
+    written[0].X_OC.x = std::nextafter(0.1, 1.0);
+    written[0].left_candidate.reset();
+    InsertResult r = db.InsertGrasps(&written);
+    EXPECT_EQ(r.inserted, 20);
+    EXPECT_EQ(r.skipped, 0);
+    RunObjectStats st;
+    st.run_id = s.run_id;
+    st.object_id = s.object_id;
+    st.attempts = 100;
+    st.valid_grasps = 20;
+    st.bimanual_candidates = 1399;
+    st.bimanual_hypotheses = 38;
+    st.planning_time_s = 16.42;
+    st.cluster_count = 38;
+    st.cluster_time_s = 3.0;
+    st.wrench_count = 38;
+    st.wrench_time_s = 0.836;
+    st.collision_count = 5000;
+    st.collision_time_s = 12.5;
+    st.extra_json = R"({"note": "x"})";
+    db.UpsertRunStats(st);
+    db.FinishRun(s.run_id, R"({"grasps": 20})");
+  }
+  GraspDb db = GraspDb::Open(path, OpenMode::kReadOnly);
+  const auto read = db.ReadGrasps(s.object_id);
+  ASSERT_EQ(read.size(), written.size());
+  for (size_t i = 0; i < read.size(); ++i) {
+    EXPECT_NE(written[i].id, 0);
+    EXPECT_TRUE(read[i] == written[i]) << "grasp " << i;
+  }
+  // The one documented exception to bit-exactness: SQLite stores integral REAL values as integers,
+  // so -0.0 reads back as +0.0 (equal under ==, different sign bit).
+  EXPECT_FALSE(std::signbit(read[0].manip_left));
+  const auto one = db.ReadGrasp(written[3].id);
+  ASSERT_TRUE(one.has_value());
+  EXPECT_TRUE(*one == written[3]);
+  EXPECT_FALSE(db.ReadGrasp(999999).has_value());
+
+  const auto objects = db.ListObjects();
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].name, "vase");
+  EXPECT_EQ(objects[0].scale, 0.001);
+  EXPECT_EQ(objects[0].p_OM_O, Vec3(0.01, -0.02, 0.3));
+  EXPECT_EQ(objects[0].torque_scale, 0.15);
+  const auto run = db.ReadRun(s.run_id);
+  ASSERT_TRUE(run.has_value());
+  EXPECT_EQ(run->seed, 42u);
+  EXPECT_EQ(run->params_json, R"({"mu": 0.5, "cone_edges": 8})");
+  EXPECT_FALSE(run->version.empty());
+  EXPECT_FALSE(run->host.empty());
+  ASSERT_TRUE(run->finished_at.has_value());
+  EXPECT_EQ(*run->stats_json, R"({"grasps": 20})");
+  const auto stats = db.ReadRunStats(s.run_id);
+  ASSERT_EQ(stats.size(), 1u);
+  EXPECT_EQ(stats[0].bimanual_candidates, 1399);
+  EXPECT_EQ(stats[0].collision_time_s, 12.5);
+  EXPECT_DOUBLE_EQ(stats[0].TimePerValidGrasp(), 0.821);
+  EXPECT_DOUBLE_EQ(stats[0].HypothesesPerValidGrasp(), 1.9);
+  EXPECT_EQ(stats[0].extra_json, R"({"note": "x"})");
+  EXPECT_TRUE(db.Verify().empty());
+}
+
+TEST(GraspDb, LargeSeedRoundTrips) {
+  ScratchDir dir("seed");
+  GraspDb db = GraspDb::Open(dir.File("g.db"), OpenMode::kCreate);
+  auto s = Seed(db);
+  RunRecord r;
+  r.robot_id = s.robot_id;
+  r.seed = 0xFFFFFFFFFFFFFFF0ull;
+  const int64_t id = db.BeginRun(r);
+  EXPECT_EQ(db.ReadRun(id)->seed, 0xFFFFFFFFFFFFFFF0ull);
+}
+
+TEST(GraspDb, ExistingAttemptIsSkippedNotDuplicated) {
+  ScratchDir dir("unique");
+  GraspDb db = GraspDb::Open(dir.File("g.db"), OpenMode::kCreate);
+  auto s = Seed(db);
+  Rng rng(1);
+  std::vector<GraspRecord> batch;
+  for (int a = 0; a < 5; ++a) batch.push_back(RandomGrasp(rng, s.run_id, s.object_id, a * 3));
+  EXPECT_EQ(db.InsertGrasps(batch).inserted, 5);
+  // A resumed run re-submits attempt 3 (different values) and a new attempt 100; 3 is ignored.
+  std::vector<GraspRecord> again{RandomGrasp(rng, s.run_id, s.object_id, 3),
+                                 RandomGrasp(rng, s.run_id, s.object_id, 100),
+                                 RandomGrasp(rng, s.run_id, s.object_id, 100)};
+  const InsertResult r = db.InsertGrasps(again);
+  EXPECT_EQ(r.inserted, 1);
+  EXPECT_EQ(r.skipped, 2);
+  EXPECT_EQ(db.CountGrasps(), 6);
+  EXPECT_EQ(db.AttemptsDone(s.run_id, s.object_id), (std::set<int64_t>{0, 3, 6, 9, 12, 100}));
+  EXPECT_EQ(db.MaxAttempt(s.run_id, s.object_id), 100);
+  EXPECT_EQ(db.MaxAttempt(s.run_id, s.object_id + 1), -1);
+  // The stored attempt 3 kept its original values and contacts (no extra contacts added).
+  const auto stored = db.ReadGrasps(s.object_id, GraspFilter{std::nullopt, std::nullopt, std::nullopt, 2});
+  ASSERT_EQ(stored.size(), 2u);
+  EXPECT_EQ(stored[1].attempt, 3);
+  EXPECT_EQ(stored[1].epsilon, batch[1].epsilon);
+  EXPECT_EQ(stored[1].contacts.size(), batch[1].contacts.size());
+  EXPECT_TRUE(db.Verify().empty());
+}
+
+TEST(GraspDb, InvalidBatchInsertsNothing) {
+  ScratchDir dir("invalid");
+  const std::string path = dir.File("g.db");
+  GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+  auto s = Seed(db);
+  Rng rng(2);
+  std::vector<GraspRecord> batch{RandomGrasp(rng, s.run_id, s.object_id, 0),
+                                 RandomGrasp(rng, s.run_id, s.object_id, 1)};
+  batch[1].epsilon = std::nan("");
+  EXPECT_EQ(ErrorOf([&] { db.InsertGrasps(batch); }),
+            "insert grasps into '" + path + "': grasp (run 1, object 1, attempt 1): epsilon is not finite (nan)");
+  batch[1].epsilon = 0.1;
+  batch[1].X_OL.qw = 2;
+  EXPECT_NE(ErrorOf([&] { db.InsertGrasps(batch); }).find("left quaternion is not unit"), std::string::npos);
+  batch[1] = RandomGrasp(rng, s.run_id, s.object_id, 1);
+  batch[1].contacts.clear();
+  EXPECT_NE(ErrorOf([&] { db.InsertGrasps(batch); }).find("no contacts"), std::string::npos);
+  batch[1] = RandomGrasp(rng, s.run_id, s.object_id, 1);
+  batch[1].cluster_volume = 0;
+  EXPECT_NE(ErrorOf([&] { db.InsertGrasps(batch); }).find("cluster_volume 0 is not > 0"), std::string::npos);
+  // Unknown object: a foreign key error from SQLite; the whole batch rolls back.
+  batch[1] = RandomGrasp(rng, s.run_id, s.object_id + 7, 1);
+  EXPECT_NE(ErrorOf([&] { db.InsertGrasps(batch); }).find("FOREIGN KEY constraint failed"), std::string::npos);
+  EXPECT_EQ(db.CountGrasps(), 0);
+  EXPECT_TRUE(db.Verify().empty());
+}
+
+TEST(GraspDb, MissingFileIsAnError) {
+  ScratchDir dir("missing");
+  const std::string path = dir.File("nope.db");
+  EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, OpenMode::kReadOnly); }),
+            "open grasp db '" + path + "': no such file");
+  EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, OpenMode::kReadWrite); }),
+            "open grasp db '" + path + "': no such file");
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+TEST(GraspDb, RandomBytesAreNotADatabase) {
+  ScratchDir dir("random");
+  const std::string path = dir.File("random.db");
+  {
+    Rng rng(3);
+    std::ofstream out(path, std::ios::binary);
+    for (int i = 0; i < 10000; ++i) out.put(static_cast<char>(rng.UniformInt(256)));
+  }
+  for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
+    EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
+              "open grasp db '" + path + "': file is not a database");
+  }
+}
+
+TEST(GraspDb, TruncatedDatabaseIsReported) {
+  ScratchDir dir("truncated");
+  const std::string path = dir.File("t.db");
+  {
+    GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+    auto s = Seed(db);
+    Rng rng(4);
+    std::vector<GraspRecord> batch;
+    for (int a = 0; a < 400; ++a) batch.push_back(RandomGrasp(rng, s.run_id, s.object_id, a));
+    db.InsertGrasps(batch);
+  }
+  ASSERT_FALSE(std::filesystem::exists(path + "-wal"));  // checkpointed on close
+  const auto size = std::filesystem::file_size(path);
+  ASSERT_GT(size, 100000u);
+  std::filesystem::resize_file(path, size / 2);
+  // Open may already see it (schema pages); otherwise Verify must.
+  std::string error;
+  std::vector<std::string> problems;
+  try {
+    GraspDb db = GraspDb::Open(path, OpenMode::kReadWrite);
+    problems = db.Verify();
+  } catch (const Error& e) {
+    error = e.what();
+  }
+  if (error.empty()) {
+    ASSERT_FALSE(problems.empty());
+    EXPECT_TRUE(Contains(problems, "database disk image is malformed") ||
+                Contains(problems, "integrity_check"))
+        << problems[0];
+  } else {
+    EXPECT_EQ(error, "open grasp db '" + path + "': database disk image is malformed");
+  }
+}
+
+TEST(GraspDb, ForeignSqliteFileIsRejected) {
+  ScratchDir dir("foreign");
+  const std::string path = dir.File("other.db");
+  RawExec(path, "CREATE TABLE grasps(a, b); INSERT INTO grasps VALUES (1, 2);");
+  for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
+    EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
+              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 1)");
+  }
+  // The foreign file was not modified.
+  RawExec(path, "SELECT a FROM grasps");
+}
+
+TEST(GraspDb, OtherSchemaVersionIsRejected) {
+  ScratchDir dir("version");
+  const std::string path = dir.File("v.db");
+  GraspDb::Open(path, OpenMode::kCreate);
+  RawExec(path, "PRAGMA user_version = 2");
+  EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, OpenMode::kReadOnly); }),
+            "open grasp db '" + path +
+                "': schema version 2 is not supported (expected 1); written by another bigrasp version");
+}
+
+TEST(GraspDb, EmptyFileIsInitialisedByCreate) {
+  ScratchDir dir("empty");
+  const std::string path = dir.File("e.db");
+  std::ofstream(path).close();
+  EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, OpenMode::kReadWrite); }),
+            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 1)");
+  GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+  EXPECT_TRUE(db.Verify().empty());
+  // Reopening with kCreate keeps the content.
+  Seed(db);
+  GraspDb again = GraspDb::Open(path, OpenMode::kCreate);
+  EXPECT_EQ(again.ListObjects().size(), 1u);
+}
+
+TEST(GraspDb, HostileStringsAreStoredVerbatim) {
+  ScratchDir dir("hostile");
+  GraspDb db = GraspDb::Open(dir.File("h.db"), OpenMode::kCreate);
+  const std::string evil = "x'); DROP TABLE grasps;--";
+  const std::string evil2 = std::string("a\"b'c;\n\r,\\%_*") + '\0' + "after nul \xC3\xA9 \xF0\x9F\x98\x80";
+  const std::string evil3 = "bad utf8 \xFF\xFE'";
+  auto s = Seed(db, evil);
+  ObjectRecord o2;
+  o2.name = evil2;
+  o2.mesh_path = evil3;
+  o2.mesh_sha256 = evil;
+  const int64_t id2 = db.UpsertObject(o2);
+  db.SetObjectStatus(id2, ObjectStatus::kFailed, evil2);
+  Rng rng(5);
+  GraspRecord g = RandomGrasp(rng, s.run_id, s.object_id, 0, 2);
+  g.contacts[0].link = evil;
+  g.contacts[1].link = evil2;
+  g.joints[evil] = 0.5;
+  g.joints[evil2] = -0.5;
+  db.InsertGrasps({g});
+  const auto found = db.FindObject(evil);
+  ASSERT_TRUE(found.has_value());
+  EXPECT_EQ(found->name, evil);
+  const auto o2r = db.FindObject(evil2);
+  ASSERT_TRUE(o2r.has_value());
+  EXPECT_EQ(o2r->name, evil2);
+  EXPECT_EQ(o2r->name.size(), evil2.size());
+  EXPECT_EQ(o2r->mesh_path, evil3);
+  EXPECT_EQ(o2r->error, evil2);
+  EXPECT_EQ(o2r->status, ObjectStatus::kFailed);
+  const auto read = db.ReadGrasps(s.object_id);
+  ASSERT_EQ(read.size(), 1u);
+  EXPECT_EQ(read[0].contacts[0].link, evil);
+  EXPECT_EQ(read[0].contacts[1].link, evil2);
+  EXPECT_EQ(read[0].joints.at(evil), 0.5);
+  EXPECT_EQ(read[0].joints.at(evil2), -0.5);
+  EXPECT_FALSE(db.FindObject("x").has_value());
+  EXPECT_EQ(db.CountGrasps(), 1);  // table intact
+  EXPECT_TRUE(db.Verify().empty());
+  std::ostringstream json, csv;
+  db.Export(ExportFormat::kJson, json);  // invalid UTF-8 is replaced, not a crash
+  db.Export(ExportFormat::kCsv, csv);
+  EXPECT_FALSE(nlohmann::json::parse(json.str(), nullptr, false).is_discarded());
+}
+
+TEST(GraspDb, UpsertObjectRefusesToChangeMeshUnderGrasps) {
+  ScratchDir dir("upsert");
+  const std::string path = dir.File("u.db");
+  GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+  auto s = Seed(db);
+  ObjectRecord o = *db.ReadObject(s.object_id);
+  o.mesh_path = "/moved/vase.obj";
+  EXPECT_EQ(db.UpsertObject(o), s.object_id);  // same mesh: path update is fine
+  EXPECT_EQ(db.ReadObject(s.object_id)->mesh_path, "/moved/vase.obj");
+  Rng rng(6);
+  db.InsertGrasps({RandomGrasp(rng, s.run_id, s.object_id, 0)});
+  o.mesh_sha256 = std::string(64, 'd');
+  EXPECT_EQ(ErrorOf([&] { db.UpsertObject(o); }),
+            "upsert object into '" + path +
+                "': object 'vase': mesh sha256/scale differ from the stored ones and 1 grasps refer to "
+                "the stored mesh");
+  RobotRecord r = db.ListRobots()[0];
+  EXPECT_EQ(db.UpsertRobot(r), s.robot_id);
+  r.urdf_sha256 = std::string(64, 'e');
+  EXPECT_NE(db.UpsertRobot(r), s.robot_id);
+  EXPECT_NE(ErrorOf([&] { db.SetObjectStatus(999, ObjectStatus::kDone); }).find("no object with id 999"),
+            std::string::npos);
+}
+
+TEST(GraspDb, ReadOnlyRejectsWrites) {
+  ScratchDir dir("readonly");
+  const std::string path = dir.File("r.db");
+  testing::SeededDb s;
+  {
+    GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+    s = Seed(db);
+  }
+  GraspDb db = GraspDb::Open(path, OpenMode::kReadOnly);
+  EXPECT_EQ(db.ListObjects().size(), 1u);
+  Rng rng(8);
+  EXPECT_EQ(ErrorOf([&] { db.InsertGrasps({RandomGrasp(rng, s.run_id, s.object_id, 0)}); }),
+            "insert grasps into '" + path + "': database opened read-only");
+}
+
+TEST(GraspDb, CoaBoxQueryEqualsBruteForce) {
+  ScratchDir dir("rtree");
+  GraspDb db = GraspDb::Open(dir.File("q.db"), OpenMode::kCreate);
+  auto s = Seed(db);
+  ObjectRecord other;
+  other.name = "bicycle";
+  const int64_t other_id = db.UpsertObject(other);
+  Rng rng(9);
+  std::vector<GraspRecord> grasps;
+  for (int a = 0; a < 3000; ++a) {
+    GraspRecord g = RandomGrasp(rng, s.run_id, a % 3 == 0 ? other_id : s.object_id, a, 1);
+    if (a % 10 == 0) g.X_OC.x = 0.1;  // exactly on a box face below (not representable as float)
+    grasps.push_back(std::move(g));
+  }
+  db.InsertGrasps(&grasps);
+  for (int q = 0; q < 200; ++q) {
+    Box3 box;
+    for (int k = 0; k < 3; ++k) {
+      const double a = rng.Uniform(-1.1, 1.1), b = rng.Uniform(-1.1, 1.1);
+      box.min[k] = std::min(a, b);
+      box.max[k] = std::max(a, b);
+    }
+    if (q % 4 == 0) box.min.x() = 0.1;
+    if (q % 4 == 1) box.max.x() = 0.1;
+    if (q % 4 == 2) box.max.x() = std::nextafter(0.1, 0.0);  // excludes 0.1 exactly
+    for (int64_t object : {s.object_id, other_id}) {
+      std::vector<int64_t> expected;
+      for (const auto& g : grasps) {
+        if (g.object_id == object && box.Contains(Vec3(g.X_OC.x, g.X_OC.y, g.X_OC.z))) {
+          expected.push_back(g.id);
+        }
+      }
+      EXPECT_EQ(db.QueryCoaBox(object, box), expected) << "query " << q;
+    }
+  }
+  EXPECT_TRUE(db.Verify().empty());
+}
+
+TEST(GraspDb, VerifyReportsEachKindOfDamage) {
+  ScratchDir dir("verify");
+  const std::string path = dir.File("v.db");
+  std::vector<GraspRecord> grasps;
+  {
+    GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+    auto s = Seed(db);
+    Rng rng(10);
+    for (int a = 0; a < 8; ++a) grasps.push_back(RandomGrasp(rng, s.run_id, s.object_id, a));
+    db.InsertGrasps(&grasps);
+    ASSERT_TRUE(db.Verify().empty());
+  }
+  auto id = [&](int i) { return std::to_string(grasps[i].id); };
+  RawExec(path, "UPDATE grasps SET left_qw = 2 WHERE id = " + id(0) + ";"
+                "DELETE FROM contacts WHERE grasp_id = " + id(1) + ";"
+                "UPDATE grasps SET cluster_extents = '[1, 2]' WHERE id = " + id(2) + ";"
+                "UPDATE grasps SET cluster_volume = 0 WHERE id = " + id(3) + ";"
+                "DELETE FROM grasps_coa_rtree WHERE id = " + id(4) + ";"
+                "UPDATE grasps SET epsilon = 'abc' WHERE id = " + id(5) + ";"
+                "UPDATE grasps SET joints = '{\"a\": \"b\"}' WHERE id = " + id(6) + ";"
+                "UPDATE contacts SET nx = 5 WHERE rowid = 1;");
+  GraspDb db = GraspDb::Open(path, OpenMode::kReadOnly);
+  const auto problems = db.Verify();
+  EXPECT_TRUE(Contains(problems, "grasp " + id(0) + ": left quaternion is not unit"));
+  EXPECT_TRUE(Contains(problems, "grasp " + id(1) + ": no contacts"));
+  EXPECT_TRUE(Contains(problems, "grasp " + id(2) + ": cluster_extents is not a JSON array of 12 numbers"));
+  EXPECT_TRUE(Contains(problems, "grasp " + id(3) + ": cluster_volume 0 is not > 0"));
+  EXPECT_TRUE(Contains(problems, "grasp " + id(4) + ": no R*Tree row"));
+  EXPECT_TRUE(Contains(problems, "grasp " + id(5) + ": epsilon is not a finite number"));
+  EXPECT_TRUE(Contains(problems, "grasp " + id(6) + ": joint 'a' is not a finite number"));
+  EXPECT_TRUE(Contains(problems, "contact 1 of grasp " + id(0) + ": normal is not unit"));
+  EXPECT_EQ(problems.size(), 8u) << ::testing::PrintToString(problems);
+}
+
+// A minimal RFC 4180 CSV reader for the export test.
+std::vector<std::vector<std::string>> ParseCsv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows(1);
+  std::string field;
+  bool quoted = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        field += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      rows.back().push_back(field);
+      field.clear();
+    } else if (c == '\n') {
+      rows.back().push_back(field);
+      field.clear();
+      rows.emplace_back();
+    } else {
+      field += c;
+    }
+  }
+  if (rows.back().empty()) rows.pop_back();
+  return rows;
+}
+
+TEST(GraspDb, ExportFormatsParseAndMatch) {
+  ScratchDir dir("export");
+  GraspDb db = GraspDb::Open(dir.File("x.db"), OpenMode::kCreate);
+  auto s = Seed(db, "va,se \"quoted\"\nline");
+  Rng rng(11);
+  std::vector<GraspRecord> grasps;
+  for (int a = 0; a < 25; ++a) grasps.push_back(RandomGrasp(rng, s.run_id, s.object_id, a));
+  db.InsertGrasps(&grasps);
+
+  std::ostringstream json_out;
+  db.Export(ExportFormat::kJson, json_out);
+  const auto j = nlohmann::json::parse(json_out.str());
+  EXPECT_EQ(j.at("schema_version"), 1);
+  EXPECT_EQ(j.at("objects").at(0).at("name"), "va,se \"quoted\"\nline");
+  EXPECT_EQ(j.at("runs").at(0).at("params").at("mu"), 0.5);
+  ASSERT_EQ(j.at("grasps").size(), grasps.size());
+  for (size_t i = 0; i < grasps.size(); ++i) {
+    const auto& g = j["grasps"][i];
+    EXPECT_EQ(g.at("attempt").get<int64_t>(), grasps[i].attempt);
+    EXPECT_EQ(g.at("coa").at("qx").get<double>(), grasps[i].X_OC.qx);
+    EXPECT_EQ(g.at("epsilon").get<double>(), grasps[i].epsilon);
+    EXPECT_EQ(g.at("cluster_extents").at(11).get<double>(), grasps[i].cluster_extents[11]);
+    EXPECT_EQ(g.at("contacts").size(), grasps[i].contacts.size());
+    EXPECT_EQ(g.at("contacts").at(3).at("n").at(2).get<double>(), grasps[i].contacts[3].n_O.z());
+    EXPECT_EQ(g.at("joints").at("r_arm_joint_4").get<double>(), grasps[i].joints.at("r_arm_joint_4"));
+  }
+
+  std::ostringstream csv_out;
+  db.Export(ExportFormat::kCsv, csv_out);
+  const auto rows = ParseCsv(csv_out.str());
+  ASSERT_EQ(rows.size(), grasps.size() + 1);
+  const auto& header = rows[0];
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return static_cast<size_t>(it - header.begin());
+  };
+  for (size_t i = 0; i < grasps.size(); ++i) {
+    const auto& row = rows[i + 1];
+    ASSERT_EQ(row.size(), header.size());
+    EXPECT_EQ(row[col("object")], "va,se \"quoted\"\nline");
+    EXPECT_EQ(std::stod(row[col("left_qz")]), grasps[i].X_OL.qz);
+    EXPECT_EQ(std::stod(row[col("cluster_hi_yaw")]), grasps[i].cluster_extents[11]);
+    EXPECT_EQ(std::stod(row[col("manip_right")]), grasps[i].manip_right);
+    EXPECT_EQ(std::stoll(row[col("contacts")]), 12);
+    const auto joints = nlohmann::json::parse(row[col("joints")]);
+    EXPECT_EQ(joints.at("l_finger_2").get<double>(), grasps[i].joints.at("l_finger_2"));
+  }
+  EXPECT_EQ(ErrorOf([] { ExportFormatFromName("xml"); }), "export format 'xml': unknown; expected json or csv");
+}
+
+TEST(GraspDb, InfoCountsAndDistribution) {
+  ScratchDir dir("info");
+  GraspDb db = GraspDb::Open(dir.File("i.db"), OpenMode::kCreate);
+  auto s = Seed(db);
+  Rng rng(12);
+  std::vector<GraspRecord> grasps;
+  for (int a = 0; a < 11; ++a) {
+    grasps.push_back(RandomGrasp(rng, s.run_id, s.object_id, a));
+    grasps.back().epsilon = 0.01 * a;
+  }
+  db.InsertGrasps(grasps);
+  const DbInfo info = db.Info();
+  EXPECT_EQ(info.robots, 1);
+  EXPECT_EQ(info.objects, 1);
+  EXPECT_EQ(info.runs, 1);
+  EXPECT_EQ(info.grasps, 11);
+  EXPECT_EQ(info.contacts, 11 * 12);
+  ASSERT_EQ(info.object_list.size(), 1u);
+  EXPECT_EQ(info.object_list[0].epsilon.min, 0.0);
+  EXPECT_EQ(info.object_list[0].epsilon.p10, 0.01);
+  EXPECT_EQ(info.object_list[0].epsilon.median, 0.05);
+  EXPECT_EQ(info.object_list[0].epsilon.max, 0.1);
+  EXPECT_NE(FormatInfo(info).find("11 grasps"), std::string::npos);
+}
+
+TEST(GraspDb, TransactionRollsBackOnThrow) {
+  ScratchDir dir("tx");
+  GraspDb db = GraspDb::Open(dir.File("t.db"), OpenMode::kCreate);
+  auto s = Seed(db);
+  Rng rng(13);
+  EXPECT_THROW(db.Transaction([&] {
+                 db.InsertGrasps({RandomGrasp(rng, s.run_id, s.object_id, 0)});
+                 Fail("stop");
+               }),
+               Error);
+  EXPECT_EQ(db.CountGrasps(), 0);
+  db.Transaction([&] {
+    db.InsertGrasps({RandomGrasp(rng, s.run_id, s.object_id, 0)});
+    db.SetObjectStatus(s.object_id, ObjectStatus::kDone);
+  });
+  EXPECT_EQ(db.CountGrasps(), 1);
+  EXPECT_EQ(db.ReadObject(s.object_id)->status, ObjectStatus::kDone);
+}
+
+}  // namespace
+}  // namespace bigrasp::db
