@@ -6,8 +6,9 @@ add_library(bigrasp_reach
   count_table.cc
   reach_map.cc
   reach_map_io.cc
+  robot_maps.cc
 )
 target_include_directories(bigrasp_reach PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(bigrasp_reach
-  PUBLIC bigrasp_core
+  PUBLIC bigrasp_core bigrasp_kinematics bigrasp_kernels
   PRIVATE TBB::tbb PkgConfig::ZSTD nlohmann_json::nlohmann_json bigrasp_warnings)

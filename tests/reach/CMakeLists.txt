@@ -1,3 +1,3 @@
 bigrasp_add_test(test_reach
-  SOURCES so3_grid_test.cc count_table_test.cc reach_map_test.cc reach_map_io_test.cc
+  SOURCES so3_grid_test.cc count_table_test.cc reach_map_test.cc reach_map_io_test.cc chain_fk_test.cc
   LIBS bigrasp_reach)

@@ -1,0 +1,144 @@
+// Fast forward kinematics of a serial chain for the reachability map builder (the inner loop of
+// `bigrasp reach build`), plus the plain reference it is tested against
+// (tests/reach/chain_fk_test.cc).
+//
+// A chain is a product X_AB = prod_i (X_fixed_i * Motion(axis_i, v_i)) * X_last_B with joint value
+// v_i = scale_i * q[var_i] + offset_i (var_i < 0: v_i = offset_i), Motion a rotation about (revolute)
+// or translation along (prismatic) the unit axis_i. This matches kinematics/chain.h's Chain.
+//
+// The fast version folds a rotation R_i with R_i * z = axis_i into the fixed transforms, so every
+// joint becomes a rotation about (translation along) z: Rot(axis, v) = R_i Rz(v) R_i^T, and
+// R_i^T is absorbed by the next fixed transform. Per joint that leaves one 3x4 product, one
+// sin/cos pair and a 2-column update. No allocation.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "core/types.h"
+
+namespace bigrasp::kernels {
+
+/// One moving joint of a chain in the plain (unfolded) form.
+struct FkJointSpec {
+  Pose X_fixed = Pose::Identity();  ///< From the previous joint's moved frame (or A) to this joint.
+  bool prismatic = false;           ///< false: revolute about axis, true: translation along it.
+  Vec3 axis = Vec3::UnitZ();        ///< Unit axis in the frame after X_fixed.
+  int var = -1;                     ///< Index into q; -1 = frozen at `offset`.
+  double scale = 1.0;
+  double offset = 0.0;
+};
+
+struct FkChainSpec {
+  std::vector<FkJointSpec> joints;
+  Pose X_last_B = Pose::Identity();
+};
+
+/// Reference: the obvious product with Eigen's AngleAxis. q needs at least max(var) + 1 entries.
+inline Pose ChainFkReference(const FkChainSpec& spec, const double* q) {
+  Pose X = Pose::Identity();
+  for (const FkJointSpec& j : spec.joints) {
+    const double v = (j.var >= 0 ? j.scale * q[j.var] : 0.0) + j.offset;
+    X = X * j.X_fixed;
+    if (j.prismatic) {
+      X.translate(v * j.axis);
+    } else {
+      X.rotate(Eigen::AngleAxisd(v, j.axis));
+    }
+  }
+  return X * spec.X_last_B;
+}
+
+/// The compiled (axis-folded) chain for ChainFkFast.
+struct FkChainFast {
+  struct Joint {
+    double R[9];  ///< Row-major rotation of the folded fixed transform.
+    double p[3];
+    bool prismatic;
+    int var;
+    double scale, offset;
+  };
+  std::vector<Joint> joints;
+  double R_last[9], p_last[3];
+};
+
+namespace detail {
+/// A rotation taking z onto the unit vector a.
+inline Mat3 RotationZTo(const Vec3& a) {
+  return Quat::FromTwoVectors(Vec3::UnitZ(), a).toRotationMatrix();
+}
+inline void StoreRowMajor(const Pose& X, double* R, double* p) {
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R[3 * r + c] = X.linear()(r, c);
+    p[r] = X.translation()[r];
+  }
+}
+/// (R, p) <- (R, p) * (Rf, pf); R, Rf row-major 3x3.
+inline void ComposeInPlace(double* R, double* p, const double* Rf, const double* pf) {
+  double Rn[9];
+  for (int r = 0; r < 3; ++r) {
+    const double a0 = R[3 * r], a1 = R[3 * r + 1], a2 = R[3 * r + 2];
+    p[r] += a0 * pf[0] + a1 * pf[1] + a2 * pf[2];
+    Rn[3 * r] = a0 * Rf[0] + a1 * Rf[3] + a2 * Rf[6];
+    Rn[3 * r + 1] = a0 * Rf[1] + a1 * Rf[4] + a2 * Rf[7];
+    Rn[3 * r + 2] = a0 * Rf[2] + a1 * Rf[5] + a2 * Rf[8];
+  }
+  for (int i = 0; i < 9; ++i) R[i] = Rn[i];
+}
+}  // namespace detail
+
+/// Compiles a chain spec for ChainFkFast (axes must be non-zero; they are normalised).
+inline FkChainFast CompileChainFk(const FkChainSpec& spec) {
+  FkChainFast fast;
+  Mat3 R_prev_align = Mat3::Identity();  // R_{i-1}: absorbed (transposed) into the next fixed part
+  for (const FkJointSpec& j : spec.joints) {
+    const Mat3 R_align = detail::RotationZTo(j.axis.normalized());
+    Pose F = Pose::Identity();
+    F.linear() = R_prev_align.transpose() * j.X_fixed.linear() * R_align;
+    F.translation() = R_prev_align.transpose() * j.X_fixed.translation();
+    FkChainFast::Joint fj;
+    detail::StoreRowMajor(F, fj.R, fj.p);
+    fj.prismatic = j.prismatic;
+    fj.var = j.var;
+    fj.scale = j.scale;
+    fj.offset = j.offset;
+    fast.joints.push_back(fj);
+    R_prev_align = R_align;
+  }
+  Pose last = Pose::Identity();
+  last.linear() = R_prev_align.transpose() * spec.X_last_B.linear();
+  last.translation() = R_prev_align.transpose() * spec.X_last_B.translation();
+  detail::StoreRowMajor(last, fast.R_last, fast.p_last);
+  return fast;
+}
+
+/// Fast FK: writes X_AB. Allocation-free.
+inline void ChainFkFast(const FkChainFast& chain, const double* q, Pose* X_AB) {
+  double R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  double p[3] = {0, 0, 0};
+  for (const FkChainFast::Joint& j : chain.joints) {
+    detail::ComposeInPlace(R, p, j.R, j.p);
+    const double v = (j.var >= 0 ? j.scale * q[j.var] : 0.0) + j.offset;
+    if (j.prismatic) {
+      p[0] += v * R[2];
+      p[1] += v * R[5];
+      p[2] += v * R[8];
+    } else {
+      const double c = std::cos(v), s = std::sin(v);
+      for (int r = 0; r < 3; ++r) {
+        const double x = R[3 * r], y = R[3 * r + 1];
+        R[3 * r] = c * x + s * y;
+        R[3 * r + 1] = -s * x + c * y;
+      }
+    }
+  }
+  detail::ComposeInPlace(R, p, chain.R_last, chain.p_last);
+  auto& M = X_AB->matrix();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) M(r, c) = R[3 * r + c];
+    M(r, 3) = p[r];
+  }
+  M.row(3) << 0.0, 0.0, 0.0, 1.0;
+}
+
+}  // namespace bigrasp::kernels
