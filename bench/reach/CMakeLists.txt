@@ -1,0 +1,1 @@
+bigrasp_add_bench(reach_bench SOURCES reach_bench.cc LIBS bigrasp_reach bigrasp_kinematics)
