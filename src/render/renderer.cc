@@ -322,19 +322,73 @@ Image RenderScene(const Scene& scene, const Camera& camera, const RenderOptions&
     const int sy0 = rows.begin() * S - 1;            // one extra sample row above ...
     const int nrows = (rows.end() - rows.begin()) * S + 2;  // ... and below, for the outlines
     std::vector<Sample> buf(static_cast<size_t>(nrows) * sw);
-    for (int r = 0; r < nrows; ++r) {
-      const int sy = sy0 + r;
-      for (int sx = 0; sx < sw; ++sx) {
-        Sample& s = buf[static_cast<size_t>(r) * sw + sx];
-        if (sy < 0 || sy >= sh) {
-          s = Sample{{0, 0, 0}, 0.0f, {0, 0, 0}, kOutside};
-          continue;
+    const Sample outside{{0, 0, 0}, 0.0f, {0, 0, 0}, kOutside};
+    if (S == 1 || !options.adaptive) {
+      for (int r = 0; r < nrows; ++r) {
+        const int sy = sy0 + r;
+        for (int sx = 0; sx < sw; ++sx) {
+          buf[static_cast<size_t>(r) * sw + sx] =
+              (sy < 0 || sy >= sh) ? outside : tracer.Trace((sx + 0.5) / S, (sy + 0.5) / S);
         }
-        s = tracer.Trace((sx + 0.5) / S, (sy + 0.5) / S);
+      }
+    } else {
+      // Adaptive: one ray per pixel centre; pixels whose 8 neighbours all look alike (same surface,
+      // similar normal, depth and colour) reuse it for every sub-sample, the others get S x S rays.
+      const int W = camera.width;
+      const int py0 = rows.begin() - 2;  // pixel rows py0 .. rows.end() + 1
+      const int npy = rows.end() - rows.begin() + 4;
+      std::vector<Sample> centre(static_cast<size_t>(npy) * W);
+      for (int pr = 0; pr < npy; ++pr) {
+        const int py = py0 + pr;
+        for (int x = 0; x < W; ++x) {
+          centre[static_cast<size_t>(pr) * W + x] =
+              (py < 0 || py >= camera.height) ? outside : tracer.Trace(x + 0.5, py + 0.5);
+        }
+      }
+      auto c_at = [&](int pr, int x) -> const Sample& { return centre[static_cast<size_t>(pr) * W + x]; };
+      auto similar = [](const Sample& a, const Sample& b) {
+        if (b.key == kOutside) return true;
+        if (a.key != b.key) return false;
+        for (int k = 0; k < 3; ++k) {
+          if (std::abs(a.rgb[k] - b.rgb[k]) > 0.03f) return false;
+        }
+        if (a.key == kMiss) return true;
+        const float dot = a.n[0] * b.n[0] + a.n[1] * b.n[1] + a.n[2] * b.n[2];
+        return dot > 0.97f && std::abs(a.depth - b.depth) <= 0.01f * std::min(a.depth, b.depth);
+      };
+      std::vector<char> refine(static_cast<size_t>(npy) * W, 0);
+      for (int pr = 1; pr + 1 < npy; ++pr) {
+        for (int x = 0; x < W; ++x) {
+          const Sample& c = c_at(pr, x);
+          if (c.key == kOutside) continue;
+          bool r = false;
+          for (int dy = -1; dy <= 1 && !r; ++dy) {
+            for (int dx = -1; dx <= 1 && !r; ++dx) {
+              if (x + dx < 0 || x + dx >= W) continue;
+              r = !similar(c, c_at(pr + dy, x + dx));
+            }
+          }
+          refine[static_cast<size_t>(pr) * W + x] = r;
+        }
+      }
+      for (int r = 0; r < nrows; ++r) {
+        const int sy = sy0 + r;
+        const int py = sy >= 0 ? sy / S : -1;
+        const int pr = py - py0;
+        for (int sx = 0; sx < sw; ++sx) {
+          Sample& s = buf[static_cast<size_t>(r) * sw + sx];
+          const int x = sx / S;
+          if (sy < 0 || sy >= sh) {
+            s = outside;
+          } else if (refine[static_cast<size_t>(pr) * W + x]) {
+            s = tracer.Trace((sx + 0.5) / S, (sy + 0.5) / S);
+          } else {
+            s = c_at(pr, x);
+          }
+        }
       }
     }
     auto at = [&](int r, int sx) -> const Sample& { return buf[static_cast<size_t>(r) * sw + sx]; };
-    const Sample outside{{0, 0, 0}, 0.0f, {0, 0, 0}, kOutside};
     for (int y = rows.begin(); y < rows.end(); ++y) {
       for (int x = 0; x < camera.width; ++x) {
         Vec3 sum = Vec3::Zero();

@@ -12,6 +12,9 @@ struct RenderOptions {
   Vec3 background{1.0, 1.0, 1.0};  // white; Vec3(0.94, 0.94, 0.94) is a light grey
   /// Samples per pixel along each axis: 1 = none, 2 = 2x2 supersampling (antialiasing), up to 4.
   int supersample = 2;
+  /// Adaptive supersampling: trace one ray per pixel first and supersample only pixels whose
+  /// neighbourhood changes (edges, silhouettes, shadow borders). Flat regions then cost 1 ray.
+  bool adaptive = true;
   bool shadows = true;
   /// Ambient (hemispherical, brighter from the image's top) and the two lights' weights.
   double ambient = 0.32;
