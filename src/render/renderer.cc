@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "core/error.h"
 
@@ -301,7 +302,18 @@ bool EdgeBetween(const Sample& c, const Sample& o, float depth_lap) {
 
 }  // namespace
 
-Image RenderScene(const Scene& scene, const Camera& camera, const RenderOptions& options) {
+struct SceneRenderer::Impl {
+  explicit Impl(const Scene& s) : scene(s) {
+    if (!scene.Empty()) built = std::make_unique<Built>(scene);
+  }
+  const Scene& scene;
+  std::unique_ptr<Built> built;  // null for an empty scene
+};
+
+SceneRenderer::SceneRenderer(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {}
+SceneRenderer::~SceneRenderer() = default;
+
+Image SceneRenderer::Render(const Camera& camera, const RenderOptions& options) const {
   if (camera.width <= 0 || camera.height <= 0) {
     Fail("render: image size ", camera.width, " x ", camera.height, "; expected positive");
   }
@@ -309,8 +321,8 @@ Image RenderScene(const Scene& scene, const Camera& camera, const RenderOptions&
     Fail("render: supersample ", options.supersample, "; expected 1..4");
   }
   Image image(camera.width, camera.height, options.background);
-  if (scene.Empty()) return image;
-  const Built built(scene);
+  if (!impl_->built) return image;
+  const Built& built = *impl_->built;
   const Tracer tracer(built, camera, options);
   const int S = options.supersample;
   const int sw = camera.width * S;
@@ -421,6 +433,10 @@ Image RenderScene(const Scene& scene, const Camera& camera, const RenderOptions&
     }
   });
   return image;
+}
+
+Image RenderScene(const Scene& scene, const Camera& camera, const RenderOptions& options) {
+  return SceneRenderer(scene).Render(camera, options);
 }
 
 }  // namespace bigrasp::render

@@ -1,6 +1,8 @@
 // Ray-traced rendering of a Scene (Embree 3 inside; no Embree types here).
 #pragma once
 
+#include <memory>
+
 #include "core/types.h"
 #include "render/camera.h"
 #include "render/image.h"
@@ -35,5 +37,22 @@ struct RenderOptions {
 /// count (each pixel is a pure function of scene and camera). An empty scene gives the background.
 /// Throws Error for a non-positive image size or supersample outside [1, 4].
 Image RenderScene(const Scene& scene, const Camera& camera, const RenderOptions& options = {});
+
+/// Builds the ray-tracing structure of `scene` once and renders any number of views of it (several
+/// cameras for Tile). Holds a reference: `scene` must outlive this object and not change while it
+/// exists. Render() is const and may be called from several threads. Same output as RenderScene.
+class SceneRenderer {
+ public:
+  explicit SceneRenderer(const Scene& scene);
+  ~SceneRenderer();
+  SceneRenderer(const SceneRenderer&) = delete;
+  SceneRenderer& operator=(const SceneRenderer&) = delete;
+
+  Image Render(const Camera& camera, const RenderOptions& options = {}) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace bigrasp::render

@@ -127,6 +127,17 @@ TEST(RenderScene, DeterministicAcrossRunsAndThreadCounts) {
   }
   EXPECT_EQ(one.rgb, a.rgb);
   EXPECT_EQ(two.rgb, a.rgb);
+  // A SceneRenderer built once gives the same pictures for several views.
+  const SceneRenderer renderer(scene);
+  EXPECT_EQ(renderer.Render(cam).rgb, a.rgb);
+  const Camera other = Camera::Fit(scene.Bounds(), Vec3(-1, 0.2, -0.3), Vec3(0, 0, 1), 90, 70);
+  EXPECT_EQ(renderer.Render(other).rgb, RenderScene(scene, other).rgb);
+  RenderOptions full;
+  full.adaptive = false;
+  const Image full_ss = renderer.Render(cam, full);
+  double diff = 0.0;  // adaptive supersampling only skips work where the pixel looks flat
+  for (size_t i = 0; i < a.rgb.size(); ++i) diff += std::abs(int(a.rgb[i]) - int(full_ss.rgb[i]));
+  EXPECT_LT(diff / a.rgb.size(), 2.0);
 }
 
 TEST(RenderScene, TranslucentMeshBlendsWithWhatIsBehind) {
