@@ -1,0 +1,1 @@
+bigrasp_add_bench(bench_objects SOURCES object_pipeline_bench.cc LIBS bigrasp_medial)

@@ -1,0 +1,199 @@
+// bigrasp object info | candidates: mesh report, medial axis, single-hand grasp candidates, pictures.
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "geometry/mesh_analysis.h"
+#include "geometry/mesh_io.h"
+#include "medial/candidates.h"
+#include "medial/medial_axis.h"
+#include "render/camera.h"
+#include "render/colormap.h"
+#include "render/draw2d.h"
+#include "render/image.h"
+#include "render/renderer.h"
+#include "render/scene.h"
+#include "tools/commands.h"
+
+namespace bigrasp::tools {
+namespace {
+
+struct MeshArgs {
+  std::string path;
+  double scale = 1.0;
+  double max_mb = 512;
+};
+
+void AddMeshArgs(CLI::App* cmd, MeshArgs* a) {
+  cmd->add_option("MESH", a->path, "mesh file: .obj .stl .ply .off .dae .gltf .glb")->required();
+  cmd->add_option("--scale", a->scale, "uniform scale applied after the file's unit (metres)")->capture_default_str();
+  cmd->add_option("--max-mb", a->max_mb, "refuse files larger than this (MiB)")->capture_default_str();
+}
+
+TriangleMesh Load(const MeshArgs& a, MeshLoadStats* stats) {
+  MeshLoadOptions o;
+  o.scale = a.scale;
+  o.max_bytes = static_cast<uint64_t>(a.max_mb * 1024.0 * 1024.0);
+  return LoadMesh(a.path, o, stats);
+}
+
+int RunInfo(const MeshArgs& a) {
+  MeshLoadStats ls;
+  const TriangleMesh mesh = Load(a, &ls);
+  const MeshReport r = AnalyzeMesh(mesh);
+  const Vec3 lo = r.bounds.min(), hi = r.bounds.max(), size = r.bounds.sizes();
+  std::printf("mesh:        %s (scale %g)\n", a.path.c_str(), a.scale);
+  std::printf("triangles:   %zu (%d degenerate dropped), vertices %zu\n", r.num_triangles, ls.dropped_degenerate,
+              r.num_vertices);
+  std::printf("parts:       %d\n", r.parts);
+  std::printf("bounds (m):  min (%.4f, %.4f, %.4f) max (%.4f, %.4f, %.4f) size %.4f x %.4f x %.4f\n", lo.x(), lo.y(),
+              lo.z(), hi.x(), hi.y(), hi.z(), size.x(), size.y(), size.z());
+  std::printf("edges:       %d open, %d non-manifold, %d inconsistently oriented\n", r.open_edges,
+              r.non_manifold_edges, r.inconsistent_edges);
+  std::printf("closed:      %s%s\n", r.closed ? "yes" : "no", r.closed && !r.outward ? " (some part inward)" : "");
+  if (r.closed) {
+    std::printf("volume:      %.6g m^3%s\n", r.volume, r.parts > 1 ? " (sum over parts; overlaps count twice)" : "");
+  } else {
+    std::printf("volume:      undefined (mesh not closed)\n");
+  }
+  std::printf("area:        %.6g m^2\n", r.area);
+  return 0;
+}
+
+struct CandidateArgs {
+  MeshArgs mesh;
+  uint64_t seed = 1;
+  MedialOptions medial;
+  CandidateOptions cand;
+  bool no_flip = false;
+  std::string png, spheres_png;
+  int width = 1200, height = 900;
+  std::vector<double> view = {-0.55, 1.0, -0.45};
+};
+
+// The object seen from `view`, translucent, with `extra` drawn into the scene by the caller.
+render::Image Picture(const TriangleMesh& mesh, const render::Scene& scene, const CandidateArgs& a,
+                      const std::string& title) {
+  const Vec3 view(a.view[0], a.view[1], a.view[2]);
+  const render::Camera cam = render::Camera::Fit(mesh.Bounds(), view, Vec3::UnitZ(), a.width, a.height);
+  render::Image img = render::RenderScene(scene, cam);
+  render::DrawText(&img, 16, 16, title, Vec3(0.1, 0.1, 0.1), 2);
+  return img;
+}
+
+int RunCandidates(const CandidateArgs& a) {
+  MeshLoadStats ls;
+  const TriangleMesh mesh = Load(a.mesh, &ls);
+  const MeshReport report = AnalyzeMesh(mesh);
+  const MedialAxis axis = ComputeMedialAxis(mesh, a.medial, a.seed);
+  CandidateOptions co = a.cand;
+  co.flipped = !a.no_flip;
+  CandidateStats st;
+  const std::vector<GraspCandidate> cands = ComputeCandidates(axis, co, &st);
+  std::printf("mesh:        %s (scale %g): %zu triangles, %d parts, %s\n", a.mesh.path.c_str(), a.mesh.scale,
+              mesh.NumTriangles(), report.parts, report.closed ? "closed" : "not closed");
+  std::printf("medial axis: %zu samples (%d buried dropped, spacing %.4f m), %d Delaunay cells, %zu inscribed "
+              "spheres (%d needed the winding number)\n",
+              axis.samples.size(), axis.buried_samples, axis.sample_spacing, axis.delaunay_cells, axis.spheres.size(),
+              axis.winding_queries);
+  std::printf("spheres:     %d with object angle >= %g deg, %d of them thicker than max radius %.4f m\n", st.angle_ok,
+              co.min_object_angle_deg, st.too_thick, co.max_radius);
+  std::printf("search:      r_s = %.4f m, thinning cell %.4f m: %d axis, %d plane-rim, %d inside-plane, %d too few "
+              "neighbours\n",
+              st.search_radius, st.spacing, st.axis_spheres, st.rim_spheres, st.plane_spheres, st.few_neighbors);
+  std::printf("candidates:  %zu total: %d axis, %d plane-rim\n", cands.size(), st.axis_candidates, st.rim_candidates);
+
+  const double diag = mesh.Bounds().sizes().norm();
+  if (!a.spheres_png.empty()) {
+    // Fig. 3: centres of the spheres with a large object angle, coloured by radius (red small, blue large).
+    render::Scene scene;
+    scene.AddMesh(mesh, Pose::Identity(), Vec3(0.8, 0.8, 0.8), 0.25);
+    const double min_angle = co.min_object_angle_deg * M_PI / 180.0;
+    double rmin = 1e30, rmax = 0;
+    std::vector<int> shown;
+    for (size_t i = 0; i < axis.spheres.size(); ++i) {
+      if (axis.spheres[i].object_angle < min_angle) continue;
+      shown.push_back(static_cast<int>(i));
+      rmin = std::min(rmin, axis.spheres[i].radius);
+      rmax = std::max(rmax, axis.spheres[i].radius);
+    }
+    const size_t stride = std::max<size_t>(1, shown.size() / 30000);
+    for (size_t k = 0; k < shown.size(); k += stride) {
+      const MedialSphere& s = axis.spheres[shown[k]];
+      scene.AddSphere(s.p_OS, 0.004 * diag, render::ColorMapRedToBlue(render::Normalize(s.radius, rmin, rmax)));
+    }
+    render::Image img = Picture(mesh, scene, a, "medial spheres (object angle >= " +
+                                                    std::to_string(static_cast<int>(co.min_object_angle_deg)) +
+                                                    " deg), colour = radius");
+    if (!shown.empty()) {
+      render::DrawColorBar(&img, a.width - 120, 60, 24, a.height / 2, render::ColorMapRedToBlue, rmin, rmax,
+                           "radius (m)", 2);
+    }
+    render::WritePng(img, a.spheres_png);
+    std::printf("wrote %s\n", a.spheres_png.c_str());
+  }
+  if (!a.png.empty()) {
+    // Fig. 4: candidates; a line from outside along the approach vector to the approach point.
+    render::Scene scene;
+    scene.AddMesh(mesh, Pose::Identity(), Vec3(0.78, 0.78, 0.8), 0.35);
+    const double len = std::max(0.06 * diag, 2.0 * st.search_radius);
+    const Vec3 axis_rgb(0.85, 0.1, 0.1), rim_rgb(0.1, 0.35, 0.9);
+    for (const auto& c : cands) {
+      const Vec3& rgb = c.type == GraspCandidate::kAxis ? axis_rgb : rim_rgb;
+      scene.AddCylinder(c.p_OG - len * c.approach_O, c.p_OG, 0.0022 * diag, rgb);
+      scene.AddSphere(c.p_OG, 0.005 * diag, rgb);
+    }
+    render::Image img = Picture(mesh, scene, a,
+                                std::to_string(cands.size()) + " candidates: red axis (" +
+                                    std::to_string(st.axis_candidates) + "), blue plane-rim (" +
+                                    std::to_string(st.rim_candidates) + ")");
+    render::WritePng(img, a.png);
+    std::printf("wrote %s\n", a.png.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void RegisterObjectCommands(CLI::App& app) {
+  CLI::App* object = app.add_subcommand("object", "objects: mesh report, medial axis, grasp candidates");
+  object->require_subcommand(1);
+
+  auto info_args = std::make_shared<MeshArgs>();
+  CLI::App* info = object->add_subcommand("info", "triangles, parts, bounding box, closed or not, volume");
+  AddMeshArgs(info, info_args.get());
+  info->callback([info_args] { SetAction([info_args] { return RunInfo(*info_args); }); });
+
+  auto ca = std::make_shared<CandidateArgs>();
+  CLI::App* cand = object->add_subcommand(
+      "candidates", "medial axis (grid of medial spheres) and single-hand grasp candidates (paper III)");
+  AddMeshArgs(cand, &ca->mesh);
+  cand->add_option("--seed", ca->seed, "seed of the surface sampling")->capture_default_str();
+  cand->add_option("--samples", ca->medial.num_samples, "surface samples for the Delaunay triangulation")
+      ->capture_default_str();
+  cand->add_option("--max-radius", ca->cand.max_radius,
+                   "largest sphere radius the hand can close around (m); later from the robot profile")
+      ->capture_default_str();
+  cand->add_option("--search-radius", ca->cand.search_radius, "r_s for the PCA neighbourhood (m); 0 = auto")
+      ->capture_default_str();
+  cand->add_option("--min-angle", ca->cand.min_object_angle_deg, "minimum object angle (deg)")->capture_default_str();
+  cand->add_option("--rho-axis", ca->cand.rho_axis, "lambda2/lambda1 at or below: symmetry axis")->capture_default_str();
+  cand->add_option("--rho-plane", ca->cand.rho_plane, "lambda2/lambda1 at or below: plane rim")->capture_default_str();
+  cand->add_option("--directions", ca->cand.axis_directions, "approach directions around an axis")
+      ->capture_default_str();
+  cand->add_option("--spacing", ca->cand.spacing, "thinning cell (m); 0 = r_s/2, negative = keep all")
+      ->capture_default_str();
+  cand->add_flag("--no-flip", ca->no_flip, "do not add copies with the orientation flipped");
+  cand->add_option("--png", ca->png, "write a picture of the candidates (approach vectors as lines)");
+  cand->add_option("--spheres-png", ca->spheres_png, "write a picture of the medial spheres coloured by radius");
+  cand->add_option("--width", ca->width, "picture width (pixels)")->capture_default_str();
+  cand->add_option("--height", ca->height, "picture height (pixels)")->capture_default_str();
+  cand->add_option("--view", ca->view, "viewing direction x,y,z (from the eye to the object)")
+      ->expected(3)
+      ->delimiter(',');
+  cand->callback([ca] { SetAction([ca] { return RunCandidates(*ca); }); });
+}
+
+}  // namespace bigrasp::tools
