@@ -62,6 +62,31 @@ struct FkChainFast {
   double R_last[9], p_last[3];
 };
 
+/// sin and cos of v together, accurate to a few ulp for |v| < 1e5 (Cody-Waite reduction by pi/2,
+/// Taylor polynomials to degree 17/18 on [-pi/4, pi/4]); inlinable, unlike libm's sincos.
+inline void FastSinCos(double v, double* s, double* c) {
+  constexpr double kTwoOverPi = 0.63661977236758134308;
+  constexpr double kPiOver2Hi = 1.57079632673412561417;   // first 33 bits of pi/2
+  constexpr double kPiOver2Lo = 6.07710050650619224932e-11;  // pi/2 - kPiOver2Hi
+  const double k = std::nearbyint(v * kTwoOverPi);
+  const double r = (v - k * kPiOver2Hi) - k * kPiOver2Lo;
+  const double r2 = r * r;
+  // sin r = r (1 - r2/3! + r2^2/5! - ...), cos r = 1 - r2/2! + ...
+  const double sp = 1.0 + r2 * (-1.0 / 6 + r2 * (1.0 / 120 + r2 * (-1.0 / 5040 + r2 * (1.0 / 362880 +
+                    r2 * (-1.0 / 39916800 + r2 * (1.0 / 6227020800 + r2 * (-1.0 / 1307674368000 +
+                    r2 * (1.0 / 355687428096000.0))))))));
+  const double cp = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24 + r2 * (-1.0 / 720 + r2 * (1.0 / 40320 +
+                    r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600 + r2 * (-1.0 / 87178291200.0 +
+                    r2 * (1.0 / 20922789888000.0 + r2 * (-1.0 / 6402373705728000.0)))))))));
+  const double sr = r * sp;
+  switch (static_cast<long long>(k) & 3) {
+    case 0: *s = sr; *c = cp; break;
+    case 1: *s = cp; *c = -sr; break;
+    case 2: *s = -sr; *c = -cp; break;
+    default: *s = -cp; *c = sr; break;
+  }
+}
+
 namespace detail {
 /// A rotation taking z onto the unit vector a.
 inline Mat3 RotationZTo(const Vec3& a) {
@@ -124,7 +149,8 @@ inline void ChainFkFast(const FkChainFast& chain, const double* q, Pose* X_AB) {
       p[1] += v * R[5];
       p[2] += v * R[8];
     } else {
-      const double c = std::cos(v), s = std::sin(v);
+      double s, c;
+      FastSinCos(v, &s, &c);
       for (int r = 0; r < 3; ++r) {
         const double x = R[3 * r], y = R[3 * r + 1];
         R[3 * r] = c * x + s * y;

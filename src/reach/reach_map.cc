@@ -223,6 +223,7 @@ ReachMap ReachMap::Build(const ReachGrid& grid, ReachMapInfo info,
     if (!lp) {
       lp = std::make_unique<Local>();
       lp->sampler = sampler_factory();
+      lp->table.Reserve(std::min<uint64_t>(total, uint64_t{1} << 20));
     }
     Local& local = *lp;
     Pose X_AB = Pose::Identity();

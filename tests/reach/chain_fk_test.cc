@@ -18,6 +18,18 @@ constexpr double kTol = 1e-12;
 
 double PoseDiff(const Pose& a, const Pose& b) { return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff(); }
 
+TEST(ChainFk, FastSinCosMatchesLibm) {
+  Rng rng(2);
+  double worst = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    const double v = i < 1000 ? (i - 500) * M_PI / 4 : rng.Uniform(-40.0, 40.0);
+    double s, c;
+    kernels::FastSinCos(v, &s, &c);
+    worst = std::max({worst, std::abs(s - std::sin(v)), std::abs(c - std::cos(v))});
+  }
+  EXPECT_LT(worst, 1e-15);
+}
+
 TEST(ChainFk, FastMatchesReferenceOnRandomChains) {
   Rng rng(21);
   for (int trial = 0; trial < 50; ++trial) {
