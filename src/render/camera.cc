@@ -80,9 +80,34 @@ Camera Camera::Fit(const Eigen::AlignedBox3d& bounds_W, const Vec3& view_dir_W, 
   return cam;
 }
 
+Camera Camera::FitOrthographic(const Eigen::AlignedBox3d& bounds_W, const Vec3& view_dir_W, const Vec3& up_W,
+                               int width, int height, double margin) {
+  Camera cam = Fit(bounds_W, view_dir_W, up_W, width, height, 0.6, margin);  // validates the input
+  const Mat3& R_WV = cam.X_WV.linear();
+  const Vec3 c = bounds_W.center();
+  double half_x = 0.0, half_y = 0.0, half_z = 0.0;
+  for (int i = 0; i < 8; ++i) {
+    const Vec3 v = R_WV.transpose() * (bounds_W.corner(static_cast<Eigen::AlignedBox3d::CornerType>(i)) - c);
+    half_x = std::max(half_x, std::abs(v.x()));
+    half_y = std::max(half_y, std::abs(v.y()));
+    half_z = std::max(half_z, std::abs(v.z()));
+  }
+  const double scale = 1.0 - margin;
+  cam.ortho_height = std::max({2.0 * half_y / scale, 2.0 * half_x * height / (width * scale), 1e-9});
+  cam.X_WV.translation() = c - (half_z + 0.05 * cam.ortho_height + 1e-6) * R_WV.col(2);
+  return cam;
+}
+
 double Camera::FocalPixels() const { return 0.5 * height / std::tan(0.5 * fov_y); }
 
+Vec3 Camera::RayOrigin(double px, double py) const {
+  if (!Orthographic()) return X_WV.translation();
+  const double m_per_px = ortho_height / height;
+  return X_WV * Vec3((px - 0.5 * width) * m_per_px, (py - 0.5 * height) * m_per_px, 0.0);
+}
+
 Vec3 Camera::RayDirection(double px, double py) const {
+  if (Orthographic()) return X_WV.linear().col(2);
   const double f = FocalPixels();
   const Vec3 d_V((px - 0.5 * width) / f, (py - 0.5 * height) / f, 1.0);
   return (X_WV.linear() * d_V).normalized();
@@ -91,6 +116,11 @@ Vec3 Camera::RayDirection(double px, double py) const {
 bool Camera::Project(const Vec3& p_W, Eigen::Vector2d* pixel) const {
   const Vec3 p_V = X_WV.inverse() * p_W;
   if (!(p_V.z() > 0.0)) return false;
+  if (Orthographic()) {
+    const double px_per_m = height / ortho_height;
+    *pixel = Eigen::Vector2d(0.5 * width + px_per_m * p_V.x(), 0.5 * height + px_per_m * p_V.y());
+    return true;
+  }
   const double f = FocalPixels();
   *pixel = Eigen::Vector2d(0.5 * width + f * p_V.x() / p_V.z(), 0.5 * height + f * p_V.y() / p_V.z());
   return true;

@@ -200,7 +200,7 @@ class Tracer {
   }
 
   Sample Trace(double px, double py) const {
-    const Vec3 org = cam_.Eye();
+    const Vec3 org = cam_.RayOrigin(px, py);
     const Vec3 dir = cam_.RayDirection(px, py);
     Sample out;
     out.key = kMiss;

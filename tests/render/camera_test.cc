@@ -55,6 +55,24 @@ TEST(Camera, FitKeepsEveryCornerInsideTightly) {
   }
 }
 
+TEST(Camera, OrthographicFitAndProjection) {
+  const Eigen::AlignedBox3d box(Vec3(-0.2, 0.1, 0.0), Vec3(0.6, 0.3, 0.9));
+  const Camera cam = Camera::FitOrthographic(box, Vec3(0, 0, -1), Vec3(0, 1, 0), 400, 300, 0.1);
+  ASSERT_TRUE(cam.Orthographic());
+  double worst = 0.0;
+  for (int i = 0; i < 8; ++i) {
+    Eigen::Vector2d px;
+    const Vec3 q = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(i));
+    ASSERT_TRUE(cam.Project(q, &px));
+    worst = std::max({worst, std::abs(px.x() - 200.0) / 200.0, std::abs(px.y() - 150.0) / 150.0});
+    // The ray through the projection passes through the point.
+    const Vec3 o = cam.RayOrigin(px.x(), px.y()), d = cam.RayDirection(px.x(), px.y());
+    EXPECT_NEAR(((q - o) - (q - o).dot(d) * d).norm(), 0.0, 1e-12);
+    EXPECT_GT((q - o).dot(d), 0.0);
+  }
+  EXPECT_NEAR(worst, 0.9, 1e-9);
+}
+
 TEST(Camera, BadInputIsAnError) {
   EXPECT_THROW(Camera::LookAt(Vec3(1, 1, 1), Vec3(1, 1, 1), Vec3(0, 0, 1), 0.5, 10, 10), Error);
   EXPECT_THROW(Camera::LookAt(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 4.0, 10, 10), Error);

@@ -92,6 +92,28 @@ TEST(RenderScene, BoxCoversItsProjectedRectangle) {
   EXPECT_NEAR(count, expected.volume(), expected.sizes().sum() + 4);  // within a pixel ring
 }
 
+TEST(RenderScene, OrthographicTopViewShowsTheBoxFootprint) {
+  // Seen straight down, an orthographic camera maps the box's xy footprint to an exact rectangle.
+  Scene scene;
+  const Vec3 h(0.3, 0.2, 0.1);
+  scene.AddMesh(testing::MakeBox(h), Pose::Identity(), Vec3(0.2, 0.5, 0.9));
+  const Eigen::AlignedBox3d view(Vec3(-0.5, -0.5, -0.1), Vec3(0.5, 0.5, 0.1));
+  const Camera cam = Camera::FitOrthographic(view, Vec3(0, 0, -1), Vec3(0, 1, 0), 100, 100, 0.0);
+  ASSERT_NEAR(cam.ortho_height, 1.0, 1e-12);  // 100 pixels per metre
+  RenderOptions opt;
+  opt.supersample = 1;
+  const Image im = RenderScene(scene, cam, opt);
+  int count = 0;
+  for (int y = 0; y < im.height; ++y) {
+    for (int x = 0; x < im.width; ++x) {
+      const bool inside = std::abs(x + 0.5 - 50) < 30 && std::abs(y + 0.5 - 50) < 20;
+      EXPECT_EQ(!IsBackground(im, x, y), inside) << x << ", " << y;
+      count += !IsBackground(im, x, y);
+    }
+  }
+  EXPECT_EQ(count, 60 * 40);
+}
+
 Scene BusyScene() {
   Scene scene;
   scene.AddMesh(testing::MakeTorus(0.3, 0.1, 48, 24), Pose::Identity(), Vec3(0.7, 0.7, 0.7), 0.5);
