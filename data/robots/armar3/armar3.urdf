@@ -29,16 +29,16 @@
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.07"/></geometry></collision>
   </link>
   <link name="Upperarm_L">
-    <visual><origin xyz="-0.0401 0.01 -0.1497" rpy="-2.880423885 -0.06670117198 1.570796327"/><geometry><cylinder radius="0.05" length="0.3106000644"/></geometry></visual>
-    <collision><origin xyz="-0.0401 0.01 -0.1497" rpy="-2.880423885 -0.06670117198 1.570796327"/><geometry><cylinder radius="0.05" length="0.3106000644"/></geometry></collision>
+    <visual><origin xyz="-0.0401 0.01 -0.1497" rpy="-2.88042388452142 -0.0667011719772119 1.5707963267949"/><geometry><cylinder radius="0.05" length="0.31060006439149374"/></geometry></visual>
+    <collision><origin xyz="-0.0401 0.01 -0.1497" rpy="-2.88042388452142 -0.0667011719772119 1.5707963267949"/><geometry><cylinder radius="0.05" length="0.31060006439149374"/></geometry></collision>
   </link>
   <link name="Elbow_L">
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
   </link>
   <link name="Underarm_L">
-    <visual><origin xyz="0 0.12 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.045" length="0.24"/></geometry></visual>
-    <collision><origin xyz="0 0.12 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.045" length="0.24"/></geometry></collision>
+    <visual><origin xyz="0 0.12 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.045" length="0.24000000000000002"/></geometry></visual>
+    <collision><origin xyz="0 0.12 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.045" length="0.24000000000000002"/></geometry></collision>
   </link>
   <link name="Wrist_1_L">
   </link>
@@ -55,16 +55,16 @@
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.07"/></geometry></collision>
   </link>
   <link name="Upperarm_R">
-    <visual><origin xyz="0.0401 0.01 -0.1497" rpy="2.880423885 -0.06670117198 1.570796327"/><geometry><cylinder radius="0.05" length="0.3106000644"/></geometry></visual>
-    <collision><origin xyz="0.0401 0.01 -0.1497" rpy="2.880423885 -0.06670117198 1.570796327"/><geometry><cylinder radius="0.05" length="0.3106000644"/></geometry></collision>
+    <visual><origin xyz="0.0401 0.01 -0.1497" rpy="2.88042388452142 -0.0667011719772119 1.5707963267949"/><geometry><cylinder radius="0.05" length="0.31060006439149374"/></geometry></visual>
+    <collision><origin xyz="0.0401 0.01 -0.1497" rpy="2.88042388452142 -0.0667011719772119 1.5707963267949"/><geometry><cylinder radius="0.05" length="0.31060006439149374"/></geometry></collision>
   </link>
   <link name="Elbow_R">
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
   </link>
   <link name="Underarm_R">
-    <visual><origin xyz="0 0.12 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.045" length="0.24"/></geometry></visual>
-    <collision><origin xyz="0 0.12 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.045" length="0.24"/></geometry></collision>
+    <visual><origin xyz="0 0.12 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.045" length="0.24000000000000002"/></geometry></visual>
+    <collision><origin xyz="0 0.12 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.045" length="0.24000000000000002"/></geometry></collision>
   </link>
   <link name="Wrist_1_R">
   </link>
@@ -83,72 +83,72 @@
   <link name="TCP_L_Power">
   </link>
   <link name="Hand_Palm_1_L">
-    <visual><origin xyz="0.0245 0.017 0.0025" rpy="1.570796327 1.308996939 3.141592654"/><geometry><box size="0.03 0.09 0.1"/></geometry></visual>
-    <collision><origin xyz="0.0245 0.017 0.0025" rpy="1.570796327 1.308996939 3.141592654"/><geometry><box size="0.03 0.09 0.1"/></geometry></collision>
+    <visual><origin xyz="0.0245 0.017 0.00250000000000017" rpy="1.5707963267949 1.30899693899575 3.14159265358979"/><geometry><box size="0.03 0.09 0.1"/></geometry></visual>
+    <collision><origin xyz="0.0245 0.017 0.00250000000000017" rpy="1.5707963267949 1.30899693899575 3.14159265358979"/><geometry><box size="0.03 0.09 0.1"/></geometry></collision>
   </link>
   <link name="Hand_Palm_2_L">
   </link>
   <link name="Pinky_L">
   </link>
   <link name="Pinky_L_J0">
-    <visual><origin xyz="0 0.02015 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0403"/></geometry></visual>
-    <collision><origin xyz="0 0.02015 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0403"/></geometry></collision>
+    <visual><origin xyz="0 0.0201500000000001 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04030000000000006"/></geometry></visual>
+    <collision><origin xyz="0 0.0201500000000001 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04030000000000006"/></geometry></collision>
   </link>
   <link name="Pinky_L_J1">
-    <visual><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></visual>
-    <collision><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></collision>
+    <visual><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></visual>
+    <collision><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></collision>
     <visual><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></visual>
     <collision><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></collision>
   </link>
   <link name="Ring_L">
   </link>
   <link name="Ring_L_J0">
-    <visual><origin xyz="0 0.02015 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0403"/></geometry></visual>
-    <collision><origin xyz="0 0.02015 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0403"/></geometry></collision>
+    <visual><origin xyz="0 0.0201500000000001 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04030000000000006"/></geometry></visual>
+    <collision><origin xyz="0 0.0201500000000001 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04030000000000006"/></geometry></collision>
   </link>
   <link name="Ring_L_J1">
-    <visual><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></visual>
-    <collision><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></collision>
+    <visual><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></visual>
+    <collision><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></collision>
     <visual><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></visual>
     <collision><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></collision>
   </link>
   <link name="Middle_L">
   </link>
   <link name="Middle_L_J0">
-    <visual><origin xyz="0 0.02015 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0403"/></geometry></visual>
-    <collision><origin xyz="0 0.02015 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0403"/></geometry></collision>
+    <visual><origin xyz="0 0.0201500000000001 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04030000000000006"/></geometry></visual>
+    <collision><origin xyz="0 0.0201500000000001 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04030000000000006"/></geometry></collision>
   </link>
   <link name="Middle_L_J1">
-    <visual><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></visual>
-    <collision><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></collision>
+    <visual><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></visual>
+    <collision><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></collision>
     <visual><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></visual>
     <collision><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></collision>
   </link>
   <link name="Index_L">
   </link>
   <link name="Index_L_J0">
-    <visual><origin xyz="0 0.0201 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0402"/></geometry></visual>
-    <collision><origin xyz="0 0.0201 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0402"/></geometry></collision>
+    <visual><origin xyz="0 0.0201 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04019999999999996"/></geometry></visual>
+    <collision><origin xyz="0 0.0201 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04019999999999996"/></geometry></collision>
   </link>
   <link name="Index_L_J1">
-    <visual><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></visual>
-    <collision><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></collision>
+    <visual><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></visual>
+    <collision><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></collision>
     <visual><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></visual>
     <collision><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></collision>
   </link>
   <link name="Thumb_L">
-    <visual><origin xyz="-0.004156998761 0 -0.01551413058" rpy="-0.2617993878 0 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0141228197"/></geometry></visual>
-    <collision><origin xyz="-0.004156998761 0 -0.01551413058" rpy="-0.2617993878 0 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0141228197"/></geometry></collision>
+    <visual><origin xyz="-0.00415699876075398 0 -0.0155141305821347" rpy="-0.261799387799148 0 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.014122819702911486"/></geometry></visual>
+    <collision><origin xyz="-0.00415699876075398 0 -0.0155141305821347" rpy="-0.261799387799148 0 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.014122819702911486"/></geometry></collision>
   </link>
   <link name="Thumb_L_J0">
-    <visual><origin xyz="0.0052 0 0.01945" rpy="-0.2612422893 0 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04026623896"/></geometry></visual>
-    <collision><origin xyz="0.0052 0 0.01945" rpy="-0.2612422893 0 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04026623896"/></geometry></collision>
+    <visual><origin xyz="0.00520000000000004 0 0.01945" rpy="-0.261242289276384 0 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04026623896020083"/></geometry></visual>
+    <collision><origin xyz="0.00520000000000004 0 0.01945" rpy="-0.261242289276384 0 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04026623896020083"/></geometry></collision>
   </link>
   <link name="Thumb_L_J1">
-    <visual><origin xyz="0.005165617782 0 0.01932139728" rpy="-0.2612422893 0 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></visual>
-    <collision><origin xyz="0.005165617782 0 0.01932139728" rpy="-0.2612422893 0 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></collision>
-    <visual><origin xyz="0.01033123556 0 0.03864279456" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></visual>
-    <collision><origin xyz="0.01033123556 0 0.03864279456" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></collision>
+    <visual><origin xyz="0.005165617782321 0 0.0193213972819506" rpy="-0.261242289276384 0 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.03999999999999993"/></geometry></visual>
+    <collision><origin xyz="0.005165617782321 0 0.0193213972819506" rpy="-0.261242289276384 0 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.03999999999999993"/></geometry></collision>
+    <visual><origin xyz="0.010331235564642 0 0.0386427945639012" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></visual>
+    <collision><origin xyz="0.010331235564642 0 0.0386427945639012" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></collision>
   </link>
   <link name="Hand_R_Base">
   </link>
@@ -161,78 +161,78 @@
   <link name="TCP_R_Power">
   </link>
   <link name="Hand_Palm_1_R">
-    <visual><origin xyz="-0.0245 0.017 0.0025" rpy="-1.570796327 1.308996939 0"/><geometry><box size="0.03 0.09 0.1"/></geometry></visual>
-    <collision><origin xyz="-0.0245 0.017 0.0025" rpy="-1.570796327 1.308996939 0"/><geometry><box size="0.03 0.09 0.1"/></geometry></collision>
+    <visual><origin xyz="-0.0245 0.017 0.00250000000000017" rpy="-1.5707963267949 1.30899693899575 0"/><geometry><box size="0.03 0.09 0.1"/></geometry></visual>
+    <collision><origin xyz="-0.0245 0.017 0.00250000000000017" rpy="-1.5707963267949 1.30899693899575 0"/><geometry><box size="0.03 0.09 0.1"/></geometry></collision>
   </link>
   <link name="Hand_Palm_2_R">
   </link>
   <link name="Pinky_R">
   </link>
   <link name="Pinky_R_J0">
-    <visual><origin xyz="0 0.02015 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0403"/></geometry></visual>
-    <collision><origin xyz="0 0.02015 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0403"/></geometry></collision>
+    <visual><origin xyz="0 0.0201500000000001 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04030000000000006"/></geometry></visual>
+    <collision><origin xyz="0 0.0201500000000001 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04030000000000006"/></geometry></collision>
   </link>
   <link name="Pinky_R_J1">
-    <visual><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></visual>
-    <collision><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></collision>
+    <visual><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></visual>
+    <collision><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></collision>
     <visual><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></visual>
     <collision><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></collision>
   </link>
   <link name="Ring_R">
   </link>
   <link name="Ring_R_J0">
-    <visual><origin xyz="0 0.02015 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0403"/></geometry></visual>
-    <collision><origin xyz="0 0.02015 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0403"/></geometry></collision>
+    <visual><origin xyz="0 0.0201500000000001 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04030000000000006"/></geometry></visual>
+    <collision><origin xyz="0 0.0201500000000001 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04030000000000006"/></geometry></collision>
   </link>
   <link name="Ring_R_J1">
-    <visual><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></visual>
-    <collision><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></collision>
+    <visual><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></visual>
+    <collision><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></collision>
     <visual><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></visual>
     <collision><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></collision>
   </link>
   <link name="Middle_R">
   </link>
   <link name="Middle_R_J0">
-    <visual><origin xyz="0 0.02015 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0403"/></geometry></visual>
-    <collision><origin xyz="0 0.02015 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0403"/></geometry></collision>
+    <visual><origin xyz="0 0.0201500000000001 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04030000000000006"/></geometry></visual>
+    <collision><origin xyz="0 0.0201500000000001 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04030000000000006"/></geometry></collision>
   </link>
   <link name="Middle_R_J1">
-    <visual><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></visual>
-    <collision><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></collision>
+    <visual><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></visual>
+    <collision><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></collision>
     <visual><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></visual>
     <collision><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></collision>
   </link>
   <link name="Index_R">
   </link>
   <link name="Index_R_J0">
-    <visual><origin xyz="0 0.0201 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0402"/></geometry></visual>
-    <collision><origin xyz="0 0.0201 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0402"/></geometry></collision>
+    <visual><origin xyz="0 0.0201 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04019999999999996"/></geometry></visual>
+    <collision><origin xyz="0 0.0201 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04019999999999996"/></geometry></collision>
   </link>
   <link name="Index_R_J1">
-    <visual><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></visual>
-    <collision><origin xyz="0 0.02 0" rpy="0 -1.570796327 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></collision>
+    <visual><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></visual>
+    <collision><origin xyz="0 0.02 0" rpy="0 -1.5707963267949 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.040000000000000036"/></geometry></collision>
     <visual><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></visual>
     <collision><origin xyz="0 0.04 0" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></collision>
   </link>
   <link name="Thumb_R">
-    <visual><origin xyz="0.004156998761 0 -0.01551413058" rpy="0.2617993878 0 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0141228197"/></geometry></visual>
-    <collision><origin xyz="0.004156998761 0 -0.01551413058" rpy="0.2617993878 0 -1.570796327"/><geometry><cylinder radius="0.009" length="0.0141228197"/></geometry></collision>
+    <visual><origin xyz="0.00415699876075398 0 -0.0155141305821347" rpy="0.261799387799148 0 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.014122819702911486"/></geometry></visual>
+    <collision><origin xyz="0.00415699876075398 0 -0.0155141305821347" rpy="0.261799387799148 0 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.014122819702911486"/></geometry></collision>
   </link>
   <link name="Thumb_R_J0">
-    <visual><origin xyz="-0.0052 0 0.01945" rpy="0.2612422893 0 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04026623896"/></geometry></visual>
-    <collision><origin xyz="-0.0052 0 0.01945" rpy="0.2612422893 0 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04026623896"/></geometry></collision>
+    <visual><origin xyz="-0.00520000000000004 0 0.01945" rpy="0.261242289276384 0 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04026623896020083"/></geometry></visual>
+    <collision><origin xyz="-0.00520000000000004 0 0.01945" rpy="0.261242289276384 0 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.04026623896020083"/></geometry></collision>
   </link>
   <link name="Thumb_R_J1">
-    <visual><origin xyz="-0.005165617782 0 0.01932139728" rpy="0.2612422893 0 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></visual>
-    <collision><origin xyz="-0.005165617782 0 0.01932139728" rpy="0.2612422893 0 -1.570796327"/><geometry><cylinder radius="0.009" length="0.04"/></geometry></collision>
-    <visual><origin xyz="-0.01033123556 0 0.03864279456" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></visual>
-    <collision><origin xyz="-0.01033123556 0 0.03864279456" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></collision>
+    <visual><origin xyz="-0.005165617782321 0 0.0193213972819506" rpy="0.261242289276384 0 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.03999999999999993"/></geometry></visual>
+    <collision><origin xyz="-0.005165617782321 0 0.0193213972819506" rpy="0.261242289276384 0 -1.5707963267949"/><geometry><cylinder radius="0.009" length="0.03999999999999993"/></geometry></collision>
+    <visual><origin xyz="-0.010331235564642 0 0.0386427945639012" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></visual>
+    <collision><origin xyz="-0.010331235564642 0 0.0386427945639012" rpy="0 0 0"/><geometry><sphere radius="0.009"/></geometry></collision>
   </link>
   <joint name="Yaw_Platform" type="revolute">
     <parent link="Armar3_Base"/><child link="Yaw_Platform"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-6.283185307" upper="6.283185307" effort="100" velocity="1"/>
+    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="100" velocity="1"/>
   </joint>
   <joint name="Platform" type="fixed">
     <parent link="Yaw_Platform"/><child link="Platform"/>
@@ -242,19 +242,19 @@
     <parent link="Platform"/><child link="Hip_Pitch"/>
     <origin xyz="0 0.158 0.89" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.7853981634" upper="0.7853981634" effort="100" velocity="1"/>
+    <limit lower="-0.7853981633974483" upper="0.7853981633974483" effort="100" velocity="1"/>
   </joint>
   <joint name="Hip_Roll" type="revolute">
     <parent link="Hip_Pitch"/><child link="Hip_Roll"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.7853981634" upper="0.7853981634" effort="100" velocity="1"/>
+    <limit lower="-0.7853981633974483" upper="0.7853981633974483" effort="100" velocity="1"/>
   </joint>
   <joint name="Hip_Yaw" type="revolute">
     <parent link="Hip_Roll"/><child link="Hip_Yaw"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.7853981634" upper="0.7853981634" effort="100" velocity="1"/>
+    <limit lower="-0.7853981633974483" upper="0.7853981633974483" effort="100" velocity="1"/>
   </joint>
   <joint name="Center_of_Arms" type="fixed">
     <parent link="Hip_Yaw"/><child link="Center_of_Arms"/>
@@ -268,43 +268,43 @@
     <parent link="Left_Arm_Base"/><child link="Shoulder_1_L"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-1.865931503" upper="1.396263402" effort="100" velocity="1"/>
+    <limit lower="-1.8659315033071378" upper="1.3962634015954636" effort="100" velocity="1"/>
   </joint>
   <joint name="Shoulder_2_L" type="revolute">
     <parent link="Shoulder_1_L"/><child link="Shoulder_2_L"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-1.651430538" upper="0.2417281014" effort="100" velocity="1"/>
+    <limit lower="-1.6514305382370347" upper="0.24172810140121465" effort="100" velocity="1"/>
   </joint>
   <joint name="Upperarm_L" type="revolute">
     <parent link="Shoulder_2_L"/><child link="Upperarm_L"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0.258969314 0 0.9658855493"/>
-    <limit lower="-1.215621824" upper="1.889318915" effort="100" velocity="1"/>
+    <axis xyz="0.258969313954337 0 0.965885549343202"/>
+    <limit lower="-1.2156218240140506" upper="1.8893189152838616" effort="100" velocity="1"/>
   </joint>
   <joint name="Elbow_L" type="revolute">
     <parent link="Upperarm_L"/><child link="Elbow_L"/>
     <origin xyz="-0.0802 0.02 -0.2994" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 -0.258969314"/>
-    <limit lower="-2.146056848" upper="0.9599310886" effort="100" velocity="1"/>
+    <axis xyz="0.965885549343202 0 -0.258969313954337"/>
+    <limit lower="-2.1460568482522273" upper="0.9599310885968813" effort="100" velocity="1"/>
   </joint>
   <joint name="Underarm_L" type="revolute">
     <parent link="Elbow_L"/><child link="Underarm_L"/>
-    <origin xyz="-0.0073 0 0.0019" rpy="0 0 0"/>
+    <origin xyz="-0.00730000000000003 0 0.00190000000000001" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-1.889318915" upper="1.215621824" effort="100" velocity="1"/>
+    <limit lower="-1.8893189152838616" upper="1.2156218240140506" effort="100" velocity="1"/>
   </joint>
   <joint name="Wrist_1_L" type="revolute">
     <parent link="Underarm_L"/><child link="Wrist_1_L"/>
     <origin xyz="0 0.24 0" rpy="0 0 0"/>
-    <axis xyz="-0.258969314 0 -0.9658855493"/>
-    <limit lower="-0.5124286684" upper="0.4207988827" effort="100" velocity="1"/>
+    <axis xyz="-0.258969313954337 0 -0.965885549343202"/>
+    <limit lower="-0.5124286683855351" upper="0.4207988826558328" effort="100" velocity="1"/>
   </joint>
   <joint name="Wrist_2_L" type="revolute">
     <parent link="Wrist_1_L"/><child link="Wrist_2_L"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="-0.9658855493 0 0.258969314"/>
-    <limit lower="-0.6702064328" upper="0.7735299245" effort="100" velocity="1"/>
+    <axis xyz="-0.965885549343202 0 0.258969313954337"/>
+    <limit lower="-0.6702064327658225" upper="0.7735299244838869" effort="100" velocity="1"/>
   </joint>
   <joint name="EndArmL" type="fixed">
     <parent link="Wrist_2_L"/><child link="EndArmL"/>
@@ -318,43 +318,43 @@
     <parent link="Right_Arm_Base"/><child link="Shoulder_1_R"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-1.866455102" upper="1.396263402" effort="100" velocity="1"/>
+    <limit lower="-1.866455102082736" upper="1.3962634015954636" effort="100" velocity="1"/>
   </joint>
   <joint name="Shoulder_2_R" type="revolute">
     <parent link="Shoulder_1_R"/><child link="Shoulder_2_R"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.2417281014" upper="1.651430538" effort="100" velocity="1"/>
+    <limit lower="-0.24172810140121465" upper="1.6514305382370347" effort="100" velocity="1"/>
   </joint>
   <joint name="Upperarm_R" type="revolute">
     <parent link="Shoulder_2_R"/><child link="Upperarm_R"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="-0.258969314 0 0.9658855493"/>
-    <limit lower="-1.886875454" upper="1.290496449" effort="100" velocity="1"/>
+    <axis xyz="-0.258969313954337 0 0.965885549343202"/>
+    <limit lower="-1.8868754543310697" upper="1.2904964489246071" effort="100" velocity="1"/>
   </joint>
   <joint name="Elbow_R" type="revolute">
     <parent link="Upperarm_R"/><child link="Elbow_R"/>
     <origin xyz="0.0802 0.02 -0.2994" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 0.258969314"/>
-    <limit lower="-1.999798257" upper="0.9599310886" effort="100" velocity="1"/>
+    <axis xyz="0.965885549343202 0 0.258969313954337"/>
+    <limit lower="-1.9997982569351027" upper="0.9599310885968813" effort="100" velocity="1"/>
   </joint>
   <joint name="Underarm_R" type="revolute">
     <parent link="Elbow_R"/><child link="Underarm_R"/>
-    <origin xyz="0.0073 0 0.0019" rpy="0 0 0"/>
+    <origin xyz="0.00730000000000003 0 0.00190000000000001" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-1.215621824" upper="1.889318915" effort="100" velocity="1"/>
+    <limit lower="-1.2156218240140506" upper="1.8893189152838616" effort="100" velocity="1"/>
   </joint>
   <joint name="Wrist_1_R" type="revolute">
     <parent link="Underarm_R"/><child link="Wrist_1_R"/>
     <origin xyz="0 0.24 0" rpy="0 0 0"/>
-    <axis xyz="0.258969314 0 -0.9658855493"/>
-    <limit lower="-0.5092870757" upper="0.5215043805" effort="100" velocity="1"/>
+    <axis xyz="0.258969313954337 0 -0.965885549343202"/>
+    <limit lower="-0.5092870757319453" upper="0.5215043804959056" effort="100" velocity="1"/>
   </joint>
   <joint name="Wrist_2_R" type="revolute">
     <parent link="Wrist_1_R"/><child link="Wrist_2_R"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="-0.9658855493 0 -0.258969314"/>
-    <limit lower="-0.5393067389" upper="0.8878489905" effort="100" velocity="1"/>
+    <axis xyz="-0.965885549343202 0 -0.258969313954337"/>
+    <limit lower="-0.5393067388662478" upper="0.8878489904895154" effort="100" velocity="1"/>
   </joint>
   <joint name="EndArmR" type="fixed">
     <parent link="Wrist_2_R"/><child link="EndArmR"/>
@@ -366,19 +366,19 @@
   </joint>
   <joint name="TCP_L" type="fixed">
     <parent link="Hand_L_Base"/><child link="TCP_L"/>
-    <origin xyz="0 0.13 0" rpy="1.570796327 1.308996939 3.141592654"/>
+    <origin xyz="0 0.13 0" rpy="1.5707963267949 1.30899693899575 3.14159265358979"/>
   </joint>
   <joint name="GCP_L" type="fixed">
     <parent link="Hand_L_Base"/><child link="GCP_L"/>
-    <origin xyz="0.0297 0.09 0.0335" rpy="0.3622181452 0.7518794143 1.82405789"/>
+    <origin xyz="0.0297 0.09 0.0335000000000001" rpy="0.362218145211658 0.751879414294985 1.82405789025363"/>
   </joint>
   <joint name="TCP_L_Precision" type="fixed">
     <parent link="Hand_L_Base"/><child link="TCP_L_Precision"/>
-    <origin xyz="0.0218 0.144 0.0811" rpy="0.3622181452 0.7518794143 1.82405789"/>
+    <origin xyz="0.0218 0.144 0.0811000000000002" rpy="0.362218145211658 0.751879414294985 1.82405789025363"/>
   </joint>
   <joint name="TCP_L_Power" type="fixed">
     <parent link="Hand_L_Base"/><child link="TCP_L_Power"/>
-    <origin xyz="0.0284 0.115 0.0442" rpy="0.3622181452 0.7518794143 1.82405789"/>
+    <origin xyz="0.0284 0.115 0.0442" rpy="0.362218145211658 0.751879414294985 1.82405789025363"/>
   </joint>
   <joint name="Hand_Palm_1_L" type="fixed">
     <parent link="Hand_L_Base"/><child link="Hand_Palm_1_L"/>
@@ -390,51 +390,51 @@
   </joint>
   <joint name="Pinky_L" type="fixed">
     <parent link="Hand_Palm_2_L"/><child link="Pinky_L"/>
-    <origin xyz="0.0705 0.0404 -0.0189" rpy="0 0 0"/>
+    <origin xyz="0.0705 0.0404 -0.0188999999999999" rpy="0 0 0"/>
   </joint>
   <joint name="Pinky_L_J0" type="revolute">
     <parent link="Pinky_L"/><child link="Pinky_L_J0"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 -0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <axis xyz="0.965885549343202 0 -0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Pinky_L_J1" type="revolute">
     <parent link="Pinky_L_J0"/><child link="Pinky_L_J1"/>
-    <origin xyz="0 0.0403 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 -0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <origin xyz="0 0.0403000000000001 0" rpy="0 0 0"/>
+    <axis xyz="0.965885549343202 0 -0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Ring_L" type="fixed">
     <parent link="Hand_Palm_2_L"/><child link="Ring_L"/>
-    <origin xyz="0.0493 0.0404 -0.0132" rpy="0 0 0"/>
+    <origin xyz="0.0493 0.0404 -0.0131999999999999" rpy="0 0 0"/>
   </joint>
   <joint name="Ring_L_J0" type="revolute">
     <parent link="Ring_L"/><child link="Ring_L_J0"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 -0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <axis xyz="0.965885549343202 0 -0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Ring_L_J1" type="revolute">
     <parent link="Ring_L_J0"/><child link="Ring_L_J1"/>
-    <origin xyz="0 0.0403 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 -0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <origin xyz="0 0.0403000000000001 0" rpy="0 0 0"/>
+    <axis xyz="0.965885549343202 0 -0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Middle_L" type="fixed">
     <parent link="Hand_Palm_2_L"/><child link="Middle_L"/>
-    <origin xyz="0.0261 0.0404 -0.007" rpy="0 0 0"/>
+    <origin xyz="0.0261 0.0404 -0.0069999999999999" rpy="0 0 0"/>
   </joint>
   <joint name="Middle_L_J0" type="revolute">
     <parent link="Middle_L"/><child link="Middle_L_J0"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 -0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <axis xyz="0.965885549343202 0 -0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Middle_L_J1" type="revolute">
     <parent link="Middle_L_J0"/><child link="Middle_L_J1"/>
-    <origin xyz="0 0.0403 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 -0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <origin xyz="0 0.0403000000000001 0" rpy="0 0 0"/>
+    <axis xyz="0.965885549343202 0 -0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Index_L" type="fixed">
     <parent link="Hand_Palm_2_L"/><child link="Index_L"/>
@@ -443,30 +443,30 @@
   <joint name="Index_L_J0" type="revolute">
     <parent link="Index_L"/><child link="Index_L_J0"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 -0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <axis xyz="0.965885549343202 0 -0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Index_L_J1" type="revolute">
     <parent link="Index_L_J0"/><child link="Index_L_J1"/>
     <origin xyz="0 0.0402 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 -0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <axis xyz="0.965885549343202 0 -0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Thumb_L" type="fixed">
     <parent link="Hand_Palm_1_L"/><child link="Thumb_L"/>
-    <origin xyz="0.0127 0.0292 0.0472" rpy="0 0 0"/>
+    <origin xyz="0.0127 0.0292 0.0472000000000001" rpy="0 0 0"/>
   </joint>
   <joint name="Thumb_L_J0" type="revolute">
     <parent link="Thumb_L"/><child link="Thumb_L_J0"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="-0.9658855493 0 0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <axis xyz="-0.965885549343202 0 0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Thumb_L_J1" type="revolute">
     <parent link="Thumb_L_J0"/><child link="Thumb_L_J1"/>
-    <origin xyz="0.0104 0 0.0389" rpy="0 0 0"/>
-    <axis xyz="-0.9658855493 0 0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <origin xyz="0.0104 0 0.0388999999999999" rpy="0 0 0"/>
+    <axis xyz="-0.965885549343202 0 0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Hand_R_Base" type="fixed">
     <parent link="EndArmR"/><child link="Hand_R_Base"/>
@@ -474,19 +474,19 @@
   </joint>
   <joint name="TCP_R" type="fixed">
     <parent link="Hand_R_Base"/><child link="TCP_R"/>
-    <origin xyz="0 0.13 0" rpy="-1.570796327 1.308996939 0"/>
+    <origin xyz="0 0.13 0" rpy="-1.5707963267949 1.30899693899575 0"/>
   </joint>
   <joint name="GCP_R" type="fixed">
     <parent link="Hand_R_Base"/><child link="GCP_R"/>
-    <origin xyz="-0.0297 0.09 0.0335" rpy="-0.3622181452 0.7518794143 1.317534763"/>
+    <origin xyz="-0.0297 0.09 0.0335000000000001" rpy="-0.362218145211658 0.751879414294985 1.31753476333617"/>
   </joint>
   <joint name="TCP_R_Precision" type="fixed">
     <parent link="Hand_R_Base"/><child link="TCP_R_Precision"/>
-    <origin xyz="-0.0218 0.144 0.0811" rpy="-0.3622181452 0.7518794143 1.317534763"/>
+    <origin xyz="-0.0218 0.144 0.0811000000000002" rpy="-0.362218145211658 0.751879414294985 1.31753476333617"/>
   </joint>
   <joint name="TCP_R_Power" type="fixed">
     <parent link="Hand_R_Base"/><child link="TCP_R_Power"/>
-    <origin xyz="-0.0284 0.115 0.0442" rpy="-0.3622181452 0.7518794143 1.317534763"/>
+    <origin xyz="-0.0284 0.115 0.0442" rpy="-0.362218145211658 0.751879414294985 1.31753476333617"/>
   </joint>
   <joint name="Hand_Palm_1_R" type="fixed">
     <parent link="Hand_R_Base"/><child link="Hand_Palm_1_R"/>
@@ -498,51 +498,51 @@
   </joint>
   <joint name="Pinky_R" type="fixed">
     <parent link="Hand_Palm_2_R"/><child link="Pinky_R"/>
-    <origin xyz="-0.0705 0.0404 -0.0189" rpy="0 0 0"/>
+    <origin xyz="-0.0705 0.0404 -0.0188999999999999" rpy="0 0 0"/>
   </joint>
   <joint name="Pinky_R_J0" type="revolute">
     <parent link="Pinky_R"/><child link="Pinky_R_J0"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <axis xyz="0.965885549343202 0 0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Pinky_R_J1" type="revolute">
     <parent link="Pinky_R_J0"/><child link="Pinky_R_J1"/>
-    <origin xyz="0 0.0403 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <origin xyz="0 0.0403000000000001 0" rpy="0 0 0"/>
+    <axis xyz="0.965885549343202 0 0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Ring_R" type="fixed">
     <parent link="Hand_Palm_2_R"/><child link="Ring_R"/>
-    <origin xyz="-0.0493 0.0404 -0.0132" rpy="0 0 0"/>
+    <origin xyz="-0.0493 0.0404 -0.0131999999999999" rpy="0 0 0"/>
   </joint>
   <joint name="Ring_R_J0" type="revolute">
     <parent link="Ring_R"/><child link="Ring_R_J0"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <axis xyz="0.965885549343202 0 0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Ring_R_J1" type="revolute">
     <parent link="Ring_R_J0"/><child link="Ring_R_J1"/>
-    <origin xyz="0 0.0403 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <origin xyz="0 0.0403000000000001 0" rpy="0 0 0"/>
+    <axis xyz="0.965885549343202 0 0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Middle_R" type="fixed">
     <parent link="Hand_Palm_2_R"/><child link="Middle_R"/>
-    <origin xyz="-0.0261 0.0404 -0.007" rpy="0 0 0"/>
+    <origin xyz="-0.0261 0.0404 -0.0069999999999999" rpy="0 0 0"/>
   </joint>
   <joint name="Middle_R_J0" type="revolute">
     <parent link="Middle_R"/><child link="Middle_R_J0"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <axis xyz="0.965885549343202 0 0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Middle_R_J1" type="revolute">
     <parent link="Middle_R_J0"/><child link="Middle_R_J1"/>
-    <origin xyz="0 0.0403 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <origin xyz="0 0.0403000000000001 0" rpy="0 0 0"/>
+    <axis xyz="0.965885549343202 0 0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Index_R" type="fixed">
     <parent link="Hand_Palm_2_R"/><child link="Index_R"/>
@@ -551,29 +551,29 @@
   <joint name="Index_R_J0" type="revolute">
     <parent link="Index_R"/><child link="Index_R_J0"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <axis xyz="0.965885549343202 0 0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Index_R_J1" type="revolute">
     <parent link="Index_R_J0"/><child link="Index_R_J1"/>
     <origin xyz="0 0.0402 0" rpy="0 0 0"/>
-    <axis xyz="0.9658855493 0 0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <axis xyz="0.965885549343202 0 0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Thumb_R" type="fixed">
     <parent link="Hand_Palm_1_R"/><child link="Thumb_R"/>
-    <origin xyz="-0.0127 0.0292 0.0472" rpy="0 0 0"/>
+    <origin xyz="-0.0127 0.0292 0.0472000000000001" rpy="0 0 0"/>
   </joint>
   <joint name="Thumb_R_J0" type="revolute">
     <parent link="Thumb_R"/><child link="Thumb_R_J0"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="-0.9658855493 0 -0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <axis xyz="-0.965885549343202 0 -0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
   <joint name="Thumb_R_J1" type="revolute">
     <parent link="Thumb_R_J0"/><child link="Thumb_R_J1"/>
-    <origin xyz="-0.0104 0 0.0389" rpy="0 0 0"/>
-    <axis xyz="-0.9658855493 0 -0.258969314"/>
-    <limit lower="0" upper="3.141592654" effort="100" velocity="1"/>
+    <origin xyz="-0.0104 0 0.0388999999999999" rpy="0 0 0"/>
+    <axis xyz="-0.965885549343202 0 -0.258969313954337"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="100" velocity="1"/>
   </joint>
 </robot>

@@ -248,15 +248,15 @@ for side in ("L", "R"):
 
 # ---- writers ---------------------------------------------------------------------------------
 def f(v):
-    return " ".join("%.10g" % (0.0 if abs(x) < 1e-15 else x) for x in v)
+    return " ".join("%.15g" % (0.0 if abs(x) < 1e-15 else x) for x in v)
 
 
 def geometry_xml(kind, params):
     if kind == "box":
         return '<box size="%s"/>' % f(params["size"])
     if kind == "cylinder":
-        return '<cylinder radius="%.10g" length="%.10g"/>' % (params["radius"], params["length"])
-    return '<sphere radius="%.10g"/>' % params["radius"]
+        return '<cylinder radius="%r" length="%r"/>' % (params["radius"], params["length"])
+    return '<sphere radius="%r"/>' % params["radius"]
 
 
 def write_urdf(path):
@@ -280,7 +280,7 @@ def write_urdf(path):
         out.append('    <origin xyz="%s" rpy="%s"/>' % (f(sub(origin, ORIGIN[parent])), f(rpy)))
         if jtype != "fixed":
             out.append('    <axis xyz="%s"/>' % f(unit(axis)))
-            out.append('    <limit lower="%.10g" upper="%.10g" effort="100" velocity="1"/>'
+            out.append('    <limit lower="%r" upper="%r" effort="100" velocity="1"/>'
                        % (lim[0] * DEG, lim[1] * DEG))
         out.append("  </joint>")
     out.append("</robot>")

@@ -1,0 +1,42 @@
+// glibc lets the executable interpose malloc & co.; the originals are reachable as __libc_*.
+#include "kinematics/alloc_counter.h"
+
+#include <cstddef>
+
+extern "C" {
+void* __libc_malloc(size_t size);
+void* __libc_calloc(size_t n, size_t size);
+void* __libc_realloc(void* p, size_t size);
+}
+
+namespace {
+thread_local bool g_counting = false;
+thread_local size_t g_count = 0;
+inline void Note() {
+  if (g_counting) ++g_count;
+}
+}  // namespace
+
+extern "C" {
+void* malloc(size_t size) {
+  Note();
+  return __libc_malloc(size);
+}
+void* calloc(size_t n, size_t size) {
+  Note();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, size_t size) {
+  Note();
+  return __libc_realloc(p, size);
+}
+}
+
+namespace bigrasp::testing {
+size_t AllocationCount() { return g_count; }
+void StartCountingAllocations() {
+  g_count = 0;
+  g_counting = true;
+}
+void StopCountingAllocations() { g_counting = false; }
+}  // namespace bigrasp::testing

@@ -1,0 +1,133 @@
+#include "kinematics/ik.h"
+
+#include <gtest/gtest.h>
+
+#include "core/pose.h"
+#include "kinematics/alloc_counter.h"
+#include "kinematics/test_util.h"
+
+namespace bigrasp {
+namespace {
+
+// Success rate required on random reachable targets (issue 2: >= 99.5%).
+constexpr double kMinSuccessRate = 0.995;
+
+struct IkStats {
+  int solved = 0;
+  int total = 0;
+};
+
+// Targets = FK of uniform random joints; start at mid-range; checks every reported solution
+// independently with the full tree FK (not the chain's own FK).
+IkStats RunRandomTargets(const RobotProfile& p, const Chain& chain, int n, uint64_t seed,
+                         const std::function<Pose(const std::vector<Pose>&)>& X_AB_of_tree) {
+  ChainWorkspace ws(chain);
+  IkOptions opt;
+  IkStats stats;
+  for (int i = 0; i < n; ++i) {
+    Rng target_rng = Rng::ForStream(seed, i);
+    const Pose target = ChainForward(chain, RandomChainQ(chain, target_rng), ws);
+    Rng rng = Rng::ForStream(seed + 1000, i);
+    VecX q = chain.MidQ();
+    const IkResult r = SolveIk(chain, target, opt, rng, ws, &q);
+    ++stats.total;
+    EXPECT_TRUE(chain.WithinLimits(q)) << "target " << i;  // always, solved or not
+    if (!r.ok()) continue;
+    ++stats.solved;
+    VecX q_robot = p.OpenHandsQ();
+    chain.ToRobotQ(q, &q_robot);
+    const Pose X = X_AB_of_tree(p.model().ForwardKinematics(q_robot));
+    EXPECT_LE(TranslationDistance(X, target), opt.tol_position * (1 + 1e-9)) << "target " << i;
+    EXPECT_LE(RotationAngle(X, target), opt.tol_rotation * (1 + 1e-9)) << "target " << i;
+    EXPECT_NEAR(r.position_error, TranslationDistance(X, target), 1e-12);
+  }
+  return stats;
+}
+
+TEST(IkTest, Armar3ArmsChainRandomReachableTargets) {
+  const RobotProfile& p = testing::Armar3();
+  const IkStats s = RunRandomTargets(p, p.ArmsChain(), 1000, 100, [&](const std::vector<Pose>& X_BK) {
+    return p.X_BG(Side::kLeft, X_BK).inverse() * p.X_BG(Side::kRight, X_BK);
+  });
+  EXPECT_GE(s.solved, kMinSuccessRate * s.total) << s.solved << "/" << s.total;
+}
+
+TEST(IkTest, Armar3EachArmRandomReachableTargets) {
+  const RobotProfile& p = testing::Armar3();
+  const int coa = p.model().LinkIndex(p.center_of_arms_link());
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    SCOPED_TRACE(SideName(side));
+    const IkStats s = RunRandomTargets(p, p.ArmChain(side), 1000, 200 + static_cast<int>(side),
+                                       [&](const std::vector<Pose>& X_BK) {
+                                         return X_BK[coa].inverse() * p.X_BG(side, X_BK);
+                                       });
+    EXPECT_GE(s.solved, kMinSuccessRate * s.total) << s.solved << "/" << s.total;
+  }
+}
+
+TEST(IkTest, Pr2AndYumiArmsChains) {
+  for (const RobotProfile* p : {&testing::Pr2(), &testing::Yumi()}) {
+    SCOPED_TRACE(p->name());
+    const IkStats s = RunRandomTargets(*p, p->ArmsChain(), 200, 300, [&](const std::vector<Pose>& X_BK) {
+      return p->X_BG(Side::kLeft, X_BK).inverse() * p->X_BG(Side::kRight, X_BK);
+    });
+    EXPECT_GE(s.solved, 0.98 * s.total) << s.solved << "/" << s.total;
+  }
+}
+
+TEST(IkTest, DeterministicForAGivenSeed) {
+  const Chain chain = testing::Armar3().ArmsChain();
+  ChainWorkspace ws(chain);
+  Rng target_rng(1);
+  const Pose target = ChainForward(chain, RandomChainQ(chain, target_rng), ws);
+  IkOptions opt;
+  opt.use_start = false;  // random first attempt too
+  VecX q1 = chain.MidQ(), q2 = chain.MidQ();
+  Rng r1(42), r2(42);
+  const IkResult a = SolveIk(chain, target, opt, r1, ws, &q1);
+  const IkResult b = SolveIk(chain, target, opt, r2, ws, &q2);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(q1, q2);
+}
+
+TEST(IkTest, UnreachableTargetReportsNoConvergenceWithinLimits) {
+  const Chain chain = testing::Armar3().ArmChain(Side::kLeft);
+  ChainWorkspace ws(chain);
+  Pose target = Pose::Identity();
+  target.translation() = Vec3(0, 5.0, 0);  // 5 m away
+  IkOptions opt;
+  opt.max_iterations = 300;
+  Rng rng(3);
+  VecX q = chain.MidQ();
+  const IkResult r = SolveIk(chain, target, opt, rng, ws, &q);
+  EXPECT_EQ(r.status, IkStatus::kNoConvergence);
+  EXPECT_EQ(r.iterations, 300);
+  EXPECT_TRUE(chain.WithinLimits(q));
+  EXPECT_GT(r.position_error, 4.0);
+  VecX bad(3);
+  EXPECT_EQ(SolveIk(chain, target, opt, rng, ws, &bad).status, IkStatus::kInvalidInput);
+}
+
+TEST(IkTest, SolveDoesNotAllocate) {
+  const Chain chain = testing::Armar3().ArmsChain();
+  ChainWorkspace ws(chain);
+  std::vector<Pose> targets;
+  Rng target_rng(8);
+  for (int i = 0; i < 20; ++i) targets.push_back(ChainForward(chain, RandomChainQ(chain, target_rng), ws));
+  const VecX mid = chain.MidQ();
+  VecX q = mid;
+  IkOptions opt;
+  Rng rng(9);
+  int solved = 0;
+  testing::StartCountingAllocations();
+  for (const Pose& t : targets) {
+    q = mid;  // same size: no allocation
+    solved += SolveIk(chain, t, opt, rng, ws, &q).ok();
+  }
+  testing::StopCountingAllocations();
+  EXPECT_EQ(testing::AllocationCount(), 0u);
+  EXPECT_GE(solved, 19);
+}
+
+}  // namespace
+}  // namespace bigrasp
