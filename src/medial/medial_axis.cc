@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cmath>
 #include <numeric>
+#include <tuple>
 
 
 #include "core/error.h"
@@ -28,8 +29,15 @@ using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
 
 // |cos| of the angle between (centre - sample) and the sample's normal needed for a clear vote.
 constexpr double kVoteMargin = 0.5;
-// Ambiguous votes with radius below this many sample spacings are dropped instead of tested.
-constexpr double kAmbiguousRadiusFactor = 2.0;
+// Spheres smaller than kSmallRadiusFactor sample spacings must be clearly tangent at all four samples
+// (|cos| >= kSmallSphereCos) and are dropped otherwise, without a winding query: they come from flat
+// Delaunay cells that cut through the surface between nearby samples (noise with random object
+// angles, not medial). A true inscribed sphere of radius r meets the surface within ~spacing / r rad
+// of its normal, so those pass.
+constexpr double kSmallRadiusFactor = 3.0;
+constexpr double kSmallSphereCos = 0.8;
+// A part counts as closed for the normal vote when at most this fraction of its edges is defective.
+constexpr double kDefectFraction = 0.002;
 
 struct Cell {
   std::array<int, 4> ids;  // sorted sample indices
@@ -116,6 +124,32 @@ MedialAxis ComputeMedialAxis(const TriangleMesh& mesh, const MedialOptions& opts
       keep[i] = w < opts.buried_threshold;
     });
   }
+  // Parts that are (nearly) closed: at most kDefectFraction of their edges open or non-manifold, so
+  // that the local normal vote is trustworthy there. On open parts (sheets, open rims) one side of
+  // the surface is not "inside" although its normals say so; only the winding number decides there.
+  std::vector<char> part_closed(num_parts, 0);
+  {
+    std::vector<std::tuple<int, int, int>> edges;  // (min, max, part)
+    edges.reserve(3 * mesh.triangles.size());
+    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+      const auto& t = mesh.triangles[i];
+      for (int k = 0; k < 3; ++k) edges.emplace_back(std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3]), part[i]);
+    }
+    std::sort(edges.begin(), edges.end());
+    std::vector<int> part_edges(num_parts, 0), part_defects(num_parts, 0);
+    for (size_t i = 0; i < edges.size();) {
+      size_t j = i;
+      while (j < edges.size() && std::get<0>(edges[j]) == std::get<0>(edges[i]) &&
+             std::get<1>(edges[j]) == std::get<1>(edges[i])) {
+        ++j;
+      }
+      const int pk = std::get<2>(edges[i]);
+      ++part_edges[pk];
+      if (j - i != 2) ++part_defects[pk];
+      i = j;
+    }
+    for (int k = 0; k < num_parts; ++k) part_closed[k] = part_defects[k] <= kDefectFraction * part_edges[k];
+  }
   std::vector<int> sample_tri;
   for (size_t i = 0; i < raw.size(); ++i) {
     if (keep[i]) {
@@ -171,17 +205,19 @@ MedialAxis ComputeMedialAxis(const TriangleMesh& mesh, const MedialOptions& opts
     // (centre - p_k) . n_k (n_k: the sampled triangle's outward normal) says on which side of the
     // surface the sphere lies there. When all four agree clearly, that is the answer; otherwise (open
     // rims, sheets, flipped faces, undersampling) the generalized winding number decides.
+    const bool small = radius < kSmallRadiusFactor * axis.sample_spacing;
+    const double margin = small ? kSmallSphereCos : kVoteMargin;
     int votes_in = 0, votes_out = 0;
     for (int k = 0; k < 4; ++k) {
       const double s_k = (centre - axis.samples[ids[k]]).dot(unit_normal[sample_tri[ids[k]]]) / radius;
-      votes_in += s_k < -kVoteMargin;
-      votes_out += s_k > kVoteMargin;
+      votes_in += s_k < -margin;
+      votes_out += s_k > margin;
     }
     if (votes_out == 4) return;
-    if (votes_in != 4) {
-      // Ambiguous small spheres sit on the surface between nearby samples (flat Delaunay cells): not
-      // inscribed spheres of any meaning, and the most expensive winding queries. Dropped.
-      if (radius < kAmbiguousRadiusFactor * axis.sample_spacing) return;
+    bool closed_parts = true;
+    for (int k = 0; k < 4; ++k) closed_parts = closed_parts && part_closed[part[sample_tri[ids[k]]]];
+    if (votes_in != 4 || !closed_parts) {
+      if (small) return;
       ++winding_queries;
     }
     if (votes_in != 4 && winding.Evaluate(centre) < opts.inside_threshold) return;

@@ -4,11 +4,14 @@
 // the Voronoi vertices (Delaunay circumcentres) that lie inside the object are the centres of the
 // inscribed spheres, radius = distance to the cell's four sample points (the sphere is empty of
 // samples), object angle = the largest angle between the vectors from the centre to those four points.
-// Inside/outside: a sphere touches the surface at its four samples; when the four samples' triangle
-// normals all clearly say the centre lies behind (inside) or in front of (outside) the surface, that
-// decides. Otherwise the generalized winding number w >= 0.5 decides (geometry/winding_number.h), which
-// works for closed parts that touch and overlap (w = 2 in the overlap) and for open rims (w varies
-// smoothly); ambiguous spheres smaller than 2 sample spacings (flat cells on the surface) are dropped.
+// Inside/outside: the generalized winding number w >= 0.5 (geometry/winding_number.h), which works for
+// closed parts that touch and overlap (w = 2 in the overlap) and for open rims and sheets (w varies
+// smoothly, ~0 beside a sheet). Shortcut (exact for closed parts, and most of the speed): a sphere
+// touches the surface at its four samples; when all four triangle normals clearly say the centre is in
+// front of the surface, it is outside; when all four say behind and the four samples lie on (nearly)
+// closed parts, it is inside. Anything else asks the winding number. Spheres smaller than 3 sample
+// spacings that are not clearly tangent at all four samples are dropped (flat Delaunay cells cutting
+// the surface between samples: noise with random object angles).
 // Samples that are buried inside another part of the same mesh (w >= 1 at a surface sample: 0.5 from
 // their own surface plus 1 from the enclosing part) are dropped first, so overlapping parts (the
 // bicycle's tubes) give the medial axis of their union, not spheres touching internal walls.
