@@ -1,0 +1,2 @@
+# Grasp-layer benchmarks. Wrench space part (collision benchmarks live in bench/collision).
+bigrasp_add_bench(bench_wrench_space SOURCES wrench_space_bench.cc LIBS bigrasp_grasp benchmark::benchmark)
