@@ -70,6 +70,7 @@ struct CandidateArgs {
   bool no_flip = false;
   std::string png, spheres_png;
   int width = 1200, height = 900;
+  size_t png_max = 400;
   std::vector<double> view = {-0.55, 1.0, -0.45};
 };
 
@@ -138,17 +139,30 @@ int RunCandidates(const CandidateArgs& a) {
     // Fig. 4: candidates; a line from outside along the approach vector to the approach point.
     render::Scene scene;
     scene.AddMesh(mesh, Pose::Identity(), Vec3(0.78, 0.78, 0.8), 0.35);
-    const double len = std::max(0.06 * diag, 2.0 * st.search_radius);
+    // Flipped copies share their line; draw each (sphere, approach) once, at most --png-max of them.
+    std::vector<const GraspCandidate*> drawn;
+    for (size_t i = 0; i < cands.size(); ++i) {
+      if (i > 0 && cands[i].sphere == cands[i - 1].sphere && cands[i].approach_O == cands[i - 1].approach_O) continue;
+      drawn.push_back(&cands[i]);
+    }
+    const size_t stride = (drawn.size() + a.png_max - 1) / std::max<size_t>(1, a.png_max);
+    const double len = std::min(0.06 * diag, 1.5 * st.search_radius);
     const Vec3 axis_rgb(0.85, 0.1, 0.1), rim_rgb(0.1, 0.35, 0.9);
-    for (const auto& c : cands) {
+    size_t shown = 0;
+    for (size_t i = 0; i < drawn.size(); i += std::max<size_t>(1, stride)) {
+      const GraspCandidate& c = *drawn[i];
+      ++shown;
       const Vec3& rgb = c.type == GraspCandidate::kAxis ? axis_rgb : rim_rgb;
-      scene.AddCylinder(c.p_OG - len * c.approach_O, c.p_OG, 0.0022 * diag, rgb);
-      scene.AddSphere(c.p_OG, 0.005 * diag, rgb);
+      scene.AddCylinder(c.p_OG - len * c.approach_O, c.p_OG, 0.0018 * diag, rgb);
+      scene.AddSphere(c.p_OG, 0.004 * diag, rgb);
     }
     render::Image img = Picture(mesh, scene, a,
                                 std::to_string(cands.size()) + " candidates: red axis (" +
                                     std::to_string(st.axis_candidates) + "), blue plane-rim (" +
                                     std::to_string(st.rim_candidates) + ")");
+    render::DrawText(&img, 16, 40,
+                     "approach vectors drawn: " + std::to_string(shown) + " (flipped copies share a line)",
+                     Vec3(0.3, 0.3, 0.3), 2);
     render::WritePng(img, a.png);
     std::printf("wrote %s\n", a.png.c_str());
   }
@@ -188,6 +202,8 @@ void RegisterObjectCommands(CLI::App& app) {
   cand->add_flag("--no-flip", ca->no_flip, "do not add copies with the orientation flipped");
   cand->add_option("--png", ca->png, "write a picture of the candidates (approach vectors as lines)");
   cand->add_option("--spheres-png", ca->spheres_png, "write a picture of the medial spheres coloured by radius");
+  cand->add_option("--png-max", ca->png_max, "most approach vectors drawn in --png (evenly subsampled)")
+      ->capture_default_str();
   cand->add_option("--width", ca->width, "picture width (pixels)")->capture_default_str();
   cand->add_option("--height", ca->height, "picture height (pixels)")->capture_default_str();
   cand->add_option("--view", ca->view, "viewing direction x,y,z (from the eye to the object)")
