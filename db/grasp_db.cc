@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -47,10 +48,11 @@ int64_t FileBytes(const std::string& path) {
 
 std::string DumpJson(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
 
-std::string D17(double v) {
+// Shortest decimal that parses back to the same double (round-trip exact).
+std::string Shortest(double v) {
   char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
 }
 
 bool UnitLength(double a, double b, double c, double d = 0) {
@@ -1059,12 +1061,12 @@ void GraspDb::Export(ExportFormat format, std::ostream& out) const {
         out << g.id << ',' << g.run_id << ',' << g.object_id << ',' << CsvField(object_names[g.object_id])
             << ',' << g.attempt;
         for (const PoseRecord* p : {&g.X_OL, &g.X_OR, &g.X_OC}) {
-          for (double v : {p->x, p->y, p->z, p->qw, p->qx, p->qy, p->qz}) out << ',' << D17(v);
+          for (double v : {p->x, p->y, p->z, p->qw, p->qx, p->qy, p->qz}) out << ',' << Shortest(v);
         }
         for (double v : {g.epsilon, g.gws_volume, g.manip_left, g.manip_right, g.cluster_volume}) {
-          out << ',' << D17(v);
+          out << ',' << Shortest(v);
         }
-        for (double v : g.cluster_extents) out << ',' << D17(v);
+        for (double v : g.cluster_extents) out << ',' << Shortest(v);
         out << ',' << opt(g.left_candidate) << ',' << opt(g.right_candidate) << ','
             << g.contacts.size() << ',' << CsvField(DumpJson(Json(g.joints))) << '\n';
       });

@@ -156,8 +156,10 @@ class GraspDb {
   /// cluster_extents 12 numbers with lo <= hi, cluster_volume > 0, R*Tree row containing p_OC.
   std::vector<std::string> Verify() const;
   /// Writes everything: kJson = one JSON document {schema_version, robots, objects, runs,
-  /// run_object_stats, grasps (with contacts)}; kCsv = one row per grasp (header first), doubles
-  /// printed with 17 significant digits (round-trip exact), joints and extents as JSON strings.
+  /// run_object_stats, grasps (with contacts)}; kCsv = one row per grasp (header first, RFC 4180
+  /// quoting), doubles printed as the shortest round-trip-exact decimal, the 12 cluster extents as
+  /// columns cluster_lo_x ... cluster_hi_yaw, joints as a JSON string, contacts as their count.
+  /// Runs in one read transaction (a consistent snapshot while a writer appends).
   void Export(ExportFormat format, std::ostream& out) const;
 
   /// Runs `body` in one transaction (BEGIN IMMEDIATE ... COMMIT; ROLLBACK if it throws).
