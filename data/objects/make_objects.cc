@@ -49,7 +49,7 @@ TriangleMesh Vase() {
 TriangleMesh Bicycle() {
   TriangleMesh m;
   const double tube = 0.018;
-  const Vec3 rear(-0.52, 0, 0.34), front(0.52, 0, 0.34), bb(0.0, 0, 0.30), seat(-0.12, 0, 0.74),
+  const Vec3 rear(-0.52, 0, 0.352), front(0.52, 0, 0.352), bb(0.0, 0, 0.30), seat(-0.12, 0, 0.74),
       head_top(0.40, 0, 0.76), head_bottom(0.44, 0, 0.60);
   const Vec3 ends[][2] = {{bb, seat},           {seat, head_top},    {bb, head_bottom}, {head_bottom, head_top},
                           {head_bottom, front}, {seat, rear},        {bb, rear},        {head_top, Vec3(0.39, 0, 0.86)},

@@ -132,3 +132,27 @@ TEST(MeshIo, DegenerateTrianglesAreDroppedAndCounted) {
 
 }  // namespace
 }  // namespace bigrasp
+
+namespace bigrasp {
+namespace {
+
+// The bundled objects: every part closed and outward, sizes as documented in docs/objects.md.
+TEST(BundledObjects, PartsAreClosedAndSizesAsDocumented) {
+  const std::string dir = std::string(BIGRASP_SOURCE_DIR) + "/data/objects/";
+  struct Expect {
+    const char* file;
+    double height;
+  };
+  for (const Expect& e : {Expect{"vase.obj", 0.55}, Expect{"bicycle.obj", 0.89}, Expect{"box.obj", 0.30},
+                          Expect{"bowl.obj", 0.13}}) {
+    const TriangleMesh m = LoadMesh(dir + e.file);
+    const MeshReport r = AnalyzeMesh(m);
+    EXPECT_TRUE(r.closed) << e.file;
+    EXPECT_TRUE(r.outward) << e.file;
+    EXPECT_NEAR(r.bounds.sizes().z(), e.height, 0.005) << e.file;
+    EXPECT_LT(std::filesystem::file_size(dir + e.file), 1u << 20) << e.file;
+  }
+}
+
+}  // namespace
+}  // namespace bigrasp
