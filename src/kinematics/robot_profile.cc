@@ -59,6 +59,15 @@ class ProfileParser {
     }
     return out;
   }
+  // Rejects fields the schema does not know (catches typos such as "max_grasp_raduis").
+  void OnlyKeys(const json& obj, std::initializer_list<const char*> allowed, const std::string& where) const {
+    if (!obj.is_object()) Bad("field '" + where + "' must be an object");
+    for (auto it = obj.begin(); it != obj.end(); ++it) {
+      bool ok = false;
+      for (const char* a : allowed) ok = ok || it.key() == a;
+      if (!ok) Bad("unknown field '" + (where.empty() ? "" : where + ".") + it.key() + "'");
+    }
+  }
   std::vector<double> NumList(const json& v, const std::string& name) const {
     if (!v.is_array()) Bad("field '" + name + "' must be an array of numbers");
     std::vector<double> out;
@@ -105,6 +114,8 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
     p.Bad(std::string("malformed JSON (") + e.what() + ")");
   }
   if (!j.is_object()) p.Bad("top level must be a JSON object");
+  p.OnlyKeys(j, {"name", "urdf", "package_paths", "srdf", "base_link", "center_of_arms_link", "arms", "hands",
+                 "collision"}, "");
 
   RobotProfile prof;
   prof.profile_path_ = fs::absolute(profile_path).lexically_normal().string();
@@ -147,6 +158,7 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
   for (Side side : {Side::kLeft, Side::kRight}) {
     const std::string s = SideName(side);
     const json& arm = p.Get(arms, s.c_str(), "arms");
+    p.OnlyKeys(arm, {"root_link", "tip_link"}, "arms." + s);
     ArmSpec& as = prof.arms_[static_cast<int>(side)];
     as.root_link = p.Str(arm, "root_link", "arms." + s);
     as.tip_link = p.Str(arm, "tip_link", "arms." + s);
@@ -156,7 +168,9 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
     const json& hand = p.Get(hands, s.c_str(), "hands");
     HandSpec& hs = prof.hands_[static_cast<int>(side)];
     const std::string where = "hands." + s;
+    p.OnlyKeys(hand, {"grasp_frame", "fingers", "links", "max_grasp_radius"}, where);
     const json& gf = p.Get(hand, "grasp_frame", where);
+    p.OnlyKeys(gf, {"link", "xyz", "rpy"}, where + ".grasp_frame");
     hs.grasp_link = p.Str(gf, "link", where + ".grasp_frame");
     hs.grasp_link_index = need_link("hand '" + s + "'", hs.grasp_link);
     hs.X_KG = PoseFromXyzRpy(p.Vec(gf, "xyz", where + ".grasp_frame"),
@@ -166,6 +180,7 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
     for (const auto& f : fingers) {
       FingerSpec fs_;
       fs_.name = p.Str(f, "name", where + ".fingers[]");
+      p.OnlyKeys(f, {"name", "joints", "open", "closed"}, where + ".fingers." + fs_.name);
       const std::string fw = where + ".fingers." + fs_.name;
       fs_.joints = p.StrList(p.Get(f, "joints", fw), fw + ".joints");
       fs_.open = p.NumList(p.Get(f, "open", fw), fw + ".open");
@@ -202,7 +217,7 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
   std::vector<std::pair<std::string, std::string>> pairs;
   if (j.contains("collision")) {
     const json& c = j["collision"];
-    if (!c.is_object()) p.Bad("field 'collision' must be an object");
+    p.OnlyKeys(c, {"ignore_adjacent", "ignore_pairs"}, "collision");
     if (c.contains("ignore_adjacent")) {
       if (!c["ignore_adjacent"].is_boolean()) p.Bad("field 'collision.ignore_adjacent' must be a boolean");
       ignore_adjacent = c["ignore_adjacent"].get<bool>();

@@ -3,6 +3,11 @@
 
 #include <cstddef>
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define BIGRASP_NO_MALLOC_COUNTER 1
+#endif
+
+#ifndef BIGRASP_NO_MALLOC_COUNTER
 extern "C" {
 void* __libc_malloc(size_t size);
 void* __libc_calloc(size_t n, size_t size);
@@ -32,7 +37,21 @@ void* realloc(void* p, size_t size) {
 }
 }
 
+#else
+namespace {
+thread_local bool g_counting = false;
+thread_local size_t g_count = 0;
+}  // namespace
+#endif
+
 namespace bigrasp::testing {
+bool AllocationCountingAvailable() {
+#ifdef BIGRASP_NO_MALLOC_COUNTER
+  return false;
+#else
+  return true;
+#endif
+}
 size_t AllocationCount() { return g_count; }
 void StartCountingAllocations() {
   g_count = 0;

@@ -6,6 +6,8 @@
 
 namespace bigrasp::testing {
 
+/// False in sanitizer builds (ASan / TSan own malloc; the counter is compiled out there).
+bool AllocationCountingAvailable();
 /// Number of allocations made by this thread while counting was enabled.
 size_t AllocationCount();
 void StartCountingAllocations();

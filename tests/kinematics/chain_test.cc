@@ -164,6 +164,7 @@ TEST(ChainTest, JacobianAndForwardDoNotAllocate) {
   VecX q = chain.MidQ();
   Pose X_AB;
   double sink = 0;
+  if (!testing::AllocationCountingAvailable()) GTEST_SKIP() << "sanitizer build";
   testing::StartCountingAllocations();
   for (int i = 0; i < 100; ++i) {
     q[i % chain.dof()] += 1e-3;
@@ -174,6 +175,7 @@ TEST(ChainTest, JacobianAndForwardDoNotAllocate) {
   EXPECT_EQ(testing::AllocationCount(), 0u);
   EXPECT_TRUE(std::isfinite(sink));
   // The counter itself works: a VecX allocates.
+  if (!testing::AllocationCountingAvailable()) GTEST_SKIP() << "sanitizer build";
   testing::StartCountingAllocations();
   VecX v(100);
   v.setZero();
@@ -185,6 +187,7 @@ TEST(ChainTest, TreeForwardKinematicsDoesNotAllocateWhenPresized) {
   const RobotModel& model = Armar3().model();
   std::vector<Pose> X_BK(model.num_links());
   VecX q = model.ZeroQ();
+  if (!testing::AllocationCountingAvailable()) GTEST_SKIP() << "sanitizer build";
   testing::StartCountingAllocations();
   model.ForwardKinematics(q, &X_BK);
   testing::StopCountingAllocations();

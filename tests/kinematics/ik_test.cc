@@ -119,6 +119,7 @@ TEST(IkTest, SolveDoesNotAllocate) {
   IkOptions opt;
   Rng rng(9);
   int solved = 0;
+  if (!testing::AllocationCountingAvailable()) GTEST_SKIP() << "sanitizer build";
   testing::StartCountingAllocations();
   for (const Pose& t : targets) {
     q = mid;  // same size: no allocation

@@ -143,6 +143,13 @@ TEST(RobotProfileTest, OtherBadFields) {
     EXPECT_NE(ErrorOf([&] { RobotProfile::Load(path); }).find("need one value per joint"), std::string::npos);
   }
   {
+    auto j = Armar3Json();
+    j["hands"]["left"]["max_grasp_raduis"] = 0.05;
+    const std::string path = WriteProfile(dir, j);
+    EXPECT_EQ(ErrorOf([&] { RobotProfile::Load(path); }),
+              "load profile '" + path + "': unknown field 'hands.left.max_grasp_raduis'");
+  }
+  {
     const std::string path = WriteText(dir / "broken.json", "{ \"name\": ");
     EXPECT_NE(ErrorOf([&] { RobotProfile::Load(path); }).find("load profile '" + path + "': malformed JSON"),
               std::string::npos);
