@@ -1,0 +1,507 @@
+#include "grasp/hand_closing.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "raycast/ray_scene.h"
+
+namespace bigrasp {
+
+namespace {
+
+// Lowest set bit's index (the finger joint that identifies a link's finger).
+int LowestBit(uint64_t bits) { return __builtin_ctzll(bits); }
+
+double StepFor(const HandFingerJoint& fj, double step_rad, double step_m) {
+  return fj.prismatic ? step_m : step_rad;
+}
+
+}  // namespace
+
+
+ClosingObject::ClosingObject(const TriangleMesh& mesh, const ClosingObjectOptions& options)
+    : rays_(std::make_unique<RayScene>(mesh)), bounds_(mesh.Bounds()) {
+  // Edges -> adjacent faces.
+  struct EdgeFaces {
+    int f0 = -1, f1 = -1, count = 0;
+  };
+  std::unordered_map<uint64_t, EdgeFaces> edges;
+  edges.reserve(mesh.NumTriangles() * 2);
+  for (size_t t = 0; t < mesh.NumTriangles(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      uint64_t a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
+      if (a > b) std::swap(a, b);
+      EdgeFaces& e = edges[(a << 32) | b];
+      (e.count == 0 ? e.f0 : e.f1) = static_cast<int>(t);
+      ++e.count;
+    }
+  }
+  const double cos_sharp = std::cos(options.sharp_angle);
+  std::vector<unsigned char> vertex_used(mesh.vertices.size(), 0);
+  for (const auto& [key, e] : edges) {
+    bool sharp = e.count != 2;
+    if (!sharp) {
+      const Vec3 n0 = mesh.FaceNormalScaled(e.f0), n1 = mesh.FaceNormalScaled(e.f1);
+      const double d = n0.norm() * n1.norm();
+      sharp = d > 0 && n0.dot(n1) < cos_sharp * d;
+    }
+    if (!sharp) continue;
+    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
+    for (int v : {a, b}) {
+      if (!vertex_used[v]) features_.push_back(mesh.vertices[v]);
+      vertex_used[v] = 1;
+    }
+    const Vec3 pa = mesh.vertices[a], pb = mesh.vertices[b];
+    const int n = static_cast<int>(std::floor((pb - pa).norm() / options.feature_spacing));
+    for (int i = 1; i < n; ++i) features_.push_back(pa + (pb - pa) * (double(i) / n));
+  }
+  // Dense CSR grid, at most ~2M cells.
+  const Vec3 size = bounds_.sizes().cwiseMax(1e-9);
+  cell_ = std::max(0.01, std::cbrt(size.prod() / 2e6));
+  dims_ = (size / cell_).array().floor().cast<int>() + 1;
+  const size_t cells = static_cast<size_t>(dims_.x()) * dims_.y() * dims_.z();
+  std::vector<int> cell_of(features_.size());
+  cell_start_.assign(cells + 1, 0);
+  for (size_t i = 0; i < features_.size(); ++i) {
+    const Eigen::Vector3i c =
+        ((features_[i] - bounds_.min()) / cell_).array().floor().cast<int>().max(0).min(dims_.array() - 1);
+    cell_of[i] = (c.z() * dims_.y() + c.y()) * dims_.x() + c.x();
+    ++cell_start_[cell_of[i] + 1];
+  }
+  for (size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_points_.resize(features_.size());
+  std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (size_t i = 0; i < features_.size(); ++i) cell_points_[fill[cell_of[i]]++] = static_cast<int>(i);
+}
+
+ClosingObject::~ClosingObject() = default;
+ClosingObject::ClosingObject(ClosingObject&&) noexcept = default;
+ClosingObject& ClosingObject::operator=(ClosingObject&&) noexcept = default;
+
+void HandClosingWorkspace::Reserve(const HandModel& hand) {
+  v.resize(hand.num_finger_joints());
+  v1.resize(hand.num_finger_joints());
+  X_GK0.resize(hand.num_links());
+  X_GK1.resize(hand.num_links());
+  active.resize(hand.num_finger_joints());
+  hits.resize(hand.num_fingers());
+  fine.resize(hand.num_fingers());
+}
+
+namespace {
+
+// The contact of a link whose sweep first touches the object at chord fraction f_best: the
+// weighted mean of the hit points of every sample / feature ray that hits within the window
+// f <= f_best + window (weights f_best + window - f), i.e. of the small patch the link would
+// penetrate by about `depth`. A lone first hit would be off by up to the sample spacing.
+void RefineContact(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, const RayScene& object,
+                   const ClosingObject* features, double f_best, double window, Vec3* p_O, Vec3* n_O,
+                   int* queries) {
+  const double f_max = f_best + window;
+  Vec3 sum_p = Vec3::Zero(), sum_n = Vec3::Zero();
+  double sum_w = 0.0;
+  for (size_t s = 0; s < link.samples_K.size(); ++s) {
+    const Vec3& p_K = link.samples_K[s];
+    const Vec3 a = X_OK0 * p_K;
+    const Vec3 d = X_OK1 * p_K - a;
+    if ((X_OK0.linear() * link.sample_normals_K[s]).dot(d) <= 0.0) continue;
+    const double len = d.norm();
+    if (len < 1e-12) continue;
+    ++*queries;
+    const auto h = object.Intersect(a, d, f_max * len);
+    if (!h) continue;
+    const double w = f_max - h->t / len;
+    sum_p += w * h->point;
+    sum_n += w * (h->normal.dot(d) > 0 ? Vec3(-h->normal) : h->normal);
+    sum_w += w;
+  }
+  if (features && link.scene_K) {
+    Eigen::AlignedBox3d box(X_OK0.translation());
+    box.extend(X_OK1.translation());
+    box.min().array() -= link.bounding_radius;
+    box.max().array() += link.bounding_radius;
+    const Pose X_KO0 = X_OK0.inverse(), X_KO1 = X_OK1.inverse();
+    const std::vector<Vec3>& fp = features->feature_points();
+    features->ForFeaturesNear(box, [&](int idx) {
+      const Vec3 a = X_KO0 * fp[idx];
+      const Vec3 d = X_KO1 * fp[idx] - a;
+      const double len = d.norm();
+      if (len < 1e-12 || a.norm() - len > link.bounding_radius) return;
+      ++*queries;
+      const auto h = link.scene_K->Intersect(a, d, f_max * len);
+      if (!h || h->normal.dot(d) >= 0.0) return;
+      const double w = f_max - h->t / len;
+      sum_p += w * fp[idx];
+      sum_n -= w * (X_OK0.linear() * h->normal);
+      sum_w += w;
+    });
+  }
+  if (sum_w <= 0.0 || sum_n.norm() < 1e-12) return;  // keep the first hit
+  *p_O = sum_p / sum_w;
+  *n_O = sum_n.normalized();
+}
+
+void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingObject* features, const Pose& X_OG,
+                   HandClosingWorkspace* ws, ClosingResult* result, const HandClosingOptions& options) {
+  const int nf = hand.num_finger_joints();
+  if (ws->v.size() != nf || static_cast<int>(ws->X_GK0.size()) != hand.num_links() ||
+      static_cast<int>(ws->hits.size()) != hand.num_fingers() ||
+      static_cast<int>(ws->fine.size()) != hand.num_fingers()) {
+    ws->Reserve(hand);
+  }
+  result->contacts.clear();
+  result->contact_hand_link.clear();
+  result->queries = 0;
+  const auto& fjs = hand.finger_joints();
+  const auto& links = hand.links();
+  VecX& v = ws->v;
+  VecX& v1 = ws->v1;
+  v = hand.open();
+  for (int i = 0; i < nf; ++i) ws->active[i] = fjs[i].open != fjs[i].closed;
+  std::fill(ws->fine.begin(), ws->fine.end(), 0.0);
+  const int hand_id = static_cast<int>(hand.side());
+
+  bool have_X0 = false;
+  while (true) {
+    uint64_t active_bits = 0;
+    for (int i = 0; i < nf; ++i) {
+      if (ws->active[i]) active_bits |= uint64_t{1} << i;
+    }
+    if (active_bits == 0) break;
+    v1 = v;
+    for (int i = 0; i < nf; ++i) {
+      if (!ws->active[i]) continue;
+      const double diff = fjs[i].closed - v[i];
+      const double h = ws->fine[fjs[i].finger] > 0 ? StepFor(fjs[i], options.fine_step_rad, options.fine_step_m)
+                                                   : StepFor(fjs[i], options.fast_step_rad, options.fast_step_m);
+      v1[i] = std::abs(diff) <= h ? fjs[i].closed : v[i] + std::copysign(h, diff);
+    }
+    if (!have_X0) hand.LinkPoses(v, &ws->X_GK0);
+    hand.LinkPoses(v1, &ws->X_GK1);
+    for (auto& h : ws->hits) h.fraction = 2.0;
+
+    for (int li : hand.collision_links()) {
+      const HandLink& link = links[li];
+      if ((link.moved_by & active_bits) == 0) continue;
+      const int f = fjs[LowestBit(link.moved_by)].finger;
+      HandClosingWorkspace::FingerHit& hit = ws->hits[f];
+      const Pose X_OK0 = X_OG * ws->X_GK0[li];
+      const Pose X_OK1 = X_OG * ws->X_GK1[li];
+      double best = std::min(1.0, hit.fraction);
+      const size_t ns = link.samples_K.size();
+      for (size_t s = 0; s < ns; ++s) {
+        const Vec3& p_K = link.samples_K[s];
+        const Vec3 a = X_OK0 * p_K;
+        const Vec3 d = X_OK1 * p_K - a;
+        // A surface point moving into its own link cannot be the first to touch.
+        if ((X_OK0.linear() * link.sample_normals_K[s]).dot(d) <= 0.0) continue;
+        const double len = d.norm();
+        if (len < 1e-12) continue;
+        ++result->queries;
+        const auto h = object.Intersect(a, d, best * len);
+        if (!h) continue;
+        best = h->t / len;
+        hit.fraction = best;
+        hit.link = li;
+        hit.chord_length = len;
+        hit.point_O = h->point;
+        hit.normal_O = h->normal;
+        hit.dir_O = d;
+      }
+      if (features == nullptr || !link.scene_K) continue;
+      // Object feature points swept backwards: their motion relative to the link, in K.
+      Eigen::AlignedBox3d box(X_OK0.translation());
+      box.extend(X_OK1.translation());
+      box.min().array() -= link.bounding_radius;
+      box.max().array() += link.bounding_radius;
+      const Pose X_KO0 = X_OK0.inverse(), X_KO1 = X_OK1.inverse();
+      const std::vector<Vec3>& fp = features->feature_points();
+      features->ForFeaturesNear(box, [&](int idx) {
+        const Vec3& q_O = fp[idx];
+        const Vec3 a = X_KO0 * q_O;
+        const Vec3 d = X_KO1 * q_O - a;
+        const double len = d.norm();
+        if (len < 1e-12 || a.norm() - len > link.bounding_radius) return;
+        ++result->queries;
+        const auto h = link.scene_K->Intersect(a, d, best * len);
+        if (!h || h->normal.dot(d) >= 0.0) return;  // only a point entering the link counts
+        best = h->t / len;
+        hit.fraction = best;
+        hit.link = li;
+        hit.chord_length = len;
+        hit.point_O = q_O;
+        hit.normal_O = -(X_OK0.linear() * h->normal);
+        hit.dir_O = -(X_OK0.linear() * d);
+      });
+    }
+
+    bool any_event = false;
+    for (int f = 0; f < hand.num_fingers(); ++f) {
+      const HandClosingWorkspace::FingerHit& hit = ws->hits[f];
+      const std::vector<int>& ids = hand.finger(f);
+      if (hit.fraction > 1.0) {
+        for (int i : ids) {
+          if (!ws->active[i]) continue;
+          v[i] = v1[i];
+          if (v[i] == fjs[i].closed) ws->active[i] = 0;
+        }
+        if (ws->fine[f] > 0) ws->fine[f] -= 1;
+        continue;
+      }
+      any_event = true;
+      if (ws->fine[f] <= 0 && (options.fine_step_rad < options.fast_step_rad)) {
+        // A hit on a coarse chord: the arc bulges outward of its chord, so the true contact comes
+        // a little earlier. Back up and redo this part of the motion with fine chords.
+        const double fb = std::max(0.0, hit.fraction - 0.3);
+        for (int i : ids) {
+          if (ws->active[i]) v[i] = v[i] + fb * (v1[i] - v[i]);
+        }
+        ws->fine[f] = std::ceil(2.0 * options.fast_step_rad / options.fine_step_rad);
+        continue;
+      }
+      ws->fine[f] = 0;
+      const double fe = std::max(0.0, hit.fraction - options.backoff / hit.chord_length);
+      const uint64_t stop_bits = links[hit.link].moved_by;
+      for (int i : ids) {
+        if (!ws->active[i]) continue;
+        v[i] = v[i] + fe * (v1[i] - v[i]);
+        if ((stop_bits >> i) & 1) ws->active[i] = 0;
+      }
+      Contact c;
+      c.p_O = hit.point_O;
+      c.n_O = hit.normal_O.dot(hit.dir_O) > 0 ? Vec3(-hit.normal_O) : hit.normal_O;
+      if (options.contact_depth > 0) {
+        RefineContact(links[hit.link], X_OG * ws->X_GK0[hit.link], X_OG * ws->X_GK1[hit.link], object, features,
+                      hit.fraction, options.contact_depth / hit.chord_length, &c.p_O, &c.n_O, &result->queries);
+      }
+      c.hand = hand_id;
+      c.link = links[hit.link].link;
+      result->contacts.push_back(c);
+      result->contact_hand_link.push_back(hit.link);
+    }
+    if (any_event) {
+      have_X0 = false;
+    } else {
+      std::swap(ws->X_GK0, ws->X_GK1);
+      have_X0 = true;
+    }
+  }
+  result->finger_joint_values.resize(nf);
+  for (int i = 0; i < nf; ++i) result->finger_joint_values[i] = v[i];
+}
+
+}  // namespace
+
+void CloseHandFast(const HandModel& hand, const RayScene& object, const Pose& X_OG, HandClosingWorkspace* ws,
+                   ClosingResult* result, const HandClosingOptions& options) {
+  CloseFastImpl(hand, object, nullptr, X_OG, ws, result, options);
+}
+
+void CloseHandFast(const HandModel& hand, const ClosingObject& object, const Pose& X_OG, HandClosingWorkspace* ws,
+                   ClosingResult* result, const HandClosingOptions& options) {
+  CloseFastImpl(hand, object.rays(), &object, X_OG, ws, result, options);
+}
+
+ClosingResult CloseHandFast(const HandModel& hand, const RayScene& object, const Pose& X_OG,
+                            HandClosingWorkspace* workspace, const HandClosingOptions& options) {
+  ClosingResult r;
+  CloseHandFast(hand, object, X_OG, workspace, &r, options);
+  return r;
+}
+
+ClosingResult CloseHandFast(const HandModel& hand, const ClosingObject& object, const Pose& X_OG,
+                            HandClosingWorkspace* workspace, const HandClosingOptions& options) {
+  ClosingResult r;
+  CloseHandFast(hand, object, X_OG, workspace, &r, options);
+  return r;
+}
+
+namespace {
+
+// First collision link moved by finger joint `i` that intersects the object at link poses X_GK.
+int FirstCollidingLink(const HandModel& hand, int i, const std::vector<Pose>& X_GK, const MeshCollider& object,
+                       const Pose& X_OG, int* checks) {
+  for (int li : hand.collision_links()) {
+    const HandLink& link = hand.links()[li];
+    if (((link.moved_by >> i) & 1) == 0) continue;
+    ++*checks;
+    if (object.Intersects(link.mesh_K, X_OG * X_GK[li])) return li;
+  }
+  return -1;
+}
+
+}  // namespace
+
+ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& object, const Pose& X_OG,
+                                 double step_rad, double step_m, double contact_depth) {
+  BIGRASP_CHECK(step_rad > 0 && step_m > 0, "closing steps must be positive");
+  const int nf = hand.num_finger_joints();
+  const auto& fjs = hand.finger_joints();
+  const auto& links = hand.links();
+  VecX v = hand.open();
+  std::vector<unsigned char> active(nf);
+  for (int i = 0; i < nf; ++i) active[i] = fjs[i].open != fjs[i].closed;
+  struct LinkContact {
+    bool valid = false;
+    Contact contact;
+  };
+  std::vector<LinkContact> link_contact(links.size());
+  std::vector<Pose> X_GK, X_GK_lo;
+  std::vector<Vec3> points;
+  std::vector<int> tris;
+  ClosingResult result;
+  const TriangleMesh& obj = object.mesh();
+
+  std::vector<unsigned char> stop(nf);
+  VecX v_try(nf);
+  while (true) {
+    bool any = false;
+    for (int i = 0; i < nf; ++i) any = any || active[i];
+    if (!any) break;
+    // One step of every moving joint (all fingers step together; fingers are independent).
+    v_try = v;
+    uint64_t active_bits = 0;
+    for (int i = 0; i < nf; ++i) {
+      if (!active[i]) continue;
+      active_bits |= uint64_t{1} << i;
+      const double diff = fjs[i].closed - v[i];
+      const double h = StepFor(fjs[i], step_rad, step_m);
+      v_try[i] = std::abs(diff) <= h ? fjs[i].closed : v[i] + std::copysign(h, diff);
+    }
+    hand.LinkPoses(v_try, &X_GK);
+    std::fill(stop.begin(), stop.end(), 0);
+    for (int f = 0; f < hand.num_fingers(); ++f) {
+      uint64_t finger_bits = 0;
+      for (int i : hand.finger(f)) finger_bits |= uint64_t{1} << i;
+      if ((finger_bits & active_bits) == 0) continue;
+      // Links of this finger that move in this step and now intersect the object.
+      bool hit_any = false;
+      double free_fraction = 1.0;  // last collision-free fraction of this step (bisected)
+      for (int li : hand.collision_links()) {
+        const HandLink& link = links[li];
+        if ((link.moved_by & finger_bits & active_bits) == 0) continue;
+        ++result.queries;
+        if (!object.Intersects(link.mesh_K, X_OG * X_GK[li])) continue;
+        hit_any = true;
+        for (int i : hand.finger(f)) {
+          if (active[i] && ((link.moved_by >> i) & 1)) stop[i] = 1;
+        }
+        // Contact: bisect the finger's step for the first colliding configuration of this link.
+        double lo = 0.0, hi = 1.0;
+        VecX v_mid = v;
+        auto config = [&](double s, VecX* out) {
+          *out = v;
+          for (int i : hand.finger(f)) {
+            if (active[i]) (*out)[i] = v[i] + s * (v_try[i] - v[i]);
+          }
+        };
+        std::vector<Pose> X_mid;
+        for (int b = 0; b < 10; ++b) {
+          const double mid = 0.5 * (lo + hi);
+          config(mid, &v_mid);
+          hand.LinkPoses(v_mid, &X_mid);
+          ++result.queries;
+          if (object.Intersects(link.mesh_K, X_OG * X_mid[li])) {
+            hi = mid;
+          } else {
+            lo = mid;
+          }
+        }
+        free_fraction = std::min(free_fraction, lo);
+        config(hi, &v_mid);
+        hand.LinkPoses(v_mid, &X_mid);
+        hand.LinkPoses(v, &X_GK_lo);
+        Pose X_OF_hi = X_OG * X_mid[li];
+        const Pose X_OF_lo = X_OG * X_GK_lo[li];
+        points.clear();
+        tris.clear();
+        object.CrossingPoints(link.mesh_K, X_OF_hi, &points, &tris);
+        if (points.empty()) continue;
+        if (contact_depth > 0) {
+          // Go on until the first crossing point has moved `contact_depth`: the contact is the
+          // centre of the patch the link would penetrate by that depth (as the fast path's).
+          const Vec3 p_F = X_OF_hi.inverse() * points[0];
+          const double per_step = (X_OF_hi * p_F - X_OF_lo * p_F).norm();
+          if (per_step > 1e-12) {
+            config(hi + contact_depth / per_step, &v_mid);
+            hand.LinkPoses(v_mid, &X_mid);
+            X_OF_hi = X_OG * X_mid[li];
+            points.clear();
+            tris.clear();
+            object.CrossingPoints(link.mesh_K, X_OF_hi, &points, &tris);
+            if (points.empty()) continue;
+          }
+        }
+        Vec3 mean = Vec3::Zero();
+        for (const Vec3& p : points) mean += p;
+        mean /= static_cast<double>(points.size());
+        size_t nearest = 0;
+        for (size_t k = 1; k < points.size(); ++k) {
+          if ((points[k] - mean).squaredNorm() < (points[nearest] - mean).squaredNorm()) nearest = k;
+        }
+        Vec3 n = obj.FaceNormalScaled(tris[nearest]).normalized();
+        const Vec3 p_F = X_OF_hi.inverse() * mean;
+        const Vec3 motion = X_OF_hi * p_F - X_OF_lo * p_F;
+        if (n.dot(motion) > 0) n = -n;
+        LinkContact& lc = link_contact[li];
+        lc.valid = true;
+        lc.contact.p_O = mean;
+        lc.contact.n_O = n;
+        lc.contact.hand = static_cast<int>(hand.side());
+        lc.contact.link = link.link;
+      }
+      if (hit_any) {
+        // Refine: the finger's moving joints advance to the bisected first-contact fraction.
+        for (int i : hand.finger(f)) {
+          if (active[i]) v[i] = v[i] + free_fraction * (v_try[i] - v[i]);
+        }
+      }
+      for (int i : hand.finger(f)) {
+        if (!active[i]) continue;
+        if (stop[i]) {
+          active[i] = 0;
+          continue;
+        }
+        if (hit_any) continue;  // the other joints go on with the next step
+        v[i] = v_try[i];
+        for (size_t li = 0; li < links.size(); ++li) {
+          if ((links[li].moved_by >> i) & 1) link_contact[li].valid = false;
+        }
+        if (v[i] == fjs[i].closed) active[i] = 0;
+      }
+    }
+  }
+  for (size_t li = 0; li < links.size(); ++li) {
+    if (!link_contact[li].valid) continue;
+    result.contacts.push_back(link_contact[li].contact);
+    result.contact_hand_link.push_back(static_cast<int>(li));
+  }
+  result.finger_joint_values.assign(v.data(), v.data() + nf);
+  return result;
+}
+
+bool HandCollidesAt(const HandModel& hand, const VecX& v, const MeshCollider& object, const Pose& X_OG,
+                    const RayScene* inside) {
+  std::vector<Pose> X_GK;
+  hand.LinkPoses(v, &X_GK);
+  for (int li : hand.collision_links()) {
+    const HandLink& link = hand.links()[li];
+    const Pose X_OF = X_OG * X_GK[li];
+    if (object.Intersects(link.mesh_K, X_OF)) return true;
+    if (inside) {
+      // A generic direction (not axis-aligned) keeps the ray off the edges of box-like meshes.
+      const Vec3 dir = Vec3(0.5773, 0.5774, 0.5775).normalized();
+      const Vec3 p_O = X_OF * link.mesh_K.vertices[0];
+      if (inside->CountCrossings(p_O, dir) % 2 == 1) return true;
+    }
+  }
+  return false;
+}
+
+bool HandCollidesOpen(const HandModel& hand, const MeshCollider& object, const Pose& X_OG, const RayScene* inside) {
+  return HandCollidesAt(hand, hand.open(), object, X_OG, inside);
+}
+
+}  // namespace bigrasp

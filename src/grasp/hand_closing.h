@@ -1,0 +1,188 @@
+// Closing a hand on an object (paper IV-B: the hand is placed at a grasp frame in its open
+// preshape and its fingers close until they touch the object; docs/hand_closing.md).
+//
+// Semantics (Simox's EndEffector::closeActors, the reference implementation of the paper):
+//  - Fingers close independently of each other (finger-finger and finger-palm contacts are not
+//    checked). All finger joints of a finger step together at the same rate (rad or m) from their
+//    open value toward their closed value.
+//  - A finger joint STOPS for good when moving it further would make one of the links it moves
+//    (its child link and everything after it, including links moved through <mimic> joints)
+//    touch the object. The joints after it keep moving until their own links touch or they
+//    reach their closed value, so fingers wrap around the object. A joint at its closed value
+//    stops too.
+//  - Contacts: one per link that stopped a joint: the point on the object surface (frame O), the
+//    object's unit surface normal there, oriented to face the touching link (against the link's
+//    motion, i.e. outward for a closed mesh touched from outside), hand = 0 left / 1 right, link =
+//    robot link index.
+// Two implementations:
+//  - CloseHandFast: surface sample points of each moving link sweep chords (one chord per closing
+//    step of fast_step_rad / fast_step_m) cast as Embree rays against the object; the first hit
+//    gives the joint values where that link meets the object.
+//  - CloseHandReference: stepwise closing (step_rad / step_m) with an exact mesh-mesh intersection
+//    test (MeshCollider) at each step; contact points by bisection of the stopping step.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "core/types.h"
+#include "grasp/contact.h"
+#include "grasp/hand_collision.h"
+#include "grasp/hand_model.h"
+
+namespace bigrasp {
+
+class RayScene;
+
+struct HandClosingOptions {
+  /// Chord length in joint space of the fast path's sweeps (rad for revolute, m for prismatic
+  /// finger joints). The chord of an arc of radius r and angle h deviates from it by
+  /// r (1 - cos(h / 2)): 0.1 mm for r = 8 cm and h = 0.1 rad.
+  double fast_step_rad = 0.1;
+  double fast_step_m = 0.005;
+  /// After a hit on a coarse chord the finger backs up 30 % of that chord and redoes the motion
+  /// with chords of this size (for up to two coarse steps), so that the contact is found on a
+  /// nearly exact chord. Set equal to the coarse step to disable.
+  double fine_step_rad = 0.01;
+  double fine_step_m = 0.001;
+  /// A joint stopped by a hit ends this far (metres, along the hitting point's chord) before the
+  /// exact hit, so that the touching link does not start its next sweep inside the object.
+  double backoff = 1e-4;
+  /// Contact refinement (m): the contact is the weighted mean of the ray hits of the patch the
+  /// touching link would penetrate by about this depth (see RefineContact in hand_closing.cc);
+  /// 0 = the single first hit (off by up to the sample spacing).
+  double contact_depth = 0.0003;
+};
+
+/// The object side of fast closing, built once per object and shared by threads (immutable):
+/// the Embree scene of the mesh plus the object's "feature points" (points every
+/// feature_spacing along its sharp edges, i.e. boundary edges and edges whose two faces' normals
+/// differ by more than sharp_angle, endpoints included) in a uniform grid. The feature points are
+/// swept backwards against the moving links, so that a convex object edge or corner that would
+/// slip between the links' surface samples still stops the finger.
+struct ClosingObjectOptions {
+  double sharp_angle = 20.0 * M_PI / 180.0;  ///< rad
+  double feature_spacing = 0.002;            ///< m
+};
+class ClosingObject {
+ public:
+  /// Builds the ray scene and the feature grid of mesh_O (frame O). Throws Error for an empty mesh.
+  explicit ClosingObject(const TriangleMesh& mesh_O, const ClosingObjectOptions& options = {});
+  ~ClosingObject();
+  ClosingObject(ClosingObject&&) noexcept;
+  ClosingObject& operator=(ClosingObject&&) noexcept;
+
+  const RayScene& rays() const { return *rays_; }
+  const Eigen::AlignedBox3d& bounds() const { return bounds_; }
+  const std::vector<Vec3>& feature_points() const { return features_; }
+  /// Calls fn(index) for every feature point in the cells overlapping box (a superset of the
+  /// points inside box). Allocation-free.
+  template <typename Fn>
+  void ForFeaturesNear(const Eigen::AlignedBox3d& box, Fn&& fn) const;
+
+ private:
+  std::unique_ptr<RayScene> rays_;
+  Eigen::AlignedBox3d bounds_;
+  std::vector<Vec3> features_;
+  // Dense grid over bounds_ (cells of cell_ metres), CSR layout: points of cell c are
+  // cell_points_[cell_start_[c] .. cell_start_[c + 1]).
+  double cell_ = 1.0;
+  Eigen::Vector3i dims_ = Eigen::Vector3i::Ones();
+  std::vector<int> cell_start_, cell_points_;
+};
+
+struct ClosingResult {
+  /// Final value of every finger joint (HandModel numbering, rad or m).
+  std::vector<double> finger_joint_values;
+  /// Contacts on the object, frame O (see the semantics above).
+  std::vector<Contact> contacts;
+  /// Hand link index (into HandModel::links()) of each contact.
+  std::vector<int> contact_hand_link;
+  /// Work done: rays cast (fast) or mesh-mesh checks (reference).
+  int queries = 0;
+};
+
+/// Per-thread scratch space of CloseHandFast (link poses, joint buffers). Sized for one
+/// HandModel at the first call; reuse it for every closing of that thread.
+class HandClosingWorkspace {
+ public:
+  HandClosingWorkspace() = default;
+  explicit HandClosingWorkspace(const HandModel& hand) { Reserve(hand); }
+  void Reserve(const HandModel& hand);
+
+  // Internal buffers (used by hand_closing.cc).
+  VecX v, v1;
+  std::vector<Pose> X_GK0, X_GK1;
+  std::vector<unsigned char> active;
+  struct FingerHit {
+    double fraction;
+    int link;
+    double chord_length;
+    Vec3 point_O, normal_O, dir_O;
+  };
+  std::vector<FingerHit> hits;  ///< one per finger
+  std::vector<double> fine;     ///< per finger: fine chords left (0 = coarse)
+};
+
+/// Closes `hand` placed at X_OG (grasp frame G in the object frame O) on `object` with swept
+/// rays. Allocation-free once `workspace` and `*result` have their sizes (result vectors are
+/// cleared and refilled). Thread-safe with one workspace and result per thread. A hand that
+/// already intersects the object in its open preshape still closes (check HandCollidesOpen
+/// first); joints blocked at the start keep their open values.
+void CloseHandFast(const HandModel& hand, const RayScene& object, const Pose& X_OG,
+                   HandClosingWorkspace* workspace, ClosingResult* result,
+                   const HandClosingOptions& options = {});
+/// The same with the object's feature points swept backwards against the links too (more
+/// accurate on objects with sharp edges; docs/hand_closing.md). Same threading and allocation rules.
+void CloseHandFast(const HandModel& hand, const ClosingObject& object, const Pose& X_OG,
+                   HandClosingWorkspace* workspace, ClosingResult* result,
+                   const HandClosingOptions& options = {});
+ClosingResult CloseHandFast(const HandModel& hand, const ClosingObject& object, const Pose& X_OG,
+                            HandClosingWorkspace* workspace, const HandClosingOptions& options = {});
+/// Convenience overload returning the result (allocates).
+ClosingResult CloseHandFast(const HandModel& hand, const RayScene& object, const Pose& X_OG,
+                            HandClosingWorkspace* workspace, const HandClosingOptions& options = {});
+
+/// The slow reference: every step, all still-moving finger joints try value + step (clamped at
+/// closed). For each finger, every collision link moved in that step is tested against the object
+/// (MeshCollider::Intersects); the finger's moving joints then advance to the last free fraction
+/// of that step (10 bisections, i.e. to step / 1024), the joints moving an intersecting link stop
+/// there for good and the finger's other joints continue with the next step. A finger
+/// without intersection takes the new values. The contact of a stopping link is the mean crossing
+/// point of the link with the object at the first colliding fraction of the step (10 bisections),
+/// continued until the link has penetrated by contact_depth (m; as HandClosingOptions::contact_depth;
+/// 0 = at first touch); its normal is the object triangle's normal at the crossing nearest that mean, oriented against
+/// the link's motion. Steps: step_rad (revolute), step_m (prismatic), > 0. Allocates; slow.
+ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& object, const Pose& X_OG,
+                                 double step_rad = 0.01, double step_m = 0.001, double contact_depth = 0.0);
+
+/// True when the hand in its open preshape at X_OG intersects the object (paper Algorithm 1,
+/// line 1): any link surface crossing the object surface (MeshCollider), or, when `inside` is
+/// given (a ray scene of the same, closed object mesh), a hand link lying completely inside the
+/// object (crossing-count parity of one of its vertices). Thread-safe.
+bool HandCollidesOpen(const HandModel& hand, const MeshCollider& object, const Pose& X_OG,
+                      const RayScene* inside = nullptr);
+/// The same at arbitrary finger values v.
+bool HandCollidesAt(const HandModel& hand, const VecX& v, const MeshCollider& object, const Pose& X_OG,
+                    const RayScene* inside = nullptr);
+
+}  // namespace bigrasp
+
+namespace bigrasp {
+
+template <typename Fn>
+void ClosingObject::ForFeaturesNear(const Eigen::AlignedBox3d& box, Fn&& fn) const {
+  if (features_.empty() || !bounds_.intersects(box)) return;
+  const Eigen::Vector3i lo =
+      ((box.min() - bounds_.min()) / cell_).array().floor().cast<int>().max(0).min(dims_.array() - 1);
+  const Eigen::Vector3i hi =
+      ((box.max() - bounds_.min()) / cell_).array().floor().cast<int>().max(0).min(dims_.array() - 1);
+  for (int z = lo.z(); z <= hi.z(); ++z) {
+    for (int y = lo.y(); y <= hi.y(); ++y) {
+      const int row = (z * dims_.y() + y) * dims_.x();
+      for (int c = cell_start_[row + lo.x()], e = cell_start_[row + hi.x() + 1]; c < e; ++c) fn(cell_points_[c]);
+    }
+  }
+}
+
+}  // namespace bigrasp

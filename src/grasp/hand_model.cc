@@ -1,0 +1,252 @@
+#include "grasp/hand_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "core/error.h"
+#include "core/rng.h"
+#include "geometry/mesh_io.h"
+#include "geometry/primitives.h"
+#include "raycast/ray_scene.h"
+
+namespace bigrasp {
+
+TriangleMesh LinkCollisionMesh(const Link& link, const HandModelOptions& options) {
+  TriangleMesh out;
+  out.source = "collision of link '" + link.name + "'";
+  for (const Shape& s : link.collision) {
+    TriangleMesh m;
+    switch (s.type) {
+      case Shape::Type::kBox:
+        m = MakeBox(s.box_size);
+        break;
+      case Shape::Type::kCylinder:
+        m = MakeCylinder(s.radius, s.length, std::max(3, options.cylinder_segments));
+        break;
+      case Shape::Type::kSphere:
+        m = MakeSphere(s.radius, std::max(0, options.sphere_subdivisions));
+        break;
+      case Shape::Type::kMesh: {
+        m = LoadMesh(s.mesh_path);
+        for (Vec3& v : m.vertices) v = v.cwiseProduct(s.mesh_scale);
+        if (s.mesh_scale.prod() < 0) {
+          for (auto& t : m.triangles) std::swap(t[1], t[2]);
+        }
+        break;
+      }
+    }
+    out.Append(m, s.X_KS);
+  }
+  return out;
+}
+
+namespace {
+
+// Deterministic area-weighted surface samples plus every vertex (with area-weighted vertex normals).
+void SampleSurface(const TriangleMesh& mesh, double spacing, Rng* rng, std::vector<Vec3>* points,
+                   std::vector<Vec3>* normals) {
+  std::vector<Vec3> vertex_normal(mesh.vertices.size(), Vec3::Zero());
+  for (size_t t = 0; t < mesh.NumTriangles(); ++t) {
+    const Vec3 n = mesh.FaceNormalScaled(t);
+    for (int k = 0; k < 3; ++k) vertex_normal[mesh.triangles[t][k]] += n;
+  }
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const double len = vertex_normal[i].norm();
+    if (len <= 0) continue;
+    points->push_back(mesh.vertices[i]);
+    normals->push_back(vertex_normal[i] / len);
+  }
+  const double inv_area = 1.0 / (spacing * spacing);
+  for (size_t t = 0; t < mesh.NumTriangles(); ++t) {
+    const Vec3 n2 = mesh.FaceNormalScaled(t);
+    const double area = 0.5 * n2.norm();
+    if (area <= 0) continue;
+    const double expected = area * inv_area;
+    const int count = static_cast<int>(std::floor(expected + rng->Uniform()));
+    const Vec3 a = mesh.Corner(t, 0), b = mesh.Corner(t, 1), c = mesh.Corner(t, 2);
+    for (int i = 0; i < count; ++i) {
+      double u = rng->Uniform(), w = rng->Uniform();
+      if (u + w > 1) {
+        u = 1 - u;
+        w = 1 - w;
+      }
+      points->push_back(a + u * (b - a) + w * (c - a));
+      normals->push_back(n2.normalized());
+    }
+  }
+}
+
+}  // namespace
+
+HandModel HandModel::Build(const RobotProfile& profile, Side side, const HandModelOptions& options) {
+  const RobotModel& model = profile.model();
+  const HandSpec& hand = profile.hand(side);
+  const std::string what = "build hand model '" + profile.name() + "' " + SideName(side) + ": ";
+  HandModel hm;
+  hm.side_ = side;
+  hm.robot_name_ = profile.name();
+  hm.num_fingers_ = static_cast<int>(hand.fingers.size());
+
+  std::map<int, int> finger_joint_of_q;  // robot q index -> finger joint index
+  for (size_t f = 0; f < hand.fingers.size(); ++f) {
+    const FingerSpec& fs = hand.fingers[f];
+    std::vector<int> ids;
+    for (size_t i = 0; i < fs.joints.size(); ++i) {
+      HandFingerJoint fj;
+      fj.name = fs.joints[i];
+      fj.finger = static_cast<int>(f);
+      fj.joint = model.JointIndex(fs.joints[i]);
+      fj.q_index = fs.q_indices.at(i);
+      fj.prismatic = model.joint(fj.joint).type == JointType::kPrismatic;
+      fj.open = fs.open.at(i);
+      fj.closed = fs.closed.at(i);
+      ids.push_back(static_cast<int>(hm.finger_joints_.size()));
+      finger_joint_of_q[fj.q_index] = ids.back();
+      hm.finger_joints_.push_back(fj);
+    }
+    hm.fingers_.push_back(ids);
+  }
+  if (hm.finger_joints_.size() > 64) Fail(what, hm.finger_joints_.size(), " finger joints; at most 64 supported");
+  const int nf = static_cast<int>(hm.finger_joints_.size());
+  hm.open_.resize(nf);
+  hm.closed_.resize(nf);
+  for (int i = 0; i < nf; ++i) {
+    hm.open_[i] = hm.finger_joints_[i].open;
+    hm.closed_[i] = hm.finger_joints_[i].closed;
+  }
+
+  // Ancestors of the grasp link (itself included).
+  const int grasp = hand.grasp_link_index;
+  std::set<int> grasp_ancestors;
+  for (int k = grasp; k >= 0; k = model.link(k).parent_link) grasp_ancestors.insert(k);
+  // Relevant links: every link on a path grasp link -> hand link.
+  std::set<int> relevant;
+  std::set<int> profile_links(hand.link_indices.begin(), hand.link_indices.end());
+  for (int k : hand.link_indices) {
+    for (int l : model.LinkPath(grasp, k)) relevant.insert(l);
+  }
+  // The grasp link must not move relative to the topmost relevant ancestor.
+  for (int k = grasp; k >= 0; k = model.link(k).parent_link) {
+    int top = -1;
+    for (int l : relevant) {
+      if (grasp_ancestors.count(l) && (top < 0 || l < top)) top = l;
+    }
+    if (k == top) break;
+    const Link& lk = model.link(k);
+    if (lk.parent_joint >= 0 && model.joint(lk.parent_joint).moves()) {
+      Fail(what, "grasp link '", hand.grasp_link, "' moves with joint '", model.joint(lk.parent_joint).name,
+           "' relative to the hand links; the grasp frame must be fixed to the palm");
+    }
+  }
+
+  const VecX q0 = profile.OpenHandsQ();
+  const std::vector<Pose> X_BK = model.ForwardKinematics(q0);
+  const Pose X_GB = (X_BK[grasp] * hand.X_KG).inverse();
+
+  std::map<int, int> hand_index_of_link;
+  Rng rng = Rng::ForStream(options.seed, static_cast<uint64_t>(side));
+  for (int k : relevant) {  // std::set iterates in increasing link index = tree order
+    const Link& lk = model.link(k);
+    HandLink hl;
+    hl.name = lk.name;
+    hl.link = k;
+    hl.in_profile = profile_links.count(k) > 0;
+    const bool up = grasp_ancestors.count(k) > 0;
+    int parent_hand = -1;
+    if (!up) {
+      auto it = hand_index_of_link.find(lk.parent_link);
+      BIGRASP_CHECK(it != hand_index_of_link.end(), "hand link parent missing");
+      parent_hand = it->second;
+    }
+    const Joint* joint = lk.parent_joint >= 0 ? &model.joint(lk.parent_joint) : nullptr;
+    const bool parent_moving = parent_hand >= 0 && hm.links_[parent_hand].parent >= 0;
+    const bool joint_moves = !up && joint && joint->moves();
+    if (joint_moves) {
+      auto it = finger_joint_of_q.find(joint->q_index);
+      if (it == finger_joint_of_q.end()) {
+        Fail(what, "hand link '", lk.name, "' moves with joint '", joint->name,
+             "', which is not a finger joint of this hand");
+      }
+      HandJoint hj;
+      hj.joint = lk.parent_joint;
+      hj.driver = it->second;
+      hj.multiplier = joint->multiplier;
+      hj.offset = joint->offset;
+      hl.hand_joint = static_cast<int>(hm.hand_joints_.size());
+      hm.hand_joints_.push_back(hj);
+    }
+    if (joint_moves || parent_moving) {
+      hl.parent = parent_hand;
+      hl.X_PJ = joint->X_PJ;
+      hl.axis_J = joint->axis_J;
+      hl.prismatic = joint->type == JointType::kPrismatic;
+      hl.moved_by = hm.links_[parent_hand].moved_by;
+      if (hl.hand_joint >= 0) hl.moved_by |= uint64_t{1} << hm.hand_joints_[hl.hand_joint].driver;
+      const int first_finger = hm.finger_joints_[__builtin_ctzll(hl.moved_by)].finger;
+      for (int i = 0; i < nf; ++i) {
+        if (((hl.moved_by >> i) & 1) && hm.finger_joints_[i].finger != first_finger) {
+          Fail(what, "hand link '", lk.name, "' is moved by joints of two fingers ('",
+               hand.fingers[first_finger].name, "' and '", hand.fingers[hm.finger_joints_[i].finger].name,
+               "'); each moving link must belong to one finger");
+        }
+      }
+    } else {
+      hl.X_GK_static = X_GB * X_BK[k];
+    }
+    hl.mesh_K = LinkCollisionMesh(lk, options);
+    for (const Vec3& v : hl.mesh_K.vertices) hl.bounding_radius = std::max(hl.bounding_radius, v.norm());
+    if (hl.parent >= 0 && hl.mesh_K.NumTriangles() > 0) {
+      SampleSurface(hl.mesh_K, options.sample_spacing, &rng, &hl.samples_K, &hl.sample_normals_K);
+      hl.scene_K = std::make_shared<RayScene>(hl.mesh_K);
+    }
+    hand_index_of_link[k] = static_cast<int>(hm.links_.size());
+    if (hl.mesh_K.NumTriangles() > 0) hm.collision_links_.push_back(static_cast<int>(hm.links_.size()));
+    hm.links_.push_back(std::move(hl));
+  }
+  return hm;
+}
+
+double HandModel::HandJointValue(int h, const VecX& v) const {
+  const HandJoint& hj = hand_joints_[h];
+  return hj.multiplier * v[hj.driver] + hj.offset;
+}
+
+void HandModel::LinkPoses(const VecX& v, std::vector<Pose>* X_GK) const {
+  BIGRASP_CHECK(v.size() == num_finger_joints(), "finger joint vector size");
+  if (X_GK->size() != links_.size()) X_GK->resize(links_.size());
+  for (size_t i = 0; i < links_.size(); ++i) {
+    const HandLink& l = links_[i];
+    if (l.parent < 0) {
+      (*X_GK)[i] = l.X_GK_static;
+    } else if (l.hand_joint < 0) {
+      (*X_GK)[i] = (*X_GK)[l.parent] * l.X_PJ;
+    } else {
+      const double value = HandJointValue(l.hand_joint, v);
+      (*X_GK)[i] = (*X_GK)[l.parent] * l.X_PJ *
+                   JointMotion(l.prismatic ? JointType::kPrismatic : JointType::kRevolute, l.axis_J, value);
+    }
+  }
+}
+
+void HandModel::SetRobotQ(const VecX& v, VecX* q_robot) const {
+  for (int i = 0; i < num_finger_joints(); ++i) (*q_robot)[finger_joints_[i].q_index] = v[i];
+}
+
+TriangleMesh HandModel::MeshInG(const VecX& v) const {
+  std::vector<Pose> X_GK;
+  LinkPoses(v, &X_GK);
+  TriangleMesh out;
+  out.source = robot_name_ + " hand";
+  for (int i : collision_links_) out.Append(links_[i].mesh_K, X_GK[i]);
+  return out;
+}
+
+int HandModel::num_samples() const {
+  int n = 0;
+  for (const HandLink& l : links_) n += static_cast<int>(l.samples_K.size());
+  return n;
+}
+
+}  // namespace bigrasp

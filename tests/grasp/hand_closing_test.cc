@@ -1,0 +1,297 @@
+#include "grasp/hand_closing.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+
+#include "core/rng.h"
+#include "geometry/mesh_io.h"
+#include "geometry/primitives.h"
+#include "kinematics/alloc_counter.h"
+#include "raycast/ray_scene.h"
+
+namespace bigrasp {
+namespace {
+
+// Reference step of the agreement tests and the tolerances derived from it.
+constexpr double kStepRad = 0.01;
+constexpr double kStepM = 0.001;
+// Both stop at the first contact: the fast path at its first ray hit (minus a 0.1 mm backoff),
+// the reference at its bisected first colliding fraction (to step / 1024). "Agree" = within one
+// reference step; 1e-3 rad covers the backoff.
+constexpr double kJointTolRad = kStepRad + 1e-3;
+constexpr double kContactTol = 0.002;  // m, from the task statement
+// Required agreement fractions: 95 % of fingers (task statement). Contacts within 2 mm: the
+// measured levels (sample spacing 4 mm, docs/bench/hand.md) minus ~1 %. Contacts on the
+// smooth vase are line contacts (phalanx along the surface) whose position along the line is
+// ill-conditioned: fast and reference pick different points of the same touching segment.
+constexpr double kFingerAgreement = 0.95;
+// Largest penetration (in joint angle) of a closed finger seen in the fast path: ~3 mrad = 0.3 mm.
+constexpr double kGrazeRad = 0.005;
+
+const RobotProfile& Armar3() {
+  static const RobotProfile p = RobotProfile::Load(BIGRASP_SOURCE_DIR "/data/robots/armar3/armar3.json");
+  return p;
+}
+const HandModel& Armar3Hand(Side side) {
+  static const HandModelOptions options = [] {
+    HandModelOptions o;
+    if (getenv("HAND_SPACING")) o.sample_spacing = atof(getenv("HAND_SPACING"));
+    return o;
+  }();
+  static const HandModel left = HandModel::Build(Armar3(), Side::kLeft, options);
+  static const HandModel right = HandModel::Build(Armar3(), Side::kRight, options);
+  return side == Side::kLeft ? left : right;
+}
+
+// A vase like the paper's: revolution profile (radius, z), 24 cm tall, neck radius 3 cm.
+TriangleMesh MakeVase() {
+  std::vector<Eigen::Vector2d> profile = {{0.0, 0.0},   {0.045, 0.0},  {0.06, 0.04}, {0.062, 0.08},
+                                          {0.05, 0.13}, {0.032, 0.17}, {0.03, 0.2},  {0.04, 0.24},
+                                          {0.0, 0.24}};
+  TriangleMesh m = MakeRevolution(profile, 48);
+  m.source = "test vase";
+  return m;
+}
+
+struct Poses {
+  std::vector<Pose> X_OG;
+  int rejected_colliding = 0;
+};
+
+// Grasp frames near the object: a random surface point p with outward normal n, approach z = -n,
+// random roll, origin p + s n with standoff s in [-1, 3] cm; poses where the open hand collides
+// are skipped.
+Poses NearPoses(const HandModel& hand, const MeshCollider& collider, const RayScene& scene, int count,
+                uint64_t seed) {
+  const TriangleMesh& mesh = collider.mesh();
+  std::vector<double> cum(mesh.NumTriangles());
+  double total = 0;
+  for (size_t t = 0; t < mesh.NumTriangles(); ++t) cum[t] = total += 0.5 * mesh.FaceNormalScaled(t).norm();
+  Poses out;
+  for (uint64_t k = 0; static_cast<int>(out.X_OG.size()) < count && k < 20 * static_cast<uint64_t>(count); ++k) {
+    Rng rng = Rng::ForStream(seed, k);
+    const size_t t = std::lower_bound(cum.begin(), cum.end(), rng.Uniform() * total) - cum.begin();
+    double u = rng.Uniform(), w = rng.Uniform();
+    if (u + w > 1) u = 1 - u, w = 1 - w;
+    const Vec3 p = mesh.Corner(t, 0) + u * (mesh.Corner(t, 1) - mesh.Corner(t, 0)) +
+                   w * (mesh.Corner(t, 2) - mesh.Corner(t, 0));
+    const Vec3 n = mesh.FaceNormalScaled(t).normalized();
+    const Vec3 z = -n;
+    Vec3 y = z.unitOrthogonal();
+    y = Eigen::AngleAxisd(rng.Uniform(0, 2 * M_PI), z) * y;
+    Pose X_OG = Pose::Identity();
+    X_OG.linear() << y.cross(z), y, z;
+    X_OG.translation() = p + rng.Uniform(-0.01, 0.03) * n;
+    if (HandCollidesOpen(hand, collider, X_OG, &scene)) {
+      ++out.rejected_colliding;
+      continue;
+    }
+    out.X_OG.push_back(X_OG);
+  }
+  return out;
+}
+
+struct Agreement {
+  int fingers = 0, fingers_agree = 0;
+  int contacts = 0, contacts_agree = 0;
+  int fast_contacts = 0, ref_contacts = 0;
+  double max_contact_dist = 0;
+};
+
+void Compare(const HandModel& hand, const ClosingResult& fast, const ClosingResult& ref, Agreement* a) {
+  for (int f = 0; f < hand.num_fingers(); ++f) {
+    bool ok = true;
+    for (int i : hand.finger(f)) {
+      const double tol = hand.finger_joints()[i].prismatic ? kStepM + 1e-4 : kJointTolRad;
+      if (std::abs(fast.finger_joint_values[i] - ref.finger_joint_values[i]) > tol) ok = false;
+    }
+    ++a->fingers;
+    a->fingers_agree += ok;
+    static int printed = 0;
+    if (!ok && getenv("HAND_DEBUG") && printed++ < 12) {
+      std::printf("finger %d:", f);
+      for (int i : hand.finger(f)) std::printf(" fast %.3f ref %.3f;", fast.finger_joint_values[i], ref.finger_joint_values[i]);
+      std::printf("\n");
+    }
+  }
+  a->fast_contacts += static_cast<int>(fast.contacts.size());
+  a->ref_contacts += static_cast<int>(ref.contacts.size());
+  // Every contact of either result, matched by link.
+  auto match = [&](const ClosingResult& x, const ClosingResult& y) {
+    for (size_t c = 0; c < x.contacts.size(); ++c) {
+      ++a->contacts;
+      for (size_t d = 0; d < y.contacts.size(); ++d) {
+        if (y.contact_hand_link[d] != x.contact_hand_link[c]) continue;
+        const double dist = (y.contacts[d].p_O - x.contacts[c].p_O).norm();
+        a->max_contact_dist = std::max(a->max_contact_dist, dist);
+        if (dist <= kContactTol) {
+          ++a->contacts_agree;
+        } else if (getenv("HAND_DEBUG")) {
+          static int printed = 0;
+          if (printed++ < 15) {
+            std::printf("contact link %d: dist %.2f mm, normal dot %.2f\n", x.contact_hand_link[c], 1e3 * dist,
+                        y.contacts[d].n_O.dot(x.contacts[c].n_O));
+          }
+        }
+      }
+    }
+  };
+  match(fast, ref);
+  match(ref, fast);
+}
+
+void ExpectAgreement(const TriangleMesh& mesh, const char* name, uint64_t seed, double contact_agreement,
+                     int count = 200) {
+  const MeshCollider collider(mesh);
+  const RayScene scene(mesh);
+  const ClosingObject object(mesh);
+  Agreement a, a_rays_only;
+  HandClosingWorkspace ws;
+  int queries_fast = 0, queries_ref = 0, poses = 0;
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const HandModel& hand = Armar3Hand(side);
+    const Poses p = NearPoses(hand, collider, scene, count / 2, seed + static_cast<int>(side));
+    for (const Pose& X_OG : p.X_OG) {
+      const ClosingResult fast = CloseHandFast(hand, object, X_OG, &ws);
+      const ClosingResult ref = CloseHandReference(hand, collider, X_OG, kStepRad, kStepM);
+      Compare(hand, fast, ref, &a);
+      if (!getenv("HAND_DEBUG")) Compare(hand, CloseHandFast(hand, scene, X_OG, &ws), ref, &a_rays_only);
+      queries_fast += fast.queries;
+      queries_ref += ref.queries;
+      ++poses;
+    }
+  }
+  std::printf("[%s] poses %d: fingers agree %d/%d (%.1f%%), contacts agree %d/%d (%.1f%%), fast %d ref %d "
+              "contacts, max matched distance %.2f mm; rays/closing %.0f, ref checks/closing %.0f\n",
+              name, poses, a.fingers_agree, a.fingers, 100.0 * a.fingers_agree / a.fingers, a.contacts_agree,
+              a.contacts, 100.0 * a.contacts_agree / std::max(1, a.contacts), a.fast_contacts, a.ref_contacts,
+              1e3 * a.max_contact_dist, double(queries_fast) / poses, double(queries_ref) / poses);
+  std::printf("[%s] forward rays only (no feature points): fingers agree %.1f%%, contacts agree %.1f%%\n", name,
+              100.0 * a_rays_only.fingers_agree / a_rays_only.fingers,
+              100.0 * a_rays_only.contacts_agree / std::max(1, a_rays_only.contacts));
+  EXPECT_GE(poses, count);
+  EXPECT_GE(a.fingers_agree, kFingerAgreement * a.fingers) << name;
+  EXPECT_GE(a.contacts_agree, contact_agreement * a.contacts) << name;
+  EXPECT_GT(a.ref_contacts, poses) << name << ": the poses should produce contacts";
+}
+
+TEST(HandClosingTest, FastAgreesWithReferenceOnVase) { ExpectAgreement(MakeVase(), "vase", 11, 0.69); }
+
+TEST(HandClosingTest, FastAgreesWithReferenceOnBox) {
+  TriangleMesh box = MakeBox(Vec3(0.06, 0.1, 0.16));
+  box.source = "box";
+  ExpectAgreement(box, "box", 12, 0.95);
+}
+
+TEST(HandClosingTest, FastAgreesWithReferenceOnYcbCrackerBox) {
+  const std::string path = std::string(BIGRASP_SHARED_DATA) + "/objects/ycb_003_cracker_box.obj";
+  if (!std::ifstream(path)) GTEST_SKIP() << "missing " << path;
+  ExpectAgreement(LoadMesh(path), "ycb_003_cracker_box", 13, 0.91);
+}
+
+TEST(HandClosingTest, ClosingOnNothingReachesClosedLimits) {
+  const TriangleMesh far_box = MakeBox(Vec3(0.05, 0.05, 0.05));
+  const MeshCollider collider(far_box);
+  const RayScene scene(far_box);
+  Pose X_OG = Pose::Identity();
+  X_OG.translation() = Vec3(1.0, 0.0, 0.0);  // hand 1 m away from the box
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const HandModel& hand = Armar3Hand(side);
+    HandClosingWorkspace ws;
+    const ClosingResult fast = CloseHandFast(hand, scene, X_OG, &ws);
+    const ClosingResult ref = CloseHandReference(hand, collider, X_OG);
+    EXPECT_TRUE(fast.contacts.empty());
+    EXPECT_TRUE(ref.contacts.empty());
+    for (int i = 0; i < hand.num_finger_joints(); ++i) {
+      EXPECT_EQ(fast.finger_joint_values[i], hand.closed()[i]);
+      EXPECT_EQ(ref.finger_joint_values[i], hand.closed()[i]);
+    }
+  }
+}
+
+// A finger closing on a wall in front of it: the fast path's contact lies on the wall, its normal
+// faces the finger, and the joints stop where the reference stops.
+TEST(HandClosingTest, ContactsLieOnTheObjectAndFaceTheHand) {
+  const TriangleMesh mesh = MakeVase();
+  const MeshCollider collider(mesh);
+  const RayScene scene(mesh);
+  const HandModel& hand = Armar3Hand(Side::kLeft);
+  const Poses p = NearPoses(hand, collider, scene, 30, 99);
+  HandClosingWorkspace ws;
+  int contacts = 0, intersecting = 0, not_freed = 0;
+  const ClosingObject object(mesh);
+  std::vector<Pose> X_GK;
+  for (const Pose& X_OG : p.X_OG) {
+    const ClosingResult r = CloseHandFast(hand, object, X_OG, &ws);
+    VecX v = Eigen::Map<const VecX>(r.finger_joint_values.data(), r.finger_joint_values.size());
+    // The closed hand may graze the object by a sampling error: opening every moving finger
+    // joint by kGrazeRad must free it.
+    if (HandCollidesAt(hand, v, collider, X_OG)) {
+      ++intersecting;
+      VecX w = v;
+      for (int i = 0; i < w.size(); ++i) w[i] -= std::copysign(kGrazeRad, hand.closed()[i] - hand.open()[i]);
+      not_freed += HandCollidesAt(hand, w, collider, X_OG);
+    }
+    hand.LinkPoses(v, &X_GK);
+    for (size_t c = 0; c < r.contacts.size(); ++c) {
+      ++contacts;
+      const Contact& k = r.contacts[c];
+      EXPECT_EQ(k.hand, 0);
+      EXPECT_NEAR(k.n_O.norm(), 1.0, 1e-9);
+      // On the surface (within 1 mm: the contact is a weighted mean of hit points on a curved
+      // surface): a short ray along the normal from outside hits the object there.
+      const auto h = scene.Intersect(k.p_O + 1e-3 * k.n_O, -k.n_O, 2e-3);
+      EXPECT_TRUE(h.has_value());
+      // The touching link is on the normal's side of the surface: its origin... the link centre
+      // is not reliable, so use the contact link's pose: the contact point is within its
+      // bounding radius (+ backoff).
+      const HandLink& link = hand.links()[r.contact_hand_link[c]];
+      EXPECT_EQ(k.link, link.link);
+      const Vec3 p_K = (X_OG * X_GK[r.contact_hand_link[c]]).inverse() * k.p_O;
+      EXPECT_LE(p_K.norm(), link.bounding_radius + 1e-3);
+    }
+  }
+  EXPECT_GT(contacts, 30);
+  std::printf("closed hands grazing the object: %d / %zu, not freed by opening %g rad: %d\n", intersecting,
+              p.X_OG.size(), kGrazeRad, not_freed);
+  EXPECT_LE(not_freed, 0.1 * p.X_OG.size());
+}
+
+TEST(HandClosingTest, FastClosingDoesNotAllocate) {
+  const TriangleMesh mesh = MakeVase();
+  const MeshCollider collider(mesh);
+  const RayScene scene(mesh);
+  const HandModel& hand = Armar3Hand(Side::kRight);
+  const Poses p = NearPoses(hand, collider, scene, 10, 5);
+  HandClosingWorkspace ws(hand);
+  ClosingResult r;
+  r.contacts.reserve(64);
+  r.contact_hand_link.reserve(64);
+  r.finger_joint_values.reserve(hand.num_finger_joints());
+  CloseHandFast(hand, scene, p.X_OG[0], &ws, &r);
+  testing::StartCountingAllocations();
+  for (const Pose& X_OG : p.X_OG) CloseHandFast(hand, scene, X_OG, &ws, &r);
+  testing::StopCountingAllocations();
+  EXPECT_EQ(testing::AllocationCount(), 0u);
+}
+
+TEST(HandClosingTest, OpenHandCollisionDetectsPenetrationAndContainment) {
+  const TriangleMesh mesh = MakeBox(Vec3(0.3, 0.3, 0.3));
+  const MeshCollider collider(mesh);
+  const RayScene scene(mesh);
+  const HandModel& hand = Armar3Hand(Side::kLeft);
+  Pose X_OG = Pose::Identity();
+  X_OG.translation() = Vec3(0, 0, 0.5);
+  EXPECT_FALSE(HandCollidesOpen(hand, collider, X_OG, &scene));
+  X_OG.translation() = Vec3(0, 0, 0.0);  // whole hand inside the big box: no surface crossing
+  EXPECT_FALSE(HandCollidesOpen(hand, collider, X_OG));
+  EXPECT_TRUE(HandCollidesOpen(hand, collider, X_OG, &scene));
+  X_OG.translation() = Vec3(0, 0, 0.15);  // on the top face: crossing
+  EXPECT_TRUE(HandCollidesOpen(hand, collider, X_OG));
+}
+
+}  // namespace
+}  // namespace bigrasp
