@@ -2,9 +2,12 @@
 # Add new source files of this layer to BIGRASP_GRASP_SOURCES; add their dependencies below.
 set(BIGRASP_GRASP_SOURCES
   wrench_space.cc
+  hand_model.cc
+  hand_collision.cc
+  hand_closing.cc
 )
 add_library(bigrasp_grasp ${BIGRASP_GRASP_SOURCES})
 target_include_directories(bigrasp_grasp PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(bigrasp_grasp
-  PUBLIC bigrasp_core
+  PUBLIC bigrasp_core bigrasp_kinematics bigrasp_geometry bigrasp_raycast
   PRIVATE PkgConfig::QHULL_R bigrasp_warnings)
