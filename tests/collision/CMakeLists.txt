@@ -1,0 +1,1 @@
+bigrasp_add_test(test_collision SOURCES collision_test.cc LIBS bigrasp_collision)
