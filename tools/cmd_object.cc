@@ -78,7 +78,9 @@ struct CandidateArgs {
 render::Image Picture(const TriangleMesh& mesh, const render::Scene& scene, const CandidateArgs& a,
                       const std::string& title) {
   const Vec3 view(a.view[0], a.view[1], a.view[2]);
-  const render::Camera cam = render::Camera::Fit(mesh.Bounds(), view, Vec3::UnitZ(), a.width, a.height);
+  Eigen::AlignedBox3d bounds = mesh.Bounds();
+  bounds.extend(scene.Bounds());
+  const render::Camera cam = render::Camera::Fit(bounds, view, Vec3::UnitZ(), a.width, a.height);
   render::Image img = render::RenderScene(scene, cam);
   render::DrawText(&img, 16, 16, title, Vec3(0.1, 0.1, 0.1), 2);
   return img;

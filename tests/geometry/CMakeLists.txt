@@ -1,3 +1,3 @@
 bigrasp_add_test(test_geometry
   SOURCES primitives_test.cc mesh_io_test.cc mesh_analysis_test.cc winding_number_test.cc
-  LIBS bigrasp_geometry)
+  LIBS bigrasp_geometry assimp::assimp)

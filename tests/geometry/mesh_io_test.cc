@@ -1,5 +1,8 @@
 #include "geometry/mesh_io.h"
 
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/scene.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -152,6 +155,40 @@ TEST(BundledObjects, PartsAreClosedAndSizesAsDocumented) {
     EXPECT_NEAR(r.bounds.sizes().z(), e.height, 0.005) << e.file;
     EXPECT_LT(std::filesystem::file_size(dir + e.file), 1u << 20) << e.file;
   }
+}
+
+}  // namespace
+}  // namespace bigrasp
+
+
+namespace bigrasp {
+namespace {
+
+// The other formats assimp reads: OFF and PLY written by hand, glTF 2 binary exported by assimp.
+TEST(MeshIo, OffPlyAndGlbLoad) {
+  const std::string tet_off = WriteText("tet.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  const std::string tet_ply = WriteText(
+      "tet.ply",
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+      "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  for (const auto& path : {tet_off, tet_ply}) {
+    const MeshReport r = AnalyzeMesh(LoadMesh(path));
+    EXPECT_EQ(r.num_triangles, 4u) << path;
+    EXPECT_TRUE(r.closed) << path;
+    EXPECT_NEAR(r.volume, 1.0 / 6.0, 1e-6) << path;
+  }
+  const std::string obj = TempPath("for_glb.obj");
+  WriteObj(MakeBox(Vec3(0.1, 0.2, 0.3)), obj);
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(obj, 0);
+  ASSERT_NE(scene, nullptr);
+  Assimp::Exporter exporter;
+  const std::string glb = TempPath("box.glb");
+  ASSERT_EQ(exporter.Export(scene, "glb2", glb), AI_SUCCESS) << exporter.GetErrorString();
+  const MeshReport r = AnalyzeMesh(LoadMesh(glb));
+  EXPECT_EQ(r.num_triangles, 12u);
+  EXPECT_NEAR(r.volume, 0.006, 1e-6);
 }
 
 }  // namespace
