@@ -8,6 +8,9 @@
 // (first = nearest to A). A mimic joint on the path follows its master if the master is a chain
 // variable; otherwise it is frozen at multiplier * q_fixed[master] + offset (q_fixed = the robot
 // configuration given to Between, default ZeroQ()).
+//
+// Threads: Chain and RobotModel are immutable after construction and may be shared by threads;
+// each thread needs its own ChainWorkspace.
 #pragma once
 
 #include <string>

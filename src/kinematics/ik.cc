@@ -46,6 +46,16 @@ IkResult SolveIk(const Chain& chain, const Pose& X_AB_target, const IkOptions& o
     result.status = IkStatus::kInvalidInput;
     return result;
   }
+  if (n == 0) {  // nothing to move: solved iff the fixed pose matches
+    const Pose X = ChainForward(chain, *q_inout, ws);
+    result.iterations = 1;
+    result.position_error = TranslationDistance(X, X_AB_target);
+    result.rotation_error = RotationAngle(X, X_AB_target);
+    result.status = result.position_error <= opt.tol_position && result.rotation_error <= opt.tol_rotation
+                        ? IkStatus::kSolved
+                        : IkStatus::kNoConvergence;
+    return result;
+  }
   const VecX& lo = chain.lower();
   const VecX& hi = chain.upper();
   VecX& q = *q_inout;

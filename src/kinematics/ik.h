@@ -15,7 +15,7 @@ namespace bigrasp {
 enum class IkStatus {
   kSolved,          ///< Within tolerance and within limits.
   kNoConvergence,   ///< Iteration budget used up; q_inout holds the best configuration found.
-  kInvalidInput,    ///< Target not finite, start of wrong size, or chain with 0 DoF and no match.
+  kInvalidInput,    ///< Target not finite or start configuration of the wrong size.
 };
 const char* IkStatusName(IkStatus status);
 
@@ -44,7 +44,8 @@ struct IkResult {
 
 /// Solves ChainForward(chain, q) == X_AB_target. *q_inout: start configuration (size chain.dof())
 /// in, solution (or best found, always within limits) out. Draws restarts from `rng`.
-/// Allocation-free given a workspace for this chain.
+/// Allocation-free given a workspace for this chain. A 0-DoF chain is kSolved iff its fixed pose
+/// is within tolerance of the target. Thread-safe for distinct (rng, ws, q_inout).
 IkResult SolveIk(const Chain& chain, const Pose& X_AB_target, const IkOptions& options, Rng& rng,
                  ChainWorkspace& ws, VecX* q_inout);
 

@@ -108,6 +108,20 @@ TEST(IkTest, UnreachableTargetReportsNoConvergenceWithinLimits) {
   EXPECT_EQ(SolveIk(chain, target, opt, rng, ws, &bad).status, IkStatus::kInvalidInput);
 }
 
+TEST(IkTest, ZeroDofChain) {
+  const Chain chain = Chain::Between(testing::Armar3().model(), "Hand_L_Base", Pose::Identity(), "GCP_L",
+                                     Pose::Identity());
+  ASSERT_EQ(chain.dof(), 0);
+  ChainWorkspace ws(chain);
+  Rng rng(1);
+  VecX q(0);
+  const Pose X = ChainForward(chain, q, ws);
+  EXPECT_EQ(SolveIk(chain, X, IkOptions(), rng, ws, &q).status, IkStatus::kSolved);
+  Pose off = X;
+  off.translation().x() += 0.01;
+  EXPECT_EQ(SolveIk(chain, off, IkOptions(), rng, ws, &q).status, IkStatus::kNoConvergence);
+}
+
 TEST(IkTest, SolveDoesNotAllocate) {
   const Chain chain = testing::Armar3().ArmsChain();
   ChainWorkspace ws(chain);
