@@ -68,11 +68,47 @@ struct CandidateArgs {
   MedialOptions medial;
   CandidateOptions cand;
   bool no_flip = false;
-  std::string png, spheres_png;
+  std::string png, spheres_png, json;
   int width = 1200, height = 900;
   size_t png_max = 400;
   std::vector<double> view = {-0.55, 1.0, -0.45};
 };
+
+// Candidates as JSON: provenance, options, stats and one record per candidate (object frame O, metres).
+void WriteCandidatesJson(const CandidateArgs& a, const MedialAxis& axis, const CandidateStats& st,
+                         const std::vector<GraspCandidate>& cands) {
+  FILE* f = std::fopen(a.json.c_str(), "w");
+  if (f == nullptr) Fail("write candidates '", a.json, "': cannot open for writing");
+  auto v3 = [](const Vec3& v) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "[%.9g, %.9g, %.9g]", v.x(), v.y(), v.z());
+    return std::string(buf);
+  };
+  std::string mesh_path;
+  for (char ch : a.mesh.path) {
+    if (ch == '"' || ch == '\\') mesh_path += '\\';
+    mesh_path += ch;
+  }
+  std::fprintf(f, "{\n  \"mesh\": \"%s\", \"scale\": %.9g, \"seed\": %llu, \"samples\": %d,\n", mesh_path.c_str(),
+               a.mesh.scale, static_cast<unsigned long long>(a.seed), a.medial.num_samples);
+  std::fprintf(f,
+               "  \"options\": {\"min_object_angle_deg\": %g, \"search_radius\": %.9g, \"rho_axis\": %g, "
+               "\"rho_plane\": %g, \"max_radius\": %g, \"axis_directions\": %d, \"flipped\": %s, \"spacing\": %.9g},\n",
+               a.cand.min_object_angle_deg, st.search_radius, a.cand.rho_axis, a.cand.rho_plane, a.cand.max_radius,
+               a.cand.axis_directions, a.no_flip ? "false" : "true", st.spacing);
+  std::fprintf(f, "  \"spheres\": %zu, \"axis_candidates\": %d, \"rim_candidates\": %d,\n  \"candidates\": [",
+               axis.spheres.size(), st.axis_candidates, st.rim_candidates);
+  for (size_t i = 0; i < cands.size(); ++i) {
+    const GraspCandidate& c = cands[i];
+    std::fprintf(f, "%s\n    {\"type\": \"%s\", \"p_OG\": %s, \"approach_O\": %s, \"orientation_O\": %s, \"sphere\": %d, "
+                 "\"radius\": %.9g}",
+                 i == 0 ? "" : ",", c.type == GraspCandidate::kAxis ? "axis" : "plane_rim", v3(c.p_OG).c_str(),
+                 v3(c.approach_O).c_str(), v3(c.orientation_O).c_str(), c.sphere, c.radius);
+  }
+  std::fprintf(f, "\n  ]\n}\n");
+  if (std::fclose(f) != 0) Fail("write candidates '", a.json, "': write failed");
+  std::printf("wrote %s\n", a.json.c_str());
+}
 
 // The object seen from `view`, translucent, with `extra` drawn into the scene by the caller.
 render::Image Picture(const TriangleMesh& mesh, const render::Scene& scene, const CandidateArgs& a,
@@ -108,6 +144,7 @@ int RunCandidates(const CandidateArgs& a) {
               st.search_radius, st.spacing, st.axis_spheres, st.rim_spheres, st.plane_spheres, st.few_neighbors);
   std::printf("candidates:  %zu total: %d axis, %d plane-rim\n", cands.size(), st.axis_candidates, st.rim_candidates);
 
+  if (!a.json.empty()) WriteCandidatesJson(a, axis, st, cands);
   const double diag = mesh.Bounds().sizes().norm();
   if (!a.spheres_png.empty()) {
     // Fig. 3: centres of the spheres with a large object angle, coloured by radius (red small, blue large).
@@ -202,6 +239,7 @@ void RegisterObjectCommands(CLI::App& app) {
   cand->add_option("--spacing", ca->cand.spacing, "thinning cell (m); 0 = r_s/2, negative = keep all")
       ->capture_default_str();
   cand->add_flag("--no-flip", ca->no_flip, "do not add copies with the orientation flipped");
+  cand->add_option("--json", ca->json, "write the candidates (object frame, metres) as JSON");
   cand->add_option("--png", ca->png, "write a picture of the candidates (approach vectors as lines)");
   cand->add_option("--spheres-png", ca->spheres_png, "write a picture of the medial spheres coloured by radius");
   cand->add_option("--png-max", ca->png_max, "most approach vectors drawn in --png (evenly subsampled)")
