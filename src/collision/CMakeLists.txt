@@ -1,6 +1,7 @@
 # collision: FCL-backed collision/distance queries and collision worlds. FCL stays PRIVATE (pimpl).
 add_library(bigrasp_collision
   collision.cc
+  robot_collision.cc
 )
 target_include_directories(bigrasp_collision PUBLIC ${CMAKE_SOURCE_DIR}/src)
 # fcl.pc adds -std=c++11 to the compile flags, which would override C++17: use only its include
@@ -9,5 +10,5 @@ get_target_property(_fcl_inc PkgConfig::FCL INTERFACE_INCLUDE_DIRECTORIES)
 get_target_property(_fcl_libs PkgConfig::FCL INTERFACE_LINK_LIBRARIES)
 target_include_directories(bigrasp_collision SYSTEM PRIVATE ${_fcl_inc})
 target_link_libraries(bigrasp_collision
-  PUBLIC bigrasp_core bigrasp_geometry
+  PUBLIC bigrasp_core bigrasp_geometry bigrasp_kinematics
   PRIVATE ${_fcl_libs} bigrasp_warnings)

@@ -1,1 +1,1 @@
-bigrasp_add_test(test_collision SOURCES collision_test.cc LIBS bigrasp_collision)
+bigrasp_add_test(test_collision SOURCES collision_test.cc robot_collision_test.cc LIBS bigrasp_collision bigrasp_kinematics)

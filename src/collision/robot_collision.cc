@@ -1,0 +1,94 @@
+#include "collision/robot_collision.h"
+
+#include <array>
+#include <map>
+#include <string>
+
+#include "core/error.h"
+#include "geometry/mesh_io.h"
+#include "kinematics/robot_model.h"
+#include "kinematics/robot_profile.h"
+
+namespace bigrasp {
+
+RobotCollisionModel::RobotCollisionModel(const RobotModel& model,
+                                         const std::set<std::pair<int, int>>& ignored_link_pairs,
+                                         const CollisionGeometry* object)
+    : model_(&model) {
+  std::map<std::pair<std::string, std::array<double, 3>>, CollisionGeometry> meshes;
+  for (int k = 0; k < model.num_links(); ++k) {
+    const Link& link = model.link(k);
+    for (const Shape& s : link.collision) {
+      switch (s.type) {
+        case Shape::Type::kBox:
+          world_.AddShape(CollisionGeometry::Box(s.box_size), k, kRobotGroup, s.X_KS);
+          break;
+        case Shape::Type::kCylinder:
+          world_.AddShape(CollisionGeometry::Cylinder(s.radius, s.length), k, kRobotGroup, s.X_KS);
+          break;
+        case Shape::Type::kSphere:
+          world_.AddShape(CollisionGeometry::Sphere(s.radius), k, kRobotGroup, s.X_KS);
+          break;
+        case Shape::Type::kMesh: {
+          const auto key = std::make_pair(s.mesh_path, std::array<double, 3>{s.mesh_scale.x(), s.mesh_scale.y(),
+                                                                              s.mesh_scale.z()});
+          auto it = meshes.find(key);
+          if (it == meshes.end()) {
+            TriangleMesh mesh = LoadMesh(s.mesh_path);
+            for (Vec3& v : mesh.vertices) v = v.cwiseProduct(s.mesh_scale);
+            it = meshes.emplace(key, CollisionGeometry::FromMesh(mesh)).first;
+          }
+          world_.AddShape(it->second, k, kRobotGroup, s.X_KS);
+          break;
+        }
+      }
+    }
+    if (!link.collision.empty()) ++num_colliding_links_;
+  }
+  for (const auto& p : ignored_link_pairs) world_.IgnorePair(p.first, p.second);
+  if (object) {
+    object_body_ = model.num_links();
+    world_.AddShape(*object, object_body_, kObjectGroup);
+  }
+}
+
+RobotCollisionModel RobotCollisionModel::FromProfile(const RobotProfile& profile, const CollisionGeometry* object) {
+  return RobotCollisionModel(profile.model(), profile.ignored_pairs(), object);
+}
+
+RobotCollisionState::RobotCollisionState(const RobotCollisionModel& model)
+    : model_(&model), state_(model.world()) {
+  X_W_body_.assign(std::max(model.world().num_bodies(), model.robot().num_links()), Pose::Identity());
+}
+
+void RobotCollisionState::SetConfiguration(const VecX& q, const Pose& X_WB) {
+  const RobotModel& robot = model_->robot();
+  if (q.size() != robot.num_q())
+    Fail("robot collision: configuration has ", q.size(), " entries; robot '", robot.name(), "' has ",
+         robot.num_q(), " actuated joints");
+  robot.ForwardKinematics(q, &X_BK_);
+  for (int k = 0; k < robot.num_links(); ++k) X_W_body_[k] = X_WB * X_BK_[k];
+  state_.SetPoses(X_W_body_);
+}
+
+void RobotCollisionState::SetObjectPose(const Pose& X_WO) {
+  if (!model_->has_object()) return;
+  X_W_body_[model_->object_body()] = X_WO;
+  state_.SetBodyPose(model_->object_body(), X_WO);
+}
+
+bool RobotCollisionState::SelfCollision(CollisionPair* first) const {
+  return state_.AnyCollision(CollisionFilter::SelfCollision(RobotCollisionModel::kRobotGroup), first);
+}
+
+bool RobotCollisionState::RobotObjectCollision(CollisionPair* first) const {
+  if (!model_->has_object()) return false;
+  return state_.AnyCollision(
+      CollisionFilter::Between(RobotCollisionModel::kRobotGroup, RobotCollisionModel::kObjectGroup), first);
+}
+
+std::vector<CollisionPair> RobotCollisionState::SelfCollisionPairs() const {
+  return state_.AllCollisions(CollisionFilter::SelfCollision(RobotCollisionModel::kRobotGroup));
+}
+
+}  // namespace bigrasp

@@ -1,0 +1,74 @@
+// Robot self-collision and robot-vs-object checks for a full robot configuration, built from a
+// RobotModel's per-link URDF collision shapes (meshes loaded through the geometry layer).
+//
+// Bodies: body index = link index of the RobotModel (group kRobotGroup); the optional object is
+// body num_links() (group kObjectGroup). Frames: W world, B robot root link (RobotModel frame),
+// K link frames, O object frame. Touching counts as collision (collision/collision.h).
+#pragma once
+
+#include <memory>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "collision/collision.h"
+#include "core/types.h"
+
+namespace bigrasp {
+
+class RobotModel;
+class RobotProfile;
+
+class RobotCollisionModel {
+ public:
+  static constexpr int kRobotGroup = 0;
+  static constexpr int kObjectGroup = 1;
+
+  /// Shapes of every link's <collision> elements (box, cylinder, sphere; meshes via LoadMesh with
+  /// the URDF scale; one mesh file is loaded once). Self-collision ignores `ignored_link_pairs`
+  /// (link index pairs, any order). object: the grasped object's geometry in its frame O, or null.
+  /// Throws bigrasp::Error if a mesh cannot be loaded. `model` must outlive this object.
+  RobotCollisionModel(const RobotModel& model, const std::set<std::pair<int, int>>& ignored_link_pairs,
+                      const CollisionGeometry* object = nullptr);
+  /// Same with the profile's ignored pairs (adjacent links, profile ignore_pairs, SRDF disables).
+  static RobotCollisionModel FromProfile(const RobotProfile& profile, const CollisionGeometry* object = nullptr);
+
+  const RobotModel& robot() const { return *model_; }
+  const CollisionWorld& world() const { return world_; }
+  bool has_object() const { return object_body_ >= 0; }
+  int object_body() const { return object_body_; }  ///< -1 without object
+  /// Links with at least one collision shape.
+  int num_colliding_links() const { return num_colliding_links_; }
+
+ private:
+  const RobotModel* model_;
+  CollisionWorld world_;
+  int object_body_ = -1;
+  int num_colliding_links_ = 0;
+};
+
+/// Per-thread query state (FK buffer + collision world state). The model must outlive it.
+class RobotCollisionState {
+ public:
+  explicit RobotCollisionState(const RobotCollisionModel& model);
+
+  /// Robot configuration q (size robot().num_q()) with the robot root link at X_WB in the world.
+  void SetConfiguration(const VecX& q, const Pose& X_WB = Pose::Identity());
+  /// Object pose X_WO (no-op without object).
+  void SetObjectPose(const Pose& X_WO);
+
+  /// Any collision between two robot links that are not an ignored pair.
+  bool SelfCollision(CollisionPair* first = nullptr) const;
+  /// Any collision between a robot link and the object (false without object).
+  bool RobotObjectCollision(CollisionPair* first = nullptr) const;
+  /// All colliding self pairs (body = link indices), for diagnostics.
+  std::vector<CollisionPair> SelfCollisionPairs() const;
+
+ private:
+  const RobotCollisionModel* model_;
+  CollisionWorldState state_;
+  std::vector<Pose> X_BK_;
+  std::vector<Pose> X_W_body_;
+};
+
+}  // namespace bigrasp
