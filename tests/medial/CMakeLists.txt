@@ -1,3 +1,3 @@
 bigrasp_add_test(test_medial
   SOURCES sphere_grid_test.cc medial_axis_test.cc candidates_test.cc
-  LIBS bigrasp_medial)
+  LIBS bigrasp_medial TBB::tbb)

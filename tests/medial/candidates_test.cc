@@ -1,6 +1,7 @@
 #include "medial/candidates.h"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include "core/error.h"
 #include "geometry/primitives.h"
@@ -80,6 +81,26 @@ TEST(Candidates, DeterministicForASeed) {
     EXPECT_EQ(a[i].approach_O, b[i].approach_O);
     EXPECT_EQ(a[i].orientation_O, b[i].orientation_O);
     EXPECT_EQ(a[i].type, b[i].type);
+  }
+}
+
+TEST(Candidates, SameResultWithOneThread) {
+  const TriangleMesh m = MakeCapsule(0.03, 0.3, 32, 8);
+  const MedialAxis many = ComputeMedialAxis(m, Samples(6000), 4);
+  const auto a = ComputeCandidates(many, CandidateOptions{});
+  std::vector<GraspCandidate> b;
+  size_t spheres_one = 0;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    const MedialAxis single = ComputeMedialAxis(m, Samples(6000), 4);
+    spheres_one = single.spheres.size();
+    b = ComputeCandidates(single, CandidateOptions{});
+  }
+  EXPECT_EQ(many.spheres.size(), spheres_one);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].p_OG, b[i].p_OG);
+    EXPECT_EQ(a[i].approach_O, b[i].approach_O);
   }
 }
 
