@@ -4,6 +4,8 @@
 #include <benchmark/benchmark.h>
 
 #include "collision/collision.h"
+#include "collision/robot_collision.h"
+#include "kinematics/robot_profile.h"
 #include "core/rng.h"
 #include "geometry/primitives.h"
 
@@ -89,6 +91,43 @@ void BM_CapsuleVsMesh(benchmark::State& state) {
   state.counters["hit_frac"] = hits / static_cast<double>(i);
 }
 BENCHMARK(BM_CapsuleVsMesh)->Unit(benchmark::kMicrosecond);
+
+// The bundled ARMAR-III (URDF collision shapes) with the 10k-triangle torus between its hands:
+// SetConfiguration (FK + poses) + self-collision + robot-vs-object, random configurations inside
+// the joint limits.
+void BM_Armar3Configuration(benchmark::State& state) {
+  const RobotProfile profile = RobotProfile::Load(std::string(BIGRASP_SOURCE_DIR) + "/data/robots/armar3/armar3.json");
+  const CollisionGeometry object = CollisionGeometry::FromMesh(MakeTorus(0.1, 0.04, 160, 32));
+  const RobotCollisionModel model = RobotCollisionModel::FromProfile(profile, &object);
+  RobotCollisionState rs(model);
+  const RobotModel& robot = profile.model();
+  const Pose X_WL = profile.X_BG(Side::kLeft, robot.ZeroQ()), X_WR = profile.X_BG(Side::kRight, robot.ZeroQ());
+  Pose X_WO = Pose::Identity();
+  X_WO.translation() = 0.5 * (X_WL.translation() + X_WR.translation());
+  std::vector<VecX> qs;
+  for (int c = 0; c < 64; ++c) {
+    Rng rng = Rng::ForStream(8, c);
+    VecX q = robot.ZeroQ();
+    for (int i = 0; i < robot.num_q(); ++i) {
+      q[i] = q[i] + 0.3 * rng.Uniform(-1, 1) * (robot.q_upper()[i] - robot.q_lower()[i]) * 0.5;
+      q[i] = std::min(robot.q_upper()[i], std::max(robot.q_lower()[i], q[i]));
+    }
+    qs.push_back(q);
+  }
+  size_t i = 0;
+  int self = 0, hit = 0;
+  for (auto _ : state) {
+    rs.SetConfiguration(qs[i % qs.size()]);
+    rs.SetObjectPose(X_WO);
+    self += rs.SelfCollision();
+    hit += rs.RobotObjectCollision();
+    ++i;
+  }
+  state.counters["shapes"] = model.world().num_shapes();
+  state.counters["self_frac"] = self / static_cast<double>(i);
+  state.counters["object_frac"] = hit / static_cast<double>(i);
+}
+BENCHMARK(BM_Armar3Configuration)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace bigrasp
