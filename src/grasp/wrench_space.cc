@@ -114,7 +114,9 @@ WrenchSpaceResult EvaluateWrenchHull(const std::vector<Vec6>& wrenches, const Wr
   if (err == ws.message_stream && err) std::fseek(err, 0, SEEK_SET);
   qhT* qh = &ws.qh;
   qh_zero(qh, err);
-  char command[] = "qhull FA";  // FA: compute the total volume
+  char command_volume[] = "qhull FA";  // FA: compute the total volume
+  char command_plain[] = "qhull";
+  char* command = options.compute_volume ? command_volume : command_plain;
   const int exitcode = qh_new_qhull(qh, 6, n, ws.points.data(), False, command, nullptr, err);
   if (exitcode == 0) {
     double min_distance = std::numeric_limits<double>::infinity();

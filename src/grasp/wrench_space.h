@@ -35,6 +35,8 @@ struct WrenchSpaceOptions {
   /// Print qhull's messages (errors, precision warnings) to stderr. Off by default: they are kept in
   /// the workspace (WrenchSpaceWorkspace::last_qhull_message()).
   bool qhull_messages_to_stderr = false;
+  /// Compute the hull volume (qhull option FA, ~10 % of the hull time). When false, volume = 0.
+  bool compute_volume = true;
 };
 
 struct WrenchSpaceResult {

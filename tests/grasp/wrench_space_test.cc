@@ -177,6 +177,11 @@ TEST(WrenchSpaceTest, OctahedralGraspMatchesExactReference) {
   EXPECT_EQ(r.num_wrenches, 48);
   EXPECT_GT(r.num_facets, 0);
   EXPECT_GT(r.volume, 0.0);
+  WrenchSpaceOptions no_volume;
+  no_volume.compute_volume = false;
+  const WrenchSpaceResult rv = EvaluateGraspWrenchSpace(contacts, Vec3::Zero(), 1.0, no_volume, &ws);
+  EXPECT_EQ(rv.volume, 0.0);
+  EXPECT_EQ(rv.epsilon, r.epsilon);
 
   // Exact reference by facet enumeration. Symmetry reduction: the wrench set is invariant under
   // the 48 orthogonal maps (f, t) -> (S f, det(S) S t), S in the octahedral group O_h (S maps
@@ -219,6 +224,36 @@ TEST(WrenchSpaceTest, OctahedralGraspMatchesExactReference) {
   normal << exact.nearest_normal.transpose();
   RecordProperty("epsilon", std::to_string(r.epsilon));
   RecordProperty("nearest_normal", normal.str());
+}
+
+TEST(WrenchSpaceTest, HullOfCubeAndCrossPolytopeMatchesClosedForm) {
+  // 6D cube [-1, 1]^6: facets x_k = +-1 at distance 1, volume 2^6 = 64.
+  std::vector<Vec6> cube;
+  for (int m = 0; m < 64; ++m) {
+    Vec6 x;
+    for (int k = 0; k < 6; ++k) x[k] = (m >> k) & 1 ? 1.0 : -1.0;
+    cube.push_back(x);
+  }
+  WrenchSpaceWorkspace ws;
+  const WrenchSpaceResult rc = EvaluateWrenchHull(cube, {}, &ws);
+  EXPECT_TRUE(rc.force_closure);
+  EXPECT_NEAR(rc.epsilon, 1.0, 1e-12);
+  EXPECT_NEAR(rc.volume, 64.0, 1e-9);
+  // Cross-polytope conv(+-e_k): facets sum_k s_k x_k = 1 at distance 1/sqrt(6), volume 2^6/6!.
+  std::vector<Vec6> cross;
+  for (int k = 0; k < 6; ++k)
+    for (double s : {1.0, -1.0}) cross.push_back(s * Vec6::Unit(k));
+  const WrenchSpaceResult rx = EvaluateWrenchHull(cross, {}, &ws);
+  EXPECT_TRUE(rx.force_closure);
+  EXPECT_NEAR(rx.epsilon, 1.0 / std::sqrt(6.0), 1e-12);
+  EXPECT_NEAR(rx.volume, 64.0 / 720.0, 1e-12);
+  EXPECT_EQ(rx.num_facets, 64);
+  // Shifted so that the origin is outside: not force closure, same volume.
+  for (Vec6& x : cross) x[0] += 1.5;
+  const WrenchSpaceResult ro = EvaluateWrenchHull(cross, {}, &ws);
+  EXPECT_FALSE(ro.force_closure);
+  EXPECT_EQ(ro.epsilon, 0.0);
+  EXPECT_NEAR(ro.volume, 64.0 / 720.0, 1e-12);
 }
 
 TEST(WrenchSpaceTest, TwoPointContactsAreNotForceClosure) {
