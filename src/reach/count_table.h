@@ -58,6 +58,9 @@ class CountTable {
   /// Removes every cell (keeps the capacity).
   void Clear();
 
+  /// Hints the CPU to fetch the slot of `key` (a later Add/Get then misses the cache less often).
+  void Prefetch(uint64_t key) const { __builtin_prefetch(&slots_[Hash(key) & mask_], 1); }
+
   /// The count of a cell; 0 if absent.
   uint32_t Get(uint64_t key) const {
     size_t i = Hash(key) & mask_;

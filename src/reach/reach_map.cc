@@ -230,6 +230,17 @@ ReachMap ReachMap::Build(const ReachGrid& grid, ReachMapInfo info,
     for (uint64_t b = range.begin(); b != range.end(); ++b) {
       Rng rng = Rng::ForStream(seed, b);
       const uint64_t n = std::min(kBuildBlock, total - b * kBuildBlock);
+      // Keys are computed in small batches and their slots prefetched before counting: the table
+      // is far larger than the caches, so this hides most of the memory latency.
+      constexpr int kBatch = 16;
+      uint64_t keys[kBatch];
+      int pending = 0;
+      auto flush = [&] {
+        for (int k = 0; k < pending; ++k) local.table.Add(keys[k]);
+        local.accepted += pending;
+        pending = 0;
+      };
+      local.table.Reserve(local.table.size() + n);  // no rehash between a prefetch and its Add
       for (uint64_t i = 0; i < n; ++i) {
         if (!local.sampler(rng, &X_AB)) {
           ++local.rejected;
@@ -240,9 +251,11 @@ ReachMap ReachMap::Build(const ReachGrid& grid, ReachMapInfo info,
           ++local.out_of_bounds;
           continue;
         }
-        local.table.Add(key);
-        ++local.accepted;
+        local.table.Prefetch(key);
+        keys[pending++] = key;
+        if (pending == kBatch) flush();
       }
+      flush();
       const uint64_t now_done = done.fetch_add(n) + n;
       if (options.progress && progress_mutex.try_lock()) {
         std::lock_guard<std::mutex> guard(progress_mutex, std::adopt_lock);

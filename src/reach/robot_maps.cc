@@ -26,8 +26,8 @@ Chain ReachChain(const RobotProfile& profile, ReachChainKind kind) {
 }
 
 ReachDefaults DefaultReachSettings(ReachChainKind kind) {
-  if (kind == ReachChainKind::kArms) return {0.05, 8, 100000000};
-  return {0.025, 12, 20000000};
+  if (kind == ReachChainKind::kArms) return {0.05, 8, 32000000};
+  return {0.025, 12, 10000000};
 }
 
 namespace {
