@@ -21,7 +21,9 @@
 namespace bigrasp {
 
 /// Immutable collision shape (a mesh BVH of OBBRSS nodes, or an FCL primitive), built once.
-/// Cheap to copy (shared ownership); safe to use from many threads at once.
+/// Cheap to copy (shared ownership); safe to use from many threads at once (FCL's OBBRSS traversal
+/// reads the BVH through const references and relative transforms; FCL's AABB/k-DOP mesh paths,
+/// which transform the model in place, are never used).
 class CollisionGeometry {
  public:
   enum class Kind { kMesh, kBox, kCylinder, kSphere, kCapsule };
