@@ -4,7 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
-#include <regex>
+#include <cctype>
 
 #include "core/error.h"
 #include "core/hash.h"
@@ -79,23 +79,46 @@ class ProfileParser {
   std::string path_;
 };
 
+// Value of attribute `name` inside an element's attribute text, or "" if absent.
+std::string Attribute(const std::string& attrs, const std::string& name) {
+  size_t pos = 0;
+  while ((pos = attrs.find(name, pos)) != std::string::npos) {
+    const bool word_start = pos == 0 || std::isspace(static_cast<unsigned char>(attrs[pos - 1]));
+    size_t k = pos + name.size();
+    while (k < attrs.size() && std::isspace(static_cast<unsigned char>(attrs[k]))) ++k;
+    if (word_start && k < attrs.size() && attrs[k] == '=') {
+      ++k;
+      while (k < attrs.size() && std::isspace(static_cast<unsigned char>(attrs[k]))) ++k;
+      if (k < attrs.size() && (attrs[k] == '"' || attrs[k] == '\'')) {
+        const size_t close = attrs.find(attrs[k], k + 1);
+        if (close != std::string::npos) return attrs.substr(k + 1, close - k - 1);
+      }
+    }
+    pos += name.size();
+  }
+  return "";
+}
+
 // Reads the disable_collisions pairs of an SRDF (attributes link1 / link2, in any order).
 std::vector<std::pair<std::string, std::string>> ReadSrdfPairs(const std::string& srdf_path,
                                                                const std::string& profile_path) {
   const std::string xml = ReadFile(srdf_path);
   std::vector<std::pair<std::string, std::string>> out;
-  static const std::regex kElem(R"(<\s*disable_collisions\b([^>]*)>)");
-  static const std::regex kL1(R"(\blink1\s*=\s*["']([^"']*)["'])");
-  static const std::regex kL2(R"(\blink2\s*=\s*["']([^"']*)["'])");
-  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), kElem); it != std::sregex_iterator();
-       ++it) {
-    const std::string attrs = (*it)[1].str();
-    std::smatch m1, m2;
-    if (!std::regex_search(attrs, m1, kL1) || !std::regex_search(attrs, m2, kL2)) {
+  const std::string tag = "<disable_collisions";
+  size_t pos = 0;
+  while ((pos = xml.find(tag, pos)) != std::string::npos) {
+    const size_t end = xml.find('>', pos);
+    if (end == std::string::npos) {
+      Fail("load profile '", profile_path, "': srdf '", srdf_path, "': unterminated <disable_collisions>");
+    }
+    const std::string attrs = " " + xml.substr(pos + tag.size(), end - pos - tag.size());
+    const std::string a = Attribute(attrs, "link1"), b = Attribute(attrs, "link2");
+    if (a.empty() || b.empty()) {
       Fail("load profile '", profile_path, "': srdf '", srdf_path,
            "': <disable_collisions> without link1/link2 attributes");
     }
-    out.emplace_back(m1[1].str(), m2[1].str());
+    out.emplace_back(a, b);
+    pos = end;
   }
   return out;
 }

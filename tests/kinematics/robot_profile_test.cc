@@ -156,6 +156,26 @@ TEST(RobotProfileTest, OtherBadFields) {
   }
 }
 
+TEST(RobotProfileTest, SrdfPairsInAnyAttributeOrder) {
+  const auto dir = TempDir("profile_srdf");
+  auto j = Armar3Json();
+  const std::string src = std::string(BIGRASP_SOURCE_DIR) + "/data/robots/armar3/";
+  j["urdf"] = src + "armar3.urdf";
+  j["srdf"] = "my.srdf";
+  WriteText(dir / "my.srdf",
+            "<robot name='armar3'>\n  <disable_collisions reason=\"x\" link2='Upperarm_L'\n"
+            "    link1 = \"Hip_Yaw\"/>\n</robot>\n");
+  const std::string path = WriteText(dir / "robot.json", j.dump());
+  const RobotProfile p = RobotProfile::Load(path);
+  const RobotModel& m = p.model();
+  EXPECT_TRUE(p.IsIgnoredPair(m.LinkIndex("Upperarm_L"), m.LinkIndex("Hip_Yaw")));
+  EXPECT_FALSE(p.IsIgnoredPair(m.LinkIndex("Index_L_J0"), m.LinkIndex("Hand_Palm_1_L")));  // not in my.srdf
+  WriteText(dir / "my.srdf", "<robot><disable_collisions link1='Hip_Yaw' link2='Nose'/></robot>");
+  EXPECT_NE(ErrorOf([&] { RobotProfile::Load(path); })
+                .find("collision ignore pair names link 'Nose' which is not in 'armar3.urdf'"),
+            std::string::npos);
+}
+
 TEST(RobotProfileTest, MissingUrdfFile) {
   const auto dir = TempDir("profile_missing_urdf");
   auto j = Armar3Json();
