@@ -320,18 +320,6 @@ ClosingResult CloseHandFast(const HandModel& hand, const ClosingObject& object, 
 
 namespace {
 
-// First collision link moved by finger joint `i` that intersects the object at link poses X_GK.
-int FirstCollidingLink(const HandModel& hand, int i, const std::vector<Pose>& X_GK, const MeshCollider& object,
-                       const Pose& X_OG, int* checks) {
-  for (int li : hand.collision_links()) {
-    const HandLink& link = hand.links()[li];
-    if (((link.moved_by >> i) & 1) == 0) continue;
-    ++*checks;
-    if (object.Intersects(link.mesh_K, X_OG * X_GK[li])) return li;
-  }
-  return -1;
-}
-
 }  // namespace
 
 ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& object, const Pose& X_OG,
