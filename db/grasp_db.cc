@@ -990,8 +990,10 @@ std::vector<std::string> GraspDb::Verify() const {
 
 void GraspDb::Export(ExportFormat format, std::ostream& out) const {
   Conn& c = impl_->c;
-  // One read transaction: a consistent snapshot even while a writer is appending.
-  c.Exec("BEGIN");
+  // One read transaction: a consistent snapshot even while a writer is appending (unless the
+  // caller already holds a transaction, which gives the same guarantee).
+  const bool own_tx = sqlite3_get_autocommit(c.db) != 0;
+  if (own_tx) c.Exec("BEGIN");
   try {
     std::map<int64_t, std::string> object_names;
     for (const auto& o : ListObjects()) object_names[o.id] = o.name;
@@ -1071,9 +1073,9 @@ void GraspDb::Export(ExportFormat format, std::ostream& out) const {
             << g.contacts.size() << ',' << CsvField(DumpJson(Json(g.joints))) << '\n';
       });
     }
-    c.Exec("COMMIT");
+    if (own_tx) c.Exec("COMMIT");
   } catch (...) {
-    sqlite3_exec(c.db, "ROLLBACK", nullptr, nullptr, nullptr);
+    if (own_tx) sqlite3_exec(c.db, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
   if (!out) Fail("export grasp db '", c.path, "': write failed");
