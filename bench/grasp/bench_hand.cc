@@ -2,7 +2,7 @@
 // objects (the test vase, a box, the YCB cracker box), the time to close one ARMAR-III hand with the
 // Embree path (CloseHandFast with object feature points, and rays only) and with the stepwise exact
 // reference (CloseHandReference, 0.01 rad), the speed-up and their agreement.
-// Usage: bench_hand [poses per object = 200]
+// Usage: bench_hand [poses per object = 200] [sample spacing in m = 0.004]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -61,9 +61,12 @@ double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::d
 int main(int argc, char** argv) {
   const int count = argc > 1 ? std::atoi(argv[1]) : 200;
   const RobotProfile profile = RobotProfile::Load(BIGRASP_SOURCE_DIR "/data/robots/armar3/armar3.json");
-  const HandModel hands[2] = {HandModel::Build(profile, Side::kLeft), HandModel::Build(profile, Side::kRight)};
-  std::printf("hand: %s, %d fingers, %d finger joints, %d surface samples on moving links\n", profile.name().c_str(),
-              hands[0].num_fingers(), hands[0].num_finger_joints(), hands[0].num_samples());
+  HandModelOptions ho;
+  if (argc > 2) ho.sample_spacing = std::atof(argv[2]);
+  const HandModel hands[2] = {HandModel::Build(profile, Side::kLeft, ho), HandModel::Build(profile, Side::kRight, ho)};
+  std::printf("hand: %s, %d fingers, %d finger joints, %d surface samples on moving links (spacing %g m)\n",
+              profile.name().c_str(), hands[0].num_fingers(), hands[0].num_finger_joints(), hands[0].num_samples(),
+              ho.sample_spacing);
   struct Obj {
     std::string name;
     TriangleMesh mesh;
