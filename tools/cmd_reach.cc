@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <algorithm>
 #include <sstream>
 #include <string>
 
@@ -123,16 +124,9 @@ int ReachSliceCmd(const SliceArgs& a) {
   double at = a.at;
   if (std::isnan(at)) {
     // Default cut: the plane with the most reached cells.
-    const int n = g.dims()[axis];
-    double best = -1.0;
-    for (int i = 0; i < n; ++i) {
-      const double c = g.lower[axis] + (i + 0.5) * g.cell_size;
-      const double reached = map.Slice(axis, c, true).values.sum();
-      if (reached > best) {
-        best = reached;
-        at = c;
-      }
-    }
+    const std::vector<uint64_t> planes = map.CellsPerPlane(axis);
+    const auto best = std::max_element(planes.begin(), planes.end()) - planes.begin();
+    at = g.lower[axis] + (best + 0.5) * g.cell_size;
   }
   const ReachSlice s = map.Slice(axis, at, fraction);
   const int nu = static_cast<int>(s.values.rows()), nv = static_cast<int>(s.values.cols());

@@ -75,8 +75,10 @@ int Lookup() {
   std::vector<Pose> poses(200000);
   Rng rng(77);
   for (Pose& X : poses) sampler(rng, &X);
-  std::printf("| query | poses | ns per pose |\n|---|---|---|\n");
+  // CPU time, not wall time: the measurement machine is shared.
+  std::printf("| query | poses | CPU ns per pose |\n|---|---|---|\n");
   uint64_t sink = 0;
+  auto Now = CpuNow;
   double t0 = Now();
   for (const Pose& X : poses) sink += map.Count(X);
   std::printf("| Count (one cell) | %zu | %.0f |\n", poses.size(), (Now() - t0) / poses.size() * 1e9);

@@ -107,7 +107,9 @@ uint32_t ReachMap::Count(const Pose& X_AB) const {
   return key == kOutside ? 0 : table_.Get(key);
 }
 
-uint32_t ReachMap::CountNear(const Pose& X_AB) const {
+uint32_t ReachMap::CountNear(const Pose& X_AB) const { return NearImpl(X_AB, 0xFFFFFFFFu); }
+
+uint32_t ReachMap::NearImpl(const Pose& X_AB, uint32_t stop_at) const {
   if (!X_AB.translation().allFinite()) return 0;
   // Orientation cells of R_AB and of R_AB rotated by +-one bin about each axis of B.
   int ori[7];
@@ -137,7 +139,10 @@ uint32_t ReachMap::CountNear(const Pose& X_AB) const {
       for (int dz = -1; dz <= 1; ++dz) {
         const int iz = c[2] + dz;
         if (iz < 0 || iz >= dims_[2]) continue;
-        for (int i = 0; i < n_ori; ++i) best = std::max(best, table_.Get(KeyOf(ix, iy, iz, ori[i])));
+        for (int i = 0; i < n_ori; ++i) {
+          best = std::max(best, table_.Get(KeyOf(ix, iy, iz, ori[i])));
+          if (best >= stop_at) return best;
+        }
       }
     }
   }
@@ -155,8 +160,10 @@ std::vector<uint32_t> ReachMap::Counts(const std::vector<Pose>& X_AB, bool neigh
 }
 
 bool ReachMap::IsReachable(const Pose& X_AB, const ReachQuery& query) const {
-  const uint32_t c = query.neighbours ? CountNear(X_AB) : Count(X_AB);
-  return c >= std::max<uint32_t>(query.min_count, 1);
+  const uint32_t need = std::max<uint32_t>(query.min_count, 1);
+  // With neighbours: stop at the first cell that is reachable enough (the centre cell first).
+  if (query.neighbours) return Count(X_AB) >= need || NearImpl(X_AB, need) >= need;
+  return Count(X_AB) >= need;
 }
 
 uint32_t ReachMap::CountFreeXY(const Pose& X_AB) const {
@@ -199,6 +206,21 @@ ReachSlice ReachMap::Slice(int axis_normal, double coordinate, bool orientation_
     }
   });
   return s;
+}
+
+std::vector<uint64_t> ReachMap::CellsPerPlane(int axis_normal) const {
+  if (axis_normal < 0 || axis_normal > 2) Fail("reach map planes: axis ", axis_normal, "; expected 0, 1 or 2");
+  std::vector<uint64_t> out(dims_[axis_normal], 0);
+  table_.ForEach([&](uint64_t key, uint32_t) {
+    uint64_t rest = key / n_ori_;
+    int idx[3];
+    idx[2] = static_cast<int>(rest % dims_[2]);
+    rest /= dims_[2];
+    idx[1] = static_cast<int>(rest % dims_[1]);
+    idx[0] = static_cast<int>(rest / dims_[1]);
+    ++out[idx[axis_normal]];
+  });
+  return out;
 }
 
 ReachMap ReachMap::Build(const ReachGrid& grid, ReachMapInfo info,

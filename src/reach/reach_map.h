@@ -142,6 +142,9 @@ class ReachMap {
   /// fraction of orientation cells with a non-zero count. Throws Error if the cut misses the grid.
   ReachSlice Slice(int axis_normal, double coordinate, bool orientation_fraction = false) const;
 
+  /// Number of reached cells in each plane perpendicular to `axis_normal` (size dims()[axis]).
+  std::vector<uint64_t> CellsPerPlane(int axis_normal) const;
+
   /// The non-zero cells sorted by key (the canonical content; equal maps give equal vectors).
   std::vector<std::pair<uint64_t, uint32_t>> SortedCells() const { return table_.Sorted(); }
 
@@ -158,6 +161,7 @@ class ReachMap {
   uint64_t KeyOf(int ix, int iy, int iz, int o) const {
     return ((static_cast<uint64_t>(ix) * dims_[1] + iy) * dims_[2] + iz) * n_ori_ + o;
   }
+  uint32_t NearImpl(const Pose& X_AB, uint32_t stop_at) const;  // CountNear, stops at >= stop_at
   bool PositionCell(const Vec3& p, int* ix, int* iy, int* iz) const;
 
   ReachGrid grid_;

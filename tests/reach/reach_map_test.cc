@@ -170,6 +170,12 @@ TEST(ReachMap, SliceMatchesCellCounts) {
     best = std::max(best, static_cast<uint32_t>(map.Slice(2, z).values.maxCoeff()));
   }
   EXPECT_NEAR(total, static_cast<double>(map.num_cells()), 1e-6);
+  const std::vector<uint64_t> planes = map.CellsPerPlane(2);
+  ASSERT_EQ(static_cast<int>(planes.size()), nz);
+  for (int iz = 0; iz < nz; ++iz) {
+    const double z = map.grid().lower.z() + (iz + 0.5) * map.grid().cell_size;
+    EXPECT_NEAR(static_cast<double>(planes[iz]), map.Slice(2, z, true).values.sum() * map.so3().num_cells(), 1e-6);
+  }
   EXPECT_EQ(best, map.max_count());
   const ReachSlice s = map.Slice(1, 0.0);
   EXPECT_EQ(s.axis_u, 0);
