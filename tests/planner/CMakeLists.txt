@@ -1,3 +1,3 @@
 bigrasp_add_test(test_planner
-  SOURCES manipulability_opt_test.cc manipulability_cluster_test.cc
-  LIBS bigrasp_planner)
+  SOURCES manipulability_opt_test.cc manipulability_cluster_test.cc planner_test.cc
+  LIBS bigrasp_planner bigrasp_geometry)

@@ -1,0 +1,38 @@
+#include "planner/object_setup.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "core/hash.h"
+#include "geometry/mesh_io.h"
+
+namespace bigrasp {
+
+std::string FileStem(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+  const size_t dot = base.find_last_of('.');
+  return dot == std::string::npos || dot == 0 ? base : base.substr(0, dot);
+}
+
+PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& profile,
+                             const ObjectSetupOptions& options, const std::string& name) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PreparedObject po;
+  po.name = name.empty() ? FileStem(mesh_path) : name;
+  po.mesh_path = mesh_path;
+  po.scale = options.scale;
+  MeshLoadOptions lo;
+  lo.scale = options.scale;
+  po.mesh = LoadMesh(mesh_path, lo);
+  po.mesh_sha256 = Sha256File(mesh_path);
+  po.medial = ComputeMedialAxis(po.mesh, options.medial, options.seed);
+  CandidateOptions co = options.candidates;
+  co.max_radius = std::min(profile.hand(Side::kLeft).max_grasp_radius,
+                           profile.hand(Side::kRight).max_grasp_radius);
+  po.candidates = ComputeCandidates(po.medial, co, &po.candidate_stats);
+  po.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return po;
+}
+
+}  // namespace bigrasp

@@ -1,0 +1,44 @@
+// The offline object step of the planner (paper Sec. III): load the mesh, compute its grid of
+// medial spheres and the single-hand grasp candidates for a robot's hands.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "geometry/mesh.h"
+#include "kinematics/robot_profile.h"
+#include "medial/candidates.h"
+#include "medial/medial_axis.h"
+
+namespace bigrasp {
+
+struct ObjectSetupOptions {
+  double scale = 1.0;       ///< mesh units -> metres (applied after the file's own unit)
+  MedialOptions medial;
+  CandidateOptions candidates;  ///< max_radius is replaced by the hands' limit (see below)
+  uint64_t seed = 1;        ///< surface sampling seed
+};
+
+struct PreparedObject {
+  std::string name;         ///< file stem unless given
+  std::string mesh_path;    ///< as given
+  std::string mesh_sha256;  ///< of the file's bytes
+  double scale = 1.0;
+  TriangleMesh mesh;        ///< frame O, metres
+  MedialAxis medial;
+  std::vector<GraspCandidate> candidates;
+  CandidateStats candidate_stats;
+  double seconds = 0.0;     ///< load + medial axis + candidates
+};
+
+/// Loads `mesh_path` and computes its candidates. The candidates' radius limit is the smaller of
+/// the two hands' max_grasp_radius (both hands draw from the same candidate set).
+/// Throws Error naming the file for a bad mesh.
+PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& profile,
+                             const ObjectSetupOptions& options, const std::string& name = "");
+
+/// "vase" for "/a/b/vase.obj".
+std::string FileStem(const std::string& path);
+
+}  // namespace bigrasp

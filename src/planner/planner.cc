@@ -1,0 +1,383 @@
+#include "planner/planner.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+#include "core/error.h"
+#include "core/pose.h"
+#include "geometry/mesh_analysis.h"
+#include "grasp/hand_closing.h"
+#include "grasp/hand_model.h"
+#include "kinematics/manipulability.h"
+#include "planner/bimanual_kinematics.h"
+#include "planner/scene_collision.h"
+#include "raycast/ray_scene.h"
+
+namespace bigrasp {
+
+Vec3 ObjectCenterOfMass(const TriangleMesh& mesh) {
+  const MeshReport report = AnalyzeMesh(mesh);
+  Vec3 num = Vec3::Zero();
+  double den = 0.0;
+  if (report.closed) {  // solid centroid: signed tetrahedra from the origin, per part orientation
+    for (size_t t = 0; t < mesh.NumTriangles(); ++t) {
+      const Vec3 a = mesh.Corner(t, 0), b = mesh.Corner(t, 1), cc = mesh.Corner(t, 2);
+      const double v = a.dot(b.cross(cc)) / 6.0;
+      num += v * (a + b + cc) / 4.0;
+      den += v;
+    }
+  }
+  if (std::abs(den) < 1e-12) {  // open mesh: area centroid
+    num.setZero();
+    den = 0.0;
+    for (size_t t = 0; t < mesh.NumTriangles(); ++t) {
+      const double area = 0.5 * mesh.FaceNormalScaled(t).norm();
+      num += area * (mesh.Corner(t, 0) + mesh.Corner(t, 1) + mesh.Corner(t, 2)) / 3.0;
+      den += area;
+    }
+  }
+  if (!(std::abs(den) > 0)) Fail("object '", mesh.source, "': zero area; cannot compute a centre of mass");
+  return num / den;
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+}  // namespace
+
+void AttemptStats::Add(const AttemptStats& o) {
+  first_draws += o.first_draws;
+  reachable += o.reachable;
+  pairs += o.pairs;
+  ik_solved += o.ik_solved;
+  hypotheses += o.hypotheses;
+  force_closure += o.force_closure;
+  clusters += o.clusters;
+  zero_volume += o.zero_volume;
+  t_total += o.t_total;
+  t_ik += o.t_ik;
+  t_collision += o.t_collision;
+  t_close += o.t_close;
+  t_wrench += o.t_wrench;
+  t_optimize += o.t_optimize;
+  t_cluster += o.t_cluster;
+  collision_checks += o.collision_checks;
+}
+
+struct PlannerContext::Impl {
+  std::shared_ptr<const RobotProfile> profile;
+  PlannerOptions options;
+  std::vector<GraspCandidate> candidates;
+  std::vector<Pose> X_OG[2];
+  std::vector<char> usable[2];
+  std::shared_ptr<const ReachMap> arms_map;
+  BimanualChains chains;
+  Chain base_chain;
+  HandModel hands[2];
+  TriangleMesh object;
+  RayScene ray_scene;
+  MeshCollider hand_collider;  // exact open-hand vs object test
+  SceneCollision scene;        // robot vs object, robot vs itself (FCL)
+  Vec3 com = Vec3::Zero();
+  double rho = 1.0;
+
+  Impl(std::shared_ptr<const RobotProfile> p, const TriangleMesh& obj,
+       std::vector<GraspCandidate> cands, std::shared_ptr<const ReachMap> map,
+       const PlannerOptions& opt)
+      : profile(std::move(p)),
+        options(opt),
+        candidates(std::move(cands)),
+        arms_map(std::move(map)),
+        chains(BimanualChains::FromProfile(*profile)),
+        base_chain(profile->BaseChain()),
+        hands{HandModel::Build(*profile, Side::kLeft), HandModel::Build(*profile, Side::kRight)},
+        object(obj),
+        ray_scene(obj),
+        hand_collider(obj),
+        scene(*profile, obj) {
+    const int n = static_cast<int>(candidates.size());
+    for (int h = 0; h < 2; ++h) {
+      X_OG[h].resize(n);
+      usable[h].assign(n, 0);
+      tbb::parallel_for(0, n, [&](int k) {
+        for (int i = 0; i <= opt.max_backoffs; ++i) {
+          X_OG[h][k] = CandidateGraspFrame(candidates[k], opt.standoff + i * opt.backoff_step, opt.roll);
+          if (!HandCollidesOpen(hands[h], hand_collider, X_OG[h][k], &ray_scene)) {
+            usable[h][k] = 1;
+            break;
+          }
+        }
+      });
+    }
+    com = ObjectCenterOfMass(obj);
+    rho = 0.0;
+    for (const auto& v : obj.vertices) rho = std::max(rho, (v - com).norm());
+    if (!(rho > 0)) Fail("plan: object '", obj.source, "' has zero extent");
+  }
+};
+
+PlannerContext::PlannerContext(std::shared_ptr<const RobotProfile> profile,
+                               const TriangleMesh& object_O, std::vector<GraspCandidate> candidates,
+                               std::shared_ptr<const ReachMap> arms_map,
+                               const PlannerOptions& options)
+    : impl_(std::make_unique<Impl>(std::move(profile), object_O, std::move(candidates),
+                                   std::move(arms_map), options)) {}
+PlannerContext::~PlannerContext() = default;
+const RobotProfile& PlannerContext::profile() const { return *impl_->profile; }
+const PlannerOptions& PlannerContext::options() const { return impl_->options; }
+const std::vector<GraspCandidate>& PlannerContext::candidates() const { return impl_->candidates; }
+const std::vector<Pose>& PlannerContext::candidate_frames(int hand) const { return impl_->X_OG[hand]; }
+bool PlannerContext::candidate_usable(int hand, int k) const { return impl_->usable[hand][k] != 0; }
+const Vec3& PlannerContext::center_of_mass() const { return impl_->com; }
+double PlannerContext::torque_scale() const { return impl_->rho; }
+const ReachMap* PlannerContext::arms_map() const { return impl_->arms_map.get(); }
+
+struct PlannerWorkspace::Impl {
+  explicit Impl(const PlannerContext::Impl& c)
+      : bi(c.chains),
+        ws_arms(c.chains.arms),
+        ws_base(c.base_chain),
+        scene(c.scene),
+        close{HandClosingWorkspace(c.hands[0]), HandClosingWorkspace(c.hands[1])} {}
+  BimanualWorkspace bi;
+  ChainWorkspace ws_arms, ws_base;
+  SceneCollisionWorkspace scene;
+  HandClosingWorkspace close[2];
+  ClosingResult closing[2];
+  WrenchSpaceWorkspace wrench;
+  std::vector<int> gc2;
+  std::vector<Pose> X_OR_all;
+};
+
+PlannerWorkspace::PlannerWorkspace(const PlannerContext& context)
+    : impl_(std::make_unique<Impl>(context.impl())) {}
+PlannerWorkspace::~PlannerWorkspace() = default;
+
+namespace {
+
+// X_OB of the robot base for a configuration whose left grasp frame is at X_OL.
+Pose BaseInObject(const PlannerContext::Impl& c, const Pose& X_OL, const VecX& q_robot,
+                  PlannerWorkspace::Impl& w) {
+  const Pose X_OC = CenterOfArmsInObject(c.chains, X_OL, q_robot, w.bi);
+  const Pose X_BC = ChainForward(c.base_chain, c.base_chain.FromRobotQ(q_robot), w.ws_base);
+  return X_OC * X_BC.inverse();
+}
+
+}  // namespace
+
+AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t attempt,
+                         PlannerWorkspace& workspace) {
+  const PlannerContext::Impl& c = context.impl();
+  PlannerWorkspace::Impl& w = workspace.impl();
+  const PlannerOptions& opt = c.options;
+  AttemptResult out;
+  out.attempt = attempt;
+  AttemptStats& st = out.stats;
+  const auto t_start = Clock::now();
+  Rng rng = Rng::ForStream(seed, attempt);
+  const int n = static_cast<int>(c.candidates.size());
+  if (n < 2) return out;
+
+  // Line 1: a random candidate whose open hand does not collide with the object.
+  int gc1 = -1;
+  for (int d = 0; d < opt.max_first_draws; ++d) {
+    ++st.first_draws;
+    const int k = static_cast<int>(rng.UniformInt(n));
+    if (c.usable[0][k]) {  // open-hand collision check, precomputed with the back-off
+      gc1 = k;
+      break;
+    }
+  }
+  if (gc1 < 0) {
+    st.t_total = Seconds(t_start, Clock::now());
+    return out;
+  }
+  const Pose X_OL = c.X_OG[0][gc1];  // line 2
+  const Pose X_LO = X_OL.inverse();
+
+  // Line 3: candidates for the right hand that the arms map marks reachable.
+  w.gc2.clear();
+  if (opt.use_reach_map && c.arms_map) {
+    w.gc2 = ReachableCandidates(*c.arms_map, X_OL, c.X_OG[1], opt.reach_query);
+  } else {
+    for (int k = 0; k < n; ++k) w.gc2.push_back(k);
+  }
+  w.gc2.erase(std::remove_if(w.gc2.begin(), w.gc2.end(),
+                             [&](int k) { return k == gc1 || !c.usable[1][k]; }),
+              w.gc2.end());
+  st.reachable = static_cast<int>(w.gc2.size());
+
+  VecX q_robot = c.profile->OpenHandsQ();
+  VecX q_arms(c.chains.arms.dof());
+  const VecX q_open = q_robot;
+  auto collision_free_body = [&](const VecX& q) {  // hands stay on the object: skip them
+    ++st.collision_checks;
+    return !c.scene.InCollision(q, BaseInObject(c, X_OL, q, w), SceneCollision::kBodyOnly, w.scene);
+  };
+
+  while (!w.gc2.empty() && st.pairs < opt.max_pairs) {  // line 4
+    // Lines 5-6: a random remaining candidate, removed.
+    const size_t pick = rng.UniformInt(w.gc2.size());
+    const int gc2 = w.gc2[pick];
+    w.gc2[pick] = w.gc2.back();
+    w.gc2.pop_back();
+    ++st.pairs;
+    const Pose& X_OR = c.X_OG[1][gc2];  // line 7
+
+    // Line 8: IK of the arms chain (random restarts from the attempt's stream).
+    auto t0 = Clock::now();
+    const IkResult ik = SolveIk(c.chains.arms, X_LO * X_OR, opt.ik, rng, w.ws_arms, &q_arms);
+    auto t1 = Clock::now();
+    st.t_ik += Seconds(t0, t1);
+    if (!ik.ok()) continue;
+    ++st.ik_solved;
+    q_robot = q_open;
+    c.chains.arms.ToRobotQ(q_arms, &q_robot);
+
+    // Line 9: the whole robot with open hands against the object and itself.
+    ++st.collision_checks;
+    const bool collides = c.scene.InCollision(q_robot, BaseInObject(c, X_OL, q_robot, w),
+                                              SceneCollision::kAll, w.scene);
+    t0 = Clock::now();
+    st.t_collision += Seconds(t1, t0);
+    if (collides) continue;
+    ++st.hypotheses;
+
+    // Lines 10-11: close both hands on the object (Embree ray sweeps).
+    CloseHandFast(c.hands[0], c.ray_scene, X_OL, &w.close[0], &w.closing[0]);
+    CloseHandFast(c.hands[1], c.ray_scene, X_OR, &w.close[1], &w.closing[1]);
+    t1 = Clock::now();
+    st.t_close += Seconds(t0, t1);
+    std::vector<Contact> contacts = w.closing[0].contacts;
+    for (Contact ct : w.closing[1].contacts) {
+      ct.hand = 1;
+      contacts.push_back(ct);
+    }
+    for (size_t i = 0; i < w.closing[0].contacts.size(); ++i) contacts[i].hand = 0;
+
+    // Line 12: force closure of the union of contacts.
+    const WrenchSpaceResult gws = EvaluateGraspWrenchSpace(contacts, c.com, c.rho, opt.wrench, &w.wrench);
+    t0 = Clock::now();
+    st.t_wrench += Seconds(t1, t0);
+    if (!gws.force_closure) continue;
+    ++st.force_closure;
+
+    // Line 13: Algorithm 2. Moves keep the hands on the object; the body must stay free.
+    const ArmManipulability before = ComputeArmManipulability(c.chains, q_robot, w.bi);
+    OptimizeManipulability(c.chains, X_OL, X_OR, opt.manip, collision_free_body, w.bi, &q_robot);
+    t1 = Clock::now();
+    st.t_optimize += Seconds(t0, t1);
+
+    // Line 14: the manipulability cluster.
+    ++st.clusters;
+    const ManipulabilityCluster cluster = ComputeManipulabilityCluster(
+        c.chains, X_OL, X_OR, q_robot, opt.cluster, collision_free_body, w.bi);
+    t0 = Clock::now();
+    st.t_cluster += Seconds(t1, t0);
+    if (!(cluster.volume > 0)) {  // line 15
+      ++st.zero_volume;
+      continue;
+    }
+
+    // Line 16: the result. Fingers as closed on the object.
+    BimanualGrasp g;
+    g.attempt = attempt;
+    g.candidate_left = gc1;
+    g.candidate_right = gc2;
+    g.X_OL = X_OL;
+    g.X_OR = X_OR;
+    g.X_OC = CenterOfArmsInObject(c.chains, X_OL, q_robot, w.bi);
+    g.q_robot = q_robot;
+    for (int h = 0; h < 2; ++h) {
+      VecX v = Eigen::Map<const VecX>(w.closing[h].finger_joint_values.data(),
+                                      w.closing[h].finger_joint_values.size());
+      c.hands[h].SetRobotQ(v, &g.q_robot);
+    }
+    g.contacts = std::move(contacts);
+    g.wrench = gws;
+    g.manip_before = before;
+    g.manip = ComputeArmManipulability(c.chains, q_robot, w.bi);
+    g.cluster = cluster;
+    out.grasp = std::move(g);
+    break;
+  }
+  st.t_total = Seconds(t_start, Clock::now());
+  return out;
+}
+
+std::vector<std::string> CheckGraspConfiguration(const PlannerContext& context,
+                                                 const BimanualGrasp& g) {
+  const PlannerContext::Impl& c = context.impl();
+  PlannerWorkspace ws(context);
+  PlannerWorkspace::Impl& w = ws.impl();
+  std::vector<std::string> problems;
+  const RobotModel& model = c.profile->model();
+  if (!model.WithinLimits(g.q_robot, 1e-9)) problems.push_back("joint values outside the limits");
+  // FK through the tree: the relative pose of the two grasp frames and the Center of Arms.
+  const auto X_BK = model.ForwardKinematics(g.q_robot);
+  const Pose X_BL = c.profile->X_BG(Side::kLeft, X_BK);
+  const Pose X_BR = c.profile->X_BG(Side::kRight, X_BK);
+  const Pose X_LR = X_BL.inverse() * X_BR;
+  const Pose X_LR_stored = g.X_OL.inverse() * g.X_OR;
+  const double tol_p = c.options.ik.tol_position * 1.5, tol_r = c.options.ik.tol_rotation * 1.5;
+  if (TranslationDistance(X_LR, X_LR_stored) > tol_p || RotationAngle(X_LR, X_LR_stored) > tol_r)
+    problems.push_back("FK of the stored joints does not put the right hand where X_OR says");
+  const int coa = model.LinkIndex(c.profile->center_of_arms_link());
+  const Pose X_OC = g.X_OL * X_BL.inverse() * X_BK[coa];
+  if (TranslationDistance(X_OC, g.X_OC) > tol_p || RotationAngle(X_OC, g.X_OC) > tol_r)
+    problems.push_back("FK of the stored joints does not put the Center of Arms where X_OC says");
+  // Collisions: open hands vs object and the whole robot vs itself.
+  VecX q_open = g.q_robot;
+  for (int h = 0; h < 2; ++h) c.hands[h].SetRobotQ(c.hands[h].open(), &q_open);
+  const Pose X_OB = g.X_OL * X_BL.inverse();
+  if (c.scene.InCollision(q_open, X_OB, SceneCollision::kAll, w.scene))
+    problems.push_back("the robot (open hands) collides with the object or itself");
+  return problems;
+}
+
+RunSummary RunPlanner(const PlannerContext& context, const RunOptions& ro) {
+  RunSummary sum;
+  sum.next_attempt = ro.first_attempt;
+  const auto t0 = Clock::now();
+  const int threads = ro.threads > 0 ? ro.threads : static_cast<int>(std::thread::hardware_concurrency());
+  tbb::task_arena arena(std::max(1, threads));
+  tbb::enumerable_thread_specific<std::unique_ptr<PlannerWorkspace>> workspaces;
+  const uint64_t block = static_cast<uint64_t>(std::max(1, threads)) * 8;
+  std::vector<AttemptResult> results;
+  uint64_t next = ro.first_attempt;
+  const uint64_t end = ro.first_attempt + ro.max_attempts;
+  while (sum.grasps < ro.target_grasps && next < end && !sum.stopped) {
+    const uint64_t count = std::min(block, end - next);
+    results.assign(count, AttemptResult{});
+    arena.execute([&] {
+      tbb::parallel_for(uint64_t{0}, count, [&](uint64_t i) {
+        auto& ws = workspaces.local();
+        if (!ws) ws = std::make_unique<PlannerWorkspace>(context);
+        results[i] = RunAttempt(context, ro.seed, next + i, *ws);
+      });
+    });
+    for (uint64_t i = 0; i < count; ++i) {  // report in attempt order
+      ++sum.attempts;
+      sum.next_attempt = next + i + 1;
+      sum.stats.Add(results[i].stats);
+      if (results[i].grasp) ++sum.grasps;
+      if (ro.on_attempt && !ro.on_attempt(results[i])) {
+        sum.stopped = true;
+        break;
+      }
+      if (sum.grasps >= ro.target_grasps) break;
+    }
+    next += count;
+  }
+  sum.wall_seconds = Seconds(t0, Clock::now());
+  return sum;
+}
+
+}  // namespace bigrasp

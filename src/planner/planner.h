@@ -1,0 +1,186 @@
+// Algorithm 1 of the paper (PlanBimanualGrasp) and the deterministic, thread-pooled run over
+// attempts. Docs: docs/planner.md.
+//
+// Frames: O object, L / R left / right grasp frames, C Center of Arms, B robot base.
+// A candidate k becomes a hand pose for each hand h (ComputeEEFPose):
+//   X_OG[h][k] = CandidateGraspFrame(candidate k, standoff + i * backoff_step, roll)
+// with the grasp frame's z axis the approach direction (into the object), y the hand orientation,
+// origin at the approach point (the medial sphere centre) backed out along the approach, where i is
+// the smallest of 0..max_backoffs at which the open hand does not collide with the object (the
+// reference implementation backs off 5 mm at a time, up to 10 times). Candidates whose open hand
+// collides at every back-off are not usable by that hand. Computed once per context.
+//
+// One attempt (index a, random numbers from Rng::ForStream(seed, a)) is one run of Algorithm 1:
+//  1  gc1 <- a random candidate whose open left hand at X_OG[gc1] is free of the object
+//  2  p1 = X_OL = X_OG[gc1]
+//  3  GC2 <- candidates whose X_LR = p1^-1 X_OG[k] the arms reachability map marks reachable
+//  4- while GC2 is not empty (and fewer than max_pairs were tried): gc2 <- random, removed;
+//     p2 = X_OR = X_OG[gc2]; IK of the arms chain for X_LR with random restarts; collision check of
+//     the whole robot (open hands) against the object and itself; close both hands (Embree);
+//     force closure of the union of contacts (6D wrench hull); Algorithm 2; manipulability
+//     cluster; a cluster of zero volume is discarded; else the attempt returns its grasp.
+// The robot's body is placed from the arms solution: X_OB = X_OC * X_CB(q_base = zero), i.e. the
+// platform and hip joints are at zero for the offline check (the online query moves them).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+#include "geometry/mesh.h"
+#include "grasp/contact.h"
+#include "grasp/wrench_space.h"
+#include "kinematics/ik.h"
+#include "kinematics/robot_profile.h"
+#include "medial/candidates.h"
+#include "planner/manipulability_cluster.h"
+#include "planner/manipulability_opt.h"
+#include "reach/reach_map.h"
+
+namespace bigrasp {
+
+struct PlannerOptions {
+  double standoff = 0.0;  ///< m, first back-off of the grasp frame from the approach point.
+  double backoff_step = 0.005;  ///< m, further back-off while the open hand collides
+  int max_backoffs = 12;
+  double roll = 0.0;      ///< rad, about the approach axis.
+  int max_first_draws = 200;  ///< Line 1: draws of gc1 before the attempt gives up.
+  int max_pairs = 2000;       ///< Lines 4-20: pairs tried per attempt before it gives up.
+  bool use_reach_map = true;  ///< Line 3; without a map every candidate is kept.
+  ReachQuery reach_query;
+  IkOptions ik;               ///< 14-DoF arms chain IK (random restarts).
+  WrenchSpaceOptions wrench;  ///< mu = 0.5, 8 cone edges by default.
+  ManipOptOptions manip;
+  ClusterOptions cluster;
+  PlannerOptions() {
+    ik.max_iterations = 300;
+    ik.iterations_per_attempt = 60;
+    ik.use_start = false;  // every IK starts from random joint values (the paper's restarts)
+  }
+};
+
+/// Table I counters of one attempt. Times in seconds (steady clock), counts are exact.
+struct AttemptStats {
+  int first_draws = 0;         ///< gc1 draws (line 1)
+  int reachable = 0;           ///< |GC2| after line 3
+  int pairs = 0;               ///< bimanual candidates evaluated (lines 5-8)
+  int ik_solved = 0;
+  int hypotheses = 0;          ///< IK solved and collision free: hands closed
+  int force_closure = 0;
+  int clusters = 0;            ///< Algorithm 2 + cluster computed
+  int zero_volume = 0;         ///< clusters discarded
+  double t_total = 0, t_ik = 0, t_collision = 0, t_close = 0, t_wrench = 0, t_optimize = 0,
+         t_cluster = 0;
+  int collision_checks = 0;
+  void Add(const AttemptStats& o);
+};
+
+/// A valid bimanual grasp (Algorithm 1's return value) in the object frame O.
+struct BimanualGrasp {
+  uint64_t attempt = 0;
+  int candidate_left = -1, candidate_right = -1;
+  Pose X_OL, X_OR, X_OC;
+  /// Robot configuration: arms as optimised by Algorithm 2, fingers closed on the object, every
+  /// other joint at zero.
+  VecX q_robot;
+  std::vector<Contact> contacts;  ///< Both hands (Contact::hand 0 = left, 1 = right), frame O.
+  WrenchSpaceResult wrench;
+  ArmManipulability manip_before, manip;
+  ManipulabilityCluster cluster;
+};
+
+struct AttemptResult {
+  uint64_t attempt = 0;
+  std::optional<BimanualGrasp> grasp;
+  AttemptStats stats;
+};
+
+/// Centre of mass of a uniform solid (closed mesh: the signed-tetrahedra centroid, which also
+/// handles inward-facing parts consistently when they are closed) or, for open meshes, of the
+/// surface (area centroid). Frame of the mesh. Throws Error for a mesh without area.
+Vec3 ObjectCenterOfMass(const TriangleMesh& mesh);
+
+/// Everything the attempts share (immutable; safe to use from many threads). Built once per
+/// (robot, object).
+class PlannerContext {
+ public:
+  /// object_O: the object mesh in its frame O (after scaling). candidates: its single-hand
+  /// candidates. arms_map may be null (then use_reach_map is ignored). Copies what it needs.
+  PlannerContext(std::shared_ptr<const RobotProfile> profile, const TriangleMesh& object_O,
+                 std::vector<GraspCandidate> candidates, std::shared_ptr<const ReachMap> arms_map,
+                 const PlannerOptions& options);
+  ~PlannerContext();
+  PlannerContext(const PlannerContext&) = delete;
+  PlannerContext& operator=(const PlannerContext&) = delete;
+
+  const RobotProfile& profile() const;
+  const PlannerOptions& options() const;
+  const std::vector<GraspCandidate>& candidates() const;
+  /// X_OG per candidate for the left (0) or right (1) hand, backed off as described above.
+  const std::vector<Pose>& candidate_frames(int hand) const;
+  /// Whether the open hand is free of the object at candidate_frames(hand)[k].
+  bool candidate_usable(int hand, int k) const;
+  const Vec3& center_of_mass() const;  ///< c_O used for torques (volume centroid, else area)
+  double torque_scale() const;          ///< rho = max distance from c_O to a mesh vertex
+  const ReachMap* arms_map() const;
+
+  struct Impl;
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Per-thread scratch space of the attempts.
+class PlannerWorkspace {
+ public:
+  explicit PlannerWorkspace(const PlannerContext& context);
+  ~PlannerWorkspace();
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Runs Algorithm 1 once. Deterministic in (context, seed, attempt).
+AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t attempt,
+                         PlannerWorkspace& workspace);
+
+/// The independent re-check of a stored grasp (also used by tests and `db verify --deep`):
+/// collision of the robot at the grasp's arm configuration (open hands vs object, whole robot vs
+/// itself), joint limits, both grasp frames where X_OL / X_OR say. Returns problems (empty = ok).
+std::vector<std::string> CheckGraspConfiguration(const PlannerContext& context,
+                                                 const BimanualGrasp& grasp);
+
+struct RunOptions {
+  uint64_t seed = 1;
+  uint64_t first_attempt = 0;  ///< resume point
+  uint64_t max_attempts = 1000000;
+  int target_grasps = 100;     ///< stop after this many valid grasps (in attempt order)
+  int threads = 0;             ///< 0 = all cores
+  /// Called in attempt order, from the calling thread, for every attempt up to the one that gave
+  /// the target_grasps-th grasp. Return false to stop early (e.g. SIGINT).
+  std::function<bool(const AttemptResult&)> on_attempt;
+};
+
+struct RunSummary {
+  int grasps = 0;
+  uint64_t attempts = 0;        ///< attempts reported through on_attempt
+  uint64_t next_attempt = 0;    ///< first attempt not reported
+  AttemptStats stats;           ///< summed over reported attempts
+  double wall_seconds = 0;
+  bool stopped = false;         ///< on_attempt returned false
+};
+
+/// Runs attempts first_attempt, first_attempt + 1, ... in parallel blocks (TBB, `threads`
+/// workers) and reports them in attempt order, so the same seed gives the same grasps whatever
+/// the thread count.
+RunSummary RunPlanner(const PlannerContext& context, const RunOptions& options);
+
+}  // namespace bigrasp

@@ -1,0 +1,355 @@
+// bigrasp plan: Algorithm 1 over many attempts into the grasp database; bigrasp render: pictures
+// of planned grasps and clusters.
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "core/error.h"
+#include "core/hash.h"
+#include "core/version.h"
+#include "db/grasp_db.h"
+#include "db/grasp_writer.h"
+#include "planner/object_setup.h"
+#include "planner/planner.h"
+#include "tools/render_grasps.h"
+#include "reach/robot_maps.h"
+#include "tools/commands.h"
+
+namespace bigrasp::tools {
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+void OnSigint(int) { g_interrupted = true; }
+
+struct PlanArgs {
+  std::string robot, object, db, arms_map, save_arms_map, optimizer = "nullspace", png, name;
+  double scale = 1.0, standoff = 0.0, mu = 0.5;
+  int grasps = 100, threads = 0, medial_samples = 0;
+  uint64_t seed = 1, map_samples = 0, max_attempts = 1000000;
+  bool no_reach = false, quiet = false;
+};
+
+nlohmann::json ParamsJson(const PlanArgs& a, const PlannerOptions& p, const ObjectSetupOptions& os,
+                          const std::string& map_desc) {
+  nlohmann::json j;
+  j["mu"] = p.wrench.mu;
+  j["cone_edges"] = p.wrench.cone_edges;
+  j["standoff"] = p.standoff;
+  j["backoff_step"] = p.backoff_step;
+  j["max_backoffs"] = p.max_backoffs;
+  j["roll"] = p.roll;
+  j["max_first_draws"] = p.max_first_draws;
+  j["max_pairs"] = p.max_pairs;
+  j["use_reach_map"] = p.use_reach_map;
+  j["reach_min_count"] = p.reach_query.min_count;
+  j["reach_neighbours"] = p.reach_query.neighbours;
+  j["arms_map"] = map_desc;
+  j["ik"] = {{"tol_position", p.ik.tol_position}, {"tol_rotation", p.ik.tol_rotation},
+             {"max_iterations", p.ik.max_iterations},
+             {"iterations_per_attempt", p.ik.iterations_per_attempt}};
+  j["optimizer"] = ManipOptimizerName(p.manip.optimizer);
+  j["manip"] = {{"delta", p.manip.delta}, {"max_iterations", p.manip.max_iterations},
+                {"step", p.manip.step}};
+  j["cluster"] = {{"step_translation", p.cluster.step_translation},
+                  {"max_translation", p.cluster.max_translation},
+                  {"step_rotation", p.cluster.step_rotation},
+                  {"max_rotation", p.cluster.max_rotation},
+                  {"bisections", p.cluster.bisections}};
+  j["medial"] = {{"num_samples", os.medial.num_samples}, {"seed", os.seed}};
+  j["candidates"] = {{"min_object_angle_deg", os.candidates.min_object_angle_deg},
+                     {"rho_axis", os.candidates.rho_axis},
+                     {"rho_plane", os.candidates.rho_plane},
+                     {"search_radius", os.candidates.search_radius},
+                     {"axis_directions", os.candidates.axis_directions},
+                     {"flipped", os.candidates.flipped}};
+  (void)a;
+  return j;
+}
+
+db::GraspRecord ToRecord(const BimanualGrasp& g, const RobotProfile& profile, int64_t run_id,
+                         int64_t object_id) {
+  db::GraspRecord r;
+  r.run_id = run_id;
+  r.object_id = object_id;
+  r.attempt = static_cast<int64_t>(g.attempt);
+  r.X_OL = db::PoseRecord::FromPose(g.X_OL);
+  r.X_OR = db::PoseRecord::FromPose(g.X_OR);
+  r.X_OC = db::PoseRecord::FromPose(g.X_OC);
+  const RobotModel& model = profile.model();
+  const Chain arms = profile.ArmsChain();
+  for (int i = 0; i < arms.dof(); ++i) r.joints[arms.joint_names()[i]] = g.q_robot[arms.q_indices()[i]];
+  for (Side s : {Side::kLeft, Side::kRight})
+    for (const FingerSpec& f : profile.hand(s).fingers)
+      for (size_t k = 0; k < f.joints.size(); ++k) r.joints[f.joints[k]] = g.q_robot[f.q_indices[k]];
+  r.epsilon = g.wrench.epsilon;
+  r.gws_volume = g.wrench.volume;
+  r.manip_left = g.manip.left;
+  r.manip_right = g.manip.right;
+  r.cluster_volume = g.cluster.volume;
+  for (int k = 0; k < 12; ++k) {
+    // Stored as offsets: lower bounds negative.
+    r.cluster_extents[k] = (k % 2 == 0) ? -g.cluster.extents[k] : g.cluster.extents[k];
+  }
+  r.left_candidate = g.candidate_left;
+  r.right_candidate = g.candidate_right;
+  for (const Contact& c : g.contacts) {
+    db::ContactRecord cr;
+    cr.hand = c.hand == 0 ? 'L' : 'R';
+    cr.link = c.link >= 0 ? model.link(c.link).name : "";
+    cr.p_OQ_O = c.p_O;
+    cr.n_O = c.n_O;
+    r.contacts.push_back(cr);
+  }
+  return r;
+}
+
+int Plan(const PlanArgs& a) {
+  auto profile = std::make_shared<const RobotProfile>(RobotProfile::Load(a.robot));
+  if (a.grasps < 1) Fail("plan: --grasps must be >= 1 (got ", a.grasps, ")");
+  if (!(a.scale > 0)) Fail("plan: --scale must be > 0 (got ", a.scale, ")");
+  PlannerOptions popt;
+  popt.standoff = a.standoff;
+  popt.wrench.mu = a.mu;
+  popt.manip.optimizer = ParseManipOptimizer(a.optimizer);
+  popt.use_reach_map = !a.no_reach;
+  ObjectSetupOptions oopt;
+  oopt.scale = a.scale;
+  if (a.medial_samples > 0) oopt.medial.num_samples = a.medial_samples;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  PreparedObject obj = PrepareObject(a.object, *profile, oopt, a.name);
+  if (!a.quiet)
+    std::fprintf(stderr, "object %s: %zu triangles, %zu medial spheres, %zu candidates (%d axis, %d rim), %.2f s\n",
+                 obj.name.c_str(), obj.mesh.NumTriangles(), obj.medial.spheres.size(),
+                 obj.candidates.size(), obj.candidate_stats.axis_candidates,
+                 obj.candidate_stats.rim_candidates, obj.seconds);
+  if (obj.candidates.size() < 2) Fail("plan: object '", a.object, "' has ", obj.candidates.size(),
+                                      " grasp candidates; need at least 2");
+
+  std::shared_ptr<const ReachMap> map;
+  std::string map_desc = "none";
+  if (!a.no_reach) {
+    if (!a.arms_map.empty()) {
+      map = std::make_shared<const ReachMap>(LoadRobotReachMap(a.arms_map, *profile, ReachChainKind::kArms));
+      map_desc = a.arms_map + " sha256:" + Sha256File(a.arms_map);
+    } else {
+      RobotReachOptions ro;
+      ro.build.samples = a.map_samples > 0 ? a.map_samples : DefaultReachSettings(ReachChainKind::kArms).samples;
+      ro.build.seed = a.seed;
+      ro.build.threads = a.threads;
+      if (!a.quiet) std::fprintf(stderr, "building the arms reachability map (%llu samples)...\n",
+                                 static_cast<unsigned long long>(ro.build.samples));
+      map = std::make_shared<const ReachMap>(BuildRobotReachMap(*profile, ReachChainKind::kArms, ro));
+      if (!a.save_arms_map.empty()) map->Save(a.save_arms_map);
+      map_desc = "built: samples " + std::to_string(ro.build.samples) + " seed " + std::to_string(a.seed);
+    }
+  }
+  PlannerContext context(profile, obj.mesh, obj.candidates, map, popt);
+  const std::string params = ParamsJson(a, popt, oopt, map_desc).dump();
+
+  // Database: robot, object, run (an identical earlier run is resumed).
+  int64_t robot_id, object_id, run_id = 0;
+  int64_t have = 0, first_attempt = 0;
+  db::RunObjectStats prev;
+  {
+    db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kCreate);
+    db::RobotRecord rr;
+    rr.name = profile->name();
+    rr.profile_sha256 = profile->profile_sha256();
+    rr.urdf_sha256 = profile->urdf_sha256();
+    rr.profile_json = nlohmann::json::parse(ReadFile(profile->profile_path())).dump();
+    robot_id = gdb.UpsertRobot(rr);
+    db::ObjectRecord orec;
+    orec.name = obj.name;
+    orec.mesh_path = std::filesystem::absolute(a.object).string();
+    orec.mesh_sha256 = obj.mesh_sha256;
+    orec.scale = a.scale;
+    orec.p_OM_O = context.center_of_mass();
+    orec.torque_scale = context.torque_scale();
+    orec.status = db::ObjectStatus::kRunning;
+    object_id = gdb.UpsertObject(orec);
+    for (const db::RunRecord& r : gdb.ListRuns())
+      if (r.robot_id == robot_id && r.seed == a.seed && r.params_json == params) run_id = r.id;
+    if (run_id == 0) {
+      db::RunRecord run;
+      run.robot_id = robot_id;
+      run.params_json = params;
+      run.seed = a.seed;
+      run.threads = a.threads;
+      run_id = gdb.BeginRun(run);
+    } else {
+      db::GraspFilter f;
+      f.run_id = run_id;
+      f.object_id = object_id;
+      have = gdb.CountGrasps(f);
+      if (have > 0) first_attempt = gdb.MaxAttempt(run_id, object_id) + 1;
+      for (const auto& s : gdb.ReadRunStats(run_id))
+        if (s.object_id == object_id) prev = s;
+      if (!a.quiet) std::fprintf(stderr, "resuming run %lld: %lld grasps stored, from attempt %lld\n",
+                                 static_cast<long long>(run_id), static_cast<long long>(have),
+                                 static_cast<long long>(first_attempt));
+    }
+    gdb.SetObjectStatus(object_id, db::ObjectStatus::kRunning);
+  }
+
+  db::RunObjectStats stats = prev;
+  stats.run_id = run_id;
+  stats.object_id = object_id;
+  RunSummary sum;
+  sum.grasps = static_cast<int>(have);
+  if (have < a.grasps) {
+    std::signal(SIGINT, OnSigint);
+    db::GraspWriter writer(a.db);
+    const auto t_plan = std::chrono::steady_clock::now();
+    int stored = static_cast<int>(have);
+    RunOptions ro;
+    ro.seed = a.seed;
+    ro.first_attempt = static_cast<uint64_t>(first_attempt);
+    ro.max_attempts = a.max_attempts;
+    ro.target_grasps = a.grasps - static_cast<int>(have);
+    ro.threads = a.threads;
+    ro.on_attempt = [&](const AttemptResult& r) {
+      if (r.grasp) {
+        writer.Push(ToRecord(*r.grasp, *profile, run_id, object_id));
+        ++stored;
+        if (!a.quiet) {
+          const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plan).count();
+          const double rate = (stored - have) / std::max(s, 1e-9);
+          std::fprintf(stderr, "\rplan %s: %d / %d grasps, attempt %llu, %.1f grasps/s, ETA %.0f s   ",
+                       obj.name.c_str(), stored, a.grasps, static_cast<unsigned long long>(r.attempt),
+                       rate, rate > 0 ? (a.grasps - stored) / rate : 0.0);
+          std::fflush(stderr);
+        }
+      }
+      return !g_interrupted.load();
+    };
+    sum = RunPlanner(context, ro);
+    writer.Close();
+    if (!a.quiet) {
+      const AttemptStats& st = sum.stats;
+      std::fprintf(stderr,
+                   "\nattempts %llu: first draws %d, reachable %d, pairs %d, ik solved %d, "
+                   "collision-free hypotheses %d, force closure %d, clusters %d (zero volume %d); "
+                   "time ik %.2f s, collision %.2f s, close %.2f s, wrench %.2f s, optimise %.2f s, "
+                   "cluster %.2f s, total %.2f s",
+                   static_cast<unsigned long long>(sum.attempts), st.first_draws, st.reachable,
+                   st.pairs, st.ik_solved, st.hypotheses, st.force_closure, st.clusters,
+                   st.zero_volume, st.t_ik, st.t_collision, st.t_close, st.t_wrench, st.t_optimize,
+                   st.t_cluster, st.t_total);
+    }
+    std::signal(SIGINT, SIG_DFL);
+    if (!a.quiet) std::fprintf(stderr, "\n");
+    const AttemptStats& st = sum.stats;
+    stats.attempts += static_cast<int64_t>(sum.attempts);
+    stats.valid_grasps += sum.grasps;
+    stats.bimanual_candidates += st.pairs;
+    stats.bimanual_hypotheses += st.hypotheses;
+    stats.planning_time_s += st.t_total;
+    stats.cluster_count += st.clusters;
+    stats.cluster_time_s += st.t_cluster + st.t_optimize;
+    stats.wrench_count += st.hypotheses;
+    stats.wrench_time_s += st.t_wrench;
+    stats.collision_count += st.collision_checks;
+    stats.collision_time_s += st.t_collision;
+    nlohmann::json extra = nlohmann::json::parse(prev.extra_json.empty() ? "{}" : prev.extra_json);
+    auto addd = [&](const char* k, double v) { extra[k] = extra.value(k, 0.0) + v; };
+    addd("ik_time_s", st.t_ik);
+    addd("close_time_s", st.t_close);
+    addd("optimize_time_s", st.t_optimize);
+    addd("cluster_only_time_s", st.t_cluster);
+    addd("ik_solved", st.ik_solved);
+    addd("force_closure", st.force_closure);
+    addd("zero_volume_clusters", st.zero_volume);
+    addd("wall_time_s", sum.wall_seconds);
+    extra["next_attempt"] = sum.next_attempt;
+    stats.extra_json = extra.dump();
+    sum.grasps += static_cast<int>(have);
+  }
+  {
+    db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadWrite);
+    gdb.UpsertRunStats(stats);
+    const bool done = sum.grasps >= a.grasps;
+    gdb.SetObjectStatus(object_id, done ? db::ObjectStatus::kDone : db::ObjectStatus::kRunning);
+    gdb.FinishRun(run_id, nlohmann::json{{"grasps", sum.grasps}}.dump());
+  }
+  const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("planned %d grasps for %s into %s (run %lld) in %.1f s; %s\n", sum.grasps,
+              obj.name.c_str(), a.db.c_str(), static_cast<long long>(run_id), total_s,
+              g_interrupted ? "interrupted" : "done");
+  std::printf("table I: %.2f ms per valid grasp (thread time), %.1f bimanual candidates and %.2f "
+              "hypotheses per valid grasp; per hypothesis: cluster %.3f ms, wrench space %.3f ms; "
+              "collision check %.3f ms\n",
+              1e3 * stats.TimePerValidGrasp(), stats.CandidatesPerValidGrasp(),
+              stats.HypothesesPerValidGrasp(), 1e3 * stats.ClusterTimePerHypothesis(),
+              1e3 * stats.WrenchTimePerHypothesis(), 1e3 * stats.CollisionTimePerCheck());
+  if (!a.png.empty()) {
+    db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadOnly);
+    RenderGraspsPng(gdb, obj.name, *profile, a.png, 8);
+    std::printf("wrote %s\n", a.png.c_str());
+  }
+  return g_interrupted ? 130 : 0;
+}
+
+struct RenderArgs {
+  std::string db, png, object, robot;
+  int grasps = 6;
+};
+
+}  // namespace
+
+void RegisterPlanCommands(CLI::App& app) {
+  auto args = std::make_shared<PlanArgs>();
+  CLI::App* plan = app.add_subcommand("plan", "Plan bimanual grasps (Algorithm 1) into a grasp database");
+  plan->add_option("--robot", args->robot, "Robot profile (JSON)")->required()->check(CLI::ExistingFile);
+  plan->add_option("--object", args->object, "Object mesh (OBJ, STL, PLY, OFF, DAE, glTF)")->required();
+  plan->add_option("--name", args->name, "Object name in the database (default: file stem)");
+  plan->add_option("--scale", args->scale, "Mesh scale to metres (after the file's unit)");
+  plan->add_option("--grasps", args->grasps, "Valid bimanual grasps to plan");
+  plan->add_option("--db", args->db, "Grasp database (created if missing)")->required();
+  plan->add_option("--threads", args->threads, "Worker threads (0 = all cores)");
+  plan->add_option("--seed", args->seed, "Run seed (same seed -> same database)");
+  plan->add_option("--arms-map", args->arms_map, "Arms reachability map file (built if not given)");
+  plan->add_option("--save-arms-map", args->save_arms_map, "Save the built arms map here");
+  plan->add_option("--map-samples", args->map_samples, "Samples for a built arms map");
+  plan->add_flag("--no-reach", args->no_reach, "Do not filter candidates by the arms map (line 3)");
+  plan->add_option("--optimizer", args->optimizer, "Manipulability optimiser: nullspace (default) or paper (Algorithm 2 as written)");
+  plan->add_option("--standoff", args->standoff, "First back-off of the grasp frame along the approach (m); then 5 mm steps while the open hand collides");
+  plan->add_option("--mu", args->mu, "Friction coefficient");
+  plan->add_option("--medial-samples", args->medial_samples, "Surface samples for the medial axis");
+  plan->add_option("--max-attempts", args->max_attempts, "Give up after this many attempts");
+  plan->add_option("--png", args->png, "Also draw some planned grasps into this PNG");
+  plan->add_flag("--quiet", args->quiet, "No progress lines");
+  plan->callback([args] { SetAction([args] { return Plan(*args); }); });
+
+  auto rargs = std::make_shared<RenderArgs>();
+  CLI::App* render = app.add_subcommand("render", "Draw planned grasps and manipulability clusters from a grasp database");
+  render->add_option("--db", rargs->db, "Grasp database")->required();
+  render->add_option("--png", rargs->png, "Output PNG")->required();
+  render->add_option("--object", rargs->object, "Object name (default: the first object)");
+  render->add_option("--robot", rargs->robot, "Robot profile (default: the one stored in the database)");
+  render->add_option("--grasps", rargs->grasps, "Grasps drawn with hands posed");
+  render->callback([rargs] {
+    SetAction([rargs] {
+      db::GraspDb gdb = db::GraspDb::Open(rargs->db, db::OpenMode::kReadOnly);
+      std::string object = rargs->object;
+      if (object.empty()) {
+        const auto objects = gdb.ListObjects();
+        if (objects.empty()) Fail("render: database '", rargs->db, "' has no objects");
+        object = objects.front().name;
+      }
+      if (rargs->robot.empty()) Fail("render: --robot PROFILE is required (the profile file of the run)");
+      const RobotProfile profile = RobotProfile::Load(rargs->robot);
+      RenderGraspsPng(gdb, object, profile, rargs->png, rargs->grasps);
+      std::printf("wrote %s\n", rargs->png.c_str());
+      return 0;
+    });
+  });
+}
+
+}  // namespace bigrasp::tools

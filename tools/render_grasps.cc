@@ -1,0 +1,125 @@
+#include "tools/render_grasps.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+#include "core/pose.h"
+#include "geometry/mesh_io.h"
+#include "geometry/primitives.h"
+#include "render/camera.h"
+#include "render/colormap.h"
+#include "render/draw2d.h"
+#include "render/image.h"
+#include "render/renderer.h"
+#include "render/scene.h"
+
+namespace bigrasp::tools {
+namespace {
+
+// Link collision shapes as one mesh in the link frame K (for drawing).
+TriangleMesh LinkMeshForDrawing(const Link& link) {
+  TriangleMesh out;
+  for (const Shape& s : link.collision) {
+    TriangleMesh m;
+    switch (s.type) {
+      case Shape::Type::kBox: m = MakeBox(s.box_size); break;
+      case Shape::Type::kCylinder: m = MakeCylinder(s.radius, s.length, 20); break;
+      case Shape::Type::kSphere: m = MakeSphere(s.radius, 2); break;
+      case Shape::Type::kMesh: {
+        m = LoadMesh(s.mesh_path);
+        for (auto& v : m.vertices) v = v.cwiseProduct(s.mesh_scale);
+        break;
+      }
+    }
+    out.Append(m, s.X_KS);
+  }
+  return out;
+}
+
+VecX RobotQFromJoints(const RobotProfile& profile, const std::map<std::string, double>& joints) {
+  const RobotModel& model = profile.model();
+  VecX q = model.ZeroQ();
+  for (const auto& [name, value] : joints) {
+    const int j = model.FindJoint(name);
+    if (j >= 0 && model.joint(j).actuated()) q[model.joint(j).q_index] = value;
+  }
+  return q;
+}
+
+}  // namespace
+
+void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
+                     const RobotProfile& profile, const std::string& png_path, int num_posed) {
+  const auto obj = gdb.FindObject(object_name);
+  if (!obj) Fail("render: database '", gdb.path(), "' has no object named '", object_name, "'");
+  std::vector<db::GraspRecord> grasps = gdb.ReadGrasps(obj->id);
+  if (grasps.empty()) Fail("render: object '", object_name, "' has no grasps in '", gdb.path(), "'");
+  MeshLoadOptions lo;
+  lo.scale = obj->scale;
+  const TriangleMesh mesh = LoadMesh(obj->mesh_path, lo);
+  const RobotModel& model = profile.model();
+  std::vector<TriangleMesh> link_mesh(model.num_links());
+  for (int k = 0; k < model.num_links(); ++k) link_mesh[k] = LinkMeshForDrawing(model.link(k));
+  const int coa = model.LinkIndex(profile.center_of_arms_link());
+
+  // Links drawn: the arm and hand links (every link on a path from the Center of Arms to a hand
+  // link), not the torso and platform, so the object stays visible.
+  std::vector<char> drawn(model.num_links(), 0);
+  for (Side s : {Side::kLeft, Side::kRight})
+    for (int hl : profile.hand(s).link_indices)
+      for (int k : model.LinkPath(coa, hl)) drawn[k] = 1;
+  for (Side s : {Side::kLeft, Side::kRight})
+    for (int k : model.LinkPath(coa, profile.hand(s).grasp_link_index)) drawn[k] = 1;
+  drawn[coa] = 0;
+
+  std::sort(grasps.begin(), grasps.end(),
+            [](const db::GraspRecord& a, const db::GraspRecord& b) { return a.epsilon > b.epsilon; });
+  const Vec3 object_rgb(0.80, 0.78, 0.74);
+  const Eigen::AlignedBox3d bounds_O = mesh.Bounds();
+  const Vec3 view = Vec3(0.6, 1.0, -0.55).normalized();  // from front-left, above
+  const int width = 900, height = 760;
+
+  // Left panel: posed grasps.
+  render::Scene posed;
+  posed.AddMesh(mesh, Pose::Identity(), object_rgb);
+  const int n = std::min<int>(num_posed, static_cast<int>(grasps.size()));
+  for (int i = 0; i < n; ++i) {
+    const db::GraspRecord& g = grasps[i];
+    const VecX q = RobotQFromJoints(profile, g.joints);
+    const auto X_BK = model.ForwardKinematics(q);
+    const Pose X_OB = g.X_OL.ToPose() * profile.X_BG(Side::kLeft, X_BK).inverse();
+    const Vec3 rgb = render::CategoryColor(i);
+    for (int k = 0; k < model.num_links(); ++k)
+      if (drawn[k] && !link_mesh[k].triangles.empty()) posed.AddMesh(link_mesh[k], X_OB * X_BK[k], rgb);
+    for (const auto& c : g.contacts) {
+      posed.AddSphere(c.p_OQ_O, 0.006, Vec3(0.9, 0.1, 0.1));
+      posed.AddCylinder(c.p_OQ_O, c.p_OQ_O + 0.04 * c.n_O, 0.0015, Vec3(0.1, 0.1, 0.1));
+    }
+  }
+  render::Camera cam_posed = render::Camera::Fit(posed.Bounds(), view, Vec3(0, 0, 1), width, height);
+  render::Image left = render::RenderScene(posed, cam_posed);
+  render::DrawText(&left, 12, 12, object_name + ": " + std::to_string(n) + " best grasps (by epsilon)", Vec3(0, 0, 0), 2);
+
+  // Right panel: clusters of all grasps as ellipsoids at the Center of Arms.
+  render::Scene clusters;
+  clusters.AddMesh(mesh, Pose::Identity(), object_rgb);
+  double vmax = 0;
+  for (const auto& g : grasps) vmax = std::max(vmax, g.cluster_volume);
+  for (const auto& g : grasps) {
+    const auto& e = g.cluster_extents;  // offsets: lo <= 0 <= hi
+    const Vec3 radii(0.5 * (e[1] - e[0]), 0.5 * (e[3] - e[2]), 0.5 * (e[5] - e[4]));
+    Pose X_OE = g.X_OC.ToPose();
+    X_OE.translation() += X_OE.linear() * Vec3(0.5 * (e[1] + e[0]), 0.5 * (e[3] + e[2]), 0.5 * (e[5] + e[4]));
+    const double t = vmax > 0 ? std::cbrt(g.cluster_volume / vmax) : 0.5;
+    clusters.AddEllipsoid(X_OE, radii.cwiseMax(Vec3::Constant(0.002)), render::ColorMapJet(t), 0.55);
+    clusters.AddSphere(g.X_OC.ToPose().translation(), 0.006, Vec3(0.1, 0.1, 0.1));
+  }
+  render::Camera cam_cl = render::Camera::Fit(clusters.Bounds(), view, Vec3(0, 0, 1), width, height);
+  render::Image right = render::RenderScene(clusters, cam_cl);
+  render::DrawText(&right, 12, 12, std::to_string(grasps.size()) + " manipulability clusters (Center of Arms)", Vec3(0, 0, 0), 2);
+  render::DrawColorBar(&right, width - 60, 60, 20, 240, render::ColorMapJet, 0.0, vmax, "volume");
+  (void)bounds_O;
+  render::WritePng(render::Tile({left, right}, 2, 8), png_path);
+}
+
+}  // namespace bigrasp::tools

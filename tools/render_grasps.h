@@ -1,0 +1,20 @@
+// Pictures of planned grasps (paper Fig. 5-8), drawn from a grasp database.
+#pragma once
+
+#include <string>
+
+#include "db/grasp_db.h"
+#include "kinematics/robot_profile.h"
+
+namespace bigrasp::tools {
+
+/// Writes a PNG of object `object_name` with (left panel) up to `num_posed` grasps with both arms
+/// and hands posed (frame O; the best grasps by epsilon, each in its own colour, contact points as
+/// dots and normals as short lines) and (right panel) the manipulability clusters of all grasps as
+/// ellipsoids at their Center of Arms positions (semi-axes = translational extents, as in the
+/// paper's Fig. 6-7). The mesh is loaded from the path stored in the database (with its scale).
+/// Throws Error if the object is unknown or has no grasps.
+void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
+                     const RobotProfile& profile, const std::string& png_path, int num_posed);
+
+}  // namespace bigrasp::tools
