@@ -290,7 +290,7 @@ int Plan(const PlanArgs& a) {
               1e3 * stats.WrenchTimePerHypothesis(), 1e3 * stats.CollisionTimePerCheck());
   if (!a.png.empty()) {
     db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadOnly);
-    RenderGraspsPng(gdb, obj.name, *profile, a.png, 8);
+    RenderGraspsPng(gdb, obj.name, *profile, a.png, 4);
     std::printf("wrote %s\n", a.png.c_str());
   }
   return g_interrupted ? 130 : 0;
@@ -298,7 +298,7 @@ int Plan(const PlanArgs& a) {
 
 struct RenderArgs {
   std::string db, png, object, robot;
-  int grasps = 6;
+  int grasps = 4;
 };
 
 }  // namespace

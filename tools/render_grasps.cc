@@ -1,6 +1,7 @@
 #include "tools/render_grasps.h"
 
 #include <algorithm>
+#include <cstdio>
 
 #include "core/error.h"
 #include "core/pose.h"
@@ -79,12 +80,14 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
   const Vec3 view = Vec3(0.6, 1.0, -0.55).normalized();  // from front-left, above
   const int width = 900, height = 760;
 
-  // Left panel: posed grasps.
-  render::Scene posed;
-  posed.AddMesh(mesh, Pose::Identity(), object_rgb);
+  // One panel per grasp: arms and hands posed, contacts and normals, seen from behind-above the
+  // Center of Arms so that both hands are visible.
+  std::vector<render::Image> panels;
   const int n = std::min<int>(num_posed, static_cast<int>(grasps.size()));
   for (int i = 0; i < n; ++i) {
     const db::GraspRecord& g = grasps[i];
+    render::Scene posed;
+    posed.AddMesh(mesh, Pose::Identity(), object_rgb);
     const VecX q = RobotQFromJoints(profile, g.joints);
     const auto X_BK = model.ForwardKinematics(q);
     const Pose X_OB = g.X_OL.ToPose() * profile.X_BG(Side::kLeft, X_BK).inverse();
@@ -92,13 +95,24 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
     for (int k = 0; k < model.num_links(); ++k)
       if (drawn[k] && !link_mesh[k].triangles.empty()) posed.AddMesh(link_mesh[k], X_OB * X_BK[k], rgb);
     for (const auto& c : g.contacts) {
-      posed.AddSphere(c.p_OQ_O, 0.006, Vec3(0.9, 0.1, 0.1));
-      posed.AddCylinder(c.p_OQ_O, c.p_OQ_O + 0.04 * c.n_O, 0.0015, Vec3(0.1, 0.1, 0.1));
+      posed.AddSphere(c.p_OQ_O, 0.005, Vec3(0.9, 0.1, 0.1));
+      posed.AddCylinder(c.p_OQ_O, c.p_OQ_O + 0.03 * c.n_O, 0.0012, Vec3(0.1, 0.1, 0.1));
     }
+    // View: from behind the robot's shoulders (the Center of Arms' -y, its forward axis is +y),
+    // raised, looking at the object.
+    const Pose X_OC = g.X_OC.ToPose();
+    const Vec3 fwd = X_OC.linear().col(1), up = X_OC.linear().col(2);
+    const Vec3 view_dir = (fwd - 0.8 * up + 0.35 * X_OC.linear().col(0)).normalized();
+    const render::Camera cam = render::Camera::Fit(posed.Bounds(), view_dir, up, width / 2 + 100, height / 2 + 60);
+    render::Image img = render::RenderScene(posed, cam);
+    char title[160];
+    std::snprintf(title, sizeof(title), "grasp %lld: eps %.3f, m %.3f/%.3f", static_cast<long long>(g.id),
+                  g.epsilon, g.manip_left, g.manip_right);
+    render::DrawText(&img, 8, 8, title, Vec3(0, 0, 0), 2);
+    panels.push_back(std::move(img));
   }
-  render::Camera cam_posed = render::Camera::Fit(posed.Bounds(), view, Vec3(0, 0, 1), width, height);
-  render::Image left = render::RenderScene(posed, cam_posed);
-  render::DrawText(&left, 12, 12, object_name + ": " + std::to_string(n) + " best grasps (by epsilon)", Vec3(0, 0, 0), 2);
+  render::Image left = render::Tile(panels, 2, 4);
+  render::DrawText(&left, 8, left.height - 24, object_name + ": best " + std::to_string(n) + " grasps by epsilon", Vec3(0, 0, 0), 2);
 
   // Right panel: clusters of all grasps as ellipsoids at the Center of Arms.
   render::Scene clusters;
@@ -114,10 +128,10 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
     clusters.AddEllipsoid(X_OE, radii.cwiseMax(Vec3::Constant(0.002)), render::ColorMapJet(t), 0.55);
     clusters.AddSphere(g.X_OC.ToPose().translation(), 0.006, Vec3(0.1, 0.1, 0.1));
   }
-  render::Camera cam_cl = render::Camera::Fit(clusters.Bounds(), view, Vec3(0, 0, 1), width, height);
+  render::Camera cam_cl = render::Camera::Fit(clusters.Bounds(), view, Vec3(0, 0, 1), width, left.height);
   render::Image right = render::RenderScene(clusters, cam_cl);
   render::DrawText(&right, 12, 12, std::to_string(grasps.size()) + " manipulability clusters (Center of Arms)", Vec3(0, 0, 0), 2);
-  render::DrawColorBar(&right, width - 60, 60, 20, 240, render::ColorMapJet, 0.0, vmax, "volume");
+  render::DrawColorBar(&right, width - 150, 60, 20, 240, render::ColorMapJet, 0.0, vmax, "volume");
   (void)bounds_O;
   render::WritePng(render::Tile({left, right}, 2, 8), png_path);
 }
