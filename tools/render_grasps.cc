@@ -6,7 +6,7 @@
 #include "core/error.h"
 #include "core/pose.h"
 #include "geometry/mesh_io.h"
-#include "geometry/primitives.h"
+#include "grasp/hand_model.h"
 #include "render/camera.h"
 #include "render/colormap.h"
 #include "render/draw2d.h"
@@ -16,26 +16,6 @@
 
 namespace bigrasp::tools {
 namespace {
-
-// Link collision shapes as one mesh in the link frame K (for drawing).
-TriangleMesh LinkMeshForDrawing(const Link& link) {
-  TriangleMesh out;
-  for (const Shape& s : link.collision) {
-    TriangleMesh m;
-    switch (s.type) {
-      case Shape::Type::kBox: m = MakeBox(s.box_size); break;
-      case Shape::Type::kCylinder: m = MakeCylinder(s.radius, s.length, 20); break;
-      case Shape::Type::kSphere: m = MakeSphere(s.radius, 2); break;
-      case Shape::Type::kMesh: {
-        m = LoadMesh(s.mesh_path);
-        for (auto& v : m.vertices) v = v.cwiseProduct(s.mesh_scale);
-        break;
-      }
-    }
-    out.Append(m, s.X_KS);
-  }
-  return out;
-}
 
 VecX RobotQFromJoints(const RobotProfile& profile, const std::map<std::string, double>& joints) {
   const RobotModel& model = profile.model();
@@ -60,7 +40,7 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
   const TriangleMesh mesh = LoadMesh(obj->mesh_path, lo);
   const RobotModel& model = profile.model();
   std::vector<TriangleMesh> link_mesh(model.num_links());
-  for (int k = 0; k < model.num_links(); ++k) link_mesh[k] = LinkMeshForDrawing(model.link(k));
+  for (int k = 0; k < model.num_links(); ++k) link_mesh[k] = LinkCollisionMesh(model.link(k));
   const int coa = model.LinkIndex(profile.center_of_arms_link());
 
   // Links drawn: the arm and hand links (every link on a path from the Center of Arms to a hand

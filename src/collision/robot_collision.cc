@@ -13,21 +13,23 @@ namespace bigrasp {
 
 RobotCollisionModel::RobotCollisionModel(const RobotModel& model,
                                          const std::set<std::pair<int, int>>& ignored_link_pairs,
-                                         const CollisionGeometry* object)
+                                         const CollisionGeometry* object,
+                                         const std::set<int>& hand_links)
     : model_(&model) {
   std::map<std::pair<std::string, std::array<double, 3>>, CollisionGeometry> meshes;
   for (int k = 0; k < model.num_links(); ++k) {
     const Link& link = model.link(k);
+    const int group = hand_links.count(k) ? kHandGroup : kRobotGroup;
     for (const Shape& s : link.collision) {
       switch (s.type) {
         case Shape::Type::kBox:
-          world_.AddShape(CollisionGeometry::Box(s.box_size), k, kRobotGroup, s.X_KS);
+          world_.AddShape(CollisionGeometry::Box(s.box_size), k, group, s.X_KS);
           break;
         case Shape::Type::kCylinder:
-          world_.AddShape(CollisionGeometry::Cylinder(s.radius, s.length), k, kRobotGroup, s.X_KS);
+          world_.AddShape(CollisionGeometry::Cylinder(s.radius, s.length), k, group, s.X_KS);
           break;
         case Shape::Type::kSphere:
-          world_.AddShape(CollisionGeometry::Sphere(s.radius), k, kRobotGroup, s.X_KS);
+          world_.AddShape(CollisionGeometry::Sphere(s.radius), k, group, s.X_KS);
           break;
         case Shape::Type::kMesh: {
           const auto key = std::make_pair(s.mesh_path, std::array<double, 3>{s.mesh_scale.x(), s.mesh_scale.y(),
@@ -38,7 +40,7 @@ RobotCollisionModel::RobotCollisionModel(const RobotModel& model,
             for (Vec3& v : mesh.vertices) v = v.cwiseProduct(s.mesh_scale);
             it = meshes.emplace(key, CollisionGeometry::FromMesh(mesh)).first;
           }
-          world_.AddShape(it->second, k, kRobotGroup, s.X_KS);
+          world_.AddShape(it->second, k, group, s.X_KS);
           break;
         }
       }
@@ -52,8 +54,13 @@ RobotCollisionModel::RobotCollisionModel(const RobotModel& model,
   }
 }
 
-RobotCollisionModel RobotCollisionModel::FromProfile(const RobotProfile& profile, const CollisionGeometry* object) {
-  return RobotCollisionModel(profile.model(), profile.ignored_pairs(), object);
+RobotCollisionModel RobotCollisionModel::FromProfile(const RobotProfile& profile, const CollisionGeometry* object,
+                                                     bool separate_hands) {
+  std::set<int> hands;
+  if (separate_hands)
+    for (Side s : {Side::kLeft, Side::kRight})
+      for (int k : profile.hand(s).link_indices) hands.insert(k);
+  return RobotCollisionModel(profile.model(), profile.ignored_pairs(), object, hands);
 }
 
 RobotCollisionState::RobotCollisionState(const RobotCollisionModel& model)
@@ -77,18 +84,36 @@ void RobotCollisionState::SetObjectPose(const Pose& X_WO) {
   state_.SetBodyPose(model_->object_body(), X_WO);
 }
 
+namespace {
+constexpr int kR = RobotCollisionModel::kRobotGroup;
+constexpr int kH = RobotCollisionModel::kHandGroup;
+constexpr int kO = RobotCollisionModel::kObjectGroup;
+}  // namespace
+
 bool RobotCollisionState::SelfCollision(CollisionPair* first) const {
-  return state_.AnyCollision(CollisionFilter::SelfCollision(RobotCollisionModel::kRobotGroup), first);
+  return state_.AnyCollision(CollisionFilter::SelfCollision(kR), first) ||
+         state_.AnyCollision(CollisionFilter::SelfCollision(kH), first) ||
+         state_.AnyCollision(CollisionFilter::Between(kR, kH), first);
 }
 
 bool RobotCollisionState::RobotObjectCollision(CollisionPair* first) const {
   if (!model_->has_object()) return false;
-  return state_.AnyCollision(
-      CollisionFilter::Between(RobotCollisionModel::kRobotGroup, RobotCollisionModel::kObjectGroup), first);
+  return state_.AnyCollision(CollisionFilter::Between(kR, kO), first) ||
+         state_.AnyCollision(CollisionFilter::Between(kH, kO), first);
+}
+
+bool RobotCollisionState::BodyObjectCollision(CollisionPair* first) const {
+  if (!model_->has_object()) return false;
+  return state_.AnyCollision(CollisionFilter::Between(kR, kO), first);
 }
 
 std::vector<CollisionPair> RobotCollisionState::SelfCollisionPairs() const {
-  return state_.AllCollisions(CollisionFilter::SelfCollision(RobotCollisionModel::kRobotGroup));
+  std::vector<CollisionPair> out = state_.AllCollisions(CollisionFilter::SelfCollision(kR));
+  for (const auto& f : {CollisionFilter::SelfCollision(kH), CollisionFilter::Between(kR, kH)}) {
+    const auto more = state_.AllCollisions(f);
+    out.insert(out.end(), more.begin(), more.end());
+  }
+  return out;
 }
 
 }  // namespace bigrasp

@@ -23,15 +23,20 @@ class RobotCollisionModel {
  public:
   static constexpr int kRobotGroup = 0;
   static constexpr int kObjectGroup = 1;
+  static constexpr int kHandGroup = 2;  ///< robot links listed in `hand_links` (they may hold the object)
 
   /// Shapes of every link's <collision> elements (box, cylinder, sphere; meshes via LoadMesh with
   /// the URDF scale; one mesh file is loaded once). Self-collision ignores `ignored_link_pairs`
   /// (link index pairs, any order). object: the grasped object's geometry in its frame O, or null.
   /// Throws bigrasp::Error if a mesh cannot be loaded. `model` must outlive this object.
+  /// `hand_links`: links put in kHandGroup instead of kRobotGroup, so that BodyObjectCollision can
+  /// leave them out (self-collision covers both groups).
   RobotCollisionModel(const RobotModel& model, const std::set<std::pair<int, int>>& ignored_link_pairs,
-                      const CollisionGeometry* object = nullptr);
-  /// Same with the profile's ignored pairs (adjacent links, profile ignore_pairs, SRDF disables).
-  static RobotCollisionModel FromProfile(const RobotProfile& profile, const CollisionGeometry* object = nullptr);
+                      const CollisionGeometry* object = nullptr, const std::set<int>& hand_links = {});
+  /// Same with the profile's ignored pairs (adjacent links, profile ignore_pairs, SRDF disables);
+  /// with `separate_hands`, both hands' profile links go in kHandGroup.
+  static RobotCollisionModel FromProfile(const RobotProfile& profile, const CollisionGeometry* object = nullptr,
+                                         bool separate_hands = false);
 
   const RobotModel& robot() const { return *model_; }
   const CollisionWorld& world() const { return world_; }
@@ -61,6 +66,8 @@ class RobotCollisionState {
   bool SelfCollision(CollisionPair* first = nullptr) const;
   /// Any collision between a robot link and the object (false without object).
   bool RobotObjectCollision(CollisionPair* first = nullptr) const;
+  /// Like RobotObjectCollision but without the kHandGroup links (the hands holding the object).
+  bool BodyObjectCollision(CollisionPair* first = nullptr) const;
   /// All colliding self pairs (body = link indices), for diagnostics.
   std::vector<CollisionPair> SelfCollisionPairs() const;
 

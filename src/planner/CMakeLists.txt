@@ -10,4 +10,4 @@ add_library(bigrasp_planner
 )
 target_link_libraries(bigrasp_planner
   PUBLIC bigrasp_kinematics bigrasp_geometry bigrasp_medial bigrasp_grasp bigrasp_reach
-  PRIVATE bigrasp_raycast PkgConfig::FCL TBB::tbb bigrasp_warnings)
+  PRIVATE bigrasp_raycast bigrasp_collision TBB::tbb bigrasp_warnings)

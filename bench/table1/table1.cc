@@ -1,0 +1,203 @@
+// Reproduces the paper's Table I side by side: 100 valid bimanual grasps per object with 1 and 2
+// threads (default settings: nullspace manipulability optimiser), plus the faithful Algorithm 2
+// (optimizer = paper) on fewer grasps. Writes a markdown table and a bar chart.
+//
+// Usage: bench_table1 [--grasps N] [--paper-grasps M] [--arms-map FILE] [--out docs/bench]
+// Run from the source root (object paths are relative to it and to ../shared/data).
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/version.h"
+#include "planner/object_setup.h"
+#include "planner/planner.h"
+#include "reach/robot_maps.h"
+#include "render/colormap.h"
+#include "render/draw2d.h"
+#include "render/image.h"
+
+using namespace bigrasp;
+
+namespace {
+
+struct ObjectCase {
+  std::string label, path;
+  double scale;
+  double paper_ms;  // the paper's "planning one bimanual grasp" (vase / bicycle), 0 = n/a
+};
+
+struct Row {
+  std::string object, optimizer;
+  int threads = 0, grasps = 0;
+  uint64_t attempts = 0;
+  double wall_s = 0;
+  AttemptStats st;
+  size_t candidates = 0;
+  double setup_s = 0;
+};
+
+Row RunCase(const PlannerContext& ctx, const std::string& label, int threads, int grasps,
+            uint64_t seed) {
+  Row r;
+  r.object = label;
+  r.optimizer = ManipOptimizerName(ctx.options().manip.optimizer);
+  r.threads = threads;
+  RunOptions ro;
+  ro.seed = seed;
+  ro.target_grasps = grasps;
+  ro.threads = threads;
+  ro.max_attempts = 200000;
+  const RunSummary s = RunPlanner(ctx, ro);
+  r.grasps = s.grasps;
+  r.attempts = s.attempts;
+  r.wall_s = s.wall_seconds;
+  r.st = s.stats;
+  return r;
+}
+
+double Div(double a, double b) { return b > 0 ? a / b : 0.0; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int grasps = 100, paper_grasps = 10;
+  std::string arms_map, out = "docs/bench";
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    if (k == "--grasps") grasps = std::stoi(argv[i + 1]);
+    else if (k == "--paper-grasps") paper_grasps = std::stoi(argv[i + 1]);
+    else if (k == "--arms-map") arms_map = argv[i + 1];
+    else if (k == "--out") out = argv[i + 1];
+  }
+  const std::string shared = BIGRASP_SHARED_DATA;
+  const std::string src = BIGRASP_SOURCE_DIR;
+  auto profile = std::make_shared<const RobotProfile>(RobotProfile::Load(src + "/data/robots/armar3/armar3.json"));
+  std::shared_ptr<const ReachMap> map;
+  const auto tm = std::chrono::steady_clock::now();
+  if (!arms_map.empty()) {
+    map = std::make_shared<const ReachMap>(LoadRobotReachMap(arms_map, *profile, ReachChainKind::kArms));
+  } else {
+    RobotReachOptions ro;
+    ro.build.samples = DefaultReachSettings(ReachChainKind::kArms).samples;
+    ro.build.seed = 1;
+    map = std::make_shared<const ReachMap>(BuildRobotReachMap(*profile, ReachChainKind::kArms, ro));
+  }
+  const double map_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tm).count();
+  const std::vector<ObjectCase> cases = {
+      {"vase (bundled)", src + "/data/objects/vase.obj", 1.0, 821},
+      {"bicycle (bundled)", src + "/data/objects/bicycle.obj", 1.0, 5321},
+      {"vase_aws_collision.dae x2", shared + "/objects/vase_aws_collision.dae", 2.0, 821},
+      {"bicycle_pybullet.stl x0.62", shared + "/objects/bicycle_pybullet.stl", 0.62, 5321},
+  };
+  std::vector<Row> rows;
+  for (const ObjectCase& oc : cases) {
+    ObjectSetupOptions oo;
+    oo.scale = oc.scale;
+    const auto t0 = std::chrono::steady_clock::now();
+    const PreparedObject obj = PrepareObject(oc.path, *profile, oo);
+    for (const char* optimizer : {"nullspace", "paper"}) {
+      PlannerOptions po;
+      po.manip.optimizer = ParseManipOptimizer(optimizer);
+      PlannerContext ctx(profile, obj.mesh, obj.candidates, map, po);
+      const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const bool paper = std::string(optimizer) == "paper";
+      for (int threads : paper ? std::vector<int>{2} : std::vector<int>{1, 2}) {
+        Row r = RunCase(ctx, oc.label, threads, paper ? paper_grasps : grasps, 1);
+        r.candidates = obj.candidates.size();
+        r.setup_s = setup_s;
+        std::fprintf(stderr, "%s %s %d threads: %d grasps in %.2f s\n", oc.label.c_str(), optimizer,
+                     threads, r.grasps, r.wall_s);
+        rows.push_back(r);
+      }
+    }
+  }
+
+  std::ostringstream md;
+  md << "# Table I, reproduced\n\n"
+     << "Harness: `bench/table1/table1.cc` (`build/bench/bench_table1 --grasps " << grasps
+     << " --paper-grasps " << paper_grasps << "`), robot `data/robots/armar3/armar3.json`, seed 1, "
+     << "default settings (mu 0.5, 8 cone edges, IK 0.1 mm / 1 mrad). Machine: " << std::thread::hardware_concurrency()
+     << " cores, " << CpuModel() << ", bigrasp " << Version() << " (" << GitSha() << "), " << UtcNowIso8601()
+     << ". Arms reachability map: " << (arms_map.empty() ? "built in-process" : arms_map) << " ("
+     << map_s << " s).\n\n"
+     << "Columns: `wall ms/grasp` = wall time / valid grasps (what a user waits); `thread ms/grasp` = "
+     << "summed attempt time over all threads / valid grasps (the paper's single-thread figure); "
+     << "`cands/grasp` = bimanual candidates (pairs) evaluated per valid grasp; `hyp/grasp` = "
+     << "collision-free IK solutions whose hands were closed (the paper's bimanual grasps) per valid "
+     << "grasp; per-hypothesis times are thread time per event. Paper: single thread, 2011 hardware.\n\n"
+     << "| object | optimiser | threads | grasps | wall ms/grasp | grasps/s | thread ms/grasp | paper ms/grasp | "
+        "cands/grasp (paper) | hyp/grasp (paper) | cluster ms/hyp (paper) | wrench ms/hyp (paper) | "
+        "collision ms/check (paper) | close ms/hyp |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  char buf[1024];
+  for (const Row& r : rows) {
+    const bool vase = r.object.find("vase") != std::string::npos;
+    const int paper_ms = vase ? 821 : 5321;
+    std::snprintf(buf, sizeof(buf),
+                  "| %s | %s | %d | %d | %.1f | %.1f | %.1f | %d | %.1f (%s) | %.2f (%s) | %.2f (%s) | %.2f (%s) | %.4f (%s) | %.2f |\n",
+                  r.object.c_str(), r.optimizer.c_str(), r.threads, r.grasps,
+                  1e3 * Div(r.wall_s, r.grasps), Div(r.grasps, r.wall_s),
+                  1e3 * Div(r.st.t_total, r.grasps), paper_ms, Div(r.st.pairs, r.grasps),
+                  vase ? "1399" : "10232", Div(r.st.hypotheses, r.grasps), vase ? "1.9" : "3.7",
+                  1e3 * Div(r.st.t_cluster + r.st.t_optimize, r.st.clusters), vase ? "79" : "52",
+                  1e3 * Div(r.st.t_wrench, r.st.hypotheses), vase ? "22" : "17",
+                  1e3 * Div(r.st.t_collision, r.st.ik_solved), vase ? "2.5" : "0.9",
+                  1e3 * Div(r.st.t_close, r.st.hypotheses));
+    md << buf;
+  }
+  md << "\nFunnel per object (default optimiser, 2 threads): attempts, first-candidate draws, "
+        "reachable right-hand candidates after the map filter (line 3), pairs tried, IK solved, "
+        "collision-free, force closure, clusters, zero-volume clusters discarded.\n\n"
+     << "| object | candidates | attempts | draws | reachable | pairs | IK solved | collision-free | force closure | clusters | zero volume |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Row& r : rows) {
+    if (r.optimizer != "nullspace" || r.threads != 2) continue;
+    std::snprintf(buf, sizeof(buf), "| %s | %zu | %llu | %d | %d | %d | %d | %d | %d | %d | %d |\n",
+                  r.object.c_str(), r.candidates, static_cast<unsigned long long>(r.attempts),
+                  r.st.first_draws, r.st.reachable, r.st.pairs, r.st.ik_solved, r.st.hypotheses,
+                  r.st.force_closure, r.st.clusters, r.st.zero_volume);
+    md << buf;
+  }
+  md << "\n![Table I](table1.png)\n";
+  {
+    std::ofstream f(out + "/table1.md");
+    f << md.str();
+  }
+  std::cout << md.str();
+
+  // Bar chart: valid grasps per second (log scale) per object, 1 and 2 threads, vs the paper.
+  const int W = 1100, H = 520, left = 90, bottom = 430, top = 70;
+  render::Image img(W, H);
+  render::DrawText(&img, left, 20, "valid bimanual grasps per second (log scale): paper (grey) vs bigrasp 1 thread, 2 threads, paper's Algorithm 2", Vec3(0, 0, 0), 2);
+  const double lo = -1.0, hi = 3.0;  // 0.1 .. 1000 grasps/s
+  auto ypix = [&](double v) { return bottom - (std::log10(std::max(v, 0.1)) - lo) / (hi - lo) * (bottom - top); };
+  for (int e = -1; e <= 3; ++e) {
+    const double y = ypix(std::pow(10.0, e));
+    render::DrawLine(&img, left, y, W - 20, y, Vec3(0.85, 0.85, 0.85));
+    render::DrawText(&img, 10, static_cast<int>(y) - 7, e < 0 ? "0.1" : std::to_string(static_cast<int>(std::pow(10, e))), Vec3(0, 0, 0), 2);
+  }
+  const int group_w = (W - left - 20) / static_cast<int>(cases.size());
+  for (size_t c = 0; c < cases.size(); ++c) {
+    const int x0 = left + static_cast<int>(c) * group_w + 10;
+    std::vector<std::pair<double, Vec3>> bars = {{1000.0 / cases[c].paper_ms, Vec3(0.6, 0.6, 0.6))}};
+    for (const Row& r : rows) {
+      if (r.object != cases[c].label) continue;
+      const Vec3 col = r.optimizer == "paper" ? render::CategoryColor(3) : render::CategoryColor(r.threads - 1);
+      bars.push_back({Div(r.grasps, r.wall_s), col});
+    }
+    const int bw = (group_w - 30) / static_cast<int>(bars.size());
+    for (size_t b = 0; b < bars.size(); ++b) {
+      const double y = ypix(bars[b].first);
+      render::FillRect(&img, x0 + static_cast<int>(b) * bw, static_cast<int>(y), bw - 4, bottom - static_cast<int>(y), bars[b].second);
+    }
+    render::DrawText(&img, x0, bottom + 12, cases[c].label, Vec3(0, 0, 0), 1);
+  }
+  render::WritePng(img, out + "/table1.png");
+  return 0;
+}

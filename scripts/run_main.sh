@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# README command (1): install what is missing, build (Release), and run the main job on the bundled
+# robot (ARMAR-III-like) and the bundled vase: reachability maps, grasp candidates, 100 bimanual
+# grasps into a grasp database, pictures. Outputs go to out/ (OUT=dir to change).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)" --target bigrasp
+OUT=${OUT:-out}
+mkdir -p "$OUT"
+ROBOT=data/robots/armar3/armar3.json
+OBJECT=data/objects/vase.obj
+B=build/bigrasp
+
+$B robot info "$ROBOT"
+[ -f "$OUT/armar3_arms.reach" ] || $B reach build --robot "$ROBOT" --chain arms -o "$OUT/armar3_arms.reach"
+[ -f "$OUT/armar3_base.reach" ] || $B reach build --robot "$ROBOT" --chain base -o "$OUT/armar3_base.reach"
+$B reach slice "$OUT/armar3_arms.reach" --png "$OUT/armar3_arms_slice.png"
+$B object candidates "$OBJECT" --png "$OUT/vase_candidates.png"
+$B plan --robot "$ROBOT" --object "$OBJECT" --grasps 100 --db "$OUT/armar3_vase.db" \
+  --arms-map "$OUT/armar3_arms.reach" --seed 1 --png "$OUT/armar3_vase_grasps.png"
+$B db info "$OUT/armar3_vase.db"
+$B db verify "$OUT/armar3_vase.db"
+if $B query --help >/dev/null 2>&1; then
+  $B query "$OUT/armar3_vase.db" --robot "$ROBOT" --object vase --object-pose "0 0.55 0.9 0 0 0" \
+    --base-map "$OUT/armar3_base.reach" --top 5 --solve
+fi
+echo "main job done: database $OUT/armar3_vase.db, pictures $OUT/*.png"
