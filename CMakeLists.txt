@@ -61,7 +61,7 @@ endif()
 
 # ---- layers: each folder defines one library; edges are stated in each folder ---------------
 # core -> kinematics, geometry -> collision, raycast, medial -> grasp -> reach -> planner -> db -> tools
-set(BIGRASP_LAYERS core kinematics geometry raycast collision medial render grasp reach planner)
+set(BIGRASP_LAYERS core kinematics geometry raycast collision medial render grasp reach planner query)
 # (db/ is the database layer; it sits above planner and is added after the src/ layers.)
 foreach(layer ${BIGRASP_LAYERS})
   if(EXISTS ${CMAKE_SOURCE_DIR}/src/${layer}/CMakeLists.txt)

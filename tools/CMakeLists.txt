@@ -23,6 +23,7 @@ bigrasp_cli_family(REACH cmd_reach.cc bigrasp_reach bigrasp_render)
 bigrasp_cli_family(GRASP cmd_grasp.cc bigrasp_grasp bigrasp_medial bigrasp_render)
 bigrasp_cli_family(PLAN cmd_plan.cc bigrasp_planner bigrasp_db bigrasp_render)
 bigrasp_cli_family(DB cmd_db.cc bigrasp_db)
+bigrasp_cli_family(QUERY cmd_query.cc bigrasp_query bigrasp_db bigrasp_render)
 
 if(BIGRASP_HAVE_PLAN_COMMANDS IN_LIST BIGRASP_CLI_DEFS)
   list(APPEND BIGRASP_CLI_SOURCES render_grasps.cc)  # pictures of planned grasps (plan, render)

@@ -33,6 +33,9 @@ void RegisterCommands(CLI::App& app) {
 #ifdef BIGRASP_HAVE_DB_COMMANDS
   RegisterDbCommands(app);
 #endif
+#ifdef BIGRASP_HAVE_QUERY_COMMANDS
+  RegisterQueryCommands(app);
+#endif
 }
 
 }  // namespace bigrasp::tools

@@ -1,0 +1,492 @@
+#include "query/query.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+#include "core/pose.h"
+#include "core/rng.h"
+#include "kinematics/ik.h"
+#include "planner/bimanual_kinematics.h"
+#include "reach/robot_maps.h"
+#include "render/colormap.h"
+#include "render/draw2d.h"
+#include "render/image.h"
+
+namespace bigrasp::query {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+constexpr double kUnbounded = 1e12;  // m: "no bound" for the free axes of a box
+
+db::ObjectRecord FindObjectOrFail(const db::GraspDb& db, const std::string& name) {
+  std::optional<db::ObjectRecord> obj = db.FindObject(name);  // name is a bound parameter
+  if (!obj) Fail("query '", db.path(), "': no object named '", name, "'");
+  return *obj;
+}
+
+void CheckBaseMap(const ReachMap& map, const RobotProfile& profile) {
+  if (map.info().chain != ReachChainName(ReachChainKind::kBase))
+    Fail("query: base map is a '", map.info().chain, "' map; expected a 'base' map (bigrasp reach build --chain base)");
+  if (map.info().profile_sha256 != RobotReachHash(profile))
+    Fail("query: base map was built for another robot profile than '", profile.profile_path(), "'");
+}
+
+void CheckOptions(const QueryOptions& o) {
+  if (o.probes < 1) Fail("query: probes must be >= 1 (got ", o.probes, ")");
+  if (o.top < 0) Fail("query: top must be >= 0 (got ", o.top, ")");
+  if (!(o.max_cluster_translation >= 0)) Fail("query: max_cluster_translation must be >= 0");
+  if (o.min_epsilon && !std::isfinite(*o.min_epsilon)) Fail("query: min epsilon must be finite");
+}
+
+// Axis-aligned bounding box in O of the box b_B (in B) moved by X_OB.
+db::Box3 BoxInOtherFrame(const db::Box3& b_B, const Pose& X_OB) {
+  db::Box3 out;
+  out.min = Vec3::Constant(std::numeric_limits<double>::infinity());
+  out.max = -out.min;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 p_B((c & 1) ? b_B.max.x() : b_B.min.x(), (c & 2) ? b_B.max.y() : b_B.min.y(),
+                   (c & 4) ? b_B.max.z() : b_B.min.z());
+    const Vec3 p_O = X_OB * p_B;
+    out.min = out.min.cwiseMin(p_O);
+    out.max = out.max.cwiseMax(p_O);
+  }
+  return out;
+}
+
+bool PassesEpsilon(const db::GraspRecord& g, const QueryOptions& o) {
+  return !o.min_epsilon || g.epsilon >= *o.min_epsilon;
+}
+
+// Interpolated pose between a and b at t in [0, 1] (translation lerp, rotation slerp).
+Pose Interpolate(const Pose& a, const Pose& b, double t) {
+  Pose X = Pose::Identity();
+  X.translation() = (1 - t) * a.translation() + t * b.translation();
+  X.linear() = Quat(a.linear()).slerp(t, Quat(b.linear())).toRotationMatrix();
+  return X;
+}
+
+}  // namespace
+
+std::vector<Vec6> ProbeOffsets(int n, uint64_t seed) {
+  std::vector<Vec6> out;
+  if (n <= 0) return out;
+  out.push_back(Vec6::Zero());
+  for (int i = 0; i < 6 && static_cast<int>(out.size()) < n; ++i) {
+    for (int s = -1; s <= 1 && static_cast<int>(out.size()) < n; s += 2) {
+      Vec6 u = Vec6::Zero();
+      u[i] = s;
+      out.push_back(u);
+    }
+  }
+  for (int k = static_cast<int>(out.size()); k < n; ++k) {
+    Rng rng = Rng::ForStream(seed, static_cast<uint64_t>(k));
+    Vec6 u;
+    for (int i = 0; i < 6; ++i) u[i] = rng.Normal();
+    // Uniform in the 6-ball: direction times radius U^(1/6).
+    const double r = std::pow(rng.Uniform(), 1.0 / 6.0);
+    const double norm = u.norm();
+    out.push_back(norm > 0 ? Vec6(u * (r / norm)) : Vec6::Zero());
+  }
+  return out;
+}
+
+Pose ProbePose(const Pose& X_BC, const std::array<double, db::kClusterExtents>& e, const Vec6& u) {
+  Vec6 d;
+  for (int i = 0; i < 6; ++i) d[i] = u[i] * (u[i] >= 0 ? e[2 * i + 1] : -e[2 * i]);
+  Pose X_CP = Pose::Identity();
+  X_CP.translation() = d.head<3>();
+  X_CP.linear() = RotationExp(d.tail<3>());
+  return X_BC * X_CP;
+}
+
+db::Box3 ReachedPositionBounds(const ReachMap& map) {
+  db::Box3 box;
+  box.min = Vec3::Constant(1.0);
+  box.max = Vec3::Constant(-1.0);
+  if (map.num_cells() == 0) return box;
+  const ReachGrid& g = map.grid();
+  for (int axis = 0; axis < 3; ++axis) {
+    const std::vector<uint64_t> planes = map.CellsPerPlane(axis);
+    int first = -1, last = -1;
+    for (int i = 0; i < static_cast<int>(planes.size()); ++i) {
+      if (planes[i] == 0) continue;
+      if (first < 0) first = i;
+      last = i;
+    }
+    // Cell i covers [lower + i * cell, lower + (i + 1) * cell); a margin covers rounding.
+    const double margin = 1e-9 + 1e-12 * std::abs(g.lower[axis]);
+    box.min[axis] = g.lower[axis] + first * g.cell_size - margin;
+    box.max[axis] = g.lower[axis] + (last + 1) * g.cell_size + margin;
+  }
+  return box;
+}
+
+bool EvaluateGrasp(const ReachMap& map, const Pose& X_BO, const db::GraspRecord& g,
+                   const std::vector<Vec6>& probes, const QueryOptions& o, QueryHit* hit) {
+  const Pose X_BC = X_BO * g.X_OC.ToPose();
+  hit->grasp_id = g.id;
+  hit->attempt = g.attempt;
+  hit->epsilon = g.epsilon;
+  hit->manip_left = g.manip_left;
+  hit->manip_right = g.manip_right;
+  hit->cluster_volume = g.cluster_volume;
+  hit->X_BC = X_BC;
+  hit->reachable_probes = 0;
+  hit->best_probe = -1;
+  hit->best_count = 0;
+  for (int k = 0; k < static_cast<int>(probes.size()); ++k) {
+    const Pose X_BP = ProbePose(X_BC, g.cluster_extents, probes[k]);
+    const uint32_t count = o.free_xy ? map.CountFreeXY(X_BP) : map.Count(X_BP);
+    if (count >= o.min_count && count > 0) ++hit->reachable_probes;
+    if (count > hit->best_count) {
+      hit->best_count = count;
+      hit->best_probe = k;
+    }
+  }
+  return hit->reachable_probes > 0;
+}
+
+QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const ReachMap& base_map,
+                     const Pose& X_BO, const QueryOptions& o) {
+  const auto t0 = Clock::now();
+  CheckOptions(o);
+  CheckBaseMap(base_map, profile);
+  const db::ObjectRecord obj = FindObjectOrFail(db, o.object);
+  QueryResult result;
+  result.object_id = obj.id;
+  db::GraspFilter filter;
+  filter.object_id = obj.id;
+  filter.min_epsilon = o.min_epsilon;
+  result.stats.object_grasps = db.CountGrasps(filter);
+  const std::vector<Vec6> probes = ProbeOffsets(o.probes, o.probe_seed);
+
+  std::vector<QueryHit> hits;
+  auto visit = [&](const db::GraspRecord& g) {
+    if (!PassesEpsilon(g, o)) return;
+    ++result.stats.candidates;
+    QueryHit hit;
+    if (EvaluateGrasp(base_map, X_BO, g, probes, o, &hit)) hits.push_back(hit);
+  };
+
+  if (o.use_rtree) {
+    db::Box3 box_B = ReachedPositionBounds(base_map);
+    if (o.free_xy) {
+      box_B.min.head<2>().setConstant(-kUnbounded);
+      box_B.max.head<2>().setConstant(kUnbounded);
+    }
+    // Every probe position lies within max_cluster_translation of p_BC (|R d| = |d| <= the largest
+    // extent), so a grasp whose p_BC is outside the grown box has no probe in a reached cell.
+    box_B.min.array() -= o.max_cluster_translation;
+    box_B.max.array() += o.max_cluster_translation;
+    result.stats.box_O = BoxInOtherFrame(box_B, X_BO.inverse());
+    if ((box_B.min.array() <= box_B.max.array()).all()) {
+      const std::vector<int64_t> ids = db.QueryCoaBox(obj.id, result.stats.box_O);
+      if (4 * static_cast<int64_t>(ids.size()) > result.stats.object_grasps) {
+        // Many candidates: one streaming statement is faster than one statement per id.
+        db.ForEachGrasp(filter, [&](const db::GraspRecord& g) {
+          if (std::binary_search(ids.begin(), ids.end(), g.id)) visit(g);
+        });
+      } else {
+        for (int64_t id : ids) {
+          std::optional<db::GraspRecord> g = db.ReadGrasp(id);
+          if (g) visit(*g);
+        }
+      }
+    }
+  } else {
+    result.stats.box_O.min = Vec3::Constant(-std::numeric_limits<double>::infinity());
+    result.stats.box_O.max = Vec3::Constant(std::numeric_limits<double>::infinity());
+    db.ForEachGrasp(filter, visit);
+  }
+
+  // Score: product of normalised epsilon, min arm manipulability, cluster volume, probe fraction.
+  double max_eps = 0, max_manip = 0, max_vol = 0;
+  for (const QueryHit& h : hits) {
+    max_eps = std::max(max_eps, h.epsilon);
+    max_manip = std::max(max_manip, std::min(h.manip_left, h.manip_right));
+    max_vol = std::max(max_vol, h.cluster_volume);
+  }
+  auto ratio = [](double v, double m) { return m > 0 ? std::max(0.0, v) / m : 1.0; };
+  for (QueryHit& h : hits) {
+    h.score = ratio(h.epsilon, max_eps) * ratio(std::min(h.manip_left, h.manip_right), max_manip) *
+              ratio(h.cluster_volume, max_vol) *
+              (static_cast<double>(h.reachable_probes) / static_cast<double>(probes.size()));
+  }
+  std::sort(hits.begin(), hits.end(), [](const QueryHit& a, const QueryHit& b) {
+    if (a.score != b.score) return a.score > b.score;
+    return a.grasp_id < b.grasp_id;
+  });
+  result.stats.reachable = static_cast<int64_t>(hits.size());
+  if (o.top > 0 && static_cast<int>(hits.size()) > o.top) hits.resize(o.top);
+  result.hits = std::move(hits);
+  result.stats.seconds = Since(t0);
+  return result;
+}
+
+// ---- whole-body solve -----------------------------------------------------------------------------
+
+const char* SolveStatusName(SolveStatus s) {
+  return s == SolveStatus::kSolved ? "solved" : "not_reached";
+}
+
+namespace {
+
+struct SolveContext {
+  const RobotProfile& profile;
+  BimanualChains chains;
+  Chain base;
+  BimanualWorkspace bws;
+  ChainWorkspace base_ws;
+  explicit SolveContext(const RobotProfile& p)
+      : profile(p), chains(BimanualChains::FromProfile(p)), base(p.BaseChain()), bws(chains),
+        base_ws(base) {}
+};
+
+// Moves the arms' Center of Arms from X_OC_from to X_OC_to in steps; *X_OC_reached is the last
+// pose the arms could follow. Returns true if the whole path was followed.
+bool MoveArmsToward(SolveContext& c, const db::GraspRecord& g, const Pose& X_OC_from,
+                    const Pose& X_OC_to, const SolveOptions& o, VecX* q_robot, Pose* X_OC_reached) {
+  const Pose X_OL = g.X_OL.ToPose(), X_OR = g.X_OR.ToPose();
+  const int n = std::max({1, static_cast<int>(std::ceil(TranslationDistance(X_OC_from, X_OC_to) / o.step_translation)),
+                          static_cast<int>(std::ceil(RotationAngle(X_OC_from, X_OC_to) / o.step_rotation))});
+  ArmResolveOptions ro;
+  *X_OC_reached = X_OC_from;
+  for (int i = 1; i <= n; ++i) {
+    const Pose X_OC_i = Interpolate(X_OC_from, X_OC_to, static_cast<double>(i) / n);
+    if (!ResolveArmsForCenterOfArms(c.chains, X_OL, X_OR, X_OC_i, ro, c.bws, q_robot)) return false;
+    *X_OC_reached = X_OC_i;
+  }
+  return true;
+}
+
+void Verify(const SolveContext& c, const db::GraspRecord& g, const Pose& X_BO, const SolveOptions& o,
+            WholeBodySolution* s) {
+  const RobotModel& model = c.profile.model();
+  const std::vector<Pose> X_BK = model.ForwardKinematics(s->q_robot);
+  const Pose X_BL = c.profile.X_BG(Side::kLeft, X_BK), X_BR = c.profile.X_BG(Side::kRight, X_BK);
+  const Pose X_BL_goal = X_BO * g.X_OL.ToPose(), X_BR_goal = X_BO * g.X_OR.ToPose();
+  s->left_position_error = TranslationDistance(X_BL, X_BL_goal);
+  s->left_rotation_error = RotationAngle(X_BL, X_BL_goal);
+  s->right_position_error = TranslationDistance(X_BR, X_BR_goal);
+  s->right_rotation_error = RotationAngle(X_BR, X_BR_goal);
+  const Pose X_BC = X_BK[model.LinkIndex(c.profile.center_of_arms_link())];
+  const Pose X_BC_stored = X_BO * g.X_OC.ToPose();
+  s->coa_shift_position = TranslationDistance(X_BC, X_BC_stored);
+  s->coa_shift_rotation = RotationAngle(X_BC, X_BC_stored);
+  const bool ok = s->left_position_error <= o.tol_position && s->right_position_error <= o.tol_position &&
+                  s->left_rotation_error <= o.tol_rotation && s->right_rotation_error <= o.tol_rotation &&
+                  model.WithinLimits(s->q_robot, 1e-9);
+  s->status = ok ? SolveStatus::kSolved : SolveStatus::kNotReached;
+  s->joints.clear();
+  for (int i = 0; i < model.num_q(); ++i) s->joints[model.q_names()[i]] = s->q_robot[i];
+}
+
+double TotalError(const WholeBodySolution& s) {
+  return s.left_position_error + s.right_position_error +
+         0.1 * (s.left_rotation_error + s.right_rotation_error);
+}
+
+}  // namespace
+
+WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRecord& g,
+                                 const Pose& X_BO, const SolveOptions& o) {
+  SolveContext c(profile);
+  const RobotModel& model = profile.model();
+  VecX q_stored = profile.OpenHandsQ();
+  for (const auto& [name, value] : g.joints) {
+    if (model.FindJoint(name) < 0)
+      Fail("solve grasp ", g.id, ": stored joint '", name, "' is not a joint of robot '", profile.name(), "'");
+    q_stored[model.QIndex(name)] = value;
+  }
+  const Pose X_OB = X_BO.inverse();
+  const Pose X_OL = g.X_OL.ToPose();
+
+  IkOptions ik;
+  ik.max_iterations = 400;
+  ik.iterations_per_attempt = 80;
+  ik.use_start = true;
+
+  // Start poses of the arms' Center of Arms: the stored one, then the cluster's axis end points
+  // and a few interior probes (so a body pose outside the stored centre's neighbourhood is found).
+  const std::vector<Vec6> starts = ProbeOffsets(25, o.seed);
+  WholeBodySolution best;
+  best.grasp_id = g.id;
+  bool have_best = false;
+  for (size_t si = 0; si < starts.size(); ++si) {
+    VecX q = q_stored;
+    Pose X_OC_arm = CenterOfArmsInObject(c.chains, X_OL, q, c.bws);
+    if (si > 0) {
+      Vec6 u = 0.7 * starts[si];  // stay inside the cluster
+      Pose X_OC_start = ProbePose(X_OC_arm, g.cluster_extents, u);
+      Pose reached;
+      MoveArmsToward(c, g, X_OC_arm, X_OC_start, o, &q, &reached);
+      X_OC_arm = reached;
+    }
+    VecX q_base = VecX::Zero(c.base.dof());
+    Rng rng = Rng::ForStream(o.seed, si);
+    int rounds = 0;
+    for (; rounds < o.max_rounds; ++rounds) {
+      SolveIk(c.base, X_BO * X_OC_arm, ik, rng, c.base_ws, &q_base);
+      const Pose X_OC_body = X_OB * ChainForward(c.base, q_base, c.base_ws);
+      if (TranslationDistance(X_OC_body, X_OC_arm) < 1e-6 && RotationAngle(X_OC_body, X_OC_arm) < 1e-6) break;
+      Pose reached;
+      const bool all = MoveArmsToward(c, g, X_OC_arm, X_OC_body, o, &q, &reached);
+      const bool moved = TranslationDistance(reached, X_OC_arm) > 1e-9 || RotationAngle(reached, X_OC_arm) > 1e-9;
+      X_OC_arm = reached;
+      if (all) break;
+      if (!moved) break;
+      ik.use_start = true;
+    }
+    WholeBodySolution s;
+    s.grasp_id = g.id;
+    s.q_robot = q;
+    c.base.ToRobotQ(q_base, &s.q_robot);
+    s.rounds = rounds + 1;
+    Verify(c, g, X_BO, o, &s);
+    if (!have_best || (s.status == SolveStatus::kSolved && best.status != SolveStatus::kSolved) ||
+        (s.status == best.status && TotalError(s) < TotalError(best))) {
+      best = s;
+      have_best = true;
+    }
+    if (best.status == SolveStatus::kSolved) break;
+  }
+  return best;
+}
+
+// ---- base placement -------------------------------------------------------------------------------
+
+PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile,
+                              const ReachMap& base_map, const Pose& X_WO,
+                              const PlacementOptions& po) {
+  const auto t0 = Clock::now();
+  const QueryOptions& o = po.query;
+  CheckOptions(o);
+  CheckBaseMap(base_map, profile);
+  if (!(po.radius > 0) || !(po.step > 0) || po.radius / po.step > 2000)
+    Fail("base placement: need radius > 0 and 0 < step, radius / step <= 2000 (got radius ", po.radius,
+         ", step ", po.step, ")");
+  if (po.yaws < 1 || po.yaws > 360) Fail("base placement: yaws must be in 1..360 (got ", po.yaws, ")");
+  const db::ObjectRecord obj = FindObjectOrFail(db, o.object);
+  db::GraspFilter filter;
+  filter.min_epsilon = o.min_epsilon;
+  const std::vector<db::GraspRecord> grasps = db.ReadGrasps(obj.id, filter);
+  const std::vector<Vec6> probes = ProbeOffsets(o.probes, o.probe_seed);
+
+  PlacementResult r;
+  r.grasps = static_cast<int64_t>(grasps.size());
+  r.p_WO = X_WO.translation();
+  r.step = po.step;
+  const int half = static_cast<int>(std::floor(po.radius / po.step + 1e-9));
+  r.nx = r.ny = 2 * half + 1;
+  r.x0 = r.p_WO.x() - half * po.step;
+  r.y0 = r.p_WO.y() - half * po.step;
+  const int ncell = r.nx * r.ny;
+  std::vector<std::vector<int>> counts(po.yaws, std::vector<int>(ncell, 0));
+
+  // Horizontal reach of the map: a probe at horizontal distance > reach_xy from the base origin
+  // has count 0.
+  const db::Box3 bounds = ReachedPositionBounds(base_map);
+  double reach_xy = 0;
+  for (int cx = 0; cx < 2; ++cx)
+    for (int cy = 0; cy < 2; ++cy)
+      reach_xy = std::max(reach_xy, std::hypot(cx ? bounds.max.x() : bounds.min.x(),
+                                               cy ? bounds.max.y() : bounds.min.y()));
+  const double window = reach_xy + o.max_cluster_translation + po.step;
+
+  QueryOptions free = o;
+  free.free_xy = true;
+  std::vector<Pose> X_WP(probes.size());
+  for (const db::GraspRecord& g : grasps) {
+    const Pose X_WC = X_WO * g.X_OC.ToPose();
+    for (size_t k = 0; k < probes.size(); ++k) X_WP[k] = ProbePose(X_WC, g.cluster_extents, probes[k]);
+    bool somewhere = false;
+    for (int iyaw = 0; iyaw < po.yaws; ++iyaw) {
+      const double yaw = 2 * M_PI * iyaw / po.yaws;
+      const Mat3 R_BW = RotationFromRpy(0, 0, yaw).transpose();
+      // Free-xy prefilter at this yaw: z and orientation in B do not depend on the platform x, y.
+      bool any = false;
+      for (const Pose& X : X_WP) {
+        Pose X_BP = Pose::Identity();
+        X_BP.linear() = R_BW * X.linear();
+        X_BP.translation() = R_BW * X.translation();
+        const uint32_t n = base_map.CountFreeXY(X_BP);
+        if (n >= o.min_count && n > 0) { any = true; break; }
+      }
+      if (!any) continue;
+      somewhere = true;
+      const int ix0 = std::max(0, static_cast<int>(std::floor((X_WC.translation().x() - window - r.x0) / po.step)));
+      const int ix1 = std::min(r.nx - 1, static_cast<int>(std::ceil((X_WC.translation().x() + window - r.x0) / po.step)));
+      const int iy0 = std::max(0, static_cast<int>(std::floor((X_WC.translation().y() - window - r.y0) / po.step)));
+      const int iy1 = std::min(r.ny - 1, static_cast<int>(std::ceil((X_WC.translation().y() + window - r.y0) / po.step)));
+      for (int iy = iy0; iy <= iy1; ++iy) {
+        for (int ix = ix0; ix <= ix1; ++ix) {
+          const Vec3 p_WB(r.x0 + ix * po.step, r.y0 + iy * po.step, 0.0);
+          for (const Pose& X : X_WP) {
+            Pose X_BP = Pose::Identity();
+            X_BP.linear() = R_BW * X.linear();
+            X_BP.translation() = R_BW * (X.translation() - p_WB);
+            const uint32_t n = base_map.Count(X_BP);
+            if (n >= o.min_count && n > 0) {
+              ++counts[iyaw][ix + r.nx * iy];
+              break;
+            }
+          }
+        }
+      }
+    }
+    if (somewhere) ++r.reachable_somewhere;
+  }
+  r.best_count.assign(ncell, 0);
+  std::vector<Placement> all;
+  for (int iyaw = 0; iyaw < po.yaws; ++iyaw)
+    for (int i = 0; i < ncell; ++i) {
+      r.best_count[i] = std::max(r.best_count[i], counts[iyaw][i]);
+      if (counts[iyaw][i] > 0)
+        all.push_back({r.x0 + (i % r.nx) * po.step, r.y0 + (i / r.nx) * po.step,
+                       2 * M_PI * iyaw / po.yaws, counts[iyaw][i]});
+    }
+  std::stable_sort(all.begin(), all.end(),
+                   [](const Placement& a, const Placement& b) { return a.reachable_grasps > b.reachable_grasps; });
+  if (po.top > 0 && static_cast<int>(all.size()) > po.top) all.resize(po.top);
+  r.ranked = std::move(all);
+  r.seconds = Since(t0);
+  return r;
+}
+
+void WritePlacementPng(const PlacementResult& r, const std::string& png_path) {
+  using namespace render;
+  std::vector<double> values(r.best_count.begin(), r.best_count.end());
+  int vmax = 1;
+  for (int v : r.best_count) vmax = std::max(vmax, v);
+  const int scale = std::max(2, 480 / std::max(1, r.nx));
+  const Image heat = HeatMap(values, r.nx, r.ny, ColorMapViridis, 0.0, vmax, scale);
+  const int margin = 40, bar = 120;
+  Image img(heat.width + 2 * margin + bar, heat.height + 2 * margin + 20);
+  img.Paste(heat, margin, margin + 20);
+  auto pixel = [&](double x, double y, double* px, double* py) {
+    *px = margin + ((x - r.x0) / r.step + 0.5) * scale;
+    *py = margin + 20 + (r.ny - 0.5 - (y - r.y0) / r.step) * scale;
+  };
+  double ox, oy;
+  pixel(r.p_WO.x(), r.p_WO.y(), &ox, &oy);
+  DrawCircle(&img, ox, oy, std::max(4, scale), Vec3(1, 0.2, 0.2), true);
+  DrawText(&img, static_cast<int>(ox) + 8, static_cast<int>(oy) - 6, "object", Vec3(1, 1, 1), 1);
+  if (!r.ranked.empty()) {
+    double bx, by;
+    pixel(r.ranked.front().x, r.ranked.front().y, &bx, &by);
+    DrawCircle(&img, bx, by, std::max(6, 2 * scale), Vec3(1, 1, 1), false, 2.0);
+    DrawLine(&img, bx, by, bx + 20 * std::cos(r.ranked.front().yaw), by - 20 * std::sin(r.ranked.front().yaw),
+             Vec3(1, 1, 1), 2.0);
+  }
+  DrawText(&img, margin, 8, "reachable grasps per platform x,y (best yaw)", Vec3(0, 0, 0), 2);
+  DrawColorBar(&img, heat.width + margin + 30, margin + 20, 20, heat.height, ColorMapViridis, 0, vmax,
+               "grasps", 1);
+  WritePng(img, png_path);
+}
+
+}  // namespace bigrasp::query

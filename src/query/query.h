@@ -1,0 +1,177 @@
+// The online phase (paper Sec. V, Fig. 7): which stored bimanual grasps of an object the robot can
+// reach for a given object pose, the whole-body configuration of one of them, and where to place
+// the platform. Design and semantics: docs/query.md.
+//
+// Frames (docs/notation.md): W world, B robot base (the base map's root), C Center of Arms, O object,
+// L / R grasp frames. A grasp stores X_OC, X_OL, X_OR; for an object pose X_BO it needs the Center of
+// Arms at X_BC = X_BO * X_OC (the cluster centre), or anywhere in its manipulability cluster.
+//
+// Reachability predicate (the same one for the R*Tree path and the brute-force path):
+//   probes k = 0..n-1 are fixed unit offsets u_k in R^6 (k = 0: zero; k = 1..12: +-e_i; then seeded
+//   points uniform in the unit 6-ball); for a grasp with cluster extents [lo_i, hi_i] the offset is
+//   d_i = u_i * (u_i >= 0 ? hi_i : -lo_i) (so the probes fill the grasp's asymmetric 6D ellipsoid and
+//   the axis probes are exactly the cluster's end points), and the probe pose is
+//   X_BC_k = X_BC * Translation(d_xyz) * Rotation(RotationExp(d_rpy)) (translate along C's own axes,
+//   then rotate about C's own axes: the motions the cluster was measured along).
+//   A probe is reachable when the base map's count at X_BC_k is >= min_count: ReachMap::Count with a
+//   fixed base, ReachMap::CountFreeXY when the platform's planar x, y are free. A grasp is reachable
+//   when at least one probe is.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+#include "db/grasp_db.h"
+#include "kinematics/robot_profile.h"
+#include "reach/reach_map.h"
+
+namespace bigrasp::query {
+
+struct QueryOptions {
+  std::string object;                 ///< Object name in the database (bound SQL parameter).
+  std::optional<double> min_epsilon;  ///< Only grasps with epsilon >= this (bound SQL parameter).
+  int top = 10;                       ///< Ranked hits returned; 0 = all reachable grasps.
+  /// false: the base sits at B (ReachMap::Count). true: the platform may translate freely in the x-y
+  /// plane of B (ReachMap::CountFreeXY), i.e. "reachable after moving the platform".
+  bool free_xy = false;
+  uint32_t min_count = 1;  ///< A map cell with at least this many samples counts as reachable.
+  int probes = 45;         ///< Probe poses per grasp (>= 1; 13 = centre + the 12 cluster axis ends).
+  uint64_t probe_seed = 1;  ///< Seed of the random probes (k >= 13).
+  /// R*Tree prefilter on p_OC (true) or a scan of every grasp of the object (false, the reference).
+  bool use_rtree = true;
+  /// m: the prefilter box is grown by this; must be >= every stored grasp's largest translational
+  /// cluster extent (the planner's ClusterOptions::max_translation, 0.2 m by default, bounds them).
+  double max_cluster_translation = 0.2;
+};
+
+/// Fixed unit probe offsets (see the file comment): result[k] = (u_x, u_y, u_z, u_roll, u_pitch,
+/// u_yaw), |u| <= 1. Deterministic in (n, seed).
+std::vector<Vec6> ProbeOffsets(int n, uint64_t seed);
+/// The probe pose X_BC_k for cluster centre X_BC, stored extents and unit offset u (see above).
+Pose ProbePose(const Pose& X_BC, const std::array<double, db::kClusterExtents>& extents, const Vec6& u);
+
+/// Bounding box (in the map's root frame, m) of the centres of the map's non-zero cells, grown by
+/// half a cell: every pose with a non-zero Count lies inside. Empty map: min > max.
+db::Box3 ReachedPositionBounds(const ReachMap& map);
+
+struct QueryHit {
+  int64_t grasp_id = 0;
+  int64_t attempt = 0;
+  double epsilon = 0, manip_left = 0, manip_right = 0, cluster_volume = 0;
+  Pose X_BC;               ///< Needed Center of Arms pose (cluster centre) in B.
+  int reachable_probes = 0;  ///< Probes with count >= min_count.
+  int best_probe = -1;       ///< Probe with the largest count.
+  uint32_t best_count = 0;   ///< Its count.
+  /// Ranking score in [0, 1] (docs/query.md): (epsilon / max epsilon) * (min manipulability / max)
+  /// * (cluster volume / max) * (reachable probes / probes), maxima over the reachable grasps.
+  double score = 0;
+};
+
+struct QueryStats {
+  int64_t object_grasps = 0;   ///< Grasps of the object (with epsilon >= min_epsilon).
+  int64_t candidates = 0;      ///< Grasps tested against the map (after the R*Tree box).
+  int64_t reachable = 0;       ///< Grasps the predicate accepted.
+  db::Box3 box_O;              ///< The prefilter box in O (unbounded when use_rtree is false).
+  double seconds = 0;          ///< Wall time of RunQuery.
+};
+
+struct QueryResult {
+  int64_t object_id = 0;
+  std::vector<QueryHit> hits;  ///< Reachable grasps by descending score (ties: ascending id).
+  QueryStats stats;
+};
+
+/// Ranks the stored grasps of object `options.object` that the base map reaches for the object pose
+/// X_BO (object frame O in the base frame B). Throws Error "query '<db>': no object named '<name>'"
+/// for an unknown object (the name is a bound parameter), "query: base map ..." if base_map is not
+/// a base map of `profile`, and for bad options. Deterministic.
+QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const ReachMap& base_map,
+                     const Pose& X_BO, const QueryOptions& options);
+
+/// The reachability predicate for one grasp (exposed for tests and the brute-force reference):
+/// fills hit->reachable_probes / best_probe / best_count and returns reachable_probes > 0.
+bool EvaluateGrasp(const ReachMap& base_map, const Pose& X_BO, const db::GraspRecord& grasp,
+                   const std::vector<Vec6>& probes, const QueryOptions& options, QueryHit* hit);
+
+// ---- whole-body solve -----------------------------------------------------------------------------
+
+enum class SolveStatus { kSolved, kNotReached };
+const char* SolveStatusName(SolveStatus s);  // "solved" / "not_reached"
+
+struct SolveOptions {
+  int max_rounds = 30;              ///< Rounds of "body toward arms, arms toward body".
+  double step_translation = 0.01;   ///< m: Center of Arms step of the arms' re-solve.
+  double step_rotation = 0.05;      ///< rad
+  double tol_position = 1e-3;       ///< m: final hand position error allowed (each hand).
+  double tol_rotation = 1e-2;       ///< rad
+  uint64_t seed = 1;                ///< Random restarts of the base chain IK.
+};
+
+struct WholeBodySolution {
+  SolveStatus status = SolveStatus::kNotReached;
+  int64_t grasp_id = 0;
+  VecX q_robot;                     ///< Full robot configuration (fingers closed as stored).
+  std::map<std::string, double> joints;  ///< Base chain + arms + finger joints, by name.
+  /// Verification by FK of the full robot: |p| (m) and angle (rad) of X_BG(side, q_robot) against
+  /// X_BO * X_OL / X_BO * X_OR.
+  double left_position_error = 0, left_rotation_error = 0;
+  double right_position_error = 0, right_rotation_error = 0;
+  /// Distance between the body's Center of Arms (base chain FK) and the stored X_OC moved into B:
+  /// how far inside the cluster the solution went (m, rad).
+  double coa_shift_position = 0, coa_shift_rotation = 0;
+  int rounds = 0;
+};
+
+/// The paper's online whole-body IK for one stored grasp and object pose X_BO (base fixed at B):
+/// arms start at the stored joints (C at the stored X_OC); the base chain (platform yaw + hip) is
+/// solved toward X_BO * X_OC_arms; the arms' Center of Arms is then moved toward the body's
+/// (ResolveArmsForCenterOfArms keeps both hands on X_OL, X_OR) in small steps; repeat until both
+/// agree. kSolved iff the FK check is within tol_position / tol_rotation for both hands and all
+/// joints are within limits. Throws Error if a stored joint is not in the robot.
+WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRecord& grasp,
+                                 const Pose& X_BO, const SolveOptions& options);
+
+// ---- base placement -------------------------------------------------------------------------------
+
+struct PlacementOptions {
+  double radius = 1.5;   ///< m: half size of the square grid of platform positions around the object.
+  double step = 0.05;    ///< m: grid spacing.
+  int yaws = 4;          ///< Platform yaw values k * 2 pi / yaws.
+  int top = 10;          ///< Ranked placements returned.
+  QueryOptions query;    ///< object, min_epsilon, min_count, probes (13 by default here); free_xy unused.
+  PlacementOptions() { query.probes = 13; }
+};
+
+struct Placement {
+  double x = 0, y = 0, yaw = 0;  ///< X_WB (m, rad).
+  int reachable_grasps = 0;
+};
+
+struct PlacementResult {
+  int nx = 0, ny = 0;
+  double x0 = 0, y0 = 0, step = 0;  ///< Cell (ix, iy) is at (x0 + ix * step, y0 + iy * step).
+  std::vector<int> best_count;      ///< [ix + nx * iy]: max over yaws of the reachable grasps.
+  std::vector<Placement> ranked;    ///< Descending count (ties: grid order).
+  int64_t grasps = 0;               ///< Grasps considered (epsilon filter).
+  int64_t reachable_somewhere = 0;  ///< Grasps reachable from some x, y (CountFreeXY prefilter).
+  Vec3 p_WO = Vec3::Zero();
+  double seconds = 0;
+};
+
+/// Platform poses X_WB = (x, y, yaw) around an object at X_WO from which the most grasps of the
+/// object are reachable (fixed-base predicate at each grid pose). Grasps not reachable from any x, y
+/// (the free-xy predicate) are skipped first. Throws Error as RunQuery.
+PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile,
+                              const ReachMap& base_map, const Pose& X_WO,
+                              const PlacementOptions& options);
+
+/// Writes the placement heat map (count of reachable grasps, best over yaws; the object marked;
+/// the best placement circled) as a PNG. Throws Error "write png ..." on failure.
+void WritePlacementPng(const PlacementResult& result, const std::string& png_path);
+
+}  // namespace bigrasp::query

@@ -1,0 +1,419 @@
+// The online query: R*Tree path == brute-force scan with the same predicate on a synthetic database,
+// whole-body solve verified by FK on real planned grasps, hostile object names, broken files.
+#include "query/query.h"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "core/error.h"
+#include "core/pose.h"
+#include "core/rng.h"
+#include "geometry/primitives.h"
+#include "kinematics/ik.h"
+#include "medial/candidates.h"
+#include "medial/medial_axis.h"
+#include "planner/planner.h"
+#include "reach/robot_maps.h"
+
+namespace bigrasp::query {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Armar3() { return std::string(BIGRASP_SOURCE_DIR) + "/data/robots/armar3/armar3.json"; }
+
+std::string Scratch(const std::string& name) {
+  const fs::path dir = fs::path(BIGRASP_BINARY_DIR) / "test_scratch" / "query";
+  fs::create_directories(dir);
+  const fs::path p = dir / name;
+  fs::remove(p);
+  fs::remove(p.string() + "-wal");
+  fs::remove(p.string() + "-shm");
+  return p.string();
+}
+
+const RobotProfile& Profile() {
+  static const RobotProfile p = RobotProfile::Load(Armar3());
+  return p;
+}
+
+// A small, coarse base map (fast to build, dense enough for the tests).
+const ReachMap& BaseMap() {
+  static const ReachMap map = [] {
+    RobotReachOptions ro;
+    ro.build.samples = 300000;
+    ro.build.seed = 5;
+    ro.build.threads = 2;
+    ro.cell_size = 0.05;
+    ro.orientation_divisions = 6;
+    return BuildRobotReachMap(Profile(), ReachChainKind::kBase, ro);
+  }();
+  return map;
+}
+
+const Pose kX_BO = PoseFromXyzRpy(Vec3(0.55, 0.1, 1.0), Vec3(0.1, -0.05, 0.4));
+
+// Random grasps: half with X_BC near a base-chain configuration's Center of Arms (likely reachable),
+// half anywhere in a 4 m box (mostly outside the map, so the R*Tree has something to cut).
+std::vector<db::GraspRecord> SyntheticGrasps(int64_t run_id, int64_t object_id, int n, uint64_t seed) {
+  const Chain base = Profile().BaseChain();
+  ChainWorkspace ws(base);
+  const Pose X_OB = kX_BO.inverse();
+  std::vector<db::GraspRecord> out;
+  for (int i = 0; i < n; ++i) {
+    Rng rng = Rng::ForStream(seed, i);
+    Pose X_BC;
+    if (i % 2 == 0) {
+      X_BC = ChainForward(base, RandomChainQ(base, rng), ws);
+      const Vec6 noise = (Vec6() << 0.08 * rng.Normal(), 0.08 * rng.Normal(), 0.08 * rng.Normal(),
+                          0.3 * rng.Normal(), 0.3 * rng.Normal(), 0.3 * rng.Normal()).finished();
+      X_BC = MoveLocal(X_BC, noise);
+    } else {
+      X_BC = Pose::Identity();
+      X_BC.linear() = rng.UniformRotation().toRotationMatrix();
+      X_BC.translation() = Vec3(rng.Uniform(-2, 2), rng.Uniform(-2, 2), rng.Uniform(-1, 3));
+    }
+    db::GraspRecord g;
+    g.run_id = run_id;
+    g.object_id = object_id;
+    g.attempt = i;
+    g.X_OC = db::PoseRecord::FromPose(X_OB * X_BC);
+    g.X_OL = db::PoseRecord::FromPose(X_OB * X_BC * PoseFromXyzRpy(Vec3(0.3, 0.3, 0), Vec3::Zero()));
+    g.X_OR = db::PoseRecord::FromPose(X_OB * X_BC * PoseFromXyzRpy(Vec3(0.3, -0.3, 0), Vec3::Zero()));
+    g.joints["Elbow_L"] = rng.Uniform(0, 1);
+    g.epsilon = rng.Uniform(0.01, 0.3);
+    g.gws_volume = rng.Uniform(0.1, 1);
+    g.manip_left = rng.Uniform(0.01, 0.2);
+    g.manip_right = rng.Uniform(0.01, 0.2);
+    for (int k = 0; k < 6; ++k) {
+      const double m = k < 3 ? 0.15 : 0.5;  // within max_cluster_translation = 0.2 m
+      g.cluster_extents[2 * k] = -rng.Uniform(0.0, m);
+      g.cluster_extents[2 * k + 1] = rng.Uniform(0.0, m);
+    }
+    g.cluster_volume = rng.Uniform(1e-6, 1e-3);
+    db::ContactRecord c;
+    c.hand = 'L';
+    c.link = "Index_L_J1";
+    g.contacts.push_back(c);
+    out.push_back(g);
+  }
+  return out;
+}
+
+struct SyntheticDb {
+  std::string path;
+  int64_t grasps = 0;
+};
+
+SyntheticDb MakeSyntheticDb(const std::string& name, const std::string& object_name, int n) {
+  SyntheticDb s;
+  s.path = Scratch(name);
+  db::GraspDb gdb = db::GraspDb::Open(s.path, db::OpenMode::kCreate);
+  db::RobotRecord rr;
+  rr.name = "armar3";
+  rr.profile_sha256 = Profile().profile_sha256();
+  rr.urdf_sha256 = Profile().urdf_sha256();
+  const int64_t robot_id = gdb.UpsertRobot(rr);
+  db::ObjectRecord orec;
+  orec.name = object_name;
+  orec.mesh_path = "synthetic.obj";
+  orec.mesh_sha256 = std::string(64, '0');
+  const int64_t object_id = gdb.UpsertObject(orec);
+  // A second object whose grasps must never show up.
+  orec.name = "other";
+  const int64_t other_id = gdb.UpsertObject(orec);
+  db::RunRecord run;
+  run.robot_id = robot_id;
+  const int64_t run_id = gdb.BeginRun(run);
+  gdb.InsertGrasps(SyntheticGrasps(run_id, object_id, n, 11));
+  gdb.InsertGrasps(SyntheticGrasps(run_id, other_id, 50, 12));
+  s.grasps = n;
+  return s;
+}
+
+std::set<int64_t> Ids(const QueryResult& r) {
+  std::set<int64_t> out;
+  for (const QueryHit& h : r.hits) out.insert(h.grasp_id);
+  return out;
+}
+
+// The reference: every grasp of the object, the same predicate, no R*Tree.
+std::set<int64_t> BruteForce(const db::GraspDb& gdb, const QueryOptions& o) {
+  const int64_t object_id = gdb.FindObject(o.object)->id;
+  const std::vector<Vec6> probes = ProbeOffsets(o.probes, o.probe_seed);
+  std::set<int64_t> out;
+  for (const db::GraspRecord& g : gdb.ReadGrasps(object_id)) {
+    if (o.min_epsilon && g.epsilon < *o.min_epsilon) continue;
+    QueryHit hit;
+    if (EvaluateGrasp(BaseMap(), kX_BO, g, probes, o, &hit)) out.insert(g.id);
+  }
+  return out;
+}
+
+TEST(Query, ProbesFillTheClusterAndHitItsAxisEnds) {
+  const std::vector<Vec6> u = ProbeOffsets(45, 1);
+  ASSERT_EQ(u.size(), 45u);
+  EXPECT_EQ(u[0].norm(), 0.0);
+  for (const Vec6& v : u) EXPECT_LE(v.norm(), 1.0 + 1e-12);
+  std::array<double, 12> e{-0.1, 0.2, -0.05, 0.05, 0, 0.1, -0.3, 0.2, -0.1, 0.1, -0.2, 0.4};
+  const Pose X = PoseFromXyzRpy(Vec3(1, 2, 3), Vec3(0.3, 0.2, 0.1));
+  // +x axis end: translated by hi_x along C's x.
+  EXPECT_LT((ProbePose(X, e, u[2]).translation() - (X * Vec3(0.2, 0, 0))).norm(), 1e-12);
+  EXPECT_LT((ProbePose(X, e, u[1]).translation() - (X * Vec3(-0.1, 0, 0))).norm(), 1e-12);
+  // -roll axis end: rotated by lo_roll about C's x.
+  EXPECT_NEAR(RotationAngle(ProbePose(X, e, u[7]), X), 0.3, 1e-12);
+  // Same seed, same probes.
+  EXPECT_EQ(ProbeOffsets(45, 1)[30], u[30]);
+}
+
+TEST(Query, ReachedBoundsContainEveryReachedPose) {
+  const ReachMap& map = BaseMap();
+  const db::Box3 b = ReachedPositionBounds(map);
+  const Chain base = Profile().BaseChain();
+  ChainWorkspace ws(base);
+  Rng rng(3);
+  for (int i = 0; i < 2000; ++i) {
+    const Pose X = ChainForward(base, RandomChainQ(base, rng), ws);
+    if (map.Count(X) > 0) {
+      EXPECT_TRUE(b.Contains(X.translation()));
+    }
+  }
+  // Tighter than the grid box on some axis (the map is not full).
+  EXPECT_LT((b.max - b.min).prod(), (map.grid().upper - map.grid().lower).prod());
+}
+
+TEST(Query, RtreeResultEqualsBruteForceScan) {
+  const SyntheticDb s = MakeSyntheticDb("synthetic.db", "synth", 600);
+  const db::GraspDb gdb = db::GraspDb::Open(s.path, db::OpenMode::kReadOnly);
+  for (bool free_xy : {false, true}) {
+    for (std::optional<double> eps : {std::optional<double>(), std::optional<double>(0.15)}) {
+      SCOPED_TRACE(std::string("free_xy ") + (free_xy ? "1" : "0") + " eps " + (eps ? "0.15" : "none"));
+      QueryOptions o;
+      o.object = "synth";
+      o.top = 0;
+      o.free_xy = free_xy;
+      o.min_epsilon = eps;
+      const QueryResult fast = RunQuery(gdb, Profile(), BaseMap(), kX_BO, o);
+      const std::set<int64_t> ref = BruteForce(gdb, o);
+      EXPECT_EQ(Ids(fast), ref);
+      o.use_rtree = false;
+      const QueryResult scan = RunQuery(gdb, Profile(), BaseMap(), kX_BO, o);
+      EXPECT_EQ(Ids(scan), ref);
+      // Non-trivial: some grasps reachable, some not, and the R*Tree box cut candidates (fixed base).
+      EXPECT_GT(ref.size(), 5u);
+      EXPECT_LT(static_cast<int64_t>(ref.size()), fast.stats.object_grasps);
+      if (!free_xy) {
+        EXPECT_LT(fast.stats.candidates, scan.stats.candidates);
+      }
+      // Ranking: descending score, scores in [0, 1], same order on both paths.
+      for (size_t i = 1; i < fast.hits.size(); ++i) EXPECT_GE(fast.hits[i - 1].score, fast.hits[i].score);
+      for (const QueryHit& h : fast.hits) {
+        EXPECT_GE(h.score, 0.0);
+        EXPECT_LE(h.score, 1.0);
+      }
+      ASSERT_EQ(fast.hits.size(), scan.hits.size());
+      for (size_t i = 0; i < fast.hits.size(); ++i) EXPECT_EQ(fast.hits[i].grasp_id, scan.hits[i].grasp_id);
+    }
+  }
+  // top K is a prefix of the full ranking.
+  QueryOptions o;
+  o.object = "synth";
+  o.top = 0;
+  const QueryResult all = RunQuery(gdb, Profile(), BaseMap(), kX_BO, o);
+  o.top = 3;
+  const QueryResult top = RunQuery(gdb, Profile(), BaseMap(), kX_BO, o);
+  ASSERT_EQ(top.hits.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(top.hits[i].grasp_id, all.hits[i].grasp_id);
+}
+
+TEST(Query, HostileObjectNameChangesNothing) {
+  const SyntheticDb s = MakeSyntheticDb("hostile.db", "it's a vase", 40);
+  const std::string hostile = "x'); DROP TABLE grasps;--";
+  {
+    const db::GraspDb gdb = db::GraspDb::Open(s.path, db::OpenMode::kReadWrite);
+    QueryOptions o;
+    o.object = hostile;
+    try {
+      RunQuery(gdb, Profile(), BaseMap(), kX_BO, o);
+      FAIL() << "expected an Error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("no object named 'x'); DROP TABLE grasps;--'"), std::string::npos)
+          << e.what();
+    }
+    PlacementOptions po;
+    po.query.object = "\" OR 1=1 --";
+    EXPECT_THROW(BasePlacement(gdb, Profile(), BaseMap(), kX_BO, po), Error);
+    // A name with a quote is found as itself.
+    o.object = "it's a vase";
+    EXPECT_NO_THROW(RunQuery(gdb, Profile(), BaseMap(), kX_BO, o));
+  }
+  const db::GraspDb gdb = db::GraspDb::Open(s.path, db::OpenMode::kReadOnly);
+  EXPECT_EQ(gdb.CountGrasps(), s.grasps + 50);
+  EXPECT_EQ(gdb.ListObjects().size(), 2u);
+  EXPECT_TRUE(gdb.Verify().empty());
+}
+
+TEST(Query, CorruptOrForeignDatabaseGivesAClearError) {
+  const std::string garbage = Scratch("garbage.db");
+  {
+    std::ofstream f(garbage, std::ios::binary);
+    for (int i = 0; i < 4096; ++i) f.put(static_cast<char>((i * 37) & 0xff));
+  }
+  try {
+    db::GraspDb::Open(garbage, db::OpenMode::kReadOnly);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("open grasp db '" + garbage + "'"), std::string::npos) << e.what();
+  }
+  const std::string foreign = Scratch("foreign.db");
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(foreign.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, "CREATE TABLE grasps (id INTEGER PRIMARY KEY, name TEXT);", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(raw);
+  try {
+    db::GraspDb::Open(foreign, db::OpenMode::kReadOnly);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a bigrasp database"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Query, WrongMapKindIsRejected) {
+  const SyntheticDb s = MakeSyntheticDb("wrongmap.db", "synth", 10);
+  const db::GraspDb gdb = db::GraspDb::Open(s.path, db::OpenMode::kReadOnly);
+  ReachGrid grid;
+  ReachMapInfo info;
+  info.chain = "arms";
+  info.profile_sha256 = RobotReachHash(Profile());
+  const ReachMap arms(grid, info);
+  QueryOptions o;
+  o.object = "synth";
+  EXPECT_THROW(RunQuery(gdb, Profile(), arms, kX_BO, o), Error);
+}
+
+// ---- whole-body solve on real planned grasps ------------------------------------------------------
+
+TriangleMesh Bar() {
+  TriangleMesh m = MakeCylinder(0.03, 0.6, 32);
+  Pose X = Pose::Identity();
+  X.linear() = Eigen::AngleAxisd(M_PI / 2, Vec3::UnitY()).toRotationMatrix();
+  TriangleMesh out;
+  out.Append(m, X);
+  return out;
+}
+
+std::vector<db::GraspRecord> PlannedGrasps() {
+  static const std::vector<db::GraspRecord> grasps = [] {
+    auto profile = std::make_shared<const RobotProfile>(RobotProfile::Load(Armar3()));
+    const TriangleMesh object = Bar();
+    MedialOptions mo;
+    mo.num_samples = 6000;
+    CandidateOptions co;
+    co.max_radius = profile->hand(Side::kLeft).max_grasp_radius;
+    std::vector<GraspCandidate> cands = ComputeCandidates(ComputeMedialAxis(object, mo, 1), co);
+    RobotReachOptions ro;
+    ro.build.samples = 2000000;
+    ro.build.seed = 3;
+    auto map = std::make_shared<const ReachMap>(BuildRobotReachMap(*profile, ReachChainKind::kArms, ro));
+    PlannerContext context(profile, object, std::move(cands), map, PlannerOptions{});
+    std::vector<db::GraspRecord> out;
+    RunOptions run;
+    run.seed = 17;
+    run.target_grasps = 2;
+    run.threads = 2;
+    run.max_attempts = 400;
+    run.on_attempt = [&](const AttemptResult& r) {
+      if (!r.grasp) return true;
+      const BimanualGrasp& g = *r.grasp;
+      db::GraspRecord rec;
+      rec.id = static_cast<int64_t>(out.size()) + 1;
+      rec.X_OL = db::PoseRecord::FromPose(g.X_OL);
+      rec.X_OR = db::PoseRecord::FromPose(g.X_OR);
+      rec.X_OC = db::PoseRecord::FromPose(g.X_OC);
+      const Chain arms = profile->ArmsChain();
+      for (int i = 0; i < arms.dof(); ++i) rec.joints[arms.joint_names()[i]] = g.q_robot[arms.q_indices()[i]];
+      for (int k = 0; k < 12; ++k)
+        rec.cluster_extents[k] = (k % 2 == 0) ? -g.cluster.extents[k] : g.cluster.extents[k];
+      rec.cluster_volume = g.cluster.volume;
+      out.push_back(rec);
+      return true;
+    };
+    RunPlanner(context, run);
+    return out;
+  }();
+  return grasps;
+}
+
+constexpr double kHandTolPosition = 1e-3;  // m: the brief's FK check
+constexpr double kHandTolRotation = 1e-2;  // rad
+
+void ExpectVerified(const db::GraspRecord& g, const Pose& X_BO, const WholeBodySolution& s) {
+  ASSERT_EQ(s.status, SolveStatus::kSolved);
+  // Independent FK check from the joint map (not from the solver's q).
+  const RobotModel& model = Profile().model();
+  VecX q = model.ZeroQ();
+  for (const auto& [name, v] : s.joints) q[model.QIndex(name)] = v;
+  EXPECT_TRUE(model.WithinLimits(q, 1e-9));
+  const Pose X_BL = Profile().X_BG(Side::kLeft, q), X_BR = Profile().X_BG(Side::kRight, q);
+  EXPECT_LT(TranslationDistance(X_BL, X_BO * g.X_OL.ToPose()), kHandTolPosition);
+  EXPECT_LT(RotationAngle(X_BL, X_BO * g.X_OL.ToPose()), kHandTolRotation);
+  EXPECT_LT(TranslationDistance(X_BR, X_BO * g.X_OR.ToPose()), kHandTolPosition);
+  EXPECT_LT(RotationAngle(X_BR, X_BO * g.X_OR.ToPose()), kHandTolRotation);
+}
+
+TEST(Query, SolveWholeBodyAtAnExactlyReachablePose) {
+  const std::vector<db::GraspRecord> grasps = PlannedGrasps();
+  ASSERT_FALSE(grasps.empty());
+  const Chain base = Profile().BaseChain();
+  ChainWorkspace ws(base);
+  Rng rng(21);
+  for (const db::GraspRecord& g : grasps) {
+    // Object placed so that the stored X_OC is exactly where the body puts C at some q_base.
+    const VecX q_base = 0.5 * RandomChainQ(base, rng);
+    const Pose X_BO = ChainForward(base, q_base, ws) * g.X_OC.ToPose().inverse();
+    const WholeBodySolution s = SolveWholeBody(Profile(), g, X_BO, SolveOptions{});
+    ExpectVerified(g, X_BO, s);
+  }
+}
+
+TEST(Query, SolveWholeBodyMovesTheCenterOfArmsInsideTheCluster) {
+  const std::vector<db::GraspRecord> grasps = PlannedGrasps();
+  ASSERT_FALSE(grasps.empty());
+  const Chain base = Profile().BaseChain();
+  ChainWorkspace ws(base);
+  Rng rng(22);
+  int must_move = 0;
+  for (const db::GraspRecord& g : grasps) {
+    // The body reaches C at the stored X_OC moved by 0.8 of the cluster's +x end (C's lateral axis):
+    // the 4-DoF body cannot translate C sideways without tilting it, so the stored X_OC itself is
+    // usually off the body's reach and the arms have to move their Center of Arms.
+    const VecX q_base = 0.5 * RandomChainQ(base, rng);
+    Vec6 u = Vec6::Zero();
+    u[0] = 0.8;
+    const Pose X_OC_shift = ProbePose(g.X_OC.ToPose(), g.cluster_extents, u);
+    const Pose X_BO = ChainForward(base, q_base, ws) * X_OC_shift.inverse();
+    // How far the body alone stays from the stored X_BC (best of a base IK with restarts).
+    IkOptions ik;
+    ik.max_iterations = 3000;
+    VecX q = VecX::Zero(base.dof());
+    Rng ik_rng(5);
+    const IkResult direct = SolveIk(base, X_BO * g.X_OC.ToPose(), ik, ik_rng, ws, &q);
+    const WholeBodySolution s = SolveWholeBody(Profile(), g, X_BO, SolveOptions{});
+    ExpectVerified(g, X_BO, s);
+    if (direct.position_error > 2e-3 || direct.rotation_error > 2e-2) {
+      ++must_move;
+      EXPECT_GT(s.coa_shift_position + s.coa_shift_rotation, 1e-3);
+    }
+  }
+  EXPECT_GT(must_move, 0) << "every shifted pose was reachable by the body alone; the test shows nothing";
+}
+
+}  // namespace
+}  // namespace bigrasp::query

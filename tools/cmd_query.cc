@@ -1,0 +1,233 @@
+// bigrasp query: the online phase (docs/query.md) - reachable stored grasps for an object pose,
+// the whole-body solution of one of them (--solve), and platform placements (--base-placement).
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/pose.h"
+#include "db/grasp_db.h"
+#include "query/query.h"
+#include "reach/robot_maps.h"
+#include "tools/commands.h"
+
+namespace bigrasp::tools {
+namespace {
+
+struct QueryArgs {
+  std::string db, object, object_pose, base_pose, base_map, robot, format = "table", png;
+  double min_epsilon = std::nan("");
+  int top = 10, probes = 45, yaws = 4;
+  uint32_t min_count = 1;
+  int64_t grasp = 0;
+  double radius = 1.5, step = 0.05;
+  bool solve = false, base_placement = false, free_xy = false, no_rtree = false;
+};
+
+std::vector<double> ParseNumbers(const std::string& text, size_t expected, const char* option,
+                                 const char* names) {
+  std::istringstream in(text);
+  std::vector<double> v;
+  std::string tok;
+  while (in >> tok) {
+    size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(tok, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != tok.size() || !std::isfinite(x))
+      Fail("query: ", option, " '", text, "': '", tok, "' is not a finite number; expected ", names);
+    v.push_back(x);
+  }
+  if (v.size() != expected)
+    Fail("query: ", option, " '", text, "': ", v.size(), " numbers; expected ", expected, " (", names, ")");
+  return v;
+}
+
+nlohmann::json PoseJson(const Pose& X) {
+  const Vec3 p = X.translation(), rpy = RpyFromRotation(X.linear());
+  return {{"xyz", {p.x(), p.y(), p.z()}}, {"rpy", {rpy.x(), rpy.y(), rpy.z()}}};
+}
+
+void PrintHits(const query::QueryResult& r, const QueryArgs& a, int probes) {
+  if (a.format == "json") {
+    nlohmann::json j;
+    j["object"] = a.object;
+    j["object_id"] = r.object_id;
+    j["stats"] = {{"object_grasps", r.stats.object_grasps}, {"candidates", r.stats.candidates},
+                  {"reachable", r.stats.reachable}, {"seconds", r.stats.seconds}};
+    j["hits"] = nlohmann::json::array();
+    for (size_t i = 0; i < r.hits.size(); ++i) {
+      const query::QueryHit& h = r.hits[i];
+      j["hits"].push_back({{"rank", i + 1}, {"grasp_id", h.grasp_id}, {"attempt", h.attempt},
+                           {"score", h.score}, {"epsilon", h.epsilon}, {"manip_left", h.manip_left},
+                           {"manip_right", h.manip_right}, {"cluster_volume", h.cluster_volume},
+                           {"reachable_probes", h.reachable_probes}, {"probes", probes},
+                           {"best_count", h.best_count}, {"X_BC", PoseJson(h.X_BC)}});
+    }
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  if (a.format == "csv") {
+    std::printf("rank,grasp_id,attempt,score,epsilon,manip_left,manip_right,cluster_volume,"
+                "reachable_probes,probes,best_count,coa_x,coa_y,coa_z\n");
+    for (size_t i = 0; i < r.hits.size(); ++i) {
+      const query::QueryHit& h = r.hits[i];
+      const Vec3 p = h.X_BC.translation();
+      std::printf("%zu,%lld,%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%u,%.17g,%.17g,%.17g\n", i + 1,
+                  static_cast<long long>(h.grasp_id), static_cast<long long>(h.attempt), h.score,
+                  h.epsilon, h.manip_left, h.manip_right, h.cluster_volume, h.reachable_probes, probes,
+                  h.best_count, p.x(), p.y(), p.z());
+    }
+    return;
+  }
+  std::printf("object %s: %lld grasps, %lld tested after the R*Tree box, %lld reachable (%.1f ms)\n",
+              a.object.c_str(), static_cast<long long>(r.stats.object_grasps),
+              static_cast<long long>(r.stats.candidates), static_cast<long long>(r.stats.reachable),
+              1e3 * r.stats.seconds);
+  std::printf("%4s %8s %8s %8s %9s %9s %9s %10s %7s %6s  %s\n", "rank", "grasp", "attempt", "score",
+              "epsilon", "manip_l", "manip_r", "cluster_v", "probes", "count", "p_BC (m)");
+  for (size_t i = 0; i < r.hits.size(); ++i) {
+    const query::QueryHit& h = r.hits[i];
+    const Vec3 p = h.X_BC.translation();
+    std::printf("%4zu %8lld %8lld %8.4f %9.4g %9.4g %9.4g %10.3g %3d/%-3d %6u  %.3f %.3f %.3f\n", i + 1,
+                static_cast<long long>(h.grasp_id), static_cast<long long>(h.attempt), h.score,
+                h.epsilon, h.manip_left, h.manip_right, h.cluster_volume, h.reachable_probes, probes,
+                h.best_count, p.x(), p.y(), p.z());
+  }
+}
+
+int RunPlacement(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& profile,
+                 const ReachMap& map, const Pose& X_WO, const query::QueryOptions& qo) {
+  query::PlacementOptions po;
+  po.query = qo;
+  po.query.probes = std::min(qo.probes, 13);
+  po.radius = a.radius;
+  po.step = a.step;
+  po.yaws = a.yaws;
+  po.top = a.top;
+  const query::PlacementResult r = query::BasePlacement(gdb, profile, map, X_WO, po);
+  if (a.format == "json") {
+    nlohmann::json j;
+    j["object"] = a.object;
+    j["grasps"] = r.grasps;
+    j["reachable_somewhere"] = r.reachable_somewhere;
+    j["seconds"] = r.seconds;
+    j["placements"] = nlohmann::json::array();
+    for (const auto& p : r.ranked)
+      j["placements"].push_back({{"x", p.x}, {"y", p.y}, {"yaw", p.yaw}, {"reachable_grasps", p.reachable_grasps}});
+    std::cout << j.dump(2) << "\n";
+  } else if (a.format == "csv") {
+    std::printf("rank,x,y,yaw,reachable_grasps\n");
+    for (size_t i = 0; i < r.ranked.size(); ++i)
+      std::printf("%zu,%.17g,%.17g,%.17g,%d\n", i + 1, r.ranked[i].x, r.ranked[i].y, r.ranked[i].yaw,
+                  r.ranked[i].reachable_grasps);
+  } else {
+    std::printf("object %s: %lld grasps, %lld reachable from some platform x,y; grid %dx%d, step %.3f m, "
+                "%d yaws (%.1f ms)\n",
+                a.object.c_str(), static_cast<long long>(r.grasps), static_cast<long long>(r.reachable_somewhere),
+                r.nx, r.ny, r.step, po.yaws, 1e3 * r.seconds);
+    std::printf("%4s %8s %8s %8s %8s\n", "rank", "x (m)", "y (m)", "yaw", "grasps");
+    for (size_t i = 0; i < r.ranked.size(); ++i)
+      std::printf("%4zu %8.3f %8.3f %8.3f %8d\n", i + 1, r.ranked[i].x, r.ranked[i].y, r.ranked[i].yaw,
+                  r.ranked[i].reachable_grasps);
+  }
+  if (!a.png.empty()) {
+    query::WritePlacementPng(r, a.png);
+    std::fprintf(stderr, "wrote %s\n", a.png.c_str());
+  }
+  return 0;
+}
+
+int RunSolve(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& profile,
+             const query::QueryResult& qr, const Pose& X_BO) {
+  int64_t id = a.grasp;
+  if (id == 0) {
+    if (qr.hits.empty()) Fail("query --solve: no reachable grasp of '", a.object, "' for this object pose");
+    id = qr.hits.front().grasp_id;
+  }
+  const std::optional<db::GraspRecord> g = gdb.ReadGrasp(id);
+  if (!g || g->object_id != qr.object_id)
+    Fail("query --solve: no grasp ", id, " of object '", a.object, "' in '", a.db, "'");
+  const query::WholeBodySolution s = query::SolveWholeBody(profile, *g, X_BO, query::SolveOptions{});
+  nlohmann::json j;
+  j["grasp_id"] = s.grasp_id;
+  j["status"] = query::SolveStatusName(s.status);
+  j["joints"] = s.joints;
+  j["errors"] = {{"left", {{"position_m", s.left_position_error}, {"rotation_rad", s.left_rotation_error}}},
+                 {"right", {{"position_m", s.right_position_error}, {"rotation_rad", s.right_rotation_error}}}};
+  j["coa_shift"] = {{"position_m", s.coa_shift_position}, {"rotation_rad", s.coa_shift_rotation}};
+  j["rounds"] = s.rounds;
+  std::cout << j.dump(2) << "\n";
+  return s.status == query::SolveStatus::kSolved ? 0 : 2;
+}
+
+int Query(const QueryArgs& a) {
+  if (a.format != "table" && a.format != "json" && a.format != "csv")
+    Fail("query: --format '", a.format, "'; expected table, json or csv");
+  const std::vector<double> op = ParseNumbers(a.object_pose, 6, "--object-pose", "x y z roll pitch yaw");
+  const Pose X_WO = PoseFromXyzRpy(Vec3(op[0], op[1], op[2]), Vec3(op[3], op[4], op[5]));
+  Pose X_WB = Pose::Identity();
+  if (!a.base_pose.empty()) {
+    const std::vector<double> bp = ParseNumbers(a.base_pose, 3, "--base-pose", "x y yaw");
+    X_WB = PoseFromXyzRpy(Vec3(bp[0], bp[1], 0), Vec3(0, 0, bp[2]));
+  }
+  const Pose X_BO = X_WB.inverse() * X_WO;
+  const RobotProfile profile = RobotProfile::Load(a.robot);
+  const ReachMap map = LoadRobotReachMap(a.base_map, profile, ReachChainKind::kBase);
+  const db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadOnly);
+
+  query::QueryOptions qo;
+  qo.object = a.object;
+  if (!std::isnan(a.min_epsilon)) qo.min_epsilon = a.min_epsilon;
+  qo.top = a.top;
+  qo.probes = a.probes;
+  qo.min_count = a.min_count;
+  qo.free_xy = a.free_xy;
+  qo.use_rtree = !a.no_rtree;
+  if (a.base_placement) return RunPlacement(a, gdb, profile, map, X_WO, qo);
+  if (!a.png.empty()) Fail("query: --png needs --base-placement");
+  const query::QueryResult r = query::RunQuery(gdb, profile, map, X_BO, qo);
+  if (a.solve) {
+    if (a.free_xy) Fail("query --solve: needs a fixed base (drop --free-xy; pick a pose with --base-placement)");
+    return RunSolve(a, gdb, profile, r, X_BO);
+  }
+  PrintHits(r, a, qo.probes);
+  return 0;
+}
+
+}  // namespace
+
+void RegisterQueryCommands(CLI::App& app) {
+  auto a = std::make_shared<QueryArgs>();
+  CLI::App* q = app.add_subcommand("query", "Reachable stored grasps for an object pose, whole-body solve, base placement (docs/query.md)");
+  q->add_option("db", a->db, "Grasp database")->required();
+  q->add_option("--object", a->object, "Object name in the database")->required();
+  q->add_option("--object-pose", a->object_pose, "Object pose \"x y z roll pitch yaw\" (m, rad) in the base frame B, or in W with --base-pose / --base-placement")->required();
+  q->add_option("--base-pose", a->base_pose, "Platform pose X_WB \"x y yaw\" (m, rad); then --object-pose is in W");
+  q->add_option("--base-map", a->base_map, "Base reachability map (bigrasp reach build --chain base)")->required();
+  q->add_option("--robot", a->robot, "Robot profile (JSON)")->required();
+  q->add_option("--min-epsilon", a->min_epsilon, "Only grasps with epsilon >= E");
+  q->add_option("--top", a->top, "Hits (or placements) printed; 0 = all");
+  q->add_option("--format", a->format, "table, json or csv");
+  q->add_option("--probes", a->probes, "Probe poses per grasp inside its manipulability cluster (>= 1; 13 = centre + axis ends)");
+  q->add_option("--min-count", a->min_count, "Map count for a probe to be reachable");
+  q->add_flag("--free-xy", a->free_xy, "Platform x, y free (reachable after moving the platform): ReachMap::CountFreeXY");
+  q->add_flag("--no-rtree", a->no_rtree, "Scan every grasp instead of the R*Tree prefilter (reference)");
+  q->add_flag("--solve", a->solve, "Whole-body configuration of the best (or --grasp) grasp, as JSON");
+  q->add_option("--grasp", a->grasp, "Grasp id for --solve");
+  q->add_flag("--base-placement", a->base_placement, "Rank platform poses (x, y, yaw) around the object (object pose in W)");
+  q->add_option("--png", a->png, "Heat map of --base-placement");
+  q->add_option("--radius", a->radius, "Half size of the placement grid (m)");
+  q->add_option("--step", a->step, "Placement grid step (m)");
+  q->add_option("--yaws", a->yaws, "Placement yaw values");
+  q->callback([a] { SetAction([a] { return Query(*a); }); });
+}
+
+}  // namespace bigrasp::tools
