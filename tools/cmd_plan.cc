@@ -2,7 +2,9 @@
 // of planned grasps and clusters.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -28,7 +30,7 @@ std::atomic<bool> g_interrupted{false};
 void OnSigint(int) { g_interrupted = true; }
 
 struct PlanArgs {
-  std::string robot, object, db, arms_map, save_arms_map, optimizer = "nullspace", png, name;
+  std::string robot, object, objects, db, arms_map, save_arms_map, optimizer = "nullspace", png, name;
   double scale = 1.0, standoff = 0.0, mu = 0.5;
   int grasps = 100, threads = 0, medial_samples = 0;
   uint64_t seed = 1, map_samples = 0, max_attempts = 1000000;
@@ -109,6 +111,64 @@ db::GraspRecord ToRecord(const BimanualGrasp& g, const RobotProfile& profile, in
   return r;
 }
 
+struct PlanSetup {
+  std::shared_ptr<const RobotProfile> profile;
+  PlannerOptions popt;
+  ObjectSetupOptions oopt;
+  std::shared_ptr<const ReachMap> map;
+  std::string params;
+};
+
+struct LibraryEntry {
+  std::string path, name;
+  double scale = 1.0;
+};
+
+bool IsMeshFile(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  for (const char* e : {".obj", ".stl", ".ply", ".off", ".dae", ".gltf", ".glb"})
+    if (ext == e) return true;
+  return false;
+}
+
+// A folder (every mesh file in it, sorted by name) or a JSON manifest:
+// [{"path": "a.obj", "name": "a", "scale": 1.0}, ...] with paths relative to the manifest.
+std::vector<LibraryEntry> ListLibrary(const std::string& where, double default_scale) {
+  namespace fs = std::filesystem;
+  std::vector<LibraryEntry> out;
+  if (fs::is_directory(where)) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(where))
+      if (e.is_regular_file() && IsMeshFile(e.path())) files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) out.push_back({f.string(), FileStem(f.string()), default_scale});
+  } else {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(ReadFile(where));
+    } catch (const nlohmann::json::exception& e) {
+      Fail("plan: object manifest '", where, "': not valid JSON (", e.what(), ")");
+    }
+    if (!j.is_array()) Fail("plan: object manifest '", where, "': expected a JSON array of {path, name, scale}");
+    const fs::path dir = fs::path(where).parent_path();
+    for (const auto& e : j) {
+      if (!e.is_object() || !e.contains("path") || !e["path"].is_string())
+        Fail("plan: object manifest '", where, "': every entry needs a string 'path'");
+      LibraryEntry le;
+      le.path = (dir / e["path"].get<std::string>()).string();
+      le.name = e.value("name", FileStem(le.path));
+      le.scale = e.value("scale", default_scale);
+      if (!(le.scale > 0)) Fail("plan: object manifest '", where, "': scale of '", le.name, "' must be > 0");
+      out.push_back(le);
+    }
+  }
+  if (out.empty()) Fail("plan: '", where, "' lists no mesh files");
+  return out;
+}
+
+int PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& entry);
+
 int Plan(const PlanArgs& a) {
   auto profile = std::make_shared<const RobotProfile>(RobotProfile::Load(a.robot));
   if (a.grasps < 1) Fail("plan: --grasps must be >= 1 (got ", a.grasps, ")");
@@ -121,16 +181,7 @@ int Plan(const PlanArgs& a) {
   ObjectSetupOptions oopt;
   oopt.scale = a.scale;
   if (a.medial_samples > 0) oopt.medial.num_samples = a.medial_samples;
-
-  const auto t0 = std::chrono::steady_clock::now();
-  PreparedObject obj = PrepareObject(a.object, *profile, oopt, a.name);
-  if (!a.quiet)
-    std::fprintf(stderr, "object %s: %zu triangles, %zu medial spheres, %zu candidates (%d axis, %d rim), %.2f s\n",
-                 obj.name.c_str(), obj.mesh.NumTriangles(), obj.medial.spheres.size(),
-                 obj.candidates.size(), obj.candidate_stats.axis_candidates,
-                 obj.candidate_stats.rim_candidates, obj.seconds);
-  if (obj.candidates.size() < 2) Fail("plan: object '", a.object, "' has ", obj.candidates.size(),
-                                      " grasp candidates; need at least 2");
+  if (a.object.empty() == a.objects.empty()) Fail("plan: give exactly one of --object MESH or --objects DIR_OR_MANIFEST");
 
   std::shared_ptr<const ReachMap> map;
   std::string map_desc = "none";
@@ -150,8 +201,56 @@ int Plan(const PlanArgs& a) {
       map_desc = "built: samples " + std::to_string(ro.build.samples) + " seed " + std::to_string(a.seed);
     }
   }
+  PlanSetup setup{profile, popt, oopt, map, ParamsJson(a, popt, oopt, map_desc).dump()};
+  if (!a.objects.empty()) {
+    const std::vector<LibraryEntry> lib = ListLibrary(a.objects, a.scale);
+    int done = 0, failed = 0;
+    for (size_t i = 0; i < lib.size() && !g_interrupted; ++i) {
+      if (!a.quiet) std::fprintf(stderr, "[%zu/%zu] %s\n", i + 1, lib.size(), lib[i].name.c_str());
+      try {
+        PlanObject(a, setup, lib[i]);
+        ++done;
+      } catch (const Error& e) {
+        // A broken mesh is recorded with its error and the run goes on.
+        ++failed;
+        std::fprintf(stderr, "bigrasp: object '%s' skipped: %s\n", lib[i].name.c_str(), e.what());
+        db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kCreate);
+        db::ObjectRecord orec;
+        orec.name = lib[i].name;
+        orec.mesh_path = std::filesystem::absolute(lib[i].path).string();
+        orec.scale = lib[i].scale;
+        orec.status = db::ObjectStatus::kFailed;
+        orec.error = e.what();
+        const auto existing = gdb.FindObject(orec.name);
+        const int64_t id = existing ? existing->id : gdb.UpsertObject(orec);
+        gdb.SetObjectStatus(id, db::ObjectStatus::kFailed, e.what());
+      }
+    }
+    std::printf("library %s: %d objects planned, %d failed%s\n", a.objects.c_str(), done, failed,
+                g_interrupted ? " (interrupted)" : "");
+    return g_interrupted ? 130 : 0;
+  }
+  return PlanObject(a, setup, LibraryEntry{a.object, a.name, a.scale});
+}
+
+int PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& entry) {
+  const auto& profile = setup.profile;
+  const PlannerOptions& popt = setup.popt;
+  ObjectSetupOptions oopt = setup.oopt;
+  oopt.scale = entry.scale;
+  const auto& map = setup.map;
+  const std::string& params = setup.params;
+  const auto t0 = std::chrono::steady_clock::now();
+  PreparedObject obj = PrepareObject(entry.path, *profile, oopt, entry.name);
+  if (!a.quiet)
+    std::fprintf(stderr, "object %s: %zu triangles, %zu medial spheres, %zu candidates (%d axis, %d rim), %.2f s\n",
+                 obj.name.c_str(), obj.mesh.NumTriangles(), obj.medial.spheres.size(),
+                 obj.candidates.size(), obj.candidate_stats.axis_candidates,
+                 obj.candidate_stats.rim_candidates, obj.seconds);
+  if (obj.candidates.size() < 2) Fail("plan: object '", entry.path, "' has ", obj.candidates.size(),
+                                      " grasp candidates; need at least 2");
+
   PlannerContext context(profile, obj.mesh, obj.candidates, map, popt);
-  const std::string params = ParamsJson(a, popt, oopt, map_desc).dump();
 
   // Database: robot, object, run (an identical earlier run is resumed).
   int64_t robot_id, object_id, run_id = 0;
@@ -167,9 +266,9 @@ int Plan(const PlanArgs& a) {
     robot_id = gdb.UpsertRobot(rr);
     db::ObjectRecord orec;
     orec.name = obj.name;
-    orec.mesh_path = std::filesystem::absolute(a.object).string();
+    orec.mesh_path = std::filesystem::absolute(entry.path).string();
     orec.mesh_sha256 = obj.mesh_sha256;
-    orec.scale = a.scale;
+    orec.scale = entry.scale;
     orec.p_OM_O = context.center_of_mass();
     orec.torque_scale = context.torque_scale();
     orec.status = db::ObjectStatus::kRunning;
@@ -191,7 +290,7 @@ int Plan(const PlanArgs& a) {
       if (have > 0) first_attempt = gdb.MaxAttempt(run_id, object_id) + 1;
       for (const auto& s : gdb.ReadRunStats(run_id))
         if (s.object_id == object_id) prev = s;
-      if (!a.quiet) std::fprintf(stderr, "resuming run %lld: %lld grasps stored, from attempt %lld\n",
+      if (!a.quiet && have > 0) std::fprintf(stderr, "resuming run %lld: %lld grasps stored, from attempt %lld\n",
                                  static_cast<long long>(run_id), static_cast<long long>(have),
                                  static_cast<long long>(first_attempt));
     }
@@ -307,7 +406,9 @@ void RegisterPlanCommands(CLI::App& app) {
   auto args = std::make_shared<PlanArgs>();
   CLI::App* plan = app.add_subcommand("plan", "Plan bimanual grasps (Algorithm 1) into a grasp database");
   plan->add_option("--robot", args->robot, "Robot profile (JSON)")->required()->check(CLI::ExistingFile);
-  plan->add_option("--object", args->object, "Object mesh (OBJ, STL, PLY, OFF, DAE, glTF)")->required();
+  plan->add_option("--object", args->object, "Object mesh (OBJ, STL, PLY, OFF, DAE, glTF)");
+  plan->add_option("--objects", args->objects, "Object library: a folder of meshes or a JSON manifest [{path, name, scale}]");
+  plan->add_option("--grasps-per-object", args->grasps, "Valid bimanual grasps per object (same as --grasps)");
   plan->add_option("--name", args->name, "Object name in the database (default: file stem)");
   plan->add_option("--scale", args->scale, "Mesh scale to metres (after the file's unit)");
   plan->add_option("--grasps", args->grasps, "Valid bimanual grasps to plan");
