@@ -35,6 +35,7 @@ struct PlanArgs {
   int grasps = 100, threads = 0, medial_samples = 0;
   uint64_t seed = 1, map_samples = 0, max_attempts = 1000000;
   bool no_reach = false, quiet = false;
+  int debug_kill_after = 0;  // test hook: SIGKILL itself after this many grasps were handed to the writer
 };
 
 nlohmann::json ParamsJson(const PlanArgs& a, const PlannerOptions& p, const ObjectSetupOptions& os,
@@ -182,6 +183,13 @@ int Plan(const PlanArgs& a) {
   oopt.scale = a.scale;
   if (a.medial_samples > 0) oopt.medial.num_samples = a.medial_samples;
   if (a.object.empty() == a.objects.empty()) Fail("plan: give exactly one of --object MESH or --objects DIR_OR_MANIFEST");
+  // Cheap input checks before minutes of map building.
+  if (!a.object.empty() && !std::filesystem::is_regular_file(a.object))
+    Fail("load mesh '", a.object, "': no such file");
+  if (!a.objects.empty() && !std::filesystem::exists(a.objects))
+    Fail("plan: object library '", a.objects, "': no such folder or manifest");
+  if (!a.arms_map.empty() && !std::filesystem::is_regular_file(a.arms_map))
+    Fail("load reach map '", a.arms_map, "': no such file");
 
   std::shared_ptr<const ReachMap> map;
   std::string map_desc = "none";
@@ -317,6 +325,7 @@ int PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& en
       if (r.grasp) {
         writer.Push(ToRecord(*r.grasp, *profile, run_id, object_id));
         ++stored;
+        if (a.debug_kill_after > 0 && stored - have >= a.debug_kill_after) std::raise(SIGKILL);
         if (!a.quiet) {
           const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plan).count();
           const double rate = (stored - have) / std::max(s, 1e-9);
@@ -426,6 +435,8 @@ void RegisterPlanCommands(CLI::App& app) {
   plan->add_option("--max-attempts", args->max_attempts, "Give up after this many attempts");
   plan->add_option("--png", args->png, "Also draw some planned grasps into this PNG");
   plan->add_flag("--quiet", args->quiet, "No progress lines");
+  plan->add_option("--debug-kill-after", args->debug_kill_after,
+                   "Testing: kill the process (SIGKILL) after this many new grasps were queued")->group("");
   plan->callback([args] { SetAction([args] { return Plan(*args); }); });
 
   auto rargs = std::make_shared<RenderArgs>();

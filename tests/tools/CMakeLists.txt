@@ -1,0 +1,3 @@
+# Tests of the CLI as a user runs it (subprocesses of build/bigrasp).
+bigrasp_add_test(test_tools SOURCES plan_resume_test.cc LIBS bigrasp_db bigrasp_core)
+add_dependencies(test_tools bigrasp)
