@@ -5,6 +5,7 @@
 // Usage: bench_table1 [--grasps N] [--paper-grasps M] [--arms-map FILE] [--out docs/bench]
 // Run from the source root (object paths are relative to it and to ../shared/data).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -185,7 +186,7 @@ int main(int argc, char** argv) {
   const int group_w = (W - left - 20) / static_cast<int>(cases.size());
   for (size_t c = 0; c < cases.size(); ++c) {
     const int x0 = left + static_cast<int>(c) * group_w + 10;
-    std::vector<std::pair<double, Vec3>> bars = {{1000.0 / cases[c].paper_ms, Vec3(0.6, 0.6, 0.6))}};
+    std::vector<std::pair<double, Vec3>> bars = {{1000.0 / cases[c].paper_ms, Vec3(0.6, 0.6, 0.6)}};
     for (const Row& r : rows) {
       if (r.object != cases[c].label) continue;
       const Vec3 col = r.optimizer == "paper" ? render::CategoryColor(3) : render::CategoryColor(r.threads - 1);
