@@ -2,8 +2,9 @@
 # Sits above db and planner; the bigrasp_db target is defined later (db/ is added after the src/
 # layers), which target_link_libraries resolves at generate time.
 add_library(bigrasp_query
+  grasp_summaries.cc
   query.cc
 )
 target_link_libraries(bigrasp_query
   PUBLIC bigrasp_db bigrasp_planner bigrasp_reach bigrasp_kinematics
-  PRIVATE bigrasp_render bigrasp_warnings)
+  PRIVATE bigrasp_render SQLite::SQLite3 bigrasp_warnings)

@@ -10,6 +10,7 @@
 #include "core/rng.h"
 #include "kinematics/ik.h"
 #include "planner/bimanual_kinematics.h"
+#include "query/grasp_summaries.h"
 #include "reach/robot_maps.h"
 #include "render/colormap.h"
 #include "render/draw2d.h"
@@ -56,10 +57,6 @@ db::Box3 BoxInOtherFrame(const db::Box3& b_B, const Pose& X_OB) {
     out.max = out.max.cwiseMax(p_O);
   }
   return out;
-}
-
-bool PassesEpsilon(const db::GraspRecord& g, const QueryOptions& o) {
-  return !o.min_epsilon || g.epsilon >= *o.min_epsilon;
 }
 
 // Interpolated pose between a and b at t in [0, 1] (translation lerp, rotation slerp).
@@ -126,21 +123,18 @@ db::Box3 ReachedPositionBounds(const ReachMap& map) {
   return box;
 }
 
-bool EvaluateGrasp(const ReachMap& map, const Pose& X_BO, const db::GraspRecord& g,
-                   const std::vector<Vec6>& probes, const QueryOptions& o, QueryHit* hit) {
-  const Pose X_BC = X_BO * g.X_OC.ToPose();
-  hit->grasp_id = g.id;
-  hit->attempt = g.attempt;
-  hit->epsilon = g.epsilon;
-  hit->manip_left = g.manip_left;
-  hit->manip_right = g.manip_right;
-  hit->cluster_volume = g.cluster_volume;
+namespace {
+// The predicate on the fields it needs (shared by EvaluateGrasp and the lean read path).
+bool EvaluateProbes(const ReachMap& map, const Pose& X_BO, const db::PoseRecord& X_OC,
+                    const std::array<double, db::kClusterExtents>& extents, const std::vector<Vec6>& probes,
+                    const QueryOptions& o, QueryHit* hit) {
+  const Pose X_BC = X_BO * X_OC.ToPose();
   hit->X_BC = X_BC;
   hit->reachable_probes = 0;
   hit->best_probe = -1;
   hit->best_count = 0;
   for (int k = 0; k < static_cast<int>(probes.size()); ++k) {
-    const Pose X_BP = ProbePose(X_BC, g.cluster_extents, probes[k]);
+    const Pose X_BP = ProbePose(X_BC, extents, probes[k]);
     const uint32_t count = o.free_xy ? map.CountFreeXY(X_BP) : map.Count(X_BP);
     if (count >= o.min_count && count > 0) ++hit->reachable_probes;
     if (count > hit->best_count) {
@@ -149,6 +143,18 @@ bool EvaluateGrasp(const ReachMap& map, const Pose& X_BO, const db::GraspRecord&
     }
   }
   return hit->reachable_probes > 0;
+}
+}  // namespace
+
+bool EvaluateGrasp(const ReachMap& map, const Pose& X_BO, const db::GraspRecord& g,
+                   const std::vector<Vec6>& probes, const QueryOptions& o, QueryHit* hit) {
+  hit->grasp_id = g.id;
+  hit->attempt = g.attempt;
+  hit->epsilon = g.epsilon;
+  hit->manip_left = g.manip_left;
+  hit->manip_right = g.manip_right;
+  hit->cluster_volume = g.cluster_volume;
+  return EvaluateProbes(map, X_BO, g.X_OC, g.cluster_extents, probes, o, hit);
 }
 
 QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const ReachMap& base_map,
@@ -159,22 +165,24 @@ QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const R
   const db::ObjectRecord obj = FindObjectOrFail(db, o.object);
   QueryResult result;
   result.object_id = obj.id;
-  db::GraspFilter filter;
-  filter.object_id = obj.id;
-  filter.min_epsilon = o.min_epsilon;
-  result.stats.object_grasps = db.CountGrasps(filter);
   const std::vector<Vec6> probes = ProbeOffsets(o.probes, o.probe_seed);
 
   std::vector<QueryHit> hits;
-  auto visit = [&](const db::GraspRecord& g) {
-    if (!PassesEpsilon(g, o)) return;
+  auto visit = [&](const detail::GraspSummary& g) {
     ++result.stats.candidates;
     QueryHit hit;
-    if (EvaluateGrasp(base_map, X_BO, g, probes, o, &hit)) hits.push_back(hit);
+    hit.grasp_id = g.id;
+    hit.attempt = g.attempt;
+    hit.epsilon = g.epsilon;
+    hit.manip_left = g.manip_left;
+    hit.manip_right = g.manip_right;
+    hit.cluster_volume = g.cluster_volume;
+    if (EvaluateProbes(base_map, X_BO, g.X_OC, g.cluster_extents, probes, o, &hit)) hits.push_back(hit);
   };
-
+  // The lean read path (only the predicate's and the score's columns), same rows as the db layer's.
+  const detail::GraspSummaryReader reader(db.path());
   if (o.use_rtree) {
-    db::Box3 box_B = ReachedPositionBounds(base_map);
+    db::Box3 box_B = o.base_bounds_B ? *o.base_bounds_B : ReachedPositionBounds(base_map);
     if (o.free_xy) {
       box_B.min.head<2>().setConstant(-kUnbounded);
       box_B.max.head<2>().setConstant(kUnbounded);
@@ -184,24 +192,26 @@ QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const R
     box_B.min.array() -= o.max_cluster_translation;
     box_B.max.array() += o.max_cluster_translation;
     result.stats.box_O = BoxInOtherFrame(box_B, X_BO.inverse());
-    if ((box_B.min.array() <= box_B.max.array()).all()) {
-      const std::vector<int64_t> ids = db.QueryCoaBox(obj.id, result.stats.box_O);
-      if (4 * static_cast<int64_t>(ids.size()) > result.stats.object_grasps) {
-        // Many candidates: one streaming statement is faster than one statement per id.
-        db.ForEachGrasp(filter, [&](const db::GraspRecord& g) {
-          if (std::binary_search(ids.begin(), ids.end(), g.id)) visit(g);
-        });
-      } else {
-        for (int64_t id : ids) {
-          std::optional<db::GraspRecord> g = db.ReadGrasp(id);
-          if (g) visit(*g);
-        }
-      }
+    int64_t count = 0;
+    const std::optional<db::Box3> all_O = reader.CoaBounds(obj.id, o.min_epsilon, &count);
+    result.stats.object_grasps = count;
+    const db::Box3& q = result.stats.box_O;
+    if (!all_O || !(box_B.min.array() <= box_B.max.array()).all()) {
+      // nothing to test
+    } else if ((q.min.array() <= all_O->min.array()).all() && (q.max.array() >= all_O->max.array()).all()) {
+      // The box holds every grasp of the object: the R*Tree cannot cut anything, and a scan of the
+      // object's rows is cheaper than joining every R*Tree entry in the box (of all objects).
+      reader.ForEach(obj.id, o.min_epsilon, std::nullopt, visit);
+      result.stats.rtree_used = false;
+    } else {
+      reader.ForEach(obj.id, o.min_epsilon, q, visit);
+      result.stats.rtree_used = true;
     }
   } else {
     result.stats.box_O.min = Vec3::Constant(-std::numeric_limits<double>::infinity());
     result.stats.box_O.max = Vec3::Constant(std::numeric_limits<double>::infinity());
-    db.ForEachGrasp(filter, visit);
+    reader.ForEach(obj.id, o.min_epsilon, std::nullopt, visit);
+    result.stats.object_grasps = result.stats.candidates;
   }
 
   // Score: product of normalised epsilon, min arm manipulability, cluster volume, probe fraction.
@@ -372,9 +382,9 @@ PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile
          ", step ", po.step, ")");
   if (po.yaws < 1 || po.yaws > 360) Fail("base placement: yaws must be in 1..360 (got ", po.yaws, ")");
   const db::ObjectRecord obj = FindObjectOrFail(db, o.object);
-  db::GraspFilter filter;
-  filter.min_epsilon = o.min_epsilon;
-  const std::vector<db::GraspRecord> grasps = db.ReadGrasps(obj.id, filter);
+  std::vector<detail::GraspSummary> grasps;
+  detail::GraspSummaryReader(db.path()).ForEach(obj.id, o.min_epsilon, std::nullopt,
+                                                [&](const detail::GraspSummary& g) { grasps.push_back(g); });
   const std::vector<Vec6> probes = ProbeOffsets(o.probes, o.probe_seed);
 
   PlacementResult r;
@@ -401,7 +411,7 @@ PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile
   QueryOptions free = o;
   free.free_xy = true;
   std::vector<Pose> X_WP(probes.size());
-  for (const db::GraspRecord& g : grasps) {
+  for (const detail::GraspSummary& g : grasps) {
     const Pose X_WC = X_WO * g.X_OC.ToPose();
     for (size_t k = 0; k < probes.size(); ++k) X_WP[k] = ProbePose(X_WC, g.cluster_extents, probes[k]);
     bool somewhere = false;

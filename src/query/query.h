@@ -47,6 +47,9 @@ struct QueryOptions {
   /// m: the prefilter box is grown by this; must be >= every stored grasp's largest translational
   /// cluster extent (the planner's ClusterOptions::max_translation, 0.2 m by default, bounds them).
   double max_cluster_translation = 0.2;
+  /// ReachedPositionBounds(base_map), if the caller keeps it between queries (it walks every map
+  /// cell: tens of ms for a 200k-cell map). Computed per call when unset. Must belong to base_map.
+  std::optional<db::Box3> base_bounds_B;
 };
 
 /// Fixed unit probe offsets (see the file comment): result[k] = (u_x, u_y, u_z, u_roll, u_pitch,
@@ -77,6 +80,9 @@ struct QueryStats {
   int64_t candidates = 0;      ///< Grasps tested against the map (after the R*Tree box).
   int64_t reachable = 0;       ///< Grasps the predicate accepted.
   db::Box3 box_O;              ///< The prefilter box in O (unbounded when use_rtree is false).
+  /// Whether the R*Tree was queried: false when use_rtree is false, and when the box holds every
+  /// grasp of the object (then the object's rows are scanned instead: same grasps, less work).
+  bool rtree_used = false;
   double seconds = 0;          ///< Wall time of RunQuery.
 };
 

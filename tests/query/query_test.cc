@@ -209,6 +209,7 @@ TEST(Query, RtreeResultEqualsBruteForceScan) {
       EXPECT_GT(ref.size(), 5u);
       EXPECT_LT(static_cast<int64_t>(ref.size()), fast.stats.object_grasps);
       if (!free_xy) {
+        EXPECT_TRUE(fast.stats.rtree_used);
         EXPECT_LT(fast.stats.candidates, scan.stats.candidates);
       }
       // Ranking: descending score, scores in [0, 1], same order on both paths.

@@ -1,0 +1,169 @@
+// Query latency harness (docs/bench/query.md). Replicates the real planned grasps of a source
+// database into a big database with GraspDb::InsertGrasps: `copies` copies per object name, each
+// copy rotated about the object's z axis by a seeded random angle (latency fodder, not valid grasps;
+// the vase is close to rotationally symmetric), under `objects` object names. Then times RunQuery
+// (R*Tree and brute force) for one object pose and BasePlacement; prints a markdown table.
+//
+// usage: query_bench SRC.db OBJECT BASE.reach ROBOT.json BIG.db [copies=10000] [objects=4] [reps=20]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "core/pose.h"
+#include "core/rng.h"
+#include "db/grasp_db.h"
+#include "query/query.h"
+#include "kinematics/chain.h"
+#include "reach/robot_maps.h"
+
+using namespace bigrasp;
+
+namespace {
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+template <typename F>
+std::vector<double> Time(int reps, F&& f) {
+  std::vector<double> t;
+  for (int i = 0; i < reps; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return t;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 6) {
+    std::fprintf(stderr, "usage: %s SRC.db OBJECT BASE.reach ROBOT.json BIG.db [copies] [objects] [reps]\n", argv[0]);
+    return 2;
+  }
+  try {
+    const std::string src = argv[1], object = argv[2], map_path = argv[3], robot = argv[4], big = argv[5];
+    const int copies = argc > 6 ? std::atoi(argv[6]) : 10000;
+    const int objects = argc > 7 ? std::atoi(argv[7]) : 4;
+    const int reps = argc > 8 ? std::atoi(argv[8]) : 20;
+    const RobotProfile profile = RobotProfile::Load(robot);
+    const ReachMap map = LoadRobotReachMap(map_path, profile, ReachChainKind::kBase);
+
+    std::vector<db::GraspRecord> real;
+    db::RobotRecord robot_rec;
+    {
+      const db::GraspDb s = db::GraspDb::Open(src, db::OpenMode::kReadOnly);
+      const auto obj = s.FindObject(object);
+      if (!obj) Fail("bench: no object '", object, "' in '", src, "'");
+      real = s.ReadGrasps(obj->id);
+      robot_rec = s.ListRobots().front();
+    }
+    if (real.empty()) Fail("bench: no grasps of '", object, "'");
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(big + suffix);
+    const auto tb = std::chrono::steady_clock::now();
+    {
+      db::GraspDb out = db::GraspDb::Open(big, db::OpenMode::kCreate);
+      robot_rec.id = 0;
+      db::RunRecord run;
+      run.robot_id = out.UpsertRobot(robot_rec);
+      const int64_t run_id = out.BeginRun(run);
+      for (int o = 0; o < objects; ++o) {
+        db::ObjectRecord orec;
+        orec.name = o == 0 ? object : object + "_copy" + std::to_string(o);
+        orec.mesh_path = "replicated";
+        orec.mesh_sha256 = std::string(64, '0');
+        const int64_t object_id = out.UpsertObject(orec);
+        std::vector<db::GraspRecord> batch;
+        for (int c = 0; c < copies; ++c) {
+          db::GraspRecord g = real[c % real.size()];
+          Rng rng = Rng::ForStream(7, static_cast<uint64_t>(o) * copies + c);
+          const Pose X_OOr = PoseFromXyzRpy(Vec3::Zero(), Vec3(0, 0, c < static_cast<int>(real.size()) ? 0.0 : rng.Uniform(0, 2 * M_PI)));
+          g.X_OC = db::PoseRecord::FromPose(X_OOr * g.X_OC.ToPose());
+          g.X_OL = db::PoseRecord::FromPose(X_OOr * g.X_OL.ToPose());
+          g.X_OR = db::PoseRecord::FromPose(X_OOr * g.X_OR.ToPose());
+          g.id = 0;
+          g.run_id = run_id;
+          g.object_id = object_id;
+          g.attempt = c;
+          batch.push_back(g);
+        }
+        out.InsertGrasps(batch);
+      }
+    }
+    const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count();
+
+    const db::GraspDb gdb = db::GraspDb::Open(big, db::OpenMode::kReadOnly);
+    // The object pose at which the first real grasp is exactly where the planner put the body
+    // (base chain at zero): X_BO = X_BC(0) * X_OC^-1.
+    const Chain base = profile.BaseChain();
+    ChainWorkspace bws(base);
+    const Pose X_BO = ChainForward(base, VecX::Zero(base.dof()), bws) * real.front().X_OC.ToPose().inverse();
+    query::QueryOptions qo;
+    qo.object = object;
+    // Kept between queries, as an online system would (see QueryOptions::base_bounds_B).
+    const auto tbounds = std::chrono::steady_clock::now();
+    qo.base_bounds_B = query::ReachedPositionBounds(map);
+    const double bounds_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tbounds).count();
+    query::QueryResult r;
+    const auto t_fast = Time(reps, [&] { r = query::RunQuery(gdb, profile, map, X_BO, qo); });
+    query::QueryOptions qs = qo;
+    qs.use_rtree = false;
+    query::QueryResult rs;
+    const auto t_scan = Time(std::max(3, reps / 4), [&] { rs = query::RunQuery(gdb, profile, map, X_BO, qs); });
+    query::QueryOptions q13 = qo;
+    q13.probes = 13;
+    query::QueryResult r13;
+    const auto t_13 = Time(reps, [&] { r13 = query::RunQuery(gdb, profile, map, X_BO, q13); });
+    query::QueryOptions qs13 = qs;
+    qs13.probes = 13;
+    query::QueryResult rs13;
+    const auto t_s13 = Time(reps, [&] { rs13 = query::RunQuery(gdb, profile, map, X_BO, qs13); });
+    query::QueryOptions q25 = qo;
+    q25.probes = 25;
+    query::QueryResult r25;
+    const auto t_25 = Time(reps, [&] { r25 = query::RunQuery(gdb, profile, map, X_BO, q25); });
+    // A far pose (1 m further along x): the R*Tree box misses most grasps.
+    const Pose X_BO_far = PoseFromXyzRpy(Vec3(1.0, 0.0, 0.0), Vec3::Zero()) * X_BO;
+    query::QueryResult rf;
+    const auto t_far = Time(reps, [&] { rf = query::RunQuery(gdb, profile, map, X_BO_far, qo); });
+
+    query::PlacementOptions po;
+    po.query.object = object;
+    query::PlacementResult pr;
+    const Pose X_WO = X_BO;
+    const auto t_place = Time(3, [&] { pr = query::BasePlacement(gdb, profile, map, X_WO, po); });
+
+    std::printf("database: %d objects x %d grasps (%zu real grasps replicated), built in %.1f s; "
+                "base map %zu cells, ReachedPositionBounds %.1f ms (once)\n\n",
+                objects, copies, real.size(), build_s, map.num_cells(), 1e3 * bounds_s);
+    std::printf("| case | grasps of object | R*Tree used | tested after R*Tree | reachable | median (ms) | min (ms) |\n");
+    std::printf("|---|---|---|---|---|---|---|\n");
+    auto row = [&](const char* name, const query::QueryResult& q, const std::vector<double>& t) {
+      std::printf("| %s | %lld | %s | %lld | %lld | %.1f | %.1f |\n", name, static_cast<long long>(q.stats.object_grasps),
+                  q.stats.rtree_used ? "yes" : "no (box holds all)",
+                  static_cast<long long>(q.stats.candidates), static_cast<long long>(q.stats.reachable),
+                  1e3 * Median(t), 1e3 * *std::min_element(t.begin(), t.end()));
+    };
+    row("query, R*Tree, 45 probes", r, t_fast);
+    row("query, brute-force scan, 45 probes", rs, t_scan);
+    row("query, R*Tree, 25 probes", r25, t_25);
+    row("query, R*Tree, 13 probes", r13, t_13);
+    row("query, brute-force scan, 13 probes", rs13, t_s13);
+    row("query, object 1 m further away (R*Tree cuts)", rf, t_far);
+    std::printf("| base placement %dx%d grid, %d yaws, 13 probes | %lld | - | %lld (reachable from some x,y) | best %d | %.1f | %.1f |\n",
+                pr.nx, pr.ny, po.yaws, static_cast<long long>(pr.grasps), static_cast<long long>(pr.reachable_somewhere),
+                pr.ranked.empty() ? 0 : pr.ranked.front().reachable_grasps, 1e3 * Median(t_place),
+                1e3 * *std::min_element(t_place.begin(), t_place.end()));
+  } catch (const Error& e) {
+    std::fprintf(stderr, "query_bench: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,50 @@
+// Private to bigrasp_query: a lean read path for the online query. Reads only the columns the
+// reachability predicate and the score need (no contacts, no joints JSON) through its own read-only
+// SQLite connection, with the R*Tree box test and the exact p_OC filter in one statement. Fixed SQL,
+// every value bound. The database must have been opened by db::GraspDb before (schema checked there);
+// this reader checks the schema version again.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "db/records.h"
+
+namespace bigrasp::query::detail {
+
+struct GraspSummary {
+  int64_t id = 0, attempt = 0;
+  db::PoseRecord X_OC;
+  double epsilon = 0, manip_left = 0, manip_right = 0, cluster_volume = 0;
+  std::array<double, db::kClusterExtents> cluster_extents{};
+};
+
+class GraspSummaryReader {
+ public:
+  /// Opens `path` read-only. Throws Error "query '<path>': ..." on failure.
+  explicit GraspSummaryReader(const std::string& path);
+  ~GraspSummaryReader();
+  GraspSummaryReader(const GraspSummaryReader&) = delete;
+  GraspSummaryReader& operator=(const GraspSummaryReader&) = delete;
+
+  /// Bounding box of p_OC over the object's grasps with epsilon >= min_epsilon (if set); nullopt if
+  /// there are none; *count = their number. One pass over the object's rows (index on object_id), no R*Tree.
+  std::optional<db::Box3> CoaBounds(int64_t object_id, std::optional<double> min_epsilon,
+                                    int64_t* count) const;
+
+  /// Grasps of object_id with epsilon >= min_epsilon (if set) and p_OC in box_O (closed; if set,
+  /// through the R*Tree), in ascending id order.
+  void ForEach(int64_t object_id, std::optional<double> min_epsilon, const std::optional<db::Box3>& box_O,
+               const std::function<void(const GraspSummary&)>& visit) const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bigrasp::query::detail
