@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
     std::printf("|---|---|---|---|---|---|---|\n");
     auto row = [&](const char* name, const query::QueryResult& q, const std::vector<double>& t) {
       std::printf("| %s | %lld | %s | %lld | %lld | %.1f | %.1f |\n", name, static_cast<long long>(q.stats.object_grasps),
-                  q.stats.rtree_used ? "yes" : "no (box holds all)",
+                  q.stats.rtree_used ? "yes" : "no (scan cheaper)",
                   static_cast<long long>(q.stats.candidates), static_cast<long long>(q.stats.reachable),
                   1e3 * Median(t), 1e3 * *std::min_element(t.begin(), t.end()));
     };

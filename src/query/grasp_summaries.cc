@@ -83,38 +83,43 @@ GraspSummaryReader::~GraspSummaryReader() {
   if (impl_ && impl_->db) sqlite3_close(impl_->db);
 }
 
-std::optional<db::Box3> GraspSummaryReader::CoaBounds(int64_t object_id,
-                                                      std::optional<double> min_epsilon,
-                                                      int64_t* count) const {
-  Stmt s(*impl_,
-         "SELECT count(*), min(coa_x), max(coa_x), min(coa_y), max(coa_y), min(coa_z), max(coa_z) "
-         "FROM grasps WHERE object_id = ?1 AND epsilon >= ?2");
+int64_t GraspSummaryReader::CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon) const {
+  Stmt s(*impl_, "SELECT count(*) FROM grasps WHERE object_id = ?1 AND epsilon >= ?2");
   s.Bind(1, object_id);
   s.Bind(2, min_epsilon ? *min_epsilon : -HUGE_VAL);
-  *count = s.Step() ? sqlite3_column_int64(s.get(), 0) : 0;
-  if (*count == 0) return std::nullopt;
-  db::Box3 b;
+  return s.Step() ? sqlite3_column_int64(s.get(), 0) : 0;
+}
+
+int64_t GraspSummaryReader::CountRtreeBox(const db::Box3& b) const {
+  Stmt s(*impl_,
+         "SELECT count(*) FROM grasps_coa_rtree WHERE max_x >= ?1 AND min_x <= ?2 AND max_y >= ?3 "
+         "AND min_y <= ?4 AND max_z >= ?5 AND min_z <= ?6");
   for (int i = 0; i < 3; ++i) {
-    b.min[i] = sqlite3_column_double(s.get(), 1 + 2 * i);
-    b.max[i] = sqlite3_column_double(s.get(), 2 + 2 * i);
+    s.Bind(1 + 2 * i, b.min[i]);
+    s.Bind(2 + 2 * i, b.max[i]);
   }
-  return b;
+  return s.Step() ? sqlite3_column_int64(s.get(), 0) : 0;
 }
 
 void GraspSummaryReader::ForEach(int64_t object_id, std::optional<double> min_epsilon,
-                                 const std::optional<db::Box3>& b,
+                                 const std::optional<db::Box3>& b, bool use_rtree,
                                  const std::function<void(const GraspSummary&)>& visit) const {
   // Fixed statements; -inf stands for "no epsilon bound" so one statement serves both cases.
   const double eps = min_epsilon ? *min_epsilon : -HUGE_VAL;
   const std::string sql =
-      b ? std::string("SELECT ") + kColumns +
+      !b ? std::string("SELECT ") + kColumns +
+               " FROM grasps AS g WHERE g.object_id = ?7 AND g.epsilon >= ?8 ORDER BY g.id"
+      : !use_rtree
+          ? std::string("SELECT ") + kColumns +
+                " FROM grasps AS g WHERE g.object_id = ?7 AND g.epsilon >= ?8 "
+                "AND g.coa_x BETWEEN ?1 AND ?2 AND g.coa_y BETWEEN ?3 AND ?4 AND g.coa_z BETWEEN ?5 AND ?6 "
+                "ORDER BY g.id"
+          : std::string("SELECT ") + kColumns +
               " FROM grasps_coa_rtree AS r CROSS JOIN grasps AS g ON g.id = r.id "
               "WHERE r.max_x >= ?1 AND r.min_x <= ?2 AND r.max_y >= ?3 AND r.min_y <= ?4 "
               "AND r.max_z >= ?5 AND r.min_z <= ?6 AND g.object_id = ?7 AND g.epsilon >= ?8 "
               "AND g.coa_x BETWEEN ?1 AND ?2 AND g.coa_y BETWEEN ?3 AND ?4 AND g.coa_z BETWEEN ?5 AND ?6 "
-              "ORDER BY g.id"
-        : std::string("SELECT ") + kColumns +
-              " FROM grasps AS g WHERE g.object_id = ?7 AND g.epsilon >= ?8 ORDER BY g.id";
+              "ORDER BY g.id";
   Stmt s(*impl_, sql.c_str());
   if (b) {
     s.Bind(1, b->min.x());

@@ -31,15 +31,16 @@ class GraspSummaryReader {
   GraspSummaryReader(const GraspSummaryReader&) = delete;
   GraspSummaryReader& operator=(const GraspSummaryReader&) = delete;
 
-  /// Bounding box of p_OC over the object's grasps with epsilon >= min_epsilon (if set); nullopt if
-  /// there are none; *count = their number. One pass over the object's rows (index on object_id), no R*Tree.
-  std::optional<db::Box3> CoaBounds(int64_t object_id, std::optional<double> min_epsilon,
-                                    int64_t* count) const;
+  /// Number of the object's grasps with epsilon >= min_epsilon (if set): index only.
+  int64_t CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon) const;
+  /// Number of R*Tree entries (grasps of ALL objects) whose p_OC is in the box: R*Tree only.
+  int64_t CountRtreeBox(const db::Box3& box_O) const;
 
-  /// Grasps of object_id with epsilon >= min_epsilon (if set) and p_OC in box_O (closed; if set,
-  /// through the R*Tree), in ascending id order.
+  /// Grasps of object_id with epsilon >= min_epsilon (if set) and p_OC in box_O (closed; if set),
+  /// in ascending id order. use_rtree: the box goes through the R*Tree (cost ~ entries of all objects
+  /// in the box); else the object's rows are scanned and tested (cost ~ the object's grasps). Same rows.
   void ForEach(int64_t object_id, std::optional<double> min_epsilon, const std::optional<db::Box3>& box_O,
-               const std::function<void(const GraspSummary&)>& visit) const;
+               bool use_rtree, const std::function<void(const GraspSummary&)>& visit) const;
 
   struct Impl;
 

@@ -192,25 +192,18 @@ QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const R
     box_B.min.array() -= o.max_cluster_translation;
     box_B.max.array() += o.max_cluster_translation;
     result.stats.box_O = BoxInOtherFrame(box_B, X_BO.inverse());
-    int64_t count = 0;
-    const std::optional<db::Box3> all_O = reader.CoaBounds(obj.id, o.min_epsilon, &count);
-    result.stats.object_grasps = count;
-    const db::Box3& q = result.stats.box_O;
-    if (!all_O || !(box_B.min.array() <= box_B.max.array()).all()) {
-      // nothing to test
-    } else if ((q.min.array() <= all_O->min.array()).all() && (q.max.array() >= all_O->max.array()).all()) {
-      // The box holds every grasp of the object: the R*Tree cannot cut anything, and a scan of the
-      // object's rows is cheaper than joining every R*Tree entry in the box (of all objects).
-      reader.ForEach(obj.id, o.min_epsilon, std::nullopt, visit);
-      result.stats.rtree_used = false;
-    } else {
-      reader.ForEach(obj.id, o.min_epsilon, q, visit);
-      result.stats.rtree_used = true;
+    result.stats.object_grasps = reader.CountObjectGrasps(obj.id, o.min_epsilon);
+    if ((box_B.min.array() <= box_B.max.array()).all() && result.stats.object_grasps > 0) {
+      // Cost-based: the R*Tree join touches every entry in the box (of all objects), the scan every
+      // grasp of the object; both counts are index-only. Both give the same rows (exact box test).
+      const int64_t in_box = reader.CountRtreeBox(result.stats.box_O);
+      result.stats.rtree_used = in_box < result.stats.object_grasps;
+      if (in_box > 0) reader.ForEach(obj.id, o.min_epsilon, result.stats.box_O, result.stats.rtree_used, visit);
     }
   } else {
     result.stats.box_O.min = Vec3::Constant(-std::numeric_limits<double>::infinity());
     result.stats.box_O.max = Vec3::Constant(std::numeric_limits<double>::infinity());
-    reader.ForEach(obj.id, o.min_epsilon, std::nullopt, visit);
+    reader.ForEach(obj.id, o.min_epsilon, std::nullopt, false, visit);
     result.stats.object_grasps = result.stats.candidates;
   }
 
@@ -383,7 +376,7 @@ PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile
   if (po.yaws < 1 || po.yaws > 360) Fail("base placement: yaws must be in 1..360 (got ", po.yaws, ")");
   const db::ObjectRecord obj = FindObjectOrFail(db, o.object);
   std::vector<detail::GraspSummary> grasps;
-  detail::GraspSummaryReader(db.path()).ForEach(obj.id, o.min_epsilon, std::nullopt,
+  detail::GraspSummaryReader(db.path()).ForEach(obj.id, o.min_epsilon, std::nullopt, false,
                                                 [&](const detail::GraspSummary& g) { grasps.push_back(g); });
   const std::vector<Vec6> probes = ProbeOffsets(o.probes, o.probe_seed);
 
@@ -400,7 +393,7 @@ PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile
 
   // Horizontal reach of the map: a probe at horizontal distance > reach_xy from the base origin
   // has count 0.
-  const db::Box3 bounds = ReachedPositionBounds(base_map);
+  const db::Box3 bounds = o.base_bounds_B ? *o.base_bounds_B : ReachedPositionBounds(base_map);
   double reach_xy = 0;
   for (int cx = 0; cx < 2; ++cx)
     for (int cy = 0; cy < 2; ++cy)
@@ -437,9 +430,11 @@ PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile
         for (int ix = ix0; ix <= ix1; ++ix) {
           const Vec3 p_WB(r.x0 + ix * po.step, r.y0 + iy * po.step, 0.0);
           for (const Pose& X : X_WP) {
+            const Vec3 p_BP = R_BW * (X.translation() - p_WB);
+            if (!bounds.Contains(p_BP)) continue;  // Count would be 0: skip the lookup
             Pose X_BP = Pose::Identity();
             X_BP.linear() = R_BW * X.linear();
-            X_BP.translation() = R_BW * (X.translation() - p_WB);
+            X_BP.translation() = p_BP;
             const uint32_t n = base_map.Count(X_BP);
             if (n >= o.min_count && n > 0) {
               ++counts[iyaw][ix + r.nx * iy];

@@ -80,8 +80,9 @@ struct QueryStats {
   int64_t candidates = 0;      ///< Grasps tested against the map (after the R*Tree box).
   int64_t reachable = 0;       ///< Grasps the predicate accepted.
   db::Box3 box_O;              ///< The prefilter box in O (unbounded when use_rtree is false).
-  /// Whether the R*Tree was queried: false when use_rtree is false, and when the box holds every
-  /// grasp of the object (then the object's rows are scanned instead: same grasps, less work).
+  /// Whether the box went through the R*Tree join: false when use_rtree is false, and when the box
+  /// holds at least as many R*Tree entries (of all objects) as the object has grasps (then the
+  /// object's rows are scanned with the same exact box test: same grasps, less work).
   bool rtree_used = false;
   double seconds = 0;          ///< Wall time of RunQuery.
 };

@@ -191,6 +191,7 @@ TEST(Query, ReachedBoundsContainEveryReachedPose) {
 TEST(Query, RtreeResultEqualsBruteForceScan) {
   const SyntheticDb s = MakeSyntheticDb("synthetic.db", "synth", 600);
   const db::GraspDb gdb = db::GraspDb::Open(s.path, db::OpenMode::kReadOnly);
+  std::set<bool> paths;  // R*Tree join and box-filtered scan both exercised
   for (bool free_xy : {false, true}) {
     for (std::optional<double> eps : {std::optional<double>(), std::optional<double>(0.15)}) {
       SCOPED_TRACE(std::string("free_xy ") + (free_xy ? "1" : "0") + " eps " + (eps ? "0.15" : "none"));
@@ -200,6 +201,7 @@ TEST(Query, RtreeResultEqualsBruteForceScan) {
       o.free_xy = free_xy;
       o.min_epsilon = eps;
       const QueryResult fast = RunQuery(gdb, Profile(), BaseMap(), kX_BO, o);
+      paths.insert(fast.stats.rtree_used);
       const std::set<int64_t> ref = BruteForce(gdb, o);
       EXPECT_EQ(Ids(fast), ref);
       o.use_rtree = false;
@@ -209,7 +211,9 @@ TEST(Query, RtreeResultEqualsBruteForceScan) {
       EXPECT_GT(ref.size(), 5u);
       EXPECT_LT(static_cast<int64_t>(ref.size()), fast.stats.object_grasps);
       if (!free_xy) {
-        EXPECT_TRUE(fast.stats.rtree_used);
+        if (!eps) {
+          EXPECT_TRUE(fast.stats.rtree_used);  // with the filter the scan is cheaper
+        }
         EXPECT_LT(fast.stats.candidates, scan.stats.candidates);
       }
       // Ranking: descending score, scores in [0, 1], same order on both paths.
@@ -222,6 +226,7 @@ TEST(Query, RtreeResultEqualsBruteForceScan) {
       for (size_t i = 0; i < fast.hits.size(); ++i) EXPECT_EQ(fast.hits[i].grasp_id, scan.hits[i].grasp_id);
     }
   }
+  EXPECT_EQ(paths.size(), 2u) << "only one of the two read paths was exercised";
   // top K is a prefix of the full ranking.
   QueryOptions o;
   o.object = "synth";
@@ -231,6 +236,38 @@ TEST(Query, RtreeResultEqualsBruteForceScan) {
   const QueryResult top = RunQuery(gdb, Profile(), BaseMap(), kX_BO, o);
   ASSERT_EQ(top.hits.size(), 3u);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(top.hits[i].grasp_id, all.hits[i].grasp_id);
+}
+
+TEST(Query, BasePlacementCountsAgreeWithFixedBaseQueries) {
+  const SyntheticDb s = MakeSyntheticDb("placement.db", "synth", 300);
+  const db::GraspDb gdb = db::GraspDb::Open(s.path, db::OpenMode::kReadOnly);
+  PlacementOptions po;
+  po.query.object = "synth";
+  po.radius = 0.3;
+  po.step = 0.15;
+  po.yaws = 2;
+  po.top = 0;
+  const Pose X_WO = kX_BO;  // W = the frame of a platform at the origin
+  const PlacementResult r = BasePlacement(gdb, Profile(), BaseMap(), X_WO, po);
+  ASSERT_EQ(r.nx, 5);
+  ASSERT_FALSE(r.ranked.empty());
+  int checked = 0;
+  for (const Placement& p : r.ranked) {
+    const Pose X_WB = PoseFromXyzRpy(Vec3(p.x, p.y, 0), Vec3(0, 0, p.yaw));
+    QueryOptions qo = po.query;
+    qo.top = 0;
+    const QueryResult q = RunQuery(gdb, Profile(), BaseMap(), X_WB.inverse() * X_WO, qo);
+    EXPECT_EQ(q.stats.reachable, p.reachable_grasps) << "at " << p.x << " " << p.y << " " << p.yaw;
+    ++checked;
+  }
+  // Ranked descending; the heat map holds the best count over yaws.
+  for (size_t i = 1; i < r.ranked.size(); ++i)
+    EXPECT_GE(r.ranked[i - 1].reachable_grasps, r.ranked[i].reachable_grasps);
+  EXPECT_EQ(*std::max_element(r.best_count.begin(), r.best_count.end()), r.ranked.front().reachable_grasps);
+  EXPECT_GT(checked, 3);
+  const std::string png = Scratch("placement.png");
+  WritePlacementPng(r, png);
+  EXPECT_GT(fs::file_size(png), 100u);
 }
 
 TEST(Query, HostileObjectNameChangesNothing) {
