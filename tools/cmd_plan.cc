@@ -363,7 +363,7 @@ int PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& en
     stats.cluster_time_s += st.t_cluster + st.t_optimize;
     stats.wrench_count += st.hypotheses;
     stats.wrench_time_s += st.t_wrench;
-    stats.collision_count += st.collision_checks;
+    stats.collision_count += st.ik_solved;  // line-9 checks: the ones t_collision times
     stats.collision_time_s += st.t_collision;
     nlohmann::json extra = nlohmann::json::parse(prev.extra_json.empty() ? "{}" : prev.extra_json);
     auto addd = [&](const char* k, double v) { extra[k] = extra.value(k, 0.0) + v; };
@@ -375,6 +375,7 @@ int PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& en
     addd("force_closure", st.force_closure);
     addd("zero_volume_clusters", st.zero_volume);
     addd("wall_time_s", sum.wall_seconds);
+    addd("collision_checks_all", st.collision_checks);  // incl. Algorithm 2 and cluster steps
     extra["next_attempt"] = sum.next_attempt;
     stats.extra_json = extra.dump();
     sum.grasps += static_cast<int>(have);
