@@ -1,5 +1,6 @@
 // A killed `bigrasp plan` resumes without duplicates: killing the process (SIGKILL) after a few
-// grasps and running the same command again gives the same rows as an uninterrupted run.
+// grasps and running the same command again gives the same rows as an uninterrupted run; and the
+// same seed gives the same rows with 1 or 2 threads.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -56,6 +57,23 @@ TEST(PlanResume, SigkillThenResumeGivesTheUninterruptedRows) {
   ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0);
   const std::vector<db::GraspRecord> want = Rows(ref);
   ASSERT_EQ(want.size(), 6u);
+
+  // The same seed with 1 thread gives the same rows as with 2.
+  {
+    const std::string one = dir + "/one_thread.db";
+    std::vector<std::string> args = PlanArgs(one);
+    for (size_t i = 0; i + 1 < args.size(); ++i)
+      if (args[i] == "--threads") args[i + 1] = "1";
+    const int os = RunBigrasp(args);
+    ASSERT_TRUE(WIFEXITED(os) && WEXITSTATUS(os) == 0);
+    const std::vector<db::GraspRecord> got = Rows(one);
+    ASSERT_EQ(got.size(), want.size());
+    for (size_t i = 0; i < got.size(); ++i) {
+      db::GraspRecord g = got[i], w = want[i];
+      g.id = w.id = 0;
+      EXPECT_TRUE(g == w) << "1-thread row " << i << " differs from the 2-thread row";
+    }
+  }
 
   for (int kill_after : {1, 3, 5}) {
     SCOPED_TRACE("killed after " + std::to_string(kill_after));
