@@ -90,10 +90,11 @@ int64_t GraspSummaryReader::CountObjectGrasps(int64_t object_id, std::optional<d
   return s.Step() ? sqlite3_column_int64(s.get(), 0) : 0;
 }
 
-int64_t GraspSummaryReader::CountRtreeBox(const db::Box3& b) const {
+int64_t GraspSummaryReader::CountRtreeBox(const db::Box3& b, int64_t limit) const {
   Stmt s(*impl_,
-         "SELECT count(*) FROM grasps_coa_rtree WHERE max_x >= ?1 AND min_x <= ?2 AND max_y >= ?3 "
-         "AND min_y <= ?4 AND max_z >= ?5 AND min_z <= ?6");
+         "SELECT count(*) FROM (SELECT 1 FROM grasps_coa_rtree WHERE max_x >= ?1 AND min_x <= ?2 "
+         "AND max_y >= ?3 AND min_y <= ?4 AND max_z >= ?5 AND min_z <= ?6 LIMIT ?7)");
+  s.Bind(7, limit);
   for (int i = 0; i < 3; ++i) {
     s.Bind(1 + 2 * i, b.min[i]);
     s.Bind(2 + 2 * i, b.max[i]);

@@ -34,7 +34,9 @@ class GraspSummaryReader {
   /// Number of the object's grasps with epsilon >= min_epsilon (if set): index only.
   int64_t CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon) const;
   /// Number of R*Tree entries (grasps of ALL objects) whose p_OC is in the box: R*Tree only.
-  int64_t CountRtreeBox(const db::Box3& box_O) const;
+  /// Entries of the R*Tree (all objects) in the box, counted up to `limit` (the count stops there,
+  /// so deciding "fewer than the object's grasps?" costs at most `limit` entries).
+  int64_t CountRtreeBox(const db::Box3& box_O, int64_t limit) const;
 
   /// Grasps of object_id with epsilon >= min_epsilon (if set) and p_OC in box_O (closed; if set),
   /// in ascending id order. use_rtree: the box goes through the R*Tree (cost ~ entries of all objects

@@ -195,8 +195,9 @@ QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const R
     result.stats.object_grasps = reader.CountObjectGrasps(obj.id, o.min_epsilon);
     if ((box_B.min.array() <= box_B.max.array()).all() && result.stats.object_grasps > 0) {
       // Cost-based: the R*Tree join touches every entry in the box (of all objects), the scan every
-      // grasp of the object; both counts are index-only. Both give the same rows (exact box test).
-      const int64_t in_box = reader.CountRtreeBox(result.stats.box_O);
+      // grasp of the object; both counts are index-only, and the box count stops at the object's
+      // count (all the decision needs). Both give the same rows (exact box test).
+      const int64_t in_box = reader.CountRtreeBox(result.stats.box_O, result.stats.object_grasps);
       result.stats.rtree_used = in_box < result.stats.object_grasps;
       if (in_box > 0) reader.ForEach(obj.id, o.min_epsilon, result.stats.box_O, result.stats.rtree_used, visit);
     }
