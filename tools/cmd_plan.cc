@@ -38,7 +38,7 @@ struct PlanArgs {
   int debug_kill_after = 0;  // test hook: SIGKILL itself after this many grasps were handed to the writer
 };
 
-nlohmann::json ParamsJson(const PlanArgs& a, const PlannerOptions& p, const ObjectSetupOptions& os,
+nlohmann::json ParamsJson(const PlannerOptions& p, const ObjectSetupOptions& os,
                           const std::string& map_desc) {
   nlohmann::json j;
   j["mu"] = p.wrench.mu;
@@ -71,12 +71,11 @@ nlohmann::json ParamsJson(const PlanArgs& a, const PlannerOptions& p, const Obje
                      {"search_radius", os.candidates.search_radius},
                      {"axis_directions", os.candidates.axis_directions},
                      {"flipped", os.candidates.flipped}};
-  (void)a;
   return j;
 }
 
-db::GraspRecord ToRecord(const BimanualGrasp& g, const RobotProfile& profile, int64_t run_id,
-                         int64_t object_id) {
+db::GraspRecord ToRecord(const BimanualGrasp& g, const RobotProfile& profile, const Chain& arms,
+                         int64_t run_id, int64_t object_id) {
   db::GraspRecord r;
   r.run_id = run_id;
   r.object_id = object_id;
@@ -85,7 +84,6 @@ db::GraspRecord ToRecord(const BimanualGrasp& g, const RobotProfile& profile, in
   r.X_OR = db::PoseRecord::FromPose(g.X_OR);
   r.X_OC = db::PoseRecord::FromPose(g.X_OC);
   const RobotModel& model = profile.model();
-  const Chain arms = profile.ArmsChain();
   for (int i = 0; i < arms.dof(); ++i) r.joints[arms.joint_names()[i]] = g.q_robot[arms.q_indices()[i]];
   for (Side s : {Side::kLeft, Side::kRight})
     for (const FingerSpec& f : profile.hand(s).fingers)
@@ -209,7 +207,7 @@ int Plan(const PlanArgs& a) {
       map_desc = "built: samples " + std::to_string(ro.build.samples) + " seed " + std::to_string(a.seed);
     }
   }
-  PlanSetup setup{profile, popt, oopt, map, ParamsJson(a, popt, oopt, map_desc).dump()};
+  PlanSetup setup{profile, popt, oopt, map, ParamsJson(popt, oopt, map_desc).dump()};
   if (!a.objects.empty()) {
     const std::vector<LibraryEntry> lib = ListLibrary(a.objects, a.scale);
     int done = 0, failed = 0;
@@ -313,6 +311,7 @@ int PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& en
   if (have < a.grasps) {
     std::signal(SIGINT, OnSigint);
     db::GraspWriter writer(a.db);
+    const Chain arms_chain = profile->ArmsChain();
     const auto t_plan = std::chrono::steady_clock::now();
     int stored = static_cast<int>(have);
     RunOptions ro;
@@ -323,7 +322,7 @@ int PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& en
     ro.threads = a.threads;
     ro.on_attempt = [&](const AttemptResult& r) {
       if (r.grasp) {
-        writer.Push(ToRecord(*r.grasp, *profile, run_id, object_id));
+        writer.Push(ToRecord(*r.grasp, *profile, arms_chain, run_id, object_id));
         ++stored;
         if (a.debug_kill_after > 0 && stored - have >= a.debug_kill_after) std::raise(SIGKILL);
         if (!a.quiet) {

@@ -56,7 +56,6 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
   std::sort(grasps.begin(), grasps.end(),
             [](const db::GraspRecord& a, const db::GraspRecord& b) { return a.epsilon > b.epsilon; });
   const Vec3 object_rgb(0.80, 0.78, 0.74);
-  const Eigen::AlignedBox3d bounds_O = mesh.Bounds();
   const Vec3 view = Vec3(0.6, 1.0, -0.55).normalized();  // from front-left, above
   const int width = 900, height = 760;
 
@@ -112,7 +111,6 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
   render::Image right = render::RenderScene(clusters, cam_cl);
   render::DrawText(&right, 12, 12, std::to_string(grasps.size()) + " manipulability clusters (Center of Arms)", Vec3(0, 0, 0), 2);
   render::DrawColorBar(&right, width - 150, 60, 20, 240, render::ColorMapJet, 0.0, vmax, "volume");
-  (void)bounds_O;
   render::WritePng(render::Tile({left, right}, 2, 8), png_path);
 }
 

@@ -92,6 +92,20 @@ void HandClosingWorkspace::Reserve(const HandModel& hand) {
 
 namespace {
 
+// Object-frame box that holds a link of bounding radius r (about its origin) at both ends of a sweep
+// from X_OK0 to X_OK1 (the origins' segment grown by r; the sweeps are short chords).
+Eigen::AlignedBox3d SweptLinkBox(const Pose& X_OK0, const Pose& X_OK1, double r) {
+  Eigen::AlignedBox3d box(X_OK0.translation());
+  box.extend(X_OK1.translation());
+  box.min().array() -= r;
+  box.max().array() += r;
+  return box;
+}
+
+}  // namespace
+
+namespace {
+
 // The contact of a link whose sweep first touches the object at chord fraction f_best: the
 // weighted mean of the hit points of every sample / feature ray that hits within the window
 // f <= f_best + window (weights f_best + window - f), i.e. of the small patch the link would
@@ -118,10 +132,7 @@ void RefineContact(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, c
     sum_w += w;
   }
   if (features && link.scene_K) {
-    Eigen::AlignedBox3d box(X_OK0.translation());
-    box.extend(X_OK1.translation());
-    box.min().array() -= link.bounding_radius;
-    box.max().array() += link.bounding_radius;
+    const Eigen::AlignedBox3d box = SweptLinkBox(X_OK0, X_OK1, link.bounding_radius);
     const Pose X_KO0 = X_OK0.inverse(), X_KO1 = X_OK1.inverse();
     const std::vector<Vec3>& fp = features->feature_points();
     features->ForFeaturesNear(box, [&](int idx) {
@@ -212,10 +223,7 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
       }
       if (features == nullptr || !link.scene_K) continue;
       // Object feature points swept backwards: their motion relative to the link, in K.
-      Eigen::AlignedBox3d box(X_OK0.translation());
-      box.extend(X_OK1.translation());
-      box.min().array() -= link.bounding_radius;
-      box.max().array() += link.bounding_radius;
+      const Eigen::AlignedBox3d box = SweptLinkBox(X_OK0, X_OK1, link.bounding_radius);
       const Pose X_KO0 = X_OK0.inverse(), X_KO1 = X_OK1.inverse();
       const std::vector<Vec3>& fp = features->feature_points();
       features->ForFeaturesNear(box, [&](int idx) {

@@ -55,24 +55,29 @@ Chain Chain::Between(const RobotModel& model, const std::string& from_link, cons
     return it == chain.q_indices_.end() ? -1 : static_cast<int>(it - chain.q_indices_.begin());
   };
 
+  // One moving joint on the path; sign = -1 when it is traversed upwards (inverse motion).
+  auto push_element = [&](const Joint& j, const Pose& X_fixed, double sign) {
+    Element e;
+    e.X_fixed = X_fixed;
+    e.type = j.type;
+    e.axis = j.axis_J;
+    e.var = var_of(j.q_index);
+    if (e.var >= 0) {
+      e.scale = sign * j.multiplier;
+      e.offset = sign * j.offset;
+    } else {  // a mimic whose master is not a chain variable: frozen
+      e.scale = 0.0;
+      e.offset = sign * (j.multiplier * q_fixed[j.q_index] + j.offset);
+    }
+    chain.elements_.push_back(e);
+  };
+
   Pose T = X_FA.inverse();  // accumulated fixed transform since the last element
   for (const Step& s : steps) {
     const Joint& j = model.joint(s.joint);
     if (s.up) {
       if (j.moves()) {
-        Element e;
-        e.X_fixed = T;
-        e.type = j.type;
-        e.axis = j.axis_J;
-        e.var = var_of(j.q_index);
-        if (e.var >= 0) {
-          e.scale = -j.multiplier;
-          e.offset = -j.offset;
-        } else {
-          e.scale = 0.0;
-          e.offset = -(j.multiplier * q_fixed[j.q_index] + j.offset);
-        }
-        chain.elements_.push_back(e);
+        push_element(j, T, -1.0);
         T = j.X_PJ.inverse();
       } else {
         T = T * j.X_PJ.inverse();
@@ -80,19 +85,7 @@ Chain Chain::Between(const RobotModel& model, const std::string& from_link, cons
     } else {
       T = T * j.X_PJ;
       if (j.moves()) {
-        Element e;
-        e.X_fixed = T;
-        e.type = j.type;
-        e.axis = j.axis_J;
-        e.var = var_of(j.q_index);
-        if (e.var >= 0) {
-          e.scale = j.multiplier;
-          e.offset = j.offset;
-        } else {
-          e.scale = 0.0;
-          e.offset = j.multiplier * q_fixed[j.q_index] + j.offset;
-        }
-        chain.elements_.push_back(e);
+        push_element(j, T, 1.0);
         T = Pose::Identity();
       }
     }

@@ -153,7 +153,7 @@ struct PlannerWorkspace::Impl {
   ClosingResult closing[2];
   WrenchSpaceWorkspace wrench;
   std::vector<int> gc2;
-  std::vector<Pose> X_OR_all;
+  VecX q_base;  // base-chain values (BaseInObject)
 };
 
 PlannerWorkspace::PlannerWorkspace(const PlannerContext& context)
@@ -166,7 +166,8 @@ namespace {
 Pose BaseInObject(const PlannerContext::Impl& c, const Pose& X_OL, const VecX& q_robot,
                   PlannerWorkspace::Impl& w) {
   const Pose X_OC = CenterOfArmsInObject(c.chains, X_OL, q_robot, w.bi);
-  const Pose X_BC = ChainForward(c.base_chain, c.base_chain.FromRobotQ(q_robot), w.ws_base);
+  c.base_chain.FromRobotQ(q_robot, &w.q_base);
+  const Pose X_BC = ChainForward(c.base_chain, w.q_base, w.ws_base);
   return X_OC * X_BC.inverse();
 }
 
