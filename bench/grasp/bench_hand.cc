@@ -105,7 +105,9 @@ int main(int argc, char** argv) {
         b = Clock::now();
         t_rays += Seconds(a, b) / reps;
         a = Clock::now();
-        const ClosingResult ref = CloseHandReference(hands[s], collider, X_OG);
+        ReferenceClosingOptions ro;
+        ro.feature_points_O = &object.feature_points();
+        const ClosingResult ref = CloseHandReference(hands[s], collider, X_OG, ro);
         b = Clock::now();
         t_ref += Seconds(a, b);
         ++n;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 #include "core/error.h"
@@ -328,10 +329,139 @@ ClosingResult CloseHandFast(const HandModel& hand, const ClosingObject& object, 
 
 namespace {
 
+// Brute-force first crossing of segment a-b (frame K) with the triangles of mesh_K whose normal
+// faces against the motion (entering the link): smallest s in [0, 1] and that triangle's unit normal.
+bool FirstEntryIntoLink(const TriangleMesh& mesh_K, const Vec3& a, const Vec3& b, double* s, Vec3* n_K) {
+  double best = 2.0;
+  for (size_t t = 0; t < mesh_K.NumTriangles(); ++t) {
+    const Vec3 n = mesh_K.FaceNormalScaled(t);
+    if (n.dot(b - a) >= 0.0) continue;
+    double u;
+    if (SegmentCrossesTriangle(a, b, mesh_K.Corner(t, 0), mesh_K.Corner(t, 1), mesh_K.Corner(t, 2), &u) && u < best) {
+      best = u;
+      *n_K = n.normalized();
+    }
+  }
+  if (best > 1.0) return false;
+  *s = best;
+  return true;
+}
+
+// The canonical contact of link li (header of CloseHandReference), following the sample and
+// feature paths exactly from the finger configuration config(s_start). config(s, &v) gives the
+// finger values at step fraction s. Returns false if nothing enters within s_start + 2.
+template <typename Config>
+bool CanonicalContactReference(const HandModel& hand, int li, const Config& config, double s_start,
+                               const MeshCollider& object, const Pose& X_OG, const ReferenceClosingOptions& options,
+                               Contact* contact) {
+  const HandLink& link = hand.links()[li];
+  const TriangleMesh& obj = object.mesh();
+  constexpr double kSub = 1.0 / 8.0;
+  constexpr double kSearch = 2.0;
+  const size_t ns = link.samples_K.size();
+  std::vector<unsigned char> done(ns, 0);
+  std::vector<int> near_features;
+  if (options.feature_points_O) {
+    // Features that can come within reach of the link over the search range.
+    VecX v0;
+    std::vector<Pose> X_GK;
+    config(s_start, &v0);
+    hand.LinkPoses(v0, &X_GK);
+    const Vec3 c0 = (X_OG * X_GK[li]).translation();
+    config(s_start + kSearch, &v0);
+    hand.LinkPoses(v0, &X_GK);
+    const Vec3 c1 = (X_OG * X_GK[li]).translation();
+    const double reach = link.bounding_radius + (c1 - c0).norm() + 1e-3;
+    const std::vector<Vec3>& fp = *options.feature_points_O;
+    for (size_t i = 0; i < fp.size(); ++i) {
+      if ((fp[i] - c0).norm() <= reach) near_features.push_back(static_cast<int>(i));
+    }
+  }
+  std::vector<unsigned char> feature_done(near_features.size(), 0);
+  struct Entry {
+    double s;
+    Vec3 p_O, n_O;
+  };
+  std::vector<Entry> entries;
+  double s_first = std::numeric_limits<double>::infinity(), window = 0.0;
+  VecX va, vb;
+  std::vector<Pose> X_GKa, X_GKb;
+  for (double s = s_start; s < s_start + kSearch && s < s_first + window; s += kSub) {
+    config(s, &va);
+    config(s + kSub, &vb);
+    hand.LinkPoses(va, &X_GKa);
+    hand.LinkPoses(vb, &X_GKb);
+    const Pose A = X_OG * X_GKa[li], B = X_OG * X_GKb[li];
+    auto record = [&](double sk, const Vec3& p_O, const Vec3& n_O, double speed) {
+      entries.push_back({sk, p_O, n_O});
+      if (sk < s_first) {
+        s_first = sk;
+        window = speed > 1e-15 ? options.contact_depth / speed : 0.0;
+      }
+    };
+    for (size_t k = 0; k < ns; ++k) {
+      if (done[k]) continue;
+      const Vec3 a = A * link.samples_K[k], b = B * link.samples_K[k];
+      if ((A.linear() * link.sample_normals_K[k]).dot(b - a) <= 0.0) continue;
+      double u;
+      int tri;
+      if (!object.FirstSegmentHit(a, b, &u, &tri)) continue;
+      done[k] = 1;
+      Vec3 n = obj.FaceNormalScaled(tri).normalized();
+      if (n.dot(b - a) > 0) n = -n;
+      record(s + u * kSub, a + u * (b - a), n, (b - a).norm() / kSub);
+    }
+    if (options.feature_points_O) {
+      const Pose A_inv = A.inverse(), B_inv = B.inverse();
+      for (size_t j = 0; j < near_features.size(); ++j) {
+        if (feature_done[j]) continue;
+        const Vec3& q_O = (*options.feature_points_O)[near_features[j]];
+        const Vec3 a = A_inv * q_O, b = B_inv * q_O;
+        double u;
+        Vec3 n_K;
+        if (!FirstEntryIntoLink(link.mesh_K, a, b, &u, &n_K)) continue;
+        feature_done[j] = 1;
+        record(s + u * kSub, q_O, -(A.linear() * n_K), (b - a).norm() / kSub);
+      }
+    }
+  }
+  if (entries.empty()) return false;
+  Vec3 sum_p = Vec3::Zero(), sum_n = Vec3::Zero();
+  double sum_w = 0.0;
+  for (const Entry& e : entries) {
+    const double w = s_first + window - e.s;
+    if (w < 0.0) continue;
+    sum_p += w * e.p_O;
+    sum_n += w * e.n_O;
+    sum_w += w;
+  }
+  if (!(sum_w > 0.0) || sum_n.norm() < 1e-12) {
+    // contact_depth 0 (or a lone entry at the window's end): the first entry itself.
+    const auto first = std::min_element(entries.begin(), entries.end(),
+                                        [](const Entry& x, const Entry& y) { return x.s < y.s; });
+    contact->p_O = first->p_O;
+    contact->n_O = first->n_O;
+    return true;
+  }
+  contact->p_O = sum_p / sum_w;
+  contact->n_O = sum_n.normalized();
+  return true;
+}
+
 }  // namespace
 
 ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& object, const Pose& X_OG,
                                  double step_rad, double step_m, double contact_depth) {
+  ReferenceClosingOptions options;
+  options.step_rad = step_rad;
+  options.step_m = step_m;
+  options.contact_depth = contact_depth;
+  return CloseHandReference(hand, object, X_OG, options);
+}
+
+ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& object, const Pose& X_OG,
+                                 const ReferenceClosingOptions& options) {
+  const double step_rad = options.step_rad, step_m = options.step_m;
   BIGRASP_CHECK(step_rad > 0 && step_m > 0, "closing steps must be positive");
   const int nf = hand.num_finger_joints();
   const auto& fjs = hand.finger_joints();
@@ -406,30 +536,23 @@ ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& obje
           }
         }
         free_fraction = std::min(free_fraction, lo);
+        LinkContact& lc = link_contact[li];
+        if (!options.crossing_mean_contact &&
+            CanonicalContactReference(hand, li, config, lo, object, X_OG, options, &lc.contact)) {
+          lc.valid = true;
+          lc.contact.hand = static_cast<int>(hand.side());
+          lc.contact.link = link.link;
+          continue;
+        }
         config(hi, &v_mid);
         hand.LinkPoses(v_mid, &X_mid);
         hand.LinkPoses(v, &X_GK_lo);
-        Pose X_OF_hi = X_OG * X_mid[li];
+        const Pose X_OF_hi = X_OG * X_mid[li];
         const Pose X_OF_lo = X_OG * X_GK_lo[li];
         points.clear();
         tris.clear();
         object.CrossingPoints(link.mesh_K, X_OF_hi, &points, &tris);
         if (points.empty()) continue;
-        if (contact_depth > 0) {
-          // Go on until the first crossing point has moved `contact_depth`: the contact is the
-          // centre of the patch the link would penetrate by that depth (as the fast path's).
-          const Vec3 p_F = X_OF_hi.inverse() * points[0];
-          const double per_step = (X_OF_hi * p_F - X_OF_lo * p_F).norm();
-          if (per_step > 1e-12) {
-            config(hi + contact_depth / per_step, &v_mid);
-            hand.LinkPoses(v_mid, &X_mid);
-            X_OF_hi = X_OG * X_mid[li];
-            points.clear();
-            tris.clear();
-            object.CrossingPoints(link.mesh_K, X_OF_hi, &points, &tris);
-            if (points.empty()) continue;
-          }
-        }
         Vec3 mean = Vec3::Zero();
         for (const Vec3& p : points) mean += p;
         mean /= static_cast<double>(points.size());
@@ -441,7 +564,6 @@ ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& obje
         const Vec3 p_F = X_OF_hi.inverse() * mean;
         const Vec3 motion = X_OF_hi * p_F - X_OF_lo * p_F;
         if (n.dot(motion) > 0) n = -n;
-        LinkContact& lc = link_contact[li];
         lc.valid = true;
         lc.contact.p_O = mean;
         lc.contact.n_O = n;

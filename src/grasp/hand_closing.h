@@ -143,18 +143,47 @@ ClosingResult CloseHandFast(const HandModel& hand, const ClosingObject& object, 
 ClosingResult CloseHandFast(const HandModel& hand, const RayScene& object, const Pose& X_OG,
                             HandClosingWorkspace* workspace, const HandClosingOptions& options = {});
 
+/// Options of the slow reference closing.
+struct ReferenceClosingOptions {
+  /// Closing step, > 0: rad (revolute finger joints), m (prismatic).
+  double step_rad = 0.01;
+  double step_m = 0.001;
+  /// Contact depth (m) of the canonical contact (see below); as HandClosingOptions::contact_depth.
+  double contact_depth = 0.0003;
+  /// Object feature points (frame O; ClosingObject::feature_points()) that take part in the
+  /// canonical contact like the fast path's backward sweeps; null = link samples only (as the
+  /// fast path with a plain RayScene).
+  const std::vector<Vec3>* feature_points_O = nullptr;
+  /// Legacy contact (contact_depth ignored): the mean crossing point of the link and object
+  /// triangles at the first colliding fraction (depends on both tessellations; kept for comparison).
+  bool crossing_mean_contact = false;
+};
+
 /// The slow reference: every step, all still-moving finger joints try value + step (clamped at
 /// closed). For each finger, every collision link moved in that step is tested against the object
-/// (MeshCollider::Intersects); the finger's moving joints then advance to the last free fraction
-/// of that step (10 bisections, i.e. to step / 1024), the joints moving an intersecting link stop
-/// there for good and the finger's other joints continue with the next step. A finger
-/// without intersection takes the new values. The contact of a stopping link is the mean crossing
-/// point of the link with the object at the first colliding fraction of the step (10 bisections),
-/// continued until the link has penetrated by contact_depth (m; as HandClosingOptions::contact_depth;
-/// 0 = at first touch); its normal is the object triangle's normal at the crossing nearest that mean, oriented against
-/// the link's motion. Steps: step_rad (revolute), step_m (prismatic), > 0. Allocates; slow.
+/// (MeshCollider::Intersects, exact triangle-triangle); the finger's moving joints then advance to
+/// the last free fraction of that step (10 bisections, i.e. to step / 1024), the joints moving an
+/// intersecting link stop there for good and the finger's other joints continue with the next
+/// step. A finger without intersection takes the new values.
+///
+/// Canonical contact of a stopping link (the same definition as the fast path's; docs/hand_closing.md):
+/// from the last free configuration the finger's moving joints continue along the step direction
+/// (joint parameter s). Every leading link surface sample (HandLink::samples_K whose outward normal
+/// has a positive component along its motion) enters the object at some s_k, every object feature
+/// point enters the link (through a face turned against its relative motion) at some s_k; s_first =
+/// the smallest of these, ds = contact_depth / (speed of the first entering point). The contact is
+/// the mean of the entry points with s_k <= s_first + ds, weighted by s_first + ds - s_k (the patch
+/// the link would penetrate by contact_depth); its normal the same weighted mean of the object's
+/// normals there (for a feature point: minus the link's), oriented against the link's motion. Here
+/// the paths are followed in sub-chords of 1/8 step, each tested exactly against the object's
+/// triangles (MeshCollider::FirstSegmentHit) or the link's triangles (brute force), searching up to
+/// two steps past the first collision; if nothing enters there, the legacy crossing-mean contact is
+/// used. Allocates; slow.
 ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& object, const Pose& X_OG,
-                                 double step_rad = 0.01, double step_m = 0.001, double contact_depth = 0.0);
+                                 const ReferenceClosingOptions& options);
+/// The same with steps (step_rad, step_m), contact_depth and no feature points.
+ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& object, const Pose& X_OG,
+                                 double step_rad = 0.01, double step_m = 0.001, double contact_depth = 0.0003);
 
 /// True when the hand in its open preshape at X_OG intersects the object (paper Algorithm 1,
 /// line 1): any link surface crossing the object surface (MeshCollider), or, when `inside` is

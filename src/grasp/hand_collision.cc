@@ -172,4 +172,25 @@ int MeshCollider::CrossingPoints(const TriangleMesh& mesh_F, const Pose& X_OF, s
   return count;
 }
 
+bool MeshCollider::FirstSegmentHit(const Vec3& a, const Vec3& b, double* s, int* triangle) const {
+  const TriangleMesh& obj = impl_->mesh;
+  Eigen::AlignedBox3d box(a);
+  box.extend(b);
+  double best = 2.0;
+  int best_tri = -1;
+  impl_->ForOverlapping(box, [&](int o) {
+    double t;
+    if (SegmentCrossesTriangle(a, b, obj.Corner(o, 0), obj.Corner(o, 1), obj.Corner(o, 2), &t) &&
+        (t < best || (t == best && o < best_tri))) {
+      best = t;
+      best_tri = o;
+    }
+    return false;
+  });
+  if (best_tri < 0) return false;
+  *s = best;
+  *triangle = best_tri;
+  return true;
+}
+
 }  // namespace bigrasp

@@ -41,6 +41,12 @@ class MeshCollider {
   int CrossingPoints(const TriangleMesh& mesh_F, const Pose& X_OF, std::vector<Vec3>* points_O,
                      std::vector<int>* object_triangle) const;
 
+  /// First crossing of the closed segment a-b (frame O) with the object surface: true and
+  /// *s in [0, 1] (the crossing is a + s (b - a)) and *triangle (object triangle index) of the
+  /// smallest s; false when the segment crosses no triangle. Exact (SegmentCrossesTriangle over
+  /// the BVH, no Embree); the slow side of the closing cross-check. Allocation-free.
+  bool FirstSegmentHit(const Vec3& a, const Vec3& b, double* s, int* triangle) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

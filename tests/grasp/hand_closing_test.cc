@@ -23,11 +23,13 @@ constexpr double kStepM = 0.001;
 // reference step; 1e-3 rad covers the backoff.
 constexpr double kJointTolRad = kStepRad + 1e-3;
 constexpr double kContactTol = 0.002;  // m, from the task statement
-// Required agreement fractions: 95 % of fingers (task statement). Contacts within 2 mm: the
-// measured levels (sample spacing 4 mm, docs/bench/hand.md) minus ~1 %. Contacts on the
-// smooth vase are line contacts (phalanx along the surface) whose position along the line is
-// ill-conditioned: fast and reference pick different points of the same touching segment.
+// Required agreement fractions (task statement): 95 % of fingers within one reference step and
+// 95 % of contacts within 2 mm. Both sides use the canonical contact of hand_closing.h (the
+// depth-weighted centre of the patch the link would penetrate by contact_depth, over the link's
+// surface samples and the object's feature points); the reference finds its stop by exact
+// triangle-triangle stepping and the entry points by exact segment-triangle tests (no Embree).
 constexpr double kFingerAgreement = 0.95;
+constexpr double kContactAgreement = 0.95;
 // Largest penetration (in joint angle) of a closed finger seen in the fast path: ~3 mrad = 0.3 mm.
 constexpr double kGrazeRad = 0.005;
 
@@ -143,12 +145,11 @@ void Compare(const HandModel& hand, const ClosingResult& fast, const ClosingResu
   match(ref, fast);
 }
 
-void ExpectAgreement(const TriangleMesh& mesh, const char* name, uint64_t seed, double contact_agreement,
-                     int count = 200) {
+void ExpectAgreement(const TriangleMesh& mesh, const char* name, uint64_t seed, int count = 200) {
   const MeshCollider collider(mesh);
   const RayScene scene(mesh);
   const ClosingObject object(mesh);
-  Agreement a, a_rays_only;
+  Agreement a;
   HandClosingWorkspace ws;
   int queries_fast = 0, queries_ref = 0, poses = 0;
   for (Side side : {Side::kLeft, Side::kRight}) {
@@ -156,9 +157,12 @@ void ExpectAgreement(const TriangleMesh& mesh, const char* name, uint64_t seed, 
     const Poses p = NearPoses(hand, collider, scene, count / 2, seed + static_cast<int>(side));
     for (const Pose& X_OG : p.X_OG) {
       const ClosingResult fast = CloseHandFast(hand, object, X_OG, &ws);
-      const ClosingResult ref = CloseHandReference(hand, collider, X_OG, kStepRad, kStepM);
+      ReferenceClosingOptions ro;
+      ro.step_rad = kStepRad;
+      ro.step_m = kStepM;
+      ro.feature_points_O = &object.feature_points();
+      const ClosingResult ref = CloseHandReference(hand, collider, X_OG, ro);
       Compare(hand, fast, ref, &a);
-      if (!getenv("HAND_DEBUG")) Compare(hand, CloseHandFast(hand, scene, X_OG, &ws), ref, &a_rays_only);
       queries_fast += fast.queries;
       queries_ref += ref.queries;
       ++poses;
@@ -169,27 +173,24 @@ void ExpectAgreement(const TriangleMesh& mesh, const char* name, uint64_t seed, 
               name, poses, a.fingers_agree, a.fingers, 100.0 * a.fingers_agree / a.fingers, a.contacts_agree,
               a.contacts, 100.0 * a.contacts_agree / std::max(1, a.contacts), a.fast_contacts, a.ref_contacts,
               1e3 * a.max_contact_dist, double(queries_fast) / poses, double(queries_ref) / poses);
-  std::printf("[%s] forward rays only (no feature points): fingers agree %.1f%%, contacts agree %.1f%%\n", name,
-              100.0 * a_rays_only.fingers_agree / a_rays_only.fingers,
-              100.0 * a_rays_only.contacts_agree / std::max(1, a_rays_only.contacts));
   EXPECT_GE(poses, count);
   EXPECT_GE(a.fingers_agree, kFingerAgreement * a.fingers) << name;
-  EXPECT_GE(a.contacts_agree, contact_agreement * a.contacts) << name;
+  EXPECT_GE(a.contacts_agree, kContactAgreement * a.contacts) << name;
   EXPECT_GT(a.ref_contacts, poses) << name << ": the poses should produce contacts";
 }
 
-TEST(HandClosingTest, FastAgreesWithReferenceOnVase) { ExpectAgreement(MakeVase(), "vase", 11, 0.69); }
+TEST(HandClosingTest, FastAgreesWithReferenceOnVase) { ExpectAgreement(MakeVase(), "vase", 11); }
 
 TEST(HandClosingTest, FastAgreesWithReferenceOnBox) {
   TriangleMesh box = MakeBox(Vec3(0.06, 0.1, 0.16));
   box.source = "box";
-  ExpectAgreement(box, "box", 12, 0.95);
+  ExpectAgreement(box, "box", 12);
 }
 
 TEST(HandClosingTest, FastAgreesWithReferenceOnYcbCrackerBox) {
   const std::string path = std::string(BIGRASP_SHARED_DATA) + "/objects/ycb_003_cracker_box.obj";
   if (!std::ifstream(path)) GTEST_SKIP() << "missing " << path;
-  ExpectAgreement(LoadMesh(path), "ycb_003_cracker_box", 13, 0.91);
+  ExpectAgreement(LoadMesh(path), "ycb_003_cracker_box", 13);
 }
 
 TEST(HandClosingTest, ClosingOnNothingReachesClosedLimits) {

@@ -76,5 +76,33 @@ TEST(MeshColliderTest, TriangleEdgeCases) {
   EXPECT_FALSE(TrianglesIntersect(p0, p1, p2, Vec3(0.2, 0.2, 0.1), Vec3(0.3, 0.2, 1), Vec3(0.2, 0.4, 1)));
 }
 
+// The BVH's first segment hit equals a brute-force scan over all triangles (smallest crossing).
+TEST(MeshColliderTest, FirstSegmentHitMatchesBruteForce) {
+  const TriangleMesh mesh = MakeSphere(0.05, 3);
+  const MeshCollider collider(mesh);
+  int hits = 0;
+  for (uint64_t k = 0; k < 2000; ++k) {
+    Rng rng = Rng::ForStream(5, k);
+    const Vec3 a(rng.Uniform(-0.08, 0.08), rng.Uniform(-0.08, 0.08), rng.Uniform(-0.08, 0.08));
+    const Vec3 b = a + Vec3(rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05));
+    double best = 2.0;
+    for (size_t t = 0; t < mesh.NumTriangles(); ++t) {
+      double s;
+      if (SegmentCrossesTriangle(a, b, mesh.Corner(t, 0), mesh.Corner(t, 1), mesh.Corner(t, 2), &s))
+        best = std::min(best, s);
+    }
+    double s = -1.0;
+    int tri = -1;
+    const bool hit = collider.FirstSegmentHit(a, b, &s, &tri);
+    ASSERT_EQ(hit, best <= 1.0) << k;
+    if (!hit) continue;
+    ++hits;
+    EXPECT_EQ(s, best) << k;
+    double s_tri;
+    EXPECT_TRUE(SegmentCrossesTriangle(a, b, mesh.Corner(tri, 0), mesh.Corner(tri, 1), mesh.Corner(tri, 2), &s_tri));
+  }
+  EXPECT_GT(hits, 200);
+}
+
 }  // namespace
 }  // namespace bigrasp
