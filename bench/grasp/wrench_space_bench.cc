@@ -1,5 +1,7 @@
-// Wrench space of typical bimanual contact sets: 10-16 contacts on a 0.1 m blob, 8 cone edges
-// (80-128 6D points). Paper (IV-C): 22 ms per grasp. Run: build/bench/bench_wrench_space
+// Wrench space of typical bimanual contact sets, both methods (WrenchMethod): qhull's full hull
+// (reference) and the expanding polytope (default). 8 cone edges, mu 0.5, compute_volume = false
+// (force closure + epsilon only, as per planner hypothesis), plus the volume pass separately.
+// Paper (IV-C): 22 ms per grasp. Run: build/bench/bench_wrench_space (docs/bench/grasp.md).
 #include <benchmark/benchmark.h>
 
 #include "core/rng.h"
@@ -8,7 +10,8 @@
 namespace bigrasp {
 namespace {
 
-std::vector<std::vector<Contact>> MakeSets(int contacts, int sets) {
+// N random contacts on a 0.1 m blob, normals tilted radial (the original benchmark sets).
+std::vector<std::vector<Contact>> MakeBlobSets(int contacts, int sets) {
   std::vector<std::vector<Contact>> out;
   for (int s = 0; s < sets; ++s) {
     Rng rng = Rng::ForStream(17, s);
@@ -26,26 +29,62 @@ std::vector<std::vector<Contact>> MakeSets(int contacts, int sets) {
   return out;
 }
 
+// Two hands: contacts/2 contacts each, clustered on two roughly opposite sides of the object
+// (each hand's fingers touch one region), as the planner's hypotheses after closing both hands.
+std::vector<std::vector<Contact>> MakeTwoHandSets(int contacts, int sets) {
+  std::vector<std::vector<Contact>> out;
+  for (int s = 0; s < sets; ++s) {
+    Rng rng = Rng::ForStream(23, s);
+    std::vector<Contact> set;
+    const Vec3 side = rng.UnitVector();
+    const Vec3 other = Vec3(-side + 0.6 * rng.UnitVector()).normalized();
+    for (int i = 0; i < contacts; ++i) {
+      Contact k;
+      k.hand = i < contacts / 2 ? 0 : 1;
+      const Vec3 d = ((k.hand == 0 ? side : other) + 0.5 * rng.UnitVector()).normalized();
+      k.p_O = 0.1 * rng.Uniform(0.7, 1.0) * d;
+      k.n_O = (d + 0.3 * rng.UnitVector()).normalized();
+      set.push_back(k);
+    }
+    out.push_back(set);
+  }
+  return out;
+}
+
+// range(0): contacts; range(1): 0 = expanding polytope, 1 = qhull; range(2): 0 = blob, 1 = two
+// hands; range(3): 1 = compute_volume.
 void BM_GraspWrenchSpace(benchmark::State& state) {
   const int contacts = static_cast<int>(state.range(0));
-  const auto sets = MakeSets(contacts, 64);
+  const bool qhull = state.range(1) == 1;
+  const auto sets = state.range(2) == 0 ? MakeBlobSets(contacts, 64) : MakeTwoHandSets(contacts, 64);
   WrenchSpaceWorkspace ws;
   WrenchSpaceOptions options;
+  options.method = qhull ? WrenchMethod::kQhull : WrenchMethod::kExpandingPolytope;
+  options.compute_volume = state.range(3) == 1;
   size_t i = 0;
   int closures = 0;
-  double facets = 0;
+  double facets = 0, vertices = 0;
   for (auto _ : state) {
     const WrenchSpaceResult r = EvaluateGraspWrenchSpace(sets[i % sets.size()], Vec3::Zero(), 0.1, options, &ws);
     closures += r.force_closure;
     facets += r.num_facets;
+    vertices += r.num_vertices;
     benchmark::DoNotOptimize(r.epsilon);
     ++i;
   }
+  state.SetLabel(std::string(qhull ? "qhull" : "expanding_polytope") + (state.range(2) ? " two_hands" : " blob") +
+                 (options.compute_volume ? " +volume" : ""));
   state.counters["points"] = contacts * options.cone_edges;
   state.counters["facets"] = facets / static_cast<double>(i);
+  state.counters["vertices"] = vertices / static_cast<double>(i);
   state.counters["fc_frac"] = closures / static_cast<double>(i);
+  state.counters["fallbacks"] = static_cast<double>(ws.fallback_count());
 }
-BENCHMARK(BM_GraspWrenchSpace)->Arg(6)->Arg(10)->Arg(12)->Arg(16)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GraspWrenchSpace)
+    ->ArgsProduct({{6, 10, 12, 16}, {0, 1}, {0}, {0}})
+    ->ArgsProduct({{10, 16, 20}, {0, 1}, {1}, {0}})
+    ->Args({16, 0, 1, 1})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace bigrasp

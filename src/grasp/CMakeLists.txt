@@ -2,6 +2,7 @@
 # Add new source files of this layer to BIGRASP_GRASP_SOURCES; add their dependencies below.
 set(BIGRASP_GRASP_SOURCES
   wrench_space.cc
+  wrench_epa.cc
   hand_model.cc
   hand_collision.cc
   hand_closing.cc

@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "core/error.h"
+#include "grasp/wrench_epa.h"
 
 extern "C" {
 #include <libqhull_r/qhull_ra.h>
@@ -30,6 +31,9 @@ struct WrenchSpaceWorkspace::Impl {
   size_t message_size = 0;
   FILE* message_stream = nullptr;  // open_memstream: qhull writes here instead of stderr
   std::string last_message;
+  EpaWorkspace epa;
+  long long epa_count = 0;
+  long long fallback_count = 0;
 
   Impl() { message_stream = open_memstream(&message_buffer, &message_size); }
   ~Impl() {
@@ -43,6 +47,8 @@ WrenchSpaceWorkspace::~WrenchSpaceWorkspace() = default;
 WrenchSpaceWorkspace::WrenchSpaceWorkspace(WrenchSpaceWorkspace&&) noexcept = default;
 WrenchSpaceWorkspace& WrenchSpaceWorkspace::operator=(WrenchSpaceWorkspace&&) noexcept = default;
 const std::string& WrenchSpaceWorkspace::last_qhull_message() const { return impl_->last_message; }
+long long WrenchSpaceWorkspace::expanding_polytope_count() const { return impl_->epa_count; }
+long long WrenchSpaceWorkspace::fallback_count() const { return impl_->fallback_count; }
 
 void TangentBasis(const Vec3& n, Vec3* t1, Vec3* t2) {
   int axis = 0;
@@ -84,6 +90,60 @@ void BuildContactWrenches(const std::vector<Contact>& contacts, const Vec3& c_O,
   }
 }
 
+namespace {
+
+struct QhullOutcome {
+  bool ok = false;
+  double min_distance = 0.0;  // smallest signed distance origin -> facet plane (positive = inside)
+  int facets = 0;
+  double volume = 0.0;
+};
+
+QhullOutcome RunQhull(const std::vector<Vec6>& wrenches, bool volume, bool messages_to_stderr,
+                      WrenchSpaceWorkspace::Impl* ws) {
+  QhullOutcome out;
+  const int n = static_cast<int>(wrenches.size());
+  ws->points.resize(static_cast<size_t>(n) * 6);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 6; ++k) ws->points[6 * i + k] = wrenches[i][k];
+
+  FILE* err = messages_to_stderr ? stderr : ws->message_stream;
+  if (err == ws->message_stream && err) std::fseek(err, 0, SEEK_SET);
+  qhT* qh = &ws->qh;
+  qh_zero(qh, err);
+  char command_volume[] = "qhull FA";  // FA: compute the total volume
+  char command_plain[] = "qhull";
+  char* command = volume ? command_volume : command_plain;
+  const int exitcode = qh_new_qhull(qh, 6, n, ws->points.data(), False, command, nullptr, err);
+  if (exitcode == 0) {
+    double min_distance = std::numeric_limits<double>::infinity();
+    int facets = 0;
+    facetT* facet;
+    FORALLfacets {
+      // Hyperplane: normal . x + offset = 0, unit outward normal; the origin's signed distance
+      // to the plane (positive = inside) is -offset.
+      min_distance = std::min(min_distance, -facet->offset);
+      ++facets;
+    }
+    out.ok = facets > 0;
+    out.min_distance = min_distance;
+    out.facets = facets;
+    out.volume = qh->hasAreaVolume ? qh->totvol : 0.0;
+  }
+  qh_freeqhull(qh, !qh_ALL);
+  int curlong = 0, totlong = 0;
+  qh_memfreeshort(qh, &curlong, &totlong);
+  ws->last_message.clear();
+  if (err == ws->message_stream && err) {
+    std::fflush(err);
+    const long length = std::ftell(err);
+    if (length > 0 && ws->message_buffer) ws->last_message.assign(ws->message_buffer, static_cast<size_t>(length));
+  }
+  return out;
+}
+
+}  // namespace
+
 WrenchSpaceResult EvaluateWrenchHull(const std::vector<Vec6>& wrenches, const WrenchSpaceOptions& options,
                                      WrenchSpaceWorkspace* workspace) {
   thread_local WrenchSpaceWorkspace thread_workspace;
@@ -96,7 +156,8 @@ WrenchSpaceResult EvaluateWrenchHull(const std::vector<Vec6>& wrenches, const Wr
   result.num_wrenches = n;
   if (n < 7) return result;  // a 6D simplex needs 7 points
 
-  // Flatness pre-check: the scatter of the points must have 6 non-negligible eigenvalues.
+  // Flatness pre-check (both methods, so that they agree on degenerate sets): the scatter of the
+  // points must have 6 non-negligible eigenvalues.
   Vec6 mean = Vec6::Zero();
   for (const Vec6& w : wrenches) mean += w;
   mean /= n;
@@ -106,41 +167,32 @@ WrenchSpaceResult EvaluateWrenchHull(const std::vector<Vec6>& wrenches, const Wr
   const Vec6& ev = eig.eigenvalues();  // ascending
   if (!(ev[5] > 0.0) || ev[0] <= kFlatRelativeEigenvalue * ev[5]) return result;
 
-  ws.points.resize(static_cast<size_t>(n) * 6);
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < 6; ++k) ws.points[6 * i + k] = wrenches[i][k];
-
-  FILE* err = options.qhull_messages_to_stderr ? stderr : ws.message_stream;
-  if (err == ws.message_stream && err) std::fseek(err, 0, SEEK_SET);
-  qhT* qh = &ws.qh;
-  qh_zero(qh, err);
-  char command_volume[] = "qhull FA";  // FA: compute the total volume
-  char command_plain[] = "qhull";
-  char* command = options.compute_volume ? command_volume : command_plain;
-  const int exitcode = qh_new_qhull(qh, 6, n, ws.points.data(), False, command, nullptr, err);
-  if (exitcode == 0) {
-    double min_distance = std::numeric_limits<double>::infinity();
-    int facets = 0;
-    facetT* facet;
-    FORALLfacets {
-      // Hyperplane: normal . x + offset = 0, unit outward normal; the origin's signed distance
-      // to the plane (positive = inside) is -offset.
-      min_distance = std::min(min_distance, -facet->offset);
-      ++facets;
+  bool need_qhull_closure = options.method == WrenchMethod::kQhull;
+  if (options.method == WrenchMethod::kExpandingPolytope) {
+    ++ws.epa_count;
+    const EpaResult epa = ComputeEpsilonExpandingPolytope(wrenches.data(), n, kForceClosureMargin, &ws.epa);
+    result.num_facets = epa.facets_created;
+    result.num_vertices = epa.vertices;
+    if (epa.status == EpaStatus::kForceClosure) {
+      result.force_closure = true;
+      result.epsilon = epa.epsilon;
+    } else if (epa.status == EpaStatus::kFlat) {
+      return result;  // passed the eigenvalue test but no 1e-9-thick simplex: degenerate
+    } else if (epa.status == EpaStatus::kFailed) {
+      ++ws.fallback_count;
+      result.qhull_fallback = true;
+      need_qhull_closure = true;
     }
-    result.num_facets = facets;
-    result.volume = qh->hasAreaVolume ? qh->totvol : 0.0;
-    result.force_closure = facets > 0 && min_distance > kForceClosureMargin;
-    result.epsilon = result.force_closure ? min_distance : 0.0;
   }
-  qh_freeqhull(qh, !qh_ALL);
-  int curlong = 0, totlong = 0;
-  qh_memfreeshort(qh, &curlong, &totlong);
-  if (err == ws.message_stream && err) {
-    std::fflush(err);
-    const long length = std::ftell(err);
-    if (length > 0 && ws.message_buffer) ws.last_message.assign(ws.message_buffer, static_cast<size_t>(length));
+  if (!need_qhull_closure && !options.compute_volume) return result;
+
+  const QhullOutcome hull = RunQhull(wrenches, options.compute_volume, options.qhull_messages_to_stderr, &ws);
+  if (need_qhull_closure) {
+    result.num_facets = hull.ok ? hull.facets : 0;
+    result.force_closure = hull.ok && hull.min_distance > kForceClosureMargin;
+    result.epsilon = result.force_closure ? hull.min_distance : 0.0;
   }
+  if (hull.ok) result.volume = hull.volume;
   return result;
 }
 

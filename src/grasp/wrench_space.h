@@ -13,8 +13,15 @@
 //  - Force closure iff the origin lies strictly inside the hull. The quality epsilon is the distance
 //    from the origin to the nearest hull facet (the radius of the largest origin-centred ball in the
 //    hull); 0 when not in force closure.
-// Convex hulls use qhull's reentrant library (libqhull_r): no global state, thread-safe when every
-// thread uses its own WrenchSpaceWorkspace.
+// Two exact methods (WrenchMethod): the default expanding polytope (grasp/wrench_epa.h, builds only
+// the part of the hull near the origin, ~50x faster) and the full hull of qhull's reentrant library
+// (libqhull_r), kept as the reference. The volume always comes from qhull. Both are thread-safe
+// when every thread uses its own WrenchSpaceWorkspace.
+//
+// Cost-conscious use (e.g. the planner): evaluate every candidate with compute_volume = false
+// (force closure + epsilon only, expanding polytope), and call again with compute_volume = true
+// only for the grasps that are kept. Epsilon and the force-closure verdict do not depend on
+// compute_volume, so the second call agrees with the first.
 #pragma once
 
 #include <memory>
@@ -26,6 +33,17 @@
 
 namespace bigrasp {
 
+/// How force closure and epsilon are computed. Both are exact (up to rounding, ~1e-12) and agree
+/// to 1e-9 (tests/grasp/wrench_space_test.cc).
+enum class WrenchMethod {
+  /// Expanding polytope (Zheng 2013; grasp/wrench_epa.h): incremental hull grown only towards the
+  /// facet nearest to the origin. On an internal numerical inconsistency it falls back to qhull
+  /// (WrenchSpaceResult::qhull_fallback; counted in WrenchSpaceWorkspace::fallback_count()).
+  kExpandingPolytope,
+  /// Full convex hull with qhull; nearest facet by enumeration. Slow (thousands of facets).
+  kQhull,
+};
+
 struct WrenchSpaceOptions {
   /// Coulomb friction coefficient (>= 0); the cone half-angle is atan(mu). mu = 0 gives one
   /// (normal) wrench per contact.
@@ -35,7 +53,13 @@ struct WrenchSpaceOptions {
   /// Print qhull's messages (errors, precision warnings) to stderr. Off by default: they are kept in
   /// the workspace (WrenchSpaceWorkspace::last_qhull_message()).
   bool qhull_messages_to_stderr = false;
-  /// Compute the hull volume (qhull option FA, ~10 % of the hull time). When false, volume = 0.
+  /// Force-closure / epsilon method (see WrenchMethod).
+  WrenchMethod method = WrenchMethod::kExpandingPolytope;
+  /// Compute the hull volume (a full qhull hull with option FA, whatever `method` is; the volume is
+  /// computed for every full-dimensional point set, in force closure or not). This is the expensive
+  /// part: ~9-50 ms for 48-128 points. When false, volume = 0 and, with kExpandingPolytope, no full
+  /// hull is built. The default stays true so that existing callers keep their volume; per-candidate
+  /// callers should set it to false.
   bool compute_volume = true;
 };
 
@@ -44,7 +68,14 @@ struct WrenchSpaceResult {
   double epsilon = 0.0;        ///< distance origin -> nearest facet; 0 if not force closure
   double volume = 0.0;         ///< 6D volume of the hull (unitless); 0 if degenerate
   int num_wrenches = 0;        ///< number of 6D points (contacts x edges)
-  int num_facets = 0;          ///< hull facets (after qhull's merging); 0 if degenerate
+  /// kQhull: hull facets (after qhull's merging). kExpandingPolytope: simplicial facets created
+  /// by the expanding polytope (including deleted ones). 0 if degenerate.
+  int num_facets = 0;
+  /// kExpandingPolytope only: points that became polytope vertices (the full hull uses all).
+  int num_vertices = 0;
+  /// kExpandingPolytope only: the expanding polytope hit a numerical inconsistency and the result
+  /// (force closure, epsilon, num_facets) comes from qhull instead.
+  bool qhull_fallback = false;
 };
 
 /// The origin must be farther than this from every facet to count as strictly inside (unitless,
@@ -66,6 +97,10 @@ class WrenchSpaceWorkspace {
   /// What qhull printed during the last hull computation (empty if nothing), e.g. the
   /// "initial simplex is flat" error of a degenerate input.
   const std::string& last_qhull_message() const;
+  /// Evaluations with kExpandingPolytope through this workspace, and how many of them fell back to
+  /// qhull (WrenchSpaceResult::qhull_fallback).
+  long long expanding_polytope_count() const;
+  long long fallback_count() const;
 
   struct Impl;
 
@@ -89,9 +124,11 @@ void BuildContactWrenches(const std::vector<Contact>& contacts, const Vec3& c_O,
                           const WrenchSpaceOptions& options, std::vector<Vec6>* wrenches);
 
 /// Convex hull quality of arbitrary 6D points (force closure of their hull w.r.t. the origin,
-/// epsilon, volume). Degenerate inputs (fewer than 7 points, points spanning less than 6
-/// dimensions, qhull precision failures) are not force closure: epsilon = volume = 0, no throw.
-/// workspace may be null (a thread_local workspace is used then).
+/// epsilon, volume if options.compute_volume), with options.method. Degenerate inputs (fewer than
+/// 7 points, points spanning less than 6 dimensions, qhull precision failures) are not force
+/// closure: epsilon = volume = 0, no throw. workspace may be null (a thread_local workspace is used
+/// then). With kExpandingPolytope and compute_volume = false, a warmed-up workspace does not
+/// allocate.
 WrenchSpaceResult EvaluateWrenchHull(const std::vector<Vec6>& wrenches,
                                      const WrenchSpaceOptions& options,
                                      WrenchSpaceWorkspace* workspace);

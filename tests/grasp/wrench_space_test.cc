@@ -153,10 +153,21 @@ std::vector<Vec6> OctahedralWrenchesByHand(double mu) {
 // any wrong facet (distinct facet distances differ by >> 1e-9).
 constexpr double kEpsilonTol = 1e-9;
 
-TEST(WrenchSpaceTest, OctahedralGraspMatchesExactReference) {
+// Every known-answer and property test runs with both methods (WrenchMethod): the expanding
+// polytope (default) and qhull's full hull (reference).
+class WrenchSpaceMethodTest : public testing::TestWithParam<WrenchMethod> {
+ protected:
+  WrenchSpaceOptions Opt() const {
+    WrenchSpaceOptions options;
+    options.method = GetParam();
+    return options;
+  }
+};
+
+TEST_P(WrenchSpaceMethodTest, OctahedralGraspMatchesExactReference) {
   const double mu = 0.5;
   const std::vector<Contact> contacts = OctahedralContacts(1.0);
-  WrenchSpaceOptions options;  // mu 0.5, 8 edges
+  WrenchSpaceOptions options = Opt();  // mu 0.5, 8 edges
   ASSERT_EQ(options.mu, mu);
   ASSERT_EQ(options.cone_edges, 8);
 
@@ -177,7 +188,7 @@ TEST(WrenchSpaceTest, OctahedralGraspMatchesExactReference) {
   EXPECT_EQ(r.num_wrenches, 48);
   EXPECT_GT(r.num_facets, 0);
   EXPECT_GT(r.volume, 0.0);
-  WrenchSpaceOptions no_volume;
+  WrenchSpaceOptions no_volume = Opt();
   no_volume.compute_volume = false;
   const WrenchSpaceResult rv = EvaluateGraspWrenchSpace(contacts, Vec3::Zero(), 1.0, no_volume, &ws);
   EXPECT_EQ(rv.volume, 0.0);
@@ -190,7 +201,7 @@ TEST(WrenchSpaceTest, OctahedralGraspMatchesExactReference) {
   // edges onto two orbits {0, 90, 180, 270 deg} and {45, 135, 225, 315 deg}. Every facet contains
   // some point, so some facet of each facet orbit contains point 0 (edge 0 deg) or point 1
   // (edge 45 deg) of contact +x: enumerating the subsets through points 0 and 1 finds the minimum.
-  const ExactHull exact = BruteForceHull(hand, {0, 1});
+  static const ExactHull exact = BruteForceHull(hand, {0, 1});  // shared by both methods' runs
   ASSERT_TRUE(exact.force_closure);
   EXPECT_NEAR(r.epsilon, exact.epsilon, kEpsilonTol);
 
@@ -226,7 +237,7 @@ TEST(WrenchSpaceTest, OctahedralGraspMatchesExactReference) {
   RecordProperty("nearest_normal", normal.str());
 }
 
-TEST(WrenchSpaceTest, HullOfCubeAndCrossPolytopeMatchesClosedForm) {
+TEST_P(WrenchSpaceMethodTest, HullOfCubeAndCrossPolytopeMatchesClosedForm) {
   // 6D cube [-1, 1]^6: facets x_k = +-1 at distance 1, volume 2^6 = 64.
   std::vector<Vec6> cube;
   for (int m = 0; m < 64; ++m) {
@@ -235,7 +246,7 @@ TEST(WrenchSpaceTest, HullOfCubeAndCrossPolytopeMatchesClosedForm) {
     cube.push_back(x);
   }
   WrenchSpaceWorkspace ws;
-  const WrenchSpaceResult rc = EvaluateWrenchHull(cube, {}, &ws);
+  const WrenchSpaceResult rc = EvaluateWrenchHull(cube, Opt(), &ws);
   EXPECT_TRUE(rc.force_closure);
   EXPECT_NEAR(rc.epsilon, 1.0, 1e-12);
   EXPECT_NEAR(rc.volume, 64.0, 1e-9);
@@ -243,20 +254,22 @@ TEST(WrenchSpaceTest, HullOfCubeAndCrossPolytopeMatchesClosedForm) {
   std::vector<Vec6> cross;
   for (int k = 0; k < 6; ++k)
     for (double s : {1.0, -1.0}) cross.push_back(s * Vec6::Unit(k));
-  const WrenchSpaceResult rx = EvaluateWrenchHull(cross, {}, &ws);
+  const WrenchSpaceResult rx = EvaluateWrenchHull(cross, Opt(), &ws);
   EXPECT_TRUE(rx.force_closure);
   EXPECT_NEAR(rx.epsilon, 1.0 / std::sqrt(6.0), 1e-12);
   EXPECT_NEAR(rx.volume, 64.0 / 720.0, 1e-12);
-  EXPECT_EQ(rx.num_facets, 64);
+  if (GetParam() == WrenchMethod::kQhull) {
+    EXPECT_EQ(rx.num_facets, 64);  // the expanding polytope builds only part of the hull
+  }
   // Shifted so that the origin is outside: not force closure, same volume.
   for (Vec6& x : cross) x[0] += 1.5;
-  const WrenchSpaceResult ro = EvaluateWrenchHull(cross, {}, &ws);
+  const WrenchSpaceResult ro = EvaluateWrenchHull(cross, Opt(), &ws);
   EXPECT_FALSE(ro.force_closure);
   EXPECT_EQ(ro.epsilon, 0.0);
   EXPECT_NEAR(ro.volume, 64.0 / 720.0, 1e-12);
 }
 
-TEST(WrenchSpaceTest, TwoPointContactsAreNotForceClosure) {
+TEST_P(WrenchSpaceMethodTest, TwoPointContactsAreNotForceClosure) {
   // Antipodal pinch: two frictional point contacts can never resist torque about their common
   // axis (no torsional friction), so the wrench set lies in a 5D subspace.
   std::vector<Contact> contacts(2);
@@ -266,7 +279,7 @@ TEST(WrenchSpaceTest, TwoPointContactsAreNotForceClosure) {
   contacts[1].n_O = Vec3(-1, 0, 0);
   WrenchSpaceWorkspace ws;
   for (double mu : {0.3, 0.5, 1.0}) {
-    WrenchSpaceOptions options;
+    WrenchSpaceOptions options = Opt();
     options.mu = mu;
     const WrenchSpaceResult r = EvaluateGraspWrenchSpace(contacts, Vec3::Zero(), 0.05, options, &ws);
     EXPECT_FALSE(r.force_closure);
@@ -276,24 +289,24 @@ TEST(WrenchSpaceTest, TwoPointContactsAreNotForceClosure) {
   // Non-antipodal pair: full-dimensional hull (in general) but the origin is not inside.
   contacts[1].p_O = Vec3(-0.03, 0.04, 0.0);
   contacts[1].n_O = contacts[1].p_O.normalized();
-  const WrenchSpaceResult r = EvaluateGraspWrenchSpace(contacts, Vec3::Zero(), 0.05, {}, &ws);
+  const WrenchSpaceResult r = EvaluateGraspWrenchSpace(contacts, Vec3::Zero(), 0.05, Opt(), &ws);
   EXPECT_FALSE(r.force_closure);
   EXPECT_EQ(r.epsilon, 0.0);
 }
 
-TEST(WrenchSpaceTest, DegenerateInputsDoNotCrash) {
+TEST_P(WrenchSpaceMethodTest, DegenerateInputsDoNotCrash) {
   WrenchSpaceWorkspace ws;
   // No contacts, one contact.
-  EXPECT_FALSE(EvaluateGraspWrenchSpace({}, Vec3::Zero(), 1.0, {}, &ws).force_closure);
+  EXPECT_FALSE(EvaluateGraspWrenchSpace({}, Vec3::Zero(), 1.0, Opt(), &ws).force_closure);
   std::vector<Contact> one(1);
   one[0].p_O = Vec3(0, 0, 1);
   one[0].n_O = Vec3(0, 0, 1);
-  const WrenchSpaceResult r1 = EvaluateGraspWrenchSpace(one, Vec3::Zero(), 1.0, {}, &ws);
+  const WrenchSpaceResult r1 = EvaluateGraspWrenchSpace(one, Vec3::Zero(), 1.0, Opt(), &ws);
   EXPECT_FALSE(r1.force_closure);
   EXPECT_EQ(r1.num_wrenches, 8);
   EXPECT_EQ(r1.volume, 0.0);
   // Frictionless contacts: one wrench each; 6 of them span at most 6 points -> no 6D hull.
-  WrenchSpaceOptions frictionless;
+  WrenchSpaceOptions frictionless = Opt();
   frictionless.mu = 0.0;
   const WrenchSpaceResult r0 = EvaluateGraspWrenchSpace(OctahedralContacts(1.0), Vec3::Zero(), 1.0, frictionless, &ws);
   EXPECT_FALSE(r0.force_closure);
@@ -308,24 +321,24 @@ TEST(WrenchSpaceTest, DegenerateInputsDoNotCrash) {
     w[5] = 0.0;
     flat.push_back(w);
   }
-  const WrenchSpaceResult rf = EvaluateWrenchHull(flat, {}, &ws);
+  const WrenchSpaceResult rf = EvaluateWrenchHull(flat, Opt(), &ws);
   EXPECT_FALSE(rf.force_closure);
   EXPECT_EQ(rf.epsilon, 0.0);
   EXPECT_EQ(rf.volume, 0.0);
   for (Vec6& w : flat) w[5] = 1e-7 * rng.Uniform(-1, 1);
-  const WrenchSpaceResult rn = EvaluateWrenchHull(flat, {}, &ws);
+  const WrenchSpaceResult rn = EvaluateWrenchHull(flat, Opt(), &ws);
   EXPECT_LE(rn.epsilon, 1e-7);
   // Duplicated points (all identical): flat.
   std::vector<Vec6> same(20, Vec6::Constant(0.3));
-  EXPECT_FALSE(EvaluateWrenchHull(same, {}, &ws).force_closure);
+  EXPECT_FALSE(EvaluateWrenchHull(same, Opt(), &ws).force_closure);
   // Non-finite points must not crash either (they are flat or rejected by qhull).
   std::vector<Vec6> bad = OctahedralWrenchesByHand(0.5);
   bad[3][2] = std::numeric_limits<double>::quiet_NaN();
-  const WrenchSpaceResult rb = EvaluateWrenchHull(bad, {}, &ws);
+  const WrenchSpaceResult rb = EvaluateWrenchHull(bad, Opt(), &ws);
   EXPECT_FALSE(rb.force_closure);
 }
 
-TEST(WrenchSpaceTest, NearlyFlatSetsAreQuietAndHaveTinyEpsilon) {
+TEST_P(WrenchSpaceMethodTest, NearlyFlatSetsAreQuietAndHaveTinyEpsilon) {
   // Flat to 1e-6 in one coordinate: passes the flatness pre-check, so qhull builds a thin hull.
   // Whatever qhull reports goes to the workspace, never to stderr; epsilon is bounded by the
   // thickness.
@@ -339,8 +352,8 @@ TEST(WrenchSpaceTest, NearlyFlatSetsAreQuietAndHaveTinyEpsilon) {
   }
   WrenchSpaceWorkspace ws;
   testing::internal::CaptureStderr();
-  const WrenchSpaceResult r = EvaluateWrenchHull(w, {}, &ws);
-  const WrenchSpaceResult r2 = EvaluateGraspWrenchSpace(OctahedralContacts(1.0), Vec3::Zero(), 1.0, {}, &ws);
+  const WrenchSpaceResult r = EvaluateWrenchHull(w, Opt(), &ws);
+  const WrenchSpaceResult r2 = EvaluateGraspWrenchSpace(OctahedralContacts(1.0), Vec3::Zero(), 1.0, Opt(), &ws);
   const std::string printed = testing::internal::GetCapturedStderr();
   EXPECT_EQ(printed, "");
   EXPECT_LE(r.epsilon, 1e-6);
@@ -385,21 +398,21 @@ std::vector<Contact> RandomContacts(Rng& rng, int count, const Vec3& c_O, double
   return contacts;
 }
 
-TEST(WrenchSpaceTest, InvariantUnderMovingObjectAndContactsTogether) {
+TEST_P(WrenchSpaceMethodTest, InvariantUnderMovingObjectAndContactsTogether) {
   Rng rng(3);
   WrenchSpaceWorkspace ws;
   int closures = 0;
   for (int trial = 0; trial < 30; ++trial) {
     const Vec3 c_O(rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1));
     const std::vector<Contact> contacts = RandomContacts(rng, 6, c_O, 0.08);
-    const WrenchSpaceResult base = EvaluateGraspWrenchSpace(contacts, c_O, 0.08, {}, &ws);
+    const WrenchSpaceResult base = EvaluateGraspWrenchSpace(contacts, c_O, 0.08, Opt(), &ws);
     closures += base.force_closure;
 
     // Translation: c and all p move together; the wrenches are identical up to rounding.
     const Vec3 shift(rng.Uniform(-2, 2), rng.Uniform(-2, 2), rng.Uniform(-2, 2));
     std::vector<Contact> moved = contacts;
     for (Contact& k : moved) k.p_O += shift;
-    const WrenchSpaceResult t = EvaluateGraspWrenchSpace(moved, c_O + shift, 0.08, {}, &ws);
+    const WrenchSpaceResult t = EvaluateGraspWrenchSpace(moved, c_O + shift, 0.08, Opt(), &ws);
     EXPECT_EQ(t.force_closure, base.force_closure);
     EXPECT_NEAR(t.epsilon, base.epsilon, kEpsilonTol);
     EXPECT_NEAR(t.volume, base.volume, 1e-9 * std::max(1.0, base.volume));
@@ -413,7 +426,7 @@ TEST(WrenchSpaceTest, InvariantUnderMovingObjectAndContactsTogether) {
       const Vec3 f = R * x.head<3>(), tq = R * x.tail<3>();
       x << f, tq;
     }
-    const WrenchSpaceResult rw = EvaluateWrenchHull(w, {}, &ws);
+    const WrenchSpaceResult rw = EvaluateWrenchHull(w, Opt(), &ws);
     EXPECT_EQ(rw.force_closure, base.force_closure);
     EXPECT_NEAR(rw.epsilon, base.epsilon, kEpsilonTol);
 
@@ -425,7 +438,7 @@ TEST(WrenchSpaceTest, InvariantUnderMovingObjectAndContactsTogether) {
     // (k = 64 would give 0.12% but its 384-point 6D hulls take seconds each). Check with k = 16
     // and a 4% relative tolerance (twice the bound; plus an absolute floor near the closure
     // boundary where epsilon ~ 0).
-    WrenchSpaceOptions fine;
+    WrenchSpaceOptions fine = Opt();
     fine.cone_edges = 16;
     if (trial >= 8) continue;  // fine cones make big hulls; 8 trials suffice
     std::vector<Contact> rotated = contacts;
@@ -441,7 +454,7 @@ TEST(WrenchSpaceTest, InvariantUnderMovingObjectAndContactsTogether) {
   EXPECT_GT(closures, 3);  // the set must exercise force-closure grasps
 }
 
-TEST(WrenchSpaceTest, AgreesWithBruteForceFacetsOn1000RandomContactSets) {
+TEST_P(WrenchSpaceMethodTest, AgreesWithBruteForceFacetsOn1000RandomContactSets) {
   // Small sets (7..14 points) so that the C(N,6) facet enumeration stays cheap: 2-4 contacts with
   // 3-6 cone edges and mu in [0.3, 1.2].
   WrenchSpaceWorkspace ws;
@@ -453,7 +466,7 @@ TEST(WrenchSpaceTest, AgreesWithBruteForceFacetsOn1000RandomContactSets) {
       count = 2 + static_cast<int>(rng.UniformInt(3));
       edges = 3 + static_cast<int>(rng.UniformInt(4));
     } while (count * edges < 7 || count * edges > 14);
-    WrenchSpaceOptions options;
+    WrenchSpaceOptions options = Opt();
     options.cone_edges = edges;
     options.mu = rng.Uniform(0.3, 1.2);
     const Vec3 c_O(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
@@ -475,7 +488,7 @@ TEST(WrenchSpaceTest, AgreesWithBruteForceFacetsOn1000RandomContactSets) {
   RecordProperty("closures", closures);
 }
 
-TEST(WrenchSpaceTest, SupportFunctionBoundsOnLargeSets) {
+TEST_P(WrenchSpaceMethodTest, SupportFunctionBoundsOnLargeSets) {
   // For bimanual-sized sets (8-16 contacts x 8 edges), brute force is too slow; check the exact
   // property that every direction's support value is >= epsilon (epsilon = min_u h(u)), and that
   // a non-force-closure hull has a direction with h(u) <= 0 reachable by local descent... The
@@ -487,7 +500,7 @@ TEST(WrenchSpaceTest, SupportFunctionBoundsOnLargeSets) {
     const std::vector<Contact> contacts = RandomContacts(rng, count, Vec3::Zero(), 0.1);
     std::vector<Vec6> w;
     BuildContactWrenches(contacts, Vec3::Zero(), 0.1, {}, &w);
-    const WrenchSpaceResult r = EvaluateWrenchHull(w, {}, &ws);
+    const WrenchSpaceResult r = EvaluateWrenchHull(w, Opt(), &ws);
     double min_h = std::numeric_limits<double>::infinity();
     for (int k = 0; k < 2000; ++k) {
       Vec6 u;
@@ -502,7 +515,7 @@ TEST(WrenchSpaceTest, SupportFunctionBoundsOnLargeSets) {
   }
 }
 
-TEST(WrenchSpaceTest, ConcurrentEvaluationMatchesSerial) {
+TEST_P(WrenchSpaceMethodTest, ConcurrentEvaluationMatchesSerial) {
   std::vector<std::vector<Contact>> sets;
   for (int i = 0; i < 40; ++i) {
     Rng rng = Rng::ForStream(5, i);
@@ -510,11 +523,11 @@ TEST(WrenchSpaceTest, ConcurrentEvaluationMatchesSerial) {
   }
   std::vector<WrenchSpaceResult> serial(sets.size()), parallel(sets.size());
   WrenchSpaceWorkspace ws;
-  for (size_t i = 0; i < sets.size(); ++i) serial[i] = EvaluateGraspWrenchSpace(sets[i], Vec3::Zero(), 0.1, {}, &ws);
+  for (size_t i = 0; i < sets.size(); ++i) serial[i] = EvaluateGraspWrenchSpace(sets[i], Vec3::Zero(), 0.1, Opt(), &ws);
   auto work = [&](size_t begin, bool own_workspace) {
     WrenchSpaceWorkspace local;
     for (size_t i = begin; i < sets.size(); i += 2)
-      parallel[i] = EvaluateGraspWrenchSpace(sets[i], Vec3::Zero(), 0.1, {}, own_workspace ? &local : nullptr);
+      parallel[i] = EvaluateGraspWrenchSpace(sets[i], Vec3::Zero(), 0.1, Opt(), own_workspace ? &local : nullptr);
   };
   std::thread a(work, 0, true), b(work, 1, false);
   a.join();
@@ -526,6 +539,13 @@ TEST(WrenchSpaceTest, ConcurrentEvaluationMatchesSerial) {
     EXPECT_EQ(parallel[i].num_facets, serial[i].num_facets);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(WrenchSpace, WrenchSpaceMethodTest,
+                         testing::Values(WrenchMethod::kExpandingPolytope, WrenchMethod::kQhull),
+                         [](const testing::TestParamInfo<WrenchMethod>& param_info) {
+                           return param_info.param == WrenchMethod::kQhull ? std::string("Qhull")
+                                                                      : std::string("ExpandingPolytope");
+                         });
 
 }  // namespace
 }  // namespace bigrasp

@@ -1,0 +1,300 @@
+// The expanding-polytope epsilon (grasp/wrench_epa.h) against the full qhull hull (the reference
+// method of grasp/wrench_space.h) on random contact sets of many kinds.
+#include "grasp/wrench_epa.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/rng.h"
+#include "grasp/wrench_space.h"
+#include "kinematics/alloc_counter.h"
+
+namespace bigrasp {
+namespace {
+
+// Agreement of the two exact methods: both compute facet-plane distances to rounding (~1e-14 on
+// O(1) coordinates) plus, for the expanding polytope, its plane tolerance kEpaPlaneTolerance
+// (1e-12 of the point scale); qhull merges coplanar facets (moving planes by ~1e-13). 1e-9 absolute
+// or 1e-7 relative is far above both and far below the gap between distinct facet distances.
+constexpr double kAbsTol = 1e-9;
+constexpr double kRelTol = 1e-7;
+// Sets whose exact epsilon lies this close to the force-closure margin may legitimately get
+// different verdicts from two exact methods (the margin is 1e-9, both errors ~1e-12); they are
+// counted, not compared.
+constexpr double kBoundaryBand = 1e-8;
+
+enum class SetKind { kSphere, kBox, kDegenerate, kTwoHands };
+
+const char* KindName(SetKind kind) {
+  switch (kind) {
+    case SetKind::kSphere: return "sphere";
+    case SetKind::kBox: return "box";
+    case SetKind::kDegenerate: return "degenerate";
+    case SetKind::kTwoHands: return "two-hands";
+  }
+  return "?";
+}
+
+Contact MakeContact(const Vec3& p, const Vec3& n, int hand) {
+  Contact c;
+  c.p_O = p;
+  c.n_O = n;
+  c.hand = hand;
+  return c;
+}
+
+// Contact on the surface of the box [-a, a] (half sizes), uniformly on a random face.
+Contact BoxContact(Rng& rng, const Vec3& half, int hand) {
+  const int axis = static_cast<int>(rng.UniformInt(3));
+  const double sign = rng.Uniform() < 0.5 ? -1.0 : 1.0;
+  Vec3 p(rng.Uniform(-half.x(), half.x()), rng.Uniform(-half.y(), half.y()), rng.Uniform(-half.z(), half.z()));
+  p[axis] = sign * half[axis];
+  return MakeContact(p, sign * Vec3::Unit(axis), hand);
+}
+
+struct RandomSet {
+  std::vector<Contact> contacts;
+  WrenchSpaceOptions options;
+  double rho = 0.1;
+};
+
+RandomSet MakeSet(SetKind kind, int trial) {
+  Rng rng = Rng::ForStream(4242 + static_cast<int>(kind), trial);
+  RandomSet set;
+  set.options.mu = rng.Uniform(0.2, 1.0);
+  const double edge_pick = rng.Uniform();
+  set.options.cone_edges = edge_pick < 0.7 ? 8 : (edge_pick < 0.85 ? 4 : 6);
+  std::vector<Contact>& c = set.contacts;
+  switch (kind) {
+    case SetKind::kSphere: {  // 2-16 contacts on a 0.1 m sphere, normals radial
+      const int count = 2 + static_cast<int>(rng.UniformInt(15));
+      for (int i = 0; i < count; ++i) {
+        const Vec3 d = rng.UnitVector();
+        c.push_back(MakeContact(0.1 * d, d, i % 2));
+      }
+      break;
+    }
+    case SetKind::kBox: {  // 2-16 contacts on a box: many share a face normal (coplanar cones)
+      const Vec3 half(rng.Uniform(0.02, 0.1), rng.Uniform(0.02, 0.1), rng.Uniform(0.02, 0.1));
+      const int count = 2 + static_cast<int>(rng.UniformInt(15));
+      for (int i = 0; i < count; ++i) c.push_back(BoxContact(rng, half, i % 2));
+      set.rho = half.norm();
+      break;
+    }
+    case SetKind::kDegenerate: {
+      const int variant = static_cast<int>(rng.UniformInt(5));
+      if (variant == 0) {  // two contacts (never force closure)
+        for (int i = 0; i < 2; ++i) {
+          const Vec3 d = rng.UnitVector();
+          c.push_back(MakeContact(0.1 * d, d, i));
+        }
+      } else if (variant == 1) {  // 3-6 coplanar contacts, normals in the plane z = 0
+        const int count = 3 + static_cast<int>(rng.UniformInt(4));
+        for (int i = 0; i < count; ++i) {
+          const double a = rng.Uniform(0, 2 * M_PI);
+          const Vec3 d(std::cos(a), std::sin(a), 0.0);
+          c.push_back(MakeContact(0.1 * d, d, i % 2));
+        }
+      } else if (variant == 2) {  // 3-4 contacts on a sphere
+        const int count = 3 + static_cast<int>(rng.UniformInt(2));
+        for (int i = 0; i < count; ++i) {
+          const Vec3 d = rng.UnitVector();
+          c.push_back(MakeContact(0.1 * d, (d + 0.2 * rng.UnitVector()).normalized(), i % 2));
+        }
+      } else if (variant == 3) {  // 3-6 contacts in the plane z = 0 with normals along +-z (a flat pinch)
+        const int count = 3 + static_cast<int>(rng.UniformInt(4));
+        for (int i = 0; i < count; ++i) {
+          const double sign = i % 2 ? 1.0 : -1.0;
+          c.push_back(MakeContact(Vec3(rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05), 0.0),
+                                  Vec3(0, 0, sign), i % 2));
+        }
+      } else {  // an exact octahedral grasp, scaled and with duplicated contacts
+        for (int axis = 0; axis < 3; ++axis)
+          for (double sign : {1.0, -1.0}) {
+            const Vec3 n = sign * Vec3::Unit(axis);
+            c.push_back(MakeContact(0.1 * n, n, 0));
+            if (rng.Uniform() < 0.5) c.push_back(MakeContact(0.1 * n, n, 1));
+          }
+        set.options.cone_edges = 8;
+      }
+      break;
+    }
+    case SetKind::kTwoHands: {  // 10-18 contacts: two hands, each a cluster on one side
+      const int count = 10 + static_cast<int>(rng.UniformInt(9));
+      const Vec3 side = rng.UnitVector();
+      for (int i = 0; i < count; ++i) {
+        const int hand = i < count / 2 ? 0 : 1;
+        const Vec3 centre = hand == 0 ? side : Vec3(-side + 0.6 * rng.UnitVector()).normalized();
+        const Vec3 d = (centre + 0.5 * rng.UnitVector()).normalized();
+        const double r = 0.1 * rng.Uniform(0.7, 1.0);
+        c.push_back(MakeContact(r * d, (d + 0.3 * rng.UnitVector()).normalized(), hand));
+      }
+      break;
+    }
+  }
+  return set;
+}
+
+TEST(WrenchEpaTest, AgreesWithQhullOnRandomContactSets) {
+  WrenchSpaceWorkspace ws;
+  EpaWorkspace epa_ws;
+  const SetKind kinds[] = {SetKind::kSphere, SetKind::kBox, SetKind::kDegenerate, SetKind::kTwoHands};
+  const int per_kind[] = {280, 280, 250, 200};
+  int compared = 0, closures = 0, boundary = 0, failed = 0, flat_mismatch = 0;
+  double worst_abs = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    int kind_closures = 0;
+    for (int trial = 0; trial < per_kind[k]; ++trial) {
+      const RandomSet set = MakeSet(kinds[k], trial);
+      std::vector<Vec6> w;
+      BuildContactWrenches(set.contacts, Vec3::Zero(), set.rho, set.options, &w);
+      WrenchSpaceOptions reference = set.options;
+      reference.method = WrenchMethod::kQhull;
+      reference.compute_volume = false;
+      const WrenchSpaceResult q = EvaluateWrenchHull(w, reference, &ws);
+      WrenchSpaceOptions fast = set.options;
+      fast.compute_volume = false;
+      const WrenchSpaceResult f = EvaluateWrenchHull(w, fast, &ws);
+      // The raw algorithm, without the eigenvalue pre-check and the qhull fallback.
+      const EpaResult e =
+          ComputeEpsilonExpandingPolytope(w.data(), static_cast<int>(w.size()), kForceClosureMargin, &epa_ws);
+      const std::string where = std::string(KindName(kinds[k])) + " trial " + std::to_string(trial) + ", " +
+                                std::to_string(set.contacts.size()) + " contacts";
+      if (e.status == EpaStatus::kFailed) ++failed;
+      if (q.force_closure && q.epsilon < kBoundaryBand) {
+        ++boundary;
+        continue;
+      }
+      ++compared;
+      kind_closures += q.force_closure;
+      ASSERT_EQ(f.force_closure, q.force_closure) << where << ": qhull epsilon " << q.epsilon;
+      EXPECT_NEAR(f.epsilon, q.epsilon, std::max(kAbsTol, kRelTol * q.epsilon)) << where;
+      worst_abs = std::max(worst_abs, std::abs(f.epsilon - q.epsilon));
+      if (e.status == EpaStatus::kForceClosure || e.status == EpaStatus::kNotForceClosure) {
+        EXPECT_EQ(e.status == EpaStatus::kForceClosure, q.force_closure) << where;
+        EXPECT_NEAR(e.epsilon, q.epsilon, std::max(kAbsTol, kRelTol * q.epsilon)) << where;
+        if (q.force_closure) {
+          EXPECT_LE(e.facets_created, std::max(q.num_facets * 4, 2000)) << where;
+        }
+      } else if (e.status == EpaStatus::kFlat) {
+        // Only sets that the eigenvalue pre-check also calls flat, or that are not force closure.
+        flat_mismatch += q.force_closure;
+      }
+    }
+    closures += kind_closures;
+    if (kinds[k] != SetKind::kDegenerate) {
+      EXPECT_GT(kind_closures, per_kind[k] / 10) << KindName(kinds[k]);
+    }
+  }
+  EXPECT_GE(compared, 1000);
+  EXPECT_LE(boundary, 10);
+  EXPECT_EQ(flat_mismatch, 0);
+  // Fallbacks to qhull must stay rare (they cost the full hull).
+  EXPECT_LE(failed, compared / 100) << failed << " kFailed of " << compared;
+  EXPECT_LE(ws.fallback_count(), failed);  // the pre-check removes flat sets first
+  RecordProperty("compared", compared);
+  RecordProperty("closures", closures);
+  RecordProperty("boundary_skipped", boundary);
+  RecordProperty("fallbacks", failed);
+  char worst[32];
+  std::snprintf(worst, sizeof(worst), "%.3g", worst_abs);
+  RecordProperty("worst_abs_difference", worst);
+}
+
+TEST(WrenchEpaTest, EpsilonAndVerdictDoNotDependOnComputeVolume) {
+  // The planner evaluates candidates without the volume and re-evaluates kept grasps with it: both
+  // calls must agree; the volume is the qhull volume in either method.
+  WrenchSpaceWorkspace ws;
+  for (int trial = 0; trial < 20; ++trial) {
+    const RandomSet set = MakeSet(SetKind::kTwoHands, 1000 + trial);
+    WrenchSpaceOptions fast = set.options;
+    fast.compute_volume = false;
+    WrenchSpaceOptions with_volume = set.options;
+    WrenchSpaceOptions reference = set.options;
+    reference.method = WrenchMethod::kQhull;
+    const WrenchSpaceResult a = EvaluateGraspWrenchSpace(set.contacts, Vec3::Zero(), set.rho, fast, &ws);
+    const WrenchSpaceResult b = EvaluateGraspWrenchSpace(set.contacts, Vec3::Zero(), set.rho, with_volume, &ws);
+    const WrenchSpaceResult q = EvaluateGraspWrenchSpace(set.contacts, Vec3::Zero(), set.rho, reference, &ws);
+    EXPECT_EQ(a.force_closure, b.force_closure);
+    EXPECT_EQ(a.epsilon, b.epsilon);
+    EXPECT_EQ(a.num_facets, b.num_facets);
+    EXPECT_EQ(a.volume, 0.0);
+    EXPECT_GT(b.volume, 0.0);
+    EXPECT_EQ(b.volume, q.volume);
+    EXPECT_NEAR(b.epsilon, q.epsilon, kAbsTol);
+  }
+}
+
+TEST(WrenchEpaTest, WarmWorkspaceDoesNotAllocate) {
+  std::vector<RandomSet> sets;
+  for (int trial = 0; trial < 20; ++trial) sets.push_back(MakeSet(SetKind::kTwoHands, 2000 + trial));
+  WrenchSpaceWorkspace ws;
+  std::vector<WrenchSpaceResult> first;
+  for (const RandomSet& set : sets) {  // warm-up: the workspace grows to the largest set
+    WrenchSpaceOptions options = set.options;
+    options.compute_volume = false;
+    first.push_back(EvaluateGraspWrenchSpace(set.contacts, Vec3::Zero(), set.rho, options, &ws));
+  }
+  std::vector<WrenchSpaceResult> second(sets.size());
+  ::bigrasp::testing::StartCountingAllocations();
+  for (size_t i = 0; i < sets.size(); ++i) {
+    WrenchSpaceOptions options = sets[i].options;
+    options.compute_volume = false;
+    second[i] = EvaluateGraspWrenchSpace(sets[i].contacts, Vec3::Zero(), sets[i].rho, options, &ws);
+  }
+  ::bigrasp::testing::StopCountingAllocations();
+  if (::bigrasp::testing::AllocationCountingAvailable()) {
+    EXPECT_EQ(::bigrasp::testing::AllocationCount(), 0u);
+  }
+  for (size_t i = 0; i < sets.size(); ++i) {  // and the reused workspace gives identical results
+    EXPECT_EQ(second[i].epsilon, first[i].epsilon);
+    EXPECT_EQ(second[i].num_facets, first[i].num_facets);
+  }
+}
+
+TEST(WrenchEpaTest, DegeneratePointSetsDoNotCrash) {
+  EpaWorkspace ws;
+  // Too few points, all identical, all zero, a 5D subspace: flat.
+  std::vector<Vec6> w(6, Vec6::Constant(0.2));
+  EXPECT_EQ(ComputeEpsilonExpandingPolytope(w.data(), 6, kForceClosureMargin, &ws).status, EpaStatus::kFlat);
+  w.assign(30, Vec6::Constant(0.2));
+  EXPECT_EQ(ComputeEpsilonExpandingPolytope(w.data(), 30, kForceClosureMargin, &ws).status, EpaStatus::kFlat);
+  w.assign(30, Vec6::Zero());
+  EXPECT_EQ(ComputeEpsilonExpandingPolytope(w.data(), 30, kForceClosureMargin, &ws).status, EpaStatus::kFlat);
+  Rng rng(5);
+  for (Vec6& x : w) {
+    for (int k = 0; k < 5; ++k) x[k] = rng.Uniform(-1, 1);
+    x[5] = 0.0;
+  }
+  EXPECT_EQ(ComputeEpsilonExpandingPolytope(w.data(), 30, kForceClosureMargin, &ws).status, EpaStatus::kFlat);
+  // The origin exactly on a facet (the cube [0, 1] x [-1, 1]^5): not force closure, epsilon 0.
+  std::vector<Vec6> cube;
+  for (int m = 0; m < 64; ++m) {
+    Vec6 x;
+    for (int k = 0; k < 6; ++k) x[k] = (m >> k) & 1 ? 1.0 : -1.0;
+    x[0] = x[0] > 0 ? 1.0 : 0.0;
+    cube.push_back(x);
+  }
+  const EpaResult on_face = ComputeEpsilonExpandingPolytope(cube.data(), 64, kForceClosureMargin, &ws);
+  EXPECT_EQ(on_face.status, EpaStatus::kNotForceClosure);
+  EXPECT_EQ(on_face.epsilon, 0.0);
+  // Shifted by 2 * margin into the cube: force closure with epsilon 2 * margin.
+  for (Vec6& x : cube) x[0] -= 2 * kForceClosureMargin;
+  const EpaResult inside = ComputeEpsilonExpandingPolytope(cube.data(), 64, kForceClosureMargin, &ws);
+  EXPECT_EQ(inside.status, EpaStatus::kForceClosure);
+  EXPECT_NEAR(inside.epsilon, 2 * kForceClosureMargin, 1e-15);
+  // A NaN or infinity: kFailed (the caller's qhull fallback rejects it too), never a hang or crash.
+  cube[9][1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(ComputeEpsilonExpandingPolytope(cube.data(), 64, kForceClosureMargin, &ws).status, EpaStatus::kFailed);
+  cube[9][1] = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(ComputeEpsilonExpandingPolytope(cube.data(), 64, kForceClosureMargin, &ws).status, EpaStatus::kFailed);
+}
+
+}  // namespace
+}  // namespace bigrasp
