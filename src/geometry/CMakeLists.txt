@@ -4,6 +4,7 @@ add_library(bigrasp_geometry
   mesh_io.cc
   mesh_analysis.cc
   winding_number.cc
+  distance_bound.cc
 )
 target_include_directories(bigrasp_geometry PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(bigrasp_geometry PUBLIC bigrasp_core PRIVATE assimp::assimp bigrasp_warnings)
+target_link_libraries(bigrasp_geometry PUBLIC bigrasp_core PRIVATE assimp::assimp TBB::tbb bigrasp_warnings)

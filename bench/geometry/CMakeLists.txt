@@ -1,0 +1,1 @@
+bigrasp_add_bench(bench_distance_bound SOURCES distance_bound_bench.cc LIBS bigrasp_geometry)
