@@ -51,12 +51,36 @@ std::vector<std::vector<Contact>> MakeTwoHandSets(int contacts, int sets) {
   return out;
 }
 
+// Contacts on one hemisphere of the blob (n.z >= 0.5 for all): a hand that touches only one side;
+// never force closure. Measures how fast a failing hypothesis is rejected.
+std::vector<std::vector<Contact>> MakeOneSidedSets(int contacts, int sets) {
+  std::vector<std::vector<Contact>> out;
+  for (int s = 0; s < sets; ++s) {
+    Rng rng = Rng::ForStream(29, s);
+    std::vector<Contact> set;
+    while (static_cast<int>(set.size()) < contacts) {
+      Contact k;
+      const Vec3 d = rng.UnitVector();
+      k.p_O = 0.1 * rng.Uniform(0.6, 1.0) * d;
+      k.n_O = (d + 0.3 * rng.UnitVector()).normalized();
+      if (k.n_O.z() < 0.5) continue;  // every cone edge (half-angle 26.6 deg) then pushes down
+      k.hand = static_cast<int>(set.size()) < contacts / 2 ? 0 : 1;
+      set.push_back(k);
+    }
+    out.push_back(set);
+  }
+  return out;
+}
+
 // range(0): contacts; range(1): 0 = expanding polytope, 1 = qhull; range(2): 0 = blob, 1 = two
-// hands; range(3): 1 = compute_volume.
+// hands, 2 = one-sided (no force closure); range(3): 1 = compute_volume.
 void BM_GraspWrenchSpace(benchmark::State& state) {
   const int contacts = static_cast<int>(state.range(0));
   const bool qhull = state.range(1) == 1;
-  const auto sets = state.range(2) == 0 ? MakeBlobSets(contacts, 64) : MakeTwoHandSets(contacts, 64);
+  const int kind = static_cast<int>(state.range(2));
+  const auto sets = kind == 0   ? MakeBlobSets(contacts, 64)
+                    : kind == 1 ? MakeTwoHandSets(contacts, 64)
+                                : MakeOneSidedSets(contacts, 64);
   WrenchSpaceWorkspace ws;
   WrenchSpaceOptions options;
   options.method = qhull ? WrenchMethod::kQhull : WrenchMethod::kExpandingPolytope;
@@ -72,7 +96,7 @@ void BM_GraspWrenchSpace(benchmark::State& state) {
     benchmark::DoNotOptimize(r.epsilon);
     ++i;
   }
-  state.SetLabel(std::string(qhull ? "qhull" : "expanding_polytope") + (state.range(2) ? " two_hands" : " blob") +
+  state.SetLabel(std::string(qhull ? "qhull" : "expanding_polytope") + (kind == 0 ? " blob" : kind == 1 ? " two_hands" : " one_sided") +
                  (options.compute_volume ? " +volume" : ""));
   state.counters["points"] = contacts * options.cone_edges;
   state.counters["facets"] = facets / static_cast<double>(i);
@@ -83,6 +107,7 @@ void BM_GraspWrenchSpace(benchmark::State& state) {
 BENCHMARK(BM_GraspWrenchSpace)
     ->ArgsProduct({{6, 10, 12, 16}, {0, 1}, {0}, {0}})
     ->ArgsProduct({{10, 16, 20}, {0, 1}, {1}, {0}})
+    ->ArgsProduct({{10, 16}, {0, 1}, {2}, {0}})
     ->Args({16, 0, 1, 1})
     ->Unit(benchmark::kMicrosecond);
 

@@ -14,7 +14,7 @@
 //    from the origin to the nearest hull facet (the radius of the largest origin-centred ball in the
 //    hull); 0 when not in force closure.
 // Two exact methods (WrenchMethod): the default expanding polytope (grasp/wrench_epa.h, builds only
-// the part of the hull near the origin, ~50x faster) and the full hull of qhull's reentrant library
+// the part of the hull near the origin, 100-400x faster) and the full hull of qhull's reentrant library
 // (libqhull_r), kept as the reference. The volume always comes from qhull. Both are thread-safe
 // when every thread uses its own WrenchSpaceWorkspace.
 //
@@ -33,8 +33,8 @@
 
 namespace bigrasp {
 
-/// How force closure and epsilon are computed. Both are exact (up to rounding, ~1e-12) and agree
-/// to 1e-9 (tests/grasp/wrench_space_test.cc).
+/// How force closure and epsilon are computed. Both are exact (up to a 1e-12 plane tolerance) and
+/// give the same verdict and epsilon to 1e-9 on 1010 random contact sets (tests/grasp/wrench_epa_test.cc).
 enum class WrenchMethod {
   /// Expanding polytope (Zheng 2013; grasp/wrench_epa.h): incremental hull grown only towards the
   /// facet nearest to the origin. On an internal numerical inconsistency it falls back to qhull
@@ -57,7 +57,7 @@ struct WrenchSpaceOptions {
   WrenchMethod method = WrenchMethod::kExpandingPolytope;
   /// Compute the hull volume (a full qhull hull with option FA, whatever `method` is; the volume is
   /// computed for every full-dimensional point set, in force closure or not). This is the expensive
-  /// part: ~9-50 ms for 48-128 points. When false, volume = 0 and, with kExpandingPolytope, no full
+  /// part: ~7-50 ms for 48-160 points. When false, volume = 0 and, with kExpandingPolytope, no full
   /// hull is built. The default stays true so that existing callers keep their volume; per-candidate
   /// callers should set it to false.
   bool compute_volume = true;
