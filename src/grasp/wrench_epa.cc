@@ -129,7 +129,8 @@ bool InitialSimplex(const Vec6* points, int count, double scale, int* simplex) {
 
 }  // namespace
 
-EpaResult ComputeEpsilonExpandingPolytope(const Vec6* points, int count, double margin, EpaWorkspace* ws) {
+EpaResult ComputeEpsilonExpandingPolytope(const Vec6* points, int count, double margin, EpaWorkspace* ws,
+                                          int max_facets) {
   EpaResult result;
   if (count < 7) {
     result.status = EpaStatus::kFlat;
@@ -246,6 +247,7 @@ EpaResult ComputeEpsilonExpandingPolytope(const Vec6* points, int count, double 
     // New facets: each horizon ridge joined with s. Their mutual neighbours share 4 ridge vertices
     // (plus s); they are matched through a hash of the sorted 4 vertex indices.
     const int horizon_count = static_cast<int>(ws->horizon.size());
+    if (static_cast<int>(facets.size()) + horizon_count > max_facets) return result;
     size_t hash_size = 64;
     while (hash_size < static_cast<size_t>(horizon_count) * 10) hash_size *= 2;
     if (ws->hash.size() < hash_size) ws->hash.assign(hash_size, {0, 0, 0, 0});

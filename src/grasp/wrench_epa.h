@@ -81,7 +81,9 @@ constexpr double kEpaPlaneTolerance = 1e-12;
 /// bigrasp uses kForceClosureMargin); epsilon is that minimum. Never throws; never allocates with
 /// a warmed-up workspace. Cost: a few support searches over all points per polytope vertex added;
 /// only the part of the hull near the origin is built. Precondition: finite coordinates (a NaN
-/// gives kFailed or kFlat), count < 65536.
-EpaResult ComputeEpsilonExpandingPolytope(const Vec6* points, int count, double margin, EpaWorkspace* ws);
+/// gives kFailed), count < 65536. max_facets caps the facets created (memory bound, ~130 bytes
+/// each); reaching it gives kFailed.
+EpaResult ComputeEpsilonExpandingPolytope(const Vec6* points, int count, double margin, EpaWorkspace* ws,
+                                          int max_facets = 1 << 20);
 
 }  // namespace bigrasp

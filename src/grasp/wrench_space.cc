@@ -170,16 +170,17 @@ WrenchSpaceResult EvaluateWrenchHull(const std::vector<Vec6>& wrenches, const Wr
   bool need_qhull_closure = options.method == WrenchMethod::kQhull;
   if (options.method == WrenchMethod::kExpandingPolytope) {
     ++ws.epa_count;
-    const EpaResult epa = ComputeEpsilonExpandingPolytope(wrenches.data(), n, kForceClosureMargin, &ws.epa);
+    const EpaResult epa = ComputeEpsilonExpandingPolytope(wrenches.data(), n, kForceClosureMargin, &ws.epa,
+                                                          options.max_polytope_facets);
     result.num_facets = epa.facets_created;
     result.num_vertices = epa.vertices;
+    // kNotForceClosure and kFlat leave the result at "not force closure".
     if (epa.status == EpaStatus::kForceClosure) {
       result.force_closure = true;
       result.epsilon = epa.epsilon;
-    } else if (epa.status == EpaStatus::kFlat) {
-      return result;  // passed the eigenvalue test but no 1e-9-thick simplex: degenerate
     } else if (epa.status == EpaStatus::kFailed) {
       ++ws.fallback_count;
+      result.num_vertices = 0;
       result.qhull_fallback = true;
       need_qhull_closure = true;
     }

@@ -55,6 +55,9 @@ struct WrenchSpaceOptions {
   bool qhull_messages_to_stderr = false;
   /// Force-closure / epsilon method (see WrenchMethod).
   WrenchMethod method = WrenchMethod::kExpandingPolytope;
+  /// kExpandingPolytope: most simplicial facets the polytope may create (memory bound, ~130 bytes
+  /// each; realistic sets need < 3k). Reaching it falls back to qhull (WrenchSpaceResult::qhull_fallback).
+  int max_polytope_facets = 1 << 20;
   /// Compute the hull volume (a full qhull hull with option FA, whatever `method` is; the volume is
   /// computed for every full-dimensional point set, in force closure or not). This is the expensive
   /// part: ~7-50 ms for 48-160 points. When false, volume = 0 and, with kExpandingPolytope, no full

@@ -231,6 +231,34 @@ TEST(WrenchEpaTest, EpsilonAndVerdictDoNotDependOnComputeVolume) {
   }
 }
 
+TEST(WrenchEpaTest, FacetCapFallsBackToQhull) {
+  // The fallback path (taken on any internal inconsistency; never observed in 100,000 random sets)
+  // exercised through the facet cap: the result must then be qhull's, flagged and counted.
+  WrenchSpaceWorkspace ws;
+  int fallbacks = 0;
+  for (int trial = 0; trial < 5; ++trial) {
+    const RandomSet set = MakeSet(SetKind::kSphere, 3000 + trial);
+    WrenchSpaceOptions capped = set.options;
+    capped.compute_volume = false;
+    capped.max_polytope_facets = 20;
+    WrenchSpaceOptions reference = capped;
+    reference.method = WrenchMethod::kQhull;
+    const WrenchSpaceResult c = EvaluateGraspWrenchSpace(set.contacts, Vec3::Zero(), set.rho, capped, &ws);
+    const WrenchSpaceResult q = EvaluateGraspWrenchSpace(set.contacts, Vec3::Zero(), set.rho, reference, &ws);
+    fallbacks += c.qhull_fallback;
+    if (c.qhull_fallback) {
+      EXPECT_EQ(c.force_closure, q.force_closure);
+      EXPECT_EQ(c.epsilon, q.epsilon);
+      EXPECT_EQ(c.num_facets, q.num_facets);
+      EXPECT_EQ(c.num_vertices, 0);
+    }
+  }
+  EXPECT_GT(fallbacks, 0);
+  EXPECT_EQ(ws.fallback_count(), fallbacks);
+  EXPECT_LE(ws.expanding_polytope_count(), 5);  // flat sets stop at the pre-check
+  EXPECT_GE(ws.expanding_polytope_count(), fallbacks);
+}
+
 TEST(WrenchEpaTest, WarmWorkspaceDoesNotAllocate) {
   std::vector<RandomSet> sets;
   for (int trial = 0; trial < 20; ++trial) sets.push_back(MakeSet(SetKind::kTwoHands, 2000 + trial));
