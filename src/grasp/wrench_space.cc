@@ -70,6 +70,17 @@ void BuildContactWrenches(const std::vector<Contact>& contacts, const Vec3& c_O,
   const int edges = options.mu == 0.0 ? 1 : options.cone_edges;
   const double inv_rho = 1.0 / rho;
   wrenches->reserve(wrenches->size() + contacts.size() * edges);
+  // Edge directions in the tangent plane (cos, sin of theta_j), once per call; <= 64 edges kept on
+  // the stack, more are computed per contact.
+  constexpr int kTableEdges = 64;
+  double cos_t[kTableEdges], sin_t[kTableEdges];
+  const bool table = edges <= kTableEdges;
+  if (table)
+    for (int j = 0; j < edges; ++j) {
+      const double theta = 2.0 * M_PI * j / edges;
+      cos_t[j] = std::cos(theta);
+      sin_t[j] = std::sin(theta);
+    }
   for (size_t i = 0; i < contacts.size(); ++i) {
     const Contact& contact = contacts[i];
     const double norm = contact.n_O.norm();
@@ -82,7 +93,8 @@ void BuildContactWrenches(const std::vector<Contact>& contacts, const Vec3& c_O,
     const Vec3 r = (contact.p_O - c_O) * inv_rho;
     for (int j = 0; j < edges; ++j) {
       const double theta = 2.0 * M_PI * j / edges;
-      const Vec3 f = -cos_a * n + sin_a * (std::cos(theta) * t1 + std::sin(theta) * t2);
+      const double c = table ? cos_t[j] : std::cos(theta), s = table ? sin_t[j] : std::sin(theta);
+      const Vec3 f = -cos_a * n + sin_a * (c * t1 + s * t2);
       Vec6 w;
       w << f, r.cross(f);
       wrenches->push_back(w);
