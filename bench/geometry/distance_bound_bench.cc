@@ -43,6 +43,22 @@ std::vector<Vec3> BoxPoints(const TriangleMesh& m, int n, double grow, uint64_t 
   return pts;
 }
 
+// Finger-like sweeps: 1024 walks of 1024 steps of 1 mm in a random direction (slowly turning), each
+// from a point near the surface; consecutive queries are close in space, as in hand closing.
+std::vector<Vec3> WalkPoints(const TriangleMesh& m, uint64_t seed) {
+  std::vector<Vec3> starts = NearPoints(m, 1024, 0.03, seed), pts;
+  for (size_t w = 0; w < starts.size(); ++w) {
+    Rng rng = Rng::ForStream(seed + 1, w);
+    Vec3 p = starts[w], dir = Vec3(rng.Normal(), rng.Normal(), rng.Normal()).normalized();
+    for (int k = 0; k < 1024; ++k) {
+      pts.push_back(p);
+      dir = (dir + 0.05 * Vec3(rng.Normal(), rng.Normal(), rng.Normal())).normalized();
+      p += 0.001 * dir;
+    }
+  }
+  return pts;
+}
+
 // ns per query over pts (best of 5 passes); the sum defeats dead-code elimination.
 double QueryNs(const DistanceBoundGrid& g, const std::vector<Vec3>& pts, double* sum) {
   double best = 1e30;
@@ -78,7 +94,7 @@ int main(int argc, char** argv) {
               shared + "/objects/bicycle_pybullet.stl:0.62"};
   }
   std::printf("| mesh | triangles | size (m) | build ms (median) | MB | fine blocks | ns/query near (<3 cm) | "
-              "ns/query box+10 cm |\n|---|---|---|---|---|---|---|---|\n");
+              "ns/query box+10 cm | ns/query walks |\n|---|---|---|---|---|---|---|---|---|\n");
   double sum = 0;
   for (const std::string& spec : meshes) {
     std::string path = spec;
@@ -99,11 +115,12 @@ int main(int argc, char** argv) {
     const DistanceBoundGrid g(m, opts);
     const double near_ns = QueryNs(g, NearPoints(m, 1 << 20, 0.03, 1), &sum);
     const double box_ns = QueryNs(g, BoxPoints(m, 1 << 20, 0.10, 2), &sum);
+    const double walk_ns = QueryNs(g, WalkPoints(m, 3), &sum);
     const Vec3 size = m.Bounds().sizes();
     const std::string name = spec.substr(spec.find_last_of('/') + 1);
-    std::printf("| %s | %zu | %.2f x %.2f x %.2f | %.1f | %.1f | %d | %.1f | %.1f |\n", name.c_str(), m.NumTriangles(),
-                size.x(), size.y(), size.z(), times[times.size() / 2] * 1e3, g.MemoryBytes() / 1048576.0,
-                g.NumFineBlocks(), near_ns, box_ns);
+    std::printf("| %s | %zu | %.2f x %.2f x %.2f | %.1f | %.1f | %d | %.1f | %.1f | %.1f |\n", name.c_str(),
+                m.NumTriangles(), size.x(), size.y(), size.z(), times[times.size() / 2] * 1e3,
+                g.MemoryBytes() / 1048576.0, g.NumFineBlocks(), near_ns, box_ns, walk_ns);
   }
   std::fprintf(stderr, "(checksum %g)\n", sum);
   return 0;

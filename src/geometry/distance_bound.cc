@@ -5,6 +5,10 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <cmath>
 #include <limits>
 #include <string>
@@ -19,13 +23,18 @@ namespace {
 // objects of a few metres; 1e-6 m is far above them and far below any geometric tolerance.
 constexpr double kStoreMargin = 1e-6;
 constexpr uint16_t kMaxCode = 65535;
-constexpr uint16_t kInfGap = 65535;
+// Widening (metres) of the per-row raster intervals against rounding in their computation.
+constexpr double kRowSlack = 1e-9;
 
 struct Tri {
   Vec3 a, b, c;
   Vec3 n;     // (b - a) x (c - a)
   double nn;  // n . n; 0 for a degenerate triangle
   Vec3 lo, hi;
+  // For the fast distance: edges from a, their dot products, the unit normal.
+  Vec3 ab, ac, unit_n;
+  double ab2, ac2, abac, bc2;
+  bool fast;  // false for (near-)degenerate triangles: use the edge-based fallback
 };
 
 double SegmentDistanceSquared(const Vec3& p, const Vec3& a, const Vec3& b) {
@@ -73,17 +82,48 @@ double PointTriangleDistanceSquared(const Vec3& p, const Tri& t) {
   return s * s / t.nn;
 }
 
-double BoxDistanceSquared(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+// The same distance with the dot products of the Voronoi tests derived from two per point (d3..d6
+// follow from d1, d2 and the triangle's constants) and squared distances by Pythagoras. The
+// cancellation in |ap|^2 - proj^2 costs ~1e-16 |ap|^2 in the square, i.e. <= 1.5e-8 |ap| in the distance
+// (|ap| <= a few metres within the memory cap), far below kStoreMargin.
+// Inputs: ap = p - a split as d1 = ab.ap, d2 = ac.ap, ap2 = |ap|^2, plane = unit_n.ap (the raster
+// updates them incrementally along a node row). Only for t.fast triangles.
+inline double FastPointTriangleDistanceSquared(double d1, double d2, double ap2, double plane, const Tri& t) {
+  if (d1 <= 0 && d2 <= 0) return ap2;  // vertex a
+  const double d3 = d1 - t.ab2, d4 = d2 - t.abac;
+  if (d3 >= 0 && d4 <= d3) return std::max(0.0, ap2 - 2 * d1 + t.ab2);  // vertex b
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return std::max(0.0, ap2 - d1 * d1 / t.ab2);  // edge ab
+  const double d5 = d1 - t.abac, d6 = d2 - t.ac2;
+  if (d6 >= 0 && d5 <= d6) return std::max(0.0, ap2 - 2 * d2 + t.ac2);  // vertex c
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return std::max(0.0, ap2 - d2 * d2 / t.ac2);  // edge ac
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {  // edge bc
+    const double bp2 = ap2 - 2 * d1 + t.ab2, e = d4 - d3;
+    return std::max(0.0, bp2 - e * e / t.bc2);
+  }
+  return plane * plane;  // face: distance to the plane (never above the truth)
+}
+
+inline double BoxDistanceSquared(const Vec3& p, const Vec3& lo, const Vec3& hi) {
   const Vec3 gap = (lo - p).cwiseMax(p - hi).cwiseMax(0.0);
   return gap.squaredNorm();
 }
 
-// Largest float <= x (x >= 0).
-float FloatDown(double x) {
-  float f = static_cast<float>(x);
-  if (static_cast<double>(f) > x) f = std::nextafter(f, 0.0f);
-  return f;
+// floor / ceil to int for |x| < 2^31 (std::floor is a library call without SSE4.1).
+inline int FloorInt(double x) {
+  const int i = static_cast<int>(x);
+  return i - (x < i);
 }
+inline int CeilInt(double x) {
+  const int i = static_cast<int>(x);
+  return i + (x > i);
+}
+
+// A float <= x (x >= 0): float rounding moves by at most 2^-24 relative, so shrinking by 2^-23 first
+// keeps the result below x (at most ~2 ulp low).
+inline float FloatDown(double x) { return static_cast<float>(x * (1.0 - 0x1.0p-23)); }
 
 // Code of a stored lower bound d of a node's distance: kMaxCode for d >= band (">= band"), else
 // floor((d - margin) / step) in [0, kMaxCode - 1]. step <= (band - margin) / kMaxCode, so every code
@@ -118,9 +158,10 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
     Fail(what, ": fine_cell ", opts.fine_cell, " m and fine_band ", opts.fine_band,
          " m; expected 0 < fine_cell <= fine_band");
   }
-  if (!positive(opts.coarse_cell) || !positive(opts.coarse_band) || opts.coarse_band < opts.coarse_cell) {
+  if (!positive(opts.coarse_cell) || !positive(opts.coarse_band) || opts.coarse_band < opts.coarse_cell ||
+      opts.coarse_band > 100 * opts.coarse_cell) {
     Fail(what, ": coarse_cell ", opts.coarse_cell, " m and coarse_band ", opts.coarse_band,
-         " m; expected 0 < coarse_cell <= coarse_band");
+         " m; expected 0 < coarse_cell <= coarse_band <= 100 coarse_cell");
   }
   const int nv = static_cast<int>(mesh_O.vertices.size());
   std::vector<Tri> tris(mesh_O.NumTriangles());
@@ -140,6 +181,16 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
     t.nn = t.n.squaredNorm();
     t.lo = t.a.cwiseMin(t.b).cwiseMin(t.c);
     t.hi = t.a.cwiseMax(t.b).cwiseMax(t.c);
+    t.ab = t.b - t.a;
+    t.ac = t.c - t.a;
+    t.ab2 = t.ab.squaredNorm();
+    t.ac2 = t.ac.squaredNorm();
+    t.abac = t.ab.dot(t.ac);
+    t.bc2 = (t.c - t.b).squaredNorm();
+    // Well-shaped enough that the divisions and the unit normal are accurate (sin of the smallest
+    // angle above ~1e-6); slivers take the edge-based path.
+    t.fast = t.nn > 1e-12 * t.ab2 * t.ac2 && t.nn > 1e-12 * t.ab2 * t.bc2 && t.nn > 1e-12 * t.ac2 * t.bc2;
+    t.unit_n = t.fast ? Vec3(t.n / std::sqrt(t.nn)) : Vec3::Zero();
     bounds_.extend(t.lo);
     bounds_.extend(t.hi);
   }
@@ -168,12 +219,13 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
   const double coarse_nodes_d = (coarse_cells_d.array() + 1).prod();
   // Block table + unique-block table + candidate flags; coarse codes + marks + two gap passes.
   const double fixed_bytes = num_blocks_d * (4 + 4 + 1) + coarse_nodes_d * (2 + 1 + 2 + 2);
-  if (!(fixed_bytes <= static_cast<double>(opts.max_bytes))) {
+  if (!(fixed_bytes <= static_cast<double>(opts.max_bytes)) || !(num_blocks_d < 2147483647.0)) {
     Fail(what, ": grids for a ", ext.x(), " x ", ext.y(), " x ", ext.z(), " m mesh need more than ",
          Mb(fixed_bytes), " MB (limit ", Mb(static_cast<double>(opts.max_bytes)),
          " MB); raise fine_cell/coarse_cell or max_bytes");
   }
   fine_blocks_ = fine_blocks_d.cast<int>();
+  fine_cells_ = fine_blocks_d * kBlock;
   const Eigen::Vector3i nc = coarse_cells_d.cast<int>();
   coarse_nodes_ = nc.array() + 1;
   const int nbx = fine_blocks_.x(), nby = fine_blocks_.y(), nbz = fine_blocks_.z();
@@ -187,9 +239,21 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
     const int nt = static_cast<int>(tris.size());
     constexpr int kChunk = 1024;
     const int num_chunks = (nt + kChunk - 1) / kChunk;
-    std::vector<std::vector<uint64_t>> chunk_pairs(num_chunks);
+    // Within a block, triangles nearest to its centre come first, so that the box-distance cull in
+    // the raster below rejects most farther triangles.
+    struct Pair {
+      uint32_t block;
+      float centre_distance2;
+      uint32_t tri;
+      bool operator<(const Pair& o) const {
+        if (block != o.block) return block < o.block;
+        if (centre_distance2 != o.centre_distance2) return centre_distance2 < o.centre_distance2;
+        return tri < o.tri;
+      }
+    };
+    std::vector<std::vector<Pair>> chunk_pairs(num_chunks);
     tbb::parallel_for(0, num_chunks, [&](int ch) {
-      std::vector<uint64_t>& out = chunk_pairs[ch];
+      std::vector<Pair>& out = chunk_pairs[ch];
       for (int ti = ch * kChunk; ti < std::min(nt, (ch + 1) * kChunk); ++ti) {
         const Tri& t = tris[ti];
         Eigen::Vector3i b0, b1;
@@ -202,15 +266,16 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
           for (int y = b0.y(); y <= b1.y(); ++y) {
             for (int x = b0.x(); x <= b1.x(); ++x) {
               const Vec3 centre = fine_origin_ + (Vec3(x, y, z).array() + 0.5).matrix() * block_w;
-              if (PointTriangleDistanceSquared(centre, t) > block_reach * block_reach * (1 + 1e-9)) continue;
-              const uint64_t id = (static_cast<uint64_t>(z) * nby + y) * nbx + x;
-              out.push_back((id << 32) | static_cast<uint64_t>(ti));
+              const double e = PointTriangleDistanceSquared(centre, t);
+              if (e > block_reach * block_reach * (1 + 1e-9)) continue;
+              const uint32_t id = static_cast<uint32_t>((static_cast<size_t>(z) * nby + y) * nbx + x);
+              out.push_back({id, static_cast<float>(e), static_cast<uint32_t>(ti)});
             }
           }
         }
       }
     });
-    std::vector<uint64_t> pairs;
+    std::vector<Pair> pairs;
     for (auto& c : chunk_pairs) pairs.insert(pairs.end(), c.begin(), c.end());
     chunk_pairs.clear();
     std::sort(pairs.begin(), pairs.end());
@@ -219,7 +284,7 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
     std::vector<uint32_t> unique_ids;
     std::vector<size_t> unique_begin;
     for (size_t i = 0; i < pairs.size(); ++i) {
-      const uint32_t id = static_cast<uint32_t>(pairs[i] >> 32);
+      const uint32_t id = pairs[i].block;
       if (unique_ids.empty() || unique_ids.back() != id) {
         unique_table[id] = static_cast<int32_t>(unique_ids.size());
         unique_ids.push_back(id);
@@ -265,27 +330,60 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
                                    static_cast<int>(id / (static_cast<uint32_t>(nbx) * nby)) * kBlock);
         float* d2 = &unique_d2[u * kUniqueNodes];
         for (size_t pi = unique_begin[u]; pi < unique_begin[u + 1]; ++pi) {
-          const Tri& t = tris[static_cast<uint32_t>(pairs[pi])];
+          const Tri& t = tris[pairs[pi].tri];
           Eigen::Vector3i i0, i1;
           for (int k = 0; k < 3; ++k) {
-            i0[k] = std::max(base[k], static_cast<int>(std::ceil((t.lo[k] - reach - fine_origin_[k]) * inv_h_)));
+            i0[k] = std::max(base[k], CeilInt((t.lo[k] - reach - fine_origin_[k]) * inv_h_));
             i1[k] = std::min(base[k] + kBlock - 1,
-                             static_cast<int>(std::floor((t.hi[k] + reach - fine_origin_[k]) * inv_h_)));
+                             FloorInt((t.hi[k] + reach - fine_origin_[k]) * inv_h_));
           }
+          // Each node row (fixed y, z) is clipped to the x interval that can lie within the band: the
+          // box grown by a ball of radius `reach`, and the slab |n.(p - a)| <= reach |n| (both contain
+          // every point within reach of the triangle; widened by kRowSlack against rounding).
+          const double nlen = std::sqrt(t.nn);
+          const double slab = reach * nlen;
           for (int z = i0.z(); z <= i1.z(); ++z) {
             const double pz = fine_origin_.z() + z * h_;
-            const double gz = std::max({t.lo.z() - pz, pz - t.hi.z(), 0.0});
+            const double gz = std::max(0.0, std::max(t.lo.z() - pz, pz - t.hi.z()));
             for (int y = i0.y(); y <= i1.y(); ++y) {
               const double py = fine_origin_.y() + y * h_;
-              const double gy = std::max({t.lo.y() - py, py - t.hi.y(), 0.0});
+              const double gy = std::max(0.0, std::max(t.lo.y() - py, py - t.hi.y()));
               const double gyz = gy * gy + gz * gz;
+              if (gyz > reach * reach) continue;
+              const double xr = std::sqrt(reach * reach - gyz);
+              double xlo = t.lo.x() - xr, xhi = t.hi.x() + xr;
+              if (t.nn > 0) {
+                const double c0 = t.n.y() * (py - t.a.y()) + t.n.z() * (pz - t.a.z());
+                if (std::abs(t.n.x()) > 1e-9 * nlen) {
+                  double s0 = t.a.x() + (-slab - c0) / t.n.x(), s1 = t.a.x() + (slab - c0) / t.n.x();
+                  if (s0 > s1) std::swap(s0, s1);
+                  xlo = std::max(xlo, s0);
+                  xhi = std::min(xhi, s1);
+                } else if (std::abs(c0) > slab * (1 + 1e-9)) {
+                  continue;
+                }
+              }
+              const int x0 = std::max(i0.x(), CeilInt((xlo - kRowSlack - fine_origin_.x()) * inv_h_));
+              const int x1 = std::min(i1.x(), FloorInt((xhi + kRowSlack - fine_origin_.x()) * inv_h_));
+              if (x0 > x1) continue;
               float* row = d2 + ((z - base.z()) * kBlock + (y - base.y())) * kBlock - base.x();
-              for (int x = i0.x(); x <= i1.x(); ++x) {
+              // Row constants of the kernel's inputs (ap = p - a; only x varies along the row).
+              const double apy = py - t.a.y(), apz = pz - t.a.z();
+              const double d1_yz = t.ab.y() * apy + t.ab.z() * apz, d2_yz = t.ac.y() * apy + t.ac.z() * apz;
+              const double ap2_yz = apy * apy + apz * apz;
+              const double plane_yz = t.unit_n.y() * apy + t.unit_n.z() * apz;
+              for (int x = x0; x <= x1; ++x) {
                 const double px = fine_origin_.x() + x * h_;
-                const double gx = std::max({t.lo.x() - px, px - t.hi.x(), 0.0});
-                // The distance to the triangle's box is a lower bound: skip when it cannot improve.
-                if (static_cast<float>(gx * gx + gyz) >= row[x]) continue;
-                const float e = static_cast<float>(PointTriangleDistanceSquared(Vec3(px, py, pz), t));
+                const double apx = px - t.a.x();
+                const double gx = std::max(0.0, std::max(t.lo.x() - px, px - t.hi.x()));
+                const double plane = plane_yz + t.unit_n.x() * apx;
+                // Distances to the triangle's box and plane are lower bounds: skip when neither can
+                // improve the node (the float rounding of the test is covered by kStoreMargin).
+                if (static_cast<float>(std::max(gx * gx + gyz, plane * plane)) >= row[x]) continue;
+                const double e2 = t.fast ? FastPointTriangleDistanceSquared(d1_yz + t.ab.x() * apx, d2_yz + t.ac.x() * apx,
+                                                                            ap2_yz + apx * apx, plane, t)
+                                         : PointTriangleDistanceSquared(Vec3(px, py, pz), t);
+                const float e = static_cast<float>(e2);
                 if (e < row[x]) row[x] = e;
               }
             }
@@ -297,15 +395,33 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
     pairs.shrink_to_fit();
 
     // ---- Fine: stored 9^3-node blocks (with the +x/+y/+z shared layer), codes; drop all->=B blocks.
-    auto unique_distance = [&](int gx, int gy, int gz) -> double {
-      const int bx = gx / kBlock, by = gy / kBlock, bz = gz / kBlock;
-      if (bx >= nbx || by >= nby || bz >= nbz) return band;
-      const int32_t s = unique_table[(static_cast<size_t>(bz) * nby + by) * nbx + bx];
-      if (s == kNoBlock) return band;
-      const float e = unique_d2[static_cast<size_t>(s) * kUniqueNodes +
-                                ((gz - bz * kBlock) * kBlock + (gy - by * kBlock)) * kBlock + (gx - bx * kBlock)];
-      if (e >= band2) return band;  // untouched node: no triangle within the band
-      return std::min(band, std::sqrt(static_cast<double>(e)));
+    // Codes of the unique nodes (one sqrt and one division each), then the stored blocks copy them.
+    std::vector<uint16_t> unique_codes(unique_d2.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, unique_d2.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t q = r.begin(); q != r.end(); ++q) {
+        const float e = unique_d2[q];
+        // An untouched node (no triangle within the band) keeps band2 and means ">= band".
+        unique_codes[q] = e >= band2 ? kMaxCode : Encode(std::sqrt(static_cast<double>(e)), band, fine_step_);
+      }
+    });
+    unique_d2.clear();
+    unique_d2.shrink_to_fit();
+    // Copies unique nodes x0 .. x0 + kBlock (one stored-block row) at (y, z) into out.
+    auto copy_row = [&](int x0, int gy, int gz, uint16_t* out) {
+      const int bx = x0 / kBlock, by = gy / kBlock, bz = gz / kBlock;
+      const size_t in_block = (static_cast<size_t>(gz - bz * kBlock) * kBlock + (gy - by * kBlock)) * kBlock;
+      for (int part = 0; part < 2; ++part) {  // the block's 8 own nodes, then the +x neighbour's first
+        const int n = part == 0 ? kBlock : 1;
+        uint16_t* o = out + part * kBlock;
+        const int32_t s = (bx + part < nbx && by < nby && bz < nbz)
+                              ? unique_table[(static_cast<size_t>(bz) * nby + by) * nbx + bx + part]
+                              : kNoBlock;
+        if (s == kNoBlock) {
+          std::fill(o, o + n, kMaxCode);
+        } else {
+          std::copy_n(&unique_codes[static_cast<size_t>(s) * kUniqueNodes + in_block], n, o);
+        }
+      }
     };
     const size_t ncand = cand_ids.size();
     std::vector<uint16_t> cand_codes(ncand * kBlockNodes);
@@ -316,16 +432,11 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
         const int x0 = static_cast<int>(id % nbx) * kBlock, y0 = static_cast<int>((id / nbx) % nby) * kBlock,
                   z0 = static_cast<int>(id / (static_cast<uint32_t>(nbx) * nby)) * kBlock;
         uint16_t* out = &cand_codes[ci * kBlockNodes];
-        bool any = false;
         for (int z = 0; z < kBlockSide; ++z) {
-          for (int y = 0; y < kBlockSide; ++y) {
-            for (int x = 0; x < kBlockSide; ++x) {
-              const uint16_t code = Encode(unique_distance(x0 + x, y0 + y, z0 + z), band, fine_step_);
-              out[(z * kBlockSide + y) * kBlockSide + x] = code;
-              any = any || code < kMaxCode;
-            }
-          }
+          for (int y = 0; y < kBlockSide; ++y) copy_row(x0, y0 + y, z0 + z, out + (z * kBlockSide + y) * kBlockSide);
         }
+        bool any = false;
+        for (int q = 0; q < kBlockNodes; ++q) any = any || out[q] < kMaxCode;
         keep[ci] = any;
       }
     });
@@ -369,17 +480,17 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
   // Separable exact distance (in voxel units, squared, integer) from each node to the nearest marked
   // voxel box: the per-axis gap between node i and voxel a (spanning nodes a..a+1) is
   // max(0, a - i, i - a - 1). Gaps beyond the band window W saturate.
-  const int W = static_cast<int>(std::ceil(cband * inv_v_)) + 1;
-  const int inf = W * W;  // any squared gap >= W^2 means >= band
-  auto gap = [](int node, int vox) { return std::max({0, vox - node, node - vox - 1}); };
+  const int W = static_cast<int>(std::ceil(cband * inv_v_)) + 1;  // <= 101 (options check)
+  const int inf = W * W;  // any squared gap >= W^2 means >= band; sums stay < 3 W^2 < 32768
+  auto gap = [](int node, int vox) { return std::max(0, std::max(vox - node, node - vox - 1)); };
   // Pass x: marks (cx, cy, cz) -> g1 (nx, cy, cz).
-  std::vector<uint16_t> g1(static_cast<size_t>(nx) * cy * cz);
+  std::vector<int16_t> g1(static_cast<size_t>(nx) * cy * cz);
   RunIn(opts.num_threads, [&] {
     tbb::parallel_for(0, cz, [&](int z) {
       std::vector<int> right(nx);
       for (int y = 0; y < cy; ++y) {
         const uint8_t* m = &marks[(static_cast<size_t>(z) * cy + y) * cx];
-        uint16_t* out = &g1[(static_cast<size_t>(z) * cy + y) * nx];
+        int16_t* out = &g1[(static_cast<size_t>(z) * cy + y) * nx];
         int next = std::numeric_limits<int>::max() / 2;  // nearest marked voxel >= i
         for (int i = nx - 1; i >= 0; --i) {
           if (i < cx && m[i]) next = i;
@@ -389,114 +500,155 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
         for (int i = 0; i < nx; ++i) {
           if (i >= 1 && m[i - 1]) prev = i - 1;
           const int gi = std::min(right[i] - i, i - 1 - prev);
-          out[i] = static_cast<uint16_t>(gi >= W ? inf : gi * gi);
+          out[i] = static_cast<int16_t>(gi >= W ? inf : gi * gi);
         }
       }
     });
   });
   marks.clear();
   marks.shrink_to_fit();
-  // Pass y: g1 (nx, cy, cz) -> g2 (nx, ny, cz).
-  std::vector<uint16_t> g2(static_cast<size_t>(nx) * ny * cz);
+  // Pass y: g1 (nx, cy, cz) -> g2 (nx, ny, cz), values < 2 W^2 (each term <= W^2 in the window).
+  std::vector<int16_t> g2(static_cast<size_t>(nx) * ny * cz);
   RunIn(opts.num_threads, [&] {
     tbb::parallel_for(0, cz, [&](int z) {
       for (int j = 0; j < ny; ++j) {
-        uint16_t* out = &g2[(static_cast<size_t>(z) * ny + j) * nx];
-        std::fill(out, out + nx, static_cast<uint16_t>(inf));
+        int16_t* out = &g2[(static_cast<size_t>(z) * ny + j) * nx];
+        std::fill(out, out + nx, static_cast<int16_t>(inf));
         for (int b = std::max(0, j - W); b <= std::min(cy - 1, j + W - 1); ++b) {
           const int gb = gap(j, b);
-          const int add = gb * gb;
-          const uint16_t* in = &g1[(static_cast<size_t>(z) * cy + b) * nx];
-          for (int i = 0; i < nx; ++i) {
-            const int s = std::min(inf, in[i] + add);
-            if (s < out[i]) out[i] = static_cast<uint16_t>(s);
-          }
+          const int16_t add = static_cast<int16_t>(gb * gb);
+          const int16_t* in = &g1[(static_cast<size_t>(z) * cy + b) * nx];
+          for (int i = 0; i < nx; ++i) out[i] = std::min(out[i], static_cast<int16_t>(in[i] + add));
         }
       }
     });
   });
   g1.clear();
   g1.shrink_to_fit();
-  // Pass z: g2 (nx, ny, cz) -> coarse codes (nx, ny, nz).
+  // Pass z: g2 (nx, ny, cz) -> squared gaps < 3 W^2 -> coarse codes (nx, ny, nz) via a table.
+  std::vector<uint16_t> code_of(3 * inf + 1);
+  for (int q = 0; q <= 3 * inf; ++q) {
+    code_of[q] = Encode(q >= inf ? cband : std::min(cband, v_ * std::sqrt(static_cast<double>(q))), cband, coarse_step_);
+  }
   coarse_codes_.assign(static_cast<size_t>(nx) * ny * nz, kMaxCode);
   RunIn(opts.num_threads, [&] {
     tbb::parallel_for(0, nz, [&](int l) {
-      std::vector<int> best(static_cast<size_t>(nx) * ny, inf);
+      std::vector<int16_t> best(static_cast<size_t>(nx) * ny, static_cast<int16_t>(inf));
       for (int c = std::max(0, l - W); c <= std::min(cz - 1, l + W - 1); ++c) {
         const int gc = gap(l, c);
-        const int add = gc * gc;
-        const uint16_t* in = &g2[static_cast<size_t>(c) * ny * nx];
-        for (size_t q = 0; q < best.size(); ++q) best[q] = std::min(best[q], in[q] + add);
+        const int16_t add = static_cast<int16_t>(gc * gc);
+        const int16_t* in = &g2[static_cast<size_t>(c) * ny * nx];
+        for (size_t q = 0; q < best.size(); ++q) best[q] = std::min(best[q], static_cast<int16_t>(in[q] + add));
       }
       uint16_t* out = &coarse_codes_[static_cast<size_t>(l) * ny * nx];
-      for (size_t q = 0; q < best.size(); ++q) {
-        const double d = best[q] >= inf ? cband : std::min(cband, v_ * std::sqrt(static_cast<double>(best[q])));
-        out[q] = Encode(d, cband, coarse_step_);
-      }
+      for (size_t q = 0; q < best.size(); ++q) out[q] = code_of[best[q]];
     });
   });
 }
 
+namespace {
+
+// max over the 8 corners c of a cell of (value(c) - |p - c|), value = code * step, for p at fractional
+// position (fx, fy, fz) in [0, 1)^3 of a cell of edge `cell`; c points at corner (0, 0, 0) of a node
+// array with strides 1, sy, sz. *saturated: some corner holds kMaxCode. Clamped at >= 0.
+inline float CornerBound(const uint16_t* c, size_t sy, size_t sz, float fx, float fy, float fz, float cell,
+                         float step, bool* saturated) {
+#if defined(__SSE2__)
+  // Lanes: (y, z) = (0,0), (1,0), (0,1), (1,1); the low 16 bits are the x = 0 corner, the high x = 1.
+  uint32_t w[4];
+  std::memcpy(&w[0], c, 4);
+  std::memcpy(&w[1], c + sy, 4);
+  std::memcpy(&w[2], c + sz, 4);
+  std::memcpy(&w[3], c + sz + sy, 4);
+  const __m128i pairs = _mm_loadu_si128(reinterpret_cast<const __m128i*>(w));
+  const __m128i lo = _mm_and_si128(pairs, _mm_set1_epi32(0xFFFF)), hi = _mm_srli_epi32(pairs, 16);
+  const __m128i max_code = _mm_set1_epi32(kMaxCode);
+  *saturated = _mm_movemask_epi8(_mm_or_si128(_mm_cmpeq_epi32(lo, max_code), _mm_cmpeq_epi32(hi, max_code))) != 0;
+  const float y0 = fy * fy, y1 = (1 - fy) * (1 - fy), z0 = fz * fz, z1 = (1 - fz) * (1 - fz);
+  const __m128 yz = _mm_set_ps(y1 + z1, y0 + z1, y1 + z0, y0 + z0);
+  const __m128 r_lo = _mm_sqrt_ps(_mm_add_ps(yz, _mm_set1_ps(fx * fx)));
+  const __m128 r_hi = _mm_sqrt_ps(_mm_add_ps(yz, _mm_set1_ps((1 - fx) * (1 - fx))));
+  const __m128 vstep = _mm_set1_ps(step), vcell = _mm_set1_ps(cell);
+  const __m128 b_lo = _mm_sub_ps(_mm_mul_ps(_mm_cvtepi32_ps(lo), vstep), _mm_mul_ps(vcell, r_lo));
+  const __m128 b_hi = _mm_sub_ps(_mm_mul_ps(_mm_cvtepi32_ps(hi), vstep), _mm_mul_ps(vcell, r_hi));
+  __m128 m = _mm_max_ps(b_lo, b_hi);
+  m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
+  m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
+  return std::max(0.0f, _mm_cvtss_f32(m));
+#else
+  float best = 0.0f;
+  bool sat = false;
+  for (int k = 0; k < 8; ++k) {
+    const int dx = k & 1, dy = (k >> 1) & 1, dz = k >> 2;
+    const uint16_t code = c[dx + dy * sy + dz * sz];
+    const float ex = fx - dx, ey = fy - dy, ez = fz - dz;
+    best = std::max(best, code * step - cell * std::sqrt(ex * ex + ey * ey + ez * ez));
+    sat = sat || code == kMaxCode;
+  }
+  *saturated = sat;
+  return best;
+#endif
+}
+
+}  // namespace
+
 float DistanceBoundGrid::LowerBound(const Vec3& p_O) const {
+  float fine;
+  if (FineBound(p_O, &fine)) return fine;
+  return std::max(fine, FarBound(p_O));
+}
+
+bool DistanceBoundGrid::IsFartherThan(const Vec3& p_O, float distance) const {
+  float fine;
+  const bool final = FineBound(p_O, &fine);
+  if (fine > distance) return true;
+  if (final) return false;
+  return FarBound(p_O) > distance;
+}
+
+bool DistanceBoundGrid::FineBound(const Vec3& p_O, float* bound) const {
   const double ux = (p_O.x() - fine_origin_.x()) * inv_h_;
   const double uy = (p_O.y() - fine_origin_.y()) * inv_h_;
   const double uz = (p_O.z() - fine_origin_.z()) * inv_h_;
-  // Negated comparisons so that NaN goes to the slow path.
-  if (!(ux >= 0 && uy >= 0 && uz >= 0 && ux < fine_blocks_.x() * kBlock && uy < fine_blocks_.y() * kBlock &&
-        uz < fine_blocks_.z() * kBlock)) {
-    return SlowPath(p_O, 0.0f);
+  // Negated comparisons so that NaN goes to the far-field path (which returns 0 for it).
+  if (!(ux >= 0 && uy >= 0 && uz >= 0 && ux < fine_cells_.x() && uy < fine_cells_.y() && uz < fine_cells_.z())) {
+    *bound = 0.0f;
+    return false;
   }
-  const int ix = static_cast<int>(ux), iy = static_cast<int>(uy), iz = static_cast<int>(uz);
+  const unsigned ix = static_cast<unsigned>(ux), iy = static_cast<unsigned>(uy), iz = static_cast<unsigned>(uz);
   const int32_t slot =
-      block_table_[(static_cast<size_t>(iz / kBlock) * fine_blocks_.y() + iy / kBlock) * fine_blocks_.x() +
+      block_table_[(static_cast<size_t>(iz / kBlock) * static_cast<unsigned>(fine_blocks_.y()) + iy / kBlock) *
+                       static_cast<unsigned>(fine_blocks_.x()) +
                    ix / kBlock];
-  if (slot == kNoBlock) return SlowPath(p_O, fine_floor_);
-  const float fx = static_cast<float>(ux - ix), fy = static_cast<float>(uy - iy), fz = static_cast<float>(uz - iz);
+  if (slot == kNoBlock) {
+    *bound = fine_floor_;
+    return false;
+  }
   const uint16_t* c = &fine_block_codes_[static_cast<size_t>(slot) * kBlockNodes +
                                          ((iz % kBlock) * kBlockSide + iy % kBlock) * kBlockSide + ix % kBlock];
-  constexpr int kS = kBlockSide, kS2 = kBlockSide * kBlockSide;
-  const float h = static_cast<float>(h_);
-  const float x0 = fx * fx, x1 = (1 - fx) * (1 - fx), y0 = fy * fy, y1 = (1 - fy) * (1 - fy);
-  const float z0 = fz * fz, z1 = (1 - fz) * (1 - fz);
-  const uint16_t code[8] = {c[0], c[1], c[kS], c[kS + 1], c[kS2], c[kS2 + 1], c[kS2 + kS], c[kS2 + kS + 1]};
-  const float r2[8] = {x0 + y0 + z0, x1 + y0 + z0, x0 + y1 + z0, x1 + y1 + z0,
-                       x0 + y0 + z1, x1 + y0 + z1, x0 + y1 + z1, x1 + y1 + z1};
-  float best = 0.0f;
-  int max_code = 0;
-  for (int k = 0; k < 8; ++k) {
-    best = std::max(best, static_cast<float>(code[k]) * fine_step_ - h * std::sqrt(r2[k]));
-    max_code = std::max(max_code, static_cast<int>(code[k]));
-  }
-  if (max_code < kMaxCode) return best;  // all corners within the band: the fine bound is the tight one
-  return SlowPath(p_O, best);
+  bool saturated;
+  *bound = CornerBound(c, kBlockSide, kBlockSide * kBlockSide, static_cast<float>(ux - ix), static_cast<float>(uy - iy),
+                       static_cast<float>(uz - iz), static_cast<float>(h_), fine_step_, &saturated);
+  // All corners within the band: the fine bound is the tight one. Else the far field may do better.
+  return !saturated;
 }
 
-float DistanceBoundGrid::SlowPath(const Vec3& p_O, float fine_bound) const {
-  return std::max({fine_bound, CoarseBound(p_O), BoxBound(p_O)});
-}
-
-float DistanceBoundGrid::CoarseBound(const Vec3& p_O) const {
+float DistanceBoundGrid::FarBound(const Vec3& p_O) const {
   const double ux = (p_O.x() - coarse_origin_.x()) * inv_v_;
   const double uy = (p_O.y() - coarse_origin_.y()) * inv_v_;
   const double uz = (p_O.z() - coarse_origin_.z()) * inv_v_;
   if (!(ux >= 0 && uy >= 0 && uz >= 0 && ux < coarse_nodes_.x() - 1 && uy < coarse_nodes_.y() - 1 &&
         uz < coarse_nodes_.z() - 1)) {
-    return 0.0f;
+    return BoxBound(p_O);  // outside the coarse grid: the box distance (>= coarse_band there)
   }
-  const int ix = static_cast<int>(ux), iy = static_cast<int>(uy), iz = static_cast<int>(uz);
-  const int sx = 1, sy = coarse_nodes_.x(), sz = coarse_nodes_.x() * coarse_nodes_.y();
-  const uint16_t* c = &coarse_codes_[static_cast<size_t>(iz) * sz + static_cast<size_t>(iy) * sy + ix];
-  const float fx = static_cast<float>(ux - ix), fy = static_cast<float>(uy - iy), fz = static_cast<float>(uz - iz);
-  const float v = static_cast<float>(v_);
-  const float x0 = fx * fx, x1 = (1 - fx) * (1 - fx), y0 = fy * fy, y1 = (1 - fy) * (1 - fy);
-  const float z0 = fz * fz, z1 = (1 - fz) * (1 - fz);
-  const uint16_t code[8] = {c[0],      c[sx],      c[sy],      c[sy + sx],
-                            c[sz],     c[sz + sx], c[sz + sy], c[sz + sy + sx]};
-  const float r2[8] = {x0 + y0 + z0, x1 + y0 + z0, x0 + y1 + z0, x1 + y1 + z0,
-                       x0 + y0 + z1, x1 + y0 + z1, x0 + y1 + z1, x1 + y1 + z1};
-  float best = 0.0f;
-  for (int k = 0; k < 8; ++k) best = std::max(best, static_cast<float>(code[k]) * coarse_step_ - v * std::sqrt(r2[k]));
-  return best;
+  const unsigned ix = static_cast<unsigned>(ux), iy = static_cast<unsigned>(uy), iz = static_cast<unsigned>(uz);
+  const size_t sy = static_cast<size_t>(coarse_nodes_.x()), sz = sy * coarse_nodes_.y();
+  bool saturated;
+  const float coarse = CornerBound(&coarse_codes_[iz * sz + iy * sy + ix], sy, sz, static_cast<float>(ux - ix),
+                                   static_cast<float>(uy - iy), static_cast<float>(uz - iz), static_cast<float>(v_),
+                                   coarse_step_, &saturated);
+  // The box distance is cheap and beats the coarse bound near flat box-like faces and beyond the band.
+  return std::max(coarse, BoxBound(p_O));
 }
 
 float DistanceBoundGrid::BoxBound(const Vec3& p_O) const {

@@ -27,7 +27,7 @@ struct DistanceBoundOptions {
   double fine_cell = 0.002;    // h, metres, > 0
   double fine_band = 0.01;     // B, metres, >= fine_cell: exact node distances are kept below B
   double coarse_cell = 0.01;   // v, metres, > 0
-  double coarse_band = 0.08;   // Bc, metres, >= coarse_cell: coarse node bounds are capped at Bc
+  double coarse_band = 0.08;   // Bc, metres, in [coarse_cell, 100 coarse_cell]: coarse bounds are capped at Bc
   /// Memory cap for the stored grids and the build's temporaries (bytes). A mesh that would need more
   /// is refused with bigrasp::Error (never coarsened silently): raise fine_cell or this cap.
   size_t max_bytes = size_t{256} << 20;
@@ -52,6 +52,10 @@ class DistanceBoundGrid {
   /// the coarse band L saturates at about Bc - v sqrt(3)/2, beyond the coarse grid it is the box distance.
   float LowerBound(const Vec3& p_O) const;
 
+  /// Same as LowerBound(p_O) > distance (true only if the true distance > distance), cheaper when the
+  /// fine grid alone decides (e.g. a point in an unstored fine block and distance < B - h sqrt(3)/2).
+  bool IsFartherThan(const Vec3& p_O, float distance) const;
+
   /// Documented worst-case slack d - L for points with d <= B - h sqrt(3)/2: h sqrt(3) (+ 1e-6 m margin).
   double WorstCaseSlackNearSurface() const;
 
@@ -74,8 +78,10 @@ class DistanceBoundGrid {
   static constexpr int kBlockNodes = kBlockSide * kBlockSide * kBlockSide;
   static constexpr int kNoBlock = -1;
 
-  float SlowPath(const Vec3& p_O, float fine_bound) const;
-  float CoarseBound(const Vec3& p_O) const;
+  // Fine-grid bound in *bound; true when it is final (all 8 corners within the band), else the far
+  // field (FarBound: coarse grid or box distance) may be larger.
+  bool FineBound(const Vec3& p_O, float* bound) const;
+  float FarBound(const Vec3& p_O) const;
   float BoxBound(const Vec3& p_O) const;
 
   DistanceBoundOptions opts_;
@@ -85,6 +91,7 @@ class DistanceBoundGrid {
   float fine_floor_ = 0;       // B - h sqrt(3)/2: bound inside a fine cell whose block is not stored
   Vec3 fine_origin_;
   Eigen::Vector3i fine_blocks_ = Eigen::Vector3i::Zero();  // block lattice dimensions
+  Eigen::Vector3d fine_cells_ = Eigen::Vector3d::Zero();   // kBlock * fine_blocks_, for range tests
   std::vector<int32_t> block_table_;       // dense over fine_blocks_: slot or kNoBlock
   std::vector<uint16_t> fine_block_codes_; // kBlockNodes per slot, x fastest
   double v_ = 0, inv_v_ = 0;
