@@ -1,6 +1,6 @@
 // Harness: DistanceBoundGrid build time (median of --repeat builds), memory, and LowerBound query time
 // on random points near the surface (within 3 cm) and in the grown bounding box (docs/distance_bound.md).
-// Usage: build/bench/bench_distance_bound [--repeat N] [--threads N] [mesh[:scale] ...]
+// Usage: build/bench/bench_distance_bound [--repeat N] [--threads N] [--band B] [--cell h] [mesh[:scale] ...]
 // Without meshes: the bundled vase and bicycle and two shared test meshes.
 #include <algorithm>
 #include <chrono>
@@ -81,6 +81,10 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc) {
       repeat = std::atoi(argv[++i]);
+    } else if (a == "--band" && i + 1 < argc) {
+      opts.fine_band = std::atof(argv[++i]);
+    } else if (a == "--cell" && i + 1 < argc) {
+      opts.fine_cell = std::atof(argv[++i]);
     } else if (a == "--threads" && i + 1 < argc) {
       opts.num_threads = std::atoi(argv[++i]);
     } else {
@@ -93,7 +97,7 @@ int main(int argc, char** argv) {
               shared + "/objects/vase_aws.dae", shared + "/objects/ycb_003_cracker_box.obj",
               shared + "/objects/bicycle_pybullet.stl:0.62"};
   }
-  std::printf("| mesh | triangles | size (m) | build ms (median) | MB | fine blocks | ns/query near (<3 cm) | "
+  std::printf("| mesh | triangles | size (m) | build ms (median / min) | MB | fine blocks | ns/query near (<3 cm) | "
               "ns/query box+10 cm | ns/query walks |\n|---|---|---|---|---|---|---|---|---|\n");
   double sum = 0;
   for (const std::string& spec : meshes) {
@@ -118,8 +122,8 @@ int main(int argc, char** argv) {
     const double walk_ns = QueryNs(g, WalkPoints(m, 3), &sum);
     const Vec3 size = m.Bounds().sizes();
     const std::string name = spec.substr(spec.find_last_of('/') + 1);
-    std::printf("| %s | %zu | %.2f x %.2f x %.2f | %.1f | %.1f | %d | %.1f | %.1f | %.1f |\n", name.c_str(),
-                m.NumTriangles(), size.x(), size.y(), size.z(), times[times.size() / 2] * 1e3,
+    std::printf("| %s | %zu | %.2f x %.2f x %.2f | %.0f / %.0f | %.1f | %d | %.1f | %.1f | %.1f |\n", name.c_str(),
+                m.NumTriangles(), size.x(), size.y(), size.z(), times[times.size() / 2] * 1e3, times[0] * 1e3,
                 g.MemoryBytes() / 1048576.0, g.NumFineBlocks(), near_ns, box_ns, walk_ns);
   }
   std::fprintf(stderr, "(checksum %g)\n", sum);

@@ -11,6 +11,7 @@
 #endif
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <string>
 
 #include "core/error.h"
@@ -146,7 +147,19 @@ void RunIn(int num_threads, F&& f) {
   }
 }
 
-double Mb(double bytes) { return bytes / (1024.0 * 1024.0); }
+// Megabytes with 3 significant digits, for messages.
+std::string Mb(double bytes) {
+  std::ostringstream os;
+  os.precision(3);
+  os << bytes / (1024.0 * 1024.0);
+  return os.str();
+}
+std::string Short(double x) {
+  std::ostringstream os;
+  os.precision(3);
+  os << x;
+  return os.str();
+}
 
 }  // namespace
 
@@ -220,7 +233,7 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
   // Block table + unique-block table + candidate flags; coarse codes + marks + two gap passes.
   const double fixed_bytes = num_blocks_d * (4 + 4 + 1) + coarse_nodes_d * (2 + 1 + 2 + 2);
   if (!(fixed_bytes <= static_cast<double>(opts.max_bytes)) || !(num_blocks_d < 2147483647.0)) {
-    Fail(what, ": grids for a ", ext.x(), " x ", ext.y(), " x ", ext.z(), " m mesh need more than ",
+    Fail(what, ": grids for a ", Short(ext.x()), " x ", Short(ext.y()), " x ", Short(ext.z()), " m mesh need more than ",
          Mb(fixed_bytes), " MB (limit ", Mb(static_cast<double>(opts.max_bytes)),
          " MB); raise fine_cell/coarse_cell or max_bytes");
   }
