@@ -24,6 +24,8 @@ namespace {
 // objects of a few metres; 1e-6 m is far above them and far below any geometric tolerance.
 constexpr double kStoreMargin = 1e-6;
 constexpr uint16_t kMaxCode = 65535;
+// Relative growth of the voxels in the coarse overlap test (rounding may only add marks).
+constexpr double kOverlapSlack = 1e-9;
 // Widening (metres) of the per-row raster intervals against rounding in their computation.
 constexpr double kRowSlack = 1e-9;
 
@@ -105,6 +107,29 @@ inline double FastPointTriangleDistanceSquared(double d1, double d2, double ap2,
     return std::max(0.0, bp2 - e * e / t.bc2);
   }
   return plane * plane;  // face: distance to the plane (never above the truth)
+}
+
+// Separating-axis test (Akenine-Moeller): does triangle t meet the cube of half-width `half` centred
+// at `centre`? Axes: the cube's 3 normals, the triangle normal, the 9 edge x cube-axis products. A
+// (near-)zero axis never separates, so degenerate triangles and rounding err toward "overlaps".
+bool TriangleOverlapsCube(const Tri& t, const Vec3& centre, double half) {
+  const Vec3 v0 = t.a - centre, v1 = t.b - centre, v2 = t.c - centre;
+  auto separated = [&](const Vec3& axis) {
+    const double p0 = axis.dot(v0), p1 = axis.dot(v1), p2 = axis.dot(v2);
+    const double r = half * axis.cwiseAbs().sum() * (1 + 1e-12);
+    return std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r;
+  };
+  for (int k = 0; k < 3; ++k) {
+    if (std::min({v0[k], v1[k], v2[k]}) > half || std::max({v0[k], v1[k], v2[k]}) < -half) return false;
+  }
+  if (separated(t.n)) return false;
+  const Vec3 e[3] = {v1 - v0, v2 - v1, v0 - v2};
+  for (const Vec3& edge : e) {
+    for (int k = 0; k < 3; ++k) {
+      if (separated(edge.cross(Vec3::Unit(k)))) return false;
+    }
+  }
+  return true;
 }
 
 inline double BoxDistanceSquared(const Vec3& p, const Vec3& lo, const Vec3& hi) {
@@ -466,26 +491,29 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
     }
   });
 
-  // ---- Coarse: mark the voxels (coarse cells) whose circumscribed sphere a triangle touches; every
-  // surface point lies in a marked voxel, so the distance to the nearest marked voxel box is a lower
-  // bound of the distance to the surface.
+  // ---- Coarse: mark the voxels (coarse cells) that a triangle overlaps (separating-axis test with the
+  // box grown by kOverlapSlack, so rounding can only add marks); every surface point lies in a marked
+  // voxel, so the distance to the nearest marked voxel box is a lower bound of the distance to the
+  // surface.
   const int cx = nc.x(), cy = nc.y(), cz = nc.z();
   const int nx = cx + 1, ny = cy + 1, nz = cz + 1;
   std::vector<uint8_t> marks(static_cast<size_t>(cx) * cy * cz, 0);
-  const double vr = 0.5 * std::sqrt(3.0) * v_;
+  const double grow = kOverlapSlack * v_;
+  const double half = 0.5 * v_ + grow;
   for (const Tri& t : tris) {
     Eigen::Vector3i v0, v1;
     for (int k = 0; k < 3; ++k) {
-      v0[k] = std::max(0, static_cast<int>(std::floor((t.lo[k] - vr - coarse_origin_[k]) * inv_v_)));
-      v1[k] = std::min(nc[k] - 1, static_cast<int>(std::floor((t.hi[k] + vr - coarse_origin_[k]) * inv_v_)));
+      v0[k] = std::max(0, FloorInt((t.lo[k] - grow - coarse_origin_[k]) * inv_v_));
+      v1[k] = std::min(nc[k] - 1, FloorInt((t.hi[k] + grow - coarse_origin_[k]) * inv_v_));
     }
+    const bool one = v0 == v1;  // the triangle's box lies in one voxel: no test needed
     for (int z = v0.z(); z <= v1.z(); ++z) {
       for (int y = v0.y(); y <= v1.y(); ++y) {
         for (int x = v0.x(); x <= v1.x(); ++x) {
           uint8_t& m = marks[(static_cast<size_t>(z) * cy + y) * cx + x];
           if (m) continue;
           const Vec3 centre = coarse_origin_ + (Vec3(x, y, z).array() + 0.5).matrix() * v_;
-          if (PointTriangleDistanceSquared(centre, t) <= vr * vr * (1 + 1e-9)) m = 1;
+          if (one || TriangleOverlapsCube(t, centre, half)) m = 1;
         }
       }
     }
