@@ -15,6 +15,10 @@ namespace {
 // Lowest set bit's index (the finger joint that identifies a link's finger).
 int LowestBit(uint64_t bits) { return __builtin_ctzll(bits); }
 
+// Smallest culled ray chord beyond twice the safe step (rad): covers the distance bound's slack
+// (~1 mm at 8 cm/rad), so that a near finger usually finds its contact in one chord.
+constexpr double kRayChordMin = 0.05;
+
 double StepFor(const HandFingerJoint& fj, double step_rad, double step_m) {
   return fj.prismatic ? step_m : step_rad;
 }
@@ -24,6 +28,7 @@ double StepFor(const HandFingerJoint& fj, double step_rad, double step_m) {
 
 ClosingObject::ClosingObject(const TriangleMesh& mesh, const ClosingObjectOptions& options)
     : rays_(std::make_unique<RayScene>(mesh)), bounds_(mesh.Bounds()) {
+  if (options.distance_bound) distance_ = std::make_unique<DistanceBoundGrid>(mesh, options.distance);
   // Edges -> adjacent faces.
   struct EdgeFaces {
     int f0 = -1, f1 = -1, count = 0;
@@ -89,18 +94,73 @@ void HandClosingWorkspace::Reserve(const HandModel& hand) {
   active.resize(hand.num_finger_joints());
   hits.resize(hand.num_fingers());
   fine.resize(hand.num_fingers());
+  link_ra.resize(hand.num_links());
+  link_rb.resize(hand.num_links());
+  link_lb.resize(hand.num_links());
+  finger_step.resize(hand.num_fingers());
+  finger_free.resize(hand.num_fingers());
 }
 
 namespace {
 
-// Object-frame box that holds a link of bounding radius r (about its origin) at both ends of a sweep
-// from X_OK0 to X_OK1 (the origins' segment grown by r; the sweeps are short chords).
-Eigen::AlignedBox3d SweptLinkBox(const Pose& X_OK0, const Pose& X_OK1, double r) {
-  Eigen::AlignedBox3d box(X_OK0.translation());
-  box.extend(X_OK1.translation());
-  box.min().array() -= r;
-  box.max().array() += r;
+// Object-frame box that holds the link's sample sphere (which holds its mesh: every mesh vertex is
+// a sample) at both ends of a sweep from X_OK0 to X_OK1 (the sweeps are short chords).
+Eigen::AlignedBox3d SweptSampleSphereBox(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1) {
+  Eigen::AlignedBox3d box(X_OK0 * link.sample_centre_K);
+  box.extend(X_OK1 * link.sample_centre_K);
+  box.min().array() -= link.sample_radius;
+  box.max().array() += link.sample_radius;
   return box;
+}
+
+// Largest step (unit finger step) that keeps a point set whose distance from the object is at
+// least lb and whose speed is at most `rate` (m per unit step) off the object; 0 if lb <= 0.
+double SafeStep(double lb, double rate) {
+  if (!(lb > 0.0)) return 0.0;
+  return rate > 0.0 ? lb / rate : std::numeric_limits<double>::infinity();
+}
+
+// Bound on the distance of the link's mesh points from its K origin (for its speed bound).
+double LinkReach(const HandLink& link) {
+  return std::min(link.bounding_radius, link.sample_centre_K.norm() + link.sample_radius);
+}
+
+// Safe step (SafeStep) of the link's mesh spheres at X_OK0 (speed bound ra * r + rb).
+double MeshSpheresSafeStep(const HandLink& link, const Pose& X_OK0, const DistanceBoundGrid& dist, double ra,
+                           double rb) {
+  double safe = std::numeric_limits<double>::infinity();
+  for (const HandLink::MeshSphere& ms : link.mesh_spheres) {
+    const double d = dist.LowerBound(X_OK0 * ms.centre_K) - ms.radius;
+    safe = std::min(safe, SafeStep(d, ra * (ms.centre_K.norm() + ms.radius) + rb));
+  }
+  return safe;
+}
+
+// False when no sample of a group / cluster (centre c, radius r, normal cone (axis n, cos, sin)
+// in K) can move along its outward normal in the step from X_OK0 to X_OK1: the leading-side rule
+// (a point moving into its own link is never the first to touch) for all of them at once. A
+// sample's chord is d_c plus at most rot_chord * r (d_c: the centre's chord), and its normal n_s
+// makes at most the cone's half-angle with n, so n_s . d <= |d_c| cos(max(0, angle(n, d_c) -
+// half)) + rot_chord * r.
+bool MayFaceMotion(const Vec3& c_K, double r, const Vec3& n_K, double cone_cos, double cone_sin, const Pose& X_OK0,
+                   const Pose& X_OK1, double rot_chord) {
+  const Vec3 d = X_OK1 * c_K - X_OK0 * c_K;
+  const double len = d.norm();
+  const double slack = rot_chord * r;
+  if (len < 1e-15) return slack > 0.0;
+  const double cos_a = (X_OK0.linear() * n_K).dot(d) / len;
+  const double sin_a = std::sqrt(std::max(0.0, 1.0 - cos_a * cos_a));
+  // cos(a - half) if a > half, else 1.
+  const double cos_diff = cos_a >= cone_cos ? 1.0 : cos_a * cone_cos + sin_a * cone_sin;
+  return len * cos_diff + slack > 0.0;
+}
+
+// False when an object feature point at a_K (link frame) provably cannot enter the link along a
+// ray of length `reach`: it is farther than that from the link's sample sphere or, with the
+// link's distance bound, from its mesh.
+bool FeatureMayEnter(const HandLink& link, const Vec3& a_K, double reach) {
+  if ((a_K - link.sample_centre_K).norm() - reach > link.sample_radius) return false;
+  return !(link.distance_K && link.distance_K->LowerBound(a_K) > reach);
 }
 
 }  // namespace
@@ -114,6 +174,7 @@ namespace {
 void RefineContact(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, const RayScene& object,
                    const ClosingObject* features, double f_best, double window, Vec3* p_O, Vec3* n_O,
                    int* queries) {
+  const DistanceBoundGrid* dist = features ? features->distance() : nullptr;
   const double f_max = f_best + window;
   Vec3 sum_p = Vec3::Zero(), sum_n = Vec3::Zero();
   double sum_w = 0.0;
@@ -124,6 +185,7 @@ void RefineContact(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, c
     if ((X_OK0.linear() * link.sample_normals_K[s]).dot(d) <= 0.0) continue;
     const double len = d.norm();
     if (len < 1e-12) continue;
+    if (dist && dist->LowerBound(a) > f_max * len) continue;  // the ray cannot reach the object
     ++*queries;
     const auto h = object.Intersect(a, d, f_max * len);
     if (!h) continue;
@@ -133,14 +195,14 @@ void RefineContact(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, c
     sum_w += w;
   }
   if (features && link.scene_K) {
-    const Eigen::AlignedBox3d box = SweptLinkBox(X_OK0, X_OK1, link.bounding_radius);
+    const Eigen::AlignedBox3d box = SweptSampleSphereBox(link, X_OK0, X_OK1);
     const Pose X_KO0 = X_OK0.inverse(), X_KO1 = X_OK1.inverse();
     const std::vector<Vec3>& fp = features->feature_points();
     features->ForFeaturesNear(box, [&](int idx) {
       const Vec3 a = X_KO0 * fp[idx];
       const Vec3 d = X_KO1 * fp[idx] - a;
       const double len = d.norm();
-      if (len < 1e-12 || a.norm() - len > link.bounding_radius) return;
+      if (len < 1e-12 || !FeatureMayEnter(link, a, f_max * len)) return;
       ++*queries;
       const auto h = link.scene_K->Intersect(a, d, f_max * len);
       if (!h || h->normal.dot(d) >= 0.0) return;
@@ -160,7 +222,8 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
   const int nf = hand.num_finger_joints();
   if (ws->v.size() != nf || static_cast<int>(ws->X_GK0.size()) != hand.num_links() ||
       static_cast<int>(ws->hits.size()) != hand.num_fingers() ||
-      static_cast<int>(ws->fine.size()) != hand.num_fingers()) {
+      static_cast<int>(ws->fine.size()) != hand.num_fingers() ||
+      static_cast<int>(ws->link_lb.size()) != hand.num_links()) {
     ws->Reserve(hand);
   }
   result->contacts.clear();
@@ -174,6 +237,7 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
   for (int i = 0; i < nf; ++i) ws->active[i] = fjs[i].open != fjs[i].closed;
   std::fill(ws->fine.begin(), ws->fine.end(), 0.0);
   const int hand_id = static_cast<int>(hand.side());
+  const DistanceBoundGrid* dist = features ? features->distance() : nullptr;
 
   bool have_X0 = false;
   while (true) {
@@ -182,15 +246,65 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
       if (ws->active[i]) active_bits |= uint64_t{1} << i;
     }
     if (active_bits == 0) break;
+   
+    if (!have_X0) hand.LinkPoses(v, &ws->X_GK0);
+    // Culling (docs/hand_closing.md): a point that moves at most D in a step cannot touch the object
+    // if the lower bound of its distance exceeds D. A finger whose moving links all allow a step of
+    // at least a fine chord takes that step without any ray (conservative advancement); otherwise it
+    // casts a chord sized by that bound (at most the coarse chord) from the samples that can reach
+    // the object within it.
+    std::fill(ws->finger_free.begin(), ws->finger_free.end(), 0);
+    if (dist) {
+      for (int f = 0; f < hand.num_fingers(); ++f) ws->finger_step[f] = std::numeric_limits<double>::infinity();
+      for (int li : hand.collision_links()) {
+        const HandLink& link = links[li];
+        if ((link.moved_by & active_bits) == 0) continue;
+        // Speed bound (m per unit step) of a point within r of the K origin: ra * r + rb.
+        double ra = link.speed_bounded ? 0.0 : std::numeric_limits<double>::infinity(), rb = 0.0;
+        for (const HandLink::SpeedTerm& e : link.speed_bound) {
+          if (ws->active[e.driver]) {
+            ra += e.a;
+            rb += e.b;
+          }
+        }
+        ws->link_ra[li] = ra;
+        ws->link_rb[li] = rb;
+        // The link's sample sphere holds its whole mesh; the clusters only when the link is near.
+        const Pose X_OK0 = X_OG * ws->X_GK0[li];
+        const double lb = dist->LowerBound(X_OK0 * link.sample_centre_K) - link.sample_radius;
+        ws->link_lb[li] = lb;
+        double safe = SafeStep(lb, ra * LinkReach(link) + rb);
+        if (safe < options.fine_step_rad) safe = std::max(safe, MeshSpheresSafeStep(link, X_OK0, *dist, ra, rb));
+        const int f = fjs[LowestBit(link.moved_by)].finger;
+        ws->finger_step[f] = std::min(ws->finger_step[f], 0.999 * safe);
+      }
+      for (int f = 0; f < hand.num_fingers(); ++f) {
+        bool revolute = true;
+        for (int i : hand.finger(f)) revolute = revolute && !fjs[i].prismatic;
+        if (!revolute) {
+          ws->finger_step[f] = ws->fine[f] > 0 ? options.fine_step_rad : options.fast_step_rad;
+          continue;
+        }
+        const double safe = ws->finger_step[f];
+        if (safe >= options.fine_step_rad) {
+          ws->finger_free[f] = 1;
+        } else if (ws->fine[f] > 0) {
+          ws->finger_step[f] = options.fine_step_rad;
+        } else {
+          ws->finger_step[f] = std::min(options.fast_step_rad, std::max(options.fine_step_rad, 2.0 * safe + kRayChordMin));
+        }
+      }
+    }
     v1 = v;
     for (int i = 0; i < nf; ++i) {
       if (!ws->active[i]) continue;
+      const int f = fjs[i].finger;
       const double diff = fjs[i].closed - v[i];
-      const double h = ws->fine[fjs[i].finger] > 0 ? StepFor(fjs[i], options.fine_step_rad, options.fine_step_m)
+      const double h = dist && !fjs[i].prismatic ? ws->finger_step[f]
+                       : ws->fine[f] > 0           ? StepFor(fjs[i], options.fine_step_rad, options.fine_step_m)
                                                    : StepFor(fjs[i], options.fast_step_rad, options.fast_step_m);
       v1[i] = std::abs(diff) <= h ? fjs[i].closed : v[i] + std::copysign(h, diff);
     }
-    if (!have_X0) hand.LinkPoses(v, &ws->X_GK0);
     hand.LinkPoses(v1, &ws->X_GK1);
     for (auto& h : ws->hits) h.fraction = 2.0;
 
@@ -198,33 +312,67 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
       const HandLink& link = links[li];
       if ((link.moved_by & active_bits) == 0) continue;
       const int f = fjs[LowestBit(link.moved_by)].finger;
-      HandClosingWorkspace::FingerHit& hit = ws->hits[f];
+      if (ws->finger_free[f]) continue;
       const Pose X_OK0 = X_OG * ws->X_GK0[li];
       const Pose X_OK1 = X_OG * ws->X_GK1[li];
+      double rot_chord = 0.0;
+      if (dist) {
+        // Nothing of the link (mesh) can reach the object in this step: no sample, no feature ray.
+        if (ws->link_lb[li] > (ws->link_ra[li] * LinkReach(link) + ws->link_rb[li]) * ws->finger_step[f]) continue;
+        // The chords of the points within r of a centre c are at most |c1 - c0| + 2 sin(theta / 2) r
+        // long (theta: the link's rotation in this step); farther from the object, no ray can hit.
+        const double cos_theta =
+            std::clamp(0.5 * ((X_OK1.linear() * X_OK0.linear().transpose()).trace() - 1.0), -1.0, 1.0);
+        rot_chord = 2.0 * std::sin(0.5 * std::acos(cos_theta));
+      }
+      HandClosingWorkspace::FingerHit& hit = ws->hits[f];
       double best = std::min(1.0, hit.fraction);
-      const size_t ns = link.samples_K.size();
-      for (size_t s = 0; s < ns; ++s) {
-        const Vec3& p_K = link.samples_K[s];
-        const Vec3 a = X_OK0 * p_K;
-        const Vec3 d = X_OK1 * p_K - a;
-        // A surface point moving into its own link cannot be the first to touch.
-        if ((X_OK0.linear() * link.sample_normals_K[s]).dot(d) <= 0.0) continue;
-        const double len = d.norm();
-        if (len < 1e-12) continue;
-        ++result->queries;
-        const auto h = object.Intersect(a, d, best * len);
-        if (!h) continue;
-        best = h->t / len;
-        hit.fraction = best;
-        hit.link = li;
-        hit.chord_length = len;
-        hit.point_O = h->point;
-        hit.normal_O = h->normal;
-        hit.dir_O = d;
+      for (size_t k = 0; k < link.sample_clusters.size(); ++k) {
+       const HandLink::SampleCluster& cl = link.sample_clusters[k];
+       if (dist) {
+         if (!MayFaceMotion(cl.centre_K, cl.radius, cl.normal_K, cl.cone_cos, cl.cone_sin, X_OK0, X_OK1, rot_chord))
+           continue;
+         const Vec3 c0 = X_OK0 * cl.centre_K;
+        
+         if (dist->LowerBound(c0) - cl.radius > (X_OK1 * cl.centre_K - c0).norm() + rot_chord * cl.radius + 1e-9)
+           continue;
+       }
+       for (int g = cl.begin; g < cl.end; ++g) {
+        const HandLink::SampleGroup& sg = link.sample_groups[g];
+        if (dist) {
+          if (!MayFaceMotion(sg.centre_K, sg.radius, sg.normal_K, sg.cone_cos, sg.cone_sin, X_OK0, X_OK1, rot_chord))
+            continue;
+          const Vec3 c0 = X_OK0 * sg.centre_K;
+         
+          if (dist->LowerBound(c0) - sg.radius > (X_OK1 * sg.centre_K - c0).norm() + rot_chord * sg.radius + 1e-9)
+            continue;
+        }
+        for (int s = sg.begin; s < sg.end; ++s) {
+         const Vec3& p_K = link.samples_K[s];
+         const Vec3 a = X_OK0 * p_K;
+         const Vec3 d = X_OK1 * p_K - a;
+         // A surface point moving into its own link cannot be the first to touch.
+         if ((X_OK0.linear() * link.sample_normals_K[s]).dot(d) <= 0.0) continue;
+         const double len = d.norm();
+         if (len < 1e-12) continue;
+         // The ray (chord) cannot reach an object farther than its length.
+         if (dist && dist->LowerBound(a) > best * len) continue;
+         ++result->queries;
+         const auto h = object.Intersect(a, d, best * len);
+         if (!h) continue;
+         best = h->t / len;
+         hit.fraction = best;
+         hit.link = li;
+         hit.chord_length = len;
+         hit.point_O = h->point;
+         hit.normal_O = h->normal;
+         hit.dir_O = d;
+        }
+       }
       }
       if (features == nullptr || !link.scene_K) continue;
       // Object feature points swept backwards: their motion relative to the link, in K.
-      const Eigen::AlignedBox3d box = SweptLinkBox(X_OK0, X_OK1, link.bounding_radius);
+      const Eigen::AlignedBox3d box = SweptSampleSphereBox(link, X_OK0, X_OK1);
       const Pose X_KO0 = X_OK0.inverse(), X_KO1 = X_OK1.inverse();
       const std::vector<Vec3>& fp = features->feature_points();
       features->ForFeaturesNear(box, [&](int idx) {
@@ -232,7 +380,7 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
         const Vec3 a = X_KO0 * q_O;
         const Vec3 d = X_KO1 * q_O - a;
         const double len = d.norm();
-        if (len < 1e-12 || a.norm() - len > link.bounding_radius) return;
+        if (len < 1e-12 || !FeatureMayEnter(link, a, best * len)) return;
         ++result->queries;
         const auto h = link.scene_K->Intersect(a, d, best * len);
         if (!h || h->normal.dot(d) >= 0.0) return;  // only a point entering the link counts
@@ -260,7 +408,9 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
         continue;
       }
       any_event = true;
-      if (ws->fine[f] <= 0 && (options.fine_step_rad < options.fast_step_rad)) {
+      // (A chord of at most two fine chords is as exact as a fine one: no redo.)
+      const bool short_chord = dist && ws->finger_step[f] <= 2.0 * options.fine_step_rad;
+      if (ws->fine[f] <= 0 && !short_chord && (options.fine_step_rad < options.fast_step_rad)) {
         // A hit on a coarse chord: the arc bulges outward of its chord, so the true contact comes
         // a little earlier. Back up and redo this part of the motion with fine chords.
         const double fb = std::max(0.0, hit.fraction - 0.3);

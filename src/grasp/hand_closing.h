@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "core/types.h"
+#include "geometry/distance_bound.h"
 #include "grasp/contact.h"
 #include "grasp/hand_collision.h"
 #include "grasp/hand_model.h"
@@ -63,6 +64,11 @@ struct HandClosingOptions {
 struct ClosingObjectOptions {
   double sharp_angle = 20.0 * M_PI / 180.0;  ///< rad
   double feature_spacing = 0.002;            ///< m
+  /// Build a DistanceBoundGrid of the mesh: the fast path then skips every sample (and group of
+  /// samples, and whole finger steps) that provably cannot reach the object in that step
+  /// (docs/hand_closing.md, "culling"). Off = cast every leading sample (the unculled baseline).
+  bool distance_bound = true;
+  DistanceBoundOptions distance;
 };
 class ClosingObject {
  public:
@@ -75,6 +81,8 @@ class ClosingObject {
   const RayScene& rays() const { return *rays_; }
   const Eigen::AlignedBox3d& bounds() const { return bounds_; }
   const std::vector<Vec3>& feature_points() const { return features_; }
+  /// Lower bound of the distance to the object surface (null when options.distance_bound = false).
+  const DistanceBoundGrid* distance() const { return distance_.get(); }
   /// Calls fn(index) for every feature point in the cells overlapping box (a superset of the
   /// points inside box). Allocation-free.
   template <typename Fn>
@@ -82,6 +90,7 @@ class ClosingObject {
 
  private:
   std::unique_ptr<RayScene> rays_;
+  std::unique_ptr<DistanceBoundGrid> distance_;
   Eigen::AlignedBox3d bounds_;
   std::vector<Vec3> features_;
   // Dense grid over bounds_ (cells of cell_ metres), CSR layout: points of cell c are
@@ -122,6 +131,12 @@ class HandClosingWorkspace {
   };
   std::vector<FingerHit> hits;  ///< one per finger
   std::vector<double> fine;     ///< per finger: fine chords left (0 = coarse)
+  // Culling (with a distance bound): per link the speed bound ra * r + rb of the current step
+  // pattern (m per unit step) and the distance bound of its sample sphere; per finger the step taken (rad, unit-step multiplier)
+  // and whether that step is provably free of contact.
+  std::vector<double> link_ra, link_rb, link_lb;
+  std::vector<double> finger_step;
+  std::vector<unsigned char> finger_free;
 };
 
 /// Closes `hand` placed at X_OG (grasp frame G in the object frame O) on `object` with swept

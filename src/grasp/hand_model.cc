@@ -1,6 +1,7 @@
 #include "grasp/hand_model.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <set>
@@ -75,6 +76,141 @@ void SampleSurface(const TriangleMesh& mesh, double spacing, Rng* rng, std::vect
       points->push_back(a + u * (b - a) + w * (c - a));
       normals->push_back(n2.normalized());
     }
+  }
+}
+
+// Bounding sphere (centre of the box, farthest point) of points[begin, end).
+void Sphere(const std::vector<Vec3>& points, size_t begin, size_t end, Vec3* centre, double* radius) {
+  Eigen::AlignedBox3d box;
+  for (size_t i = begin; i < end; ++i) box.extend(points[i]);
+  *centre = box.center();
+  *radius = 0.0;
+  for (size_t i = begin; i < end; ++i) *radius = std::max(*radius, (points[i] - *centre).norm());
+}
+
+// Normal cone (axis, cos and sin of the half-angle) of normals[begin, end).
+void NormalCone(const std::vector<Vec3>& normals, size_t begin, size_t end, Vec3* axis, double* cos_half,
+                double* sin_half) {
+  Vec3 sum = Vec3::Zero();
+  for (size_t i = begin; i < end; ++i) sum += normals[i];
+  *axis = sum.norm() > 1e-12 ? Vec3(sum.normalized()) : Vec3(normals[begin]);
+  double c = 1.0;
+  for (size_t i = begin; i < end; ++i) c = std::min(c, axis->dot(normals[i]));
+  c = std::max(-1.0, c - 1e-9);
+  *cos_half = c;
+  *sin_half = std::sqrt(std::max(0.0, 1.0 - c * c));
+}
+
+// Dominant-axis bucket of a unit normal: 0..5 for +x, -x, +y, -y, +z, -z.
+int NormalBucket(const Vec3& n) {
+  int axis;
+  n.cwiseAbs().maxCoeff(&axis);
+  return 2 * axis + (n[axis] < 0 ? 1 : 0);
+}
+
+// Builds HandLink's culling hierarchy (see hand_model.h) and reorders its samples.
+void GroupSamples(double group_cell, double cluster_cell, HandLink* hl) {
+  const size_t n = hl->samples_K.size();
+  hl->sample_groups.clear();
+  hl->sample_clusters.clear();
+  hl->sample_centre_K = Vec3::Zero();
+  hl->sample_radius = 0.0;
+  if (n == 0) return;
+  using Cell = std::array<int64_t, 4>;  // cell x, y, z and the normal bucket
+  auto cell_of = [](const Vec3& p, const Vec3& normal, double size) {
+    const Vec3 c = (p / size).array().floor();
+    return Cell{static_cast<int64_t>(c.x()), static_cast<int64_t>(c.y()), static_cast<int64_t>(c.z()),
+                NormalBucket(normal)};
+  };
+  std::vector<std::pair<std::pair<Cell, Cell>, int>> key(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3& p = hl->samples_K[i];
+    const Vec3& nm = hl->sample_normals_K[i];
+    key[i] = {{cell_of(p, nm, cluster_cell), cell_of(p, nm, group_cell)}, static_cast<int>(i)};
+  }
+  std::sort(key.begin(), key.end());
+  std::vector<Vec3> p(n), nrm(n);
+  for (size_t i = 0; i < n; ++i) {
+    p[i] = hl->samples_K[key[i].second];
+    nrm[i] = hl->sample_normals_K[key[i].second];
+  }
+  hl->samples_K = std::move(p);
+  hl->sample_normals_K = std::move(nrm);
+  Sphere(hl->samples_K, 0, n, &hl->sample_centre_K, &hl->sample_radius);
+  for (size_t b = 0; b < n;) {  // clusters
+    size_t e = b + 1;
+    while (e < n && key[e].first.first == key[b].first.first) ++e;
+    HandLink::SampleCluster cl;
+    Sphere(hl->samples_K, b, e, &cl.centre_K, &cl.radius);
+    NormalCone(hl->sample_normals_K, b, e, &cl.normal_K, &cl.cone_cos, &cl.cone_sin);
+    cl.begin = static_cast<int>(hl->sample_groups.size());
+    for (size_t gb = b; gb < e;) {  // groups inside
+      size_t ge = gb + 1;
+      while (ge < e && key[ge].first.second == key[gb].first.second) ++ge;
+      HandLink::SampleGroup g;
+      Sphere(hl->samples_K, gb, ge, &g.centre_K, &g.radius);
+      NormalCone(hl->sample_normals_K, gb, ge, &g.normal_K, &g.cone_cos, &g.cone_sin);
+      g.begin = static_cast<int>(gb);
+      g.end = static_cast<int>(ge);
+      hl->sample_groups.push_back(g);
+      gb = ge;
+    }
+    cl.end = static_cast<int>(hl->sample_groups.size());
+    hl->sample_clusters.push_back(cl);
+    b = e;
+  }
+  // Mesh spheres: the samples of each cluster cell (all normal buckets), then every triangle to the
+  // sphere nearest its centroid, which grows to hold it.
+  std::map<std::array<int64_t, 3>, std::vector<int>> by_cell;
+  for (size_t i = 0; i < n; ++i) {
+    const Cell c = key[i].first.first;
+    by_cell[{c[0], c[1], c[2]}].push_back(static_cast<int>(i));
+  }
+  hl->mesh_spheres.clear();
+  for (const auto& [cell, members] : by_cell) {
+    std::vector<Vec3> pts;
+    for (int i : members) pts.push_back(hl->samples_K[i]);
+    HandLink::MeshSphere ms;
+    Sphere(pts, 0, pts.size(), &ms.centre_K, &ms.radius);
+    hl->mesh_spheres.push_back(ms);
+  }
+  const TriangleMesh& m = hl->mesh_K;
+  for (size_t t = 0; t < m.NumTriangles(); ++t) {
+    const Vec3 c = (m.Corner(t, 0) + m.Corner(t, 1) + m.Corner(t, 2)) / 3.0;
+    HandLink::MeshSphere* best = &hl->mesh_spheres[0];
+    for (HandLink::MeshSphere& ms : hl->mesh_spheres) {
+      if ((ms.centre_K - c).squaredNorm() < (best->centre_K - c).squaredNorm()) best = &ms;
+    }
+    for (int k = 0; k < 3; ++k) best->radius = std::max(best->radius, (m.Corner(t, k) - best->centre_K).norm());
+  }
+}
+
+// HandLink::speed_bound of a moving link whose ancestors are already in `links`.
+void SetSpeedBound(const std::vector<HandLink>& links, const std::vector<HandJoint>& joints, HandLink* hl) {
+  hl->speed_bound.clear();
+  hl->speed_bounded = true;
+  double offsets = 0.0;  // joint offsets between the current joint's origin and the link's K origin
+  const HandLink* b = hl;
+  while (b->parent >= 0) {
+    if (b->hand_joint >= 0) {
+      if (b->prismatic) {
+        hl->speed_bound.clear();
+        hl->speed_bounded = false;
+        return;
+      }
+      const HandJoint& hj = joints[b->hand_joint];
+      const double m = std::abs(hj.multiplier);
+      auto it = std::find_if(hl->speed_bound.begin(), hl->speed_bound.end(),
+                             [&](const HandLink::SpeedTerm& e) { return e.driver == hj.driver; });
+      if (it == hl->speed_bound.end()) {
+        hl->speed_bound.push_back({hj.driver, m, m * offsets});
+      } else {
+        it->a += m;
+        it->b += m * offsets;
+      }
+    }
+    offsets += b->X_PJ.translation().norm();
+    b = &links[b->parent];
   }
 }
 
@@ -199,8 +335,17 @@ HandModel HandModel::Build(const RobotProfile& profile, Side side, const HandMod
     for (const Vec3& v : hl.mesh_K.vertices) hl.bounding_radius = std::max(hl.bounding_radius, v.norm());
     if (hl.parent >= 0 && hl.mesh_K.NumTriangles() > 0) {
       SampleSurface(hl.mesh_K, options.sample_spacing, &rng, &hl.samples_K, &hl.sample_normals_K);
+      GroupSamples(options.sample_group_cell, options.sample_cluster_cell, &hl);
       hl.scene_K = std::make_shared<RayScene>(hl.mesh_K);
+      DistanceBoundOptions db;
+      db.fine_cell = 0.001;
+      db.fine_band = 0.006;
+      db.coarse_cell = 0.005;
+      db.coarse_band = 0.03;
+      db.num_threads = 1;
+      hl.distance_K = std::make_shared<DistanceBoundGrid>(hl.mesh_K, db);
     }
+    if (hl.parent >= 0) SetSpeedBound(hm.links_, hm.hand_joints_, &hl);
     hand_index_of_link[k] = static_cast<int>(hm.links_.size());
     if (hl.mesh_K.NumTriangles() > 0) hm.collision_links_.push_back(static_cast<int>(hm.links_.size()));
     hm.links_.push_back(std::move(hl));

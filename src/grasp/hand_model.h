@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "core/types.h"
+#include "geometry/distance_bound.h"
 #include "geometry/mesh.h"
 #include "kinematics/robot_profile.h"
 
@@ -34,6 +35,10 @@ struct HandModelOptions {
   /// Target spacing (m) of the surface sample points on moving links (area-weighted; the mesh
   /// vertices are always added too). Smaller = more rays per sweep, fewer missed contacts.
   double sample_spacing = 0.004;
+  /// Cell sizes (m) of the sample groups and clusters (HandLink::sample_groups / sample_clusters)
+  /// that the fast closing culls with the object's distance bound.
+  double sample_group_cell = 0.006;
+  double sample_cluster_cell = 0.02;
   /// Segments around URDF cylinders and subdivisions of URDF spheres when meshing them.
   int cylinder_segments = 16;
   int sphere_subdivisions = 2;
@@ -79,6 +84,58 @@ struct HandLink {
   double bounding_radius = 0.0;         ///< Max distance of a mesh vertex from the K origin (m).
   /// Ray scene of mesh_K (moving links with a mesh only; else null). Immutable, thread-safe.
   std::shared_ptr<const RayScene> scene_K;
+  /// Lower bound of the distance to mesh_K (moving links with a mesh only; else null): culls the
+  /// object feature points that cannot reach the link in a closing step. Immutable, thread-safe.
+  std::shared_ptr<const DistanceBoundGrid> distance_K;
+  /// Culling hierarchy of the fast closing (moving links with samples; docs/hand_closing.md):
+  /// samples_K is ordered by group, groups by cluster. A group holds the samples of one cell of
+  /// HandModelOptions::sample_group_cell (K frame), a cluster the groups of one cell of
+  /// sample_cluster_cell. Their spheres (centre_K, radius) hold their samples.
+  /// Groups and clusters also split by the dominant axis of the sample normals (6 buckets), and
+  /// keep a normal cone (unit axis normal_K, cos/sin of the half-angle) holding their normals, so
+  /// that a group facing away from its motion is skipped as a whole.
+  struct SampleGroup {
+    Vec3 centre_K;
+    double radius;
+    Vec3 normal_K;
+    double cone_cos, cone_sin;
+    int begin, end;  ///< sample range
+  };
+  struct SampleCluster {
+    Vec3 centre_K;
+    double radius;  ///< holds the samples of its groups
+    Vec3 normal_K;
+    double cone_cos, cone_sin;
+    int begin, end;  ///< group range
+  };
+  /// Spheres (K frame) that together hold the whole link mesh: the samples of one cell of
+  /// sample_cluster_cell (all normals) and every mesh triangle assigned to the nearest of them by
+  /// its centroid. For the closing's contact-free ("safe") steps.
+  struct MeshSphere {
+    Vec3 centre_K;
+    double radius;
+  };
+  std::vector<SampleGroup> sample_groups;
+  std::vector<SampleCluster> sample_clusters;
+  std::vector<MeshSphere> mesh_spheres;
+  /// A sphere (K frame) holding all samples, hence the whole mesh (every mesh vertex is a sample);
+  /// radius 0 without samples.
+  Vec3 sample_centre_K = Vec3::Zero();
+  double sample_radius = 0.0;
+  /// Motion bound (moving links): a finger-joint change dv moves no point p of this link farther
+  /// (relative to G) than sum over entries e of (e.a * r + e.b) * |dv_{e.driver}| metres, where r
+  /// bounds the distance of p from the K origin (bounding_radius for any point of the link;
+  /// |centre_K| + radius for a sample group), for any start configuration. Per revolute joint on
+  /// the path from the palm driven by finger joint i: a = |multiplier|, b = |multiplier| * (the
+  /// lengths of the joint offsets between that joint and this link), because the distance of p
+  /// from that joint's origin is at most r + b / a whatever the joint values. Empty with
+  /// speed_bounded = false when a prismatic joint is on the path (never culled then).
+  struct SpeedTerm {
+    int driver;
+    double a, b;
+  };
+  std::vector<SpeedTerm> speed_bound;
+  bool speed_bounded = false;
 };
 
 class HandModel {
