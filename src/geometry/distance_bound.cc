@@ -50,9 +50,15 @@ double SegmentDistanceSquared(const Vec3& p, const Vec3& a, const Vec3& b) {
 
 // Squared distance from p to triangle t (Ericson, Real-Time Collision Detection 5.1.5, by Voronoi
 // regions). The face region returns the squared distance to the plane, which is never above the
-// true distance, so a misclassification by rounding cannot overestimate. A degenerate triangle (zero
-// normal) falls back to its three edges.
+// true distance; a misclassification by rounding happens only within ~eps |ap| / sin(angle) <= 1e-8 m
+// of a region boundary, where the two answers agree to that. A sliver (!t.fast: the sine of some angle
+// <= 1e-8) takes the distance to its three edges instead: its inradius is <= 0.5e-8 x its longest
+// edge, so that overestimates by < 1e-8 m for triangles under a metre (kStoreMargin is 1e-6 m).
 double PointTriangleDistanceSquared(const Vec3& p, const Tri& t) {
+  if (!t.fast) {
+    return std::min({SegmentDistanceSquared(p, t.a, t.b), SegmentDistanceSquared(p, t.b, t.c),
+                     SegmentDistanceSquared(p, t.c, t.a)});
+  }
   const Vec3 ab = t.b - t.a, ac = t.c - t.a, ap = p - t.a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0 && d2 <= 0) return ap.squaredNorm();
@@ -77,12 +83,8 @@ double PointTriangleDistanceSquared(const Vec3& p, const Tri& t) {
     const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
     return (bp - w * (t.c - t.b)).squaredNorm();
   }
-  if (!(t.nn > 0)) {
-    return std::min({SegmentDistanceSquared(p, t.a, t.b), SegmentDistanceSquared(p, t.b, t.c),
-                     SegmentDistanceSquared(p, t.c, t.a)});
-  }
-  const double s = t.n.dot(ap);
-  return s * s / t.nn;
+  const double s = t.unit_n.dot(ap);
+  return s * s;
 }
 
 // The same distance with the dot products of the Voronoi tests derived from two per point (d3..d6
@@ -225,9 +227,9 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
     t.ac2 = t.ac.squaredNorm();
     t.abac = t.ab.dot(t.ac);
     t.bc2 = (t.c - t.b).squaredNorm();
-    // Well-shaped enough that the divisions and the unit normal are accurate (sin of the smallest
-    // angle above ~1e-6); slivers take the edge-based path.
-    t.fast = t.nn > 1e-12 * t.ab2 * t.ac2 && t.nn > 1e-12 * t.ab2 * t.bc2 && t.nn > 1e-12 * t.ac2 * t.bc2;
+    // Well-shaped enough that the divisions and the unit normal are accurate (sine of every angle
+    // above 1e-8); slivers and zero-area triangles take the edge-based path.
+    t.fast = t.nn > 1e-16 * t.ab2 * t.ac2 && t.nn > 1e-16 * t.ab2 * t.bc2 && t.nn > 1e-16 * t.ac2 * t.bc2;
     t.unit_n = t.fast ? Vec3(t.n / std::sqrt(t.nn)) : Vec3::Zero();
     bounds_.extend(t.lo);
     bounds_.extend(t.hi);
@@ -376,8 +378,10 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
                              FloorInt((t.hi[k] + reach - fine_origin_[k]) * inv_h_));
           }
           // Each node row (fixed y, z) is clipped to the x interval that can lie within the band: the
-          // box grown by a ball of radius `reach`, and the slab |n.(p - a)| <= reach |n| (both contain
-          // every point within reach of the triangle; widened by kRowSlack against rounding).
+          // box grown by a ball of radius `reach`, and (well-shaped triangles only) the slab
+          // |n.(p - a)| <= reach |n|; both contain every point within reach of the triangle. Rounding
+          // of the ends is ~1e-10 m in distance, harmless: such a node has d ~ B, and ">= B" decodes
+          // to B - 1e-6.
           const double nlen = std::sqrt(t.nn);
           const double slab = reach * nlen;
           for (int z = i0.z(); z <= i1.z(); ++z) {
@@ -390,7 +394,7 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
               if (gyz > reach * reach) continue;
               const double xr = std::sqrt(reach * reach - gyz);
               double xlo = t.lo.x() - xr, xhi = t.hi.x() + xr;
-              if (t.nn > 0) {
+              if (t.fast) {  // slivers' normals are too inaccurate for a slab
                 const double c0 = t.n.y() * (py - t.a.y()) + t.n.z() * (pz - t.a.z());
                 if (std::abs(t.n.x()) > 1e-9 * nlen) {
                   double s0 = t.a.x() + (-slab - c0) / t.n.x(), s1 = t.a.x() + (slab - c0) / t.n.x();

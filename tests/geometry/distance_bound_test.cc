@@ -48,6 +48,8 @@ double TriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3&
 // outside the bucket grid fall back to a linear scan with a box-distance prune; both are exact.
 class ReferenceDistance {
  public:
+  static constexpr size_t kLinearBelow = 500;  // triangles; small meshes use the linear scan only
+
   explicit ReferenceDistance(const TriangleMesh& m, double margin = 0.2, double cell = 0.015) : m_(m), s_(cell) {
     const Eigen::AlignedBox3d b = m.Bounds();
     lo_ = b.min().array() - margin;
@@ -67,6 +69,7 @@ class ReferenceDistance {
 
   double operator()(const Vec3& p) {
     ++query_;
+    if (boxes_.size() < kLinearBelow) return Linear(p);
     const Vec3 u = (p - lo_) / s_;
     if (!((u.array() >= 0).all() && (u.array() < n_.cast<double>().array()).all())) return Linear(p);
     const Eigen::Vector3i c = u.cast<int>();
@@ -211,14 +214,45 @@ TEST(DistanceBound, RigorousAndTightOnSharedObjects) {
   }
 }
 
-TEST(DistanceBound, NodeValuesEqualExactDistances) {
-  const TriangleMesh m = VaseLike();
+// A soup of awkward triangles: sizes from 0.05 mm to 30 cm, slivers (one vertex almost on the opposite
+// edge), needles, exactly degenerate ones, at random orientations - the numerics of the fast kernel.
+TriangleMesh TriangleSoup() {
+  TriangleMesh m;
+  m.source = "soup";
+  Rng rng(11);
+  for (int i = 0; i < 300; ++i) {
+    const Vec3 c(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.15, 0.15), rng.Uniform(-0.15, 0.15));
+    const double size = std::pow(10.0, rng.Uniform(-4.3, -0.5));
+    const Vec3 a = c + size * Vec3(rng.Normal(), rng.Normal(), rng.Normal());
+    const Vec3 b = c + size * Vec3(rng.Normal(), rng.Normal(), rng.Normal());
+    Vec3 d = c + size * Vec3(rng.Normal(), rng.Normal(), rng.Normal());
+    const int kind = i % 4;
+    if (kind == 1) d = a + rng.Uniform() * (b - a) + 1e-9 * size * Vec3(rng.Normal(), rng.Normal(), rng.Normal());
+    if (kind == 2) d = a + rng.Uniform() * (b - a);  // collinear: zero area
+    if (kind == 3) d = a + 1e-7 * (d - a);           // needle
+    const int base = static_cast<int>(m.vertices.size());
+    m.vertices.insert(m.vertices.end(), {a, b, d});
+    m.triangles.emplace_back(base, base + 1, base + 2);
+  }
+  return m;
+}
+
+TEST(DistanceBound, RigorousOnTriangleSoup) {
+  const TriangleMesh m = TriangleSoup();
+  const DistanceBoundGrid g(m);
+  const Stats s = CheckRandomPoints(m, g, 100000, 12);
+  EXPECT_EQ(s.violations, 0) << "worst L - truth " << s.worst_violation;
+  EXPECT_LE(s.max_fine_slack, g.WorstCaseSlackNearSurface());
+}
+
+// Fine node values: the exact distance within kNodeTolerance below it, or ">= B" beyond the band.
+void ExpectNodeValuesExact(const TriangleMesh& m, int samples, int min_in_band) {
   const DistanceBoundGrid g(m);
   ReferenceDistance ref(m);
   const Eigen::Vector3i n = g.FineNodeCount();
   const double band = g.options().fine_band;
   int in_band = 0;
-  for (int i = 0; i < 20000; ++i) {
+  for (int i = 0; i < samples; ++i) {
     Rng rng = Rng::ForStream(5, i);
     // Half the samples at nodes next to a surface point, half anywhere in the lattice.
     Eigen::Vector3i ijk;
@@ -232,15 +266,20 @@ TEST(DistanceBound, NodeValuesEqualExactDistances) {
     }
     const double d = ref(g.FineNodePosition(ijk));
     const double value = g.FineNodeValue(ijk);
-    ASSERT_LE(value, d) << ijk.transpose();
+    ASSERT_LE(value, d) << m.source << " " << ijk.transpose();
     if (d < band) {
       in_band += d < band - kNodeTolerance;
-      ASSERT_GE(value, d - kNodeTolerance) << ijk.transpose();
+      ASSERT_GE(value, d - kNodeTolerance) << m.source << " " << ijk.transpose();
     } else {
-      ASSERT_GE(value, band - kNodeTolerance) << ijk.transpose();  // ">= B"
+      ASSERT_GE(value, band - kNodeTolerance) << m.source << " " << ijk.transpose();  // ">= B"
     }
   }
-  EXPECT_GT(in_band, 5000);
+  EXPECT_GT(in_band, min_in_band) << m.source;
+}
+
+TEST(DistanceBound, NodeValuesEqualExactDistances) {
+  ExpectNodeValuesExact(VaseLike(), 20000, 5000);
+  ExpectNodeValuesExact(TriangleSoup(), 20000, 2000);
 }
 
 TEST(DistanceBound, SameResultForAnyThreadCount) {
