@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -318,7 +319,7 @@ DistanceBoundGrid::DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceB
     std::vector<Pair> pairs;
     for (auto& c : chunk_pairs) pairs.insert(pairs.end(), c.begin(), c.end());
     chunk_pairs.clear();
-    std::sort(pairs.begin(), pairs.end());
+    tbb::parallel_sort(pairs.begin(), pairs.end());  // total order on (block, distance, triangle)
     // Unique blocks (the build's own 8^3-node blocks, no shared layer).
     std::vector<int32_t> unique_table(num_blocks, kNoBlock);
     std::vector<uint32_t> unique_ids;

@@ -297,6 +297,22 @@ TEST(DistanceBound, SameResultForAnyThreadCount) {
   }
 }
 
+TEST(DistanceBound, IsFartherThanAgreesWithLowerBound) {
+  const TriangleMesh m = VaseLike();
+  const DistanceBoundGrid g(m);
+  int farther = 0;
+  for (int i = 0; i < 50000; ++i) {
+    Rng rng = Rng::ForStream(8, i);
+    const Vec3 p = RandomPoint(m, m.Bounds(), rng);
+    const float threshold = static_cast<float>(rng.Uniform(0, 0.1));
+    const bool expected = g.LowerBound(p) > threshold;
+    ASSERT_EQ(g.IsFartherThan(p, threshold), expected) << p.transpose() << " " << threshold;
+    farther += expected;
+  }
+  EXPECT_GT(farther, 10000);
+  EXPECT_LT(farther, 40000);
+}
+
 TEST(DistanceBound, FarAndDegenerateInputs) {
   TriangleMesh m = MakeSphere(0.05, 2);
   // A zero-area triangle (collinear corners) far from the sphere: its edges still count.
