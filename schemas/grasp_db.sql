@@ -93,7 +93,7 @@ CREATE TABLE grasps (
   coa_qw REAL NOT NULL, coa_qx REAL NOT NULL, coa_qy REAL NOT NULL, coa_qz REAL NOT NULL,
   joints          TEXT NOT NULL CHECK (json_valid(joints)),  -- {"joint name": rad or m}, both arms + closed fingers
   epsilon         REAL NOT NULL,   -- wrench-space quality (grasp layer's definition)
-  gws_volume      REAL NOT NULL,   -- grasp wrench space hull volume
+  gws_volume      REAL NOT NULL,   -- grasp wrench space hull volume; 0 = not computed (plan without --gws-volume)
   manip_left      REAL NOT NULL,   -- manipulability of the left arm at the grasp
   manip_right     REAL NOT NULL,
   cluster_volume  REAL NOT NULL,   -- 6D manipulability cluster volume (m^3 rad^3), > 0

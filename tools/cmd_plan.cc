@@ -34,7 +34,7 @@ struct PlanArgs {
   double scale = 1.0, standoff = 0.0, mu = 0.5;
   int grasps = 100, threads = 0, medial_samples = 0;
   uint64_t seed = 1, map_samples = 0, max_attempts = 1000000;
-  bool no_reach = false, quiet = false;
+  bool no_reach = false, quiet = false, gws_volume = false;
   int debug_kill_after = 0;  // test hook: SIGKILL itself after this many grasps were handed to the writer
 };
 
@@ -43,6 +43,7 @@ nlohmann::json ParamsJson(const PlannerOptions& p, const ObjectSetupOptions& os,
   nlohmann::json j;
   j["mu"] = p.wrench.mu;
   j["cone_edges"] = p.wrench.cone_edges;
+  j["gws_volume"] = p.wrench.compute_volume;
   j["standoff"] = p.standoff;
   j["backoff_step"] = p.backoff_step;
   j["max_backoffs"] = p.max_backoffs;
@@ -175,6 +176,7 @@ int Plan(const PlanArgs& a) {
   PlannerOptions popt;
   popt.standoff = a.standoff;
   popt.wrench.mu = a.mu;
+  popt.wrench.compute_volume = a.gws_volume;
   popt.manip.optimizer = ParseManipOptimizer(a.optimizer);
   popt.use_reach_map = !a.no_reach;
   ObjectSetupOptions oopt;
@@ -431,6 +433,9 @@ void RegisterPlanCommands(CLI::App& app) {
   plan->add_option("--optimizer", args->optimizer, "Manipulability optimiser: nullspace (default) or paper (Algorithm 2 as written)");
   plan->add_option("--standoff", args->standoff, "First back-off of the grasp frame along the approach (m); then 5 mm steps while the open hand collides");
   plan->add_option("--mu", args->mu, "Friction coefficient");
+  plan->add_flag("--gws-volume", args->gws_volume,
+                 "Also store the grasp wrench space hull volume of each grasp (qhull, 7-50 ms per grasp; "
+                 "stored as 0 otherwise)");
   plan->add_option("--medial-samples", args->medial_samples, "Surface samples for the medial axis");
   plan->add_option("--max-attempts", args->max_attempts, "Give up after this many attempts");
   plan->add_option("--png", args->png, "Also draw some planned grasps into this PNG");

@@ -82,7 +82,7 @@ struct PlannerContext::Impl {
   Chain base_chain;
   HandModel hands[2];
   TriangleMesh object;
-  RayScene ray_scene;
+  ClosingObject closing;       // Embree scene, feature points and distance bound for hand closing
   MeshCollider hand_collider;  // exact open-hand vs object test
   SceneCollision scene;        // robot vs object, robot vs itself (FCL)
   Vec3 com = Vec3::Zero();
@@ -99,7 +99,7 @@ struct PlannerContext::Impl {
         base_chain(profile->BaseChain()),
         hands{HandModel::Build(*profile, Side::kLeft), HandModel::Build(*profile, Side::kRight)},
         object(obj),
-        ray_scene(obj),
+        closing(obj),
         hand_collider(obj),
         scene(*profile, obj) {
     const int n = static_cast<int>(candidates.size());
@@ -109,7 +109,7 @@ struct PlannerContext::Impl {
       tbb::parallel_for(0, n, [&](int k) {
         for (int i = 0; i <= opt.max_backoffs; ++i) {
           X_OG[h][k] = CandidateGraspFrame(candidates[k], opt.standoff + i * opt.backoff_step, opt.roll);
-          if (!HandCollidesOpen(hands[h], hand_collider, X_OG[h][k], &ray_scene)) {
+          if (!HandCollidesOpen(hands[h], hand_collider, X_OG[h][k], &closing.rays())) {
             usable[h][k] = 1;
             break;
           }
@@ -252,8 +252,8 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     ++st.hypotheses;
 
     // Lines 10-11: close both hands on the object (Embree ray sweeps).
-    CloseHandFast(c.hands[0], c.ray_scene, X_OL, &w.close[0], &w.closing[0]);
-    CloseHandFast(c.hands[1], c.ray_scene, X_OR, &w.close[1], &w.closing[1]);
+    CloseHandFast(c.hands[0], c.closing, X_OL, &w.close[0], &w.closing[0]);
+    CloseHandFast(c.hands[1], c.closing, X_OR, &w.close[1], &w.closing[1]);
     t1 = Clock::now();
     st.t_close += Seconds(t0, t1);
     std::vector<Contact> contacts = w.closing[0].contacts;
@@ -264,7 +264,9 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     for (size_t i = 0; i < w.closing[0].contacts.size(); ++i) contacts[i].hand = 0;
 
     // Line 12: force closure of the union of contacts.
-    const WrenchSpaceResult gws = EvaluateGraspWrenchSpace(contacts, c.com, c.rho, opt.wrench, &w.wrench);
+    WrenchSpaceOptions per_hypothesis = opt.wrench;
+    per_hypothesis.compute_volume = false;
+    const WrenchSpaceResult gws = EvaluateGraspWrenchSpace(contacts, c.com, c.rho, per_hypothesis, &w.wrench);
     t0 = Clock::now();
     st.t_wrench += Seconds(t1, t0);
     if (!gws.force_closure) continue;
@@ -301,8 +303,9 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
                                       w.closing[h].finger_joint_values.size());
       c.hands[h].SetRobotQ(v, &g.q_robot);
     }
+    // The same verdict and epsilon; with compute_volume also the hull volume (qhull).
+    g.wrench = opt.wrench.compute_volume ? EvaluateGraspWrenchSpace(contacts, c.com, c.rho, opt.wrench, &w.wrench) : gws;
     g.contacts = std::move(contacts);
-    g.wrench = gws;
     g.manip_before = before;
     g.manip = ComputeArmManipulability(c.chains, q_robot, w.bi);
     g.cluster = cluster;

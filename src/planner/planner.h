@@ -54,13 +54,17 @@ struct PlannerOptions {
   bool use_reach_map = true;  ///< Line 3; without a map every candidate is kept.
   ReachQuery reach_query;
   IkOptions ik;               ///< 14-DoF arms chain IK (random restarts).
-  WrenchSpaceOptions wrench;  ///< mu = 0.5, 8 cone edges by default.
+  /// mu = 0.5, 8 cone edges by default. Line 12's force-closure test per hypothesis uses the
+  /// expanding-polytope epsilon without the hull volume; compute_volume (false here) adds the
+  /// qhull volume of each STORED grasp (7-50 ms each; the paper's quality is epsilon alone).
+  WrenchSpaceOptions wrench;
   ManipOptOptions manip;
   ClusterOptions cluster;
   PlannerOptions() {
     ik.max_iterations = 300;
     ik.iterations_per_attempt = 60;
     ik.use_start = false;  // every IK starts from random joint values (the paper's restarts)
+    wrench.compute_volume = false;
   }
 };
 

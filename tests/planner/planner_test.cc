@@ -103,11 +103,15 @@ TEST(Planner, EveryGraspPassesAnIndependentRecheck) {
     const Chain arms = profile.ArmsChain();
     arms.ToRobotQ(arms.FromRobotQ(g.q_robot), &q_open);
     EXPECT_FALSE(scene.InCollision(q_open, g.X_OL * X_BL.inverse(), SceneCollision::kAll, sws));
-    // Epsilon recomputed from the stored contacts matches.
+    // Epsilon recomputed from the stored contacts with the independent method (the full qhull
+    // hull; the planner uses the expanding polytope) matches.
     ASSERT_FALSE(g.contacts.empty());
     WrenchSpaceWorkspace wws;
+    WrenchSpaceOptions hull = opt.wrench;
+    hull.method = WrenchMethod::kQhull;
+    hull.compute_volume = false;
     const WrenchSpaceResult w = EvaluateGraspWrenchSpace(g.contacts, f.context->center_of_mass(),
-                                                         f.context->torque_scale(), opt.wrench, &wws);
+                                                         f.context->torque_scale(), hull, &wws);
     EXPECT_TRUE(w.force_closure);
     EXPECT_NEAR(w.epsilon, g.wrench.epsilon, 1e-9);
     // Contacts of both hands.
