@@ -5,11 +5,11 @@
 // Two node lattices over the mesh frame O (metres):
 //  - fine: cell h (default 2 mm), sparse blocks of 8^3 cells; every node whose distance to the mesh is
 //    below the band B (default 1 cm) stores the EXACT unsigned point-triangle distance (minus 1e-6 m and
-//    rounded down to a 16-bit step of B/65535 ~ 0.15 um); farther nodes store B, meaning ">= B". Blocks
-//    whose nodes are all >= B are not stored.
+//    rounded down to a 16-bit step of ~B/65535 ~ 0.15 um); farther nodes store a code meaning ">= B"
+//    (read as B - 1e-6). Blocks whose nodes are all >= B are not stored.
 //  - coarse (far field): dense, cell v (default 1 cm), band Bc (default 8 cm). A node stores the distance
-//    to the nearest "surface voxel" (a v-cell whose circumscribed sphere the mesh touches; every surface
-//    point lies in one), which is <= the true distance, capped at Bc.
+//    to the nearest "surface voxel" (a v-cell that a triangle overlaps; every surface point lies in
+//    one), which is <= the true distance, capped at Bc.
 // A query takes the fine cell's 8 corners c and returns max_c (value(c) - |p - c|) (the distance is
 // 1-Lipschitz), combined with the coarse cell's bound and the distance to the mesh's bounding box.
 #pragma once
@@ -38,17 +38,19 @@ struct DistanceBoundOptions {
 /// Immutable after construction; LowerBound is thread-safe (const, no mutable state) and allocation-free.
 class DistanceBoundGrid {
  public:
-  /// Builds both grids for mesh_O (vertices in frame O, metres). Zero-area triangles are handled
-  /// (distance to their edges). Throws bigrasp::Error, one line naming mesh_O.source, for: 0 triangles,
-  /// a non-finite vertex, bad options (non-positive or non-finite sizes, band < cell), a grid that
-  /// would exceed opts.max_bytes.
+  /// Builds both grids for mesh_O (vertices in frame O, metres), in parallel (TBB), with a result
+  /// independent of the thread count. Zero-area triangles and slivers (sine of an angle <= 1e-8) count
+  /// by their three edges. Open, non-manifold and multi-part meshes are fine (unsigned distance).
+  /// Throws bigrasp::Error, one line naming mesh_O.source, for: 0 triangles, a vertex index out of
+  /// range, a non-finite vertex, bad options (non-positive or non-finite sizes, band < cell,
+  /// coarse_band > 100 coarse_cell), grids that would exceed opts.max_bytes (never coarsens silently).
   explicit DistanceBoundGrid(const TriangleMesh& mesh_O, const DistanceBoundOptions& opts = {});
 
   /// L with 0 <= L <= (true unsigned distance from p_O to the mesh surface), for every finite p_O in
   /// frame O (metres), also outside the grids (there: the distance to the mesh's bounding box).
   /// Non-finite p_O returns 0. Tightness (tested): where the true distance d <= B - h*sqrt(3)/2,
   /// d - L <= h*sqrt(3) (worst case; ~0.37 h near flat faces, WorstCaseSlackNearSurface()); between B
-  /// and Bc the bound comes from the coarse grid (slack <= 2 v sqrt(3) worst case, ~v typical); beyond
+  /// and Bc the bound comes from the coarse grid (slack <= 2 v sqrt(3) worst case, <= 2.1 cm measured); beyond
   /// the coarse band L saturates at about Bc - v sqrt(3)/2, beyond the coarse grid it is the box distance.
   float LowerBound(const Vec3& p_O) const;
 
