@@ -125,6 +125,11 @@ double LinkReach(const HandLink& link) {
   return std::min(link.bounding_radius, link.sample_centre_K.norm() + link.sample_radius);
 }
 
+// dist.LowerBound(p) > d (rigorous: d is rounded up to float).
+bool Farther(const DistanceBoundGrid& dist, const Vec3& p, double d) {
+  return dist.IsFartherThan(p, std::nextafter(static_cast<float>(d), std::numeric_limits<float>::infinity()));
+}
+
 // Safe step (SafeStep) of the link's mesh spheres at X_OK0 (speed bound ra * r + rb).
 double MeshSpheresSafeStep(const HandLink& link, const Pose& X_OK0, const DistanceBoundGrid& dist, double ra,
                            double rb) {
@@ -160,7 +165,7 @@ bool MayFaceMotion(const Vec3& c_K, double r, const Vec3& n_K, double cone_cos, 
 // link's distance bound, from its mesh.
 bool FeatureMayEnter(const HandLink& link, const Vec3& a_K, double reach) {
   if ((a_K - link.sample_centre_K).norm() - reach > link.sample_radius) return false;
-  return !(link.distance_K && link.distance_K->LowerBound(a_K) > reach);
+  return !(link.distance_K && Farther(*link.distance_K, a_K, reach));
 }
 
 }  // namespace
@@ -185,7 +190,7 @@ void RefineContact(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, c
     if ((X_OK0.linear() * link.sample_normals_K[s]).dot(d) <= 0.0) continue;
     const double len = d.norm();
     if (len < 1e-12) continue;
-    if (dist && dist->LowerBound(a) > f_max * len) continue;  // the ray cannot reach the object
+    if (dist && Farther(*dist, a, f_max * len)) continue;  // the ray cannot reach the object
     ++*queries;
     const auto h = object.Intersect(a, d, f_max * len);
     if (!h) continue;
@@ -334,7 +339,7 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
            continue;
          const Vec3 c0 = X_OK0 * cl.centre_K;
         
-         if (dist->LowerBound(c0) - cl.radius > (X_OK1 * cl.centre_K - c0).norm() + rot_chord * cl.radius + 1e-9)
+         if (Farther(*dist, c0, cl.radius + (X_OK1 * cl.centre_K - c0).norm() + rot_chord * cl.radius + 1e-9))
            continue;
        }
        for (int g = cl.begin; g < cl.end; ++g) {
@@ -344,7 +349,7 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
             continue;
           const Vec3 c0 = X_OK0 * sg.centre_K;
          
-          if (dist->LowerBound(c0) - sg.radius > (X_OK1 * sg.centre_K - c0).norm() + rot_chord * sg.radius + 1e-9)
+          if (Farther(*dist, c0, sg.radius + (X_OK1 * sg.centre_K - c0).norm() + rot_chord * sg.radius + 1e-9))
             continue;
         }
         for (int s = sg.begin; s < sg.end; ++s) {
@@ -356,7 +361,7 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
          const double len = d.norm();
          if (len < 1e-12) continue;
          // The ray (chord) cannot reach an object farther than its length.
-         if (dist && dist->LowerBound(a) > best * len) continue;
+         if (dist && Farther(*dist, a, best * len)) continue;
          ++result->queries;
          const auto h = object.Intersect(a, d, best * len);
          if (!h) continue;
