@@ -160,6 +160,19 @@ bool MayFaceMotion(const Vec3& c_K, double r, const Vec3& n_K, double cone_cos, 
   return len * cos_diff + slack > 0.0;
 }
 
+// False when no sample of a cluster / group (SampleCluster or SampleGroup: sphere and normal cone
+// in K) can cast a ray that hits the object in the step X_OK0 -> X_OK1: none faces its motion
+// (MayFaceMotion), or the sphere is farther from the object than the longest chord of a point in
+// it (|c1 - c0| + rot_chord * r).
+template <typename Spheres>
+bool SpheresMayHit(const DistanceBoundGrid& dist, const Spheres& sp, const Pose& X_OK0, const Pose& X_OK1,
+                   double rot_chord) {
+  if (!MayFaceMotion(sp.centre_K, sp.radius, sp.normal_K, sp.cone_cos, sp.cone_sin, X_OK0, X_OK1, rot_chord))
+    return false;
+  const Vec3 c0 = X_OK0 * sp.centre_K;
+  return !Farther(dist, c0, sp.radius + (X_OK1 * sp.centre_K - c0).norm() + rot_chord * sp.radius + 1e-9);
+}
+
 // False when an object feature point at a_K (link frame) provably cannot enter the link along a
 // ray of length `reach`: it is farther than that from the link's sample sphere or, with the
 // link's distance bound, from its mesh.
@@ -332,48 +345,33 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
       }
       HandClosingWorkspace::FingerHit& hit = ws->hits[f];
       double best = std::min(1.0, hit.fraction);
-      for (size_t k = 0; k < link.sample_clusters.size(); ++k) {
-       const HandLink::SampleCluster& cl = link.sample_clusters[k];
-       if (dist) {
-         if (!MayFaceMotion(cl.centre_K, cl.radius, cl.normal_K, cl.cone_cos, cl.cone_sin, X_OK0, X_OK1, rot_chord))
-           continue;
-         const Vec3 c0 = X_OK0 * cl.centre_K;
-        
-         if (Farther(*dist, c0, cl.radius + (X_OK1 * cl.centre_K - c0).norm() + rot_chord * cl.radius + 1e-9))
-           continue;
-       }
-       for (int g = cl.begin; g < cl.end; ++g) {
-        const HandLink::SampleGroup& sg = link.sample_groups[g];
-        if (dist) {
-          if (!MayFaceMotion(sg.centre_K, sg.radius, sg.normal_K, sg.cone_cos, sg.cone_sin, X_OK0, X_OK1, rot_chord))
-            continue;
-          const Vec3 c0 = X_OK0 * sg.centre_K;
-         
-          if (Farther(*dist, c0, sg.radius + (X_OK1 * sg.centre_K - c0).norm() + rot_chord * sg.radius + 1e-9))
-            continue;
+      for (const HandLink::SampleCluster& cl : link.sample_clusters) {
+        if (dist && !SpheresMayHit(*dist, cl, X_OK0, X_OK1, rot_chord)) continue;
+        for (int g = cl.begin; g < cl.end; ++g) {
+          const HandLink::SampleGroup& sg = link.sample_groups[g];
+          if (dist && !SpheresMayHit(*dist, sg, X_OK0, X_OK1, rot_chord)) continue;
+          for (int s = sg.begin; s < sg.end; ++s) {
+            const Vec3& p_K = link.samples_K[s];
+            const Vec3 a = X_OK0 * p_K;
+            const Vec3 d = X_OK1 * p_K - a;
+            // A surface point moving into its own link cannot be the first to touch.
+            if ((X_OK0.linear() * link.sample_normals_K[s]).dot(d) <= 0.0) continue;
+            const double len = d.norm();
+            if (len < 1e-12) continue;
+            // The ray (chord) cannot reach an object farther than its length.
+            if (dist && Farther(*dist, a, best * len)) continue;
+            ++result->queries;
+            const auto h = object.Intersect(a, d, best * len);
+            if (!h) continue;
+            best = h->t / len;
+            hit.fraction = best;
+            hit.link = li;
+            hit.chord_length = len;
+            hit.point_O = h->point;
+            hit.normal_O = h->normal;
+            hit.dir_O = d;
+          }
         }
-        for (int s = sg.begin; s < sg.end; ++s) {
-         const Vec3& p_K = link.samples_K[s];
-         const Vec3 a = X_OK0 * p_K;
-         const Vec3 d = X_OK1 * p_K - a;
-         // A surface point moving into its own link cannot be the first to touch.
-         if ((X_OK0.linear() * link.sample_normals_K[s]).dot(d) <= 0.0) continue;
-         const double len = d.norm();
-         if (len < 1e-12) continue;
-         // The ray (chord) cannot reach an object farther than its length.
-         if (dist && Farther(*dist, a, best * len)) continue;
-         ++result->queries;
-         const auto h = object.Intersect(a, d, best * len);
-         if (!h) continue;
-         best = h->t / len;
-         hit.fraction = best;
-         hit.link = li;
-         hit.chord_length = len;
-         hit.point_O = h->point;
-         hit.normal_O = h->normal;
-         hit.dir_O = d;
-        }
-       }
       }
       if (features == nullptr || !link.scene_K) continue;
       // Object feature points swept backwards: their motion relative to the link, in K.

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -191,6 +192,56 @@ TEST(HandClosingTest, FastAgreesWithReferenceOnYcbCrackerBox) {
   const std::string path = std::string(BIGRASP_SHARED_DATA) + "/objects/ycb_003_cracker_box.obj";
   if (!std::ifstream(path)) GTEST_SKIP() << "missing " << path;
   ExpectAgreement(LoadMesh(path), "ycb_003_cracker_box", 13);
+}
+
+// The distance-bound culling (conservative steps, skipped clusters / groups / samples / feature
+// points) only skips rays that cannot hit: with and without it the same links touch and the
+// fingers stop within one reference step, as often as against the reference. (Not always
+// identical: the two cut the motion into different chords, and when a finger's two phalanges
+// touch almost together, which one is found first decides whether the finger wraps on.) The
+// bounds themselves are checked exactly in hand_model_test.cc.
+TEST(HandClosingTest, CullingSkipsNoContact) {
+  for (const TriangleMesh& mesh : {MakeVase(), MakeBox(Vec3(0.06, 0.1, 0.16))}) {
+    const MeshCollider collider(mesh);
+    const RayScene scene(mesh);
+    const ClosingObject culled(mesh);
+    ClosingObjectOptions no_bound;
+    no_bound.distance_bound = false;
+    const ClosingObject unculled(mesh, no_bound);
+    ASSERT_NE(culled.distance(), nullptr);
+    ASSERT_EQ(unculled.distance(), nullptr);
+    HandClosingWorkspace ws;
+    int fingers = 0, same = 0, links_same = 0, closings = 0, rays_culled = 0, rays_unculled = 0;
+    double worst = 0.0;
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      const HandModel& hand = Armar3Hand(side);
+      for (const Pose& X_OG : NearPoses(hand, collider, scene, 100, 21 + static_cast<int>(side)).X_OG) {
+        const ClosingResult a = CloseHandFast(hand, culled, X_OG, &ws);
+        const ClosingResult b = CloseHandFast(hand, unculled, X_OG, &ws);
+        rays_culled += a.queries;
+        rays_unculled += b.queries;
+        ++closings;
+        for (int f = 0; f < hand.num_fingers(); ++f) {
+          double diff = 0.0;
+          for (int i : hand.finger(f)) diff = std::max(diff, std::abs(a.finger_joint_values[i] - b.finger_joint_values[i]));
+          worst = std::max(worst, diff);
+          ++fingers;
+          same += diff <= kJointTolRad;
+        }
+        std::vector<int> la = a.contact_hand_link, lb = b.contact_hand_link;
+        std::sort(la.begin(), la.end());
+        std::sort(lb.begin(), lb.end());
+        links_same += la == lb;
+      }
+    }
+    std::printf("[%s] culled vs unculled: %d/%d fingers within one step (worst %.4f rad), %d/%d closings with the "
+                "same contact links, rays %.0f vs %.0f per closing\n",
+                mesh.source.c_str(), same, fingers, worst, links_same, closings, double(rays_culled) / closings,
+                double(rays_unculled) / closings);
+    EXPECT_GE(same, kFingerAgreement * fingers) << mesh.source;
+    EXPECT_GE(links_same, 0.95 * closings) << mesh.source;
+    EXPECT_LT(rays_culled * 10, rays_unculled) << mesh.source << ": culling should remove most rays";
+  }
 }
 
 TEST(HandClosingTest, ClosingOnNothingReachesClosedLimits) {

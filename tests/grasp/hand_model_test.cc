@@ -94,5 +94,85 @@ TEST(HandModelTest, Armar3StructureAndSamples) {
   EXPECT_GT(m.NumTriangles(), 100u);
 }
 
+// The fast closing's culling relies on these exactly (hand_closing.cc): spheres hold their samples
+// (and the mesh), cones hold their normals, and the speed bound holds for the path of every mesh
+// vertex (path length summed over 64 sub-steps of random finger motions).
+void ExpectCullingBoundsHold(const RobotProfile& profile, Side side) {
+  const HandModel hand = HandModel::Build(profile, side);
+  Rng rng(11);
+  int bounded_links = 0;
+  for (const HandLink& link : hand.links()) {
+    if (link.parent < 0 || link.samples_K.empty()) continue;
+    const double eps = 1e-12;
+    int next_sample = 0, next_group = 0;
+    for (const HandLink::SampleCluster& cl : link.sample_clusters) {
+      ASSERT_EQ(cl.begin, next_group) << link.name;
+      for (int g = cl.begin; g < cl.end; ++g) {
+        const HandLink::SampleGroup& sg = link.sample_groups[g];
+        ASSERT_EQ(sg.begin, next_sample) << link.name;
+        for (int k = sg.begin; k < sg.end; ++k) {
+          const Vec3& q = link.samples_K[k];
+          const Vec3& n = link.sample_normals_K[k];
+          EXPECT_LE((q - sg.centre_K).norm(), sg.radius + eps) << link.name;
+          EXPECT_LE((q - cl.centre_K).norm(), cl.radius + eps) << link.name;
+          EXPECT_LE((q - link.sample_centre_K).norm(), link.sample_radius + eps) << link.name;
+          EXPECT_GE(n.dot(sg.normal_K), sg.cone_cos - eps) << link.name;
+          EXPECT_GE(n.dot(cl.normal_K), cl.cone_cos - eps) << link.name;
+          EXPECT_NEAR(sg.cone_cos * sg.cone_cos + sg.cone_sin * sg.cone_sin, 1.0, 1e-9);
+        }
+        next_sample = sg.end;
+      }
+      next_group = cl.end;
+    }
+    EXPECT_EQ(next_sample, static_cast<int>(link.samples_K.size())) << link.name;
+    EXPECT_EQ(next_group, static_cast<int>(link.sample_groups.size())) << link.name;
+    const TriangleMesh& m = link.mesh_K;
+    for (const Vec3& v : m.vertices) EXPECT_LE((v - link.sample_centre_K).norm(), link.sample_radius + eps);
+    for (size_t t = 0; t < m.NumTriangles(); ++t) {
+      bool held = false;
+      for (const HandLink::MeshSphere& ms : link.mesh_spheres) {
+        bool all = true;
+        for (int k = 0; k < 3; ++k) all = all && (m.Corner(t, k) - ms.centre_K).norm() <= ms.radius + eps;
+        held = held || all;
+      }
+      EXPECT_TRUE(held) << link.name << " triangle " << t;
+    }
+    if (!link.speed_bounded) continue;
+    ++bounded_links;
+  }
+  EXPECT_GT(bounded_links, 0);
+  constexpr int kSub = 64;
+  std::vector<std::vector<Pose>> X_GK(kSub + 1);
+  for (int trial = 0; trial < 100; ++trial) {
+    VecX v0(hand.num_finger_joints()), dv(hand.num_finger_joints());
+    for (int i = 0; i < v0.size(); ++i) {
+      const auto& fj = hand.finger_joints()[i];
+      v0[i] = rng.Uniform(std::min(fj.open, fj.closed), std::max(fj.open, fj.closed));
+      dv[i] = rng.Uniform(-0.3, 0.3);
+    }
+    for (int k = 0; k <= kSub; ++k) hand.LinkPoses(v0 + dv * (double(k) / kSub), &X_GK[k]);
+    for (int li = 0; li < hand.num_links(); ++li) {
+      const HandLink& link = hand.links()[li];
+      if (link.parent < 0 || !link.speed_bounded) continue;
+      for (const Vec3& p : link.mesh_K.vertices) {
+        double bound = 0.0;
+        for (const HandLink::SpeedTerm& e : link.speed_bound) bound += (e.a * p.norm() + e.b) * std::abs(dv[e.driver]);
+        double path = 0.0;
+        for (int k = 0; k < kSub; ++k) path += (X_GK[k + 1][li] * p - X_GK[k][li] * p).norm();
+        EXPECT_LE(path, bound + 1e-12) << link.name;
+      }
+    }
+  }
+}
+
+TEST(HandModelTest, CullingBoundsHoldArmar3) {
+  ExpectCullingBoundsHold(Armar3(), Side::kLeft);
+  ExpectCullingBoundsHold(Armar3(), Side::kRight);
+}
+
+TEST(HandModelTest, CullingBoundsHoldPr2MimicGripper) {
+  ExpectCullingBoundsHold(RobotProfile::Load(BIGRASP_SOURCE_DIR "/tests/data/robots/pr2.json"), Side::kLeft);
+}
+
 }  // namespace
 }  // namespace bigrasp
