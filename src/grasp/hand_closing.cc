@@ -28,7 +28,22 @@ double StepFor(const HandFingerJoint& fj, double step_rad, double step_m) {
 
 ClosingObject::ClosingObject(const TriangleMesh& mesh, const ClosingObjectOptions& options)
     : rays_(std::make_unique<RayScene>(mesh)), bounds_(mesh.Bounds()) {
-  if (options.distance_bound) distance_ = std::make_unique<DistanceBoundGrid>(mesh, options.distance);
+  if (options.distance_bound) {
+    // A mesh too large for the grid's memory cap gets 2x and 4x coarser cells (a looser but still
+    // rigorous bound), then no culling at all (correct, slower); never a failed closing.
+    DistanceBoundOptions db = options.distance;
+    for (int attempt = 0; attempt < 3 && !distance_; ++attempt) {
+      try {
+        distance_ = std::make_unique<DistanceBoundGrid>(mesh, db);
+      } catch (const Error& e) {
+        distance_note_ = e.what();
+        db.fine_cell *= 2.0;
+        db.fine_band = std::max(db.fine_band, 2.0 * db.fine_cell);
+        db.coarse_cell *= 2.0;
+        db.coarse_band = std::max(db.coarse_band, 2.0 * db.coarse_cell);
+      }
+    }
+  }
   // Edges -> adjacent faces.
   struct EdgeFaces {
     int f0 = -1, f1 = -1, count = 0;

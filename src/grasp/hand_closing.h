@@ -23,6 +23,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "core/types.h"
@@ -81,8 +82,12 @@ class ClosingObject {
   const RayScene& rays() const { return *rays_; }
   const Eigen::AlignedBox3d& bounds() const { return bounds_; }
   const std::vector<Vec3>& feature_points() const { return features_; }
-  /// Lower bound of the distance to the object surface (null when options.distance_bound = false).
+  /// Lower bound of the distance to the object surface (null when options.distance_bound = false,
+  /// or when even 4x coarser cells than options.distance exceed its memory cap; then the closing
+  /// runs without culling). A mesh that only fits with coarser cells gets them (see
+  /// distance()->options()); distance_note() then holds the grid's refusal message.
   const DistanceBoundGrid* distance() const { return distance_.get(); }
+  const std::string& distance_note() const { return distance_note_; }
   /// Calls fn(index) for every feature point in the cells overlapping box (a superset of the
   /// points inside box). Allocation-free.
   template <typename Fn>
@@ -91,6 +96,7 @@ class ClosingObject {
  private:
   std::unique_ptr<RayScene> rays_;
   std::unique_ptr<DistanceBoundGrid> distance_;
+  std::string distance_note_;
   Eigen::AlignedBox3d bounds_;
   std::vector<Vec3> features_;
   // Dense grid over bounds_ (cells of cell_ metres), CSR layout: points of cell c are

@@ -244,6 +244,35 @@ TEST(HandClosingTest, CullingSkipsNoContact) {
   }
 }
 
+// An object whose distance grid exceeds the memory cap gets coarser cells, then no culling; the
+// closing still works and agrees with the culled one.
+TEST(HandClosingTest, DistanceGridOverTheCapFallsBack) {
+  const TriangleMesh box = MakeBox(Vec3(0.06, 0.1, 0.16));
+  ClosingObjectOptions tiny;
+  tiny.distance.max_bytes = 1;  // nothing fits
+  const ClosingObject none(box, tiny);
+  EXPECT_EQ(none.distance(), nullptr);
+  EXPECT_NE(none.distance_note().find("MB"), std::string::npos) << none.distance_note();
+  const ClosingObject normal(box);
+  ASSERT_NE(normal.distance(), nullptr);
+  ClosingObjectOptions tight;
+  tight.distance.max_bytes = normal.distance()->MemoryBytes() - 1;  // the default cell does not fit
+  const ClosingObject coarser(box, tight);
+  ASSERT_NE(coarser.distance(), nullptr);
+  EXPECT_GT(coarser.distance()->options().fine_cell, normal.distance()->options().fine_cell);
+  const MeshCollider collider(box);
+  const RayScene scene(box);
+  HandClosingWorkspace ws;
+  const HandModel& hand = Armar3Hand(Side::kLeft);
+  for (const Pose& X_OG : NearPoses(hand, collider, scene, 10, 31).X_OG) {
+    const ClosingResult a = CloseHandFast(hand, normal, X_OG, &ws);
+    for (const ClosingObject* o : {&none, &coarser}) {
+      const ClosingResult b = CloseHandFast(hand, *o, X_OG, &ws);
+      EXPECT_EQ(a.contacts.size(), b.contacts.size());
+    }
+  }
+}
+
 TEST(HandClosingTest, ClosingOnNothingReachesClosedLimits) {
   const TriangleMesh far_box = MakeBox(Vec3(0.05, 0.05, 0.05));
   const MeshCollider collider(far_box);
