@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/hash.h"
 #include "core/pose.h"
 #include "db/grasp_db.h"
 #include "query/query.h"
@@ -19,13 +20,13 @@ namespace bigrasp::tools {
 namespace {
 
 struct QueryArgs {
-  std::string db, object, object_pose, base_pose, base_map, robot, format = "table", png;
+  std::string db, object, object_pose, base_pose, base_map, robot, format = "table", png, object_mesh;
   double min_epsilon = std::nan("");
   int top = 10, probes = 45, yaws = 4;
   uint32_t min_count = 1;
   int64_t grasp = 0;
   double radius = 1.5, step = 0.05;
-  bool solve = false, base_placement = false, free_xy = false, no_rtree = false;
+  bool solve = false, base_placement = false, free_xy = false, no_rtree = false, no_collision_check = false;
 };
 
 std::vector<double> ParseNumbers(const std::string& text, size_t expected, const char* option,
@@ -145,8 +146,9 @@ int RunPlacement(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile&
   return 0;
 }
 
+// Exit codes of --solve: 0 solved, 2 not_reached, 3 in_collision.
 int RunSolve(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& profile,
-             const query::QueryResult& qr, const Pose& X_BO) {
+             const query::QueryResult& qr, const Pose& X_BO, const query::WholeBodyCollision* collision) {
   int64_t id = a.grasp;
   if (id == 0) {
     if (qr.hits.empty()) Fail("query --solve: no reachable grasp of '", a.object, "' for this object pose");
@@ -155,7 +157,22 @@ int RunSolve(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& pro
   const std::optional<db::GraspRecord> g = gdb.ReadGrasp(id);
   if (!g || g->object_id != qr.object_id)
     Fail("query --solve: no grasp ", id, " of object '", a.object, "' in '", a.db, "'");
-  const query::WholeBodySolution s = query::SolveWholeBody(profile, *g, X_BO, query::SolveOptions{});
+  const query::WholeBodySolution s = query::SolveWholeBody(profile, *g, X_BO, query::SolveOptions{}, collision);
+  const int exit_code = s.status == query::SolveStatus::kSolved ? 0 : s.status == query::SolveStatus::kInCollision ? 3 : 2;
+  std::string pairs;  // "a/b;c/d"
+  for (const auto& p : s.collisions) pairs += (pairs.empty() ? "" : ";") + p.a + "/" + p.b;
+  const char* check = !collision ? "off" : s.collision_checked ? "checked" : "not_checked";
+  if (a.format == "csv") {
+    std::printf("grasp_id,status,collision_check,collisions,starts_tried,colliding_starts,stored_fingers,"
+                "left_position_m,left_rotation_rad,right_position_m,right_rotation_rad,coa_shift_m,"
+                "coa_shift_rad,rounds\n");
+    std::printf("%lld,%s,%s,%s,%d,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n",
+                static_cast<long long>(s.grasp_id), query::SolveStatusName(s.status), check, pairs.c_str(),
+                s.starts_tried, s.colliding_starts, s.stored_fingers ? 1 : 0, s.left_position_error,
+                s.left_rotation_error, s.right_position_error, s.right_rotation_error, s.coa_shift_position,
+                s.coa_shift_rotation, s.rounds);
+    return exit_code;
+  }
   nlohmann::json j;
   j["grasp_id"] = s.grasp_id;
   j["status"] = query::SolveStatusName(s.status);
@@ -164,8 +181,15 @@ int RunSolve(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& pro
                  {"right", {{"position_m", s.right_position_error}, {"rotation_rad", s.right_rotation_error}}}};
   j["coa_shift"] = {{"position_m", s.coa_shift_position}, {"rotation_rad", s.coa_shift_rotation}};
   j["rounds"] = s.rounds;
+  nlohmann::json pj = nlohmann::json::array();
+  for (const auto& p : s.collisions) pj.push_back({p.a, p.b});
+  j["collision"] = {{"check", check},
+                    {"fingers", s.stored_fingers ? "stored_closed" : "open_not_in_record"},
+                    {"pairs", pj},
+                    {"starts_tried", s.starts_tried},
+                    {"colliding_starts", s.colliding_starts}};
   std::cout << j.dump(2) << "\n";
-  return s.status == query::SolveStatus::kSolved ? 0 : 2;
+  return exit_code;
 }
 
 int Query(const QueryArgs& a) {
@@ -179,9 +203,26 @@ int Query(const QueryArgs& a) {
     X_WB = PoseFromXyzRpy(Vec3(bp[0], bp[1], 0), Vec3(0, 0, bp[2]));
   }
   const Pose X_BO = X_WB.inverse() * X_WO;
+  if (!a.solve && (!a.object_mesh.empty() || a.no_collision_check))
+    Fail("query: --object-mesh and --no-collision-check need --solve");
+  if (!a.object_mesh.empty() && a.no_collision_check)
+    Fail("query: --object-mesh and --no-collision-check exclude each other");
   const RobotProfile profile = RobotProfile::Load(a.robot);
   const ReachMap map = LoadRobotReachMap(a.base_map, profile, ReachChainKind::kBase);
   const db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadOnly);
+  // --solve: the object mesh (database path or --object-mesh) before the query, so a missing file
+  // fails fast with one line.
+  std::unique_ptr<query::WholeBodyCollision> collision;
+  if (a.solve && !a.no_collision_check) {
+    const std::optional<db::ObjectRecord> obj = gdb.FindObject(a.object);
+    if (obj) {  // unknown object: RunQuery reports it
+      const TriangleMesh mesh_O = query::LoadObjectMesh(*obj, a.object_mesh);
+      if (!a.object_mesh.empty() && !obj->mesh_sha256.empty() && Sha256File(a.object_mesh) != obj->mesh_sha256)
+        std::fprintf(stderr, "bigrasp: warning: --object-mesh '%s' differs from the mesh the database records for '%s' (sha256)\n",
+                     a.object_mesh.c_str(), a.object.c_str());
+      collision = std::make_unique<query::WholeBodyCollision>(profile, mesh_O);
+    }
+  }
 
   query::QueryOptions qo;
   qo.object = a.object;
@@ -196,7 +237,7 @@ int Query(const QueryArgs& a) {
   const query::QueryResult r = query::RunQuery(gdb, profile, map, X_BO, qo);
   if (a.solve) {
     if (a.free_xy) Fail("query --solve: needs a fixed base (drop --free-xy; pick a pose with --base-placement)");
-    return RunSolve(a, gdb, profile, r, X_BO);
+    return RunSolve(a, gdb, profile, r, X_BO, collision.get());
   }
   PrintHits(r, a, qo.probes);
   return 0;
@@ -220,7 +261,9 @@ void RegisterQueryCommands(CLI::App& app) {
   q->add_option("--min-count", a->min_count, "Map count for a probe to be reachable");
   q->add_flag("--free-xy", a->free_xy, "Platform x, y free (reachable after moving the platform): ReachMap::CountFreeXY");
   q->add_flag("--no-rtree", a->no_rtree, "Scan every grasp instead of the R*Tree prefilter (reference)");
-  q->add_flag("--solve", a->solve, "Whole-body configuration of the best (or --grasp) grasp, as JSON");
+  q->add_flag("--solve", a->solve, "Whole-body configuration of the best (or --grasp) grasp, as JSON (csv with --format csv), checked for collisions (exit 0 solved, 2 not_reached, 3 in_collision)");
+  q->add_option("--object-mesh", a->object_mesh, "Object mesh for the --solve collision check instead of the database's mesh path (scaled by the database's scale)");
+  q->add_flag("--no-collision-check", a->no_collision_check, "--solve without the final collision check");
   q->add_option("--grasp", a->grasp, "Grasp id for --solve");
   q->add_flag("--base-placement", a->base_placement, "Rank platform poses (x, y, yaw) around the object (object pose in W)");
   q->add_option("--png", a->png, "Heat map of --base-placement");

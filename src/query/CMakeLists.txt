@@ -1,4 +1,5 @@
-# query: the online phase (reachable grasps for an object pose, whole-body solve, base placement).
+# query: the online phase (reachable grasps for an object pose, whole-body solve with its final
+# collision check (collision layer, FCL inside), base placement).
 # Sits above db and planner; the bigrasp_db target is defined later (db/ is added after the src/
 # layers), which target_link_libraries resolves at generate time.
 add_library(bigrasp_query
@@ -6,5 +7,5 @@ add_library(bigrasp_query
   query.cc
 )
 target_link_libraries(bigrasp_query
-  PUBLIC bigrasp_db bigrasp_planner bigrasp_reach bigrasp_kinematics
-  PRIVATE bigrasp_render SQLite::SQLite3 bigrasp_warnings)
+  PUBLIC bigrasp_db bigrasp_planner bigrasp_reach bigrasp_kinematics bigrasp_geometry
+  PRIVATE bigrasp_collision bigrasp_render SQLite::SQLite3 bigrasp_warnings)

@@ -4,10 +4,15 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <set>
+#include <utility>
 
+#include "collision/collision.h"
+#include "collision/robot_collision.h"
 #include "core/error.h"
 #include "core/pose.h"
 #include "core/rng.h"
+#include "geometry/mesh_io.h"
 #include "kinematics/ik.h"
 #include "planner/bimanual_kinematics.h"
 #include "query/grasp_summaries.h"
@@ -235,7 +240,71 @@ QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const R
 // ---- whole-body solve -----------------------------------------------------------------------------
 
 const char* SolveStatusName(SolveStatus s) {
-  return s == SolveStatus::kSolved ? "solved" : "not_reached";
+  switch (s) {
+    case SolveStatus::kSolved: return "solved";
+    case SolveStatus::kInCollision: return "in_collision";
+    case SolveStatus::kNotReached: break;
+  }
+  return "not_reached";
+}
+
+struct WholeBodyCollision::Impl {
+  Impl(const RobotProfile& profile, const TriangleMesh& object_O)
+      : model(profile.model()), object(CollisionGeometry::FromMesh(object_O)),
+        robot(RobotCollisionModel::FromProfile(profile, &object, /*separate_hands=*/true)) {}
+  const RobotModel& model;
+  CollisionGeometry object;
+  RobotCollisionModel robot;
+};
+
+WholeBodyCollision::WholeBodyCollision(const RobotProfile& profile, const TriangleMesh& object_O)
+    : impl_(std::make_unique<Impl>(profile, object_O)) {}
+WholeBodyCollision::~WholeBodyCollision() = default;
+WholeBodyCollision::WholeBodyCollision(WholeBodyCollision&&) noexcept = default;
+
+std::vector<WholeBodyCollision::Pair> WholeBodyCollision::Check(const VecX& q_robot, const Pose& X_BO) const {
+  const Impl& m = *impl_;
+  const CollisionWorld& world = m.robot.world();
+  if (q_robot.size() != m.model.num_q())
+    Fail("whole-body collision: configuration has ", q_robot.size(), " entries; robot '", m.model.name(),
+         "' has ", m.model.num_q());
+  // Scene frame: the base frame B (links at X_BK, the object at X_BO).
+  std::vector<Pose> X_B_body = m.model.ForwardKinematics(q_robot);
+  X_B_body.resize(std::max<size_t>(X_B_body.size(), static_cast<size_t>(world.num_bodies())), Pose::Identity());
+  const int object_body = m.robot.object_body();
+  X_B_body[object_body] = X_BO;
+  CollisionWorldState state(world);
+  state.SetPoses(X_B_body);
+  constexpr int kR = RobotCollisionModel::kRobotGroup, kH = RobotCollisionModel::kHandGroup,
+                kO = RobotCollisionModel::kObjectGroup;
+  std::set<std::pair<int, int>> body_object, self;  // unique body pairs, (min, max)
+  for (const CollisionPair& c : state.AllCollisions(CollisionFilter::Between(kR, kO)))
+    body_object.insert({std::min(c.body_a, c.body_b), std::max(c.body_a, c.body_b)});
+  for (const CollisionFilter& f : {CollisionFilter::SelfCollision(kR), CollisionFilter::SelfCollision(kH),
+                                   CollisionFilter::Between(kR, kH)})
+    for (const CollisionPair& c : state.AllCollisions(f))
+      self.insert({std::min(c.body_a, c.body_b), std::max(c.body_a, c.body_b)});
+  auto name = [&](int body) { return body == object_body ? std::string("object") : m.model.link(body).name; };
+  std::vector<Pair> out;
+  for (const auto& [a, b] : body_object) out.push_back({name(a == object_body ? b : a), "object"});
+  for (const auto& [a, b] : self) out.push_back({name(a), name(b)});
+  return out;
+}
+
+TriangleMesh LoadObjectMesh(const db::ObjectRecord& object, const std::string& override_path) {
+  const std::string path = override_path.empty() ? object.mesh_path : override_path;
+  if (path.empty())
+    Fail("query --solve: object '", object.name, "' has no mesh path in the database; pass --object-mesh PATH",
+         " or --no-collision-check");
+  MeshLoadOptions lo;
+  lo.scale = object.scale > 0 ? object.scale : 1.0;
+  try {
+    return LoadMesh(path, lo);
+  } catch (const Error& e) {
+    Fail("query --solve: object '", object.name, "': ", e.what(),
+         override_path.empty() ? " (mesh path from the database; pass --object-mesh PATH or --no-collision-check)"
+                               : " (--object-mesh)");
+  }
 }
 
 namespace {
@@ -298,7 +367,8 @@ double TotalError(const WholeBodySolution& s) {
 }  // namespace
 
 WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRecord& g,
-                                 const Pose& X_BO, const SolveOptions& o) {
+                                 const Pose& X_BO, const SolveOptions& o, const WholeBodyCollision* collision) {
+  if (o.starts < 1) Fail("solve grasp ", g.id, ": starts must be >= 1 (got ", o.starts, ")");
   SolveContext c(profile);
   const RobotModel& model = profile.model();
   VecX q_stored = profile.OpenHandsQ();
@@ -307,6 +377,10 @@ WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRec
       Fail("solve grasp ", g.id, ": stored joint '", name, "' is not a joint of robot '", profile.name(), "'");
     q_stored[model.QIndex(name)] = value;
   }
+  bool stored_fingers = true;
+  for (Side side : {Side::kLeft, Side::kRight})
+    for (const FingerSpec& f : profile.hand(side).fingers)
+      for (const std::string& j : f.joints) stored_fingers = stored_fingers && g.joints.count(j) > 0;
   const Pose X_OB = X_BO.inverse();
   const Pose X_OL = g.X_OL.ToPose();
 
@@ -317,11 +391,18 @@ WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRec
 
   // Start poses of the arms' Center of Arms: the stored one, then the cluster's axis end points
   // and a few interior probes (so a body pose outside the stored centre's neighbourhood is found).
-  const std::vector<Vec6> starts = ProbeOffsets(25, o.seed);
+  // With a collision scene, a verified but colliding start keeps the search going (another start
+  // pose of the arms' C and another base IK stream give another body configuration).
+  const std::vector<Vec6> starts = ProbeOffsets(o.starts, o.seed);
+  auto rank = [](SolveStatus st) {
+    return st == SolveStatus::kSolved ? 2 : st == SolveStatus::kInCollision ? 1 : 0;
+  };
   WholeBodySolution best;
   best.grasp_id = g.id;
   bool have_best = false;
+  int tried = 0, colliding = 0;
   for (size_t si = 0; si < starts.size(); ++si) {
+    ++tried;
     VecX q = q_stored;
     Pose X_OC_arm = CenterOfArmsInObject(c.chains, X_OL, q, c.bws);
     if (si > 0) {
@@ -352,13 +433,30 @@ WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRec
     c.base.ToRobotQ(q_base, &s.q_robot);
     s.rounds = rounds + 1;
     Verify(c, g, X_BO, o, &s);
-    if (!have_best || (s.status == SolveStatus::kSolved && best.status != SolveStatus::kSolved) ||
-        (s.status == best.status && TotalError(s) < TotalError(best))) {
-      best = s;
+    if (collision && s.status == SolveStatus::kSolved) {
+      s.collision_checked = true;
+      s.collisions = collision->Check(s.q_robot, X_BO);
+      if (!s.collisions.empty()) {
+        s.status = SolveStatus::kInCollision;
+        ++colliding;
+      }
+    }
+    bool better = !have_best || rank(s.status) > rank(best.status);
+    if (have_best && s.status == best.status) {
+      better = s.status == SolveStatus::kInCollision
+                   ? (s.collisions.size() < best.collisions.size() ||
+                      (s.collisions.size() == best.collisions.size() && TotalError(s) < TotalError(best)))
+                   : TotalError(s) < TotalError(best);
+    }
+    if (better) {
+      best = std::move(s);
       have_best = true;
     }
     if (best.status == SolveStatus::kSolved) break;
   }
+  best.stored_fingers = stored_fingers;
+  best.starts_tried = tried;
+  best.colliding_starts = colliding;
   return best;
 }
 

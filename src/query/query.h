@@ -21,12 +21,14 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/types.h"
 #include "db/grasp_db.h"
+#include "geometry/mesh.h"
 #include "kinematics/robot_profile.h"
 #include "reach/reach_map.h"
 
@@ -107,8 +109,44 @@ bool EvaluateGrasp(const ReachMap& base_map, const Pose& X_BO, const db::GraspRe
 
 // ---- whole-body solve -----------------------------------------------------------------------------
 
-enum class SolveStatus { kSolved, kNotReached };
-const char* SolveStatusName(SolveStatus s);  // "solved" / "not_reached"
+/// kSolved: hands verified by FK, joints within limits and (when a collision scene is given) the
+/// final configuration is collision-free. kInCollision: verified like kSolved, but every verified
+/// configuration found collides (body vs object, or self-collision). kNotReached: no verified one.
+enum class SolveStatus { kSolved, kNotReached, kInCollision };
+const char* SolveStatusName(SolveStatus s);  // "solved" / "not_reached" / "in_collision"
+
+/// Collision scene of the final whole-body check: the robot's URDF collision shapes and the
+/// object's mesh in O (FCL through the collision layer). Checked at a configuration q_robot with
+/// the object at X_BO:
+///   - every link that is not a hand link (profile `hands.*.links`: hand base, palm, fingers) vs
+///     the object: touching or penetrating counts. Hand links vs the object are NOT checked: the
+///     closed fingers touch the object at their contacts by construction (and the palm may touch).
+///   - self-collision of all links incl. the hands (closed fingers vs the other arm or the torso
+///     count), except the profile's ignored pairs (adjacent links, ignore_pairs, SRDF disables).
+/// The object mesh is a surface (collision/collision.h): a link entirely inside a closed object
+/// without touching its surface is not reported. Built once (loads the robot's collision meshes);
+/// Check is const and thread-safe (a per-call query state).
+class WholeBodyCollision {
+ public:
+  /// Throws Error if a robot collision mesh cannot be loaded or object_O has no triangles.
+  /// `profile` must outlive this object.
+  WholeBodyCollision(const RobotProfile& profile, const TriangleMesh& object_O);
+  ~WholeBodyCollision();
+  WholeBodyCollision(WholeBodyCollision&&) noexcept;
+
+  struct Pair {
+    std::string a, b;  ///< Link names; "object" for the object. Self pairs: a < b by link index.
+  };
+  /// Every colliding pair (each body pair once; body-object pairs first, then self pairs, both
+  /// in ascending link index order) at q_robot (size model.num_q()) with the object at X_BO.
+  /// Empty: collision-free.
+  std::vector<Pair> Check(const VecX& q_robot, const Pose& X_BO) const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
 
 struct SolveOptions {
   int max_rounds = 30;              ///< Rounds of "body toward arms, arms toward body".
@@ -117,6 +155,10 @@ struct SolveOptions {
   double tol_position = 1e-3;       ///< m: final hand position error allowed (each hand).
   double tol_rotation = 1e-2;       ///< rad
   uint64_t seed = 1;                ///< Random restarts of the base chain IK.
+  /// Start poses of the arms' Center of Arms tried (>= 1): the stored one, then 0.7 x the cluster's
+  /// axis ends and interior probes. Without collision scene the first verified start ends the
+  /// search; with one, the first verified collision-free start (colliding ones keep searching).
+  int starts = 25;
 };
 
 struct WholeBodySolution {
@@ -132,16 +174,38 @@ struct WholeBodySolution {
   /// how far inside the cluster the solution went (m, rad).
   double coa_shift_position = 0, coa_shift_rotation = 0;
   int rounds = 0;
+  /// true iff every finger joint of both hands had a value in the grasp record (then q_robot has
+  /// the stored closed fingers; otherwise the missing ones are at the profile's open values).
+  bool stored_fingers = false;
+  bool collision_checked = false;   ///< A collision scene was given and a verified q was checked.
+  /// Colliding pairs of the returned q_robot (status kInCollision), else empty.
+  std::vector<WholeBodyCollision::Pair> collisions;
+  int starts_tried = 0;             ///< Start poses run (1 = the stored Center of Arms sufficed).
+  int colliding_starts = 0;         ///< Of those, verified but colliding.
 };
 
 /// The paper's online whole-body IK for one stored grasp and object pose X_BO (base fixed at B):
 /// arms start at the stored joints (C at the stored X_OC); the base chain (platform yaw + hip) is
 /// solved toward X_BO * X_OC_arms; the arms' Center of Arms is then moved toward the body's
 /// (ResolveArmsForCenterOfArms keeps both hands on X_OL, X_OR) in small steps; repeat until both
-/// agree. kSolved iff the FK check is within tol_position / tol_rotation for both hands and all
-/// joints are within limits. Throws Error if a stored joint is not in the robot.
+/// agree. Verified iff the FK check is within tol_position / tol_rotation for both hands and all
+/// joints are within limits. Fingers: the record's stored (closed) values; any finger joint the
+/// record lacks stays at the profile's open value.
+/// collision: null = no collision check (status kSolved / kNotReached only). Otherwise a verified
+/// configuration is checked (WholeBodyCollision::Check); a colliding one makes the search go on
+/// with the next start pose (up to options.starts), and kInCollision is returned (with the pairs of
+/// the verified start with the fewest pairs) if no start is collision-free. Deterministic in
+/// options.seed. Throws Error if a stored joint is not in the robot.
 WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRecord& grasp,
-                                 const Pose& X_BO, const SolveOptions& options);
+                                 const Pose& X_BO, const SolveOptions& options,
+                                 const WholeBodyCollision* collision = nullptr);
+
+/// The object mesh for the final collision check of `object` (a database record): loaded from
+/// `override_path` if non-empty, else from object.mesh_path, with object.scale (mesh units ->
+/// metres, the same frame O the planner used). Throws Error with one line naming the file, e.g.
+/// "query --solve: object 'vase': load mesh '/old/vase.obj': no such file (pass --object-mesh PATH
+/// or --no-collision-check)", or naming the object if the record has no mesh path.
+TriangleMesh LoadObjectMesh(const db::ObjectRecord& object, const std::string& override_path = "");
 
 // ---- base placement -------------------------------------------------------------------------------
 

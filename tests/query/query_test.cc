@@ -19,6 +19,7 @@
 #include "medial/candidates.h"
 #include "medial/medial_axis.h"
 #include "planner/planner.h"
+#include "planner/scene_collision.h"
 #include "reach/robot_maps.h"
 
 namespace bigrasp::query {
@@ -377,6 +378,10 @@ std::vector<db::GraspRecord> PlannedGrasps() {
       rec.X_OC = db::PoseRecord::FromPose(g.X_OC);
       const Chain arms = profile->ArmsChain();
       for (int i = 0; i < arms.dof(); ++i) rec.joints[arms.joint_names()[i]] = g.q_robot[arms.q_indices()[i]];
+      // Closed fingers as `bigrasp plan` stores them (tools/cmd_plan.cc ToRecord).
+      for (Side side : {Side::kLeft, Side::kRight})
+        for (const FingerSpec& f : profile->hand(side).fingers)
+          for (size_t k = 0; k < f.joints.size(); ++k) rec.joints[f.joints[k]] = g.q_robot[f.q_indices[k]];
       for (int k = 0; k < 12; ++k)
         rec.cluster_extents[k] = (k % 2 == 0) ? -g.cluster.extents[k] : g.cluster.extents[k];
       rec.cluster_volume = g.cluster.volume;
@@ -451,6 +456,169 @@ TEST(Query, SolveWholeBodyMovesTheCenterOfArmsInsideTheCluster) {
     }
   }
   EXPECT_GT(must_move, 0) << "every shifted pose was reachable by the body alone; the test shows nothing";
+}
+
+// ---- final collision check ----------------------------------------------------------------------
+
+// An object pose at which grasp g is exactly reachable (as in SolveWholeBodyAtAnExactlyReachablePose).
+Pose ReachablePose(const db::GraspRecord& g, Rng& rng) {
+  const Chain base = Profile().BaseChain();
+  ChainWorkspace ws(base);
+  const VecX q_base = 0.5 * RandomChainQ(base, rng);
+  return ChainForward(base, q_base, ws) * g.X_OC.ToPose().inverse();
+}
+
+// The reference: the planner's scene (same groups: hands left out vs the object, all links in
+// self-collision) on the returned joint map, through SceneCollision's own code path (X_OB).
+bool ReferenceCollides(const TriangleMesh& object_O, const WholeBodySolution& s, const Pose& X_BO) {
+  const RobotModel& model = Profile().model();
+  VecX q = model.ZeroQ();
+  for (const auto& [name, v] : s.joints) q[model.QIndex(name)] = v;
+  const SceneCollision scene(Profile(), object_O);
+  SceneCollisionWorkspace ws(scene);
+  return scene.InCollision(q, X_BO.inverse(), SceneCollision::kBodyOnly, ws);
+}
+
+bool IsHandLink(const std::string& name) {
+  const RobotModel& model = Profile().model();
+  for (Side side : {Side::kLeft, Side::kRight})
+    for (int k : Profile().hand(side).link_indices)
+      if (model.link(k).name == name) return true;
+  return false;
+}
+
+TEST(Query, SolvedGraspWithClosedFingersOnTheObjectIsCollisionFree) {
+  const std::vector<db::GraspRecord> grasps = PlannedGrasps();
+  ASSERT_FALSE(grasps.empty());
+  const TriangleMesh object_O = Bar();
+  const WholeBodyCollision collision(Profile(), object_O);
+  Rng rng(21);  // the poses of SolveWholeBodyAtAnExactlyReachablePose
+  for (const db::GraspRecord& g : grasps) {
+    const Pose X_BO = ReachablePose(g, rng);
+    const WholeBodySolution s = SolveWholeBody(Profile(), g, X_BO, SolveOptions{}, &collision);
+    ExpectVerified(g, X_BO, s);
+    EXPECT_TRUE(s.collision_checked);
+    EXPECT_TRUE(s.stored_fingers);
+    EXPECT_TRUE(s.collisions.empty()) << s.collisions.front().a << " / " << s.collisions.front().b;
+    EXPECT_FALSE(ReferenceCollides(object_O, s, X_BO));
+    // The closed fingers are the stored ones (not the open hand).
+    for (const FingerSpec& f : Profile().hand(Side::kLeft).fingers)
+      for (const std::string& j : f.joints) EXPECT_EQ(s.joints.at(j), g.joints.at(j)) << j;
+    // Without a collision scene the result is the unchecked one (same joints: the same first start).
+    const WholeBodySolution unchecked = SolveWholeBody(Profile(), g, X_BO, SolveOptions{});
+    EXPECT_FALSE(unchecked.collision_checked);
+    EXPECT_EQ(unchecked.joints, s.joints);
+  }
+}
+
+TEST(Query, ArmThroughAnObstaclePartOfTheObjectIsInCollision) {
+  const std::vector<db::GraspRecord> grasps = PlannedGrasps();
+  ASSERT_FALSE(grasps.empty());
+  const RobotModel& model = Profile().model();
+  const int elbow = model.LinkIndex("Elbow_L"), wrist = model.LinkIndex("Wrist_1_L");
+  Rng rng(21);
+  for (const db::GraspRecord& g : grasps) {
+    const Pose X_BO = ReachablePose(g, rng);
+    const WholeBodySolution free = SolveWholeBody(Profile(), g, X_BO, SolveOptions{});
+    ASSERT_EQ(free.status, SolveStatus::kSolved);
+    // The object gets a plate (0.5 x 0.5 x 0.01 m) through the left elbow, normal to the forearm:
+    // the grasp stays reachable (the bar is unchanged) but the left arm passes through the plate at
+    // every configuration near this one.
+    const std::vector<Pose> X_BK = model.ForwardKinematics(free.q_robot);
+    const Vec3 p_BE = X_BK[elbow].translation();
+    const Vec3 n_B = (X_BK[wrist].translation() - p_BE).normalized();
+    Pose X_BP = Pose::Identity();
+    X_BP.linear() = Quat::FromTwoVectors(Vec3::UnitZ(), n_B).toRotationMatrix();
+    X_BP.translation() = p_BE;
+    TriangleMesh object_O = Bar();
+    object_O.Append(MakeBox(Vec3(0.5, 0.5, 0.01)), X_BO.inverse() * X_BP);
+    const WholeBodyCollision collision(Profile(), object_O);
+    SolveOptions o;
+    o.starts = 6;  // every start is tried (each collides): keep it short
+    const WholeBodySolution s = SolveWholeBody(Profile(), g, X_BO, o, &collision);
+    EXPECT_EQ(s.status, SolveStatus::kInCollision) << SolveStatusName(s.status);
+    EXPECT_STREQ(SolveStatusName(s.status), "in_collision");
+    EXPECT_TRUE(s.collision_checked);
+    EXPECT_EQ(s.starts_tried, o.starts);
+    EXPECT_GE(s.colliding_starts, 1);
+    // Still verified by FK: in_collision is about the body, not the hands.
+    EXPECT_LT(s.left_position_error, kHandTolPosition);
+    EXPECT_LT(s.right_position_error, kHandTolPosition);
+    EXPECT_TRUE(ReferenceCollides(object_O, s, X_BO));
+    bool arm_vs_object = false;
+    for (const WholeBodyCollision::Pair& p : s.collisions) {
+      EXPECT_GE(model.LinkIndex(p.a), 0);
+      if (p.b == "object") {
+        EXPECT_FALSE(IsHandLink(p.a)) << p.a << ": hand links vs the object must not count";
+        arm_vs_object = arm_vs_object || p.a.find("_L") != std::string::npos;
+      }
+    }
+    EXPECT_TRUE(arm_vs_object) << "no left-arm link vs the plate among " << s.collisions.size() << " pairs";
+  }
+}
+
+TEST(Query, CheckReportsTheSameAsThePlannerScene) {
+  // Random configurations near a solved one, object = bar moved onto the body: Check's verdict
+  // (empty or not) equals SceneCollision kBodyOnly, and every reported pair is a real link.
+  const std::vector<db::GraspRecord> grasps = PlannedGrasps();
+  ASSERT_FALSE(grasps.empty());
+  const RobotModel& model = Profile().model();
+  const TriangleMesh object_O = Bar();
+  const WholeBodyCollision collision(Profile(), object_O);
+  const SceneCollision scene(Profile(), object_O);
+  SceneCollisionWorkspace ws(scene);
+  Rng rng(31);
+  int colliding = 0, free_count = 0;
+  for (int i = 0; i < 60; ++i) {
+    VecX q = model.ZeroQ();
+    for (int k = 0; k < model.num_q(); ++k) q[k] = 0.6 * rng.Normal();
+    q = q.cwiseMax(model.q_lower()).cwiseMin(model.q_upper());
+    const Pose X_BO = PoseFromXyzRpy(Vec3(rng.Uniform(0.0, 0.7), rng.Uniform(-0.4, 0.4), rng.Uniform(0.6, 1.4)),
+                                     Vec3(rng.Uniform(-3, 3), rng.Uniform(-3, 3), rng.Uniform(-3, 3)));
+    const std::vector<WholeBodyCollision::Pair> pairs = collision.Check(q, X_BO);
+    EXPECT_EQ(!pairs.empty(), scene.InCollision(q, X_BO.inverse(), SceneCollision::kBodyOnly, ws)) << i;
+    for (const auto& p : pairs) {
+      EXPECT_GE(model.LinkIndex(p.a), 0);
+      if (p.b != "object") EXPECT_GE(model.LinkIndex(p.b), 0);
+      else EXPECT_FALSE(IsHandLink(p.a));
+    }
+    (pairs.empty() ? free_count : colliding)++;
+  }
+  EXPECT_GT(colliding, 0) << "no colliding sample: the comparison shows nothing";
+  EXPECT_GT(free_count, 0) << "no free sample: the comparison shows nothing";
+}
+
+TEST(Query, ObjectMeshLoadErrorsNameTheFile) {
+  db::ObjectRecord obj;
+  obj.name = "vase";
+  obj.mesh_path = "/nonexistent/moved/vase.obj";
+  try {
+    LoadObjectMesh(obj);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("'/nonexistent/moved/vase.obj'"), std::string::npos) << m;
+    EXPECT_NE(m.find("object 'vase'"), std::string::npos) << m;
+    EXPECT_NE(m.find("--object-mesh"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  try {
+    LoadObjectMesh(obj, "/also/missing.stl");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'/also/missing.stl'"), std::string::npos) << e.what();
+  }
+  obj.mesh_path.clear();
+  EXPECT_THROW(LoadObjectMesh(obj), Error);
+  // The override wins, and the record's scale applies (mesh units -> metres).
+  const std::string box = std::string(BIGRASP_SOURCE_DIR) + "/data/objects/box.obj";
+  obj.scale = 1.0;
+  const TriangleMesh m1 = LoadObjectMesh(obj, box);
+  obj.scale = 2.0;
+  const TriangleMesh m2 = LoadObjectMesh(obj, box);
+  ASSERT_EQ(m1.vertices.size(), m2.vertices.size());
+  ASSERT_FALSE(m1.vertices.empty());
+  for (size_t i = 0; i < m1.vertices.size(); ++i) EXPECT_LT((2.0 * m1.vertices[i] - m2.vertices[i]).norm(), 1e-9);
 }
 
 }  // namespace
