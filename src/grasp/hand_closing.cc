@@ -112,6 +112,15 @@ void HandClosingWorkspace::Reserve(const HandModel& hand) {
   link_ra.resize(hand.num_links());
   link_rb.resize(hand.num_links());
   link_lb.resize(hand.num_links());
+  cluster_offset.resize(hand.num_links());
+  group_offset.resize(hand.num_links());
+  size_t clusters = 0, groups = 0;
+  for (const HandLink& link : hand.links()) {
+    clusters += link.sample_clusters.size();
+    groups += link.sample_groups.size();
+  }
+  cluster_cache.resize(std::max(cluster_cache.size(), clusters));
+  group_cache.resize(std::max(group_cache.size(), groups));
   finger_step.resize(hand.num_fingers());
   finger_free.resize(hand.num_fingers());
 }
@@ -156,36 +165,49 @@ double MeshSpheresSafeStep(const HandLink& link, const Pose& X_OK0, const Distan
   return safe;
 }
 
-// False when no sample of a group / cluster (centre c, radius r, normal cone (axis n, cos, sin)
-// in K) can move along its outward normal in the step from X_OK0 to X_OK1: the leading-side rule
-// (a point moving into its own link is never the first to touch) for all of them at once. A
-// sample's chord is d_c plus at most rot_chord * r (d_c: the centre's chord), and its normal n_s
-// makes at most the cone's half-angle with n, so n_s . d <= |d_c| cos(max(0, angle(n, d_c) -
-// half)) + rot_chord * r.
-bool MayFaceMotion(const Vec3& c_K, double r, const Vec3& n_K, double cone_cos, double cone_sin, const Pose& X_OK0,
-                   const Pose& X_OK1, double rot_chord) {
-  const Vec3 d = X_OK1 * c_K - X_OK0 * c_K;
-  const double len = d.norm();
-  const double slack = rot_chord * r;
-  if (len < 1e-15) return slack > 0.0;
-  const double cos_a = (X_OK0.linear() * n_K).dot(d) / len;
-  const double sin_a = std::sqrt(std::max(0.0, 1.0 - cos_a * cos_a));
-  // cos(a - half) if a > half, else 1.
-  const double cos_diff = cos_a >= cone_cos ? 1.0 : cos_a * cone_cos + sin_a * cone_sin;
-  return len * cos_diff + slack > 0.0;
-}
+// One link's motion in a closing step, X_OK0 -> X_OK1, for many points: a point p_K starts at
+// R0 p + t0 and its chord is M p + u (M = R1 - R0, u = t1 - t0).
+struct StepMotion {
+  Mat3 R0, M;
+  Vec3 t0, u;
+  double rot_chord;  ///< 2 sin(theta / 2), theta the rotation angle: |M v| <= rot_chord |v|
+  StepMotion(const Pose& X_OK0, const Pose& X_OK1)
+      : R0(X_OK0.linear()), M(X_OK1.linear() - X_OK0.linear()), t0(X_OK0.translation()),
+        u(X_OK1.translation() - X_OK0.translation()) {
+    const double cos_theta = std::clamp(0.5 * ((X_OK1.linear() * R0.transpose()).trace() - 1.0), -1.0, 1.0);
+    rot_chord = 2.0 * std::sin(0.5 * std::acos(cos_theta));
+  }
+};
 
-// False when no sample of a cluster / group (SampleCluster or SampleGroup: sphere and normal cone
-// in K) can cast a ray that hits the object in the step X_OK0 -> X_OK1: none faces its motion
-// (MayFaceMotion), or the sphere is farther from the object than the longest chord of a point in
-// it (|c1 - c0| + rot_chord * r).
+// False when no sample of a cluster / group (SampleCluster or SampleGroup: sphere (c, r) and
+// normal cone (axis n, half-angle b) in K) can cast a ray that hits the object in this step:
+//  - leading-side rule for all at once: a sample's chord is d_c (the centre's chord) plus at most
+//    rot_chord * r, its normal makes at most b with n, so n_s . d <= |d_c| cos(max(0, a - b)) +
+//    rot_chord * r with a = angle(n, d_c); no sample faces its motion if that is <= 0;
+//  - reach: the sphere is farther from the object than the longest chord of a point in it,
+//    |d_c| + rot_chord * r (distance bound, through the closing's bound cache: the distance is
+//    1-Lipschitz, so a bound found earlier at another point minus the distance from there still
+//    holds; the grid is looked up again only when that is not enough).
 template <typename Spheres>
-bool SpheresMayHit(const DistanceBoundGrid& dist, const Spheres& sp, const Pose& X_OK0, const Pose& X_OK1,
-                   double rot_chord) {
-  if (!MayFaceMotion(sp.centre_K, sp.radius, sp.normal_K, sp.cone_cos, sp.cone_sin, X_OK0, X_OK1, rot_chord))
-    return false;
-  const Vec3 c0 = X_OK0 * sp.centre_K;
-  return !Farther(dist, c0, sp.radius + (X_OK1 * sp.centre_K - c0).norm() + rot_chord * sp.radius + 1e-9);
+bool SpheresMayHit(const DistanceBoundGrid& dist, const Spheres& sp, const StepMotion& m,
+                   HandClosingWorkspace::BoundCache* cache, uint32_t epoch) {
+  const Vec3 d = m.M * sp.centre_K + m.u;
+  const double slack = m.rot_chord * sp.radius;
+  const double nd = (m.R0 * sp.normal_K).dot(d);
+  if (!(nd + slack > 0.0)) {  // nd is a lower bound of the cone's best value: the full test
+    const double len = d.norm();
+    const double best = nd >= len * sp.cone_cos
+                            ? len
+                            : nd * sp.cone_cos + std::sqrt(std::max(0.0, len * len - nd * nd)) * sp.cone_sin;
+    if (!(best + slack > 0.0)) return false;
+  }
+  const Vec3 c0 = m.R0 * sp.centre_K + m.t0;
+  const double need = sp.radius + d.norm() + slack + 1e-9;
+  if (cache->epoch == epoch && cache->lb - (c0 - cache->p).norm() - 1e-9 > need) return false;
+  cache->p = c0;
+  cache->lb = dist.LowerBound(c0);
+  cache->epoch = epoch;
+  return !(cache->lb > need);
 }
 
 // False when an object feature point at a_K (link frame) provably cannot enter the link along a
@@ -271,6 +293,24 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
   std::fill(ws->fine.begin(), ws->fine.end(), 0.0);
   const int hand_id = static_cast<int>(hand.side());
   const DistanceBoundGrid* dist = features ? features->distance() : nullptr;
+  // A new closing (maybe of another hand or object): the bound caches of the last one are stale,
+  // and the cache layout follows this hand's clusters and groups (no allocation once large enough).
+  {
+    int clusters = 0, groups = 0;
+    for (int li = 0; li < hand.num_links(); ++li) {
+      ws->cluster_offset[li] = clusters;
+      ws->group_offset[li] = groups;
+      clusters += static_cast<int>(links[li].sample_clusters.size());
+      groups += static_cast<int>(links[li].sample_groups.size());
+    }
+    if (ws->cluster_cache.size() < static_cast<size_t>(clusters)) ws->cluster_cache.resize(clusters);
+    if (ws->group_cache.size() < static_cast<size_t>(groups)) ws->group_cache.resize(groups);
+  }
+  if (++ws->epoch == 0) {
+    for (auto& c : ws->cluster_cache) c.epoch = 0;
+    for (auto& c : ws->group_cache) c.epoch = 0;
+    ws->epoch = 1;
+  }
 
   bool have_X0 = false;
   while (true) {
@@ -348,31 +388,27 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
       if (ws->finger_free[f]) continue;
       const Pose X_OK0 = X_OG * ws->X_GK0[li];
       const Pose X_OK1 = X_OG * ws->X_GK1[li];
-      double rot_chord = 0.0;
-      if (dist) {
-        // Nothing of the link (mesh) can reach the object in this step: no sample, no feature ray.
-        if (ws->link_lb[li] > (ws->link_ra[li] * LinkReach(link) + ws->link_rb[li]) * ws->finger_step[f]) continue;
-        // The chords of the points within r of a centre c are at most |c1 - c0| + 2 sin(theta / 2) r
-        // long (theta: the link's rotation in this step); farther from the object, no ray can hit.
-        const double cos_theta =
-            std::clamp(0.5 * ((X_OK1.linear() * X_OK0.linear().transpose()).trace() - 1.0), -1.0, 1.0);
-        rot_chord = 2.0 * std::sin(0.5 * std::acos(cos_theta));
-      }
+      // Nothing of the link (mesh) can reach the object in this step: no sample, no feature ray.
+      if (dist && ws->link_lb[li] > (ws->link_ra[li] * LinkReach(link) + ws->link_rb[li]) * ws->finger_step[f]) continue;
+      const StepMotion m(X_OK0, X_OK1);
       HandClosingWorkspace::FingerHit& hit = ws->hits[f];
       double best = std::min(1.0, hit.fraction);
-      for (const HandLink::SampleCluster& cl : link.sample_clusters) {
-        if (dist && !SpheresMayHit(*dist, cl, X_OK0, X_OK1, rot_chord)) continue;
+      HandClosingWorkspace::BoundCache* cluster_cache = ws->cluster_cache.data() + ws->cluster_offset[li];
+      HandClosingWorkspace::BoundCache* group_cache = ws->group_cache.data() + ws->group_offset[li];
+      for (size_t k = 0; k < link.sample_clusters.size(); ++k) {
+        const HandLink::SampleCluster& cl = link.sample_clusters[k];
+        if (dist && !SpheresMayHit(*dist, cl, m, cluster_cache + k, ws->epoch)) continue;
         for (int g = cl.begin; g < cl.end; ++g) {
           const HandLink::SampleGroup& sg = link.sample_groups[g];
-          if (dist && !SpheresMayHit(*dist, sg, X_OK0, X_OK1, rot_chord)) continue;
+          if (dist && !SpheresMayHit(*dist, sg, m, group_cache + g, ws->epoch)) continue;
           for (int s = sg.begin; s < sg.end; ++s) {
             const Vec3& p_K = link.samples_K[s];
-            const Vec3 a = X_OK0 * p_K;
-            const Vec3 d = X_OK1 * p_K - a;
+            const Vec3 d = m.M * p_K + m.u;
             // A surface point moving into its own link cannot be the first to touch.
-            if ((X_OK0.linear() * link.sample_normals_K[s]).dot(d) <= 0.0) continue;
+            if ((m.R0 * link.sample_normals_K[s]).dot(d) <= 0.0) continue;
             const double len = d.norm();
             if (len < 1e-12) continue;
+            const Vec3 a = m.R0 * p_K + m.t0;
             // The ray (chord) cannot reach an object farther than its length.
             if (dist && Farther(*dist, a, best * len)) continue;
             ++result->queries;

@@ -141,6 +141,16 @@ class HandClosingWorkspace {
   // pattern (m per unit step) and the distance bound of its sample sphere; per finger the step taken (rad, unit-step multiplier)
   // and whether that step is provably free of contact.
   std::vector<double> link_ra, link_rb, link_lb;
+  // Distance bounds found earlier in this closing, per cluster and group (HandLink order): the
+  // point (O) and its bound; valid when epoch matches the closing's (incremented per closing).
+  struct BoundCache {
+    Vec3 p = Vec3::Zero();
+    double lb = 0.0;
+    uint32_t epoch = 0;
+  };
+  std::vector<BoundCache> cluster_cache, group_cache;
+  std::vector<int> cluster_offset, group_offset;
+  uint32_t epoch = 0;
   std::vector<double> finger_step;
   std::vector<unsigned char> finger_free;
 };
