@@ -158,7 +158,9 @@ int RunSolve(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& pro
   if (!g || g->object_id != qr.object_id)
     Fail("query --solve: no grasp ", id, " of object '", a.object, "' in '", a.db, "'");
   const query::WholeBodySolution s = query::SolveWholeBody(profile, *g, X_BO, query::SolveOptions{}, collision);
-  const int exit_code = s.status == query::SolveStatus::kSolved ? 0 : s.status == query::SolveStatus::kInCollision ? 3 : 2;
+  const int exit_code = s.status == query::SolveStatus::kSolved        ? 0
+                        : s.status == query::SolveStatus::kInCollision ? 3
+                                                                        : 2;
   std::string pairs;  // "a/b;c/d"
   for (const auto& p : s.collisions) pairs += (pairs.empty() ? "" : ";") + p.a + "/" + p.b;
   const char* check = !collision ? "off" : s.collision_checked ? "checked" : "not_checked";
@@ -217,8 +219,11 @@ int Query(const QueryArgs& a) {
     const std::optional<db::ObjectRecord> obj = gdb.FindObject(a.object);
     if (obj) {  // unknown object: RunQuery reports it
       const TriangleMesh mesh_O = query::LoadObjectMesh(*obj, a.object_mesh);
-      if (!a.object_mesh.empty() && !obj->mesh_sha256.empty() && Sha256File(a.object_mesh) != obj->mesh_sha256)
-        std::fprintf(stderr, "bigrasp: warning: --object-mesh '%s' differs from the mesh the database records for '%s' (sha256)\n",
+      if (!a.object_mesh.empty() && !obj->mesh_sha256.empty() &&
+          Sha256File(a.object_mesh) != obj->mesh_sha256)
+        std::fprintf(stderr,
+                     "bigrasp: warning: --object-mesh '%s' differs from the mesh the database "
+                     "records for '%s' (sha256)\n",
                      a.object_mesh.c_str(), a.object.c_str());
       collision = std::make_unique<query::WholeBodyCollision>(profile, mesh_O);
     }
