@@ -127,8 +127,8 @@ void HandClosingWorkspace::Reserve(const HandModel& hand) {
 
 namespace {
 
-// Object-frame box that holds the link's sample sphere (which holds its mesh: every mesh vertex is
-// a sample) at both ends of a sweep from X_OK0 to X_OK1 (the sweeps are short chords).
+// Object-frame box that holds the link's sample sphere (which holds its samples and mesh vertices,
+// hence its mesh) at both ends of a sweep from X_OK0 to X_OK1 (the sweeps are short chords).
 Eigen::AlignedBox3d SweptSampleSphereBox(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1) {
   Eigen::AlignedBox3d box(X_OK0 * link.sample_centre_K);
   box.extend(X_OK1 * link.sample_centre_K);
@@ -140,7 +140,7 @@ Eigen::AlignedBox3d SweptSampleSphereBox(const HandLink& link, const Pose& X_OK0
 // Largest step (unit finger step) that keeps a point set whose distance from the object is at
 // least lb and whose speed is at most `rate` (m per unit step) off the object; 0 if lb <= 0.
 double SafeStep(double lb, double rate) {
-  if (!(lb > 0.0)) return 0.0;
+  if (!(lb > 0.0) || !(rate >= 0.0)) return 0.0;  // (a NaN rate, e.g. inf * 0, is not safe)
   return rate > 0.0 ? lb / rate : std::numeric_limits<double>::infinity();
 }
 
@@ -157,6 +157,7 @@ bool Farther(const DistanceBoundGrid& dist, const Vec3& p, double d) {
 // Safe step (SafeStep) of the link's mesh spheres at X_OK0 (speed bound ra * r + rb).
 double MeshSpheresSafeStep(const HandLink& link, const Pose& X_OK0, const DistanceBoundGrid& dist, double ra,
                            double rb) {
+  if (link.mesh_spheres.empty()) return 0.0;  // nothing known about this link: never safe
   double safe = std::numeric_limits<double>::infinity();
   for (const HandLink::MeshSphere& ms : link.mesh_spheres) {
     const double d = dist.LowerBound(X_OK0 * ms.centre_K) - ms.radius;
@@ -388,9 +389,19 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
       if (ws->finger_free[f]) continue;
       const Pose X_OK0 = X_OG * ws->X_GK0[li];
       const Pose X_OK1 = X_OG * ws->X_GK1[li];
-      // Nothing of the link (mesh) can reach the object in this step: no sample, no feature ray.
-      if (dist && ws->link_lb[li] > (ws->link_ra[li] * LinkReach(link) + ws->link_rb[li]) * ws->finger_step[f]) continue;
       const StepMotion m(X_OK0, X_OK1);
+      if (dist && m.rot_chord <= 1.0) {
+        // Nothing of the link (mesh) can reach the object in this step: no sample, no feature ray.
+        // The bound uses each driver's actual change (rad or m). A feature chord is a straight
+        // line in K, not a link point's path: a hit at fraction f of it lies within
+        // f B / (1 - rot_chord (1 - f)) <= B of the feature's start only while rot_chord <= 1
+        // (the link turns <= 60 deg; closing chords turn it ~0.1 rad).
+        double reach = 0.0;
+        for (const HandLink::SpeedTerm& e : link.speed_bound)
+          reach += (e.a * LinkReach(link) + e.b) * std::abs(v1[e.driver] - v[e.driver]);
+        if (!link.speed_bounded) reach = std::numeric_limits<double>::infinity();
+        if (ws->link_lb[li] > reach) continue;
+      }
       HandClosingWorkspace::FingerHit& hit = ws->hits[f];
       double best = std::min(1.0, hit.fraction);
       HandClosingWorkspace::BoundCache* cluster_cache = ws->cluster_cache.data() + ws->cluster_offset[li];

@@ -136,7 +136,13 @@ void GroupSamples(double group_cell, double cluster_cell, HandLink* hl) {
   }
   hl->samples_K = std::move(p);
   hl->sample_normals_K = std::move(nrm);
-  Sphere(hl->samples_K, 0, n, &hl->sample_centre_K, &hl->sample_radius);
+  // The link sphere holds the samples and every mesh vertex (SampleSurface skips vertices whose
+  // face normals cancel, e.g. of double-sided meshes), hence the whole mesh.
+  {
+    std::vector<Vec3> all = hl->samples_K;
+    all.insert(all.end(), hl->mesh_K.vertices.begin(), hl->mesh_K.vertices.end());
+    Sphere(all, 0, all.size(), &hl->sample_centre_K, &hl->sample_radius);
+  }
   for (size_t b = 0; b < n;) {  // clusters
     size_t e = b + 1;
     while (e < n && key[e].first.first == key[b].first.first) ++e;

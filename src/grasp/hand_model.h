@@ -118,8 +118,8 @@ struct HandLink {
   std::vector<SampleGroup> sample_groups;
   std::vector<SampleCluster> sample_clusters;
   std::vector<MeshSphere> mesh_spheres;
-  /// A sphere (K frame) holding all samples, hence the whole mesh (every mesh vertex is a sample);
-  /// radius 0 without samples.
+  /// A sphere (K frame) holding all samples and every mesh vertex, hence the whole mesh; radius 0
+  /// without samples.
   Vec3 sample_centre_K = Vec3::Zero();
   double sample_radius = 0.0;
   /// Motion bound (moving links): a finger-joint change dv moves no point p of this link farther

@@ -273,6 +273,32 @@ TEST(HandClosingTest, DistanceGridOverTheCapFallsBack) {
   }
 }
 
+// One workspace serves hands with different sample hierarchies (the left and right ARMAR-III
+// hands are sampled with different seeds): results equal those with a fresh workspace each.
+TEST(HandClosingTest, WorkspaceReuseAcrossHandsMatchesFreshWorkspaces) {
+  const TriangleMesh vase = MakeVase();
+  const MeshCollider collider(vase);
+  const RayScene scene(vase);
+  const ClosingObject object(vase);
+  const HandModel& left = Armar3Hand(Side::kLeft);
+  const HandModel& right = Armar3Hand(Side::kRight);
+  const Poses pl = NearPoses(left, collider, scene, 10, 41), pr = NearPoses(right, collider, scene, 10, 42);
+  HandClosingWorkspace shared;
+  for (size_t k = 0; k < std::min(pl.X_OG.size(), pr.X_OG.size()); ++k) {
+    for (int h = 0; h < 2; ++h) {
+      const HandModel& hand = h == 0 ? left : right;
+      const Pose& X_OG = h == 0 ? pl.X_OG[k] : pr.X_OG[k];
+      HandClosingWorkspace fresh;
+      const ClosingResult a = CloseHandFast(hand, object, X_OG, &shared);
+      const ClosingResult b = CloseHandFast(hand, object, X_OG, &fresh);
+      EXPECT_EQ(a.finger_joint_values, b.finger_joint_values);
+      ASSERT_EQ(a.contacts.size(), b.contacts.size());
+      for (size_t c = 0; c < a.contacts.size(); ++c) EXPECT_EQ(a.contacts[c].p_O, b.contacts[c].p_O);
+      EXPECT_EQ(a.queries, b.queries);
+    }
+  }
+}
+
 TEST(HandClosingTest, ClosingOnNothingReachesClosedLimits) {
   const TriangleMesh far_box = MakeBox(Vec3(0.05, 0.05, 0.05));
   const MeshCollider collider(far_box);
