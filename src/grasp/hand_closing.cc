@@ -223,6 +223,30 @@ bool FeatureMayEnter(const HandLink& link, const Vec3& a_K, double reach) {
 
 namespace {
 
+// The object's feature points near the link swept backwards: each one's chord relative to the
+// link (frame K, from X_OK0 to X_OK1) is cast against the link mesh up to max_fraction of its length
+// (read before every ray, so on_hit may shrink it). on_hit(q_O, hit, d_K, len) is called for every
+// feature that enters the link through a face turned against its motion. Features that provably
+// cannot reach the link within that length are skipped (FeatureMayEnter).
+template <typename OnHit>
+void SweepFeatures(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, const ClosingObject& features,
+                   const double& max_fraction, int* queries, OnHit&& on_hit) {
+  const Eigen::AlignedBox3d box = SweptSampleSphereBox(link, X_OK0, X_OK1);
+  const Pose X_KO0 = X_OK0.inverse(), X_KO1 = X_OK1.inverse();
+  const std::vector<Vec3>& fp = features.feature_points();
+  features.ForFeaturesNear(box, [&](int idx) {
+    const Vec3& q_O = fp[idx];
+    const Vec3 a = X_KO0 * q_O;
+    const Vec3 d = X_KO1 * q_O - a;
+    const double len = d.norm();
+    if (len < 1e-12 || !FeatureMayEnter(link, a, max_fraction * len)) return;
+    ++*queries;
+    const auto h = link.scene_K->Intersect(a, d, max_fraction * len);
+    if (!h || h->normal.dot(d) >= 0.0) return;  // only a point entering the link counts
+    on_hit(q_O, *h, d, len);
+  });
+}
+
 // The contact of a link whose sweep first touches the object at chord fraction f_best: the
 // weighted mean of the hit points of every sample / feature ray that hits within the window
 // f <= f_best + window (weights f_best + window - f), i.e. of the small patch the link would
@@ -251,22 +275,13 @@ void RefineContact(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, c
     sum_w += w;
   }
   if (features && link.scene_K) {
-    const Eigen::AlignedBox3d box = SweptSampleSphereBox(link, X_OK0, X_OK1);
-    const Pose X_KO0 = X_OK0.inverse(), X_KO1 = X_OK1.inverse();
-    const std::vector<Vec3>& fp = features->feature_points();
-    features->ForFeaturesNear(box, [&](int idx) {
-      const Vec3 a = X_KO0 * fp[idx];
-      const Vec3 d = X_KO1 * fp[idx] - a;
-      const double len = d.norm();
-      if (len < 1e-12 || !FeatureMayEnter(link, a, f_max * len)) return;
-      ++*queries;
-      const auto h = link.scene_K->Intersect(a, d, f_max * len);
-      if (!h || h->normal.dot(d) >= 0.0) return;
-      const double w = f_max - h->t / len;
-      sum_p += w * fp[idx];
-      sum_n -= w * (X_OK0.linear() * h->normal);
-      sum_w += w;
-    });
+    SweepFeatures(link, X_OK0, X_OK1, *features, f_max, queries,
+                  [&](const Vec3& q_O, const RayHit& h, const Vec3&, double len) {
+                    const double w = f_max - h.t / len;
+                    sum_p += w * q_O;
+                    sum_n -= w * (X_OK0.linear() * h.normal);
+                    sum_w += w;
+                  });
   }
   if (sum_w <= 0.0 || sum_n.norm() < 1e-12) return;  // keep the first hit
   *p_O = sum_p / sum_w;
@@ -436,27 +451,16 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
         }
       }
       if (features == nullptr || !link.scene_K) continue;
-      // Object feature points swept backwards: their motion relative to the link, in K.
-      const Eigen::AlignedBox3d box = SweptSampleSphereBox(link, X_OK0, X_OK1);
-      const Pose X_KO0 = X_OK0.inverse(), X_KO1 = X_OK1.inverse();
-      const std::vector<Vec3>& fp = features->feature_points();
-      features->ForFeaturesNear(box, [&](int idx) {
-        const Vec3& q_O = fp[idx];
-        const Vec3 a = X_KO0 * q_O;
-        const Vec3 d = X_KO1 * q_O - a;
-        const double len = d.norm();
-        if (len < 1e-12 || !FeatureMayEnter(link, a, best * len)) return;
-        ++result->queries;
-        const auto h = link.scene_K->Intersect(a, d, best * len);
-        if (!h || h->normal.dot(d) >= 0.0) return;  // only a point entering the link counts
-        best = h->t / len;
-        hit.fraction = best;
-        hit.link = li;
-        hit.chord_length = len;
-        hit.point_O = q_O;
-        hit.normal_O = -(X_OK0.linear() * h->normal);
-        hit.dir_O = -(X_OK0.linear() * d);
-      });
+      SweepFeatures(link, X_OK0, X_OK1, *features, best, &result->queries,
+                    [&](const Vec3& q_O, const RayHit& h, const Vec3& d_K, double len) {
+                      best = h.t / len;
+                      hit.fraction = best;
+                      hit.link = li;
+                      hit.chord_length = len;
+                      hit.point_O = q_O;
+                      hit.normal_O = -(X_OK0.linear() * h.normal);
+                      hit.dir_O = -(X_OK0.linear() * d_K);
+                    });
     }
 
     bool any_event = false;

@@ -2,9 +2,6 @@
 // final collision check comes from the database's mesh path or --object-mesh, and a missing file is
 // one error line naming it (exit 1).
 #include <gtest/gtest.h>
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -16,13 +13,13 @@
 #include "db/grasp_db.h"
 #include "kinematics/robot_profile.h"
 #include "reach/robot_maps.h"
+#include "tools/run_bigrasp.h"
 
 namespace bigrasp {
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kBin = std::string(BIGRASP_BINARY_DIR) + "/bigrasp";
 const std::string kRobot = std::string(BIGRASP_SOURCE_DIR) + "/data/robots/armar3/armar3.json";
 
 struct CliRun {
@@ -40,22 +37,7 @@ std::string Slurp(const std::string& path) {
 // Runs bigrasp with args, stdout / stderr captured to files in dir.
 CliRun RunBigrasp(const std::string& dir, const std::vector<std::string>& args) {
   const std::string out = dir + "/stdout.txt", err = dir + "/stderr.txt";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fo = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int fe = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fo < 0 || fe < 0) _exit(126);
-    dup2(fo, 1);
-    dup2(fe, 2);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(kBin.c_str()));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(kBin.c_str(), argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
+  const int status = test::RunBigrasp(args, out, err);
   CliRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = Slurp(out);

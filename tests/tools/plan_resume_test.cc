@@ -11,29 +11,15 @@
 #include <vector>
 
 #include "db/grasp_db.h"
+#include "tools/run_bigrasp.h"
 
 namespace bigrasp {
 namespace {
 
-const std::string kBin = std::string(BIGRASP_BINARY_DIR) + "/bigrasp";
 const std::string kRobot = std::string(BIGRASP_SOURCE_DIR) + "/data/robots/armar3/armar3.json";
 const std::string kObject = std::string(BIGRASP_SOURCE_DIR) + "/data/objects/box.obj";
 
-// Runs bigrasp with args; returns the raw wait status.
-int RunBigrasp(const std::vector<std::string>& args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(kBin.c_str()));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(kBin.c_str(), argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return status;
-}
+using test::RunBigrasp;
 
 std::vector<std::string> PlanArgs(const std::string& db) {
   return {"plan", "--robot", kRobot, "--object", kObject, "--grasps", "6", "--db", db, "--threads",
