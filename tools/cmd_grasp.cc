@@ -104,9 +104,9 @@ int RunTry(const TryArgs& a) {
     std::printf("%s hand at candidate %d (%s, sphere radius %.4f m), standoff %.4f m: %zu contacts\n",
                 SideName(ph.side), ph.candidate, c.type == GraspCandidate::kAxis ? "axis" : "plane-rim", c.radius,
                 ph.standoff, ph.closing.contacts.size());
-    std::printf("  finger joints:");
-    for (int i = 0; i < hand.num_finger_joints(); ++i) {
-      std::printf(" %s=%.3f", hand.finger_joints()[i].name.c_str(), ph.closing.finger_joint_values[i]);
+    std::printf("  hand joints:");
+    for (int j = 0; j < hand.num_hand_joints(); ++j) {
+      std::printf(" %s=%.3f", hand.hand_joints()[j].name.c_str(), ph.closing.hand_joint_values[j]);
     }
     std::printf("\n");
     for (size_t k = 0; k < ph.closing.contacts.size(); ++k) {
@@ -137,8 +137,8 @@ int RunTry(const TryArgs& a) {
     const double diag = mesh.Bounds().sizes().norm();
     for (size_t h = 0; h < hands.size(); ++h) {
       const HandModel& hand = *models[h];
-      const VecX v = Eigen::Map<const VecX>(hands[h].closing.finger_joint_values.data(), hand.num_finger_joints());
-      scene.AddMesh(hand.MeshInG(v), hands[h].X_OG, hand_rgb[h], 0.7, 0.5);
+      const VecX q = Eigen::Map<const VecX>(hands[h].closing.hand_joint_values.data(), hand.num_hand_joints());
+      scene.AddMesh(hand.MeshInG(q), hands[h].X_OG, hand_rgb[h], 0.7, 0.5);
       for (const Contact& ct : hands[h].closing.contacts) {
         scene.AddSphere(ct.p_O, 0.016 * diag, Vec3(0.9, 0.05, 0.05));
         scene.AddArrow(ct.p_O, ct.n_O, 0.15 * diag, 0.004 * diag, Vec3(0.1, 0.6, 0.15));

@@ -86,9 +86,12 @@ db::GraspRecord ToRecord(const BimanualGrasp& g, const RobotProfile& profile, co
   r.X_OC = db::PoseRecord::FromPose(g.X_OC);
   const RobotModel& model = profile.model();
   for (int i = 0; i < arms.dof(); ++i) r.joints[arms.joint_names()[i]] = g.q_robot[arms.q_indices()[i]];
+  // Fingers: every hand joint as closed (mimic joints included, so that FK of the stored joints
+  // reproduces the contacts), and any profile finger joint that moves no hand link.
   for (Side s : {Side::kLeft, Side::kRight})
     for (const FingerSpec& f : profile.hand(s).fingers)
       for (size_t k = 0; k < f.joints.size(); ++k) r.joints[f.joints[k]] = g.q_robot[f.q_indices[k]];
+  for (const auto& [name, value] : g.hand_joints) r.joints[name] = value;
   r.epsilon = g.wrench.epsilon;
   r.gws_volume = g.wrench.volume;
   r.manip_left = g.manip.left;

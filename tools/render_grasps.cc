@@ -15,19 +15,6 @@
 #include "render/scene.h"
 
 namespace bigrasp::tools {
-namespace {
-
-VecX RobotQFromJoints(const RobotProfile& profile, const std::map<std::string, double>& joints) {
-  const RobotModel& model = profile.model();
-  VecX q = model.ZeroQ();
-  for (const auto& [name, value] : joints) {
-    const int j = model.FindJoint(name);
-    if (j >= 0 && model.joint(j).actuated()) q[model.joint(j).q_index] = value;
-  }
-  return q;
-}
-
-}  // namespace
 
 void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
                      const RobotProfile& profile, const std::string& png_path, int num_posed) {
@@ -67,8 +54,11 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
     const db::GraspRecord& g = grasps[i];
     render::Scene posed;
     posed.AddMesh(mesh, Pose::Identity(), object_rgb);
-    const VecX q = RobotQFromJoints(profile, g.joints);
-    const auto X_BK = model.ForwardKinematics(q);
+    // The stored joints, mimic finger joints included (adaptive closing decouples them).
+    VecX q = model.ZeroQ();
+    JointOverrides overrides;
+    model.SplitJointValues(g.joints, &q, &overrides);
+    const auto X_BK = model.ForwardKinematics(q, overrides);
     const Pose X_OB = g.X_OL.ToPose() * profile.X_BG(Side::kLeft, X_BK).inverse();
     const Vec3 rgb = render::CategoryColor(i);
     for (int k = 0; k < model.num_links(); ++k)

@@ -113,7 +113,12 @@ int main(int argc, char** argv) {
         ++n;
         for (int f = 0; f < hands[s].num_fingers(); ++f) {
           bool ok = true;
-          for (int i : hands[s].finger(f)) ok = ok && std::abs(fast.finger_joint_values[i] - ref.finger_joint_values[i]) <= 0.011;
+          for (int j = 0; j < hands[s].num_hand_joints(); ++j) {
+            const HandJoint& hj = hands[s].hand_joints()[j];
+            if (hj.finger != f) continue;
+            const double tol = (hj.prismatic ? 0.0011 : 0.011) * std::max(1.0, std::abs(hj.multiplier));
+            ok = ok && std::abs(fast.hand_joint_values[j] - ref.hand_joint_values[j]) <= tol;
+          }
           ++fingers;
           fingers_ok += ok;
         }

@@ -78,6 +78,17 @@ void RobotCollisionState::SetConfiguration(const VecX& q, const Pose& X_WB) {
   state_.SetPoses(X_W_body_);
 }
 
+void RobotCollisionState::SetConfiguration(const VecX& q, const JointOverrides& overrides, const Pose& X_WB) {
+  if (overrides.empty()) return SetConfiguration(q, X_WB);
+  const RobotModel& robot = model_->robot();
+  if (q.size() != robot.num_q())
+    Fail("robot collision: configuration has ", q.size(), " entries; robot '", robot.name(), "' has ",
+         robot.num_q(), " actuated joints");
+  robot.ForwardKinematics(q, overrides, &X_BK_);
+  for (int k = 0; k < robot.num_links(); ++k) X_W_body_[k] = X_WB * X_BK_[k];
+  state_.SetPoses(X_W_body_);
+}
+
 void RobotCollisionState::SetObjectPose(const Pose& X_WO) {
   if (!model_->has_object()) return;
   X_W_body_[model_->object_body()] = X_WO;

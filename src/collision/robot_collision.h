@@ -13,6 +13,7 @@
 
 #include "collision/collision.h"
 #include "core/types.h"
+#include "kinematics/robot_model.h"
 
 namespace bigrasp {
 
@@ -59,6 +60,8 @@ class RobotCollisionState {
 
   /// Robot configuration q (size robot().num_q()) with the robot root link at X_WB in the world.
   void SetConfiguration(const VecX& q, const Pose& X_WB = Pose::Identity());
+  /// The same with per-joint overrides (decoupled <mimic> finger joints; RobotModel::ForwardKinematics).
+  void SetConfiguration(const VecX& q, const JointOverrides& overrides, const Pose& X_WB);
   /// Object pose X_WO (no-op without object).
   void SetObjectPose(const Pose& X_WO);
 

@@ -23,6 +23,19 @@ double StepFor(const HandFingerJoint& fj, double step_rad, double step_m) {
   return fj.prismatic ? step_m : step_rad;
 }
 
+// Every chord's ray starts kRayLead metres behind the chord's start point: a point that ended the
+// last step exactly on the surface (a ray that starts on a surface may miss it) still stops its
+// link, at fraction 0. The distance-bound culling adds kRayLead to every reach.
+constexpr double kRayLead = 1e-5;
+
+// The chord a -> a + d (length len > 0) up to max_fraction of it against `scene`; the hit's t is
+// the distance from a (clamped at 0 for a crossing within kRayLead behind a).
+std::optional<RayHit> CastChord(const RayScene& scene, const Vec3& a, const Vec3& d, double len, double max_fraction) {
+  auto h = scene.Intersect(a - (kRayLead / len) * d, d, max_fraction * len + kRayLead);
+  if (h) h->t = std::max(0.0, h->t - kRayLead);
+  return h;
+}
+
 }  // namespace
 
 
@@ -102,11 +115,13 @@ ClosingObject::ClosingObject(ClosingObject&&) noexcept = default;
 ClosingObject& ClosingObject::operator=(ClosingObject&&) noexcept = default;
 
 void HandClosingWorkspace::Reserve(const HandModel& hand) {
-  v.resize(hand.num_finger_joints());
+  state.v.resize(hand.num_finger_joints());
+  state.q.resize(hand.num_hand_joints());
   v1.resize(hand.num_finger_joints());
+  q1.resize(hand.num_hand_joints());
   X_GK0.resize(hand.num_links());
   X_GK1.resize(hand.num_links());
-  active.resize(hand.num_finger_joints());
+  stop_links.reserve(hand.num_fingers());
   hits.resize(hand.num_fingers());
   fine.resize(hand.num_fingers());
   link_ra.resize(hand.num_links());
@@ -203,7 +218,7 @@ bool SpheresMayHit(const DistanceBoundGrid& dist, const Spheres& sp, const StepM
     if (!(best + slack > 0.0)) return false;
   }
   const Vec3 c0 = m.R0 * sp.centre_K + m.t0;
-  const double need = sp.radius + d.norm() + slack + 1e-9;
+  const double need = sp.radius + d.norm() + slack + kRayLead + 1e-9;
   if (cache->epoch == epoch && cache->lb - (c0 - cache->p).norm() - 1e-9 > need) return false;
   cache->p = c0;
   cache->lb = dist.LowerBound(c0);
@@ -239,9 +254,9 @@ void SweepFeatures(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, c
     const Vec3 a = X_KO0 * q_O;
     const Vec3 d = X_KO1 * q_O - a;
     const double len = d.norm();
-    if (len < 1e-12 || !FeatureMayEnter(link, a, max_fraction * len)) return;
+    if (len < 1e-12 || !FeatureMayEnter(link, a, max_fraction * len + kRayLead)) return;
     ++*queries;
-    const auto h = link.scene_K->Intersect(a, d, max_fraction * len);
+    const auto h = CastChord(*link.scene_K, a, d, len, max_fraction);
     if (!h || h->normal.dot(d) >= 0.0) return;  // only a point entering the link counts
     on_hit(q_O, *h, d, len);
   });
@@ -265,9 +280,9 @@ void RefineContact(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, c
     if ((X_OK0.linear() * link.sample_normals_K[s]).dot(d) <= 0.0) continue;
     const double len = d.norm();
     if (len < 1e-12) continue;
-    if (dist && Farther(*dist, a, f_max * len)) continue;  // the ray cannot reach the object
+    if (dist && Farther(*dist, a, f_max * len + kRayLead)) continue;  // the ray cannot reach the object
     ++*queries;
-    const auto h = object.Intersect(a, d, f_max * len);
+    const auto h = CastChord(object, a, d, len, f_max);
     if (!h) continue;
     const double w = f_max - h->t / len;
     sum_p += w * h->point;
@@ -291,7 +306,8 @@ void RefineContact(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, c
 void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingObject* features, const Pose& X_OG,
                    HandClosingWorkspace* ws, ClosingResult* result, const HandClosingOptions& options) {
   const int nf = hand.num_finger_joints();
-  if (ws->v.size() != nf || static_cast<int>(ws->X_GK0.size()) != hand.num_links() ||
+  if (ws->state.v.size() != nf || ws->state.q.size() != hand.num_hand_joints() ||
+      static_cast<int>(ws->X_GK0.size()) != hand.num_links() ||
       static_cast<int>(ws->hits.size()) != hand.num_fingers() ||
       static_cast<int>(ws->fine.size()) != hand.num_fingers() ||
       static_cast<int>(ws->link_lb.size()) != hand.num_links()) {
@@ -302,10 +318,11 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
   result->queries = 0;
   const auto& fjs = hand.finger_joints();
   const auto& links = hand.links();
-  VecX& v = ws->v;
+  const FingerDrive drive = hand.drive();
+  DriveState& st = ws->state;
+  drive.Start(&st);
+  VecX& v = st.v;
   VecX& v1 = ws->v1;
-  v = hand.open();
-  for (int i = 0; i < nf; ++i) ws->active[i] = fjs[i].open != fjs[i].closed;
   std::fill(ws->fine.begin(), ws->fine.end(), 0.0);
   const int hand_id = static_cast<int>(hand.side());
   const DistanceBoundGrid* dist = features ? features->distance() : nullptr;
@@ -330,13 +347,12 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
 
   bool have_X0 = false;
   while (true) {
-    uint64_t active_bits = 0;
-    for (int i = 0; i < nf; ++i) {
-      if (ws->active[i]) active_bits |= uint64_t{1} << i;
-    }
+    const uint64_t active_bits = st.active;
     if (active_bits == 0) break;
-   
-    if (!have_X0) hand.LinkPoses(v, &ws->X_GK0);
+    // Hand joints that move in this step (FingerDrive): a link moves iff one of them is on its path.
+    const uint64_t moving = drive.MovingJoints(st);
+    auto is_active = [&](int i) { return ((active_bits >> i) & 1) != 0; };
+    if (!have_X0) hand.LinkPoses(st.q, &ws->X_GK0);
     // Culling (docs/hand_closing.md): a point that moves at most D in a step cannot touch the object
     // if the lower bound of its distance exceeds D. A finger whose moving links all allow a step of
     // at least a fine chord takes that step without any ray (conservative advancement); otherwise it
@@ -347,11 +363,12 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
       for (int f = 0; f < hand.num_fingers(); ++f) ws->finger_step[f] = std::numeric_limits<double>::infinity();
       for (int li : hand.collision_links()) {
         const HandLink& link = links[li];
-        if ((link.moved_by & active_bits) == 0) continue;
-        // Speed bound (m per unit step) of a point within r of the K origin: ra * r + rb.
+        if ((link.path_joints & moving) == 0) continue;
+        // Speed bound (m per unit step) of a point within r of the K origin: ra * r + rb, over
+        // the joints that move (a stopped joint contributes nothing).
         double ra = link.speed_bounded ? 0.0 : std::numeric_limits<double>::infinity(), rb = 0.0;
         for (const HandLink::SpeedTerm& e : link.speed_bound) {
-          if (ws->active[e.driver]) {
+          if ((moving >> e.hand_joint) & 1) {
             ra += e.a;
             rb += e.b;
           }
@@ -386,7 +403,7 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
     }
     v1 = v;
     for (int i = 0; i < nf; ++i) {
-      if (!ws->active[i]) continue;
+      if (!is_active(i)) continue;
       const int f = fjs[i].finger;
       const double diff = fjs[i].closed - v[i];
       const double h = dist && !fjs[i].prismatic ? ws->finger_step[f]
@@ -394,12 +411,13 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
                                                    : StepFor(fjs[i], options.fast_step_rad, options.fast_step_m);
       v1[i] = std::abs(diff) <= h ? fjs[i].closed : v[i] + std::copysign(h, diff);
     }
-    hand.LinkPoses(v1, &ws->X_GK1);
+    drive.Evaluate(st, v1, &ws->q1);
+    hand.LinkPoses(ws->q1, &ws->X_GK1);
     for (auto& h : ws->hits) h.fraction = 2.0;
 
     for (int li : hand.collision_links()) {
       const HandLink& link = links[li];
-      if ((link.moved_by & active_bits) == 0) continue;
+      if ((link.path_joints & moving) == 0) continue;
       const int f = fjs[LowestBit(link.moved_by)].finger;
       if (ws->finger_free[f]) continue;
       const Pose X_OK0 = X_OG * ws->X_GK0[li];
@@ -412,10 +430,11 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
         // f B / (1 - rot_chord (1 - f)) <= B of the feature's start only while rot_chord <= 1
         // (the link turns <= 60 deg; closing chords turn it ~0.1 rad).
         double reach = 0.0;
-        for (const HandLink::SpeedTerm& e : link.speed_bound)
-          reach += (e.a * LinkReach(link) + e.b) * std::abs(v1[e.driver] - v[e.driver]);
+        for (const HandLink::SpeedTerm& e : link.speed_bound) {
+          if ((moving >> e.hand_joint) & 1) reach += (e.a * LinkReach(link) + e.b) * std::abs(v1[e.driver] - v[e.driver]);
+        }
         if (!link.speed_bounded) reach = std::numeric_limits<double>::infinity();
-        if (ws->link_lb[li] > reach) continue;
+        if (ws->link_lb[li] > reach + kRayLead) continue;
       }
       HandClosingWorkspace::FingerHit& hit = ws->hits[f];
       double best = std::min(1.0, hit.fraction);
@@ -436,9 +455,9 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
             if (len < 1e-12) continue;
             const Vec3 a = m.R0 * p_K + m.t0;
             // The ray (chord) cannot reach an object farther than its length.
-            if (dist && Farther(*dist, a, best * len)) continue;
+            if (dist && Farther(*dist, a, best * len + kRayLead)) continue;
             ++result->queries;
-            const auto h = object.Intersect(a, d, best * len);
+            const auto h = CastChord(object, a, d, len, best);
             if (!h) continue;
             best = h->t / len;
             hit.fraction = best;
@@ -464,14 +483,13 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
     }
 
     bool any_event = false;
+    ws->stop_links.clear();
     for (int f = 0; f < hand.num_fingers(); ++f) {
       const HandClosingWorkspace::FingerHit& hit = ws->hits[f];
       const std::vector<int>& ids = hand.finger(f);
       if (hit.fraction > 1.0) {
         for (int i : ids) {
-          if (!ws->active[i]) continue;
-          v[i] = v1[i];
-          if (v[i] == fjs[i].closed) ws->active[i] = 0;
+          if (is_active(i)) v[i] = v1[i];
         }
         if (ws->fine[f] > 0) ws->fine[f] -= 1;
         continue;
@@ -484,19 +502,17 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
         // a little earlier. Back up and redo this part of the motion with fine chords.
         const double fb = std::max(0.0, hit.fraction - 0.3);
         for (int i : ids) {
-          if (ws->active[i]) v[i] = v[i] + fb * (v1[i] - v[i]);
+          if (is_active(i)) v[i] = v[i] + fb * (v1[i] - v[i]);
         }
         ws->fine[f] = std::ceil(2.0 * options.fast_step_rad / options.fine_step_rad);
         continue;
       }
       ws->fine[f] = 0;
       const double fe = std::max(0.0, hit.fraction - options.backoff / hit.chord_length);
-      const uint64_t stop_bits = links[hit.link].moved_by;
       for (int i : ids) {
-        if (!ws->active[i]) continue;
-        v[i] = v[i] + fe * (v1[i] - v[i]);
-        if ((stop_bits >> i) & 1) ws->active[i] = 0;
+        if (is_active(i)) v[i] = v[i] + fe * (v1[i] - v[i]);
       }
+      ws->stop_links.push_back(hit.link);  // stops its joints once the hand joints are at v
       Contact c;
       c.p_O = hit.point_O;
       c.n_O = hit.normal_O.dot(hit.dir_O) > 0 ? Vec3(-hit.normal_O) : hit.normal_O;
@@ -509,15 +525,21 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
       result->contacts.push_back(c);
       result->contact_hand_link.push_back(hit.link);
     }
+    // The hand joints follow the actuators (stopped ones hold); then the contacts stop theirs.
+    drive.Evaluate(st, v, &st.q);
+    for (int li : ws->stop_links) st.stopped |= drive.StopJoints(li);
+    drive.UpdateActive(&st);
     if (any_event) {
       have_X0 = false;
-    } else {
+    } else {  // every active actuator took its full step: the poses at v are the step's end poses
       std::swap(ws->X_GK0, ws->X_GK1);
       have_X0 = true;
     }
   }
   result->finger_joint_values.resize(nf);
   for (int i = 0; i < nf; ++i) result->finger_joint_values[i] = v[i];
+  result->hand_joint_values.resize(hand.num_hand_joints());
+  for (int h = 0; h < hand.num_hand_joints(); ++h) result->hand_joint_values[h] = st.q[h];
 }
 
 }  // namespace
@@ -567,8 +589,8 @@ bool FirstEntryIntoLink(const TriangleMesh& mesh_K, const Vec3& a, const Vec3& b
 }
 
 // The canonical contact of link li (header of CloseHandReference), following the sample and
-// feature paths exactly from the finger configuration config(s_start). config(s, &v) gives the
-// finger values at step fraction s. Returns false if nothing enters within s_start + 2.
+// feature paths exactly from the finger configuration config(s_start). config(s, &q) gives the
+// hand joint values at step fraction s. Returns false if nothing enters within s_start + 2.
 template <typename Config>
 bool CanonicalContactReference(const HandModel& hand, int li, const Config& config, double s_start,
                                const MeshCollider& object, const Pose& X_OG, const ReferenceClosingOptions& options,
@@ -685,9 +707,10 @@ ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& obje
   const int nf = hand.num_finger_joints();
   const auto& fjs = hand.finger_joints();
   const auto& links = hand.links();
-  VecX v = hand.open();
-  std::vector<unsigned char> active(nf);
-  for (int i = 0; i < nf; ++i) active[i] = fjs[i].open != fjs[i].closed;
+  const FingerDrive drive = hand.drive();
+  DriveState st;
+  drive.Start(&st);
+  VecX& v = st.v;
   struct LinkContact {
     bool valid = false;
     Contact contact;
@@ -699,54 +722,54 @@ ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& obje
   ClosingResult result;
   const TriangleMesh& obj = object.mesh();
 
-  std::vector<unsigned char> stop(nf);
-  VecX v_try(nf);
-  while (true) {
-    bool any = false;
-    for (int i = 0; i < nf; ++i) any = any || active[i];
-    if (!any) break;
-    // One step of every moving joint (all fingers step together; fingers are independent).
+  std::vector<int> stop_links;
+  VecX v_try(nf), q_try;
+  while (st.active != 0) {
+    const uint64_t active_bits = st.active;
+    const uint64_t moving = drive.MovingJoints(st);
+    // One step of every moving actuator (all fingers step together; fingers are independent).
     v_try = v;
-    uint64_t active_bits = 0;
     for (int i = 0; i < nf; ++i) {
-      if (!active[i]) continue;
-      active_bits |= uint64_t{1} << i;
+      if (!((active_bits >> i) & 1)) continue;
       const double diff = fjs[i].closed - v[i];
       const double h = StepFor(fjs[i], step_rad, step_m);
       v_try[i] = std::abs(diff) <= h ? fjs[i].closed : v[i] + std::copysign(h, diff);
     }
-    hand.LinkPoses(v_try, &X_GK);
-    std::fill(stop.begin(), stop.end(), 0);
+    drive.Evaluate(st, v_try, &q_try);
+    hand.LinkPoses(q_try, &X_GK);
+    stop_links.clear();
     for (int f = 0; f < hand.num_fingers(); ++f) {
       uint64_t finger_bits = 0;
       for (int i : hand.finger(f)) finger_bits |= uint64_t{1} << i;
       if ((finger_bits & active_bits) == 0) continue;
-      // Links of this finger that move in this step and now intersect the object.
+      // The hand joint values at fraction s of this finger's step (other fingers at their start).
+      auto config = [&](double s, VecX* out_q) {
+        VecX vs = v;
+        for (int i : hand.finger(f)) {
+          if ((active_bits >> i) & 1) vs[i] = v[i] + s * (v_try[i] - v[i]);
+        }
+        drive.Evaluate(st, vs, out_q);
+      };
+      // Links of this finger that move in this step and now intersect the object: each one's first
+      // colliding fraction by bisection; the earliest stops (as in the fast path: the others
+      // move on and find their contact in a later step).
       bool hit_any = false;
       double free_fraction = 1.0;  // last collision-free fraction of this step (bisected)
+      int first_link = -1;
+      double first_hi = 1.0;
       for (int li : hand.collision_links()) {
         const HandLink& link = links[li];
-        if ((link.moved_by & finger_bits & active_bits) == 0) continue;
+        if ((link.moved_by & finger_bits) == 0 || (link.path_joints & moving) == 0) continue;
         ++result.queries;
         if (!object.Intersects(link.mesh_K, X_OG * X_GK[li])) continue;
         hit_any = true;
-        for (int i : hand.finger(f)) {
-          if (active[i] && ((link.moved_by >> i) & 1)) stop[i] = 1;
-        }
-        // Contact: bisect the finger's step for the first colliding configuration of this link.
         double lo = 0.0, hi = 1.0;
-        VecX v_mid = v;
-        auto config = [&](double s, VecX* out) {
-          *out = v;
-          for (int i : hand.finger(f)) {
-            if (active[i]) (*out)[i] = v[i] + s * (v_try[i] - v[i]);
-          }
-        };
+        VecX q_mid;
         std::vector<Pose> X_mid;
         for (int b = 0; b < 10; ++b) {
           const double mid = 0.5 * (lo + hi);
-          config(mid, &v_mid);
-          hand.LinkPoses(v_mid, &X_mid);
+          config(mid, &q_mid);
+          hand.LinkPoses(q_mid, &X_mid);
           ++result.queries;
           if (object.Intersects(link.mesh_K, X_OG * X_mid[li])) {
             hi = mid;
@@ -754,61 +777,74 @@ ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& obje
             lo = mid;
           }
         }
-        free_fraction = std::min(free_fraction, lo);
+        if (first_link < 0 || lo < free_fraction) {
+          free_fraction = lo;
+          first_hi = hi;
+          first_link = li;
+        }
+      }
+      if (hit_any) {
+        const int li = first_link;
+        const HandLink& link = links[li];
+        const double lo = free_fraction, hi = first_hi;
+        stop_links.push_back(li);
+        VecX q_mid;
+        std::vector<Pose> X_mid;
         LinkContact& lc = link_contact[li];
         if (!options.crossing_mean_contact &&
             CanonicalContactReference(hand, li, config, lo, object, X_OG, options, &lc.contact)) {
           lc.valid = true;
           lc.contact.hand = static_cast<int>(hand.side());
           lc.contact.link = link.link;
-          continue;
+        } else {
+          config(hi, &q_mid);
+          hand.LinkPoses(q_mid, &X_mid);
+          hand.LinkPoses(st.q, &X_GK_lo);
+          const Pose X_OF_hi = X_OG * X_mid[li];
+          const Pose X_OF_lo = X_OG * X_GK_lo[li];
+          points.clear();
+          tris.clear();
+          object.CrossingPoints(link.mesh_K, X_OF_hi, &points, &tris);
+          if (!points.empty()) {
+            Vec3 mean = Vec3::Zero();
+            for (const Vec3& p : points) mean += p;
+            mean /= static_cast<double>(points.size());
+            size_t nearest = 0;
+            for (size_t k = 1; k < points.size(); ++k) {
+              if ((points[k] - mean).squaredNorm() < (points[nearest] - mean).squaredNorm()) nearest = k;
+            }
+            Vec3 n = obj.FaceNormalScaled(tris[nearest]).normalized();
+            const Vec3 p_F = X_OF_hi.inverse() * mean;
+            const Vec3 motion = X_OF_hi * p_F - X_OF_lo * p_F;
+            if (n.dot(motion) > 0) n = -n;
+            lc.valid = true;
+            lc.contact.p_O = mean;
+            lc.contact.n_O = n;
+            lc.contact.hand = static_cast<int>(hand.side());
+            lc.contact.link = link.link;
+          }
         }
-        config(hi, &v_mid);
-        hand.LinkPoses(v_mid, &X_mid);
-        hand.LinkPoses(v, &X_GK_lo);
-        const Pose X_OF_hi = X_OG * X_mid[li];
-        const Pose X_OF_lo = X_OG * X_GK_lo[li];
-        points.clear();
-        tris.clear();
-        object.CrossingPoints(link.mesh_K, X_OF_hi, &points, &tris);
-        if (points.empty()) continue;
-        Vec3 mean = Vec3::Zero();
-        for (const Vec3& p : points) mean += p;
-        mean /= static_cast<double>(points.size());
-        size_t nearest = 0;
-        for (size_t k = 1; k < points.size(); ++k) {
-          if ((points[k] - mean).squaredNorm() < (points[nearest] - mean).squaredNorm()) nearest = k;
-        }
-        Vec3 n = obj.FaceNormalScaled(tris[nearest]).normalized();
-        const Vec3 p_F = X_OF_hi.inverse() * mean;
-        const Vec3 motion = X_OF_hi * p_F - X_OF_lo * p_F;
-        if (n.dot(motion) > 0) n = -n;
-        lc.valid = true;
-        lc.contact.p_O = mean;
-        lc.contact.n_O = n;
-        lc.contact.hand = static_cast<int>(hand.side());
-        lc.contact.link = link.link;
       }
       if (hit_any) {
-        // Refine: the finger's moving joints advance to the bisected first-contact fraction.
+        // The finger's actuators advance to the bisected first-contact fraction; the joints the
+        // contacts stop stop there, the others go on with the next step.
         for (int i : hand.finger(f)) {
-          if (active[i]) v[i] = v[i] + free_fraction * (v_try[i] - v[i]);
+          if ((active_bits >> i) & 1) v[i] = v[i] + free_fraction * (v_try[i] - v[i]);
         }
+        continue;
       }
       for (int i : hand.finger(f)) {
-        if (!active[i]) continue;
-        if (stop[i]) {
-          active[i] = 0;
-          continue;
-        }
-        if (hit_any) continue;  // the other joints go on with the next step
-        v[i] = v_try[i];
-        for (size_t li = 0; li < links.size(); ++li) {
-          if ((links[li].moved_by >> i) & 1) link_contact[li].valid = false;
-        }
-        if (v[i] == fjs[i].closed) active[i] = 0;
+        if ((active_bits >> i) & 1) v[i] = v_try[i];
+      }
+      // A link that moved on without touching has no contact (any earlier one is stale).
+      for (size_t li = 0; li < links.size(); ++li) {
+        if ((links[li].moved_by & finger_bits) != 0 && (links[li].path_joints & moving) != 0)
+          link_contact[li].valid = false;
       }
     }
+    drive.Evaluate(st, v, &st.q);
+    for (int li : stop_links) st.stopped |= drive.StopJoints(li);
+    drive.UpdateActive(&st);
   }
   for (size_t li = 0; li < links.size(); ++li) {
     if (!link_contact[li].valid) continue;
@@ -816,13 +852,14 @@ ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& obje
     result.contact_hand_link.push_back(static_cast<int>(li));
   }
   result.finger_joint_values.assign(v.data(), v.data() + nf);
+  result.hand_joint_values.assign(st.q.data(), st.q.data() + hand.num_hand_joints());
   return result;
 }
 
-bool HandCollidesAt(const HandModel& hand, const VecX& v, const MeshCollider& object, const Pose& X_OG,
+bool HandCollidesAt(const HandModel& hand, const VecX& q_hand, const MeshCollider& object, const Pose& X_OG,
                     const RayScene* inside) {
   std::vector<Pose> X_GK;
-  hand.LinkPoses(v, &X_GK);
+  hand.LinkPoses(q_hand, &X_GK);
   for (int li : hand.collision_links()) {
     const HandLink& link = hand.links()[li];
     const Pose X_OF = X_OG * X_GK[li];
@@ -838,7 +875,7 @@ bool HandCollidesAt(const HandModel& hand, const VecX& v, const MeshCollider& ob
 }
 
 bool HandCollidesOpen(const HandModel& hand, const MeshCollider& object, const Pose& X_OG, const RayScene* inside) {
-  return HandCollidesAt(hand, hand.open(), object, X_OG, inside);
+  return HandCollidesAt(hand, hand.JointValues(hand.open()), object, X_OG, inside);
 }
 
 }  // namespace bigrasp

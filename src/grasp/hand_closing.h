@@ -1,15 +1,18 @@
 // Closing a hand on an object (paper IV-B: the hand is placed at a grasp frame in its open
 // preshape and its fingers close until they touch the object; docs/hand_closing.md).
 //
-// Semantics (Simox's EndEffector::closeActors, the reference implementation of the paper):
+// Semantics (Simox's EndEffector::closeActors, the reference implementation of the paper,
+// generalised to coupled hands through FingerDrive, hand_model.h):
 //  - Fingers close independently of each other (finger-finger and finger-palm contacts are not
-//    checked). All finger joints of a finger step together at the same rate (rad or m) from their
-//    open value toward their closed value.
-//  - A finger joint STOPS for good when moving it further would make one of the links it moves
-//    (its child link and everything after it, including links moved through <mimic> joints)
-//    touch the object. The joints after it keep moving until their own links touch or they
-//    reach their closed value, so fingers wrap around the object. A joint at its closed value
-//    stops too.
+//    checked). All finger joints (actuators) of a finger step together at the same rate (rad or m)
+//    from their open value toward their closed value; every hand joint they drive (mimic joints
+//    included) moves at its rate (FingerDrive::Rate) and stops at its URDF limits.
+//  - A contact of a link (moving it further would make it touch the object) STOPS for good the
+//    joints FingerDrive::StopJoints names: with adaptive coupling (the default) the link's own
+//    joint and the joints between it and the palm; the other branches and the distal joints keep
+//    moving, so fingers wrap around the object and both jaws of a parallel gripper close until
+//    each touches; with rigid coupling every joint driven by the actuators that move the link.
+//    An actuator stops when it reaches its closed value or when none of its joints moves.
 //  - Contacts: one per link that stopped a joint: the point on the object surface (frame O), the
 //    object's unit surface normal there, oriented to face the touching link (against the link's
 //    motion, i.e. outward for a closed mesh touched from outside), hand = 0 left / 1 right, link =
@@ -107,8 +110,13 @@ class ClosingObject {
 };
 
 struct ClosingResult {
-  /// Final value of every finger joint (HandModel numbering, rad or m).
+  /// Final value of every finger joint (actuator; HandModel numbering, rad or m). With adaptive
+  /// coupling an actuator runs on after some of its joints stopped: the joints' own values are
+  /// hand_joint_values.
   std::vector<double> finger_joint_values;
+  /// Final value of every hand joint (URDF joint, mimic joints included; HandModel::hand_joints()
+  /// order, rad or m): what a grasp stores. FK of them reproduces the contacts.
+  std::vector<double> hand_joint_values;
   /// Contacts on the object, frame O (see the semantics above).
   std::vector<Contact> contacts;
   /// Hand link index (into HandModel::links()) of each contact.
@@ -126,9 +134,10 @@ class HandClosingWorkspace {
   void Reserve(const HandModel& hand);
 
   // Internal buffers (used by hand_closing.cc).
-  VecX v, v1;
+  DriveState state;  ///< the closing's drive state (FingerDrive)
+  VecX v1, q1;       ///< actuator and hand joint values at the end of the current step
   std::vector<Pose> X_GK0, X_GK1;
-  std::vector<unsigned char> active;
+  std::vector<int> stop_links;  ///< links whose contact stops joints after this step
   struct FingerHit {
     double fraction;
     int link;
@@ -191,11 +200,12 @@ struct ReferenceClosingOptions {
 };
 
 /// The slow reference: every step, all still-moving finger joints try value + step (clamped at
-/// closed). For each finger, every collision link moved in that step is tested against the object
-/// (MeshCollider::Intersects, exact triangle-triangle); the finger's moving joints then advance to
-/// the last free fraction of that step (10 bisections, i.e. to step / 1024), the joints moving an
-/// intersecting link stop there for good and the finger's other joints continue with the next
-/// step. A finger without intersection takes the new values.
+/// closed; hand joints follow through FingerDrive). For each finger, every collision link moved in
+/// that step is tested against the object (MeshCollider::Intersects, exact triangle-triangle); the
+/// finger's actuators then advance to the last free fraction of that step (10 bisections, i.e. to
+/// step / 1024) of the intersecting link that collides first, the joints FingerDrive::StopJoints
+/// names for that link stop there for good and the finger's other joints (other intersecting
+/// links included) continue with the next step. A finger without intersection takes the new values.
 ///
 /// Canonical contact of a stopping link (the same definition as the fast path's; docs/hand_closing.md):
 /// from the last free configuration the finger's moving joints continue along the step direction
@@ -222,8 +232,9 @@ ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& obje
 /// object (crossing-count parity of one of its vertices). Thread-safe.
 bool HandCollidesOpen(const HandModel& hand, const MeshCollider& object, const Pose& X_OG,
                       const RayScene* inside = nullptr);
-/// The same at arbitrary finger values v.
-bool HandCollidesAt(const HandModel& hand, const VecX& v, const MeshCollider& object, const Pose& X_OG,
+/// The same at arbitrary hand joint values.
+/// q_hand: hand joint values (HandModel::hand_joints() order, e.g. ClosingResult::hand_joint_values).
+bool HandCollidesAt(const HandModel& hand, const VecX& q_hand, const MeshCollider& object, const Pose& X_OG,
                     const RayScene* inside = nullptr);
 
 }  // namespace bigrasp

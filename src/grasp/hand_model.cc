@@ -191,7 +191,8 @@ void GroupSamples(double group_cell, double cluster_cell, HandLink* hl) {
   }
 }
 
-// HandLink::speed_bound of a moving link whose ancestors are already in `links`.
+// HandLink::speed_bound of a moving link whose ancestors are already in `links`: one term per
+// revolute hand joint on its path (FingerDrive rates; see hand_model.h).
 void SetSpeedBound(const std::vector<HandLink>& links, const std::vector<HandJoint>& joints, HandLink* hl) {
   hl->speed_bound.clear();
   hl->speed_bounded = true;
@@ -206,14 +207,7 @@ void SetSpeedBound(const std::vector<HandLink>& links, const std::vector<HandJoi
       }
       const HandJoint& hj = joints[b->hand_joint];
       const double m = std::abs(hj.multiplier);
-      auto it = std::find_if(hl->speed_bound.begin(), hl->speed_bound.end(),
-                             [&](const HandLink::SpeedTerm& e) { return e.driver == hj.driver; });
-      if (it == hl->speed_bound.end()) {
-        hl->speed_bound.push_back({hj.driver, m, m * offsets});
-      } else {
-        it->a += m;
-        it->b += m * offsets;
-      }
+      hl->speed_bound.push_back({b->hand_joint, hj.driver, m, m * offsets});
     }
     offsets += b->X_PJ.translation().norm();
     b = &links[b->parent];
@@ -230,6 +224,10 @@ HandModel HandModel::Build(const RobotProfile& profile, Side side, const HandMod
   hm.side_ = side;
   hm.robot_name_ = profile.name();
   hm.num_fingers_ = static_cast<int>(hand.fingers.size());
+  for (const FingerSpec& fs : hand.fingers) {
+    hm.couplings_.push_back(fs.coupling);
+    hm.finger_names_.push_back(fs.name);
+  }
 
   std::map<int, int> finger_joint_of_q;  // robot q index -> finger joint index
   for (size_t f = 0; f < hand.fingers.size(); ++f) {
@@ -312,11 +310,21 @@ HandModel HandModel::Build(const RobotProfile& profile, Side side, const HandMod
              "', which is not a finger joint of this hand");
       }
       HandJoint hj;
+      hj.name = joint->name;
       hj.joint = lk.parent_joint;
       hj.driver = it->second;
+      hj.finger = hm.finger_joints_[hj.driver].finger;
+      hj.link = static_cast<int>(hm.links_.size());
+      hj.mimic = joint->is_mimic;
+      hj.prismatic = joint->type == JointType::kPrismatic;
       hj.multiplier = joint->multiplier;
       hj.offset = joint->offset;
+      hj.lower = joint->lower;
+      hj.upper = joint->upper;
+      const double at_open = hj.multiplier * hm.open_[hj.driver] + hj.offset;
+      hj.clamped = joint->type != JointType::kContinuous && at_open >= hj.lower - 1e-9 && at_open <= hj.upper + 1e-9;
       hl.hand_joint = static_cast<int>(hm.hand_joints_.size());
+      if (hm.hand_joints_.size() >= 64) Fail(what, "more than 64 moving hand joints; at most 64 supported");
       hm.hand_joints_.push_back(hj);
     }
     if (joint_moves || parent_moving) {
@@ -325,7 +333,11 @@ HandModel HandModel::Build(const RobotProfile& profile, Side side, const HandMod
       hl.axis_J = joint->axis_J;
       hl.prismatic = joint->type == JointType::kPrismatic;
       hl.moved_by = hm.links_[parent_hand].moved_by;
-      if (hl.hand_joint >= 0) hl.moved_by |= uint64_t{1} << hm.hand_joints_[hl.hand_joint].driver;
+      hl.path_joints = hm.links_[parent_hand].path_joints;
+      if (hl.hand_joint >= 0) {
+        hl.moved_by |= uint64_t{1} << hm.hand_joints_[hl.hand_joint].driver;
+        hl.path_joints |= uint64_t{1} << hl.hand_joint;
+      }
       const int first_finger = hm.finger_joints_[__builtin_ctzll(hl.moved_by)].finger;
       for (int i = 0; i < nf; ++i) {
         if (((hl.moved_by >> i) & 1) && hm.finger_joints_[i].finger != first_finger) {
@@ -356,16 +368,28 @@ HandModel HandModel::Build(const RobotProfile& profile, Side side, const HandMod
     if (hl.mesh_K.NumTriangles() > 0) hm.collision_links_.push_back(static_cast<int>(hm.links_.size()));
     hm.links_.push_back(std::move(hl));
   }
+  for (int li : hm.collision_links_) hm.touching_joints_ |= hm.links_[li].path_joints;
+  hm.driven_.assign(nf, 0);
+  for (int h = 0; h < hm.num_hand_joints(); ++h) hm.driven_[hm.hand_joints_[h].driver] |= uint64_t{1} << h;
   return hm;
 }
 
 double HandModel::HandJointValue(int h, const VecX& v) const {
   const HandJoint& hj = hand_joints_[h];
-  return hj.multiplier * v[hj.driver] + hj.offset;
+  const double value = hj.multiplier * v[hj.driver] + hj.offset;
+  return hj.clamped ? std::clamp(value, hj.lower, hj.upper) : value;
 }
 
-void HandModel::LinkPoses(const VecX& v, std::vector<Pose>* X_GK) const {
+VecX HandModel::JointValues(const VecX& v) const {
   BIGRASP_CHECK(v.size() == num_finger_joints(), "finger joint vector size");
+  VecX q(num_hand_joints());
+  for (int h = 0; h < num_hand_joints(); ++h) q[h] = HandJointValue(h, v);
+  return q;
+}
+
+void HandModel::LinkPoses(const VecX& q_hand, std::vector<Pose>* X_GK) const {
+  BIGRASP_CHECK(q_hand.size() == num_hand_joints(), "hand joint vector size ", q_hand.size(), ", expected ",
+                num_hand_joints());
   if (X_GK->size() != links_.size()) X_GK->resize(links_.size());
   for (size_t i = 0; i < links_.size(); ++i) {
     const HandLink& l = links_[i];
@@ -374,20 +398,47 @@ void HandModel::LinkPoses(const VecX& v, std::vector<Pose>* X_GK) const {
     } else if (l.hand_joint < 0) {
       (*X_GK)[i] = (*X_GK)[l.parent] * l.X_PJ;
     } else {
-      const double value = HandJointValue(l.hand_joint, v);
       (*X_GK)[i] = (*X_GK)[l.parent] * l.X_PJ *
-                   JointMotion(l.prismatic ? JointType::kPrismatic : JointType::kRevolute, l.axis_J, value);
+                   JointMotion(l.prismatic ? JointType::kPrismatic : JointType::kRevolute, l.axis_J,
+                               q_hand[l.hand_joint]);
     }
   }
 }
 
-void HandModel::SetRobotQ(const VecX& v, VecX* q_robot) const {
-  for (int i = 0; i < num_finger_joints(); ++i) (*q_robot)[finger_joints_[i].q_index] = v[i];
+void HandModel::LinkPosesAtFingers(const VecX& v, std::vector<Pose>* X_GK) const {
+  LinkPoses(JointValues(v), X_GK);
 }
 
-TriangleMesh HandModel::MeshInG(const VecX& v) const {
+void HandModel::SetRobotJoints(const VecX& q_hand, VecX* q_robot, JointOverrides* overrides) const {
+  BIGRASP_CHECK(q_hand.size() == num_hand_joints(), "hand joint vector size");
+  // Actuated joints first (their q entries are what the mimic joints would follow).
+  for (int h = 0; h < num_hand_joints(); ++h) {
+    if (!hand_joints_[h].mimic) (*q_robot)[finger_joints_[hand_joints_[h].driver].q_index] = q_hand[h];
+  }
+  // A finger joint whose own URDF joint is not in the hand (no link of it has geometry or is
+  // listed) still has a q entry: its actuator value is not known here, keep what q_robot has.
+  overrides->erase(std::remove_if(overrides->begin(), overrides->end(),
+                                  [&](const JointOverride& o) {
+                                    for (const HandJoint& hj : hand_joints_)
+                                      if (hj.joint == o.joint) return true;
+                                    return false;
+                                  }),
+                   overrides->end());
+  for (int h = 0; h < num_hand_joints(); ++h) {
+    const HandJoint& hj = hand_joints_[h];
+    if (!hj.mimic) continue;
+    const double follows = hj.multiplier * (*q_robot)[finger_joints_[hj.driver].q_index] + hj.offset;
+    if (follows != q_hand[h]) overrides->push_back({hj.joint, q_hand[h]});
+  }
+}
+
+void HandModel::SetRobotOpen(VecX* q_robot) const {
+  for (int i = 0; i < num_finger_joints(); ++i) (*q_robot)[finger_joints_[i].q_index] = open_[i];
+}
+
+TriangleMesh HandModel::MeshInG(const VecX& q_hand) const {
   std::vector<Pose> X_GK;
-  LinkPoses(v, &X_GK);
+  LinkPoses(q_hand, &X_GK);
   TriangleMesh out;
   out.source = robot_name_ + " hand";
   for (int i : collision_links_) out.Append(links_[i].mesh_K, X_GK[i]);
@@ -398,6 +449,66 @@ int HandModel::num_samples() const {
   int n = 0;
   for (const HandLink& l : links_) n += static_cast<int>(l.samples_K.size());
   return n;
+}
+
+// ---- FingerDrive -------------------------------------------------------------------------------
+
+void FingerDrive::Start(DriveState* s) const {
+  const HandModel& h = *hand_;
+  s->v = h.open();
+  s->stopped = 0;
+  s->q.resize(h.num_hand_joints());
+  Evaluate(*s, s->v, &s->q);
+  UpdateActive(s);
+}
+
+void FingerDrive::Evaluate(const DriveState& s, const VecX& v, VecX* q) const {
+  const HandModel& h = *hand_;
+  if (q->size() != h.num_hand_joints()) q->resize(h.num_hand_joints());
+  for (int j = 0; j < h.num_hand_joints(); ++j) {
+    if ((s.stopped >> j) & 1) {
+      (*q)[j] = s.q[j];
+    } else {
+      (*q)[j] = h.HandJointValue(j, v);
+    }
+  }
+}
+
+uint64_t FingerDrive::MovingJoints(const DriveState& s) const {
+  uint64_t out = 0;
+  for (int i = 0; i < hand_->num_finger_joints(); ++i) {
+    if ((s.active >> i) & 1) out |= hand_->driven_joints(i);
+  }
+  return out & ~s.stopped;
+}
+
+double FingerDrive::Rate(int h) const { return hand_->hand_joints()[h].multiplier; }
+
+uint64_t FingerDrive::StopJoints(int link) const {
+  const HandLink& l = hand_->links()[link];
+  if (l.moved_by == 0) return 0;
+  const int finger = hand_->finger_joints()[__builtin_ctzll(l.moved_by)].finger;
+  if (hand_->coupling(finger) == FingerCoupling::kAdaptive) return l.path_joints;
+  uint64_t out = 0;
+  for (int i = 0; i < hand_->num_finger_joints(); ++i) {
+    if ((l.moved_by >> i) & 1) out |= hand_->driven_joints(i);
+  }
+  return out;
+}
+
+void FingerDrive::StopOnContact(DriveState* s, int link) const {
+  s->stopped |= StopJoints(link);
+  UpdateActive(s);
+}
+
+void FingerDrive::UpdateActive(DriveState* s) const {
+  const HandModel& h = *hand_;
+  s->active = 0;
+  for (int i = 0; i < h.num_finger_joints(); ++i) {
+    if (s->v[i] == h.closed()[i]) continue;
+    if ((h.driven_joints(i) & h.touching_joints() & ~s->stopped) == 0) continue;
+    s->active |= uint64_t{1} << i;
+  }
 }
 
 }  // namespace bigrasp

@@ -397,9 +397,41 @@ void RobotModel::ForwardKinematics(const VecX& q, std::vector<Pose>* X_BK) const
   }
 }
 
+void RobotModel::ForwardKinematics(const VecX& q, const JointOverrides& overrides, std::vector<Pose>* X_BK) const {
+  if (overrides.empty()) return ForwardKinematics(q, X_BK);
+  BIGRASP_CHECK(q.size() == num_q(), "ForwardKinematics: q has size ", q.size(), ", expected ",
+                num_q());
+  if (static_cast<int>(X_BK->size()) != num_links()) X_BK->resize(num_links());
+  for (const JointOverride& o : overrides) {
+    if (o.joint < 0 || o.joint >= num_joints() || !joints_[o.joint].moves())
+      Fail("robot '", name_, "': joint override of joint index ", o.joint, ", which is not a moving joint");
+  }
+  (*X_BK)[0] = Pose::Identity();
+  for (int k = 1; k < num_links(); ++k) {
+    const int ji = links_[k].parent_joint;
+    const Joint& j = joints_[ji];
+    const Pose& X_BP = (*X_BK)[j.parent_link];
+    if (j.moves()) {
+      double value = j.multiplier * q[j.q_index] + j.offset;
+      for (const JointOverride& o : overrides) {
+        if (o.joint == ji) value = o.value;
+      }
+      (*X_BK)[k] = X_BP * j.X_PJ * JointMotion(j.type, j.axis_J, value);
+    } else {
+      (*X_BK)[k] = X_BP * j.X_PJ;
+    }
+  }
+}
+
 std::vector<Pose> RobotModel::ForwardKinematics(const VecX& q) const {
   std::vector<Pose> X_BK;
   ForwardKinematics(q, &X_BK);
+  return X_BK;
+}
+
+std::vector<Pose> RobotModel::ForwardKinematics(const VecX& q, const JointOverrides& overrides) const {
+  std::vector<Pose> X_BK;
+  ForwardKinematics(q, overrides, &X_BK);
   return X_BK;
 }
 

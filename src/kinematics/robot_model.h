@@ -17,6 +17,7 @@
 // +kContinuousLimit] (= [-pi, pi]).
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -72,6 +73,16 @@ struct Joint {
   bool moves() const { return type != JointType::kFixed; }
   bool actuated() const { return moves() && !is_mimic; }
 };
+
+/// A value for one joint that replaces what q gives it in forward kinematics: a <mimic> joint that
+/// a hand closing decoupled from its master (docs/hand_closing.md, adaptive coupling). `joint`
+/// indexes RobotModel::joints(). A grasp stores every finger joint by name (db `joints` JSON); the
+/// mimic ones whose value differs from multiplier * master + offset become overrides.
+struct JointOverride {
+  int joint = -1;
+  double value = 0.0;
+};
+using JointOverrides = std::vector<JointOverride>;
 
 /// Motion of joint frame J's child side for a joint value: rotation about / translation along
 /// `axis` (unit, in J). Identity for fixed joints.
@@ -136,8 +147,20 @@ class RobotModel {
   /// num_links() if needed (no allocation when it already has that size). Values outside the
   /// limits are used as given (no clamping).
   void ForwardKinematics(const VecX& q, std::vector<Pose>* X_BK) const;
+  /// The same with some joints set to given values (overrides; any moving joint; a later entry for
+  /// the same joint wins). Throws Error for an override of a fixed or unknown joint.
+  void ForwardKinematics(const VecX& q, const JointOverrides& overrides, std::vector<Pose>* X_BK) const;
   /// Convenience: allocates the result.
   std::vector<Pose> ForwardKinematics(const VecX& q) const;
+  std::vector<Pose> ForwardKinematics(const VecX& q, const JointOverrides& overrides) const;
+
+  /// Splits per-joint values by name (e.g. a stored grasp's `joints`) into q and overrides:
+  /// actuated joints set their q entry (others keep *q's values), mimic joints whose value differs
+  /// from multiplier * q[master] + offset by more than `tol` become overrides. Names of fixed or
+  /// unknown joints are returned in *unknown (if given) and otherwise ignored.
+  template <typename Map>
+  void SplitJointValues(const Map& by_name, VecX* q, JointOverrides* overrides,
+                        std::vector<std::string>* unknown = nullptr, double tol = 1e-12) const;
 
   /// True if one link is the other's parent (through one joint of any type).
   bool AreAdjacent(int link_a, int link_b) const;
@@ -156,5 +179,24 @@ class RobotModel {
 
   friend class RobotModelBuilder;
 };
+
+template <typename Map>
+void RobotModel::SplitJointValues(const Map& by_name, VecX* q, JointOverrides* overrides,
+                                  std::vector<std::string>* unknown, double tol) const {
+  overrides->clear();
+  for (const auto& [name, value] : by_name) {
+    const int j = FindJoint(name);
+    if (j < 0 || !joints_[j].moves()) {
+      if (unknown) unknown->push_back(name);
+      continue;
+    }
+    if (!joints_[j].is_mimic) (*q)[joints_[j].q_index] = value;
+  }
+  for (const auto& [name, value] : by_name) {
+    const int j = FindJoint(name);
+    if (j < 0 || !joints_[j].moves() || !joints_[j].is_mimic) continue;
+    if (std::abs(JointValue(j, *q) - value) > tol) overrides->push_back({j, value});
+  }
+}
 
 }  // namespace bigrasp

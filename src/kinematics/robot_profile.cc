@@ -16,6 +16,9 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 const char* SideName(Side side) { return side == Side::kLeft ? "left" : "right"; }
+const char* FingerCouplingName(FingerCoupling coupling) {
+  return coupling == FingerCoupling::kRigid ? "rigid" : "adaptive";
+}
 
 namespace {
 
@@ -203,8 +206,18 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
     for (const auto& f : fingers) {
       FingerSpec fs_;
       fs_.name = p.Str(f, "name", where + ".fingers[]");
-      p.OnlyKeys(f, {"name", "joints", "open", "closed"}, where + ".fingers." + fs_.name);
+      p.OnlyKeys(f, {"name", "joints", "open", "closed", "coupling"}, where + ".fingers." + fs_.name);
       const std::string fw = where + ".fingers." + fs_.name;
+      if (f.contains("coupling")) {
+        const std::string c = p.Str(f, "coupling", fw);
+        if (c == "adaptive") {
+          fs_.coupling = FingerCoupling::kAdaptive;
+        } else if (c == "rigid") {
+          fs_.coupling = FingerCoupling::kRigid;
+        } else {
+          p.Bad("field '" + fw + ".coupling' must be \"adaptive\" or \"rigid\" (got \"" + c + "\")");
+        }
+      }
       fs_.joints = p.StrList(p.Get(f, "joints", fw), fw + ".joints");
       fs_.open = p.NumList(p.Get(f, "open", fw), fw + ".open");
       fs_.closed = p.NumList(p.Get(f, "closed", fw), fw + ".closed");

@@ -22,8 +22,19 @@ namespace bigrasp {
 enum class Side { kLeft = 0, kRight = 1 };
 const char* SideName(Side side);  // "left" / "right"
 
+/// How the joints of one finger group move when one of its links touches the object
+/// (docs/hand_closing.md, "coupling").
+///  - kAdaptive: every kinematic branch from the palm closes on its own; a touching link stops its
+///    own joint and the joints between it and the palm; the other branches and the distal joints
+///    keep moving at their mimic ratios (underactuated / compliant hands, parallel grippers).
+///  - kRigid: a touching link stops the actuated joints that move it, together with every joint
+///    (mimic followers included) that they drive (rigid linkages).
+enum class FingerCoupling { kAdaptive, kRigid };
+const char* FingerCouplingName(FingerCoupling coupling);  // "adaptive" / "rigid"
+
 struct FingerSpec {
   std::string name;
+  FingerCoupling coupling = FingerCoupling::kAdaptive;  ///< profile "coupling", default adaptive
   std::vector<std::string> joints;  ///< Actuated joints of this finger (close together).
   std::vector<int> q_indices;       ///< Their indices into robot q (filled at load).
   std::vector<double> open;         ///< Joint values of the open hand (rad or m), per joint.

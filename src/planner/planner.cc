@@ -299,9 +299,10 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     g.X_OC = CenterOfArmsInObject(c.chains, X_OL, q_robot, w.bi);
     g.q_robot = q_robot;
     for (int h = 0; h < 2; ++h) {
-      VecX v = Eigen::Map<const VecX>(w.closing[h].finger_joint_values.data(),
-                                      w.closing[h].finger_joint_values.size());
-      c.hands[h].SetRobotQ(v, &g.q_robot);
+      const std::vector<double>& qh = w.closing[h].hand_joint_values;
+      c.hands[h].SetRobotJoints(Eigen::Map<const VecX>(qh.data(), static_cast<Eigen::Index>(qh.size())), &g.q_robot,
+                                &g.joint_overrides);
+      for (size_t j = 0; j < qh.size(); ++j) g.hand_joints.emplace_back(c.hands[h].hand_joints()[j].name, qh[j]);
     }
     // The same verdict and epsilon; with compute_volume also the hull volume (qhull).
     g.wrench = opt.wrench.compute_volume ? EvaluateGraspWrenchSpace(contacts, c.com, c.rho, opt.wrench, &w.wrench) : gws;
@@ -339,7 +340,7 @@ std::vector<std::string> CheckGraspConfiguration(const PlannerContext& context,
     problems.push_back("FK of the stored joints does not put the Center of Arms where X_OC says");
   // Collisions: open hands vs object and the whole robot vs itself.
   VecX q_open = g.q_robot;
-  for (int h = 0; h < 2; ++h) c.hands[h].SetRobotQ(c.hands[h].open(), &q_open);
+  for (int h = 0; h < 2; ++h) c.hands[h].SetRobotOpen(&q_open);
   const Pose X_OB = g.X_OL * X_BL.inverse();
   if (c.scene.InCollision(q_open, X_OB, SceneCollision::kAll, w.scene))
     problems.push_back("the robot (open hands) collides with the object or itself");

@@ -89,9 +89,15 @@ struct BimanualGrasp {
   uint64_t attempt = 0;
   int candidate_left = -1, candidate_right = -1;
   Pose X_OL, X_OR, X_OC;
-  /// Robot configuration: arms as optimised by Algorithm 2, fingers closed on the object, every
-  /// other joint at zero.
+  /// Robot configuration: arms as optimised by Algorithm 2, fingers closed on the object (each
+  /// actuated finger joint at its own URDF joint value), every other joint at zero.
   VecX q_robot;
+  /// The closed hands' <mimic> joints whose values differ from what q_robot gives them (adaptive
+  /// closing decouples them from their master; RobotModel::ForwardKinematics(q_robot, overrides)).
+  JointOverrides joint_overrides;
+  /// Every hand joint of both closed hands by URDF name (rad or m), mimic joints included: what
+  /// the database's `joints` JSON stores besides the arm joints.
+  std::vector<std::pair<std::string, double>> hand_joints;
   std::vector<Contact> contacts;  ///< Both hands (Contact::hand 0 = left, 1 = right), frame O.
   WrenchSpaceResult wrench;
   ArmManipulability manip_before, manip;

@@ -37,4 +37,13 @@ bool SceneCollision::InCollision(const VecX& q_robot, const Pose& X_OB, Mode mod
   return st.SelfCollision();
 }
 
+bool SceneCollision::InCollision(const VecX& q_robot, const JointOverrides& overrides, const Pose& X_OB, Mode mode,
+                                 SceneCollisionWorkspace& ws) const {
+  RobotCollisionState& st = ws.impl().state;
+  st.SetConfiguration(q_robot, overrides, X_OB);
+  st.SetObjectPose(Pose::Identity());
+  if (mode == kAll ? st.RobotObjectCollision() : st.BodyObjectCollision()) return true;
+  return st.SelfCollision();
+}
+
 }  // namespace bigrasp

@@ -28,6 +28,9 @@ class SceneCollision {
   /// object frame O), a link touches or penetrates the object, or two links that the profile does
   /// not ignore touch or penetrate each other.
   bool InCollision(const VecX& q_robot, const Pose& X_OB, Mode mode, SceneCollisionWorkspace& ws) const;
+  /// The same with per-joint overrides (decoupled <mimic> finger joints of closed hands).
+  bool InCollision(const VecX& q_robot, const JointOverrides& overrides, const Pose& X_OB, Mode mode,
+                   SceneCollisionWorkspace& ws) const;
 
   struct Impl;
   const Impl& impl() const { return *impl_; }

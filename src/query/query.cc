@@ -262,14 +262,15 @@ WholeBodyCollision::WholeBodyCollision(const RobotProfile& profile, const Triang
 WholeBodyCollision::~WholeBodyCollision() = default;
 WholeBodyCollision::WholeBodyCollision(WholeBodyCollision&&) noexcept = default;
 
-std::vector<WholeBodyCollision::Pair> WholeBodyCollision::Check(const VecX& q_robot, const Pose& X_BO) const {
+std::vector<WholeBodyCollision::Pair> WholeBodyCollision::Check(const VecX& q_robot, const Pose& X_BO,
+                                                                const JointOverrides& overrides) const {
   const Impl& m = *impl_;
   const CollisionWorld& world = m.robot.world();
   if (q_robot.size() != m.model.num_q())
     Fail("whole-body collision: configuration has ", q_robot.size(), " entries; robot '", m.model.name(),
          "' has ", m.model.num_q());
   // Scene frame: the base frame B (links at X_BK, the object at X_BO).
-  std::vector<Pose> X_B_body = m.model.ForwardKinematics(q_robot);
+  std::vector<Pose> X_B_body = m.model.ForwardKinematics(q_robot, overrides);
   X_B_body.resize(std::max<size_t>(X_B_body.size(), static_cast<size_t>(world.num_bodies())), Pose::Identity());
   const int object_body = m.robot.object_body();
   X_B_body[object_body] = X_BO;
@@ -340,7 +341,7 @@ bool MoveArmsToward(SolveContext& c, const db::GraspRecord& g, const Pose& X_OC_
 void Verify(const SolveContext& c, const db::GraspRecord& g, const Pose& X_BO, const SolveOptions& o,
             WholeBodySolution* s) {
   const RobotModel& model = c.profile.model();
-  const std::vector<Pose> X_BK = model.ForwardKinematics(s->q_robot);
+  const std::vector<Pose> X_BK = model.ForwardKinematics(s->q_robot, s->joint_overrides);
   const Pose X_BL = c.profile.X_BG(Side::kLeft, X_BK), X_BR = c.profile.X_BG(Side::kRight, X_BK);
   const Pose X_BL_goal = X_BO * g.X_OL.ToPose(), X_BR_goal = X_BO * g.X_OR.ToPose();
   s->left_position_error = TranslationDistance(X_BL, X_BL_goal);
@@ -357,6 +358,7 @@ void Verify(const SolveContext& c, const db::GraspRecord& g, const Pose& X_BO, c
   s->status = ok ? SolveStatus::kSolved : SolveStatus::kNotReached;
   s->joints.clear();
   for (int i = 0; i < model.num_q(); ++i) s->joints[model.q_names()[i]] = s->q_robot[i];
+  for (const JointOverride& ov : s->joint_overrides) s->joints[model.joint(ov.joint).name] = ov.value;
 }
 
 double TotalError(const WholeBodySolution& s) {
@@ -372,10 +374,13 @@ WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRec
   SolveContext c(profile);
   const RobotModel& model = profile.model();
   VecX q_stored = profile.OpenHandsQ();
-  for (const auto& [name, value] : g.joints) {
-    if (model.FindJoint(name) < 0)
-      Fail("solve grasp ", g.id, ": stored joint '", name, "' is not a joint of robot '", profile.name(), "'");
-    q_stored[model.QIndex(name)] = value;
+  JointOverrides stored_overrides;  // decoupled mimic finger joints, as stored
+  {
+    std::vector<std::string> unknown;
+    model.SplitJointValues(g.joints, &q_stored, &stored_overrides, &unknown);
+    if (!unknown.empty())
+      Fail("solve grasp ", g.id, ": stored joint '", unknown.front(), "' is not a moving joint of robot '",
+           profile.name(), "'");
   }
   bool stored_fingers = true;
   for (Side side : {Side::kLeft, Side::kRight})
@@ -430,12 +435,13 @@ WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRec
     WholeBodySolution s;
     s.grasp_id = g.id;
     s.q_robot = q;
+    s.joint_overrides = stored_overrides;
     c.base.ToRobotQ(q_base, &s.q_robot);
     s.rounds = rounds + 1;
     Verify(c, g, X_BO, o, &s);
     if (collision && s.status == SolveStatus::kSolved) {
       s.collision_checked = true;
-      s.collisions = collision->Check(s.q_robot, X_BO);
+      s.collisions = collision->Check(s.q_robot, X_BO, s.joint_overrides);
       if (!s.collisions.empty()) {
         s.status = SolveStatus::kInCollision;
         ++colliding;

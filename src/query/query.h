@@ -140,7 +140,8 @@ class WholeBodyCollision {
   /// Every colliding pair (each body pair once; body-object pairs first, then self pairs, both
   /// in ascending link index order) at q_robot (size model.num_q()) with the object at X_BO.
   /// Empty: collision-free.
-  std::vector<Pair> Check(const VecX& q_robot, const Pose& X_BO) const;
+  /// overrides: decoupled <mimic> finger joints of closed hands (RobotModel::ForwardKinematics).
+  std::vector<Pair> Check(const VecX& q_robot, const Pose& X_BO, const JointOverrides& overrides = {}) const;
 
   struct Impl;
 
@@ -165,7 +166,11 @@ struct WholeBodySolution {
   SolveStatus status = SolveStatus::kNotReached;
   int64_t grasp_id = 0;
   VecX q_robot;                     ///< Full robot configuration (fingers closed as stored).
-  std::map<std::string, double> joints;  ///< Base chain + arms + finger joints, by name.
+  /// The stored <mimic> finger joints whose values differ from what q_robot gives them (adaptive
+  /// closing); FK of (q_robot, joint_overrides) poses the hands as stored.
+  JointOverrides joint_overrides;
+  /// Base chain + arms + finger joints (mimic joints included), by name.
+  std::map<std::string, double> joints;
   /// Verification by FK of the full robot: |p| (m) and angle (rad) of X_BG(side, q_robot) against
   /// X_BO * X_OL / X_BO * X_OR.
   double left_position_error = 0, left_rotation_error = 0;

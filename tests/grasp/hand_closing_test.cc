@@ -6,8 +6,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
+#include <memory>
+#include <set>
 
 #include "core/rng.h"
+#include "data/test_robots.h"
 #include "geometry/mesh_io.h"
 #include "geometry/primitives.h"
 #include "kinematics/alloc_counter.h"
@@ -104,19 +108,56 @@ struct Agreement {
   double max_contact_dist = 0;
 };
 
-void Compare(const HandModel& hand, const ClosingResult& fast, const ClosingResult& ref, Agreement* a) {
-  for (int f = 0; f < hand.num_fingers(); ++f) {
-    bool ok = true;
-    for (int i : hand.finger(f)) {
-      const double tol = hand.finger_joints()[i].prismatic ? kStepM + 1e-4 : kJointTolRad;
-      if (std::abs(fast.finger_joint_values[i] - ref.finger_joint_values[i]) > tol) ok = false;
+// The physical fingers of a hand: kinematic branches from the palm (the hand joints below one
+// moving link that hangs off a static link), those that carry collision geometry. One profile
+// finger group can drive several (a parallel gripper's two jaws, an underactuated hand's fingers).
+std::vector<uint64_t> Branches(const HandModel& hand) {
+  std::vector<uint64_t> out;
+  for (int li = 0; li < hand.num_links(); ++li) {
+    const HandLink& l = hand.links()[li];
+    if (l.parent < 0 || hand.links()[l.parent].parent >= 0) continue;  // not a branch root
+    uint64_t joints = 0;
+    bool touches = false;
+    for (int k = li; k < hand.num_links(); ++k) {
+      // k is in the branch if its ancestors reach li.
+      int a = k;
+      while (a >= 0 && a != li) a = hand.links()[a].parent;
+      if (a != li) continue;
+      joints |= hand.links()[k].path_joints;
+      touches = touches || hand.links()[k].mesh_K.NumTriangles() > 0;
     }
+    if (touches && joints != 0) out.push_back(joints);
+  }
+  return out;
+}
+
+// Largest difference of a branch's hand joints (mimic joints included) between two closings, in
+// units of one reference step of its actuator (a mimic joint moves |multiplier| times as far).
+double FingerDiffSteps(const HandModel& hand, uint64_t branch, const ClosingResult& a, const ClosingResult& b) {
+  double worst = 0.0;
+  for (int j = 0; j < hand.num_hand_joints(); ++j) {
+    const HandJoint& hj = hand.hand_joints()[j];
+    if (!((branch >> j) & 1)) continue;
+    const double tol = (hj.prismatic ? kStepM + 1e-4 : kJointTolRad) * std::max(1.0, std::abs(hj.multiplier));
+    worst = std::max(worst, std::abs(a.hand_joint_values[j] - b.hand_joint_values[j]) / tol);
+  }
+  return worst;
+}
+
+void Compare(const HandModel& hand, const ClosingResult& fast, const ClosingResult& ref, Agreement* a) {
+  const std::vector<uint64_t> branches = Branches(hand);
+  for (size_t f = 0; f < branches.size(); ++f) {
+    const bool ok = FingerDiffSteps(hand, branches[f], fast, ref) <= 1.0;
     ++a->fingers;
     a->fingers_agree += ok;
     static int printed = 0;
     if (!ok && getenv("HAND_DEBUG") && printed++ < 12) {
-      std::printf("finger %d:", f);
-      for (int i : hand.finger(f)) std::printf(" fast %.3f ref %.3f;", fast.finger_joint_values[i], ref.finger_joint_values[i]);
+      std::printf("finger %zu:", f);
+      for (int j = 0; j < hand.num_hand_joints(); ++j) {
+        if ((branches[f] >> j) & 1)
+          std::printf(" %s fast %.4f ref %.4f;", hand.hand_joints()[j].name.c_str(), fast.hand_joint_values[j],
+                      ref.hand_joint_values[j]);
+      }
       std::printf("\n");
     }
   }
@@ -134,7 +175,11 @@ void Compare(const HandModel& hand, const ClosingResult& fast, const ClosingResu
           ++a->contacts_agree;
         } else if (getenv("HAND_DEBUG")) {
           static int printed = 0;
-          if (printed++ < 15) {
+          if (printed++ < 40) {
+            double hand_diff = 0;
+            for (uint64_t br : Branches(hand)) hand_diff = std::max(hand_diff, FingerDiffSteps(hand, br, fast, ref));
+            std::printf("contact link %d (hand joints differ by %.2f steps): p (%.4f %.4f %.4f) vs (%.4f %.4f %.4f): ", x.contact_hand_link[c], hand_diff,
+                        x.contacts[c].p_O.x(), x.contacts[c].p_O.y(), x.contacts[c].p_O.z(), y.contacts[d].p_O.x(), y.contacts[d].p_O.y(), y.contacts[d].p_O.z());
             std::printf("contact link %d: dist %.2f mm, normal dot %.2f\n", x.contact_hand_link[c], 1e3 * dist,
                         y.contacts[d].n_O.dot(x.contacts[c].n_O));
           }
@@ -146,7 +191,12 @@ void Compare(const HandModel& hand, const ClosingResult& fast, const ClosingResu
   match(ref, fast);
 }
 
-void ExpectAgreement(const TriangleMesh& mesh, const char* name, uint64_t seed, int count = 200) {
+// min_contacts_per_pose: the poses must produce at least this many reference contacts on average
+// (so that the agreement is measured on real contacts; a two-jaw gripper at random poses near the
+// object touches with both jaws in fewer than half of them).
+void ExpectAgreement(const TriangleMesh& mesh, const char* name, uint64_t seed, int count = 200,
+                     const HandModel* left = nullptr, const HandModel* right = nullptr,
+                     double min_contacts_per_pose = 1.0) {
   const MeshCollider collider(mesh);
   const RayScene scene(mesh);
   const ClosingObject object(mesh);
@@ -154,7 +204,7 @@ void ExpectAgreement(const TriangleMesh& mesh, const char* name, uint64_t seed, 
   HandClosingWorkspace ws;
   int queries_fast = 0, queries_ref = 0, poses = 0;
   for (Side side : {Side::kLeft, Side::kRight}) {
-    const HandModel& hand = Armar3Hand(side);
+    const HandModel& hand = left ? (side == Side::kLeft ? *left : *right) : Armar3Hand(side);
     const Poses p = NearPoses(hand, collider, scene, count / 2, seed + static_cast<int>(side));
     for (const Pose& X_OG : p.X_OG) {
       const ClosingResult fast = CloseHandFast(hand, object, X_OG, &ws);
@@ -177,7 +227,7 @@ void ExpectAgreement(const TriangleMesh& mesh, const char* name, uint64_t seed, 
   EXPECT_GE(poses, count);
   EXPECT_GE(a.fingers_agree, kFingerAgreement * a.fingers) << name;
   EXPECT_GE(a.contacts_agree, kContactAgreement * a.contacts) << name;
-  EXPECT_GT(a.ref_contacts, poses) << name << ": the poses should produce contacts";
+  EXPECT_GT(a.ref_contacts, min_contacts_per_pose * poses) << name << ": the poses should produce contacts";
 }
 
 TEST(HandClosingTest, FastAgreesWithReferenceOnVase) { ExpectAgreement(MakeVase(), "vase", 11); }
@@ -221,12 +271,11 @@ TEST(HandClosingTest, CullingSkipsNoContact) {
         rays_culled += a.queries;
         rays_unculled += b.queries;
         ++closings;
-        for (int f = 0; f < hand.num_fingers(); ++f) {
-          double diff = 0.0;
-          for (int i : hand.finger(f)) diff = std::max(diff, std::abs(a.finger_joint_values[i] - b.finger_joint_values[i]));
-          worst = std::max(worst, diff);
+        for (uint64_t br : Branches(hand)) {
+          const double diff = FingerDiffSteps(hand, br, a, b);
+          worst = std::max(worst, diff * kJointTolRad);
           ++fingers;
-          same += diff <= kJointTolRad;
+          same += diff <= 1.0;
         }
         std::vector<int> la = a.contact_hand_link, lb = b.contact_hand_link;
         std::sort(la.begin(), la.end());
@@ -292,6 +341,7 @@ TEST(HandClosingTest, WorkspaceReuseAcrossHandsMatchesFreshWorkspaces) {
       const ClosingResult a = CloseHandFast(hand, object, X_OG, &shared);
       const ClosingResult b = CloseHandFast(hand, object, X_OG, &fresh);
       EXPECT_EQ(a.finger_joint_values, b.finger_joint_values);
+      EXPECT_EQ(a.hand_joint_values, b.hand_joint_values);
       ASSERT_EQ(a.contacts.size(), b.contacts.size());
       for (size_t c = 0; c < a.contacts.size(); ++c) EXPECT_EQ(a.contacts[c].p_O, b.contacts[c].p_O);
       EXPECT_EQ(a.queries, b.queries);
@@ -333,13 +383,16 @@ TEST(HandClosingTest, ContactsLieOnTheObjectAndFaceTheHand) {
   std::vector<Pose> X_GK;
   for (const Pose& X_OG : p.X_OG) {
     const ClosingResult r = CloseHandFast(hand, object, X_OG, &ws);
-    VecX v = Eigen::Map<const VecX>(r.finger_joint_values.data(), r.finger_joint_values.size());
+    VecX v = Eigen::Map<const VecX>(r.hand_joint_values.data(), r.hand_joint_values.size());
     // The closed hand may graze the object by a sampling error: opening every moving finger
     // joint by kGrazeRad must free it.
     if (HandCollidesAt(hand, v, collider, X_OG)) {
       ++intersecting;
       VecX w = v;
-      for (int i = 0; i < w.size(); ++i) w[i] -= std::copysign(kGrazeRad, hand.closed()[i] - hand.open()[i]);
+      for (int j = 0; j < w.size(); ++j) {
+        const HandFingerJoint& fj = hand.finger_joints()[hand.hand_joints()[j].driver];
+        w[j] -= std::copysign(kGrazeRad, hand.hand_joints()[j].multiplier * (fj.closed - fj.open));
+      }
       not_freed += HandCollidesAt(hand, w, collider, X_OG);
     }
     hand.LinkPoses(v, &X_GK);
@@ -378,6 +431,7 @@ TEST(HandClosingTest, FastClosingDoesNotAllocate) {
   r.contacts.reserve(64);
   r.contact_hand_link.reserve(64);
   r.finger_joint_values.reserve(hand.num_finger_joints());
+  r.hand_joint_values.reserve(hand.num_hand_joints());
   CloseHandFast(hand, scene, p.X_OG[0], &ws, &r);
   testing::StartCountingAllocations();
   for (const Pose& X_OG : p.X_OG) CloseHandFast(hand, scene, X_OG, &ws, &r);
@@ -398,6 +452,156 @@ TEST(HandClosingTest, OpenHandCollisionDetectsPenetrationAndContainment) {
   EXPECT_TRUE(HandCollidesOpen(hand, collider, X_OG, &scene));
   X_OG.translation() = Vec3(0, 0, 0.15);  // on the top face: crossing
   EXPECT_TRUE(HandCollidesOpen(hand, collider, X_OG));
+}
+
+// ---- coupled hands (mimic joints): adaptive vs rigid coupling ----------------------------------
+
+std::string TestRobotDir() { return ::testing::TempDir() + "/hand_closing_test_robots"; }
+
+const RobotProfile& TestRobot(testing::TestHand kind, bool rigid) {
+  static std::map<std::pair<int, bool>, std::unique_ptr<RobotProfile>> cache;
+  auto& p = cache[{static_cast<int>(kind), rigid}];
+  if (!p) p = std::make_unique<RobotProfile>(RobotProfile::Load(testing::WriteTestRobot(TestRobotDir(), kind, rigid)));
+  return *p;
+}
+
+// A cylinder along y (the wrap axis) of radius r whose axis passes through the grasp frame origin
+// moved by `shift` along x: X_OG = identity, the object is given in G.
+TriangleMesh CylinderInGrasp(double r, double shift = 0.0) {
+  const TriangleMesh c = MakeCylinder(r, 0.2, 48);  // along z
+  Pose X = Pose::Identity();
+  X.linear() = Eigen::AngleAxisd(M_PI / 2, Vec3::UnitX()).toRotationMatrix();
+  X.translation() = Vec3(shift, 0, 0);
+  TriangleMesh out;
+  out.Append(c, X);
+  out.source = "cylinder r " + std::to_string(r);
+  return out;
+}
+
+// Fingers (by name prefix of their links) with at least one contact.
+std::set<std::string> TouchingFingers(const HandModel& hand, const ClosingResult& r) {
+  std::set<std::string> out;
+  for (int li : r.contact_hand_link) {
+    const std::string& n = hand.links()[li].name;
+    out.insert(n.substr(0, n.rfind('_')));
+  }
+  return out;
+}
+
+TEST(CoupledHandClosingTest, UnderactuatedHandWrapsEveryFingerAroundACylinder) {
+  const HandModel hand = HandModel::Build(TestRobot(testing::TestHand::kUnderactuated3, false), Side::kLeft);
+  const HandModel rigid = HandModel::Build(TestRobot(testing::TestHand::kUnderactuated3, true), Side::kLeft);
+  HandClosingWorkspace ws;
+  for (double r : {0.015, 0.025, 0.035}) {
+    SCOPED_TRACE("radius " + std::to_string(r));
+    const TriangleMesh cyl = CylinderInGrasp(r);
+    const ClosingObject object(cyl);
+    const MeshCollider collider(cyl);
+    ASSERT_FALSE(HandCollidesOpen(hand, collider, Pose::Identity()));
+    const ClosingResult fast = CloseHandFast(hand, object, Pose::Identity(), &ws);
+    ReferenceClosingOptions ro;
+    ro.feature_points_O = &object.feature_points();
+    const ClosingResult ref = CloseHandReference(hand, collider, Pose::Identity(), ro);
+    std::printf("[underactuated r %.3f] fast %zu contacts on %zu fingers, ref %zu contacts; rigid: ", r,
+                fast.contacts.size(), TouchingFingers(hand, fast).size(), ref.contacts.size());
+    EXPECT_GE(fast.contacts.size(), 3u);
+    EXPECT_GE(ref.contacts.size(), 3u);
+    EXPECT_EQ(TouchingFingers(hand, fast).size(), 3u) << "every finger touches";
+    EXPECT_EQ(TouchingFingers(hand, ref).size(), 3u);
+    // Rigid coupling stops the whole hand at the first contact.
+    const ClosingResult stiff = CloseHandFast(rigid, object, Pose::Identity(), &ws);
+    std::printf("%zu contacts\n", stiff.contacts.size());
+    EXPECT_LT(stiff.contacts.size(), fast.contacts.size());
+    EXPECT_LE(TouchingFingers(rigid, stiff).size(), 2u);
+    // Stored per joint, the closed hand touches but does not penetrate: opening every joint by
+    // 5 mrad frees it; FK of the stored joint values puts each contact on its link's surface.
+    VecX q = Eigen::Map<const VecX>(fast.hand_joint_values.data(), hand.num_hand_joints());
+    VecX w = q;
+    for (int j = 0; j < w.size(); ++j) w[j] -= 0.005 * hand.hand_joints()[j].multiplier;
+    EXPECT_FALSE(HandCollidesAt(hand, w, collider, Pose::Identity()));
+    std::vector<Pose> X_GK;
+    hand.LinkPoses(q, &X_GK);
+    for (size_t c = 0; c < fast.contacts.size(); ++c) {
+      const HandLink& link = hand.links()[fast.contact_hand_link[c]];
+      const Vec3 p_K = X_GK[fast.contact_hand_link[c]].inverse() * fast.contacts[c].p_O;
+      // Distance from the phalanx box (half extents w/2, w/2, 0.96 L / 2 about (0, 0, L / 2)).
+      using G = testing::TestHandGeometry;
+      const Vec3 half(G::kPhalanxW / 2, G::kPhalanxW / 2, 0.48 * G::kPhalanx);
+      const Vec3 d = ((p_K - Vec3(0, 0, G::kPhalanx / 2)).cwiseAbs() - half).cwiseMax(0.0);
+      EXPECT_LT(d.norm(), 1e-3) << link.name;
+      EXPECT_LT(std::abs(std::hypot(fast.contacts[c].p_O.x(), fast.contacts[c].p_O.z()) - r), 1e-3)
+          << "on the cylinder";
+    }
+  }
+}
+
+TEST(CoupledHandClosingTest, ParallelJawsSelfCentreOnAnOffsetObject) {
+  const HandModel hand = HandModel::Build(TestRobot(testing::TestHand::kParallelJaw, false), Side::kRight);
+  const HandModel rigid = HandModel::Build(TestRobot(testing::TestHand::kParallelJaw, true), Side::kRight);
+  HandClosingWorkspace ws;
+  using G = testing::TestHandGeometry;
+  // Open, the jaws' inner faces are at x = +-(kJawX - 5 mm) and travel kJawTravel: a 3 cm box
+  // moved by up to 1 cm either way is reached by both.
+  for (double shift : {0.0, 0.008, -0.009}) {
+    SCOPED_TRACE("shift " + std::to_string(shift));
+    // A 3 cm box between the jaws, moved by `shift` toward jaw a (+x).
+    TriangleMesh box;
+    Pose X = Pose::Identity();
+    X.translation() = Vec3(shift, 0, 0);
+    box.Append(MakeBox(Vec3(0.03, 0.05, 0.05)), X);
+    const ClosingObject object(box);
+    const MeshCollider collider(box);
+    const ClosingResult fast = CloseHandFast(hand, object, Pose::Identity(), &ws);
+    ReferenceClosingOptions ro;
+    ro.feature_points_O = &object.feature_points();
+    const ClosingResult ref = CloseHandReference(hand, collider, Pose::Identity(), ro);
+    ASSERT_EQ(hand.num_hand_joints(), 2);
+    EXPECT_EQ(fast.contacts.size(), 2u) << "both jaws touch";
+    EXPECT_EQ(ref.contacts.size(), 2u);
+    // Each jaw stops at the box face on its side: jaw a (at +kJawX moving to -x) travels
+    // kJawX - 0.005 - (0.015 + shift), jaw b kJawX - 0.005 - (0.015 - shift).
+    const double expect_a = G::kJawX - 0.005 - (0.015 + shift), expect_b = G::kJawX - 0.005 - (0.015 - shift);
+    const int ja = hand.hand_joints()[0].name.find("jaw_a") != std::string::npos ? 0 : 1;
+    EXPECT_NEAR(fast.hand_joint_values[ja], expect_a, 2e-4);
+    EXPECT_NEAR(fast.hand_joint_values[1 - ja], expect_b, 2e-4);
+    EXPECT_NEAR(ref.hand_joint_values[ja], expect_a, kStepM / 512 + 1e-6);
+    EXPECT_NEAR(ref.hand_joint_values[1 - ja], expect_b, kStepM / 512 + 1e-6);
+    // Rigid: both jaws stop together at the first touch (one contact unless centred).
+    const ClosingResult stiff = CloseHandFast(rigid, object, Pose::Identity(), &ws);
+    EXPECT_EQ(stiff.hand_joint_values[0], stiff.hand_joint_values[1]);
+    if (std::abs(shift) > 0.001) {
+      EXPECT_EQ(stiff.contacts.size(), 1u);
+    }
+  }
+}
+
+TEST(CoupledHandClosingTest, FastAgreesWithReferenceOnUnderactuatedHand) {
+  const RobotProfile& p = TestRobot(testing::TestHand::kUnderactuated3, false);
+  const HandModel left = HandModel::Build(p, Side::kLeft), right = HandModel::Build(p, Side::kRight);
+  // Flat box phalanges: on a real scan and on a box. (On a coarse 40-facet revolution the flat
+  // phalanges land on the 9-degree facet ridges between their 4 mm surface samples; contacts
+  // agree 94.5 % there, docs/hand_closing.md.)
+  const std::string path = std::string(BIGRASP_SHARED_DATA) + "/objects/ycb_006_mustard_bottle.obj";
+  ExpectAgreement(LoadMesh(path), "underactuated hand, YCB mustard bottle", 51, 120, &left, &right);
+  TriangleMesh box = MakeBox(Vec3(0.04, 0.06, 0.1));
+  box.source = "box";
+  ExpectAgreement(box, "underactuated hand, box", 52, 120, &left, &right);
+}
+
+TEST(CoupledHandClosingTest, FastAgreesWithReferenceOnPr2Gripper) {
+  const RobotProfile p = RobotProfile::Load(BIGRASP_SOURCE_DIR "/tests/data/robots/pr2.json");
+  const HandModel left = HandModel::Build(p, Side::kLeft), right = HandModel::Build(p, Side::kRight);
+  const std::string path = std::string(BIGRASP_SHARED_DATA) + "/objects/ycb_006_mustard_bottle.obj";
+  ExpectAgreement(LoadMesh(path), "PR2 gripper, YCB mustard bottle", 53, 120, &left, &right,
+                  /*min_contacts_per_pose=*/0.5);
+}
+
+TEST(CoupledHandClosingTest, FastAgreesWithReferenceOnYumiGripper) {
+  const RobotProfile p = RobotProfile::Load(BIGRASP_SOURCE_DIR "/tests/data/robots/yumi.json");
+  const HandModel left = HandModel::Build(p, Side::kLeft), right = HandModel::Build(p, Side::kRight);
+  TriangleMesh box = MakeBox(Vec3(0.02, 0.03, 0.06));
+  box.source = "box";
+  ExpectAgreement(box, "YuMi gripper, box", 54, 120, &left, &right, /*min_contacts_per_pose=*/0.5);
 }
 
 }  // namespace
