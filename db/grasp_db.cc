@@ -6,7 +6,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
@@ -252,6 +254,61 @@ Json RunJson(const RunRecord& r) {
               {"stats", r.stats_json ? Json::parse(*r.stats_json, nullptr, false) : Json(nullptr)}};
 }
 
+// The objects table's CREATE statement in the current schema (schemas/grasp_db.sql), so that a
+// migrated file gets exactly the table a new file gets.
+std::string CurrentObjectsTableSql() {
+  const std::string schema = kGraspDbSchemaSql;
+  const std::string head = "CREATE TABLE objects (";
+  const size_t a = schema.find(head);
+  const size_t b = a == std::string::npos ? a : schema.find("\n);", a);
+  BIGRASP_CHECK(b != std::string::npos, "the embedded schema defines no objects table");
+  return schema.substr(a, b + 3 - a);
+}
+
+// Schema version 1 -> 2: objects.status gains 'exhausted' and 'interrupted'. SQLite cannot alter a
+// CHECK constraint, so the objects table is rebuilt by SQLite's documented procedure for other
+// table changes (https://sqlite.org/lang_altertable.html, "Making Other Kinds Of Table Schema
+// Changes"): foreign keys off (set before the transaction; Open enables them only afterwards),
+// then in ONE transaction: create the new table, copy every row with its id, drop the old table,
+// rename the new one (the REFERENCES objects(id) clauses of runs' neighbours name the table, so
+// they now point at it), PRAGMA foreign_key_check must find nothing, user_version = 2. Any
+// failure rolls the whole migration back and leaves the version-1 file as it was. Another process
+// may migrate the same file concurrently: the version is re-read under the write lock.
+void MigrateVersion1(Conn& c) {
+  constexpr const char* kColumns =
+      "id, name, mesh_path, mesh_sha256, scale, com_x, com_y, com_z, torque_scale, status, error, "
+      "updated_at";
+  auto count = [&](const char* sql) {
+    Stmt s(c, sql);
+    return s.Step() ? s.Int(0) : int64_t{-1};
+  };
+  c.Exec("PRAGMA foreign_keys = OFF");
+  c.Exec("BEGIN IMMEDIATE");
+  try {
+    if (count("PRAGMA user_version") == 1) {
+      std::string create = CurrentObjectsTableSql();
+      create.replace(0, std::strlen("CREATE TABLE objects"), "CREATE TABLE objects_v2");
+      c.Exec(create.c_str());
+      c.Exec(Cat("INSERT INTO objects_v2 (", kColumns, ") SELECT ", kColumns, " FROM objects").c_str());
+      if (count("SELECT count(*) FROM objects_v2") != count("SELECT count(*) FROM objects"))
+        c.Throw("migrate schema 1 -> 2: the objects table did not copy completely");
+      c.Exec("DROP TABLE objects");
+      c.Exec("ALTER TABLE objects_v2 RENAME TO objects");
+      {
+        Stmt fk(c, "PRAGMA foreign_key_check");
+        if (fk.Step())
+          c.Throw(Cat("migrate schema 1 -> 2: ", fk.Text(0), " row ", fk.Int(1),
+                      " refers to a missing ", fk.Text(2), " row; the file was not changed"));
+      }
+      c.Exec("PRAGMA user_version = 2");
+    }
+    c.Exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(c.db, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
 }  // namespace
 
 ExportFormat ExportFormatFromName(const std::string& name) {
@@ -263,6 +320,7 @@ ExportFormat ExportFormatFromName(const std::string& name) {
 struct GraspDb::Impl {
   Conn c;
   bool read_only = false;
+  int version_at_open = 0;
   ~Impl() {
     if (c.db) sqlite3_close_v2(c.db);
   }
@@ -322,6 +380,7 @@ GraspDb::GraspDb(GraspDb&&) noexcept = default;
 GraspDb& GraspDb::operator=(GraspDb&&) noexcept = default;
 GraspDb::~GraspDb() = default;
 const std::string& GraspDb::path() const { return impl_->c.path; }
+int GraspDb::schema_version_at_open() const { return impl_->version_at_open; }
 
 GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   auto impl = std::make_unique<Impl>();
@@ -363,6 +422,17 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   if (app_id != kApplicationId) {
     c.Throw(Cat("not a bigrasp database (user_version ", version, ", expected ",
                            kGraspDbSchemaVersion, ")"));
+  }
+  static_assert(kGraspDbSchemaVersion == 2, "add the migration from the previous schema version");
+  impl->version_at_open = static_cast<int>(version);
+  if (version == 1 && mode != OpenMode::kReadOnly) {
+    MigrateVersion1(c);
+    version = pragma_int("PRAGMA user_version");
+  }
+  if (version == 1) {
+    c.Throw(Cat("schema version 1 is older than this bigrasp's ", kGraspDbSchemaVersion,
+                "; migrate it in place with 'bigrasp db migrate ", path,
+                "' (any plan into it does the same)"));
   }
   if (version != kGraspDbSchemaVersion) {
     c.Throw(Cat("schema version ", version, " is not supported (expected ",
@@ -687,12 +757,14 @@ int64_t GraspDb::MaxAttempt(int64_t run_id, int64_t object_id) const {
 }
 
 namespace {
-// WHERE clause for a filter; parameters bound in this order: object_id, run_id, min_epsilon, limit.
+// WHERE clause for a filter; parameters bound in this order: object_id, run_id, min_epsilon,
+// attempt_below, limit.
 std::string FilterSql(const GraspFilter& f) {
   std::string sql = " WHERE 1";
   if (f.object_id) sql += " AND object_id = ?";
   if (f.run_id) sql += " AND run_id = ?";
   if (f.min_epsilon) sql += " AND epsilon >= ?";
+  if (f.attempt_below) sql += " AND attempt < ?";
   return sql;
 }
 int BindFilter(Stmt& s, const GraspFilter& f) {
@@ -700,6 +772,7 @@ int BindFilter(Stmt& s, const GraspFilter& f) {
   if (f.object_id) s.Bind(i++, *f.object_id);
   if (f.run_id) s.Bind(i++, *f.run_id);
   if (f.min_epsilon) s.Bind(i++, *f.min_epsilon);
+  if (f.attempt_below) s.Bind(i++, *f.attempt_below);
   return i;
 }
 }  // namespace
@@ -767,14 +840,14 @@ DbInfo GraspDb::Info() const {
   Conn& c = impl_->c;
   OpScope op(c, "read info from");
   DbInfo info;
-  info.path = c.path;
-  info.schema_version = kGraspDbSchemaVersion;
-  info.file_bytes = FileBytes(c.path) + FileBytes(c.path + "-wal");
   auto count = [&](const char* sql) {
     Stmt s(c, sql);
     s.Step();
     return s.Int(0);
   };
+  info.path = c.path;
+  info.schema_version = static_cast<int>(count("PRAGMA user_version"));
+  info.file_bytes = FileBytes(c.path) + FileBytes(c.path + "-wal");
   info.robots = count("SELECT count(*) FROM robots");
   info.objects = count("SELECT count(*) FROM objects");
   info.runs = count("SELECT count(*) FROM runs");
@@ -821,6 +894,22 @@ std::string FormatInfo(const DbInfo& info) {
        << ", " << (r.finished_at ? "finished " + *r.finished_at : std::string("not finished"))
        << "\n";
   }
+  if (!info.object_list.empty()) {
+    std::map<std::string, int64_t> by_status;
+    for (const auto& oi : info.object_list) ++by_status[ObjectStatusName(oi.object.status)];
+    os << "objects by status:";
+    const char* sep = " ";
+    for (ObjectStatus st : {ObjectStatus::kDone, ObjectStatus::kExhausted, ObjectStatus::kFailed,
+                            ObjectStatus::kInterrupted, ObjectStatus::kRunning, ObjectStatus::kPending}) {
+      const auto it = by_status.find(ObjectStatusName(st));
+      if (it == by_status.end()) continue;
+      os << sep << it->second << " " << it->first;
+      sep = ", ";
+    }
+    if (by_status.count(ObjectStatusName(ObjectStatus::kRunning)))
+      os << " ('running' outside a plan: the plan was killed; the same plan command resumes it)";
+    os << "\n";
+  }
   for (const auto& oi : info.object_list) {
     const auto& o = oi.object;
     os << "object " << o.id << ": " << o.name << " [" << ObjectStatusName(o.status) << "] "
@@ -830,7 +919,8 @@ std::string FormatInfo(const DbInfo& info) {
       os << "; epsilon min " << e.min << " p10 " << e.p10 << " median " << e.median << " p90 "
          << e.p90 << " max " << e.max << "; cluster volume median " << oi.cluster_volume.median;
     }
-    if (!o.error.empty()) os << "; error: " << o.error;
+    if (!o.error.empty())
+      os << (o.status == ObjectStatus::kExhausted ? "; reason: " : "; error: ") << o.error;
     os << "\n";
   }
   for (const auto& t : info.stats) {
@@ -872,6 +962,20 @@ std::vector<std::string> GraspDb::Verify() const {
       problems.push_back(Cat("schema: application_id ", a.Int(0), ", user_version ",
                                         v.Int(0), "; expected ", kApplicationId, ", ",
                                         kGraspDbSchemaVersion));
+    }
+  });
+  check("objects", [&] {
+    const size_t start = problems.size();
+    Stmt s(c, "SELECT id, status, error FROM objects ORDER BY id");
+    while (s.Step() && limited(start)) {
+      const std::string status = s.Text(1);
+      try {
+        const ObjectStatus st = ObjectStatusFromName(status);
+        if ((st == ObjectStatus::kFailed || st == ObjectStatus::kExhausted) && s.Text(2).empty())
+          problems.push_back(Cat("object ", s.Int(0), ": status '", status, "' without a reason"));
+      } catch (const Error&) {
+        problems.push_back(Cat("object ", s.Int(0), ": unknown status '", status, "'"));
+      }
     }
   });
   check("foreign_key_check", [&] {

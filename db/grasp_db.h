@@ -45,6 +45,7 @@ struct GraspFilter {
   std::optional<int64_t> run_id;
   std::optional<double> min_epsilon;  // epsilon >= min_epsilon
   std::optional<int64_t> limit;       // at most this many
+  std::optional<int64_t> attempt_below;  // attempt < attempt_below
 };
 
 /// Summary statistics of a value over a set of grasps (NaN if count == 0).
@@ -62,7 +63,7 @@ struct ObjectInfo {
 
 struct DbInfo {
   std::string path;
-  int schema_version = 0;
+  int schema_version = 0;  // PRAGMA user_version of the file
   int64_t file_bytes = 0;
   int64_t robots = 0, objects = 0, runs = 0, grasps = 0, contacts = 0;
   std::vector<RobotRecord> robot_list;
@@ -81,11 +82,14 @@ class GraspDb {
   static const char* SchemaSql();
 
   /// Opens (or with kCreate creates) a grasp database. Sets WAL mode (not for kReadOnly),
-  /// synchronous=NORMAL, foreign_keys=ON. Throws Error "open grasp db '<path>': <problem>" for a
-  /// missing file (kReadWrite/kReadOnly), a non-database file ("file is not a database"), a
-  /// foreign SQLite file ("not a bigrasp database (user_version 0, expected 1)"), another schema
-  /// version, or a file whose schema pages are corrupt ("database disk image is malformed").
-  /// Open does not read every page: run Verify() for a full check.
+  /// synchronous=NORMAL, foreign_keys=ON. A schema version 1 file is migrated in place to version
+  /// 2 by kCreate / kReadWrite (objects table rebuilt in one transaction, ids kept; see
+  /// docs/database.md) and rejected by kReadOnly ("schema version 1 is older than this bigrasp's
+  /// 2; migrate it in place with 'bigrasp db migrate <path>' ..."). Throws Error "open grasp db
+  /// '<path>': <problem>" for a missing file (kReadWrite/kReadOnly), a non-database file ("file is
+  /// not a database"), a foreign SQLite file ("not a bigrasp database (user_version 0, expected
+  /// 2)"), another schema version, or a file whose schema pages are corrupt ("database disk image
+  /// is malformed"). Open does not read every page: run Verify() for a full check.
   static GraspDb Open(const std::string& path, OpenMode mode);
 
   GraspDb(GraspDb&&) noexcept;
@@ -93,6 +97,8 @@ class GraspDb {
   ~GraspDb();
 
   const std::string& path() const;
+  /// The file's schema version before Open: SchemaVersion(), or 1 if Open migrated it.
+  int schema_version_at_open() const;
 
   // ---- robots, objects, runs --------------------------------------------------------------------
   /// Inserts the robot or returns the id of the row with the same (name, profile_sha256,
@@ -106,7 +112,8 @@ class GraspDb {
   std::optional<ObjectRecord> ReadObject(int64_t object_id) const;
   std::vector<ObjectRecord> ListObjects() const;
   std::vector<RobotRecord> ListRobots() const;
-  /// Sets status and error (error should be empty unless kFailed). Throws Error if no such object.
+  /// Sets status and error (the one-line error of kFailed, the reason of kExhausted; empty
+  /// otherwise). Throws Error if no such object.
   void SetObjectStatus(int64_t object_id, ObjectStatus status, const std::string& error = "");
 
   /// Inserts a run; empty provenance fields (version, git_sha, host, cpu, started_at) are filled
@@ -151,7 +158,8 @@ class GraspDb {
   // ---- inspection ------------------------------------------------------------------------------
   DbInfo Info() const;
   /// Full check; one line per problem, empty if the database is sound: PRAGMA integrity_check,
-  /// foreign_key_check, R*Tree check, schema version, and per grasp: finite values, unit
+  /// foreign_key_check, R*Tree check, schema version, per object: a known status and a non-empty
+  /// error / reason for 'failed' / 'exhausted', and per grasp: finite values, unit
   /// quaternions, contacts exist (hand L/R, unit normals), joints JSON object of numbers,
   /// cluster_extents 12 numbers with lo <= hi, cluster_volume > 0, R*Tree row containing p_OC.
   std::vector<std::string> Verify() const;

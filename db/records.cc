@@ -25,6 +25,8 @@ const char* ObjectStatusName(ObjectStatus s) {
     case ObjectStatus::kRunning: return "running";
     case ObjectStatus::kDone: return "done";
     case ObjectStatus::kFailed: return "failed";
+    case ObjectStatus::kExhausted: return "exhausted";
+    case ObjectStatus::kInterrupted: return "interrupted";
   }
   return "pending";
 }
@@ -34,7 +36,10 @@ ObjectStatus ObjectStatusFromName(const std::string& name) {
   if (name == "running") return ObjectStatus::kRunning;
   if (name == "done") return ObjectStatus::kDone;
   if (name == "failed") return ObjectStatus::kFailed;
-  Fail("object status '", name, "': unknown; expected pending, running, done or failed");
+  if (name == "exhausted") return ObjectStatus::kExhausted;
+  if (name == "interrupted") return ObjectStatus::kInterrupted;
+  Fail("object status '", name,
+       "': unknown; expected pending, running, done, failed, exhausted or interrupted");
 }
 
 namespace {

@@ -37,8 +37,12 @@ struct RobotRecord {
   std::string created_at;       // UTC ISO-8601; filled on insert if empty
 };
 
-enum class ObjectStatus { kPending, kRunning, kDone, kFailed };
-/// "pending", "running", "done", "failed".
+/// Bulk-generation state of an object (docs/planner.md, "Statuses"). kRunning only while a plan works
+/// on it; a plan ends every object it started as kDone (grasps asked for are stored), kExhausted (the
+/// per-object budget ran out, or fewer than 2 grasp candidates; error = the reason), kFailed (broken
+/// input; error = the error line) or kInterrupted (SIGINT; a re-run resumes it).
+enum class ObjectStatus { kPending, kRunning, kDone, kFailed, kExhausted, kInterrupted };
+/// "pending", "running", "done", "failed", "exhausted", "interrupted".
 const char* ObjectStatusName(ObjectStatus s);
 /// Inverse of ObjectStatusName; throws Error on an unknown name.
 ObjectStatus ObjectStatusFromName(const std::string& name);
@@ -52,7 +56,7 @@ struct ObjectRecord {
   Vec3 p_OM_O = Vec3::Zero();   // centre of mass in O (m), torque reference point
   double torque_scale = 1.0;    // rho (m, > 0): torques are (p - com) x f / rho
   ObjectStatus status = ObjectStatus::kPending;
-  std::string error;            // one-line error if status == kFailed
+  std::string error;            // one line: the error if kFailed, the reason if kExhausted
   std::string updated_at;       // UTC ISO-8601; set by the database
 };
 

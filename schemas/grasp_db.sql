@@ -5,6 +5,9 @@
 --
 -- Versioning: PRAGMA user_version is the schema version (last statement below); PRAGMA application_id
 -- marks the file as a bigrasp database. A change to any table bumps user_version.
+--   1: first version.
+--   2: objects.status gains 'exhausted' and 'interrupted'. GraspDb::Open (write modes) migrates a
+--      version-1 file in place by rebuilding the objects table in one transaction (same ids).
 
 PRAGMA application_id = 1111970384;  -- 0x42475250, "BGRP"
 
@@ -19,7 +22,10 @@ CREATE TABLE robots (
   UNIQUE (name, profile_sha256, urdf_sha256)
 );
 
--- An object to grasp. status tracks bulk generation ('failed' rows carry the one-line error).
+-- An object to grasp. status tracks bulk generation (docs/planner.md, "Statuses"): 'pending', 'running'
+-- while a plan works on it, then 'done' (the grasps asked for are stored), 'exhausted' (the per-object
+-- budget ran out or the object has fewer than 2 grasp candidates; error holds the reason in words),
+-- 'failed' (broken input, error holds the one-line error) or 'interrupted' (SIGINT; resumable).
 CREATE TABLE objects (
   id           INTEGER PRIMARY KEY,
   name         TEXT NOT NULL UNIQUE,
@@ -31,8 +37,8 @@ CREATE TABLE objects (
   com_z        REAL NOT NULL,
   torque_scale REAL NOT NULL CHECK (torque_scale > 0),  -- rho (m): torque = (p - com) x f / rho
   status       TEXT NOT NULL DEFAULT 'pending'
-               CHECK (status IN ('pending', 'running', 'done', 'failed')),
-  error        TEXT NOT NULL DEFAULT '',
+               CHECK (status IN ('pending', 'running', 'done', 'exhausted', 'failed', 'interrupted')),
+  error        TEXT NOT NULL DEFAULT '',  -- one line: the error of 'failed', the reason of 'exhausted'
   updated_at   TEXT NOT NULL      -- UTC ISO-8601 of the last upsert / status change
 );
 
@@ -132,4 +138,4 @@ CREATE TRIGGER grasps_coa_rtree_delete AFTER DELETE ON grasps BEGIN
   DELETE FROM grasps_coa_rtree WHERE id = OLD.id;
 END;
 
-PRAGMA user_version = 1;
+PRAGMA user_version = 2;

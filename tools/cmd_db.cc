@@ -41,6 +41,24 @@ void RegisterDbCommands(CLI::App& app) {
     });
   }
   {
+    CLI::App* cmd = db->add_subcommand(
+        "migrate", "Upgrade an older grasp database to this bigrasp's schema, in place (one transaction)");
+    auto path = std::make_shared<std::string>();
+    cmd->add_option("DB", *path, "Grasp database file")->required();
+    cmd->callback([path] {
+      SetAction([path] {
+        const auto g = db::GraspDb::Open(*path, db::OpenMode::kReadWrite);  // migrates
+        const int was = g.schema_version_at_open(), now = db::GraspDb::SchemaVersion();
+        if (was == now) {
+          std::cout << *path << ": schema version " << now << ", nothing to migrate\n";
+        } else {
+          std::cout << *path << ": migrated schema version " << was << " -> " << now << "\n";
+        }
+        return 0;
+      });
+    });
+  }
+  {
     CLI::App* cmd = db->add_subcommand("export", "Write all grasps (and metadata) as JSON or CSV");
     auto path = std::make_shared<std::string>();
     auto format = std::make_shared<std::string>("json");

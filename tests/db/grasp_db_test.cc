@@ -166,7 +166,7 @@ TEST(GraspDb, ExistingAttemptIsSkippedNotDuplicated) {
   EXPECT_EQ(db.MaxAttempt(s.run_id, s.object_id), 100);
   EXPECT_EQ(db.MaxAttempt(s.run_id, s.object_id + 1), -1);
   // The stored attempt 3 kept its original values and contacts (no extra contacts added).
-  const auto stored = db.ReadGrasps(s.object_id, GraspFilter{std::nullopt, std::nullopt, std::nullopt, 2});
+  const auto stored = db.ReadGrasps(s.object_id, GraspFilter{std::nullopt, std::nullopt, std::nullopt, 2, std::nullopt});
   ASSERT_EQ(stored.size(), 2u);
   EXPECT_EQ(stored[1].attempt, 3);
   EXPECT_EQ(stored[1].epsilon, batch[1].epsilon);
@@ -265,7 +265,7 @@ TEST(GraspDb, ForeignSqliteFileIsRejected) {
   RawExec(path, "CREATE TABLE grasps(a, b); INSERT INTO grasps VALUES (1, 2);");
   for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
-              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 1)");
+              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 2)");
   }
   // The foreign file was not modified.
   RawExec(path, "SELECT a FROM grasps");
@@ -275,10 +275,12 @@ TEST(GraspDb, OtherSchemaVersionIsRejected) {
   ScratchDir dir("version");
   const std::string path = dir.File("v.db");
   GraspDb::Open(path, OpenMode::kCreate);
-  RawExec(path, "PRAGMA user_version = 2");
-  EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, OpenMode::kReadOnly); }),
-            "open grasp db '" + path +
-                "': schema version 2 is not supported (expected 1); written by another bigrasp version");
+  RawExec(path, "PRAGMA user_version = 3");
+  for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
+    EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
+              "open grasp db '" + path +
+                  "': schema version 3 is not supported (expected 2); written by another bigrasp version");
+  }
 }
 
 TEST(GraspDb, EmptyFileIsInitialisedByCreate) {
@@ -286,7 +288,7 @@ TEST(GraspDb, EmptyFileIsInitialisedByCreate) {
   const std::string path = dir.File("e.db");
   std::ofstream(path).close();
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, OpenMode::kReadWrite); }),
-            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 1)");
+            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 2)");
   GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
   EXPECT_TRUE(db.Verify().empty());
   // Reopening with kCreate keeps the content.
@@ -451,6 +453,209 @@ TEST(GraspDb, VerifyReportsEachKindOfDamage) {
   EXPECT_EQ(problems.size(), 8u) << ::testing::PrintToString(problems);
 }
 
+TEST(GraspDb, VerifyReportsAnExhaustedOrFailedObjectWithoutReason) {
+  ScratchDir dir("verify_status");
+  const std::string path = dir.File("v.db");
+  int64_t object_id = 0;
+  {
+    GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+    object_id = Seed(db).object_id;
+    db.SetObjectStatus(object_id, ObjectStatus::kExhausted, "no attempt got past the IK");
+    EXPECT_TRUE(db.Verify().empty());
+    db.SetObjectStatus(object_id, ObjectStatus::kExhausted, "");
+    EXPECT_EQ(db.Verify(), std::vector<std::string>{"object " + std::to_string(object_id) +
+                                                    ": status 'exhausted' without a reason"});
+    db.SetObjectStatus(object_id, ObjectStatus::kFailed, "");
+    EXPECT_EQ(db.Verify(), std::vector<std::string>{"object " + std::to_string(object_id) +
+                                                    ": status 'failed' without a reason"});
+    for (ObjectStatus st : {ObjectStatus::kDone, ObjectStatus::kInterrupted, ObjectStatus::kRunning,
+                            ObjectStatus::kPending}) {
+      db.SetObjectStatus(object_id, st);
+      EXPECT_TRUE(db.Verify().empty()) << ObjectStatusName(st);
+    }
+  }
+  // The CHECK constraint admits exactly the six statuses.
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &raw), SQLITE_OK);
+  EXPECT_EQ(sqlite3_exec(raw, "UPDATE objects SET status = 'bogus'", nullptr, nullptr, nullptr),
+            SQLITE_CONSTRAINT);
+  EXPECT_EQ(sqlite3_exec(raw, "UPDATE objects SET status = 'interrupted'", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(raw);
+}
+
+// ---- schema version 1 -> 2 ----------------------------------------------------------------------
+
+const std::string kV1Schema = std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v1.sql";
+
+// A real version-1 file: created by the frozen version-1 schema, then filled with the rows of a
+// current database (every table of version 1 has the same columns as in version 2; only the
+// objects.status CHECK differs). Objects get ids 1, 3 (id 2 deleted) to show ids are kept.
+struct V1Fixture {
+  std::string v1, source;
+  int64_t vase = 0, bowl = 0;
+  std::vector<GraspRecord> grasps;
+};
+
+V1Fixture MakeVersion1File(const ScratchDir& dir) {
+  V1Fixture f;
+  f.v1 = dir.File("v1.db");
+  f.source = dir.File("source.db");
+  {
+    GraspDb db = GraspDb::Open(f.source, OpenMode::kCreate);
+    const auto s = Seed(db, "vase");
+    f.vase = s.object_id;
+    ObjectRecord gone;
+    gone.name = "gone";
+    gone.mesh_path = "/x/gone.obj";
+    const int64_t gone_id = db.UpsertObject(gone);
+    ObjectRecord bowl;
+    bowl.name = "bowl";
+    bowl.mesh_path = "/x/bowl.obj";
+    bowl.mesh_sha256 = std::string(64, 'd');
+    f.bowl = db.UpsertObject(bowl);
+    RawExec(f.source, "DELETE FROM objects WHERE id = " + std::to_string(gone_id));
+    db.SetObjectStatus(f.vase, ObjectStatus::kDone);
+    db.SetObjectStatus(f.bowl, ObjectStatus::kFailed, "load mesh '/x/bowl.obj': no such file");
+    Rng rng(21);
+    for (int a = 0; a < 9; ++a) f.grasps.push_back(RandomGrasp(rng, s.run_id, s.object_id, 3 * a));
+    db.InsertGrasps(&f.grasps);
+    RunObjectStats st;
+    st.run_id = s.run_id;
+    st.object_id = s.object_id;
+    st.attempts = 27;
+    st.valid_grasps = 9;
+    st.extra_json = R"({"next_attempt": 27})";
+    db.UpsertRunStats(st);
+    db.FinishRun(s.run_id, R"({"grasps": 9})");
+  }
+  const std::string v1_sql = ReadFile(kV1Schema);
+  EXPECT_NE(v1_sql.find("PRAGMA user_version = 1;"), std::string::npos);
+  EXPECT_NE(v1_sql.find("CHECK (status IN ('pending', 'running', 'done', 'failed'))"), std::string::npos);
+  RawExec(f.v1, "PRAGMA journal_mode = WAL;" + v1_sql);
+  RawExec(f.v1, "ATTACH '" + f.source + "' AS src; BEGIN;"
+                "INSERT INTO robots SELECT * FROM src.robots;"
+                "INSERT INTO objects SELECT * FROM src.objects;"
+                "INSERT INTO runs SELECT * FROM src.runs;"
+                "INSERT INTO run_object_stats SELECT * FROM src.run_object_stats;"
+                "INSERT INTO grasps SELECT * FROM src.grasps;"  // the trigger fills the R*Tree
+                "INSERT INTO contacts SELECT * FROM src.contacts; COMMIT; DETACH src;");
+  return f;
+}
+
+int64_t RawInt(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  const int64_t v = sqlite3_step(st) == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -1;
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return v;
+}
+
+// The column list (name, type, notnull, default, pk) of a table, as one string.
+std::string RawTableInfo(const std::string& path, const std::string& table) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, ("PRAGMA table_info(" + table + ")").c_str(), -1, &st, nullptr), SQLITE_OK);
+  std::string out;
+  while (sqlite3_step(st) == SQLITE_ROW) {
+    for (int k = 1; k < 6; ++k) {
+      const unsigned char* t = sqlite3_column_text(st, k);
+      out += (t ? reinterpret_cast<const char*>(t) : "NULL") + std::string("|");
+    }
+    out += "\n";
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return out;
+}
+
+TEST(GraspDbMigration, Version1FileIsMigratedInPlaceKeepingIdsAndRows) {
+  ScratchDir dir("migrate");
+  const V1Fixture f = MakeVersion1File(dir);
+  ASSERT_EQ(RawInt(f.v1, "PRAGMA user_version"), 1);
+  ASSERT_EQ(RawInt(f.v1, "SELECT count(*) FROM grasps_coa_rtree"), 9);
+  const std::vector<ObjectRecord> objects_before = GraspDb::Open(f.source, OpenMode::kReadOnly).ListObjects();
+  ASSERT_EQ(objects_before.size(), 2u);
+  ASSERT_EQ(objects_before[1].id, 3);  // id 2 was deleted: the ids have a gap
+
+  {
+    GraspDb db = GraspDb::Open(f.v1, OpenMode::kReadWrite);
+    EXPECT_EQ(db.schema_version_at_open(), 1);
+    EXPECT_TRUE(db.Verify().empty()) << ::testing::PrintToString(db.Verify());
+    const auto objects = db.ListObjects();
+    ASSERT_EQ(objects.size(), objects_before.size());
+    for (size_t i = 0; i < objects.size(); ++i) {
+      EXPECT_EQ(objects[i].id, objects_before[i].id);
+      EXPECT_EQ(objects[i].name, objects_before[i].name);
+      EXPECT_EQ(objects[i].mesh_path, objects_before[i].mesh_path);
+      EXPECT_EQ(objects[i].mesh_sha256, objects_before[i].mesh_sha256);
+      EXPECT_EQ(objects[i].scale, objects_before[i].scale);
+      EXPECT_EQ(objects[i].p_OM_O, objects_before[i].p_OM_O);
+      EXPECT_EQ(objects[i].torque_scale, objects_before[i].torque_scale);
+      EXPECT_EQ(objects[i].status, objects_before[i].status);
+      EXPECT_EQ(objects[i].error, objects_before[i].error);
+      EXPECT_EQ(objects[i].updated_at, objects_before[i].updated_at);
+    }
+    const auto grasps = db.ReadGrasps(f.vase);
+    ASSERT_EQ(grasps.size(), f.grasps.size());
+    for (size_t i = 0; i < grasps.size(); ++i) EXPECT_TRUE(grasps[i] == f.grasps[i]) << "grasp " << i;
+    EXPECT_EQ(db.ReadRunStats(1).at(0).attempts, 27);
+    EXPECT_EQ(db.QueryCoaBox(f.vase, Box3{Vec3(-2, -2, -2), Vec3(2, 2, 2)}).size(), 9u);
+    // The new statuses are accepted, and the foreign keys still hold (enforced: a grasp of a
+    // missing object is refused).
+    db.SetObjectStatus(f.bowl, ObjectStatus::kExhausted, "0 grasp candidates");
+    db.SetObjectStatus(f.vase, ObjectStatus::kInterrupted);
+    GraspRecord orphan = f.grasps[0];
+    orphan.object_id = 2;
+    orphan.attempt = 100;
+    EXPECT_NE(ErrorOf([&] { db.InsertGrasps({orphan}); }).find("FOREIGN KEY constraint failed"), std::string::npos);
+  }
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 2);
+  EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE name = 'objects_v2'"), 0);
+  // The migrated objects table is the one a new file gets.
+  const std::string fresh = dir.File("fresh.db");
+  GraspDb::Open(fresh, OpenMode::kCreate);
+  EXPECT_EQ(RawTableInfo(f.v1, "objects"), RawTableInfo(fresh, "objects"));
+  EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE tbl_name = 'objects'"),
+            RawInt(fresh, "SELECT count(*) FROM sqlite_master WHERE tbl_name = 'objects'"));
+  // Opening again does nothing more.
+  EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadWrite).schema_version_at_open(), 2);
+  EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadOnly).ReadObject(f.bowl)->status, ObjectStatus::kExhausted);
+}
+
+TEST(GraspDbMigration, ReadOnlyOpenOfVersion1AsksForMigrationAndChangesNothing) {
+  ScratchDir dir("migrate_ro");
+  const V1Fixture f = MakeVersion1File(dir);
+  EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
+            "open grasp db '" + f.v1 + "': schema version 1 is older than this bigrasp's 2; migrate it "
+            "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 1);
+}
+
+TEST(GraspDbMigration, BrokenVersion1FileIsNotMigrated) {
+  ScratchDir dir("migrate_broken");
+  const V1Fixture f = MakeVersion1File(dir);
+  // A grasp of a missing object (possible in a file written with foreign keys off).
+  RawExec(f.v1, "UPDATE grasps SET object_id = 2 WHERE id = " + std::to_string(f.grasps[4].id));
+  const std::string err = ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadWrite); });
+  EXPECT_EQ(err, "open grasp db '" + f.v1 + "': migrate schema 1 -> 2: grasps row " +
+                     std::to_string(f.grasps[4].id) +
+                     " refers to a missing objects row; the file was not changed");
+  // Rolled back: still version 1 with the old table (its CHECK refuses 'exhausted').
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 1);
+  EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM objects"), 2);
+  EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE name = 'objects_v2'"), 0);
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(f.v1.c_str(), &raw), SQLITE_OK);
+  EXPECT_EQ(sqlite3_exec(raw, "UPDATE objects SET status = 'exhausted'", nullptr, nullptr, nullptr),
+            SQLITE_CONSTRAINT);
+  sqlite3_close(raw);
+}
+
 // A minimal RFC 4180 CSV reader for the export test.
 std::vector<std::vector<std::string>> ParseCsv(const std::string& text) {
   std::vector<std::vector<std::string>> rows(1);
@@ -496,7 +701,7 @@ TEST(GraspDb, ExportFormatsParseAndMatch) {
   std::ostringstream json_out;
   db.Export(ExportFormat::kJson, json_out);
   const auto j = nlohmann::json::parse(json_out.str());
-  EXPECT_EQ(j.at("schema_version"), 1);
+  EXPECT_EQ(j.at("schema_version"), GraspDb::SchemaVersion());
   EXPECT_EQ(j.at("objects").at(0).at("name"), "va,se \"quoted\"\nline");
   EXPECT_EQ(j.at("runs").at(0).at("params").at("mu"), 0.5);
   ASSERT_EQ(j.at("grasps").size(), grasps.size());
@@ -557,7 +762,14 @@ TEST(GraspDb, InfoCountsAndDistribution) {
   EXPECT_EQ(info.object_list[0].epsilon.p10, 0.01);
   EXPECT_EQ(info.object_list[0].epsilon.median, 0.05);
   EXPECT_EQ(info.object_list[0].epsilon.max, 0.1);
+  EXPECT_EQ(info.schema_version, GraspDb::SchemaVersion());
   EXPECT_NE(FormatInfo(info).find("11 grasps"), std::string::npos);
+  EXPECT_NE(FormatInfo(info).find("objects by status: 1 pending\n"), std::string::npos) << FormatInfo(info);
+  db.SetObjectStatus(s.object_id, ObjectStatus::kExhausted, "no attempt got past the hand closing");
+  const std::string text = FormatInfo(db.Info());
+  EXPECT_NE(text.find("objects by status: 1 exhausted\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("[exhausted] 11 grasps"), std::string::npos) << text;
+  EXPECT_NE(text.find("; reason: no attempt got past the hand closing"), std::string::npos) << text;
 }
 
 TEST(GraspDb, TransactionRollsBackOnThrow) {

@@ -221,7 +221,7 @@ void RunKillTest(bool use_writer) {
     EXPECT_EQ(*attempts.rbegin(), count - 1);
     if (count > committed_batches * kBatch) ++committed_batches;  // the next child resumes after it
     // Stored values are the deterministic ones (spot check).
-    const auto g = db.ReadGrasps(s.object_id, GraspFilter{std::nullopt, std::nullopt, std::nullopt, 1});
+    const auto g = db.ReadGrasps(s.object_id, GraspFilter{std::nullopt, std::nullopt, std::nullopt, 1, std::nullopt});
     Rng rng = Rng::ForStream(99, 0);
     GraspRecord expected = RandomGrasp(rng, s.run_id, s.object_id, 0);
     expected.id = g.at(0).id;

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+#include <string>
 
 #include "core/error.h"
 #include "core/pose.h"
@@ -28,9 +30,15 @@ TEST(PoseRecord, MatchesPoseWithCanonicalSign) {
 }
 
 TEST(ObjectStatus, NamesRoundTrip) {
-  for (ObjectStatus s : {ObjectStatus::kPending, ObjectStatus::kRunning, ObjectStatus::kDone, ObjectStatus::kFailed}) {
+  std::set<std::string> names;
+  for (ObjectStatus s : {ObjectStatus::kPending, ObjectStatus::kRunning, ObjectStatus::kDone,
+                         ObjectStatus::kFailed, ObjectStatus::kExhausted, ObjectStatus::kInterrupted}) {
     EXPECT_EQ(ObjectStatusFromName(ObjectStatusName(s)), s);
+    names.insert(ObjectStatusName(s));
   }
+  EXPECT_EQ(names.size(), 6u);  // distinct names
+  EXPECT_EQ(std::string(ObjectStatusName(ObjectStatus::kExhausted)), "exhausted");
+  EXPECT_EQ(std::string(ObjectStatusName(ObjectStatus::kInterrupted)), "interrupted");
   EXPECT_THROW(ObjectStatusFromName("Done"), Error);
 }
 
