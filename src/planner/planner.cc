@@ -138,6 +138,8 @@ bool PlannerContext::candidate_usable(int hand, int k) const { return impl_->usa
 const Vec3& PlannerContext::center_of_mass() const { return impl_->com; }
 double PlannerContext::torque_scale() const { return impl_->rho; }
 const ReachMap* PlannerContext::arms_map() const { return impl_->arms_map.get(); }
+const HandModel& PlannerContext::hand(int h) const { return impl_->hands[h]; }
+const ClosingObject& PlannerContext::closing_object() const { return impl_->closing; }
 
 struct PlannerWorkspace::Impl {
   explicit Impl(const PlannerContext::Impl& c)
@@ -171,7 +173,48 @@ Pose BaseInObject(const PlannerContext::Impl& c, const Pose& X_OL, const VecX& q
   return X_OC * X_BC.inverse();
 }
 
+// Lines 10-11: both hands closed at X_OL / X_OR (w.closing[0 / 1]); *contacts = the union of
+// their contacts (Contact::hand 0 = left, 1 = right).
+void CloseBothHands(const PlannerContext::Impl& c, const Pose& X_OL, const Pose& X_OR, PlannerWorkspace::Impl& w,
+                    std::vector<Contact>* contacts) {
+  CloseHandFast(c.hands[0], c.closing, X_OL, &w.close[0], &w.closing[0]);
+  CloseHandFast(c.hands[1], c.closing, X_OR, &w.close[1], &w.closing[1]);
+  *contacts = w.closing[0].contacts;
+  for (Contact ct : w.closing[1].contacts) {
+    ct.hand = 1;
+    contacts->push_back(ct);
+  }
+  for (size_t i = 0; i < w.closing[0].contacts.size(); ++i) (*contacts)[i].hand = 0;
+}
+
+// Line 12 per hypothesis: force closure and epsilon (no hull volume) about the centre of mass.
+WrenchSpaceResult ForceClosure(const PlannerContext::Impl& c, const std::vector<Contact>& contacts,
+                               PlannerWorkspace::Impl& w) {
+  WrenchSpaceOptions per_hypothesis = c.options.wrench;
+  per_hypothesis.compute_volume = false;
+  return EvaluateGraspWrenchSpace(contacts, c.com, c.rho, per_hypothesis, &w.wrench);
+}
+
 }  // namespace
+
+PairEvaluation EvaluateCandidatePair(const PlannerContext& context, int k_left, int k_right,
+                                     PlannerWorkspace& workspace) {
+  const PlannerContext::Impl& c = context.impl();
+  PlannerWorkspace::Impl& w = workspace.impl();
+  const int n = static_cast<int>(c.candidates.size());
+  if (k_left < 0 || k_left >= n || k_right < 0 || k_right >= n)
+    Fail("candidate pair (", k_left, ", ", k_right, ") out of range; the object has ", n, " candidates");
+  PairEvaluation e;
+  e.X_OL = c.X_OG[0][k_left];
+  e.X_OR = c.X_OG[1][k_right];
+  e.usable[0] = c.usable[0][k_left] != 0;
+  e.usable[1] = c.usable[1][k_right] != 0;
+  CloseBothHands(c, e.X_OL, e.X_OR, w, &e.contacts);
+  e.closing[0] = w.closing[0];
+  e.closing[1] = w.closing[1];
+  e.wrench = ForceClosure(c, e.contacts, w);
+  return e;
+}
 
 AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t attempt,
                          PlannerWorkspace& workspace) {
@@ -252,21 +295,13 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     ++st.hypotheses;
 
     // Lines 10-11: close both hands on the object (Embree ray sweeps).
-    CloseHandFast(c.hands[0], c.closing, X_OL, &w.close[0], &w.closing[0]);
-    CloseHandFast(c.hands[1], c.closing, X_OR, &w.close[1], &w.closing[1]);
+    std::vector<Contact> contacts;
+    CloseBothHands(c, X_OL, X_OR, w, &contacts);
     t1 = Clock::now();
     st.t_close += Seconds(t0, t1);
-    std::vector<Contact> contacts = w.closing[0].contacts;
-    for (Contact ct : w.closing[1].contacts) {
-      ct.hand = 1;
-      contacts.push_back(ct);
-    }
-    for (size_t i = 0; i < w.closing[0].contacts.size(); ++i) contacts[i].hand = 0;
 
     // Line 12: force closure of the union of contacts.
-    WrenchSpaceOptions per_hypothesis = opt.wrench;
-    per_hypothesis.compute_volume = false;
-    const WrenchSpaceResult gws = EvaluateGraspWrenchSpace(contacts, c.com, c.rho, per_hypothesis, &w.wrench);
+    const WrenchSpaceResult gws = ForceClosure(c, contacts, w);
     t0 = Clock::now();
     st.t_wrench += Seconds(t1, t0);
     if (!gws.force_closure) continue;

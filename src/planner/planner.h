@@ -24,6 +24,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -34,6 +35,8 @@
 #include "core/types.h"
 #include "geometry/mesh.h"
 #include "grasp/contact.h"
+#include "grasp/hand_closing.h"
+#include "grasp/hand_model.h"
 #include "grasp/wrench_space.h"
 #include "kinematics/ik.h"
 #include "kinematics/robot_profile.h"
@@ -75,6 +78,7 @@ struct AttemptStats {
   int pairs = 0;               ///< bimanual candidates evaluated (lines 5-8)
   int ik_solved = 0;
   int hypotheses = 0;          ///< IK solved and collision free: hands closed
+  int both_hands_contact = 0;  ///< hypotheses whose two hands both closed with >= 1 contact
   int force_closure = 0;
   int clusters = 0;            ///< Algorithm 2 + cluster computed
   int zero_volume = 0;         ///< clusters discarded
@@ -138,6 +142,10 @@ class PlannerContext {
   const Vec3& center_of_mass() const;  ///< c_O used for torques (volume centroid, else area)
   double torque_scale() const;          ///< rho = max distance from c_O to a mesh vertex
   const ReachMap* arms_map() const;
+  /// The hand model of the left (0) or right (1) hand, as the planner closes it.
+  const HandModel& hand(int h) const;
+  /// The object as the hands close on it (ray scene, feature points, distance bound).
+  const ClosingObject& closing_object() const;
 
   struct Impl;
   const Impl& impl() const { return *impl_; }
@@ -158,6 +166,22 @@ class PlannerWorkspace {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Lines 10-12 of Algorithm 1 for one candidate pair, exactly as RunAttempt computes them (the
+/// same code): both hands closed at candidate_frames(0)[k_left] and candidate_frames(1)[k_right]
+/// (the planner's back-off ladder), force closure and epsilon of the union of contacts about
+/// center_of_mass() with torque_scale(). No IK or collision check of the arms. For `bigrasp grasp
+/// try`, so that a candidate pair shows what `plan` computes for it. Throws Error for an index out
+/// of range.
+struct PairEvaluation {
+  Pose X_OL, X_OR;
+  bool usable[2] = {false, false};  ///< the open hand is free of the object at its frame
+  ClosingResult closing[2];
+  std::vector<Contact> contacts;    ///< both hands, Contact::hand 0 = left, 1 = right
+  WrenchSpaceResult wrench;
+};
+PairEvaluation EvaluateCandidatePair(const PlannerContext& context, int k_left, int k_right,
+                                     PlannerWorkspace& workspace);
+
 /// Runs Algorithm 1 once. Deterministic in (context, seed, attempt).
 AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t attempt,
                          PlannerWorkspace& workspace);
@@ -168,29 +192,93 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
 std::vector<std::string> CheckGraspConfiguration(const PlannerContext& context,
                                                  const BimanualGrasp& grasp);
 
+/// Where an attempt without a grasp stopped in Algorithm 1's funnel (planner/progress.h,
+/// AttemptStopStage): the first stage none of its candidate pairs passed.
+enum class FunnelStage {
+  kPair,          ///< lines 1-3: no pair to try (no usable left-hand candidate, none reachable)
+  kIk,            ///< line 8: no pair's IK solved
+  kCollision,     ///< line 9: every IK solution collides
+  kClosing,       ///< lines 10-11: no hypothesis closed with contacts on both hands
+  kForceClosure,  ///< line 12: no hypothesis was force closure
+  kCluster,       ///< lines 13-15: every force-closure grasp got a zero-volume cluster
+};
+inline constexpr int kFunnelStages = 6;
+
+/// The per-object budget's defaults (docs/planner.md, "Budget", has the measurement behind them).
+inline constexpr uint64_t kDefaultPatience = 100;
+inline constexpr uint64_t kDefaultMaxAttempts = 1000000;
+
+/// Live counters of a run, handed to RunOptions::on_progress. The funnel counts and grasps are
+/// those of the attempts FINISHED so far in this call (in any order, also beyond the in-order
+/// stop); streak and next_attempt are the in-order state.
+struct RunProgress {
+  double elapsed_s = 0;          ///< since RunPlanner started
+  uint64_t first_attempt = 0;    ///< RunOptions::first_attempt
+  uint64_t finished = 0;         ///< attempts finished in this call
+  int running = 0;               ///< attempts being computed right now
+  int grasps = 0;                ///< grasps among the finished attempts
+  AttemptStats stats;            ///< summed over the finished attempts
+  uint64_t next_attempt = 0;     ///< first attempt not yet reported in order
+  uint64_t streak = 0;           ///< in-order attempts without a grasp right before next_attempt
+};
+
+/// Why RunPlanner returned.
+enum class RunStop {
+  kTarget,       ///< target_grasps grasps reported
+  kPatience,     ///< `patience` attempts in a row without a grasp (the object's budget)
+  kMaxAttempts,  ///< the hard cap: attempt index max_attempts reached
+  kStopped,      ///< `stop` was set or on_attempt returned false
+};
+
 struct RunOptions {
   uint64_t seed = 1;
   uint64_t first_attempt = 0;  ///< resume point
-  uint64_t max_attempts = 1000000;
+  /// Hard cap on the attempt INDEX: attempts >= max_attempts are never run (an absolute index, so
+  /// that a resumed run stops exactly where an uninterrupted one does).
+  uint64_t max_attempts = kDefaultMaxAttempts;
+  /// Budget: stop after this many attempts in a row (in attempt order) without a grasp; 0 = no
+  /// limit. Decided in attempt order, so the decision is the same whatever the thread count.
+  uint64_t patience = kDefaultPatience;
+  /// Attempts without a grasp right before first_attempt (a resumed run continues its streak;
+  /// >= patience stops at once).
+  uint64_t streak = 0;
   int target_grasps = 100;     ///< stop after this many valid grasps (in attempt order)
   int threads = 0;             ///< 0 = all cores
-  /// Called in attempt order, from the calling thread, for every attempt up to the one that gave
-  /// the target_grasps-th grasp. Return false to stop early (e.g. SIGINT).
+  /// Called in attempt order, from the calling thread, for every attempt up to the one that ends
+  /// the run (target, budget). Return false to stop early.
   std::function<bool(const AttemptResult&)> on_attempt;
+  /// Set from anywhere (a SIGINT handler): no further attempt starts; the run stops at the first
+  /// attempt that did not run (kStopped). Attempts already running finish first.
+  const std::atomic<bool>* stop = nullptr;
+  /// Called from a reporter thread (NOT the calling thread) every progress_interval_s, also while
+  /// no attempt finishes (one attempt can take seconds); never after RunPlanner returns.
+  std::function<void(const RunProgress&)> on_progress;
+  double progress_interval_s = 1.0;
+  /// Called in attempt order from the calling thread, right after on_attempt, at most every
+  /// checkpoint_interval_s, with the summary of the attempts reported so far (for a resumable
+  /// record of the counters; tools/cmd_plan.cc writes it after the grasps before it).
+  std::function<void(const RunSummary&)> on_checkpoint;
+  double checkpoint_interval_s = 1.0;
 };
 
 struct RunSummary {
   int grasps = 0;
   uint64_t attempts = 0;        ///< attempts reported through on_attempt
   uint64_t next_attempt = 0;    ///< first attempt not reported
+  uint64_t streak = 0;          ///< attempts without a grasp in a row before next_attempt
   AttemptStats stats;           ///< summed over reported attempts
+  /// Reported attempts without a grasp by the stage they stopped at (index: FunnelStage).
+  std::array<uint64_t, kFunnelStages> stopped_at{};
   double wall_seconds = 0;
-  bool stopped = false;         ///< on_attempt returned false
+  bool stopped = false;         ///< stop was set or on_attempt returned false
+  RunStop stop = RunStop::kTarget;
 };
 
 /// Runs attempts first_attempt, first_attempt + 1, ... in parallel blocks (TBB, `threads`
-/// workers) and reports them in attempt order, so the same seed gives the same grasps whatever
-/// the thread count.
+/// workers) and reports them in attempt order, so the same seed gives the same grasps and the
+/// same budget decision whatever the thread count. Stops at the first of: target_grasps grasps,
+/// `patience` attempts in a row without one, attempt index max_attempts, `stop` / on_attempt.
+/// (src/planner/run_planner.cc)
 RunSummary RunPlanner(const PlannerContext& context, const RunOptions& options);
 
 }  // namespace bigrasp
