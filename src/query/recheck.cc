@@ -1,0 +1,196 @@
+#include "query/recheck.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "collision/collision.h"
+#include "core/error.h"
+#include "core/pose.h"
+#include "grasp/hand_model.h"
+#include "grasp/wrench_space.h"
+#include "planner/scene_collision.h"
+
+namespace bigrasp {
+namespace {
+
+// One problem line (numbers with 4 significant digits).
+template <typename... Args>
+std::string Line(const Args&... args) {
+  std::ostringstream os;
+  os.precision(4);
+  (os << ... << args);
+  return os.str();
+}
+
+}  // namespace
+
+RecheckOptions RecheckOptions::FromRunParams(const std::string& params_json) {
+  const nlohmann::json j = nlohmann::json::parse(params_json, nullptr, false);
+  if (!j.is_object()) Fail("re-check: run parameters are not a JSON object");
+  RecheckOptions o;
+  if (j.contains("mu") && j["mu"].is_number()) o.mu = j["mu"].get<double>();
+  if (j.contains("cone_edges") && j["cone_edges"].is_number_integer()) o.cone_edges = j["cone_edges"].get<int>();
+  if (j.contains("ik") && j["ik"].is_object()) {
+    const auto& ik = j["ik"];
+    if (ik.contains("tol_position") && ik["tol_position"].is_number())
+      o.tol_position = 1.5 * ik["tol_position"].get<double>();
+    if (ik.contains("tol_rotation") && ik["tol_rotation"].is_number())
+      o.tol_rotation = 1.5 * ik["tol_rotation"].get<double>();
+  }
+  return o;
+}
+
+struct GraspRecheck::Impl {
+  const RobotProfile& profile;
+  db::ObjectRecord object;
+  RecheckOptions options;
+  CollisionGeometry object_geometry;
+  CollisionGeometry point;  // a 1 um sphere: point-to-surface distances through FCL
+  std::vector<std::unique_ptr<CollisionGeometry>> link_geometry;  // per robot link (null: none)
+  std::unique_ptr<SceneCollision> scene;
+  std::set<std::string> finger_joints;  // profile finger joints, both hands
+
+  Impl(const RobotProfile& p, const TriangleMesh& object_O, const db::ObjectRecord& obj, const RecheckOptions& o)
+      : profile(p), object(obj), options(o), object_geometry(CollisionGeometry::FromMesh(object_O)),
+        point(CollisionGeometry::Sphere(1e-6)) {
+    const RobotModel& model = p.model();
+    link_geometry.resize(model.num_links());
+    for (int k = 0; k < model.num_links(); ++k) {
+      if (model.link(k).collision.empty()) continue;
+      const TriangleMesh m = LinkCollisionMesh(model.link(k));
+      if (m.NumTriangles() > 0) link_geometry[k] = std::make_unique<CollisionGeometry>(CollisionGeometry::FromMesh(m));
+    }
+    if (o.collisions) scene = std::make_unique<SceneCollision>(p, object_O);
+    for (Side s : {Side::kLeft, Side::kRight})
+      for (const FingerSpec& f : p.hand(s).fingers) finger_joints.insert(f.joints.begin(), f.joints.end());
+  }
+
+  double PointDistance(const Vec3& p, const CollisionGeometry& g, const Pose& X) const {
+    Pose X_p = Pose::Identity();
+    X_p.translation() = p;
+    return Distance(point, X_p, g, X) + 1e-6;
+  }
+};
+
+GraspRecheck::GraspRecheck(const RobotProfile& profile, const TriangleMesh& object_O,
+                           const db::ObjectRecord& object, const RecheckOptions& options)
+    : impl_(std::make_unique<Impl>(profile, object_O, object, options)) {}
+GraspRecheck::~GraspRecheck() = default;
+GraspRecheck::GraspRecheck(GraspRecheck&&) noexcept = default;
+
+std::vector<std::string> GraspRecheck::Check(const db::GraspRecord& g) const {
+  const Impl& m = *impl_;
+  const RobotProfile& profile = m.profile;
+  const RobotModel& model = profile.model();
+  const RecheckOptions& o = m.options;
+  std::vector<std::string> problems;
+  auto problem = [&](auto&&... parts) { problems.push_back(Line(parts...)); };
+
+  // Joints: names, limits, mimic values as overrides.
+  VecX q = profile.OpenHandsQ();
+  JointOverrides overrides;
+  std::vector<std::string> unknown;
+  model.SplitJointValues(g.joints, &q, &overrides, &unknown);
+  for (const std::string& n : unknown) problem("stored joint '", n, "' is not a moving joint of the robot");
+  for (const std::string& n : m.finger_joints)
+    if (!g.joints.count(n)) problem("finger joint '", n, "' is not stored");
+  for (const auto& [name, value] : g.joints) {
+    const int j = model.FindJoint(name);
+    if (j < 0 || !model.joint(j).moves()) continue;
+    const Joint& jt = model.joint(j);
+    if (!std::isfinite(value)) {
+      problem("joint '", name, "' is not finite");
+      continue;
+    }
+    if (jt.type == JointType::kContinuous) continue;
+    bool check = !jt.is_mimic;
+    if (jt.is_mimic) {  // a mimic joint whose formula already leaves its limits at the open hand
+      const double at_open = model.JointValue(j, profile.OpenHandsQ());
+      check = at_open >= jt.lower - 1e-9 && at_open <= jt.upper + 1e-9;
+    }
+    if (check && (value < jt.lower - 1e-9 || value > jt.upper + 1e-9))
+      problem("joint '", name, "' = ", value, " outside its limits [", jt.lower, ", ", jt.upper, "]");
+  }
+
+  // Tree FK of the stored joints against the stored frames.
+  const std::vector<Pose> X_BK = model.ForwardKinematics(q, overrides);
+  const Pose X_BL = profile.X_BG(Side::kLeft, X_BK), X_BR = profile.X_BG(Side::kRight, X_BK);
+  const Pose X_OL = g.X_OL.ToPose(), X_OR = g.X_OR.ToPose(), X_OC = g.X_OC.ToPose();
+  const Pose X_OB = X_OL * X_BL.inverse();
+  const Pose X_OR_fk = X_OB * X_BR;
+  if (TranslationDistance(X_OR_fk, X_OR) > o.tol_position || RotationAngle(X_OR_fk, X_OR) > o.tol_rotation)
+    problem("FK of the stored joints puts the right grasp frame ", 1e3 * TranslationDistance(X_OR_fk, X_OR),
+            " mm / ", RotationAngle(X_OR_fk, X_OR), " rad from the stored X_OR");
+  const Pose X_OC_fk = X_OB * X_BK[model.LinkIndex(profile.center_of_arms_link())];
+  if (TranslationDistance(X_OC_fk, X_OC) > o.tol_position || RotationAngle(X_OC_fk, X_OC) > o.tol_rotation)
+    problem("FK of the stored joints puts the Center of Arms ", 1e3 * TranslationDistance(X_OC_fk, X_OC),
+            " mm from the stored X_OC");
+
+  // Contacts: on the object, on their link as FK poses it; both hands.
+  int per_hand[2] = {0, 0};
+  std::vector<Contact> contacts;
+  for (size_t i = 0; i < g.contacts.size(); ++i) {
+    const db::ContactRecord& c = g.contacts[i];
+    if (c.hand != 'L' && c.hand != 'R') {
+      problem("contact ", i, ": hand '", c.hand, "'");
+      continue;
+    }
+    ++per_hand[c.hand == 'L' ? 0 : 1];
+    if (std::abs(c.n_O.norm() - 1.0) > 1e-6) problem("contact ", i, ": normal is not a unit vector");
+    const double d_object = m.PointDistance(c.p_OQ_O, m.object_geometry, Pose::Identity());
+    if (d_object > o.contact_on_object)
+      problem("contact ", i, " (", c.link, "): ", 1e3 * d_object, " mm from the object surface");
+    const int k = model.FindLink(c.link);
+    if (k < 0) {
+      problem("contact ", i, ": link '", c.link, "' is not a link of the robot");
+    } else if (!m.link_geometry[k]) {
+      problem("contact ", i, ": link '", c.link, "' has no collision geometry");
+    } else {
+      const double d_link = m.PointDistance(c.p_OQ_O, *m.link_geometry[k], X_OB * X_BK[k]);
+      if (d_link > o.contact_on_link)
+        problem("contact ", i, " (", c.link, "): ", 1e3 * d_link,
+                " mm from its link posed by FK of the stored joints");
+    }
+    Contact ct;
+    ct.p_O = c.p_OQ_O;
+    ct.n_O = c.n_O;
+    ct.hand = c.hand == 'L' ? 0 : 1;
+    ct.link = k;
+    contacts.push_back(ct);
+  }
+  if (per_hand[0] == 0 || per_hand[1] == 0)
+    problem("contacts on one hand only (left ", per_hand[0], ", right ", per_hand[1], ")");
+
+  // Epsilon, recomputed with the full qhull hull about the stored centre of mass.
+  if (!contacts.empty()) {
+    WrenchSpaceOptions wo;
+    wo.mu = o.mu;
+    wo.cone_edges = o.cone_edges;
+    wo.method = WrenchMethod::kQhull;
+    wo.compute_volume = false;
+    WrenchSpaceWorkspace ws;
+    const WrenchSpaceResult w = EvaluateGraspWrenchSpace(contacts, m.object.p_OM_O, m.object.torque_scale, wo, &ws);
+    if (!w.force_closure) problem("the stored contacts are not in force closure (qhull)");
+    if (std::abs(w.epsilon - g.epsilon) > o.epsilon_tol)
+      problem("epsilon recomputed ", w.epsilon, ", stored ", g.epsilon);
+  }
+
+  // Collisions.
+  if (m.scene) {
+    SceneCollisionWorkspace sws(*m.scene);
+    VecX q_open = q;
+    for (Side s : {Side::kLeft, Side::kRight}) profile.SetHandClosure(s, 0.0, &q_open);
+    if (m.scene->InCollision(q_open, X_OB, SceneCollision::kAll, sws))
+      problem("the robot with open hands at the stored arm joints collides with the object or itself");
+    if (m.scene->InCollision(q, overrides, X_OB, SceneCollision::kBodyOnly, sws))
+      problem("the robot with the stored closed hands collides (body vs object, or with itself)");
+  }
+  return problems;
+}
+
+}  // namespace bigrasp
