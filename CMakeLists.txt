@@ -60,8 +60,8 @@ if(NOT BIGRASP_GIT_SHA)
 endif()
 
 # ---- layers: each folder defines one library; edges are stated in each folder ---------------
-# core -> kinematics, geometry -> collision, raycast, medial -> grasp -> reach -> planner -> db -> tools
-set(BIGRASP_LAYERS core kinematics geometry raycast collision medial render grasp reach planner query)
+# core -> kinematics, geometry -> collision (-> robot_setup), raycast, medial -> grasp -> reach -> planner -> db -> tools
+set(BIGRASP_LAYERS core kinematics geometry raycast collision robot_setup medial render grasp reach planner query)
 # (db/ is the database layer; it sits above planner and is added after the src/ layers.)
 foreach(layer ${BIGRASP_LAYERS})
   if(EXISTS ${CMAKE_SOURCE_DIR}/src/${layer}/CMakeLists.txt)

@@ -1,4 +1,4 @@
-// bigrasp robot ...: inspect robot profiles.
+// bigrasp robot ...: inspect robot profiles; draft a profile from a URDF (robot init).
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "kinematics/robot_profile.h"
+#include "robot_setup/profile_draft.h"
 #include "tools/commands.h"
 
 namespace bigrasp::tools {
@@ -75,6 +76,39 @@ int RobotInfo(const std::string& profile_path) {
   return 0;
 }
 
+int RobotInit(const RobotInitOptions& options) {
+  const RobotInitResult r = DraftRobotProfile(options);
+  std::ostream& os = std::cout;
+  for (const std::string& line : r.report) os << line << "\n";
+  for (const std::string& w : r.warnings) os << "warning: " << w << "\n";
+  const CollisionSetupResult& c = r.collision;
+  os << std::fixed << std::setprecision(1);
+  os << "collision: " << c.num_geometry_links << " links with geometry, " << c.num_link_pairs << " pairs; disabled "
+     << c.pairs.size() << ": Adjacent " << c.Count(DisableReason::kAdjacent) << ", Default "
+     << c.Count(DisableReason::kDefault) << ", Always " << c.Count(DisableReason::kAlways) << ", Never "
+     << c.Count(DisableReason::kNever) << (options.collision.never_colliding ? "" : " (--never-colliding off)")
+     << ", kept from the SRDF " << c.Count(DisableReason::kKept) << "\n";
+  os << "collision: " << c.num_samples << " random configurations (seed " << options.collision.seed
+     << "), Always = colliding in >= " << 100.0 * options.collision.always_share << "%; self-collision free: "
+     << 100.0 * c.free_share_parent_child << "% with parent/child pairs skipped only, " << 100.0 * c.free_share_after
+     << "% with the disabled pairs (same samples)\n";
+  for (const DisabledLinkPair& p : c.pairs) {
+    if (p.reason != DisableReason::kDefault && p.reason != DisableReason::kAlways) continue;
+    os << "  " << DisableReasonName(p.reason) << ": " << r.link_names[p.link_a] << " - " << r.link_names[p.link_b]
+       << " (in collision in " << 100.0 * p.collision_share << "% of the samples)\n";
+  }
+  for (const DisabledLinkPair& p : c.cross_arm_default) {
+    os << "  not disabled (across the arms): " << r.link_names[p.link_a] << " - " << r.link_names[p.link_b]
+       << " collide in the default configuration (and in " << 100.0 * p.collision_share << "% of the samples)\n";
+  }
+  os << std::setprecision(2) << "timing: adjacent + default " << c.seconds_adjacent_default << " s, sampling "
+     << c.seconds_sampling << " s\n";
+  os << "wrote " << options.profile_path;
+  if (!options.srdf_out.empty()) os << " and " << options.srdf_out;
+  os << " (a draft: check it, then 'bigrasp robot info " << options.profile_path << "')\n";
+  return 0;
+}
+
 }  // namespace
 
 void RegisterRobotCommands(CLI::App& app) {
@@ -86,6 +120,42 @@ void RegisterRobotCommands(CLI::App& app) {
   info->add_option("profile", *profile, "Robot profile JSON (e.g. data/robots/armar3/armar3.json)")
       ->required();
   info->callback([profile] { SetAction([profile] { return RobotInfo(*profile); }); });
+
+  CLI::App* init = robot->add_subcommand(
+      "init", "Draft a robot profile from a URDF (+ SRDF): arms, hands, grasp frames, disabled collision pairs "
+              "(rules: docs/robot_setup.md)");
+  auto opt = std::make_shared<RobotInitOptions>();
+  auto arms = std::make_shared<std::string>();
+  init->add_option("urdf", opt->urdf_path, "URDF file")->required();
+  init->add_option("-o,--output", opt->profile_path, "Profile JSON to write")->required();
+  init->add_option("--srdf", opt->srdf_path, "SRDF whose groups / end effectors name the arms and whose "
+                                              "disable_collisions are kept");
+  init->add_option("--srdf-out", opt->srdf_out, "Write the disabled collision pairs to this SRDF (named by the "
+                                                 "profile's 'srdf') instead of the profile's ignore_pairs");
+  init->add_option("--package-path", opt->package_paths, "Directory searched for package:// mesh URIs (repeatable)");
+  init->add_option("--arms", *arms, "Two links LINK,LINK, one on each arm, to choose among more than two arm "
+                                    "candidates");
+  init->add_flag("--accept-guesses", opt->accept_guesses,
+                 "Write the draft although some guesses are uncertain (marked CHECK in the JSON)");
+  init->add_option("--samples", opt->collision.num_samples, "Random configurations for Always/Never pairs")
+      ->capture_default_str();
+  init->add_option("--always-share", opt->collision.always_share,
+                   "A pair colliding in at least this share of the samples is disabled as Always")
+      ->capture_default_str();
+  init->add_flag("--never-colliding", opt->collision.never_colliding,
+                 "Also disable pairs that collide in none of the samples (a heuristic; off by default)");
+  init->add_option("--seed", opt->collision.seed, "Seed of the random configurations")->capture_default_str();
+  init->callback([opt, arms] {
+    SetAction([opt, arms] {
+      RobotInitOptions o = *opt;
+      if (!arms->empty()) {
+        std::stringstream ss(*arms);
+        std::string item;
+        while (std::getline(ss, item, ',')) o.arm_links.push_back(item);
+      }
+      return RobotInit(o);
+    });
+  });
 }
 
 }  // namespace bigrasp::tools

@@ -1,5 +1,6 @@
 #include "kinematics/robot_model.h"
 
+#include <console_bridge/console.h>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
@@ -15,6 +16,20 @@
 namespace bigrasp {
 
 namespace fs = std::filesystem;
+
+namespace {
+// urdfdom reports parse problems through console_bridge (on stderr, several lines). While a URDF
+// is parsed they are captured instead, and the first error goes into the one-line Error.
+class CapturedUrdfLog : public console_bridge::OutputHandler {
+ public:
+  CapturedUrdfLog() { console_bridge::useOutputHandler(this); }
+  ~CapturedUrdfLog() override { console_bridge::restorePreviousOutputHandler(); }
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) first_error = text;
+  }
+  std::string first_error;
+};
+}  // namespace
 
 const char* JointTypeName(JointType type) {
   switch (type) {
@@ -95,12 +110,19 @@ class RobotModelBuilder {
     }
     const std::string xml = ReadFile(urdf_path_);
     urdf::ModelInterfaceSharedPtr urdf;
+    std::string urdfdom_error;
     try {
+      CapturedUrdfLog log;
       urdf = urdf::parseURDF(xml);
+      urdfdom_error = log.first_error;
     } catch (const std::exception& e) {
       Fail("load urdf '", display, "': malformed URDF (", e.what(), ")");
     }
-    if (!urdf) Fail("load urdf '", display, "': malformed URDF (urdfdom could not parse it)");
+    for (char& c : urdfdom_error) c = c == '\n' || c == '\r' ? ' ' : c;
+    if (!urdf) {
+      Fail("load urdf '", display, "': malformed URDF (",
+           urdfdom_error.empty() ? std::string("urdfdom could not parse it") : "urdfdom: " + urdfdom_error, ")");
+    }
     auto root = urdf->getRoot();
     if (!root) Fail("load urdf '", display, "': malformed URDF (no root link)");
 

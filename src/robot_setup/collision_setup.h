@@ -1,0 +1,74 @@
+// Link pairs that self-collision checking can skip, computed the way MoveIt's Setup Assistant
+// does (docs/robot_setup.md):
+//  - Adjacent: links of one rigid body (connected by fixed joints only), or of two rigid bodies
+//    joined by a moving joint, directly or through rigid bodies without collision geometry;
+//  - Default: in collision in the default configuration (ZeroQ with open hands);
+//  - Always: in collision in at least `always_share` of `num_samples` configurations drawn
+//    uniformly within the joint limits (deterministic: sample i draws from Rng::ForStream(seed, i));
+//  - Never (only with `never_colliding`): in collision in none of the samples. A heuristic: a pair
+//    that collides rarely may have been missed by the samples.
+// Only links with collision geometry take part. Pairs kept from an input SRDF are not re-tested.
+// Unlike MoveIt, a pair with one link on each arm (arm subtrees from their root links, hands
+// included) is never disabled as Default or Always: a default pose with the arms touching is a
+// bad pose, not a design contact, and a bimanual planner must see the arms collide. Such pairs
+// are listed in CollisionSetupResult::cross_arm_default.
+// Touching counts as collision (collision/collision.h).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/types.h"
+#include "kinematics/robot_model.h"
+#include "robot_setup/link_geometry.h"
+
+namespace bigrasp {
+
+enum class DisableReason { kAdjacent, kDefault, kAlways, kNever, kKept };
+/// SRDF reason words: "Adjacent", "Default", "Always", "Never"; kKept: "Kept" (from the input).
+const char* DisableReasonName(DisableReason reason);
+
+struct DisabledLinkPair {
+  int link_a = -1, link_b = -1;  ///< Link indices, link_a < link_b.
+  DisableReason reason = DisableReason::kAdjacent;
+  double collision_share = 0.0;  ///< Share of the samples in which the pair collided.
+};
+
+struct CollisionSetupOptions {
+  int num_samples = 2000;
+  double always_share = 0.95;
+  bool never_colliding = false;
+  uint64_t seed = 1;
+};
+
+struct CollisionSetupResult {
+  std::vector<DisabledLinkPair> pairs;  ///< Sorted by (link_a, link_b).
+  int num_geometry_links = 0;
+  int num_link_pairs = 0;  ///< Pairs of links with geometry.
+  int num_samples = 0;
+  /// Share of the samples free of self-collision when only parent/child pairs are skipped (a
+  /// profile's ignore_adjacent alone) and when all `pairs` are skipped (in-sample).
+  double free_share_parent_child = 0.0;
+  double free_share_after = 0.0;
+  /// Pairs across the two arms in collision in the default configuration (left enabled).
+  std::vector<DisabledLinkPair> cross_arm_default;
+  double seconds_adjacent_default = 0.0, seconds_sampling = 0.0;
+  int Count(DisableReason reason) const;
+};
+
+/// Computes the disabled pairs. q_default: the default configuration (size model.num_q()).
+/// kept: link index pairs disabled by an input SRDF (reported as kKept, not re-tested).
+/// arm_of_link: per link, 0 or 1 for the links of the two arms, -1 elsewhere (empty: no arms).
+/// Uses TBB; the result does not depend on the thread count.
+CollisionSetupResult ComputeDisabledPairs(const RobotModel& model, const LinkGeometry& geometry,
+                                          const VecX& q_default,
+                                          const std::vector<std::pair<int, int>>& kept,
+                                          const std::vector<int>& arm_of_link,
+                                          const CollisionSetupOptions& options);
+
+/// The Adjacent rule alone: pairs (a < b) of links with geometry.
+std::vector<std::pair<int, int>> AdjacentLinkPairs(const RobotModel& model, const LinkGeometry& geometry);
+
+}  // namespace bigrasp
