@@ -91,7 +91,8 @@ int RobotInit(const RobotInitOptions& options) {
   os << "collision: " << c.num_samples << " random configurations (seed " << options.collision.seed
      << "), Always = colliding in >= " << 100.0 * options.collision.always_share << "%; self-collision free: "
      << 100.0 * c.free_share_parent_child << "% with parent/child pairs skipped only, " << 100.0 * c.free_share_after
-     << "% with the disabled pairs (same samples)\n";
+     << "% with the disabled pairs (same samples; " << 100.0 * c.free_share_after_hands_open
+     << "% with the hands open)\n";
   for (const DisabledLinkPair& p : c.pairs) {
     if (p.reason != DisableReason::kDefault && p.reason != DisableReason::kAlways) continue;
     os << "  " << DisableReasonName(p.reason) << ": " << r.link_names[p.link_a] << " - " << r.link_names[p.link_b]

@@ -110,10 +110,8 @@ std::vector<std::pair<int, int>> AdjacentLinkPairs(const RobotModel& model, cons
 }
 
 CollisionSetupResult ComputeDisabledPairs(const RobotModel& model, const LinkGeometry& geometry,
-                                          const VecX& q_default,
-                                          const std::vector<std::pair<int, int>>& kept,
-                                          const std::vector<int>& arm_of_link,
-                                          const CollisionSetupOptions& options) {
+                                          const CollisionSetupRobot& robot, const CollisionSetupOptions& options) {
+  const std::vector<int>& arm_of_link = robot.arm_of_link;
   auto cross_arm = [&](const std::pair<int, int>& pr) {
     if (arm_of_link.empty()) return false;
     const int a = arm_of_link.at(pr.first), b = arm_of_link.at(pr.second);
@@ -127,7 +125,7 @@ CollisionSetupResult ComputeDisabledPairs(const RobotModel& model, const LinkGeo
 
   const Clock::time_point t0 = Clock::now();
   std::map<std::pair<int, int>, DisabledLinkPair> decided;
-  for (const auto& [a0, b0] : kept) {
+  for (const auto& [a0, b0] : robot.kept) {
     const int a = std::min(a0, b0), b = std::max(a0, b0);
     if (a != b) decided[{a, b}] = {a, b, DisableReason::kKept, 0.0};
   }
@@ -144,7 +142,7 @@ CollisionSetupResult ComputeDisabledPairs(const RobotModel& model, const LinkGeo
   const CollisionWorld world = MakeWorld(geometry, parent_child);
   {
     CollisionWorldState state(world);
-    state.SetPoses(model.ForwardKinematics(q_default));
+    state.SetPoses(model.ForwardKinematics(robot.q_default));
     for (const auto& pr : CollidingPairs(state)) {
       if (decided.count(pr)) continue;
       if (cross_arm(pr)) {
@@ -159,7 +157,7 @@ CollisionSetupResult ComputeDisabledPairs(const RobotModel& model, const LinkGeo
   // Samples: the colliding pairs of each (stored per sample to score the final set).
   const Clock::time_point t1 = Clock::now();
   const int N = std::max(0, options.num_samples);
-  std::vector<std::vector<std::pair<int, int>>> hits(N);
+  std::vector<std::vector<std::pair<int, int>>> hits(N), hits_open(robot.open_hands.empty() ? 0 : N);
   tbb::parallel_for(tbb::blocked_range<int>(0, N, 16), [&](const tbb::blocked_range<int>& r) {
     CollisionWorldState state(world);  // cheap (shape bounds); one per chunk
     std::vector<Pose> X_BK;
@@ -170,6 +168,11 @@ CollisionSetupResult ComputeDisabledPairs(const RobotModel& model, const LinkGeo
       model.ForwardKinematics(q, &X_BK);
       state.SetPoses(X_BK);
       hits[i] = CollidingPairs(state);
+      if (robot.open_hands.empty()) continue;
+      for (const auto& [e, v] : robot.open_hands) q[e] = v;
+      model.ForwardKinematics(q, &X_BK);
+      state.SetPoses(X_BK);
+      hits_open[i] = CollidingPairs(state);
     }
   });
   std::map<std::pair<int, int>, int> count;
@@ -198,12 +201,17 @@ CollisionSetupResult ComputeDisabledPairs(const RobotModel& model, const LinkGeo
         }
       }
     }
-    int free_after = 0;
-    for (const auto& h : hits) {
-      bool free = true;
-      for (const auto& pr : h) free = free && decided.count(pr) > 0;
-      free_after += free;
-    }
+    auto free_count = [&](const std::vector<std::vector<std::pair<int, int>>>& all) {
+      int free = 0;
+      for (const auto& h : all) {
+        bool ok = true;
+        for (const auto& pr : h) ok = ok && decided.count(pr) > 0;
+        free += ok;
+      }
+      return free;
+    };
+    const int free_after = free_count(hits);
+    result.free_share_after_hands_open = double(robot.open_hands.empty() ? free_after : free_count(hits_open)) / N;
     for (DisabledLinkPair& p : result.cross_arm_default) p.collision_share = double(count[{p.link_a, p.link_b}]) / N;
     result.free_share_parent_child = double(free_parent_child) / N;
     result.free_share_after = double(free_after) / N;

@@ -37,7 +37,7 @@ struct DisabledLinkPair {
 };
 
 struct CollisionSetupOptions {
-  int num_samples = 2000;
+  int num_samples = 5000;
   double always_share = 0.95;
   bool never_colliding = false;
   uint64_t seed = 1;
@@ -52,21 +52,29 @@ struct CollisionSetupResult {
   /// profile's ignore_adjacent alone) and when all `pairs` are skipped (in-sample).
   double free_share_parent_child = 0.0;
   double free_share_after = 0.0;
+  /// Like free_share_after with the finger joints of the samples set to open (what a planner that
+  /// keeps the hands open sees); equal to it without open_hands.
+  double free_share_after_hands_open = 0.0;
   /// Pairs across the two arms in collision in the default configuration (left enabled).
   std::vector<DisabledLinkPair> cross_arm_default;
   double seconds_adjacent_default = 0.0, seconds_sampling = 0.0;
   int Count(DisableReason reason) const;
 };
 
-/// Computes the disabled pairs. q_default: the default configuration (size model.num_q()).
-/// kept: link index pairs disabled by an input SRDF (reported as kKept, not re-tested).
-/// arm_of_link: per link, 0 or 1 for the links of the two arms, -1 elsewhere (empty: no arms).
-/// Uses TBB; the result does not depend on the thread count.
+/// What the collision setup knows about the robot besides its model.
+struct CollisionSetupRobot {
+  VecX q_default;  ///< The default configuration (size model.num_q()).
+  /// Link index pairs disabled by an input SRDF (reported as kKept, not re-tested).
+  std::vector<std::pair<int, int>> kept;
+  /// Per link: 0 or 1 for the links of the two arms (hands included), -1 elsewhere; empty: no arms.
+  std::vector<int> arm_of_link;
+  /// (q index, open value) of every finger joint, for free_share_after_hands_open.
+  std::vector<std::pair<int, double>> open_hands;
+};
+
+/// Computes the disabled pairs. Uses TBB; the result does not depend on the thread count.
 CollisionSetupResult ComputeDisabledPairs(const RobotModel& model, const LinkGeometry& geometry,
-                                          const VecX& q_default,
-                                          const std::vector<std::pair<int, int>>& kept,
-                                          const std::vector<int>& arm_of_link,
-                                          const CollisionSetupOptions& options);
+                                          const CollisionSetupRobot& robot, const CollisionSetupOptions& options);
 
 /// The Adjacent rule alone: pairs (a < b) of links with geometry.
 std::vector<std::pair<int, int>> AdjacentLinkPairs(const RobotModel& model, const LinkGeometry& geometry);

@@ -248,30 +248,33 @@ RobotInitResult DraftRobotProfile(const RobotInitOptions& opt) {
   for (const std::string& u : uncertain) result.warnings.push_back("accepted guess, marked CHECK: " + u);
 
   // ---- collision pairs -----------------------------------------------------------------------
-  VecX q_default = q_zero;
+  CollisionSetupRobot setup;
+  setup.q_default = q_zero;
   for (const HandGuess& h : hands) {
     for (const FingerGuess& f : h.fingers) {
-      for (size_t i = 0; i < f.joints.size(); ++i) q_default[model.joint(f.joints[i]).q_index] = f.open[i];
+      for (size_t i = 0; i < f.joints.size(); ++i) {
+        setup.q_default[model.joint(f.joints[i]).q_index] = f.open[i];
+        setup.open_hands.emplace_back(model.joint(f.joints[i]).q_index, f.open[i]);
+      }
     }
   }
-  std::vector<std::pair<int, int>> kept;
   for (const SrdfDisabledPair& p : srdf.disabled_pairs) {
     const int a = model.FindLink(p.link1), b = model.FindLink(p.link2);
     if (a < 0 || b < 0) {
       Fail("read srdf '", opt.srdf_path, "': <disable_collisions> names link '", a < 0 ? p.link1 : p.link2,
            "' which is not in the URDF");
     }
-    kept.emplace_back(a, b);
+    setup.kept.emplace_back(a, b);
   }
-  std::vector<int> arm_of_link(model.num_links(), -1);
+  setup.arm_of_link.assign(model.num_links(), -1);
   for (int s = 0; s < 2; ++s) {
     for (int k = 0; k < model.num_links(); ++k) {
       for (int a = k; a >= 0; a = model.link(a).parent_link) {
-        if (a == arm_of[s]->root_link) arm_of_link[k] = s;
+        if (a == arm_of[s]->root_link) setup.arm_of_link[k] = s;
       }
     }
   }
-  result.collision = ComputeDisabledPairs(model, geometry, q_default, kept, arm_of_link, opt.collision);
+  result.collision = ComputeDisabledPairs(model, geometry, setup, opt.collision);
   if (!result.collision.cross_arm_default.empty()) {
     result.warnings.push_back("the default configuration (zero, hands open) has the arms in collision (" +
                               std::to_string(result.collision.cross_arm_default.size()) +

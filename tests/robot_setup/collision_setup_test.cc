@@ -60,7 +60,7 @@ TEST(CollisionSetupTest, Armar3DraftCoversTheHandWrittenSrdf) {
   const LinkGeometry g(m);
   CollisionSetupOptions o;
   o.num_samples = testing::kTestSamples;
-  const CollisionSetupResult r = ComputeDisabledPairs(m, g, m.ZeroQ(), {}, {}, o);
+  const CollisionSetupResult r = ComputeDisabledPairs(m, g, {m.ZeroQ(), {}, {}, {}}, o);
   std::set<NamePair> ours;
   for (const DisabledLinkPair& p : r.pairs) ours.insert(Sorted(m.link(p.link_a).name, m.link(p.link_b).name));
   const Srdf srdf = ReadSrdf(testing::Armar3Srdf());
@@ -79,7 +79,7 @@ TEST(CollisionSetupTest, DeterministicForAnyThreadCount) {
   o.seed = 7;
   auto run = [&](int threads) {
     tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
-    return ComputeDisabledPairs(m, g, m.ZeroQ(), {}, {}, o);
+    return ComputeDisabledPairs(m, g, {m.ZeroQ(), {}, {}, {{m.QIndex("gripper_l_joint"), 0.025}}}, o);
   };
   const CollisionSetupResult a = run(1), b = run(2);
   ASSERT_EQ(a.pairs.size(), b.pairs.size());
@@ -90,6 +90,7 @@ TEST(CollisionSetupTest, DeterministicForAnyThreadCount) {
     EXPECT_EQ(a.pairs[i].collision_share, b.pairs[i].collision_share);
   }
   EXPECT_EQ(a.free_share_after, b.free_share_after);
+  EXPECT_EQ(a.free_share_after_hands_open, b.free_share_after_hands_open);
   // Never pairs collided in no sample; pairs that did collide are not Never.
   for (const DisabledLinkPair& p : a.pairs) {
     if (p.reason == DisableReason::kNever) {
