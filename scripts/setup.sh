@@ -9,6 +9,7 @@ PKGS=(
   libfcl-dev           # collision checks
   libassimp-dev        # mesh loading
   liburdfdom-dev       # URDF parsing
+  libtinyxml-dev       # SRDF (robot init); also a dependency of liburdfdom-dev
   libcgal-dev          # 3D Delaunay for the medial axis
   libsuitesparse-dev   # CHOLMOD (see README dependency table)
   libtbb-dev           # thread pool

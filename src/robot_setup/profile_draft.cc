@@ -100,7 +100,7 @@ std::vector<ArmCandidate> ArmsFromSrdf(const RobotModel& model, const Srdf& srdf
     std::vector<std::string> what;
     for (const Named& n : named) what.push_back(n.what + " at '" + model.link(n.tip).name + "'");
     Fail("read srdf '", srdf.path, "': names ", named.size(), " arms (", Join(what),
-         "); need exactly two (pass --arms LINK,LINK to choose)");
+         "); need exactly two (pass --arms LINK,LINK to choose among the URDF tree's arm candidates instead)");
   }
   const int center = Lca(model, named[0].tip, named[1].tip);
   std::vector<ArmCandidate> arms;
@@ -161,7 +161,9 @@ RobotInitResult DraftRobotProfile(const RobotInitOptions& opt) {
 
   // ---- arms ----------------------------------------------------------------------------------
   std::vector<ArmCandidate> arms;
-  if (!opt.srdf_path.empty()) {
+  if (!opt.srdf_path.empty() && !opt.arm_links.empty()) {
+    report.push_back("--arms given: arms chosen among the URDF tree's candidates, not from the SRDF");
+  } else if (!opt.srdf_path.empty()) {
     arms = ArmsFromSrdf(model, srdf, opt.min_arm_dof, opt.max_arm_dof, &report);
     if (arms.empty()) report.push_back("SRDF '" + opt.srdf_path + "' names no arm (no end effector, no single-chain "
                                        "group of arm DoF): arms found from the URDF tree");
