@@ -17,6 +17,9 @@ int ExitCode() { return g_exit_code; }
 void RegisterCommands(CLI::App& app) {
 #ifdef BIGRASP_HAVE_ROBOT_COMMANDS
   RegisterRobotCommands(app);
+#ifdef BIGRASP_HAVE_ROBOT_CHECK_COMMANDS
+  RegisterRobotCheckCommand(app);  // adds `robot check` to the robot commands
+#endif
 #endif
 #ifdef BIGRASP_HAVE_OBJECT_COMMANDS
   RegisterObjectCommands(app);

@@ -16,6 +16,7 @@ int ExitCode();
 
 // One per command family (tools/cmd_<family>.cc).
 void RegisterRobotCommands(CLI::App& app);
+void RegisterRobotCheckCommand(CLI::App& app);
 void RegisterObjectCommands(CLI::App& app);
 void RegisterReachCommands(CLI::App& app);
 void RegisterGraspCommands(CLI::App& app);

@@ -6,6 +6,7 @@ add_library(bigrasp_planner
   manipulability_cluster.cc
   object_setup.cc
   planner.cc
+  robot_check.cc
   scene_collision.cc
 )
 target_link_libraries(bigrasp_planner

@@ -201,7 +201,9 @@ inline std::string WriteTestRobot(const std::string& dir, TestHand hand, bool ri
     }
     j << (std::string(s) == "left" ? ",\n" : "\n");
   }
-  j << "  },\n  \"collision\": {\"ignore_adjacent\": true, \"ignore_pairs\": []}\n}\n";
+  // The elbow's segments overlap (adjacent through the geometry-free roll link).
+  j << "  },\n  \"collision\": {\"ignore_adjacent\": true, \"ignore_pairs\": [[\"left_upper_link\", "
+       "\"left_fore_link\"], [\"right_upper_link\", \"right_fore_link\"]]}\n}\n";
   const std::string profile = dir + "/" + name + (rigid ? "_rigid" : "") + ".json";
   std::ofstream(profile) << j.str();
   return profile;

@@ -1,0 +1,363 @@
+#include "planner/robot_check.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "collision/robot_collision.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "geometry/primitives.h"
+#include "grasp/hand_collision.h"
+#include "grasp/hand_model.h"
+#include "grasp/wrench_space.h"
+#include "raycast/ray_scene.h"
+
+namespace bigrasp {
+namespace {
+
+template <typename... Args>
+std::string Words(const Args&... args) {
+  std::ostringstream os;
+  os.precision(3);
+  (os << ... << args);
+  return os.str();
+}
+
+std::string Mm(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f mm", 1e3 * m);
+  return buf;
+}
+std::string Cm(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f cm", 1e2 * m);
+  return buf;
+}
+
+// Branch (finger) of every hand link: the moving link right below a static one that it descends
+// from, or -1 for static links.
+std::vector<int> BranchOfLinks(const HandModel& hand) {
+  std::vector<int> out(hand.num_links(), -1);
+  for (int li = 0; li < hand.num_links(); ++li) {
+    const HandLink& l = hand.links()[li];
+    if (l.parent < 0) continue;
+    out[li] = hand.links()[l.parent].parent < 0 ? li : out[l.parent];
+  }
+  return out;
+}
+
+// The planner's back-off ladder (planner.h): the hand backed off along -z of G from X_OG0 until its
+// open preshape is free of the object.
+bool PlaceHand(const HandModel& hand, const MeshCollider& collider, const RayScene& rays, const Pose& X_OG0,
+               Pose* X_OG, double* backoff) {
+  for (int i = 0; i <= 12; ++i) {
+    *backoff = 0.005 * i;
+    *X_OG = X_OG0;
+    X_OG->translation() -= *backoff * X_OG0.linear().col(2);
+    if (!HandCollidesOpen(hand, collider, *X_OG, &rays)) return true;
+  }
+  return false;
+}
+
+TriangleMesh CylinderAlongY(double r, double len) {
+  TriangleMesh out;
+  Pose X = Pose::Identity();
+  X.linear() = Eigen::AngleAxisd(M_PI / 2, Vec3::UnitX()).toRotationMatrix();
+  out.Append(MakeCylinder(r, len, 48), X);
+  return out;
+}
+
+HandCheck CheckHand(const RobotProfile& profile, Side side, const RobotCheckOptions& options,
+                    std::vector<std::string>* warnings) {
+  const HandModel hand = HandModel::Build(profile, side);
+  const std::string name = SideName(side);
+  HandCheck hc;
+  hc.side = side;
+  hc.max_grasp_radius = profile.hand(side).max_grasp_radius;
+  const std::vector<int> branch = BranchOfLinks(hand);
+  std::set<int> branches;
+  for (int li : hand.collision_links())
+    if (branch[li] >= 0) branches.insert(branch[li]);
+  hc.fingers = static_cast<int>(branches.size());
+
+  // Reach: the finger surfaces' nearest approach to G's y axis over the closing motion (all groups
+  // closing together, nothing stopping).
+  hc.nearest_axis_distance = std::numeric_limits<double>::infinity();
+  std::vector<Pose> X_GK;
+  constexpr int kSteps = 40;
+  for (int t = 0; t <= kSteps; ++t) {
+    const VecX v = hand.open() + (hand.closed() - hand.open()) * (double(t) / kSteps);
+    hand.LinkPosesAtFingers(v, &X_GK);
+    for (int li : hand.collision_links()) {
+      const HandLink& l = hand.links()[li];
+      if (l.parent < 0) continue;
+      for (const Vec3& p_K : l.samples_K) {
+        const Vec3 p = X_GK[li] * p_K;
+        const double d = std::hypot(p.x(), p.z());
+        if (d < hc.nearest_axis_distance) {
+          hc.nearest_axis_distance = d;
+          hc.converge_z = p.z();
+        }
+      }
+    }
+  }
+  // Open vs closed, per finger group: the first tenth of the closing motion should bring its
+  // finger surfaces nearer to G's y axis (a fully closed hand may curl past the axis).
+  for (int f = 0; f < hand.num_fingers(); ++f) {
+    double mean[2] = {0, 0};
+    int n = 0;
+    for (int end = 0; end < 2; ++end) {
+      VecX v = hand.open();
+      if (end == 1) {
+        for (int i : hand.finger(f)) v[i] = hand.open()[i] + 0.1 * (hand.closed()[i] - hand.open()[i]);
+      }
+      hand.LinkPosesAtFingers(v, &X_GK);
+      n = 0;
+      for (int li : hand.collision_links()) {
+        const HandLink& l = hand.links()[li];
+        if (l.parent < 0 || hand.finger_joints()[__builtin_ctzll(l.moved_by)].finger != f) continue;
+        for (const Vec3& p_K : l.samples_K) {
+          const Vec3 p = X_GK[li] * p_K;
+          mean[end] += std::hypot(p.x(), p.z());
+          ++n;
+        }
+      }
+      if (n > 0) mean[end] /= n;
+    }
+    if (n > 0 && mean[1] > mean[0] + 1e-3) {
+      hc.swapped_groups.push_back(hand.finger_name(f));
+      warnings->push_back(Words("open and closed look swapped for finger group '", hand.finger_name(f), "' of the ",
+                                name, " hand: the first tenth of its closing motion moves its finger surfaces ",
+                                Mm(mean[1] - mean[0]),
+                                " away from the grasp frame's y axis (swap its 'open' and 'closed' values)"));
+    }
+  }
+
+  // Test objects at the grasp frame.
+  HandClosingWorkspace ws;
+  for (double s : options.sizes) {
+    const double r = s * hc.max_grasp_radius;
+    for (int kind = 0; kind < 2; ++kind) {
+      HandTrial t;
+      t.mesh_O = kind == 0 ? CylinderAlongY(r, std::max(0.3, 8 * r)) : MakeBox(Vec3::Constant(2 * r));
+      t.object = (kind == 0 ? "cylinder r " : "cube half-size ") + Mm(r);
+      const MeshCollider collider(t.mesh_O);
+      const ClosingObject object(t.mesh_O);
+      t.usable = PlaceHand(hand, collider, object.rays(), Pose::Identity(), &t.X_OG, &t.backoff);
+      if (t.usable) {
+        CloseHandFast(hand, object, t.X_OG, &ws, &t.closing);
+        std::set<std::string> touched;
+        for (int li : t.closing.contact_hand_link)
+          if (branch[li] >= 0) touched.insert(hand.links()[branch[li]].name);
+        t.fingers.assign(touched.begin(), touched.end());
+        hc.best_contacts = std::max(hc.best_contacts, static_cast<int>(t.closing.contacts.size()));
+        hc.best_fingers = std::max(hc.best_fingers, static_cast<int>(t.fingers.size()));
+      }
+      hc.trials.push_back(std::move(t));
+    }
+  }
+
+  // Plain-word warnings.
+  bool any_usable = false, small_cylinder_touched = false, small_cylinder_tried = false;
+  double smallest_untouched = 0.0;
+  for (size_t k = 0; k < hc.trials.size(); ++k) {
+    const HandTrial& t = hc.trials[k];
+    any_usable = any_usable || t.usable;
+    const double size = options.sizes[k / 2];
+    if (k % 2 == 0 && size <= 0.5 && t.usable) {
+      small_cylinder_tried = true;
+      if (!t.closing.contacts.empty()) {
+        small_cylinder_touched = true;
+      } else if (smallest_untouched == 0.0) {
+        smallest_untouched = size * hc.max_grasp_radius;
+      }
+    }
+  }
+  if (!any_usable) {
+    warnings->push_back(Words("the open ", name, " hand collides with every test object at every back-off up to 6 cm: "
+                              "its fingers or palm reach the grasp frame's origin when open (is 'open' the open "
+                              "hand? is the grasp frame inside the palm?)"));
+  }
+  const bool swapped = !hc.swapped_groups.empty();
+  bool reach_warned = false;
+  if (!swapped && small_cylinder_tried && !small_cylinder_touched) {
+    reach_warned = true;
+    const double beyond = -hc.converge_z;
+    std::string where = beyond > 0 ? Words("the grasp frame is ", Cm(beyond), " beyond the fingertips")
+                                   : Words("the fingertips converge ", Cm(-beyond), " beyond the grasp frame");
+    warnings->push_back(Words("no finger of the ", name, " hand reaches a cylinder of radius ", Mm(smallest_untouched),
+                              ": ", where, " (the finger surfaces come no nearer than ", Mm(hc.nearest_axis_distance),
+                              " to the grasp frame's y axis, at z = ", Cm(hc.converge_z),
+                              " in the grasp frame); move the grasp frame to where the fingertips converge"));
+  }
+  if (swapped || reach_warned) {
+    // (the warnings above explain the missing contacts)
+  } else if (any_usable && hc.best_contacts == 0) {
+    warnings->push_back(Words("the ", name, " hand touches none of the test objects"));
+  } else if (any_usable && hc.best_contacts == 1) {
+    std::string why;
+    for (int f = 0; f < hand.num_fingers(); ++f) {
+      std::set<int> group_branches;
+      for (int li : hand.collision_links()) {
+        const HandLink& l = hand.links()[li];
+        if (l.parent >= 0 && hand.finger_joints()[__builtin_ctzll(l.moved_by)].finger == f) group_branches.insert(branch[li]);
+      }
+      if (hand.coupling(f) == FingerCoupling::kRigid && group_branches.size() > 1)
+        why += Words("; finger group '", hand.finger_name(f), "' is \"coupling\": \"rigid\" and moves ",
+                     group_branches.size(), " fingers: with the default adaptive coupling each closes until it touches");
+    }
+    warnings->push_back(Words("the ", name, " hand stops after its first contact: at most ", hc.best_contacts,
+                              " contact on every test object", why));
+  } else if (any_usable && hc.fingers >= 2 && hc.best_fingers < 2) {
+    warnings->push_back(Words("only one finger of the ", name, " hand touches any test object: no opposing contact"));
+  }
+  if (hc.fingers < 2) {
+    warnings->push_back(Words("the ", name, " hand has ", hc.fingers,
+                              " finger(s) with collision geometry; a grasp needs opposing contacts"));
+  }
+  return hc;
+}
+
+}  // namespace
+
+RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions& options) {
+  RobotCheckReport rep;
+  for (Side side : {Side::kLeft, Side::kRight})
+    rep.hands[static_cast<int>(side)] = CheckHand(profile, side, options, &rep.warnings);
+
+  // Both hands on a bar along O's x, approaching from above (left) and below (right).
+  {
+    const double r = 0.6 * std::min(profile.hand(Side::kLeft).max_grasp_radius,
+                                    profile.hand(Side::kRight).max_grasp_radius);
+    Pose X = Pose::Identity();
+    X.linear() = Eigen::AngleAxisd(M_PI / 2, Vec3::UnitY()).toRotationMatrix();
+    rep.bar_O.Append(MakeCylinder(r, 0.6, 48), X);
+    const MeshCollider collider(rep.bar_O);
+    const ClosingObject object(rep.bar_O);
+    Pose X_OL0 = Pose::Identity(), X_OR0 = Pose::Identity();
+    // G: y along the bar (the wrap axis), z into the bar.
+    X_OL0.linear().col(1) = Vec3::UnitX();
+    X_OL0.linear().col(2) = -Vec3::UnitZ();
+    X_OL0.linear().col(0) = Vec3::UnitX().cross(-Vec3::UnitZ());
+    X_OL0.translation() = Vec3(-0.15, 0, 0);
+    X_OR0.linear().col(1) = Vec3::UnitX();
+    X_OR0.linear().col(2) = Vec3::UnitZ();
+    X_OR0.linear().col(0) = Vec3::UnitX().cross(Vec3::UnitZ());
+    X_OR0.translation() = Vec3(0.15, 0, 0);
+    const HandModel left = HandModel::Build(profile, Side::kLeft), right = HandModel::Build(profile, Side::kRight);
+    double b;
+    rep.bar_usable = PlaceHand(left, collider, object.rays(), X_OL0, &rep.X_OL, &b) &&
+                     PlaceHand(right, collider, object.rays(), X_OR0, &rep.X_OR, &b);
+    if (rep.bar_usable) {
+      HandClosingWorkspace ws;
+      CloseHandFast(left, object, rep.X_OL, &ws, &rep.bar_closing[0]);
+      CloseHandFast(right, object, rep.X_OR, &ws, &rep.bar_closing[1]);
+      std::vector<Contact> contacts;
+      for (int h = 0; h < 2; ++h) {
+        for (Contact c : rep.bar_closing[h].contacts) {
+          c.hand = h;
+          contacts.push_back(c);
+        }
+      }
+      WrenchSpaceOptions wo;
+      wo.compute_volume = false;
+      double rho = 0;
+      for (const Vec3& v : rep.bar_O.vertices) rho = std::max(rho, v.norm());
+      const WrenchSpaceResult w = EvaluateGraspWrenchSpace(contacts, Vec3::Zero(), rho, wo, nullptr);
+      rep.bar_force_closure = w.force_closure;
+      rep.bar_epsilon = w.epsilon;
+      if (!w.force_closure)
+        rep.warnings.push_back(Words("the two hands do not reach force closure on a test bar of radius ", Mm(r), " (",
+                                     rep.bar_closing[0].contacts.size(), " + ", rep.bar_closing[1].contacts.size(),
+                                     " contacts)"));
+    } else {
+      rep.warnings.push_back(Words("the open hands collide with a test bar of radius ", Mm(r),
+                                   " at every back-off up to 6 cm"));
+    }
+  }
+
+  // Self-collision: the default pose and random samples (hands open).
+  {
+    const RobotModel& model = profile.model();
+    const RobotCollisionModel robot = RobotCollisionModel::FromProfile(profile);
+    auto pair_name = [&](const CollisionPair& c) {
+      std::string a = model.link(std::min(c.body_a, c.body_b)).name, b = model.link(std::max(c.body_a, c.body_b)).name;
+      return std::make_pair(a, b);
+    };
+    {
+      RobotCollisionState st(robot);
+      st.SetConfiguration(profile.OpenHandsQ());
+      std::set<std::pair<std::string, std::string>> pairs;
+      for (const CollisionPair& c : st.SelfCollisionPairs()) pairs.insert(pair_name(c));
+      rep.default_pose_pairs.assign(pairs.begin(), pairs.end());
+    }
+    if (!rep.default_pose_pairs.empty()) {
+      std::string list;
+      for (size_t i = 0; i < rep.default_pose_pairs.size() && i < 5; ++i)
+        list += (i ? ", " : "") + rep.default_pose_pairs[i].first + " / " + rep.default_pose_pairs[i].second;
+      if (rep.default_pose_pairs.size() > 5) list += Words(" and ", rep.default_pose_pairs.size() - 5, " more");
+      rep.warnings.push_back(Words("the default pose (zero joints, open hands) is in self-collision: ", list,
+                                   "; ignore such pairs in collision.ignore_pairs or an SRDF (`bigrasp robot init` "
+                                   "computes them)"));
+    }
+    rep.samples = std::max(0, options.self_collision_samples);
+    if (rep.samples > 0) {
+      const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+      tbb::task_arena arena(std::max(1, threads));
+      std::vector<std::vector<std::pair<std::string, std::string>>> hits(rep.samples);
+      tbb::enumerable_thread_specific<std::unique_ptr<RobotCollisionState>> states;
+      arena.execute([&] {
+        tbb::parallel_for(0, rep.samples, [&](int i) {
+          auto& st = states.local();
+          if (!st) st = std::make_unique<RobotCollisionState>(robot);
+          Rng rng = Rng::ForStream(options.seed, static_cast<uint64_t>(i));
+          VecX q(model.num_q());
+          for (int k = 0; k < q.size(); ++k) q[k] = rng.Uniform(model.q_lower()[k], model.q_upper()[k]);
+          for (Side s : {Side::kLeft, Side::kRight}) profile.SetHandClosure(s, 0.0, &q);
+          st->SetConfiguration(q);
+          std::set<std::pair<std::string, std::string>> pairs;
+          for (const CollisionPair& c : st->SelfCollisionPairs()) pairs.insert(pair_name(c));
+          hits[i].assign(pairs.begin(), pairs.end());
+        });
+      });
+      std::map<std::pair<std::string, std::string>, int> count;
+      for (const auto& h : hits) {
+        rep.samples_colliding += !h.empty();
+        for (const auto& p : h) ++count[p];
+      }
+      rep.worst_pairs.assign(count.begin(), count.end());
+      std::stable_sort(rep.worst_pairs.begin(), rep.worst_pairs.end(),
+                       [](const auto& a, const auto& b) { return a.second > b.second; });
+      const double share = double(rep.samples_colliding) / rep.samples;
+      if (share > 0.5) {
+        std::string list;
+        for (size_t i = 0; i < rep.worst_pairs.size() && i < 3; ++i)
+          list += Words(i ? ", " : "", rep.worst_pairs[i].first.first, " / ", rep.worst_pairs[i].first.second, " (",
+                        std::lround(100.0 * rep.worst_pairs[i].second / rep.samples), " %)");
+        rep.warnings.push_back(Words(std::lround(100 * share), " % of ", rep.samples,
+                                     " random configurations are in self-collision; most often ", list,
+                                     share > 0.9 ? ": pairs that always touch are missing from the ignored pairs "
+                                                   "(`bigrasp robot init` computes them)"
+                                                 : ""));
+      }
+    }
+  }
+
+  bool hands_ok = true;
+  for (const HandCheck& h : rep.hands) hands_ok = hands_ok && h.best_contacts >= 2 && (h.fingers < 2 || h.best_fingers >= 2);
+  const bool self_ok = rep.default_pose_pairs.empty() &&
+                       (rep.samples == 0 || rep.samples_colliding < 0.9 * rep.samples);
+  rep.ok = hands_ok && rep.bar_force_closure && self_ok;
+  return rep;
+}
+
+}  // namespace bigrasp
