@@ -1,6 +1,7 @@
 // bigrasp plan: Algorithm 1 over many attempts into the grasp database; bigrasp render: pictures
 // of planned grasps and clusters.
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -11,6 +12,8 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "core/hash.h"
@@ -19,6 +22,7 @@
 #include "db/grasp_writer.h"
 #include "planner/object_setup.h"
 #include "planner/planner.h"
+#include "planner/progress.h"
 #include "tools/render_grasps.h"
 #include "reach/robot_maps.h"
 #include "tools/commands.h"
@@ -26,16 +30,38 @@
 namespace bigrasp::tools {
 namespace {
 
+// Exit status of a single-object plan that ends 'exhausted' (docs/planner.md, "Statuses").
+constexpr int kExitExhausted = 4;
+
+// Ctrl-C: the first SIGINT asks the plan to stop after the attempts that are running (objects end
+// 'interrupted', resumable); the handler then resets itself, so a second Ctrl-C kills at once (the
+// database stays consistent; a re-run resumes).
 std::atomic<bool> g_interrupted{false};
-void OnSigint(int) { g_interrupted = true; }
+bool g_quiet = false;
+void OnSigint(int) {
+  g_interrupted = true;
+  if (!g_quiet) {
+    static const char kMsg[] =
+        "\nbigrasp: interrupted; stopping after the running attempts (Ctrl-C again to quit at once)\n";
+    [[maybe_unused]] const ssize_t n = write(STDERR_FILENO, kMsg, sizeof(kMsg) - 1);
+  }
+}
+void InstallSigint() {
+  struct sigaction sa {};
+  sa.sa_handler = OnSigint;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &sa, nullptr);
+}
 
 struct PlanArgs {
   std::string robot, object, objects, db, arms_map, save_arms_map, optimizer = "nullspace", png, name;
   double scale = 1.0, standoff = 0.0, mu = 0.5;
   int grasps = 100, threads = 0, medial_samples = 0;
-  uint64_t seed = 1, map_samples = 0, max_attempts = 1000000;
+  uint64_t seed = 1, map_samples = 0, max_attempts = kDefaultMaxAttempts, patience = kDefaultPatience;
   bool no_reach = false, quiet = false, gws_volume = false;
   int debug_kill_after = 0;  // test hook: SIGKILL itself after this many grasps were handed to the writer
+  int debug_interrupt_after = 0;  // test hook: SIGINT itself after this many grasps were handed to the writer
 };
 
 nlohmann::json ParamsJson(const PlannerOptions& p, const ObjectSetupOptions& os,
@@ -170,12 +196,91 @@ std::vector<LibraryEntry> ListLibrary(const std::string& where, double default_s
   return out;
 }
 
-int PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& entry);
+// How a plan of one object ended (a broken input throws instead and ends 'failed').
+enum class ObjectOutcome { kDone, kExhausted, kInterrupted };
+
+ObjectOutcome PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& entry);
+
+// The object's funnel so far, from its stored counters (run_object_stats columns and extra).
+FunnelTotals StoredTotals(const db::RunObjectStats& s, const nlohmann::json& extra) {
+  FunnelTotals t;
+  auto u = [&](const char* k) { return static_cast<uint64_t>(extra.value(k, 0.0)); };
+  t.attempts = static_cast<uint64_t>(s.attempts);
+  t.grasps = static_cast<uint64_t>(s.valid_grasps);
+  t.reachable = u("reachable");
+  t.pairs = static_cast<uint64_t>(s.bimanual_candidates);
+  t.ik_solved = u("ik_solved");
+  t.collision_free = static_cast<uint64_t>(s.bimanual_hypotheses);
+  t.both_hands = u("both_hands_contact");
+  t.force_closure = u("force_closure");
+  t.clusters = static_cast<uint64_t>(s.cluster_count);
+  t.zero_volume = u("zero_volume_clusters");
+  if (extra.contains("stopped_at") && extra["stopped_at"].is_object())
+    for (int k = 0; k < kFunnelStages; ++k)
+      t.stopped_at[k] = extra["stopped_at"].value(FunnelStageKey(static_cast<FunnelStage>(k)), uint64_t{0});
+  return t;
+}
+
+// The stored counters after `sum` (one session, or its part up to a checkpoint) on top of `prev`.
+// extra holds what resume needs: next_attempt and streak (attempts without a grasp right before
+// it), and the funnel counts without a column of their own.
+db::RunObjectStats StatsAfter(const db::RunObjectStats& prev, const RunSummary& sum, const PlanArgs& a,
+                              const char* stop) {
+  db::RunObjectStats stats = prev;
+  const AttemptStats& st = sum.stats;
+  stats.attempts += static_cast<int64_t>(sum.attempts);
+  stats.valid_grasps += sum.grasps;
+  stats.bimanual_candidates += st.pairs;
+  stats.bimanual_hypotheses += st.hypotheses;
+  stats.planning_time_s += st.t_total;
+  stats.cluster_count += st.clusters;
+  stats.cluster_time_s += st.t_cluster + st.t_optimize;
+  stats.wrench_count += st.hypotheses;
+  stats.wrench_time_s += st.t_wrench;
+  stats.collision_count += st.ik_solved;  // line-9 checks: the ones t_collision times
+  stats.collision_time_s += st.t_collision;
+  nlohmann::json extra = nlohmann::json::parse(prev.extra_json.empty() ? "{}" : prev.extra_json);
+  auto addd = [&](const char* k, double v) { extra[k] = extra.value(k, 0.0) + v; };
+  addd("ik_time_s", st.t_ik);
+  addd("close_time_s", st.t_close);
+  addd("optimize_time_s", st.t_optimize);
+  addd("cluster_only_time_s", st.t_cluster);
+  addd("reachable", st.reachable);
+  addd("ik_solved", st.ik_solved);
+  addd("both_hands_contact", st.both_hands_contact);
+  addd("force_closure", st.force_closure);
+  addd("zero_volume_clusters", st.zero_volume);
+  addd("wall_time_s", sum.wall_seconds);
+  addd("collision_checks_all", st.collision_checks);  // incl. Algorithm 2 and cluster steps
+  nlohmann::json& at = extra["stopped_at"];
+  if (!at.is_object()) at = nlohmann::json::object();
+  for (int k = 0; k < kFunnelStages; ++k) {
+    const char* key = FunnelStageKey(static_cast<FunnelStage>(k));
+    at[key] = at.value(key, uint64_t{0}) + sum.stopped_at[k];
+  }
+  extra["next_attempt"] = sum.next_attempt;
+  extra["streak"] = sum.streak;
+  extra["stop"] = stop;
+  extra["budget"] = {{"patience", a.patience}, {"max_attempts", a.max_attempts}};
+  stats.extra_json = extra.dump();
+  return stats;
+}
+
+const char* StopKey(RunStop s) {
+  switch (s) {
+    case RunStop::kTarget: return "target";
+    case RunStop::kPatience: return "patience";
+    case RunStop::kMaxAttempts: return "max_attempts";
+    case RunStop::kStopped: return "interrupted";
+  }
+  return "interrupted";
+}
 
 int Plan(const PlanArgs& a) {
   auto profile = std::make_shared<const RobotProfile>(RobotProfile::Load(a.robot));
   if (a.grasps < 1) Fail("plan: --grasps must be >= 1 (got ", a.grasps, ")");
   if (!(a.scale > 0)) Fail("plan: --scale must be > 0 (got ", a.scale, ")");
+  if (a.max_attempts < 1) Fail("plan: --max-attempts must be >= 1 (got ", a.max_attempts, ")");
   PlannerOptions popt;
   popt.standoff = a.standoff;
   popt.wrench.mu = a.mu;
@@ -193,6 +298,10 @@ int Plan(const PlanArgs& a) {
     Fail("plan: object library '", a.objects, "': no such folder or manifest");
   if (!a.arms_map.empty() && !std::filesystem::is_regular_file(a.arms_map))
     Fail("load reach map '", a.arms_map, "': no such file");
+  const std::vector<LibraryEntry> lib =
+      a.objects.empty() ? std::vector<LibraryEntry>{} : ListLibrary(a.objects, a.scale);
+  g_quiet = a.quiet;
+  InstallSigint();
 
   std::shared_ptr<const ReachMap> map;
   std::string map_desc = "none";
@@ -213,38 +322,50 @@ int Plan(const PlanArgs& a) {
     }
   }
   PlanSetup setup{profile, popt, oopt, map, ParamsJson(popt, oopt, map_desc).dump()};
-  if (!a.objects.empty()) {
-    const std::vector<LibraryEntry> lib = ListLibrary(a.objects, a.scale);
-    int done = 0, failed = 0;
-    for (size_t i = 0; i < lib.size() && !g_interrupted; ++i) {
-      if (!a.quiet) std::fprintf(stderr, "[%zu/%zu] %s\n", i + 1, lib.size(), lib[i].name.c_str());
-      try {
-        PlanObject(a, setup, lib[i]);
-        ++done;
-      } catch (const Error& e) {
-        // A broken mesh is recorded with its error and the run goes on.
-        ++failed;
-        std::fprintf(stderr, "bigrasp: object '%s' skipped: %s\n", lib[i].name.c_str(), e.what());
-        db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kCreate);
-        db::ObjectRecord orec;
-        orec.name = lib[i].name;
-        orec.mesh_path = std::filesystem::absolute(lib[i].path).string();
-        orec.scale = lib[i].scale;
-        orec.status = db::ObjectStatus::kFailed;
-        orec.error = e.what();
-        const auto existing = gdb.FindObject(orec.name);
-        const int64_t id = existing ? existing->id : gdb.UpsertObject(orec);
-        gdb.SetObjectStatus(id, db::ObjectStatus::kFailed, e.what());
-      }
+  if (a.objects.empty()) {
+    if (g_interrupted) {
+      std::printf("plan: interrupted before planning %s\n", a.object.c_str());
+      return 130;
     }
-    std::printf("library %s: %d objects planned, %d failed%s\n", a.objects.c_str(), done, failed,
-                g_interrupted ? " (interrupted)" : "");
-    return g_interrupted ? 130 : 0;
+    switch (PlanObject(a, setup, LibraryEntry{a.object, a.name, a.scale})) {
+      case ObjectOutcome::kDone: return 0;
+      case ObjectOutcome::kExhausted: return kExitExhausted;
+      case ObjectOutcome::kInterrupted: return 130;
+    }
+    return 0;
   }
-  return PlanObject(a, setup, LibraryEntry{a.object, a.name, a.scale});
+  int done = 0, exhausted = 0, failed = 0, interrupted = 0;
+  size_t i = 0;
+  for (; i < lib.size() && !g_interrupted; ++i) {
+    if (!a.quiet) std::fprintf(stderr, "[%zu/%zu] %s\n", i + 1, lib.size(), lib[i].name.c_str());
+    try {
+      switch (PlanObject(a, setup, lib[i])) {
+        case ObjectOutcome::kDone: ++done; break;
+        case ObjectOutcome::kExhausted: ++exhausted; break;
+        case ObjectOutcome::kInterrupted: ++interrupted; break;
+      }
+    } catch (const Error& e) {
+      // A broken mesh is recorded with its error and the run goes on.
+      ++failed;
+      std::fprintf(stderr, "bigrasp: object '%s' skipped: %s\n", lib[i].name.c_str(), e.what());
+      db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kCreate);
+      db::ObjectRecord orec;
+      orec.name = lib[i].name;
+      orec.mesh_path = std::filesystem::absolute(lib[i].path).string();
+      orec.scale = lib[i].scale;
+      orec.status = db::ObjectStatus::kFailed;
+      orec.error = e.what();
+      const auto existing = gdb.FindObject(orec.name);
+      const int64_t id = existing ? existing->id : gdb.UpsertObject(orec);
+      gdb.SetObjectStatus(id, db::ObjectStatus::kFailed, e.what());
+    }
+  }
+  std::printf("library %s: %zu objects: %d done, %d exhausted, %d failed, %d interrupted, %zu not started\n",
+              a.objects.c_str(), lib.size(), done, exhausted, failed, interrupted, lib.size() - i);
+  return g_interrupted ? 130 : 0;
 }
 
-int PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& entry) {
+ObjectOutcome PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& entry) {
   const auto& profile = setup.profile;
   const PlannerOptions& popt = setup.popt;
   ObjectSetupOptions oopt = setup.oopt;
@@ -258,15 +379,23 @@ int PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& en
                  obj.name.c_str(), obj.mesh.NumTriangles(), obj.medial.spheres.size(),
                  obj.candidates.size(), obj.candidate_stats.axis_candidates,
                  obj.candidate_stats.rim_candidates, obj.seconds);
-  if (obj.candidates.size() < 2) Fail("plan: object '", entry.path, "' has ", obj.candidates.size(),
-                                      " grasp candidates; need at least 2");
+  if (g_interrupted) return ObjectOutcome::kInterrupted;  // before the database is touched
+  const bool enough_candidates = obj.candidates.size() >= 2;
+  std::string no_candidates;
+  if (!enough_candidates) {
+    no_candidates = NoCandidatesReason(
+        obj.candidates.size(), obj.candidate_stats, oopt.candidates.min_object_angle_deg,
+        std::min(profile->hand(Side::kLeft).max_grasp_radius, profile->hand(Side::kRight).max_grasp_radius),
+        oopt.candidates.min_neighbors);
+  }
 
   PlannerContext context(profile, obj.mesh, obj.candidates, map, popt);
 
-  // Database: robot, object, run (an identical earlier run is resumed).
+  // Database: robot, object, run (an identical earlier run is resumed from its counters).
   int64_t robot_id, object_id, run_id = 0;
-  int64_t have = 0, first_attempt = 0;
   db::RunObjectStats prev;
+  uint64_t first_attempt = 0, streak = 0;
+  int64_t have = 0;  // grasps stored below first_attempt
   {
     db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kCreate);
     db::RobotRecord rr;
@@ -294,119 +423,169 @@ int PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& en
       run.threads = a.threads;
       run_id = gdb.BeginRun(run);
     } else {
+      for (const auto& s : gdb.ReadRunStats(run_id))
+        if (s.object_id == object_id) prev = s;
+      const nlohmann::json extra = nlohmann::json::parse(prev.extra_json.empty() ? "{}" : prev.extra_json);
+      if (extra.contains("next_attempt") && extra.contains("streak")) {
+        // The counters cover attempts [0, next_attempt) exactly (a checkpoint is written only after
+        // the grasps before it); grasps a killed session stored beyond it are found again and
+        // skipped by the database, so the counters stay exact.
+        first_attempt = extra["next_attempt"].get<uint64_t>();
+        streak = extra["streak"].get<uint64_t>();
+      } else {  // counters from before schema 2 (no streak): continue after the last grasp
+        const int64_t last = gdb.MaxAttempt(run_id, object_id);
+        first_attempt = last >= 0 ? static_cast<uint64_t>(last) + 1 : 0;
+      }
       db::GraspFilter f;
       f.run_id = run_id;
       f.object_id = object_id;
+      f.attempt_below = static_cast<int64_t>(first_attempt);
       have = gdb.CountGrasps(f);
-      if (have > 0) first_attempt = gdb.MaxAttempt(run_id, object_id) + 1;
-      for (const auto& s : gdb.ReadRunStats(run_id))
-        if (s.object_id == object_id) prev = s;
-      if (!a.quiet && have > 0) std::fprintf(stderr, "resuming run %lld: %lld grasps stored, from attempt %lld\n",
-                                 static_cast<long long>(run_id), static_cast<long long>(have),
-                                 static_cast<long long>(first_attempt));
+      if (!a.quiet && first_attempt > 0)
+        std::fprintf(stderr,
+                     "resuming run %lld: %lld grasps stored before attempt %llu, %llu attempts in a "
+                     "row without a grasp before it\n",
+                     static_cast<long long>(run_id), static_cast<long long>(have),
+                     static_cast<unsigned long long>(first_attempt), static_cast<unsigned long long>(streak));
     }
     gdb.SetObjectStatus(object_id, db::ObjectStatus::kRunning);
   }
 
+  // From here on the object is 'running': every way out sets its final status.
+  auto set_failed = [&](const char* what) {
+    try {
+      db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadWrite);
+      gdb.SetObjectStatus(object_id, db::ObjectStatus::kFailed, what);
+    } catch (...) {
+      // The original error is the one to report.
+    }
+  };
+  const nlohmann::json prev_extra = nlohmann::json::parse(prev.extra_json.empty() ? "{}" : prev.extra_json);
+  FunnelTotals totals = StoredTotals(prev, prev_extra);
   db::RunObjectStats stats = prev;
   stats.run_id = run_id;
   stats.object_id = object_id;
   RunSummary sum;
-  sum.grasps = static_cast<int>(have);
-  if (have < a.grasps) {
-    std::signal(SIGINT, OnSigint);
-    db::GraspWriter writer(a.db);
-    const Chain arms_chain = profile->ArmsChain();
-    const auto t_plan = std::chrono::steady_clock::now();
-    int stored = static_cast<int>(have);
-    RunOptions ro;
-    ro.seed = a.seed;
-    ro.first_attempt = static_cast<uint64_t>(first_attempt);
-    ro.max_attempts = a.max_attempts;
-    ro.target_grasps = a.grasps - static_cast<int>(have);
-    ro.threads = a.threads;
-    ro.on_attempt = [&](const AttemptResult& r) {
-      if (r.grasp) {
-        writer.Push(ToRecord(*r.grasp, *profile, arms_chain, run_id, object_id));
-        ++stored;
-        if (a.debug_kill_after > 0 && stored - have >= a.debug_kill_after) std::raise(SIGKILL);
-        if (!a.quiet) {
-          const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plan).count();
-          const double rate = (stored - have) / std::max(s, 1e-9);
-          std::fprintf(stderr, "\rplan %s: %d / %d grasps, attempt %llu, %.1f grasps/s, ETA %.0f s   ",
-                       obj.name.c_str(), stored, a.grasps, static_cast<unsigned long long>(r.attempt),
-                       rate, rate > 0 ? (a.grasps - stored) / rate : 0.0);
-          std::fflush(stderr);
+  sum.next_attempt = first_attempt;
+  sum.streak = streak;
+  ObjectOutcome outcome = ObjectOutcome::kDone;
+  std::string reason;
+  bool planned = false;
+  try {
+    if (!enough_candidates) {
+      outcome = ObjectOutcome::kExhausted;
+      reason = no_candidates;
+      stats = StatsAfter(stats, sum, a, "no_candidates");
+    } else if (have >= a.grasps) {
+      if (!a.quiet) std::fprintf(stderr, "nothing to plan: %lld grasps stored\n", static_cast<long long>(have));
+    } else {
+      planned = true;
+      const bool tty = isatty(STDERR_FILENO) != 0;
+      db::GraspWriter writer(a.db);
+      const Chain arms_chain = profile->ArmsChain();
+      int queued = 0;
+      RunOptions ro;
+      ro.seed = a.seed;
+      ro.first_attempt = first_attempt;
+      ro.streak = streak;
+      ro.patience = a.patience;
+      ro.max_attempts = a.max_attempts;
+      ro.target_grasps = a.grasps - static_cast<int>(have);
+      ro.threads = a.threads;
+      ro.stop = &g_interrupted;
+      ro.on_attempt = [&](const AttemptResult& r) {
+        if (r.grasp) {
+          writer.Push(ToRecord(*r.grasp, *profile, arms_chain, run_id, object_id));
+          ++queued;
+          if (a.debug_kill_after > 0 && queued >= a.debug_kill_after) std::raise(SIGKILL);
+          if (a.debug_interrupt_after > 0 && queued == a.debug_interrupt_after) std::raise(SIGINT);
         }
+        return !g_interrupted.load();
+      };
+      // The counters up to here, written after the grasps queued before them: what a resume
+      // after a kill starts from.
+      ro.on_checkpoint = [&](const RunSummary& s) {
+        writer.PushOp([row = StatsAfter(stats, s, a, "checkpoint")](db::GraspDb& gdb) { gdb.UpsertRunStats(row); });
+      };
+      if (!a.quiet) {
+        ro.on_progress = [&](const RunProgress& p) {
+          FunnelTotals t = totals;
+          t.Add(p);
+          const std::string line = FormatProgressLine(obj.name, t, p, a.grasps, a.patience);
+          if (tty) {
+            std::fprintf(stderr, "\r%s\033[K", line.c_str());
+          } else {
+            std::fprintf(stderr, "%s\n", line.c_str());
+          }
+          std::fflush(stderr);
+        };
+        std::fprintf(stderr, "planning %s: from attempt %llu, patience %llu, at most %llu attempts, %d threads\n",
+                     obj.name.c_str(), static_cast<unsigned long long>(first_attempt),
+                     static_cast<unsigned long long>(a.patience),
+                     static_cast<unsigned long long>(a.max_attempts), a.threads);
+        std::fflush(stderr);
       }
-      return !g_interrupted.load();
-    };
-    sum = RunPlanner(context, ro);
-    writer.Close();
-    if (!a.quiet) {
-      const AttemptStats& st = sum.stats;
-      std::fprintf(stderr,
-                   "\nattempts %llu: first draws %d, reachable %d, pairs %d, ik solved %d, "
-                   "collision-free hypotheses %d, force closure %d, clusters %d (zero volume %d); "
-                   "time ik %.2f s, collision %.2f s, close %.2f s, wrench %.2f s, optimise %.2f s, "
-                   "cluster %.2f s, total %.2f s",
-                   static_cast<unsigned long long>(sum.attempts), st.first_draws, st.reachable,
-                   st.pairs, st.ik_solved, st.hypotheses, st.force_closure, st.clusters,
-                   st.zero_volume, st.t_ik, st.t_collision, st.t_close, st.t_wrench, st.t_optimize,
-                   st.t_cluster, st.t_total);
+      sum = RunPlanner(context, ro);
+      writer.Close();
+      if (!a.quiet) {
+        const AttemptStats& st = sum.stats;
+        std::fprintf(stderr,
+                     "%sattempts %llu: first draws %d, reachable %d, pairs %d, ik solved %d, "
+                     "collision-free hypotheses %d, both hands touching %d, force closure %d, clusters %d "
+                     "(zero volume %d); time ik %.2f s, collision %.2f s, close %.2f s, wrench %.2f s, "
+                     "optimise %.2f s, cluster %.2f s, total %.2f s\n",
+                     tty ? "\n" : "", static_cast<unsigned long long>(sum.attempts), st.first_draws,
+                     st.reachable, st.pairs, st.ik_solved, st.hypotheses, st.both_hands_contact,
+                     st.force_closure, st.clusters, st.zero_volume, st.t_ik, st.t_collision, st.t_close,
+                     st.t_wrench, st.t_optimize, st.t_cluster, st.t_total);
+      }
+      stats = StatsAfter(stats, sum, a, StopKey(sum.stop));
+      totals.Add(sum);
+      switch (sum.stop) {
+        case RunStop::kTarget: outcome = ObjectOutcome::kDone; break;
+        case RunStop::kStopped: outcome = ObjectOutcome::kInterrupted; break;
+        case RunStop::kPatience:
+        case RunStop::kMaxAttempts:
+          outcome = ObjectOutcome::kExhausted;
+          reason = ExhaustedReason(totals, sum.stop, sum.streak, a.patience, a.max_attempts, a.grasps,
+                                   CandidateUse::Of(context));
+          break;
+      }
     }
-    std::signal(SIGINT, SIG_DFL);
-    if (!a.quiet) std::fprintf(stderr, "\n");
-    const AttemptStats& st = sum.stats;
-    stats.attempts += static_cast<int64_t>(sum.attempts);
-    stats.valid_grasps += sum.grasps;
-    stats.bimanual_candidates += st.pairs;
-    stats.bimanual_hypotheses += st.hypotheses;
-    stats.planning_time_s += st.t_total;
-    stats.cluster_count += st.clusters;
-    stats.cluster_time_s += st.t_cluster + st.t_optimize;
-    stats.wrench_count += st.hypotheses;
-    stats.wrench_time_s += st.t_wrench;
-    stats.collision_count += st.ik_solved;  // line-9 checks: the ones t_collision times
-    stats.collision_time_s += st.t_collision;
-    nlohmann::json extra = nlohmann::json::parse(prev.extra_json.empty() ? "{}" : prev.extra_json);
-    auto addd = [&](const char* k, double v) { extra[k] = extra.value(k, 0.0) + v; };
-    addd("ik_time_s", st.t_ik);
-    addd("close_time_s", st.t_close);
-    addd("optimize_time_s", st.t_optimize);
-    addd("cluster_only_time_s", st.t_cluster);
-    addd("ik_solved", st.ik_solved);
-    addd("force_closure", st.force_closure);
-    addd("zero_volume_clusters", st.zero_volume);
-    addd("wall_time_s", sum.wall_seconds);
-    addd("collision_checks_all", st.collision_checks);  // incl. Algorithm 2 and cluster steps
-    extra["next_attempt"] = sum.next_attempt;
-    stats.extra_json = extra.dump();
-    sum.grasps += static_cast<int>(have);
-  }
-  {
     db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadWrite);
-    gdb.UpsertRunStats(stats);
-    const bool done = sum.grasps >= a.grasps;
-    gdb.SetObjectStatus(object_id, done ? db::ObjectStatus::kDone : db::ObjectStatus::kRunning);
-    gdb.FinishRun(run_id, nlohmann::json{{"grasps", sum.grasps}}.dump());
+    gdb.Transaction([&] {
+      if (planned || !enough_candidates) gdb.UpsertRunStats(stats);
+      switch (outcome) {
+        case ObjectOutcome::kDone: gdb.SetObjectStatus(object_id, db::ObjectStatus::kDone); break;
+        case ObjectOutcome::kExhausted: gdb.SetObjectStatus(object_id, db::ObjectStatus::kExhausted, reason); break;
+        case ObjectOutcome::kInterrupted: gdb.SetObjectStatus(object_id, db::ObjectStatus::kInterrupted); break;
+      }
+      gdb.FinishRun(run_id, nlohmann::json{{"grasps", have + sum.grasps}}.dump());
+    });
+  } catch (const std::exception& e) {
+    set_failed(e.what());
+    throw;
   }
+  const int grasps = static_cast<int>(have) + sum.grasps;
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("planned %d grasps for %s into %s (run %lld) in %.1f s; %s\n", sum.grasps,
-              obj.name.c_str(), a.db.c_str(), static_cast<long long>(run_id), total_s,
-              g_interrupted ? "interrupted" : "done");
-  std::printf("table I: %.2f ms per valid grasp (thread time), %.1f bimanual candidates and %.2f "
-              "hypotheses per valid grasp; per hypothesis: cluster %.3f ms, wrench space %.3f ms; "
-              "collision check %.3f ms\n",
-              1e3 * stats.TimePerValidGrasp(), stats.CandidatesPerValidGrasp(),
-              stats.HypothesesPerValidGrasp(), 1e3 * stats.ClusterTimePerHypothesis(),
-              1e3 * stats.WrenchTimePerHypothesis(), 1e3 * stats.CollisionTimePerCheck());
-  if (!a.png.empty()) {
+  const char* how = outcome == ObjectOutcome::kDone ? "done" : outcome == ObjectOutcome::kExhausted ? "exhausted" : "interrupted";
+  std::printf("planned %d grasps for %s into %s (run %lld) in %.1f s; %s%s%s\n", grasps, obj.name.c_str(),
+              a.db.c_str(), static_cast<long long>(run_id), total_s, how, reason.empty() ? "" : ": ",
+              reason.c_str());
+  if (planned && stats.valid_grasps > 0) {
+    std::printf("table I: %.2f ms per valid grasp (thread time), %.1f bimanual candidates and %.2f "
+                "hypotheses per valid grasp; per hypothesis: cluster %.3f ms, wrench space %.3f ms; "
+                "collision check %.3f ms\n",
+                1e3 * stats.TimePerValidGrasp(), stats.CandidatesPerValidGrasp(),
+                stats.HypothesesPerValidGrasp(), 1e3 * stats.ClusterTimePerHypothesis(),
+                1e3 * stats.WrenchTimePerHypothesis(), 1e3 * stats.CollisionTimePerCheck());
+  }
+  if (!a.png.empty() && grasps > 0) {
     db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadOnly);
     RenderGraspsPng(gdb, obj.name, *profile, a.png, 4);
     std::printf("wrote %s\n", a.png.c_str());
   }
-  return g_interrupted ? 130 : 0;
+  return outcome;
 }
 
 struct RenderArgs {
@@ -440,11 +619,19 @@ void RegisterPlanCommands(CLI::App& app) {
                  "Also store the grasp wrench space hull volume of each grasp (qhull, 7-50 ms per grasp; "
                  "stored as 0 otherwise)");
   plan->add_option("--medial-samples", args->medial_samples, "Surface samples for the medial axis");
-  plan->add_option("--max-attempts", args->max_attempts, "Give up after this many attempts");
+  plan->add_option("--patience", args->patience,
+                   "Per-object budget: stop after this many attempts in a row without a new grasp "
+                   "(the object ends 'exhausted'); 0 = no limit")
+      ->capture_default_str();
+  plan->add_option("--max-attempts", args->max_attempts,
+                   "Hard cap per object: attempt indices from 0 up to this (ends 'exhausted')")
+      ->capture_default_str();
   plan->add_option("--png", args->png, "Also draw some planned grasps into this PNG");
   plan->add_flag("--quiet", args->quiet, "No progress lines");
   plan->add_option("--debug-kill-after", args->debug_kill_after,
                    "Testing: kill the process (SIGKILL) after this many new grasps were queued")->group("");
+  plan->add_option("--debug-interrupt-after", args->debug_interrupt_after,
+                   "Testing: send the process SIGINT after this many new grasps were queued")->group("");
   plan->callback([args] { SetAction([args] { return Plan(*args); }); });
 
   auto rargs = std::make_shared<RenderArgs>();

@@ -7,6 +7,8 @@ add_library(bigrasp_planner
   object_setup.cc
   planner.cc
   robot_check.cc
+  progress.cc
+  run_planner.cc
   scene_collision.cc
 )
 target_link_libraries(bigrasp_planner

@@ -58,6 +58,7 @@ void AttemptStats::Add(const AttemptStats& o) {
   pairs += o.pairs;
   ik_solved += o.ik_solved;
   hypotheses += o.hypotheses;
+  both_hands_contact += o.both_hands_contact;
   force_closure += o.force_closure;
   clusters += o.clusters;
   zero_volume += o.zero_volume;
@@ -297,6 +298,7 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     // Lines 10-11: close both hands on the object (Embree ray sweeps).
     std::vector<Contact> contacts;
     CloseBothHands(c, X_OL, X_OR, w, &contacts);
+    if (!w.closing[0].contacts.empty() && !w.closing[1].contacts.empty()) ++st.both_hands_contact;
     t1 = Clock::now();
     st.t_close += Seconds(t0, t1);
 
@@ -380,44 +382,6 @@ std::vector<std::string> CheckGraspConfiguration(const PlannerContext& context,
   if (c.scene.InCollision(q_open, X_OB, SceneCollision::kAll, w.scene))
     problems.push_back("the robot (open hands) collides with the object or itself");
   return problems;
-}
-
-RunSummary RunPlanner(const PlannerContext& context, const RunOptions& ro) {
-  RunSummary sum;
-  sum.next_attempt = ro.first_attempt;
-  const auto t0 = Clock::now();
-  const int threads = ro.threads > 0 ? ro.threads : static_cast<int>(std::thread::hardware_concurrency());
-  tbb::task_arena arena(std::max(1, threads));
-  tbb::enumerable_thread_specific<std::unique_ptr<PlannerWorkspace>> workspaces;
-  const uint64_t block = static_cast<uint64_t>(std::max(1, threads)) * 8;
-  std::vector<AttemptResult> results;
-  uint64_t next = ro.first_attempt;
-  const uint64_t end = ro.first_attempt + ro.max_attempts;
-  while (sum.grasps < ro.target_grasps && next < end && !sum.stopped) {
-    const uint64_t count = std::min(block, end - next);
-    results.assign(count, AttemptResult{});
-    arena.execute([&] {
-      tbb::parallel_for(uint64_t{0}, count, [&](uint64_t i) {
-        auto& ws = workspaces.local();
-        if (!ws) ws = std::make_unique<PlannerWorkspace>(context);
-        results[i] = RunAttempt(context, ro.seed, next + i, *ws);
-      });
-    });
-    for (uint64_t i = 0; i < count; ++i) {  // report in attempt order
-      ++sum.attempts;
-      sum.next_attempt = next + i + 1;
-      sum.stats.Add(results[i].stats);
-      if (results[i].grasp) ++sum.grasps;
-      if (ro.on_attempt && !ro.on_attempt(results[i])) {
-        sum.stopped = true;
-        break;
-      }
-      if (sum.grasps >= ro.target_grasps) break;
-    }
-    next += count;
-  }
-  sum.wall_seconds = Seconds(t0, Clock::now());
-  return sum;
 }
 
 }  // namespace bigrasp

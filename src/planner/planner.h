@@ -230,6 +230,8 @@ enum class RunStop {
   kStopped,      ///< `stop` was set or on_attempt returned false
 };
 
+struct RunSummary;
+
 struct RunOptions {
   uint64_t seed = 1;
   uint64_t first_attempt = 0;  ///< resume point

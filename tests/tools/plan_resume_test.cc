@@ -1,11 +1,12 @@
 // A killed `bigrasp plan` resumes without duplicates: killing the process (SIGKILL) after a few
-// grasps and running the same command again gives the same rows as an uninterrupted run; and the
-// same seed gives the same rows with 1 or 2 threads.
+// grasps, or interrupting it (SIGINT), and running the same command again gives the same rows as
+// an uninterrupted run; and the same seed gives the same rows with 1 or 2 threads.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
+#include <csignal>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -81,6 +82,110 @@ TEST(PlanResume, SigkillThenResumeGivesTheUninterruptedRows) {
       EXPECT_TRUE(g == w) << "row " << i << " differs";
     }
   }
+}
+
+std::vector<db::GraspRecord> WithoutIds(std::vector<db::GraspRecord> rows) {
+  for (auto& g : rows) g.id = 0;  // ids are database-local
+  return rows;
+}
+
+db::ObjectRecord BoxObject(const std::string& path) {
+  db::GraspDb gdb = db::GraspDb::Open(path, db::OpenMode::kReadOnly);
+  const auto obj = gdb.FindObject("box");
+  EXPECT_TRUE(obj.has_value());
+  return obj ? *obj : db::ObjectRecord{};
+}
+
+db::RunObjectStats BoxStats(const std::string& path) {
+  db::GraspDb gdb = db::GraspDb::Open(path, db::OpenMode::kReadOnly);
+  const auto obj = gdb.FindObject("box");
+  for (const auto& run : gdb.ListRuns())
+    for (const auto& st : gdb.ReadRunStats(run.id))
+      if (obj && st.object_id == obj->id) return st;
+  ADD_FAILURE() << "no run_object_stats row for box in " << path;
+  return {};
+}
+
+std::string ScratchDir(const std::string& name) {
+  const std::string dir = std::string(BIGRASP_BINARY_DIR) + "/test_plan_resume_" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+TEST(PlanResume, SigintThenResumeGivesTheUninterruptedRows) {
+  const std::string dir = ScratchDir("sigint");
+  const std::string ref = dir + "/ref.db";
+  ASSERT_EQ(RunBigrasp(PlanArgs(ref)), 0);
+  const std::vector<db::GraspRecord> want = WithoutIds(Rows(ref));
+  ASSERT_EQ(want.size(), 6u);
+  const std::string path = dir + "/interrupted.db";
+  std::vector<std::string> args = PlanArgs(path);
+  args.push_back("--debug-interrupt-after");  // the real SIGINT handler, raised after 2 grasps
+  args.push_back("2");
+  const int is = RunBigrasp(args);
+  ASSERT_TRUE(WIFEXITED(is));
+  EXPECT_EQ(WEXITSTATUS(is), 130);
+  EXPECT_EQ(BoxObject(path).status, db::ObjectStatus::kInterrupted);
+  const std::vector<db::GraspRecord> part = WithoutIds(Rows(path));
+  ASSERT_GE(part.size(), 2u);
+  ASSERT_LT(part.size(), want.size());
+  for (size_t i = 0; i < part.size(); ++i) EXPECT_TRUE(part[i] == want[i]) << "row " << i;
+  ASSERT_EQ(RunBigrasp(PlanArgs(path)), 0);
+  EXPECT_EQ(BoxObject(path).status, db::ObjectStatus::kDone);
+  const std::vector<db::GraspRecord> got = WithoutIds(Rows(path));
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_TRUE(got[i] == want[i]) << "row " << i;
+  const db::RunObjectStats a = BoxStats(path), b = BoxStats(ref);
+  EXPECT_EQ(a.attempts, b.attempts);
+  EXPECT_EQ(a.valid_grasps, b.valid_grasps);
+  EXPECT_EQ(a.bimanual_candidates, b.bimanual_candidates);
+  EXPECT_EQ(a.bimanual_hypotheses, b.bimanual_hypotheses);
+}
+
+// The counters are checkpointed about every second (after the grasps before them): a SIGKILL after
+// a checkpoint resumes from it, redoes the attempts after it (their grasps are already stored and
+// skipped), and ends with the rows AND counters of an uninterrupted run.
+TEST(PlanResume, SigkillAfterACheckpointResumesWithExactCounters) {
+  const std::string dir = ScratchDir("checkpoint");
+  auto args = [&](const std::string& db) {
+    std::vector<std::string> a = PlanArgs(db);
+    for (size_t i = 0; i + 1 < a.size(); ++i)
+      if (a[i] == "--grasps") a[i + 1] = "250";
+    a.pop_back();  // no --quiet: the progress lines tell when to kill
+    return a;
+  };
+  const std::string ref = dir + "/ref.db";
+  ASSERT_EQ(test::RunBigraspTimed(args(ref)).status, 0);
+  const std::string path = dir + "/killed.db";
+  int progress_lines = 0;
+  const test::TimedRun k = test::RunBigraspTimed(args(path), [&](pid_t pid, const test::TimedLine& l) {
+    if (l.text.rfind("plan box: ", 0) == 0 && ++progress_lines == 2) kill(pid, SIGKILL);
+  });
+  ASSERT_TRUE(WIFSIGNALED(k.status) && WTERMSIG(k.status) == SIGKILL) << "the run ended before the kill";
+  EXPECT_EQ(BoxObject(path).status, db::ObjectStatus::kRunning);  // a kill cannot set a status
+  const db::RunObjectStats checkpoint = BoxStats(path);
+  EXPECT_NE(checkpoint.extra_json.find("\"stop\":\"checkpoint\""), std::string::npos) << checkpoint.extra_json;
+  EXPECT_GT(checkpoint.attempts, 0);
+  {
+    db::GraspDb gdb = db::GraspDb::Open(path, db::OpenMode::kReadOnly);
+    db::GraspFilter below;
+    below.object_id = BoxObject(path).id;
+    below.attempt_below = checkpoint.attempts;  // the checkpoint's next_attempt (runs start at 0)
+    EXPECT_EQ(gdb.CountGrasps(below), checkpoint.valid_grasps);
+  }
+  ASSERT_EQ(test::RunBigraspTimed(args(path)).status, 0);
+  EXPECT_EQ(BoxObject(path).status, db::ObjectStatus::kDone);
+  const std::vector<db::GraspRecord> want = WithoutIds(Rows(ref)), got = WithoutIds(Rows(path));
+  ASSERT_EQ(got.size(), 250u);
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_TRUE(got[i] == want[i]) << "row " << i;
+  const db::RunObjectStats a = BoxStats(path), b = BoxStats(ref);
+  EXPECT_EQ(a.attempts, b.attempts);
+  EXPECT_EQ(a.valid_grasps, b.valid_grasps);
+  EXPECT_EQ(a.bimanual_candidates, b.bimanual_candidates);
+  EXPECT_EQ(a.bimanual_hypotheses, b.bimanual_hypotheses);
+  EXPECT_EQ(a.cluster_count, b.cluster_count);
 }
 
 TEST(PlanCli, BadArgumentsGiveOneErrorLine) {

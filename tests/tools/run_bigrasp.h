@@ -2,9 +2,13 @@
 #pragma once
 
 #include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,6 +41,82 @@ inline int RunBigrasp(const std::vector<std::string>& args, const std::string& o
   int status = 0;
   waitpid(pid, &status, 0);
   return status;
+}
+
+/// A line the child wrote, with its arrival time in seconds since the child was started.
+struct TimedLine {
+  double t = 0;
+  std::string text;
+};
+
+struct TimedRun {
+  int status = 0;                 ///< raw wait status
+  std::vector<TimedLine> err;     ///< stderr lines ('\n' or '\r' ends a line; empty lines dropped)
+  std::string out;                ///< all of stdout
+};
+
+/// Runs bigrasp with stdout and stderr through pipes, recording when each stderr line arrives.
+/// on_err_line (optional) is called for every stderr line as it arrives, with the child's pid (to
+/// send it a signal, say). Returns when the child has exited and both pipes are at EOF.
+inline TimedRun RunBigraspTimed(const std::vector<std::string>& args,
+                                const std::function<void(pid_t, const TimedLine&)>& on_err_line = {}) {
+  const std::string bin = BigraspBinary();
+  int out_pipe[2], err_pipe[2];
+  if (pipe(out_pipe) != 0 || pipe(err_pipe) != 0) return TimedRun{-1, {}, {}};
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(out_pipe[1], 1);
+    dup2(err_pipe[1], 2);
+    for (int fd : {out_pipe[0], out_pipe[1], err_pipe[0], err_pipe[1]}) close(fd);
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(bin.c_str()));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(bin.c_str(), argv.data());
+    _exit(127);
+  }
+  close(out_pipe[1]);
+  close(err_pipe[1]);
+  TimedRun run;
+  std::string partial;
+  auto flush_line = [&](double t) {
+    if (partial.empty()) return;
+    run.err.push_back(TimedLine{t, partial});
+    partial.clear();
+    if (on_err_line) on_err_line(pid, run.err.back());
+  };
+  pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};
+  int open_fds = 2;
+  char buf[4096];
+  while (open_fds > 0) {
+    if (poll(fds, 2, -1) < 0) break;
+    for (int k = 0; k < 2; ++k) {
+      if (fds[k].fd < 0 || !(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      const ssize_t n = read(fds[k].fd, buf, sizeof(buf));
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (n <= 0) {
+        close(fds[k].fd);
+        fds[k].fd = -1;
+        --open_fds;
+        if (k == 1) flush_line(t);
+        continue;
+      }
+      if (k == 0) {
+        run.out.append(buf, static_cast<size_t>(n));
+        continue;
+      }
+      for (ssize_t i = 0; i < n; ++i) {
+        if (buf[i] == '\n' || buf[i] == '\r') {
+          flush_line(t);
+        } else {
+          partial += buf[i];
+        }
+      }
+    }
+  }
+  waitpid(pid, &run.status, 0);
+  return run;
 }
 
 }  // namespace bigrasp::test
