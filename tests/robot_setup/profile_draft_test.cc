@@ -105,6 +105,10 @@ TEST(ProfileDraftTest, Armar3DraftMatchesTheHandWrittenProfile) {
       EXPECT_TRUE(p.IsIgnoredPair(pr.first, pr.second)) << m.link(pr.first).name << " - " << m.link(pr.second).name;
     }
     if (with_srdf) {
+      // The bundled SRDF has no groups: the arms come from the URDF tree, and the report says so.
+      bool said = false;
+      for (const std::string& line : d.result.report) said = said || line.find("names no arm") != std::string::npos;
+      EXPECT_TRUE(said);
       EXPECT_EQ(p.srdf_path(), ref.srdf_path());  // the input SRDF is referenced, its pairs kept
       EXPECT_EQ(d.result.collision.Count(DisableReason::kKept), 12);
     }
