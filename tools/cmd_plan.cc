@@ -196,8 +196,9 @@ std::vector<LibraryEntry> ListLibrary(const std::string& where, double default_s
   return out;
 }
 
-// How a plan of one object ended (a broken input throws instead and ends 'failed').
-enum class ObjectOutcome { kDone, kExhausted, kInterrupted };
+// How a plan of one object ended (a broken input throws instead and ends 'failed'); kNotStarted:
+// Ctrl-C came before the object was registered in the database.
+enum class ObjectOutcome { kDone, kExhausted, kInterrupted, kNotStarted };
 
 ObjectOutcome PlanObject(const PlanArgs& a, const PlanSetup& setup, const LibraryEntry& entry);
 
@@ -330,11 +331,12 @@ int Plan(const PlanArgs& a) {
     switch (PlanObject(a, setup, LibraryEntry{a.object, a.name, a.scale})) {
       case ObjectOutcome::kDone: return 0;
       case ObjectOutcome::kExhausted: return kExitExhausted;
-      case ObjectOutcome::kInterrupted: return 130;
+      case ObjectOutcome::kInterrupted:
+      case ObjectOutcome::kNotStarted: return 130;
     }
     return 0;
   }
-  int done = 0, exhausted = 0, failed = 0, interrupted = 0;
+  int done = 0, exhausted = 0, failed = 0, interrupted = 0, not_started = 0;
   size_t i = 0;
   for (; i < lib.size() && !g_interrupted; ++i) {
     if (!a.quiet) std::fprintf(stderr, "[%zu/%zu] %s\n", i + 1, lib.size(), lib[i].name.c_str());
@@ -343,6 +345,7 @@ int Plan(const PlanArgs& a) {
         case ObjectOutcome::kDone: ++done; break;
         case ObjectOutcome::kExhausted: ++exhausted; break;
         case ObjectOutcome::kInterrupted: ++interrupted; break;
+        case ObjectOutcome::kNotStarted: ++not_started; break;
       }
     } catch (const Error& e) {
       // A broken mesh is recorded with its error and the run goes on.
@@ -361,7 +364,7 @@ int Plan(const PlanArgs& a) {
     }
   }
   std::printf("library %s: %zu objects: %d done, %d exhausted, %d failed, %d interrupted, %zu not started\n",
-              a.objects.c_str(), lib.size(), done, exhausted, failed, interrupted, lib.size() - i);
+              a.objects.c_str(), lib.size(), done, exhausted, failed, interrupted, lib.size() - i + not_started);
   return g_interrupted ? 130 : 0;
 }
 
@@ -379,7 +382,7 @@ ObjectOutcome PlanObject(const PlanArgs& a, const PlanSetup& setup, const Librar
                  obj.name.c_str(), obj.mesh.NumTriangles(), obj.medial.spheres.size(),
                  obj.candidates.size(), obj.candidate_stats.axis_candidates,
                  obj.candidate_stats.rim_candidates, obj.seconds);
-  if (g_interrupted) return ObjectOutcome::kInterrupted;  // before the database is touched
+  if (g_interrupted) return ObjectOutcome::kNotStarted;  // before the database is touched
   const bool enough_candidates = obj.candidates.size() >= 2;
   std::string no_candidates;
   if (!enough_candidates) {
@@ -558,7 +561,10 @@ ObjectOutcome PlanObject(const PlanArgs& a, const PlanSetup& setup, const Librar
       switch (outcome) {
         case ObjectOutcome::kDone: gdb.SetObjectStatus(object_id, db::ObjectStatus::kDone); break;
         case ObjectOutcome::kExhausted: gdb.SetObjectStatus(object_id, db::ObjectStatus::kExhausted, reason); break;
-        case ObjectOutcome::kInterrupted: gdb.SetObjectStatus(object_id, db::ObjectStatus::kInterrupted); break;
+        case ObjectOutcome::kInterrupted:
+        case ObjectOutcome::kNotStarted:  // (returned before the database was touched)
+          gdb.SetObjectStatus(object_id, db::ObjectStatus::kInterrupted);
+          break;
       }
       gdb.FinishRun(run_id, nlohmann::json{{"grasps", have + sum.grasps}}.dump());
     });
