@@ -62,6 +62,7 @@ struct PlanArgs {
   bool no_reach = false, quiet = false, gws_volume = false;
   int debug_kill_after = 0;  // test hook: SIGKILL itself after this many grasps were handed to the writer
   int debug_interrupt_after = 0;  // test hook: SIGINT itself after this many grasps were handed to the writer
+  double debug_checkpoint_interval = 1.0;  // test hook: seconds between checkpoints of the counters
 };
 
 nlohmann::json ParamsJson(const PlannerOptions& p, const ObjectSetupOptions& os,
@@ -496,6 +497,7 @@ ObjectOutcome PlanObject(const PlanArgs& a, const PlanSetup& setup, const Librar
       ro.target_grasps = a.grasps - static_cast<int>(have);
       ro.threads = a.threads;
       ro.stop = &g_interrupted;
+      ro.checkpoint_interval_s = a.debug_checkpoint_interval;
       ro.on_attempt = [&](const AttemptResult& r) {
         if (r.grasp) {
           writer.Push(ToRecord(*r.grasp, *profile, arms_chain, run_id, object_id));
@@ -638,6 +640,8 @@ void RegisterPlanCommands(CLI::App& app) {
                    "Testing: kill the process (SIGKILL) after this many new grasps were queued")->group("");
   plan->add_option("--debug-interrupt-after", args->debug_interrupt_after,
                    "Testing: send the process SIGINT after this many new grasps were queued")->group("");
+  plan->add_option("--debug-checkpoint-interval", args->debug_checkpoint_interval,
+                   "Testing: seconds between checkpoints of the counters (0 = after every attempt)")->group("");
   plan->callback([args] { SetAction([args] { return Plan(*args); }); });
 
   auto rargs = std::make_shared<RenderArgs>();

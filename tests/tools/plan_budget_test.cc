@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -67,6 +68,18 @@ std::vector<std::string> PlanArgs(const std::string& object, const std::string& 
 
 std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) {
   args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+// args with the value of `option` replaced (CLI11 refuses an option given twice).
+std::vector<std::string> Set(std::vector<std::string> args, const std::string& option, const std::string& value) {
+  for (size_t i = 0; i + 1 < args.size(); ++i)
+    if (args[i] == option) {
+      args[i + 1] = value;
+      return args;
+    }
+  args.push_back(option);
+  args.push_back(value);
   return args;
 }
 
@@ -216,49 +229,101 @@ TEST(PlanBudget, ProgressLinesWhileNothingIsFoundAndCtrlCLeavesItResumable) {
       << t.object.error;
 }
 
-// Grasps and failures interleave on the longer cylinder; a small patience ends it after some
-// grasps. 1 and 2 threads give the same rows and the same decision at the same attempt.
+// The longer cylinder gives grasps at some attempts only. A probe run with no patience limit and
+// a hard cap of kProbe attempts shows which; from it the test predicts where a patience P stops
+// (the first P attempts in a row without a grasp) and picks the smallest P that stops after at
+// least one grasp. The runs with that patience must stop exactly there, with the probe's rows.
+constexpr int kProbe = 120;
+
+struct PatienceCase {
+  uint64_t patience = 0;
+  int64_t stop_attempt = -1;  // the attempt that completes P in a row without a grasp
+  std::vector<db::GraspRecord> rows;  // the probe's rows up to it
+};
+
+PatienceCase ChoosePatience(const std::string& object) {
+  const std::string db = Dir() + "/probe.db";
+  std::filesystem::remove(db);
+  EXPECT_EQ(ExitCode(RunBigrasp(With(Set(PlanArgs(object, db), "--grasps", "100000"),
+                                     {"--patience", "0", "--max-attempts", std::to_string(kProbe), "--quiet"}))),
+            4);
+  const Stored probe = Read(db, "cylinder10");
+  EXPECT_EQ(probe.stats.attempts, kProbe);
+  EXPECT_EQ(probe.extra.value("stop", ""), "max_attempts");
+  std::set<int64_t> hits;
+  for (const auto& g : probe.grasps) hits.insert(g.attempt);
+  PatienceCase c;
+  for (uint64_t p = 1; p < static_cast<uint64_t>(kProbe) && c.stop_attempt < 0; ++p) {
+    uint64_t streak = 0;
+    size_t grasps = 0;
+    for (int64_t at = 0; at < kProbe; ++at) {
+      if (hits.count(at)) {
+        ++grasps;
+        streak = 0;
+      } else if (++streak == p) {
+        if (grasps >= 1) {
+          c.patience = p;
+          c.stop_attempt = at;
+        }
+        break;
+      }
+    }
+  }
+  for (const auto& g : probe.grasps)
+    if (g.attempt <= c.stop_attempt) c.rows.push_back(g);
+  return c;
+}
+
+std::vector<std::string> WithPatience(std::vector<std::string> args, uint64_t patience) {
+  return With(Set(std::move(args), "--grasps", "100000"), {"--patience", std::to_string(patience), "--quiet"});
+}
+
 TEST(PlanBudget, SameSeedOneAndTwoThreadsGiveTheSameRowsAndTheSameExhaustedDecision) {
+  const PatienceCase c = ChoosePatience(LongerCylinder());
+  ASSERT_GE(c.stop_attempt, 0) << "the test object gave no grasp followed by a run without one in " << kProbe
+                               << " attempts";
   Stored by_threads[2];
   for (int threads : {1, 2}) {
     const std::string db = Dir() + "/cylinder10_t" + std::to_string(threads) + ".db";
-    std::vector<std::string> args = With(PlanArgs(LongerCylinder(), db), {"--patience", "4", "--quiet"});
-    for (size_t i = 0; i + 1 < args.size(); ++i)
-      if (args[i] == "--threads") args[i + 1] = std::to_string(threads);
+    const std::vector<std::string> args =
+        Set(WithPatience(PlanArgs(LongerCylinder(), db), c.patience), "--threads", std::to_string(threads));
     EXPECT_EQ(ExitCode(RunBigrasp(args)), 4);
     by_threads[threads - 1] = Read(db, "cylinder10");
   }
-  const Stored& a = by_threads[0];
-  const Stored& b = by_threads[1];
-  EXPECT_EQ(a.object.status, db::ObjectStatus::kExhausted);
-  EXPECT_EQ(b.object.status, db::ObjectStatus::kExhausted);
-  ASSERT_GE(a.grasps.size(), 1u) << "the test object should give some grasps before the budget ends";
-  ASSERT_EQ(a.grasps.size(), b.grasps.size());
-  for (size_t i = 0; i < a.grasps.size(); ++i) EXPECT_TRUE(a.grasps[i] == b.grasps[i]) << "row " << i;
-  EXPECT_EQ(a.stats.attempts, b.stats.attempts);
-  EXPECT_EQ(a.stats.attempts, a.grasps.back().attempt + 1 + 4);  // 4 in a row after the last grasp
-  EXPECT_EQ(a.extra["stopped_at"], b.extra["stopped_at"]);
-  EXPECT_EQ(a.object.error, b.object.error);
-  EXPECT_EQ(a.object.error.rfind("4 attempts in a row without a grasp (patience 4); " +
-                                     std::to_string(a.grasps.size()) + " of 30 grasps in " +
-                                     std::to_string(a.stats.attempts) + " attempts; ",
-                                 0),
-            0u)
-      << a.object.error;
+  for (const Stored& s : by_threads) {
+    SCOPED_TRACE("patience " + std::to_string(c.patience) + ", predicted stop at attempt " +
+                 std::to_string(c.stop_attempt));
+    EXPECT_EQ(s.object.status, db::ObjectStatus::kExhausted);
+    EXPECT_EQ(s.stats.attempts, c.stop_attempt + 1);
+    EXPECT_EQ(s.extra.value("streak", uint64_t{0}), c.patience);
+    ASSERT_EQ(s.grasps.size(), c.rows.size());
+    for (size_t i = 0; i < s.grasps.size(); ++i) EXPECT_TRUE(s.grasps[i] == c.rows[i]) << "row " << i;
+    EXPECT_EQ(s.object.error.rfind(std::to_string(c.patience) + " attempt" + (c.patience == 1 ? "" : "s") +
+                                       " in a row without a grasp (patience " + std::to_string(c.patience) +
+                                       "); " + std::to_string(c.rows.size()) + " of 100000 grasps in " +
+                                       std::to_string(c.stop_attempt + 1) + " attempts; ",
+                                   0),
+              0u)
+        << s.object.error;
+  }
+  EXPECT_EQ(by_threads[0].extra["stopped_at"], by_threads[1].extra["stopped_at"]);
+  EXPECT_EQ(by_threads[0].stats.bimanual_candidates, by_threads[1].stats.bimanual_candidates);
+  EXPECT_EQ(by_threads[0].object.error, by_threads[1].object.error);
 }
 
 // SIGKILL after the first grasp, then resume: the same rows, counters and decision as without
-// the kill (the counters are checkpointed after the grasps before them).
+// the kill.
 TEST(PlanBudget, SigkillThenResumeGivesTheSameExhaustedDecision) {
+  const PatienceCase c = ChoosePatience(LongerCylinder());
+  ASSERT_GE(c.stop_attempt, 0);
   const std::string ref_path = Dir() + "/cylinder10_ref.db";
-  EXPECT_EQ(ExitCode(RunBigrasp(With(PlanArgs(LongerCylinder(), ref_path), {"--patience", "4", "--quiet"}))), 4);
+  EXPECT_EQ(ExitCode(RunBigrasp(WithPatience(PlanArgs(LongerCylinder(), ref_path), c.patience))), 4);
   const Stored want = Read(ref_path, "cylinder10");
-  ASSERT_GE(want.grasps.size(), 1u);
+  ASSERT_EQ(want.grasps.size(), c.rows.size());
   const std::string db = Dir() + "/cylinder10_killed.db";
-  const int ks = RunBigrasp(With(PlanArgs(LongerCylinder(), db), {"--patience", "4", "--quiet",
-                                                                   "--debug-kill-after", "1"}));
+  const int ks = RunBigrasp(With(WithPatience(PlanArgs(LongerCylinder(), db), c.patience), {"--debug-kill-after", "1"}));
   ASSERT_TRUE(WIFSIGNALED(ks) && WTERMSIG(ks) == SIGKILL);
-  EXPECT_EQ(ExitCode(RunBigrasp(With(PlanArgs(LongerCylinder(), db), {"--patience", "4", "--quiet"}))), 4);
+  EXPECT_EQ(ExitCode(RunBigrasp(WithPatience(PlanArgs(LongerCylinder(), db), c.patience))), 4);
   const Stored got = Read(db, "cylinder10");
   EXPECT_EQ(got.object.status, db::ObjectStatus::kExhausted);
   ASSERT_EQ(got.grasps.size(), want.grasps.size());

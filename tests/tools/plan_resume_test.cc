@@ -143,41 +143,44 @@ TEST(PlanResume, SigintThenResumeGivesTheUninterruptedRows) {
   EXPECT_EQ(a.bimanual_hypotheses, b.bimanual_hypotheses);
 }
 
-// The counters are checkpointed about every second (after the grasps before them): a SIGKILL after
-// a checkpoint resumes from it, redoes the attempts after it (their grasps are already stored and
-// skipped), and ends with the rows AND counters of an uninterrupted run.
+// The counters are checkpointed (every second; here after every attempt) through the grasp
+// writer's queue, after the grasps before them: a SIGKILL resumes from the last committed
+// checkpoint, redoes the attempts after it (grasps already stored there are skipped), and ends
+// with the rows AND counters of an uninterrupted run.
 TEST(PlanResume, SigkillAfterACheckpointResumesWithExactCounters) {
   const std::string dir = ScratchDir("checkpoint");
   auto args = [&](const std::string& db) {
     std::vector<std::string> a = PlanArgs(db);
     for (size_t i = 0; i + 1 < a.size(); ++i)
-      if (a[i] == "--grasps") a[i + 1] = "250";
-    a.pop_back();  // no --quiet: the progress lines tell when to kill
+      if (a[i] == "--grasps") a[i + 1] = "80";
+    a.push_back("--debug-checkpoint-interval");
+    a.push_back("0");
     return a;
   };
   const std::string ref = dir + "/ref.db";
-  ASSERT_EQ(test::RunBigraspTimed(args(ref)).status, 0);
+  ASSERT_EQ(RunBigrasp(args(ref)), 0);
   const std::string path = dir + "/killed.db";
-  int progress_lines = 0;
-  const test::TimedRun k = test::RunBigraspTimed(args(path), [&](pid_t pid, const test::TimedLine& l) {
-    if (l.text.rfind("plan box: ", 0) == 0 && ++progress_lines == 2) kill(pid, SIGKILL);
-  });
-  ASSERT_TRUE(WIFSIGNALED(k.status) && WTERMSIG(k.status) == SIGKILL) << "the run ended before the kill";
+  std::vector<std::string> kill_args = args(path);
+  kill_args.push_back("--debug-kill-after");
+  kill_args.push_back("60");
+  const int ks = RunBigrasp(kill_args);
+  ASSERT_TRUE(WIFSIGNALED(ks) && WTERMSIG(ks) == SIGKILL);
   EXPECT_EQ(BoxObject(path).status, db::ObjectStatus::kRunning);  // a kill cannot set a status
   const db::RunObjectStats checkpoint = BoxStats(path);
   EXPECT_NE(checkpoint.extra_json.find("\"stop\":\"checkpoint\""), std::string::npos) << checkpoint.extra_json;
   EXPECT_GT(checkpoint.attempts, 0);
   {
+    // The checkpoint covers attempts [0, next_attempt) and the grasps below it exactly.
     db::GraspDb gdb = db::GraspDb::Open(path, db::OpenMode::kReadOnly);
     db::GraspFilter below;
     below.object_id = BoxObject(path).id;
-    below.attempt_below = checkpoint.attempts;  // the checkpoint's next_attempt (runs start at 0)
+    below.attempt_below = checkpoint.attempts;  // runs start at attempt 0
     EXPECT_EQ(gdb.CountGrasps(below), checkpoint.valid_grasps);
   }
-  ASSERT_EQ(test::RunBigraspTimed(args(path)).status, 0);
+  ASSERT_EQ(RunBigrasp(args(path)), 0);
   EXPECT_EQ(BoxObject(path).status, db::ObjectStatus::kDone);
   const std::vector<db::GraspRecord> want = WithoutIds(Rows(ref)), got = WithoutIds(Rows(path));
-  ASSERT_EQ(got.size(), 250u);
+  ASSERT_EQ(got.size(), 80u);
   ASSERT_EQ(got.size(), want.size());
   for (size_t i = 0; i < got.size(); ++i) EXPECT_TRUE(got[i] == want[i]) << "row " << i;
   const db::RunObjectStats a = BoxStats(path), b = BoxStats(ref);
