@@ -169,9 +169,19 @@ TEST(PlanBudget, ObjectTheTwoHandsCannotShareEndsExhaustedAtTheCollisionStage) {
             std::string::npos)
       << why;
   EXPECT_NE(r.out.find("; exhausted: " + why + "\n"), std::string::npos) << r.out;
-  // The end-of-run funnel line counts the new "both hands touching" stage.
+  // Never silent: from the planning start to the end-of-run funnel line no two stderr lines are
+  // more than 2 s apart (a run this short may end before the first timer line; the test below
+  // runs long enough to need them).
+  const TimedLine* start = FindLine(r, "planning cylinder: ");
   const TimedLine* funnel = FindLine(r, "attempts 100: ");
+  ASSERT_NE(start, nullptr);
   ASSERT_NE(funnel, nullptr);
+  for (size_t i = 1; i < r.err.size(); ++i) {
+    if (r.err[i].t > start->t && r.err[i].t <= funnel->t) {
+      EXPECT_LE(r.err[i].t - r.err[i - 1].t, 2.0) << r.err[i].text;
+    }
+  }
+  // The end-of-run funnel line counts the new "both hands touching" stage.
   EXPECT_NE(funnel->text.find("collision-free hypotheses 0, both hands touching 0, force closure 0"),
             std::string::npos)
       << funnel->text;
