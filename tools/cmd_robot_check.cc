@@ -101,7 +101,8 @@ int RunCheck(const CheckArgs& a) {
                   rep.worst_pairs[i].first.second.c_str(), 100.0 * rep.worst_pairs[i].second / rep.samples);
   }
   std::printf("\n");
-  for (const std::string& w : rep.warnings) std::printf("warning: %s\n", w.c_str());
+  for (const std::string& w : rep.warnings)
+    std::printf("%s%s\n", w.rfind("note: ", 0) == 0 ? "" : "warning: ", w.c_str());
 
   if (!a.png.empty()) {
     std::vector<render::Image> panels;

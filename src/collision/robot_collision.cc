@@ -14,12 +14,12 @@ namespace bigrasp {
 RobotCollisionModel::RobotCollisionModel(const RobotModel& model,
                                          const std::set<std::pair<int, int>>& ignored_link_pairs,
                                          const CollisionGeometry* object,
-                                         const std::set<int>& hand_links)
+                                         const std::set<int>& hand_links, const std::set<int>& second_hand_links)
     : model_(&model) {
   std::map<std::pair<std::string, std::array<double, 3>>, CollisionGeometry> meshes;
   for (int k = 0; k < model.num_links(); ++k) {
     const Link& link = model.link(k);
-    const int group = hand_links.count(k) ? kHandGroup : kRobotGroup;
+    const int group = hand_links.count(k) ? kHandGroup : second_hand_links.count(k) ? kSecondHandGroup : kRobotGroup;
     for (const Shape& s : link.collision) {
       switch (s.type) {
         case Shape::Type::kBox:
@@ -56,11 +56,12 @@ RobotCollisionModel::RobotCollisionModel(const RobotModel& model,
 
 RobotCollisionModel RobotCollisionModel::FromProfile(const RobotProfile& profile, const CollisionGeometry* object,
                                                      bool separate_hands) {
-  std::set<int> hands;
-  if (separate_hands)
-    for (Side s : {Side::kLeft, Side::kRight})
-      for (int k : profile.hand(s).link_indices) hands.insert(k);
-  return RobotCollisionModel(profile.model(), profile.ignored_pairs(), object, hands);
+  std::set<int> left, right;
+  if (separate_hands) {
+    for (int k : profile.hand(Side::kLeft).link_indices) left.insert(k);
+    for (int k : profile.hand(Side::kRight).link_indices) right.insert(k);
+  }
+  return RobotCollisionModel(profile.model(), profile.ignored_pairs(), object, left, right);
 }
 
 RobotCollisionState::RobotCollisionState(const RobotCollisionModel& model)
@@ -99,18 +100,31 @@ namespace {
 constexpr int kR = RobotCollisionModel::kRobotGroup;
 constexpr int kH = RobotCollisionModel::kHandGroup;
 constexpr int kO = RobotCollisionModel::kObjectGroup;
+constexpr int kH2 = RobotCollisionModel::kSecondHandGroup;
+// Self-collision filters: across groups (the "held" set), then within each hand.
+const CollisionFilter kAcross[] = {CollisionFilter::SelfCollision(kR), CollisionFilter::Between(kR, kH),
+                                   CollisionFilter::Between(kR, kH2), CollisionFilter::Between(kH, kH2)};
+const CollisionFilter kWithinHands[] = {CollisionFilter::SelfCollision(kH), CollisionFilter::SelfCollision(kH2)};
 }  // namespace
 
 bool RobotCollisionState::SelfCollision(CollisionPair* first) const {
-  return state_.AnyCollision(CollisionFilter::SelfCollision(kR), first) ||
-         state_.AnyCollision(CollisionFilter::SelfCollision(kH), first) ||
-         state_.AnyCollision(CollisionFilter::Between(kR, kH), first);
+  if (HeldSelfCollision(first)) return true;
+  for (const CollisionFilter& f : kWithinHands)
+    if (state_.AnyCollision(f, first)) return true;
+  return false;
+}
+
+bool RobotCollisionState::HeldSelfCollision(CollisionPair* first) const {
+  for (const CollisionFilter& f : kAcross)
+    if (state_.AnyCollision(f, first)) return true;
+  return false;
 }
 
 bool RobotCollisionState::RobotObjectCollision(CollisionPair* first) const {
   if (!model_->has_object()) return false;
   return state_.AnyCollision(CollisionFilter::Between(kR, kO), first) ||
-         state_.AnyCollision(CollisionFilter::Between(kH, kO), first);
+         state_.AnyCollision(CollisionFilter::Between(kH, kO), first) ||
+         state_.AnyCollision(CollisionFilter::Between(kH2, kO), first);
 }
 
 bool RobotCollisionState::BodyObjectCollision(CollisionPair* first) const {
@@ -118,9 +132,14 @@ bool RobotCollisionState::BodyObjectCollision(CollisionPair* first) const {
   return state_.AnyCollision(CollisionFilter::Between(kR, kO), first);
 }
 
-std::vector<CollisionPair> RobotCollisionState::SelfCollisionPairs() const {
-  std::vector<CollisionPair> out = state_.AllCollisions(CollisionFilter::SelfCollision(kR));
-  for (const auto& f : {CollisionFilter::SelfCollision(kH), CollisionFilter::Between(kR, kH)}) {
+std::vector<CollisionPair> RobotCollisionState::SelfCollisionPairs(bool within_hands) const {
+  std::vector<CollisionPair> out;
+  for (const CollisionFilter& f : kAcross) {
+    const auto more = state_.AllCollisions(f);
+    out.insert(out.end(), more.begin(), more.end());
+  }
+  if (!within_hands) return out;
+  for (const CollisionFilter& f : kWithinHands) {
     const auto more = state_.AllCollisions(f);
     out.insert(out.end(), more.begin(), more.end());
   }

@@ -25,6 +25,7 @@ class RobotCollisionModel {
   static constexpr int kRobotGroup = 0;
   static constexpr int kObjectGroup = 1;
   static constexpr int kHandGroup = 2;  ///< robot links listed in `hand_links` (they may hold the object)
+  static constexpr int kSecondHandGroup = 3;  ///< links listed in `second_hand_links` (the other hand)
 
   /// Shapes of every link's <collision> elements (box, cylinder, sphere; meshes via LoadMesh with
   /// the URDF scale; one mesh file is loaded once). Self-collision ignores `ignored_link_pairs`
@@ -32,10 +33,14 @@ class RobotCollisionModel {
   /// Throws bigrasp::Error if a mesh cannot be loaded. `model` must outlive this object.
   /// `hand_links`: links put in kHandGroup instead of kRobotGroup, so that BodyObjectCollision can
   /// leave them out (self-collision covers both groups).
+  /// `second_hand_links`: the other hand's links, in kSecondHandGroup (HeldSelfCollision skips pairs
+  /// within one hand).
   RobotCollisionModel(const RobotModel& model, const std::set<std::pair<int, int>>& ignored_link_pairs,
-                      const CollisionGeometry* object = nullptr, const std::set<int>& hand_links = {});
+                      const CollisionGeometry* object = nullptr, const std::set<int>& hand_links = {},
+                      const std::set<int>& second_hand_links = {});
   /// Same with the profile's ignored pairs (adjacent links, profile ignore_pairs, SRDF disables);
-  /// with `separate_hands`, both hands' profile links go in kHandGroup.
+  /// with `separate_hands`, the left hand's profile links go in kHandGroup, the right hand's in
+  /// kSecondHandGroup.
   static RobotCollisionModel FromProfile(const RobotProfile& profile, const CollisionGeometry* object = nullptr,
                                          bool separate_hands = false);
 
@@ -69,10 +74,15 @@ class RobotCollisionState {
   bool SelfCollision(CollisionPair* first = nullptr) const;
   /// Any collision between a robot link and the object (false without object).
   bool RobotObjectCollision(CollisionPair* first = nullptr) const;
-  /// Like RobotObjectCollision but without the kHandGroup links (the hands holding the object).
+  /// Like RobotObjectCollision but without the hand links (the hands holding the object).
   bool BodyObjectCollision(CollisionPair* first = nullptr) const;
-  /// All colliding self pairs (body = link indices), for diagnostics.
-  std::vector<CollisionPair> SelfCollisionPairs() const;
+  /// Like SelfCollision but without pairs of two links of the same hand: a closed hand's fingers
+  /// close independently of each other (docs/hand_closing.md), so one that missed the object may
+  /// fold into another or into the palm; a real finger would stop there.
+  bool HeldSelfCollision(CollisionPair* first = nullptr) const;
+  /// All colliding self pairs (body = link indices), for diagnostics; without pairs within one hand
+  /// when `within_hands` is false.
+  std::vector<CollisionPair> SelfCollisionPairs(bool within_hands = true) const;
 
  private:
   const RobotCollisionModel* model_;

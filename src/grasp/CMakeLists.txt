@@ -11,4 +11,4 @@ add_library(bigrasp_grasp ${BIGRASP_GRASP_SOURCES})
 target_include_directories(bigrasp_grasp PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(bigrasp_grasp
   PUBLIC bigrasp_core bigrasp_kinematics bigrasp_geometry bigrasp_raycast
-  PRIVATE PkgConfig::QHULL_R bigrasp_warnings)
+  PRIVATE bigrasp_collision PkgConfig::QHULL_R bigrasp_warnings)

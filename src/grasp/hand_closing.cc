@@ -5,6 +5,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "collision/collision.h"
 #include "core/error.h"
 #include "raycast/ray_scene.h"
 
@@ -27,6 +28,70 @@ double StepFor(const HandFingerJoint& fj, double step_rad, double step_m) {
 // last step exactly on the surface (a ray that starts on a surface may miss it) still stops its
 // link, at fraction 0. The distance-bound culling adds kRayLead to every reach.
 constexpr double kRayLead = 1e-5;
+
+// The canonical contact (a patch centre) is moved onto the object surface along its normal, found
+// within this distance (m) either side.
+constexpr double kContactProjection = 0.003;
+
+// Entry points of the patch a touching link would penetrate by contact_depth closer together than
+// this (m; 1.5 x the default 4 mm link sample spacing) belong to one lobe: a flat jaw on two bumps
+// of an object touches it in two lobes, and their joint centre lies on neither the object nor the
+// link.
+constexpr double kLobeLink = 0.006;
+
+}  // namespace
+
+namespace {
+
+// The canonical contact from the weighted entry points of the patch (both closings compute it
+// this way): the heaviest lobe (single linkage at kLobeLink; ties: the lobe of the first entry),
+// its weighted centroid and normal. *scratch is resized to the entry count. False when the
+// weights or the normal vanish.
+bool HeaviestLobe(const std::vector<HandClosingWorkspace::PatchEntry>& entries, std::vector<int>* scratch, Vec3* p,
+                  Vec3* n) {
+  const int count = static_cast<int>(entries.size());
+  if (count == 0) return false;
+  std::vector<int>& parent = *scratch;
+  parent.resize(count);
+  for (int i = 0; i < count; ++i) parent[i] = i;
+  auto root = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  const double link2 = kLobeLink * kLobeLink;
+  for (int i = 0; i < count; ++i) {
+    for (int j = i + 1; j < count; ++j) {
+      if ((entries[i].p - entries[j].p).squaredNorm() > link2) continue;
+      const int a = root(i), b = root(j);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  // Weight of each lobe, kept at its root's slot (entries' weights are >= 0).
+  int best = -1;
+  double best_w = -1.0;
+  for (int i = 0; i < count; ++i) {
+    if (root(i) != i) continue;
+    double w = 0.0;
+    for (int j = i; j < count; ++j)
+      if (root(j) == i) w += entries[j].w;
+    if (w > best_w) {
+      best_w = w;
+      best = i;
+    }
+  }
+  Vec3 sum_p = Vec3::Zero(), sum_n = Vec3::Zero();
+  double sum_w = 0.0;
+  for (int j = best; j < count; ++j) {
+    if (root(j) != best) continue;
+    sum_p += entries[j].w * entries[j].p;
+    sum_n += entries[j].w * entries[j].n;
+    sum_w += entries[j].w;
+  }
+  if (!(sum_w > 0.0) || sum_n.norm() < 1e-12) return false;
+  *p = sum_p / sum_w;
+  *n = sum_n.normalized();
+  return true;
+}
 
 // The chord a -> a + d (length len > 0) up to max_fraction of it against `scene`; the hit's t is
 // the distance from a (clamped at 0 for a crossing within kRayLead behind a).
@@ -122,6 +187,11 @@ void HandClosingWorkspace::Reserve(const HandModel& hand) {
   X_GK0.resize(hand.num_links());
   X_GK1.resize(hand.num_links());
   stop_links.reserve(hand.num_fingers());
+  // A patch holds at most every sample of a link plus the features near it.
+  size_t most = 0;
+  for (const HandLink& link : hand.links()) most = std::max(most, link.samples_K.size());
+  patch.reserve(std::max(patch.capacity(), most + 4096));
+  lobe.reserve(std::max(lobe.capacity(), most + 4096));
   hits.resize(hand.num_fingers());
   fine.resize(hand.num_fingers());
   link_ra.resize(hand.num_links());
@@ -267,12 +337,12 @@ void SweepFeatures(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, c
 // f <= f_best + window (weights f_best + window - f), i.e. of the small patch the link would
 // penetrate by about `depth`. A lone first hit would be off by up to the sample spacing.
 void RefineContact(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, const RayScene& object,
-                   const ClosingObject* features, double f_best, double window, Vec3* p_O, Vec3* n_O,
-                   int* queries) {
+                   const ClosingObject* features, double f_best, double window, HandClosingWorkspace* ws, Vec3* p_O,
+                   Vec3* n_O, int* queries) {
   const DistanceBoundGrid* dist = features ? features->distance() : nullptr;
   const double f_max = f_best + window;
-  Vec3 sum_p = Vec3::Zero(), sum_n = Vec3::Zero();
-  double sum_w = 0.0;
+  std::vector<HandClosingWorkspace::PatchEntry>& entries = ws->patch;
+  entries.clear();
   for (size_t s = 0; s < link.samples_K.size(); ++s) {
     const Vec3& p_K = link.samples_K[s];
     const Vec3 a = X_OK0 * p_K;
@@ -284,23 +354,19 @@ void RefineContact(const HandLink& link, const Pose& X_OK0, const Pose& X_OK1, c
     ++*queries;
     const auto h = CastChord(object, a, d, len, f_max);
     if (!h) continue;
-    const double w = f_max - h->t / len;
-    sum_p += w * h->point;
-    sum_n += w * (h->normal.dot(d) > 0 ? Vec3(-h->normal) : h->normal);
-    sum_w += w;
+    entries.push_back({h->point, h->normal.dot(d) > 0 ? Vec3(-h->normal) : h->normal, f_max - h->t / len});
   }
   if (features && link.scene_K) {
     SweepFeatures(link, X_OK0, X_OK1, *features, f_max, queries,
                   [&](const Vec3& q_O, const RayHit& h, const Vec3&, double len) {
-                    const double w = f_max - h.t / len;
-                    sum_p += w * q_O;
-                    sum_n -= w * (X_OK0.linear() * h.normal);
-                    sum_w += w;
+                    entries.push_back({q_O, -(X_OK0.linear() * h.normal), f_max - h.t / len});
                   });
   }
-  if (sum_w <= 0.0 || sum_n.norm() < 1e-12) return;  // keep the first hit
-  *p_O = sum_p / sum_w;
-  *n_O = sum_n.normalized();
+  if (!HeaviestLobe(entries, &ws->lobe, p_O, n_O)) return;  // keep the first hit
+  // The lobe's centre lies off a curved patch: onto the surface along the normal.
+  const Vec3 a = *p_O + kContactProjection * *n_O, d = -2.0 * kContactProjection * *n_O;
+  ++*queries;
+  if (const auto h = object.Intersect(a, d, 2.0 * kContactProjection)) *p_O = h->point;
 }
 
 void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingObject* features, const Pose& X_OG,
@@ -518,7 +584,7 @@ void CloseFastImpl(const HandModel& hand, const RayScene& object, const ClosingO
       c.n_O = hit.normal_O.dot(hit.dir_O) > 0 ? Vec3(-hit.normal_O) : hit.normal_O;
       if (options.contact_depth > 0) {
         RefineContact(links[hit.link], X_OG * ws->X_GK0[hit.link], X_OG * ws->X_GK1[hit.link], object, features,
-                      hit.fraction, options.contact_depth / hit.chord_length, &c.p_O, &c.n_O, &result->queries);
+                      hit.fraction, options.contact_depth / hit.chord_length, ws, &c.p_O, &c.n_O, &result->queries);
       }
       c.hand = hand_id;
       c.link = links[hit.link].link;
@@ -667,16 +733,14 @@ bool CanonicalContactReference(const HandModel& hand, int li, const Config& conf
     }
   }
   if (entries.empty()) return false;
-  Vec3 sum_p = Vec3::Zero(), sum_n = Vec3::Zero();
-  double sum_w = 0.0;
+  std::vector<HandClosingWorkspace::PatchEntry> patch;
   for (const Entry& e : entries) {
     const double w = s_first + window - e.s;
-    if (w < 0.0) continue;
-    sum_p += w * e.p_O;
-    sum_n += w * e.n_O;
-    sum_w += w;
+    if (w >= 0.0) patch.push_back({e.p_O, e.n_O, w});
   }
-  if (!(sum_w > 0.0) || sum_n.norm() < 1e-12) {
+  std::vector<int> scratch;
+  Vec3 p, nrm;
+  if (!HeaviestLobe(patch, &scratch, &p, &nrm)) {
     // contact_depth 0 (or a lone entry at the window's end): the first entry itself.
     const auto first = std::min_element(entries.begin(), entries.end(),
                                         [](const Entry& x, const Entry& y) { return x.s < y.s; });
@@ -684,8 +748,13 @@ bool CanonicalContactReference(const HandModel& hand, int li, const Config& conf
     contact->n_O = first->n_O;
     return true;
   }
-  contact->p_O = sum_p / sum_w;
-  contact->n_O = sum_n.normalized();
+  contact->p_O = p;
+  contact->n_O = nrm;
+  // As the fast path: onto the surface along the normal.
+  double u;
+  int tri;
+  const Vec3 a = contact->p_O + kContactProjection * contact->n_O, b = contact->p_O - kContactProjection * contact->n_O;
+  if (object.FirstSegmentHit(a, b, &u, &tri)) contact->p_O = a + u * (b - a);
   return true;
 }
 
@@ -872,6 +941,39 @@ bool HandCollidesAt(const HandModel& hand, const VecX& q_hand, const MeshCollide
     }
   }
   return false;
+}
+
+struct OpenHandClearance::Impl {
+  const HandModel& hand;
+  const ClosingObject& object;
+  CollisionGeometry object_geometry;
+  std::vector<Pose> X_GK;                 // open hand link poses in G
+  std::vector<std::unique_ptr<CollisionGeometry>> links;  // per hand link (collision links only)
+  Impl(const HandModel& h, const ClosingObject& o, const TriangleMesh& mesh_O)
+      : hand(h), object(o), object_geometry(CollisionGeometry::FromMesh(mesh_O)) {
+    h.LinkPosesAtFingers(h.open(), &X_GK);
+    links.resize(h.num_links());
+    for (int li : h.collision_links()) links[li] = std::make_unique<CollisionGeometry>(CollisionGeometry::FromMesh(h.links()[li].mesh_K));
+  }
+};
+
+OpenHandClearance::OpenHandClearance(const HandModel& hand, const ClosingObject& object, const TriangleMesh& object_O)
+    : impl_(std::make_unique<Impl>(hand, object, object_O)) {}
+OpenHandClearance::~OpenHandClearance() = default;
+OpenHandClearance::OpenHandClearance(OpenHandClearance&&) noexcept = default;
+
+bool OpenHandClearance::Clear(const Pose& X_OG, double clearance) const {
+  const Impl& m = *impl_;
+  const DistanceBoundGrid* dist = m.object.distance();
+  for (int li : m.hand.collision_links()) {
+    const HandLink& link = m.hand.links()[li];
+    const Pose X_OK = X_OG * m.X_GK[li];
+    if (dist && link.sample_radius > 0 &&
+        Farther(*dist, X_OK * link.sample_centre_K, clearance + link.sample_radius))
+      continue;  // the link's sphere (which holds its mesh) is provably farther
+    if (Distance(*m.links[li], X_OK, m.object_geometry, Pose::Identity()) < clearance) return false;
+  }
+  return true;
 }
 
 bool HandCollidesOpen(const HandModel& hand, const MeshCollider& object, const Pose& X_OG, const RayScene* inside) {

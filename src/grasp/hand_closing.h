@@ -138,6 +138,13 @@ class HandClosingWorkspace {
   VecX v1, q1;       ///< actuator and hand joint values at the end of the current step
   std::vector<Pose> X_GK0, X_GK1;
   std::vector<int> stop_links;  ///< links whose contact stops joints after this step
+  /// Entry points (O) of the patch of a touching link, their normals and weights (canonical contact).
+  struct PatchEntry {
+    Vec3 p, n;
+    double w;
+  };
+  std::vector<PatchEntry> patch;
+  std::vector<int> lobe;
   struct FingerHit {
     double fraction;
     int link;
@@ -232,6 +239,25 @@ ClosingResult CloseHandReference(const HandModel& hand, const MeshCollider& obje
 /// object (crossing-count parity of one of its vertices). Thread-safe.
 bool HandCollidesOpen(const HandModel& hand, const MeshCollider& object, const Pose& X_OG,
                       const RayScene* inside = nullptr);
+/// Clearance of the open hand from the object (the planner's hand placement requires it: an open
+/// hand that merely avoids touching may touch once the arms IK places it within its tolerance).
+/// Built once per (hand, object); thread-safe.
+class OpenHandClearance {
+ public:
+  /// object: its DistanceBoundGrid (if any) skips links provably far; exact distances otherwise
+  /// (FCL, triangle to triangle). `hand` and `object` must outlive this object.
+  OpenHandClearance(const HandModel& hand, const ClosingObject& object, const TriangleMesh& object_O);
+  ~OpenHandClearance();
+  OpenHandClearance(OpenHandClearance&&) noexcept;
+  /// True when every collision link of the open hand at X_OG is at least `clearance` (m) from the
+  /// object's surface.
+  bool Clear(const Pose& X_OG, double clearance) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// The same at arbitrary hand joint values.
 /// q_hand: hand joint values (HandModel::hand_joints() order, e.g. ClosingResult::hand_joint_values).
 bool HandCollidesAt(const HandModel& hand, const VecX& q_hand, const MeshCollider& object, const Pose& X_OG,

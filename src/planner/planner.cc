@@ -59,6 +59,8 @@ void AttemptStats::Add(const AttemptStats& o) {
   ik_solved += o.ik_solved;
   hypotheses += o.hypotheses;
   both_hands_contact += o.both_hands_contact;
+  closed_hands_collide += o.closed_hands_collide;
+  optimise_reverted += o.optimise_reverted;
   force_closure += o.force_closure;
   clusters += o.clusters;
   zero_volume += o.zero_volume;
@@ -105,12 +107,14 @@ struct PlannerContext::Impl {
         scene(*profile, obj) {
     const int n = static_cast<int>(candidates.size());
     for (int h = 0; h < 2; ++h) {
+      const OpenHandClearance clearance(hands[h], closing, obj);
       X_OG[h].resize(n);
       usable[h].assign(n, 0);
       tbb::parallel_for(0, n, [&](int k) {
         for (int i = 0; i <= opt.max_backoffs; ++i) {
           X_OG[h][k] = CandidateGraspFrame(candidates[k], opt.standoff + i * opt.backoff_step, opt.roll);
-          if (!HandCollidesOpen(hands[h], hand_collider, X_OG[h][k], &closing.rays())) {
+          if (!HandCollidesOpen(hands[h], hand_collider, X_OG[h][k], &closing.rays()) &&
+              clearance.Clear(X_OG[h][k], opt.open_hand_clearance)) {
             usable[h][k] = 1;
             break;
           }
@@ -262,9 +266,13 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
   VecX q_robot = c.profile->OpenHandsQ();
   VecX q_arms(c.chains.arms.dof());
   const VecX q_open = q_robot;
+  // After closing, q_robot holds the closed fingers and `closed` their decoupled mimic joints: the
+  // body (the hands hold the object) must stay free of it, and the whole robot free of itself,
+  // with the hands as closed.
+  JointOverrides closed;
   auto collision_free_body = [&](const VecX& q) {  // hands stay on the object: skip them
     ++st.collision_checks;
-    return !c.scene.InCollision(q, BaseInObject(c, X_OL, q, w), SceneCollision::kBodyOnly, w.scene);
+    return !c.scene.InCollision(q, closed, BaseInObject(c, X_OL, q, w), SceneCollision::kHeld, w.scene);
   };
 
   while (!w.gc2.empty() && st.pairs < opt.max_pairs) {  // line 4
@@ -284,6 +292,7 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     if (!ik.ok()) continue;
     ++st.ik_solved;
     q_robot = q_open;
+    closed.clear();
     c.chains.arms.ToRobotQ(q_arms, &q_robot);
 
     // Line 9: the whole robot with open hands against the object and itself.
@@ -298,9 +307,26 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     // Lines 10-11: close both hands on the object (Embree ray sweeps).
     std::vector<Contact> contacts;
     CloseBothHands(c, X_OL, X_OR, w, &contacts);
-    if (!w.closing[0].contacts.empty() && !w.closing[1].contacts.empty()) ++st.both_hands_contact;
     t1 = Clock::now();
     st.t_close += Seconds(t0, t1);
+    if (w.closing[0].contacts.empty() || w.closing[1].contacts.empty()) continue;
+    // The closed hands must not hit the body or each other (e.g. the fingertips of two grippers
+    // holding a small object side by side). From here on the fingers stay closed.
+    for (int h = 0; h < 2; ++h) {
+      const std::vector<double>& qh = w.closing[h].hand_joint_values;
+      c.hands[h].SetRobotJoints(Eigen::Map<const VecX>(qh.data(), static_cast<Eigen::Index>(qh.size())), &q_robot,
+                                &closed);
+    }
+    if (!collision_free_body(q_robot)) {
+      ++st.closed_hands_collide;
+      t0 = Clock::now();
+      st.t_collision += Seconds(t1, t0);
+      continue;
+    }
+    ++st.both_hands_contact;
+    t0 = Clock::now();
+    st.t_collision += Seconds(t1, t0);
+    t1 = t0;
 
     // Line 12: force closure of the union of contacts.
     const WrenchSpaceResult gws = ForceClosure(c, contacts, w);
@@ -311,7 +337,20 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
 
     // Line 13: Algorithm 2. Moves keep the hands on the object; the body must stay free.
     const ArmManipulability before = ComputeArmManipulability(c.chains, q_robot, w.bi);
+    const VecX q_unoptimised = q_robot;
     OptimizeManipulability(c.chains, X_OL, X_OR, opt.manip, collision_free_body, w.bi, &q_robot);
+    if (q_robot != q_unoptimised) {
+      // The robot opens its hands at the grasp before and after holding: the optimised arms must
+      // keep the open hands free of the body and each other too (checked once here; the moves
+      // were checked with the hands closed). Otherwise the IK solution of line 8 stays.
+      VecX q_open_here = q_robot;
+      for (int h = 0; h < 2; ++h) c.hands[h].SetRobotOpen(&q_open_here);
+      ++st.collision_checks;
+      if (c.scene.InCollision(q_open_here, BaseInObject(c, X_OL, q_open_here, w), SceneCollision::kAll, w.scene)) {
+        q_robot = q_unoptimised;
+        ++st.optimise_reverted;
+      }
+    }
     t1 = Clock::now();
     st.t_optimize += Seconds(t0, t1);
 
@@ -334,11 +373,10 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     g.X_OL = X_OL;
     g.X_OR = X_OR;
     g.X_OC = CenterOfArmsInObject(c.chains, X_OL, q_robot, w.bi);
-    g.q_robot = q_robot;
+    g.q_robot = q_robot;  // the fingers as closed
+    g.joint_overrides = closed;
     for (int h = 0; h < 2; ++h) {
       const std::vector<double>& qh = w.closing[h].hand_joint_values;
-      c.hands[h].SetRobotJoints(Eigen::Map<const VecX>(qh.data(), static_cast<Eigen::Index>(qh.size())), &g.q_robot,
-                                &g.joint_overrides);
       for (size_t j = 0; j < qh.size(); ++j) g.hand_joints.emplace_back(c.hands[h].hand_joints()[j].name, qh[j]);
     }
     // The same verdict and epsilon; with compute_volume also the hull volume (qhull).

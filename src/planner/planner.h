@@ -50,6 +50,9 @@ namespace bigrasp {
 struct PlannerOptions {
   double standoff = 0.0;  ///< m, first back-off of the grasp frame from the approach point.
   double backoff_step = 0.005;  ///< m, further back-off while the open hand collides
+  /// m: the open hand must also keep this distance from the object (OpenHandClearance), so that the
+  /// arms' IK tolerance (0.1 mm, 1 mrad) and Algorithm 2's re-solves cannot make it touch.
+  double open_hand_clearance = 0.001;
   int max_backoffs = 12;
   double roll = 0.0;      ///< rad, about the approach axis.
   int max_first_draws = 200;  ///< Line 1: draws of gc1 before the attempt gives up.
@@ -78,7 +81,10 @@ struct AttemptStats {
   int pairs = 0;               ///< bimanual candidates evaluated (lines 5-8)
   int ik_solved = 0;
   int hypotheses = 0;          ///< IK solved and collision free: hands closed
-  int both_hands_contact = 0;  ///< hypotheses whose two hands both closed with >= 1 contact
+  int both_hands_contact = 0;  ///< hypotheses whose two hands both closed with >= 1 contact and
+                               ///< whose closed hands hit neither the body nor each other
+  int closed_hands_collide = 0;  ///< hypotheses with contacts on both hands whose closed hands hit the robot
+  int optimise_reverted = 0;     ///< Algorithm 2 results dropped: the open hands collide there
   int force_closure = 0;
   int clusters = 0;            ///< Algorithm 2 + cluster computed
   int zero_volume = 0;         ///< clusters discarded

@@ -19,6 +19,7 @@
 #include "grasp/hand_collision.h"
 #include "grasp/hand_model.h"
 #include "grasp/wrench_space.h"
+#include "planner/planner.h"
 #include "raycast/ray_scene.h"
 
 namespace bigrasp {
@@ -56,14 +57,17 @@ std::vector<int> BranchOfLinks(const HandModel& hand) {
 }
 
 // The planner's back-off ladder (planner.h): the hand backed off along -z of G from X_OG0 until its
-// open preshape is free of the object.
-bool PlaceHand(const HandModel& hand, const MeshCollider& collider, const RayScene& rays, const Pose& X_OG0,
-               Pose* X_OG, double* backoff) {
-  for (int i = 0; i <= 12; ++i) {
-    *backoff = 0.005 * i;
+// open preshape is free of the object with the planner's clearance.
+bool PlaceHand(const HandModel& hand, const MeshCollider& collider, const ClosingObject& object,
+               const TriangleMesh& mesh_O, const Pose& X_OG0, Pose* X_OG, double* backoff) {
+  const PlannerOptions defaults;
+  const OpenHandClearance clearance(hand, object, mesh_O);
+  for (int i = 0; i <= defaults.max_backoffs; ++i) {
+    *backoff = defaults.standoff + defaults.backoff_step * i;
     *X_OG = X_OG0;
     X_OG->translation() -= *backoff * X_OG0.linear().col(2);
-    if (!HandCollidesOpen(hand, collider, *X_OG, &rays)) return true;
+    if (!HandCollidesOpen(hand, collider, *X_OG, &object.rays()) && clearance.Clear(*X_OG, defaults.open_hand_clearance))
+      return true;
   }
   return false;
 }
@@ -152,7 +156,7 @@ HandCheck CheckHand(const RobotProfile& profile, Side side, const RobotCheckOpti
       t.object = (kind == 0 ? "cylinder r " : "cube half-size ") + Mm(r);
       const MeshCollider collider(t.mesh_O);
       const ClosingObject object(t.mesh_O);
-      t.usable = PlaceHand(hand, collider, object.rays(), Pose::Identity(), &t.X_OG, &t.backoff);
+      t.usable = PlaceHand(hand, collider, object, t.mesh_O, Pose::Identity(), &t.X_OG, &t.backoff);
       if (t.usable) {
         CloseHandFast(hand, object, t.X_OG, &ws, &t.closing);
         std::set<std::string> touched;
@@ -255,8 +259,8 @@ RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions
     X_OR0.translation() = Vec3(0.15, 0, 0);
     const HandModel left = HandModel::Build(profile, Side::kLeft), right = HandModel::Build(profile, Side::kRight);
     double b;
-    rep.bar_usable = PlaceHand(left, collider, object.rays(), X_OL0, &rep.X_OL, &b) &&
-                     PlaceHand(right, collider, object.rays(), X_OR0, &rep.X_OR, &b);
+    rep.bar_usable = PlaceHand(left, collider, object, rep.bar_O, X_OL0, &rep.X_OL, &b) &&
+                     PlaceHand(right, collider, object, rep.bar_O, X_OR0, &rep.X_OR, &b);
     if (rep.bar_usable) {
       HandClosingWorkspace ws;
       CloseHandFast(left, object, rep.X_OL, &ws, &rep.bar_closing[0]);
@@ -299,15 +303,6 @@ RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions
       std::set<std::pair<std::string, std::string>> pairs;
       for (const CollisionPair& c : st.SelfCollisionPairs()) pairs.insert(pair_name(c));
       rep.default_pose_pairs.assign(pairs.begin(), pairs.end());
-    }
-    if (!rep.default_pose_pairs.empty()) {
-      std::string list;
-      for (size_t i = 0; i < rep.default_pose_pairs.size() && i < 5; ++i)
-        list += (i ? ", " : "") + rep.default_pose_pairs[i].first + " / " + rep.default_pose_pairs[i].second;
-      if (rep.default_pose_pairs.size() > 5) list += Words(" and ", rep.default_pose_pairs.size() - 5, " more");
-      rep.warnings.push_back(Words("the default pose (zero joints, open hands) is in self-collision: ", list,
-                                   "; ignore such pairs in collision.ignore_pairs or an SRDF (`bigrasp robot init` "
-                                   "computes them)"));
     }
     rep.samples = std::max(0, options.self_collision_samples);
     if (rep.samples > 0) {
@@ -352,10 +347,41 @@ RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions
     }
   }
 
+  // The default pose's colliding pairs: a pair that also collides in most random configurations is
+  // a geometry overlap the profile must ignore; pairs that rarely collide elsewhere make the default
+  // pose a colliding pose (YuMi's zero has its arms folded into each other), not a profile error.
+  bool default_pose_fails = false;
+  if (!rep.default_pose_pairs.empty()) {
+    std::map<std::pair<std::string, std::string>, int> count(rep.worst_pairs.begin(), rep.worst_pairs.end());
+    std::string overlaps, posed;
+    int n_overlaps = 0, n_posed = 0;
+    for (const auto& pr : rep.default_pose_pairs) {
+      const int c = count.count(pr) ? count.at(pr) : 0;
+      const bool overlap = rep.samples == 0 || c >= 0.5 * rep.samples;
+      std::string& list = overlap ? overlaps : posed;
+      int& n = overlap ? n_overlaps : n_posed;
+      if (n < 5)
+        list += Words(n ? ", " : "", pr.first, " / ", pr.second,
+                      rep.samples ? Words(" (", std::lround(100.0 * c / rep.samples), " % of the samples)") : "");
+      ++n;
+    }
+    if (n_overlaps > 0) {
+      default_pose_fails = true;
+      rep.warnings.push_back(Words("the default pose (zero joints, open hands) is in self-collision: ", overlaps,
+                                   n_overlaps > 5 ? Words(" and ", n_overlaps - 5, " more") : "",
+                                   "; pairs that collide in most configurations overlap by construction: ignore them "
+                                   "in collision.ignore_pairs or an SRDF (`bigrasp robot init` computes them)"));
+    }
+    if (n_posed > 0) {
+      rep.warnings.push_back(Words("note: the default pose (zero joints, open hands) is itself a colliding pose: ",
+                                   posed, n_posed > 5 ? Words(" and ", n_posed - 5, " more") : "",
+                                   "; these pairs rarely collide elsewhere, so they stay checked"));
+    }
+  }
+
   bool hands_ok = true;
   for (const HandCheck& h : rep.hands) hands_ok = hands_ok && h.best_contacts >= 2 && (h.fingers < 2 || h.best_fingers >= 2);
-  const bool self_ok = rep.default_pose_pairs.empty() &&
-                       (rep.samples == 0 || rep.samples_colliding < 0.9 * rep.samples);
+  const bool self_ok = !default_pose_fails && (rep.samples == 0 || rep.samples_colliding < 0.9 * rep.samples);
   rep.ok = hands_ok && rep.bar_force_closure && self_ok;
   return rep;
 }

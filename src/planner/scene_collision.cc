@@ -34,7 +34,7 @@ bool SceneCollision::InCollision(const VecX& q_robot, const Pose& X_OB, Mode mod
   st.SetConfiguration(q_robot, X_OB);
   st.SetObjectPose(Pose::Identity());
   if (mode == kAll ? st.RobotObjectCollision() : st.BodyObjectCollision()) return true;
-  return st.SelfCollision();
+  return mode == kHeld ? st.HeldSelfCollision() : st.SelfCollision();
 }
 
 bool SceneCollision::InCollision(const VecX& q_robot, const JointOverrides& overrides, const Pose& X_OB, Mode mode,
@@ -43,7 +43,7 @@ bool SceneCollision::InCollision(const VecX& q_robot, const JointOverrides& over
   st.SetConfiguration(q_robot, overrides, X_OB);
   st.SetObjectPose(Pose::Identity());
   if (mode == kAll ? st.RobotObjectCollision() : st.BodyObjectCollision()) return true;
-  return st.SelfCollision();
+  return mode == kHeld ? st.HeldSelfCollision() : st.SelfCollision();
 }
 
 }  // namespace bigrasp

@@ -19,6 +19,8 @@ class SceneCollision {
   enum Mode {
     kAll,       ///< every link vs the object, and robot self-collision
     kBodyOnly,  ///< like kAll but the hands' links are not checked against the object (they hold it)
+    kHeld,      ///< like kBodyOnly, and pairs of links of the same hand are not checked either (a
+                ///< closed hand's fingers close independently and may fold into each other)
   };
   SceneCollision(const RobotProfile& profile, const TriangleMesh& object_O);
   ~SceneCollision();

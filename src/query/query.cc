@@ -277,12 +277,14 @@ std::vector<WholeBodyCollision::Pair> WholeBodyCollision::Check(const VecX& q_ro
   CollisionWorldState state(world);
   state.SetPoses(X_B_body);
   constexpr int kR = RobotCollisionModel::kRobotGroup, kH = RobotCollisionModel::kHandGroup,
-                kO = RobotCollisionModel::kObjectGroup;
+                kH2 = RobotCollisionModel::kSecondHandGroup, kO = RobotCollisionModel::kObjectGroup;
   std::set<std::pair<int, int>> body_object, self;  // unique body pairs, (min, max)
   for (const CollisionPair& c : state.AllCollisions(CollisionFilter::Between(kR, kO)))
     body_object.insert({std::min(c.body_a, c.body_b), std::max(c.body_a, c.body_b)});
-  for (const CollisionFilter& f : {CollisionFilter::SelfCollision(kR), CollisionFilter::SelfCollision(kH),
-                                   CollisionFilter::Between(kR, kH)})
+  // Self-collision of the robot holding the object with closed hands: every pair but those of two
+  // links of one hand (the fingers close independently; the planner checks the same pairs).
+  for (const CollisionFilter& f : {CollisionFilter::SelfCollision(kR), CollisionFilter::Between(kR, kH),
+                                   CollisionFilter::Between(kR, kH2), CollisionFilter::Between(kH, kH2)})
     for (const CollisionPair& c : state.AllCollisions(f))
       self.insert({std::min(c.body_a, c.body_b), std::max(c.body_a, c.body_b)});
   auto name = [&](int body) { return body == object_body ? std::string("object") : m.model.link(body).name; };

@@ -121,8 +121,9 @@ const char* SolveStatusName(SolveStatus s);  // "solved" / "not_reached" / "in_c
 ///   - every link that is not a hand link (profile `hands.*.links`: hand base, palm, fingers) vs
 ///     the object: touching or penetrating counts. Hand links vs the object are NOT checked: the
 ///     closed fingers touch the object at their contacts by construction (and the palm may touch).
-///   - self-collision of all links incl. the hands (closed fingers vs the other arm or the torso
-///     count), except the profile's ignored pairs (adjacent links, ignore_pairs, SRDF disables).
+///   - self-collision of all links incl. the hands (closed fingers vs the other hand, the other arm
+///     or the torso count), except the profile's ignored pairs (adjacent links, ignore_pairs, SRDF
+///     disables) and pairs of two links of the same hand (SceneCollision::kHeld).
 /// The object mesh is a surface (collision/collision.h): a link entirely inside a closed object
 /// without touching its surface is not reported. Built once (loads the robot's collision meshes);
 /// Check is const and thread-safe (a per-call query state).

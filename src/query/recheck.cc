@@ -13,7 +13,7 @@
 #include "core/pose.h"
 #include "grasp/hand_model.h"
 #include "grasp/wrench_space.h"
-#include "planner/scene_collision.h"
+#include "collision/robot_collision.h"
 
 namespace bigrasp {
 namespace {
@@ -52,7 +52,7 @@ struct GraspRecheck::Impl {
   CollisionGeometry object_geometry;
   CollisionGeometry point;  // a 1 um sphere: point-to-surface distances through FCL
   std::vector<std::unique_ptr<CollisionGeometry>> link_geometry;  // per robot link (null: none)
-  std::unique_ptr<SceneCollision> scene;
+  std::unique_ptr<RobotCollisionModel> robot;  // hands in their own group (held against the object)
   std::set<std::string> finger_joints;  // profile finger joints, both hands
 
   Impl(const RobotProfile& p, const TriangleMesh& object_O, const db::ObjectRecord& obj, const RecheckOptions& o)
@@ -65,7 +65,8 @@ struct GraspRecheck::Impl {
       const TriangleMesh m = LinkCollisionMesh(model.link(k));
       if (m.NumTriangles() > 0) link_geometry[k] = std::make_unique<CollisionGeometry>(CollisionGeometry::FromMesh(m));
     }
-    if (o.collisions) scene = std::make_unique<SceneCollision>(p, object_O);
+    if (o.collisions)
+      robot = std::make_unique<RobotCollisionModel>(RobotCollisionModel::FromProfile(p, &object_geometry, true));
     for (Side s : {Side::kLeft, Side::kRight})
       for (const FingerSpec& f : p.hand(s).fingers) finger_joints.insert(f.joints.begin(), f.joints.end());
   }
@@ -180,15 +181,31 @@ std::vector<std::string> GraspRecheck::Check(const db::GraspRecord& g) const {
       problem("epsilon recomputed ", w.epsilon, ", stored ", g.epsilon);
   }
 
-  // Collisions.
-  if (m.scene) {
-    SceneCollisionWorkspace sws(*m.scene);
+  // Collisions (world frame = O), with the colliding pairs named.
+  if (m.robot) {
+    RobotCollisionState st(*m.robot);
+    const int object_body = m.robot->object_body();
+    auto name = [&](int body) { return body == object_body ? std::string("object") : model.link(body).name; };
+    auto list = [&](const std::vector<CollisionPair>& pairs) {
+      std::set<std::pair<std::string, std::string>> names;
+      for (const CollisionPair& c : pairs) names.insert(std::minmax(name(c.body_a), name(c.body_b)));
+      std::string out;
+      for (const auto& [a, b] : names) out += (out.empty() ? "" : ", ") + a + " / " + b;
+      return out;
+    };
     VecX q_open = q;
     for (Side s : {Side::kLeft, Side::kRight}) profile.SetHandClosure(s, 0.0, &q_open);
-    if (m.scene->InCollision(q_open, X_OB, SceneCollision::kAll, sws))
-      problem("the robot with open hands at the stored arm joints collides with the object or itself");
-    if (m.scene->InCollision(q, overrides, X_OB, SceneCollision::kBodyOnly, sws))
-      problem("the robot with the stored closed hands collides (body vs object, or with itself)");
+    st.SetConfiguration(q_open, X_OB);
+    st.SetObjectPose(Pose::Identity());
+    std::vector<CollisionPair> hits = st.SelfCollisionPairs();
+    CollisionPair c;
+    if (st.RobotObjectCollision(&c)) hits.push_back(c);
+    if (!hits.empty()) problem("with open hands at the stored arm joints the robot collides: ", list(hits));
+    st.SetConfiguration(q, overrides, X_OB);
+    st.SetObjectPose(Pose::Identity());
+    hits = st.SelfCollisionPairs(/*within_hands=*/false);  // fingers close independently
+    if (st.BodyObjectCollision(&c)) hits.push_back(c);
+    if (!hits.empty()) problem("with the stored closed hands the robot collides (body vs object, self): ", list(hits));
   }
   return problems;
 }

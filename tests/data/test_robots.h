@@ -15,6 +15,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 namespace bigrasp::testing {
 
 enum class TestHand {
@@ -156,6 +158,16 @@ inline std::string ParallelJawHand(const std::string& s) {
 
 }  // namespace detail
 
+namespace detail {
+// Writes a file atomically (temporary file, then rename): tests of one binary run as parallel
+// processes under ctest and may write the same robot at the same time.
+inline void WriteFileAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  std::ofstream(tmp) << text;
+  std::filesystem::rename(tmp, path);
+}
+}  // namespace detail
+
 /// Writes `<dir>/<name>.urdf` and `<dir>/<name>.json` (profile; `coupling` written only when
 /// `rigid`) and returns the profile path.
 inline std::string WriteTestRobot(const std::string& dir, TestHand hand, bool rigid = false) {
@@ -173,7 +185,7 @@ inline std::string WriteTestRobot(const std::string& dir, TestHand hand, bool ri
     u << (hand == TestHand::kUnderactuated3 ? detail::UnderactuatedHand(s) : detail::ParallelJawHand(s));
   }
   u << "</robot>\n";
-  std::ofstream(dir + "/" + name + ".urdf") << u.str();
+  detail::WriteFileAtomically(dir + "/" + name + ".urdf", u.str());
 
   std::ostringstream j;
   j << "{\n  \"name\": \"" << name << "\",\n  \"urdf\": \"" << name << ".urdf\",\n"
@@ -205,7 +217,7 @@ inline std::string WriteTestRobot(const std::string& dir, TestHand hand, bool ri
   j << "  },\n  \"collision\": {\"ignore_adjacent\": true, \"ignore_pairs\": [[\"left_upper_link\", "
        "\"left_fore_link\"], [\"right_upper_link\", \"right_fore_link\"]]}\n}\n";
   const std::string profile = dir + "/" + name + (rigid ? "_rigid" : "") + ".json";
-  std::ofstream(profile) << j.str();
+  detail::WriteFileAtomically(profile, j.str());
   return profile;
 }
 

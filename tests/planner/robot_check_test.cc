@@ -28,7 +28,7 @@ std::string Edited(const std::string& profile, const std::string& from, const st
   const size_t at2 = text.find(from);
   if (at2 != std::string::npos) text.replace(at2, from.size(), to);
   const std::string out = profile.substr(0, profile.size() - 5) + "_" + suffix + ".json";
-  std::ofstream(out) << text;
+  testing::detail::WriteFileAtomically(out, text);
   return out;
 }
 
@@ -100,6 +100,7 @@ TEST(RobotCheck, SelfCollisionOfTheDefaultPoseIsReported) {
   EXPECT_FALSE(r.ok);
   EXPECT_FALSE(r.default_pose_pairs.empty());
   EXPECT_TRUE(HasWarning(r, "the default pose (zero joints, open hands) is in self-collision")) << Warnings(r);
+  EXPECT_TRUE(HasWarning(r, "l_shoulder_pan_link / l_upper_arm_link")) << Warnings(r);
   // Its grippers themselves are fine.
   for (const HandCheck& h : r.hands) EXPECT_EQ(h.best_fingers, 2);
   EXPECT_TRUE(r.bar_force_closure);

@@ -476,7 +476,7 @@ bool ReferenceCollides(const TriangleMesh& object_O, const WholeBodySolution& s,
   for (const auto& [name, v] : s.joints) q[model.QIndex(name)] = v;
   const SceneCollision scene(Profile(), object_O);
   SceneCollisionWorkspace ws(scene);
-  return scene.InCollision(q, X_BO.inverse(), SceneCollision::kBodyOnly, ws);
+  return scene.InCollision(q, X_BO.inverse(), SceneCollision::kHeld, ws);
 }
 
 bool IsHandLink(const std::string& name) {
@@ -559,7 +559,7 @@ TEST(Query, ArmThroughAnObstaclePartOfTheObjectIsInCollision) {
 
 TEST(Query, CheckReportsTheSameAsThePlannerScene) {
   // Random configurations near a solved one, object = bar moved onto the body: Check's verdict
-  // (empty or not) equals SceneCollision kBodyOnly, and every reported pair is a real link.
+  // (empty or not) equals SceneCollision kHeld, and every reported pair is a real link.
   const std::vector<db::GraspRecord> grasps = PlannedGrasps();
   ASSERT_FALSE(grasps.empty());
   const RobotModel& model = Profile().model();
@@ -576,7 +576,7 @@ TEST(Query, CheckReportsTheSameAsThePlannerScene) {
     const Pose X_BO = PoseFromXyzRpy(Vec3(rng.Uniform(0.0, 0.7), rng.Uniform(-0.4, 0.4), rng.Uniform(0.6, 1.4)),
                                      Vec3(rng.Uniform(-3, 3), rng.Uniform(-3, 3), rng.Uniform(-3, 3)));
     const std::vector<WholeBodyCollision::Pair> pairs = collision.Check(q, X_BO);
-    EXPECT_EQ(!pairs.empty(), scene.InCollision(q, X_BO.inverse(), SceneCollision::kBodyOnly, ws)) << i;
+    EXPECT_EQ(!pairs.empty(), scene.InCollision(q, X_BO.inverse(), SceneCollision::kHeld, ws)) << i;
     for (const auto& p : pairs) {
       EXPECT_GE(model.LinkIndex(p.a), 0);
       if (p.b != "object") EXPECT_GE(model.LinkIndex(p.b), 0);

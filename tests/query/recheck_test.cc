@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "db/grasp_db.h"
 #include "geometry/mesh_io.h"
 #include "tools/run_bigrasp.h"
@@ -35,7 +37,8 @@ const Planned& YumiMustard() {
   static const Planned p = [] {
     Planned r;
     namespace fs = std::filesystem;
-    const std::string dir = ::testing::TempDir() + "/recheck_test";
+    // One folder per process: ctest runs this binary's tests as parallel processes.
+    const std::string dir = ::testing::TempDir() + "/recheck_test_" + std::to_string(::getpid());
     fs::remove_all(dir);
     fs::create_directories(dir);
     r.profile_path = BIGRASP_SOURCE_DIR "/tests/data/robots/yumi.json";
