@@ -214,6 +214,7 @@ FunnelTotals StoredTotals(const db::RunObjectStats& s, const nlohmann::json& ext
   t.ik_solved = u("ik_solved");
   t.collision_free = static_cast<uint64_t>(s.bimanual_hypotheses);
   t.both_hands = u("both_hands_contact");
+  t.closed_hands_collide = u("closed_hands_collide");
   t.force_closure = u("force_closure");
   t.clusters = static_cast<uint64_t>(s.cluster_count);
   t.zero_volume = u("zero_volume_clusters");
@@ -250,6 +251,8 @@ db::RunObjectStats StatsAfter(const db::RunObjectStats& prev, const RunSummary& 
   addd("reachable", st.reachable);
   addd("ik_solved", st.ik_solved);
   addd("both_hands_contact", st.both_hands_contact);
+  addd("closed_hands_collide", st.closed_hands_collide);
+  addd("optimise_reverted", st.optimise_reverted);
   addd("force_closure", st.force_closure);
   addd("zero_volume_clusters", st.zero_volume);
   addd("wall_time_s", sum.wall_seconds);

@@ -37,6 +37,7 @@ void AddStats(FunnelTotals* t, const AttemptStats& st) {
   t->ik_solved += static_cast<uint64_t>(st.ik_solved);
   t->collision_free += static_cast<uint64_t>(st.hypotheses);
   t->both_hands += static_cast<uint64_t>(st.both_hands_contact);
+  t->closed_hands_collide += static_cast<uint64_t>(st.closed_hands_collide);
   t->force_closure += static_cast<uint64_t>(st.force_closure);
   t->clusters += static_cast<uint64_t>(st.clusters);
   t->zero_volume += static_cast<uint64_t>(st.zero_volume);
@@ -126,10 +127,15 @@ StageText DescribeStage(FunnelStage s, const FunnelTotals& t, const CandidateUse
       return {"found a collision-free configuration", "found no collision-free configuration",
               Cat(t.ik_solved - t.collision_free, " of ", t.ik_solved, " IK solutions (of ", t.pairs,
                   " pairs tried) collide: the robot with open hands against the object or itself")};
-    case FunnelStage::kClosing:
-      return {"closed both hands on the object", "did not close both hands on the object",
-              Cat(t.collision_free - t.both_hands, " of ", t.collision_free,
-                  " collision-free hypotheses closed with contacts on one hand or none")};
+    case FunnelStage::kClosing: {
+      const uint64_t failed = t.collision_free - std::min(t.collision_free, t.both_hands);
+      const uint64_t collide = std::min(failed, t.closed_hands_collide);
+      std::string detail = Cat(failed - collide, " of ", t.collision_free,
+                               " collision-free hypotheses closed with contacts on one hand or none");
+      if (collide > 0)
+        detail += Cat(", ", collide, " with contacts on both but the closed hands hitting the body or each other");
+      return {"closed both hands on the object", "did not close both hands on the object", detail};
+    }
     case FunnelStage::kForceClosure:
       return {"reached force closure", "reached no force closure",
               Cat(t.both_hands - std::min(t.both_hands, t.force_closure), " of ", t.both_hands,

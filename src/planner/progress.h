@@ -23,10 +23,10 @@ namespace bigrasp {
 const char* FunnelStageKey(FunnelStage s);
 
 /// The stage an attempt without a grasp stopped at, from its counters: kCluster if a pair reached
-/// force closure, else kForceClosure if a closing touched with both hands, else kClosing if a
-/// hypothesis was collision-free, else kCollision if an IK solved, else kIk if a pair was tried,
-/// else kPair. (Force closure does not require both hands to touch, so the tests go from the last
-/// stage backwards.)
+/// force closure, else kForceClosure if a closing touched with both hands (closed hands free of
+/// the body and each other), else kClosing if a hypothesis was collision-free, else kCollision if
+/// an IK solved, else kIk if a pair was tried, else kPair. (The tests go from the last stage
+/// backwards, so they do not rely on a stage requiring the one before it.)
 FunnelStage AttemptStopStage(const AttemptStats& st);
 
 /// An object's funnel over all its attempts so far (summed over resumed sessions).
@@ -34,6 +34,9 @@ struct FunnelTotals {
   uint64_t attempts = 0, grasps = 0;
   uint64_t reachable = 0, pairs = 0, ik_solved = 0, collision_free = 0, both_hands = 0,
            force_closure = 0, clusters = 0, zero_volume = 0;
+  /// Of the collision-free hypotheses that did not reach both_hands: those whose hands both
+  /// touched but whose closed hands hit the body or each other (AttemptStats::closed_hands_collide).
+  uint64_t closed_hands_collide = 0;
   /// Attempts without a grasp by the stage they stopped at (index: FunnelStage).
   std::array<uint64_t, kFunnelStages> stopped_at{};
   /// Adds a run's counters (attempts, grasps, funnel sums, stopped_at).
