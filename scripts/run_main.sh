@@ -22,6 +22,7 @@ $B plan --robot "$ROBOT" --object "$OBJECT" --grasps 100 --db "$OUT/armar3_vase.
   --arms-map "$OUT/armar3_arms.reach" --seed 1 --png "$OUT/armar3_vase_grasps.png"
 $B db info "$OUT/armar3_vase.db"
 $B db verify "$OUT/armar3_vase.db"
+$B db recheck "$OUT/armar3_vase.db" --robot "$ROBOT"
 if $B query --help >/dev/null 2>&1; then
   $B query "$OUT/armar3_vase.db" --robot "$ROBOT" --object vase --object-pose "0 0.55 0.9 0 0 0" \
     --base-map "$OUT/armar3_base.reach" --top 5 --solve

@@ -24,6 +24,7 @@ bigrasp_cli_family(ROBOT_CHECK cmd_robot_check.cc bigrasp_planner bigrasp_grasp 
 bigrasp_cli_family(GRASP cmd_grasp.cc bigrasp_planner bigrasp_grasp bigrasp_medial bigrasp_render)
 bigrasp_cli_family(PLAN cmd_plan.cc bigrasp_planner bigrasp_db bigrasp_render)
 bigrasp_cli_family(DB cmd_db.cc bigrasp_db)
+bigrasp_cli_family(DB_RECHECK cmd_db_recheck.cc bigrasp_query bigrasp_db bigrasp_geometry)
 bigrasp_cli_family(QUERY cmd_query.cc bigrasp_query bigrasp_db bigrasp_render)
 
 if(BIGRASP_HAVE_PLAN_COMMANDS IN_LIST BIGRASP_CLI_DEFS)

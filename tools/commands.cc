@@ -35,6 +35,9 @@ void RegisterCommands(CLI::App& app) {
 #endif
 #ifdef BIGRASP_HAVE_DB_COMMANDS
   RegisterDbCommands(app);
+#ifdef BIGRASP_HAVE_DB_RECHECK_COMMANDS
+  RegisterDbRecheckCommand(app);  // adds `db recheck` to the db commands
+#endif
 #endif
 #ifdef BIGRASP_HAVE_QUERY_COMMANDS
   RegisterQueryCommands(app);

@@ -22,6 +22,7 @@ void RegisterReachCommands(CLI::App& app);
 void RegisterGraspCommands(CLI::App& app);
 void RegisterPlanCommands(CLI::App& app);
 void RegisterDbCommands(CLI::App& app);
+void RegisterDbRecheckCommand(CLI::App& app);
 void RegisterQueryCommands(CLI::App& app);
 
 }  // namespace bigrasp::tools

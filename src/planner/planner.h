@@ -192,7 +192,8 @@ PairEvaluation EvaluateCandidatePair(const PlannerContext& context, int k_left, 
 AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t attempt,
                          PlannerWorkspace& workspace);
 
-/// The independent re-check of a stored grasp (also used by tests and `db verify --deep`):
+/// A re-check of a planned grasp against the planner's own context (tests; the independent re-check
+/// of stored rows is src/query/recheck.h, `bigrasp db recheck`):
 /// collision of the robot at the grasp's arm configuration (open hands vs object, whole robot vs
 /// itself), joint limits, both grasp frames where X_OL / X_OR say. Returns problems (empty = ok).
 std::vector<std::string> CheckGraspConfiguration(const PlannerContext& context,

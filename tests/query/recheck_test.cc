@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include "db/grasp_db.h"
@@ -155,6 +156,34 @@ TEST(GraspRecheck, CatchesWhatItChecks) {
     g.contacts = kept;
     expect_problem(g, "one hand only");
   }
+}
+
+// The same through the CLI (`bigrasp db recheck`): ok on the planned rows, one line per problem and
+// exit 1 on a copy whose epsilon was changed behind the planner's back.
+TEST(GraspRecheck, DbRecheckCli) {
+  const Planned& p = YumiMustard();
+  ASSERT_TRUE(p.error.empty()) << p.error;
+  const std::string dir = std::filesystem::path(p.db_path).parent_path().string();
+  int s = test::RunBigrasp({"db", "recheck", p.db_path, "--robot", p.profile_path}, dir + "/recheck.out",
+                           dir + "/recheck.err");
+  EXPECT_TRUE(WIFEXITED(s) && WEXITSTATUS(s) == 0) << Slurp(dir + "/recheck.out") << Slurp(dir + "/recheck.err");
+  EXPECT_NE(Slurp(dir + "/recheck.out").find("20 of 20 grasps pass the re-check"), std::string::npos)
+      << Slurp(dir + "/recheck.out");
+  const std::string copy = dir + "/edited.db";
+  std::filesystem::copy_file(p.db_path, copy, std::filesystem::copy_options::overwrite_existing);
+  {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(copy.c_str(), &h), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(h, "UPDATE grasps SET epsilon = epsilon + 0.01 WHERE id = (SELECT MIN(id) FROM grasps)",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(h);
+  }
+  s = test::RunBigrasp({"db", "recheck", copy, "--robot", p.profile_path}, dir + "/recheck2.out", dir + "/recheck2.err");
+  EXPECT_TRUE(WIFEXITED(s) && WEXITSTATUS(s) == 1);
+  const std::string out = Slurp(dir + "/recheck2.out");
+  EXPECT_NE(out.find("epsilon recomputed"), std::string::npos) << out;
+  EXPECT_NE(out.find("19 of 20 grasps pass the re-check"), std::string::npos) << out;
 }
 
 }  // namespace
