@@ -73,6 +73,7 @@ nlohmann::json ParamsJson(const PlannerOptions& p, const ObjectSetupOptions& os,
   j["gws_volume"] = p.wrench.compute_volume;
   j["standoff"] = p.standoff;
   j["backoff_step"] = p.backoff_step;
+  j["open_hand_clearance"] = p.open_hand_clearance;
   j["max_backoffs"] = p.max_backoffs;
   j["roll"] = p.roll;
   j["max_first_draws"] = p.max_first_draws;
