@@ -92,7 +92,7 @@ table=$(awk -F, -v P="$patience" -v N="$grasps" '
   echo
   echo "Harness: \`bench/budget/gaps.sh\` (robot \`${robot#$top/}\`, $grasps grasps per object, \`--patience 0\`, hard cap"
   echo "$((grasps * 20)) attempts, 2 threads, seed 1${arms_map:+, arms map \`$arms_map\`}). Machine: $(nproc) cores,"
-  echo "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), bigrasp $(git -C "$top" rev-parse --short HEAD), $(date -u +%Y-%m-%dT%H:%M:%SZ);"
+  echo "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $("$bigrasp" --version) (tree at $(git -C "$top" rev-parse --short HEAD)), $(date -u +%Y-%m-%dT%H:%M:%SZ);"
   echo "the whole run took $seconds s."
   echo
   echo "Columns: attempts made; grasps stored; p = grasps / attempts (the attempt success rate); max gap = the"
