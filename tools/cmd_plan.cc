@@ -13,6 +13,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/error.h"
@@ -531,7 +532,8 @@ ObjectOutcome PlanObject(const PlanArgs& a, const PlanSetup& setup, const Librar
         std::fprintf(stderr, "planning %s: from attempt %llu, patience %llu, at most %llu attempts, %d threads\n",
                      obj.name.c_str(), static_cast<unsigned long long>(first_attempt),
                      static_cast<unsigned long long>(a.patience),
-                     static_cast<unsigned long long>(a.max_attempts), a.threads);
+                     static_cast<unsigned long long>(a.max_attempts),
+                     a.threads > 0 ? a.threads : static_cast<int>(std::thread::hardware_concurrency()));
         std::fflush(stderr);
       }
       sum = RunPlanner(context, ro);
@@ -605,6 +607,17 @@ struct RenderArgs {
   int grasps = 4;
 };
 
+// A count option: digits only (CLI11 would wrap "-5" into a huge unsigned value).
+CLI::Validator WholeNumber() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        if (v.empty() || v.find_first_not_of("0123456789") != std::string::npos)
+          return "expected a whole number >= 0, got '" + v + "'";
+        return "";
+      },
+      "");
+}
+
 }  // namespace
 
 void RegisterPlanCommands(CLI::App& app) {
@@ -634,10 +647,12 @@ void RegisterPlanCommands(CLI::App& app) {
   plan->add_option("--patience", args->patience,
                    "Per-object budget: stop after this many attempts in a row without a new grasp "
                    "(the object ends 'exhausted'); 0 = no limit")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(WholeNumber());
   plan->add_option("--max-attempts", args->max_attempts,
                    "Hard cap per object: attempt indices from 0 up to this (ends 'exhausted')")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(WholeNumber());
   plan->add_option("--png", args->png, "Also draw some planned grasps into this PNG");
   plan->add_flag("--quiet", args->quiet, "No progress lines");
   plan->add_option("--debug-kill-after", args->debug_kill_after,

@@ -408,6 +408,14 @@ TEST(PlanCli, BadBudgetArgumentsGiveOneErrorLine) {
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(text, "bigrasp: error: plan: --max-attempts must be >= 1 (got 0)\n");
   EXPECT_FALSE(std::filesystem::exists(Dir() + "/bad.db"));
+  // A negative count is refused at parse time (it would wrap into a huge unsigned value).
+  const std::string err2 = Dir() + "/bad_patience.err";
+  const int st2 = RunBigrasp(With(PlanArgs(kBox, Dir() + "/bad.db"), {"--patience", "-5"}), "", err2);
+  EXPECT_NE(ExitCode(st2), 0);
+  std::ifstream in2(err2);
+  const std::string text2((std::istreambuf_iterator<char>(in2)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text2.substr(0, text2.find('\n')), "--patience: expected a whole number >= 0, got '-5'");
+  EXPECT_FALSE(std::filesystem::exists(Dir() + "/bad.db"));
 }
 
 }  // namespace
