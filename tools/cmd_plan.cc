@@ -217,6 +217,8 @@ FunnelTotals StoredTotals(const db::RunObjectStats& s, const nlohmann::json& ext
   t.collision_free = static_cast<uint64_t>(s.bimanual_hypotheses);
   t.both_hands = u("both_hands_contact");
   t.closed_hands_collide = u("closed_hands_collide");
+  t.closed_body_collide = u("closed_body_collide");
+  t.closing_first = extra.value("closing_first", false);
   t.force_closure = u("force_closure");
   t.clusters = static_cast<uint64_t>(s.cluster_count);
   t.zero_volume = u("zero_volume_clusters");
@@ -240,7 +242,9 @@ db::RunObjectStats StatsAfter(const db::RunObjectStats& prev, const RunSummary& 
   stats.planning_time_s += st.t_total;
   stats.cluster_count += st.clusters;
   stats.cluster_time_s += st.t_cluster + st.t_optimize;
-  stats.wrench_count += st.hypotheses;
+  // Force closure is evaluated for the hypotheses when the closings come first, else for those
+  // whose hands then closed (PlannerOptions::closing_first_max_candidates).
+  stats.wrench_count += st.closing_first ? st.hypotheses : st.both_hands_contact;
   stats.wrench_time_s += st.t_wrench;
   stats.collision_count += st.ik_solved;  // line-9 checks: the ones t_collision times
   stats.collision_time_s += st.t_collision;
@@ -254,9 +258,11 @@ db::RunObjectStats StatsAfter(const db::RunObjectStats& prev, const RunSummary& 
   addd("ik_solved", st.ik_solved);
   addd("both_hands_contact", st.both_hands_contact);
   addd("closed_hands_collide", st.closed_hands_collide);
+  addd("closed_body_collide", st.closed_body_collide);
   addd("optimise_reverted", st.optimise_reverted);
   addd("force_closure", st.force_closure);
   addd("zero_volume_clusters", st.zero_volume);
+  if (sum.attempts > 0) extra["closing_first"] = st.closing_first;
   addd("wall_time_s", sum.wall_seconds);
   addd("collision_checks_all", st.collision_checks);  // incl. Algorithm 2 and cluster steps
   nlohmann::json& at = extra["stopped_at"];
@@ -541,12 +547,14 @@ ObjectOutcome PlanObject(const PlanArgs& a, const PlanSetup& setup, const Librar
       if (!a.quiet) {
         const AttemptStats& st = sum.stats;
         std::fprintf(stderr,
-                     "%sattempts %llu: first draws %d, reachable %d, pairs %d, ik solved %d, "
-                     "collision-free hypotheses %d, both hands touching %d, force closure %d, clusters %d "
+                     "%sattempts %llu: first draws %d, reachable %d, pairs %d, both hands closed %d (closed hands "
+                     "touching %d), ik solved %d, collision-free hypotheses %d (closed hands hitting the body %d), "
+                     "force closure %d, clusters %d "
                      "(zero volume %d); time ik %.2f s, collision %.2f s, close %.2f s, wrench %.2f s, "
                      "optimise %.2f s, cluster %.2f s, total %.2f s\n",
                      tty ? "\n" : "", static_cast<unsigned long long>(sum.attempts), st.first_draws,
-                     st.reachable, st.pairs, st.ik_solved, st.hypotheses, st.both_hands_contact,
+                     st.reachable, st.pairs, st.both_hands_contact, st.closed_hands_collide, st.ik_solved,
+                     st.hypotheses, st.closed_body_collide,
                      st.force_closure, st.clusters, st.zero_volume, st.t_ik, st.t_collision, st.t_close,
                      st.t_wrench, st.t_optimize, st.t_cluster, st.t_total);
       }

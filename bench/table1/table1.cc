@@ -105,10 +105,12 @@ int main(int argc, char** argv) {
     for (const char* optimizer : {"nullspace", "paper"}) {
       PlannerOptions po;
       po.manip.optimizer = ParseManipOptimizer(optimizer);
-      PlannerContext ctx(profile, obj.mesh, obj.candidates, map, po);
-      const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const bool paper = std::string(optimizer) == "paper";
       for (int threads : paper ? std::vector<int>{2} : std::vector<int>{1, 2}) {
+        // A fresh context per run, as `plan` has: its per-candidate closings are computed on first
+        // use, and a context reused from the previous run would start with them all done.
+        PlannerContext ctx(profile, obj.mesh, obj.candidates, map, po);
+        const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         Row r = RunCase(ctx, oc.label, threads, paper ? paper_grasps : grasps, 1);
         r.candidates = obj.candidates.size();
         r.setup_s = setup_s;

@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <mutex>
 #include <thread>
 
+#include "collision/collision.h"
 #include "core/error.h"
 #include "core/pose.h"
 #include "geometry/mesh_analysis.h"
@@ -60,6 +62,8 @@ void AttemptStats::Add(const AttemptStats& o) {
   hypotheses += o.hypotheses;
   both_hands_contact += o.both_hands_contact;
   closed_hands_collide += o.closed_hands_collide;
+  closed_body_collide += o.closed_body_collide;
+  closing_first = closing_first || o.closing_first;
   optimise_reverted += o.optimise_reverted;
   force_closure += o.force_closure;
   clusters += o.clusters;
@@ -90,6 +94,20 @@ struct PlannerContext::Impl {
   SceneCollision scene;        // robot vs object, robot vs itself (FCL)
   Vec3 com = Vec3::Zero();
   double rho = 1.0;
+  // Each hand closed at each candidate frame, computed on first use by whichever thread needs it
+  // (a closing depends on the hand and X_OG only, so every thread would compute the same result).
+  mutable std::unique_ptr<std::once_flag[]> closed_once[2];
+  mutable std::vector<ClosingResult> closed[2];
+  // The closings come before the IK (RunAttempt) when the hands have few usable candidates.
+  bool closing_first = false;
+  // Collision geometry of each hand link with a mesh (index: HandModel link), for the closed
+  // hands' overlap test.
+  std::vector<std::unique_ptr<CollisionGeometry>> hand_geometry[2];
+
+  const ClosingResult& Closed(int h, int k, HandClosingWorkspace* ws) const {
+    std::call_once(closed_once[h][k], [&] { CloseHandFast(hands[h], closing, X_OG[h][k], ws, &closed[h][k]); });
+    return closed[h][k];
+  }
 
   Impl(std::shared_ptr<const RobotProfile> p, const TriangleMesh& obj,
        std::vector<GraspCandidate> cands, std::shared_ptr<const ReachMap> map,
@@ -121,6 +139,16 @@ struct PlannerContext::Impl {
         }
       });
     }
+    for (int h = 0; h < 2; ++h) {
+      hand_geometry[h].resize(hands[h].num_links());
+      for (int li : hands[h].collision_links())
+        hand_geometry[h][li] = std::make_unique<CollisionGeometry>(CollisionGeometry::FromMesh(hands[h].links()[li].mesh_K));
+      closed[h].resize(n);
+      closed_once[h] = std::make_unique<std::once_flag[]>(static_cast<size_t>(std::max(n, 1)));
+    }
+    int usable_max = 0;
+    for (int h = 0; h < 2; ++h) usable_max = std::max(usable_max, static_cast<int>(std::count(usable[h].begin(), usable[h].end(), 1)));
+    closing_first = usable_max <= opt.closing_first_max_candidates;
     com = ObjectCenterOfMass(obj);
     rho = 0.0;
     for (const auto& v : obj.vertices) rho = std::max(rho, (v - com).norm());
@@ -157,8 +185,8 @@ struct PlannerWorkspace::Impl {
   ChainWorkspace ws_arms, ws_base;
   SceneCollisionWorkspace scene;
   HandClosingWorkspace close[2];
-  ClosingResult closing[2];
   WrenchSpaceWorkspace wrench;
+  std::vector<Pose> X_GK[2];  // closed hands' link poses in their grasp frames
   std::vector<int> gc2;
   VecX q_base;  // base-chain values (BaseInObject)
 };
@@ -178,18 +206,42 @@ Pose BaseInObject(const PlannerContext::Impl& c, const Pose& X_OL, const VecX& q
   return X_OC * X_BC.inverse();
 }
 
-// Lines 10-11: both hands closed at X_OL / X_OR (w.closing[0 / 1]); *contacts = the union of
-// their contacts (Contact::hand 0 = left, 1 = right).
-void CloseBothHands(const PlannerContext::Impl& c, const Pose& X_OL, const Pose& X_OR, PlannerWorkspace::Impl& w,
-                    std::vector<Contact>* contacts) {
-  CloseHandFast(c.hands[0], c.closing, X_OL, &w.close[0], &w.closing[0]);
-  CloseHandFast(c.hands[1], c.closing, X_OR, &w.close[1], &w.closing[1]);
-  *contacts = w.closing[0].contacts;
-  for (Contact ct : w.closing[1].contacts) {
+// Lines 10-11: the left hand closed at candidate k_left, the right at k_right (cached per
+// candidate); *contacts = the union of their contacts (Contact::hand 0 = left, 1 = right).
+void CloseBothHands(const PlannerContext::Impl& c, int k_left, int k_right, PlannerWorkspace::Impl& w,
+                    const ClosingResult* closed[2], std::vector<Contact>* contacts) {
+  closed[0] = &c.Closed(0, k_left, &w.close[0]);
+  closed[1] = &c.Closed(1, k_right, &w.close[1]);
+  *contacts = closed[0]->contacts;
+  for (Contact ct : closed[1]->contacts) {
     ct.hand = 1;
     contacts->push_back(ct);
   }
-  for (size_t i = 0; i < w.closing[0].contacts.size(); ++i) (*contacts)[i].hand = 0;
+  for (size_t i = 0; i < closed[0]->contacts.size(); ++i) (*contacts)[i].hand = 0;
+}
+
+// True when a link of the closed left hand at X_OL touches a link of the closed right hand at X_OR
+// (link pairs the profile ignores excepted): bounding spheres, then FCL.
+bool ClosedHandsOverlap(const PlannerContext::Impl& c, const Pose& X_OL, const Pose& X_OR,
+                        const ClosingResult* const closed[2], PlannerWorkspace::Impl& w) {
+  for (int h = 0; h < 2; ++h) {
+    const std::vector<double>& qh = closed[h]->hand_joint_values;
+    c.hands[h].LinkPoses(Eigen::Map<const VecX>(qh.data(), static_cast<Eigen::Index>(qh.size())), &w.X_GK[h]);
+  }
+  const HandModel& left = c.hands[0];
+  const HandModel& right = c.hands[1];
+  for (int a : left.collision_links()) {
+    const HandLink& la = left.links()[a];
+    const Pose X_OA = X_OL * w.X_GK[0][a];
+    for (int b : right.collision_links()) {
+      const HandLink& lb = right.links()[b];
+      const Pose X_OB = X_OR * w.X_GK[1][b];
+      if ((X_OA.translation() - X_OB.translation()).norm() > la.bounding_radius + lb.bounding_radius) continue;
+      if (c.profile->IsIgnoredPair(la.link, lb.link)) continue;
+      if (Collide(*c.hand_geometry[0][a], X_OA, *c.hand_geometry[1][b], X_OB)) return true;
+    }
+  }
+  return false;
 }
 
 // Line 12 per hypothesis: force closure and epsilon (no hull volume) about the centre of mass.
@@ -214,9 +266,10 @@ PairEvaluation EvaluateCandidatePair(const PlannerContext& context, int k_left, 
   e.X_OR = c.X_OG[1][k_right];
   e.usable[0] = c.usable[0][k_left] != 0;
   e.usable[1] = c.usable[1][k_right] != 0;
-  CloseBothHands(c, e.X_OL, e.X_OR, w, &e.contacts);
-  e.closing[0] = w.closing[0];
-  e.closing[1] = w.closing[1];
+  const ClosingResult* closed[2];
+  CloseBothHands(c, k_left, k_right, w, closed, &e.contacts);
+  e.closing[0] = *closed[0];
+  e.closing[1] = *closed[1];
   e.wrench = ForceClosure(c, e.contacts, w);
   return e;
 }
@@ -231,6 +284,7 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
   AttemptStats& st = out.stats;
   const auto t_start = Clock::now();
   Rng rng = Rng::ForStream(seed, attempt);
+  st.closing_first = c.closing_first;
   const int n = static_cast<int>(c.candidates.size());
   if (n < 2) return out;
 
@@ -284,49 +338,77 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     ++st.pairs;
     const Pose& X_OR = c.X_OG[1][gc2];  // line 7
 
-    // Line 8: IK of the arms chain (random restarts from the attempt's stream).
-    auto t0 = Clock::now();
-    const IkResult ik = SolveIk(c.chains.arms, X_LO * X_OR, opt.ik, rng, w.ws_arms, &q_arms);
-    auto t1 = Clock::now();
-    st.t_ik += Seconds(t0, t1);
-    if (!ik.ok()) continue;
-    ++st.ik_solved;
-    q_robot = q_open;
-    closed.clear();
-    c.chains.arms.ToRobotQ(q_arms, &q_robot);
-
-    // Line 9: the whole robot with open hands against the object and itself.
-    ++st.collision_checks;
-    const bool collides = c.scene.InCollision(q_robot, BaseInObject(c, X_OL, q_robot, w),
-                                              SceneCollision::kAll, w.scene);
-    t0 = Clock::now();
-    st.t_collision += Seconds(t1, t0);
-    if (collides) continue;
-    ++st.hypotheses;
-
-    // Lines 10-11: close both hands on the object (Embree ray sweeps).
+    // Lines 8-11. A closing depends only on the hand and its grasp frame, so it is computed once
+    // per candidate (cached). With few candidates (c.closing_first) every closing is soon cached
+    // and nearly free: the closings then come first and a pair whose hands cannot both touch the
+    // object, or whose closed hands touch each other (both hands are fixed to the object), needs
+    // no IK. With many candidates most pairs would close hands never closed before, costlier than
+    // the IK that rejects most of them: the paper's order (IK, collision, closing) stays. The
+    // accepted pairs are the same either way; only the order of the checks differs.
     std::vector<Contact> contacts;
-    CloseBothHands(c, X_OL, X_OR, w, &contacts);
-    t1 = Clock::now();
-    st.t_close += Seconds(t0, t1);
-    if (w.closing[0].contacts.empty() || w.closing[1].contacts.empty()) continue;
-    // The closed hands must not hit the body or each other (e.g. the fingertips of two grippers
-    // holding a small object side by side). From here on the fingers stay closed.
-    for (int h = 0; h < 2; ++h) {
-      const std::vector<double>& qh = w.closing[h].hand_joint_values;
-      c.hands[h].SetRobotJoints(Eigen::Map<const VecX>(qh.data(), static_cast<Eigen::Index>(qh.size())), &q_robot,
-                                &closed);
+    const ClosingResult* closed_hands[2] = {nullptr, nullptr};
+    // Lines 10-11: both hands closed, with contacts on both, the closed hands apart.
+    auto close_hands = [&]() {
+      const auto t_a = Clock::now();
+      CloseBothHands(c, gc1, gc2, w, closed_hands, &contacts);
+      bool ok = !closed_hands[0]->contacts.empty() && !closed_hands[1]->contacts.empty();
+      if (ok && ClosedHandsOverlap(c, X_OL, X_OR, closed_hands, w)) {
+        ++st.closed_hands_collide;
+        ok = false;
+      }
+      st.t_close += Seconds(t_a, Clock::now());
+      return ok;
+    };
+    // Line 8: IK of the arms chain (random restarts from the attempt's stream).
+    auto solve_ik = [&]() {
+      const auto t_a = Clock::now();
+      const IkResult ik = SolveIk(c.chains.arms, X_LO * X_OR, opt.ik, rng, w.ws_arms, &q_arms);
+      st.t_ik += Seconds(t_a, Clock::now());
+      if (!ik.ok()) return false;
+      ++st.ik_solved;
+      q_robot = q_open;
+      closed.clear();
+      c.chains.arms.ToRobotQ(q_arms, &q_robot);
+      return true;
+    };
+    // Line 9: the whole robot with open hands against the object and itself.
+    auto open_hands_free = [&]() {
+      const auto t_a = Clock::now();
+      ++st.collision_checks;
+      const bool collides =
+          c.scene.InCollision(q_robot, BaseInObject(c, X_OL, q_robot, w), SceneCollision::kAll, w.scene);
+      st.t_collision += Seconds(t_a, Clock::now());
+      return !collides;
+    };
+    // With the hands as closed (their joint values in the configuration, mimic joints as
+    // overrides): the body against the object and the robot against itself, but for pairs within
+    // one hand (SceneCollision::kHeld); closed fingers must not hit the arms, the torso or the
+    // other hand. From here on the fingers stay closed.
+    auto closed_hands_free = [&]() {
+      const auto t_a = Clock::now();
+      for (int h = 0; h < 2; ++h) {
+        const std::vector<double>& qh = closed_hands[h]->hand_joint_values;
+        c.hands[h].SetRobotJoints(Eigen::Map<const VecX>(qh.data(), static_cast<Eigen::Index>(qh.size())), &q_robot,
+                                  &closed);
+      }
+      const bool ok = collision_free_body(q_robot);
+      if (!ok) ++st.closed_body_collide;
+      st.t_collision += Seconds(t_a, Clock::now());
+      return ok;
+    };
+    if (c.closing_first) {
+      if (!close_hands()) continue;
+      ++st.both_hands_contact;
+      if (!solve_ik() || !open_hands_free() || !closed_hands_free()) continue;
+      ++st.hypotheses;
+    } else {
+      if (!solve_ik() || !open_hands_free()) continue;
+      ++st.hypotheses;  // the paper's hypotheses: IK solved and collision free, hands then closed
+      if (!close_hands() || !closed_hands_free()) continue;
+      ++st.both_hands_contact;
     }
-    if (!collision_free_body(q_robot)) {
-      ++st.closed_hands_collide;
-      t0 = Clock::now();
-      st.t_collision += Seconds(t1, t0);
-      continue;
-    }
-    ++st.both_hands_contact;
-    t0 = Clock::now();
-    st.t_collision += Seconds(t1, t0);
-    t1 = t0;
+    auto t1 = Clock::now();
+    auto t0 = t1;
 
     // Line 12: force closure of the union of contacts.
     const WrenchSpaceResult gws = ForceClosure(c, contacts, w);
@@ -376,7 +458,7 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     g.q_robot = q_robot;  // the fingers as closed
     g.joint_overrides = closed;
     for (int h = 0; h < 2; ++h) {
-      const std::vector<double>& qh = w.closing[h].hand_joint_values;
+      const std::vector<double>& qh = closed_hands[h]->hand_joint_values;
       for (size_t j = 0; j < qh.size(); ++j) g.hand_joints.emplace_back(c.hands[h].hand_joints()[j].name, qh[j]);
     }
     // The same verdict and epsilon; with compute_volume also the hull volume (qhull).

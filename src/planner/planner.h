@@ -53,6 +53,10 @@ struct PlannerOptions {
   /// m: the open hand must also keep this distance from the object (OpenHandClearance), so that the
   /// arms' IK tolerance (0.1 mm, 1 mrad) and Algorithm 2's re-solves cannot make it touch.
   double open_hand_clearance = 0.001;
+  /// Lines 10-11 (the closings, cached per candidate) come before the IK when neither hand has more
+  /// usable candidates than this (docs/planner.md, "Order of the checks"): the same grasps, fewer IK
+  /// solves. Above it the paper's order (IK, collision, closing) is kept.
+  int closing_first_max_candidates = 500;
   int max_backoffs = 12;
   double roll = 0.0;      ///< rad, about the approach axis.
   int max_first_draws = 200;  ///< Line 1: draws of gc1 before the attempt gives up.
@@ -80,10 +84,16 @@ struct AttemptStats {
   int reachable = 0;           ///< |GC2| after line 3
   int pairs = 0;               ///< bimanual candidates evaluated (lines 5-8)
   int ik_solved = 0;
-  int hypotheses = 0;          ///< IK solved and collision free: hands closed
-  int both_hands_contact = 0;  ///< hypotheses whose two hands both closed with >= 1 contact and
-                               ///< whose closed hands hit neither the body nor each other
-  int closed_hands_collide = 0;  ///< hypotheses with contacts on both hands whose closed hands hit the robot
+  int hypotheses = 0;          ///< IK solved, collision free with open and with closed hands
+  /// Pairs whose two hands both closed with >= 1 contact and whose closed hands do not touch each
+  /// other (checked before the IK: the closings are cached per candidate).
+  int both_hands_contact = 0;
+  int closed_hands_collide = 0;  ///< pairs with contacts on both hands whose closed hands touch each other
+  int closed_body_collide = 0;   ///< IK solutions free with open hands whose closed hands hit the body
+  /// The order of the checks (PlannerOptions::closing_first_max_candidates): closings before the
+  /// IK (hypotheses = IK solutions free with open and closed hands), or the paper's order
+  /// (hypotheses = IK solutions free with open hands; both_hands_contact counts them after closing).
+  bool closing_first = false;
   int optimise_reverted = 0;     ///< Algorithm 2 results dropped: the open hands collide there
   int force_closure = 0;
   int clusters = 0;            ///< Algorithm 2 + cluster computed
@@ -201,11 +211,13 @@ std::vector<std::string> CheckGraspConfiguration(const PlannerContext& context,
 
 /// Where an attempt without a grasp stopped in Algorithm 1's funnel (planner/progress.h,
 /// AttemptStopStage): the first stage none of its candidate pairs passed.
+/// In the order RunAttempt checks a pair: closing (lines 10-11, hoisted before the IK), IK, collision
+/// (line 9 with open hands, then with the closed ones), force closure, cluster.
 enum class FunnelStage {
   kPair,          ///< lines 1-3: no pair to try (no usable left-hand candidate, none reachable)
-  kIk,            ///< line 8: no pair's IK solved
-  kCollision,     ///< line 9: every IK solution collides
-  kClosing,       ///< lines 10-11: no hypothesis closed with contacts on both hands
+  kIk,            ///< line 8: no closed pair's IK solved
+  kCollision,     ///< line 9: every IK solution collides (open hands, or closed hands vs the body)
+  kClosing,       ///< lines 10-11: no pair closed with contacts on both hands and the hands apart
   kForceClosure,  ///< line 12: no hypothesis was force closure
   kCluster,       ///< lines 13-15: every force-closure grasp got a zero-volume cluster
 };

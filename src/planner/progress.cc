@@ -22,6 +22,14 @@ const char* FunnelStageKey(FunnelStage s) {
 
 FunnelStage AttemptStopStage(const AttemptStats& st) {
   if (st.force_closure > 0) return FunnelStage::kCluster;
+  if (st.closing_first) {  // closing, IK, collision, force closure, cluster
+    if (st.hypotheses > 0) return FunnelStage::kForceClosure;
+    if (st.ik_solved > 0) return FunnelStage::kCollision;
+    if (st.both_hands_contact > 0) return FunnelStage::kIk;
+    if (st.pairs > 0) return FunnelStage::kClosing;
+    return FunnelStage::kPair;
+  }
+  // The paper's order: IK, collision, closing, force closure, cluster.
   if (st.both_hands_contact > 0) return FunnelStage::kForceClosure;
   if (st.hypotheses > 0) return FunnelStage::kClosing;
   if (st.ik_solved > 0) return FunnelStage::kCollision;
@@ -38,6 +46,8 @@ void AddStats(FunnelTotals* t, const AttemptStats& st) {
   t->collision_free += static_cast<uint64_t>(st.hypotheses);
   t->both_hands += static_cast<uint64_t>(st.both_hands_contact);
   t->closed_hands_collide += static_cast<uint64_t>(st.closed_hands_collide);
+  t->closed_body_collide += static_cast<uint64_t>(st.closed_body_collide);
+  t->closing_first = t->closing_first || st.closing_first;
   t->force_closure += static_cast<uint64_t>(st.force_closure);
   t->clusters += static_cast<uint64_t>(st.clusters);
   t->zero_volume += static_cast<uint64_t>(st.zero_volume);
@@ -86,9 +96,15 @@ std::string FormatProgressLine(const std::string& object, const FunnelTotals& t,
                          " running), ", t.grasps, " / ", target_grasps, " grasps, ", p.streak,
                          " in a row without a grasp");
   line += patience > 0 ? Cat(" (patience ", patience, ")") : std::string(" (no patience limit)");
-  line += Cat("; funnel: reachable ", t.reachable, " -> tried ", t.pairs, " -> IK ", t.ik_solved,
-              " -> collision-free ", t.collision_free, " -> both hands ", t.both_hands,
-              " -> force closure ", t.force_closure, " -> cluster ", t.clusters - t.zero_volume);
+  if (t.closing_first) {
+    line += Cat("; funnel: reachable ", t.reachable, " -> tried ", t.pairs, " -> both hands ", t.both_hands,
+                " -> IK ", t.ik_solved, " -> collision-free ", t.collision_free, " -> force closure ",
+                t.force_closure, " -> cluster ", t.clusters - t.zero_volume);
+  } else {
+    line += Cat("; funnel: reachable ", t.reachable, " -> tried ", t.pairs, " -> IK ", t.ik_solved,
+                " -> collision-free ", t.collision_free, " -> both hands ", t.both_hands, " -> force closure ",
+                t.force_closure, " -> cluster ", t.clusters - t.zero_volume);
+  }
   return line;
 }
 
@@ -121,25 +137,42 @@ StageText DescribeStage(FunnelStage s, const FunnelTotals& t, const CandidateUse
                   : Cat(use.usable_left, " of ", use.candidates, " candidates usable by the left hand, ",
                         use.usable_right, " by the right")};
     case FunnelStage::kIk:
+      if (t.closing_first)
+        return {"got an IK solution", "got no IK solution",
+                Cat("the arms IK solved ", t.ik_solved, " of ", t.both_hands,
+                    " pairs whose hands both closed on the object (of ", t.pairs, " pairs tried)")};
       return {"got an IK solution", "got no IK solution",
               Cat("the arms IK solved ", t.ik_solved, " of ", t.pairs, " pairs tried")};
-    case FunnelStage::kCollision:
-      return {"found a collision-free configuration", "found no collision-free configuration",
-              Cat(t.ik_solved - t.collision_free, " of ", t.ik_solved, " IK solutions (of ", t.pairs,
-                  " pairs tried) collide: the robot with open hands against the object or itself")};
+    case FunnelStage::kCollision: {
+      // closing first: the open-hand check and then the closed-hand one; else the open-hand one.
+      const uint64_t failed = t.ik_solved - std::min(t.ik_solved, t.collision_free);
+      const uint64_t closed = t.closing_first ? std::min(failed, t.closed_body_collide) : 0;
+      std::string detail = Cat(failed - closed, " of ", t.ik_solved, " IK solutions (of ", t.pairs,
+                               " pairs tried) collide with open hands: the robot against the object or itself");
+      if (closed > 0) detail += Cat(", ", closed, " with the closed hands against the body");
+      return {"found a collision-free configuration", "found no collision-free configuration", detail};
+    }
     case FunnelStage::kClosing: {
-      const uint64_t failed = t.collision_free - std::min(t.collision_free, t.both_hands);
-      const uint64_t collide = std::min(failed, t.closed_hands_collide);
-      std::string detail = Cat(failed - collide, " of ", t.collision_free,
-                               " collision-free hypotheses closed with contacts on one hand or none");
-      if (collide > 0)
-        detail += Cat(", ", collide, " with contacts on both but the closed hands hitting the body or each other");
+      // closing first: of the pairs tried; else of the collision-free hypotheses, and the closed
+      // hands' check against the body belongs to this stage too.
+      const uint64_t base = t.closing_first ? t.pairs : t.collision_free;
+      const uint64_t failed = base - std::min(base, t.both_hands);
+      const uint64_t overlap = std::min(failed, t.closed_hands_collide);
+      const uint64_t body = t.closing_first ? 0 : std::min(failed - overlap, t.closed_body_collide);
+      std::string detail = Cat(failed - overlap - body, " of ", base,
+                               t.closing_first ? " pairs tried" : " collision-free hypotheses",
+                               " closed with contacts on one hand or none");
+      if (overlap > 0) detail += Cat(", ", overlap, " with contacts on both but the closed hands touching each other");
+      if (body > 0) detail += Cat(", ", body, " with the closed hands hitting the body");
       return {"closed both hands on the object", "did not close both hands on the object", detail};
     }
-    case FunnelStage::kForceClosure:
+    case FunnelStage::kForceClosure: {
+      const uint64_t base = t.closing_first ? t.collision_free : t.both_hands;
       return {"reached force closure", "reached no force closure",
-              Cat(t.both_hands - std::min(t.both_hands, t.force_closure), " of ", t.both_hands,
-                  " hypotheses with contacts on both hands are not force closure")};
+              Cat(base - std::min(base, t.force_closure), " of ", base,
+                  t.closing_first ? " collision-free hypotheses" : " hypotheses closed with contacts on both hands",
+                  " are not force closure")};
+    }
     case FunnelStage::kCluster:
       return {"got a manipulability cluster of non-zero volume", "got only zero-volume manipulability clusters",
               Cat(t.zero_volume, " of ", t.clusters, " force-closure grasps had a cluster of zero volume")};

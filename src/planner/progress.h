@@ -34,9 +34,14 @@ struct FunnelTotals {
   uint64_t attempts = 0, grasps = 0;
   uint64_t reachable = 0, pairs = 0, ik_solved = 0, collision_free = 0, both_hands = 0,
            force_closure = 0, clusters = 0, zero_volume = 0;
-  /// Of the collision-free hypotheses that did not reach both_hands: those whose hands both
-  /// touched but whose closed hands hit the body or each other (AttemptStats::closed_hands_collide).
+  /// Of the pairs tried that did not reach both_hands: those whose hands both touched but whose
+  /// closed hands touch each other (AttemptStats::closed_hands_collide).
   uint64_t closed_hands_collide = 0;
+  /// Of the IK solutions that did not reach collision_free: those free with open hands whose
+  /// closed hands hit the body (AttemptStats::closed_body_collide).
+  uint64_t closed_body_collide = 0;
+  /// The closings came before the IK (AttemptStats::closing_first): the funnel's order.
+  bool closing_first = false;
   /// Attempts without a grasp by the stage they stopped at (index: FunnelStage).
   std::array<uint64_t, kFunnelStages> stopped_at{};
   /// Adds a run's counters (attempts, grasps, funnel sums, stopped_at).

@@ -63,10 +63,20 @@ TEST(ExhaustedReason, ClosingSplitsOneHandFromClosedHandsThatCollide) {
   t.ik_solved = 300;
   t.collision_free = 120;
   t.closed_hands_collide = 20;
+  t.closed_body_collide = 5;
+  // The paper's order (IK, collision, closing): of the collision-free hypotheses.
   EXPECT_EQ(ExhaustedReason(t, RunStop::kPatience, 50, 50, 1000000, 30, kUse),
             "50 attempts in a row without a grasp (patience 50); 0 of 30 grasps in 50 attempts; no attempt closed "
-            "both hands on the object: 100 of 120 collision-free hypotheses closed with contacts on one hand or "
-            "none, 20 with contacts on both but the closed hands hitting the body or each other");
+            "both hands on the object: 95 of 120 collision-free hypotheses closed with contacts on one hand or "
+            "none, 20 with contacts on both but the closed hands touching each other, 5 with the closed hands "
+            "hitting the body");
+  // Closings first (few candidates): of the pairs tried; a closed hand hitting the body is a
+  // collision, after the IK.
+  t.closing_first = true;
+  EXPECT_EQ(ExhaustedReason(t, RunStop::kPatience, 50, 50, 1000000, 30, kUse),
+            "50 attempts in a row without a grasp (patience 50); 0 of 30 grasps in 50 attempts; no attempt closed "
+            "both hands on the object: 380 of 400 pairs tried closed with contacts on one hand or none, 20 with "
+            "contacts on both but the closed hands touching each other");
 }
 
 TEST(ExhaustedReason, MostAttemptsWhenTheStagesDifferAndEveryAttemptWhenGraspsWereFound) {
@@ -81,8 +91,8 @@ TEST(ExhaustedReason, MostAttemptsWhenTheStagesDifferAndEveryAttemptWhenGraspsWe
   t.stopped_at[static_cast<int>(FunnelStage::kCollision)] = 30;
   const std::string r = ExhaustedReason(t, RunStop::kPatience, 100, 100, 1000000, 30, kUse);
   EXPECT_EQ(r, "100 attempts in a row without a grasp (patience 100); 10 of 30 grasps in 110 attempts; most attempts "
-               "without a grasp (70 of 100) reached no force closure: 288 of 300 hypotheses with contacts on both "
-               "hands are not force closure");
+               "without a grasp (70 of 100) reached no force closure: 288 of 300 hypotheses closed with contacts on "
+               "both hands are not force closure");
   t.stopped_at[static_cast<int>(FunnelStage::kCollision)] = 0;
   t.stopped_at[static_cast<int>(FunnelStage::kCluster)] = 30;
   t.stopped_at[static_cast<int>(FunnelStage::kForceClosure)] = 30;

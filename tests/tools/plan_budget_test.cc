@@ -143,7 +143,7 @@ TEST(PlanBudget, SphereTooThickForTheHandsEndsExhaustedWithTheReason) {
   EXPECT_NE(r.out.find("; exhausted: " + s.object.error + "\n"), std::string::npos) << r.out;
 }
 
-TEST(PlanBudget, ObjectTheTwoHandsCannotShareEndsExhaustedAtTheCollisionStage) {
+TEST(PlanBudget, ObjectTheTwoHandsCannotShareEndsExhaustedAtTheClosingStage) {
   const std::string db = Dir() + "/cylinder_default.db";
   const TimedRun r = RunBigraspTimed(PlanArgs(ShortCylinder(), db));  // the default budget
   EXPECT_EQ(ExitCode(r.status), 4) << r.out;
@@ -155,19 +155,23 @@ TEST(PlanBudget, ObjectTheTwoHandsCannotShareEndsExhaustedAtTheCollisionStage) {
   EXPECT_EQ(s.stats.attempts, 100);
   EXPECT_EQ(s.extra.value("streak", 0), 100);
   EXPECT_EQ(s.extra.value("stop", ""), "patience");
-  EXPECT_EQ(s.extra["stopped_at"].value("collision", 0), 100) << s.extra.dump();
-  EXPECT_GT(s.stats.bimanual_candidates, 0);  // it has candidate pairs, and IK solves some
-  EXPECT_GT(s.extra.value("ik_solved", 0.0), 0.0);
+  // A 4 x 6 cm cylinder has few candidates, so the (cached) closings come before the IK: the two
+  // hands' closed fingers overlap on every pair, and no IK is solved at all.
+  EXPECT_TRUE(s.extra.value("closing_first", false)) << s.extra.dump();
+  EXPECT_EQ(s.extra["stopped_at"].value("closing", 0), 100) << s.extra.dump();
+  EXPECT_GT(s.stats.bimanual_candidates, 0);  // it has candidate pairs
+  EXPECT_EQ(s.extra.value("ik_solved", 0.0), 0.0);
   EXPECT_EQ(s.stats.bimanual_hypotheses, 0);
   const std::string& why = s.object.error;
   EXPECT_EQ(why.rfind("100 attempts in a row without a grasp (patience 100); 0 of 30 grasps in 100 attempts; "
-                      "no attempt found a collision-free configuration: ", 0),
+                      "no attempt closed both hands on the object: ", 0),
             0u)
       << why;
-  EXPECT_NE(why.find(" IK solutions (of " + std::to_string(s.stats.bimanual_candidates) +
-                     " pairs tried) collide: the robot with open hands against the object or itself"),
+  EXPECT_NE(why.find(" of " + std::to_string(s.stats.bimanual_candidates) +
+                     " pairs tried closed with contacts on one hand or none, "),
             std::string::npos)
       << why;
+  EXPECT_NE(why.find(" with contacts on both but the closed hands touching each other"), std::string::npos) << why;
   EXPECT_NE(r.out.find("; exhausted: " + why + "\n"), std::string::npos) << r.out;
   // Never silent: from the planning start to the end-of-run funnel line no two stderr lines are
   // more than 2 s apart (a run this short may end before the first timer line; the test below
@@ -181,10 +185,9 @@ TEST(PlanBudget, ObjectTheTwoHandsCannotShareEndsExhaustedAtTheCollisionStage) {
       EXPECT_LE(r.err[i].t - r.err[i - 1].t, 2.0) << r.err[i].text;
     }
   }
-  // The end-of-run funnel line counts the new "both hands touching" stage.
-  EXPECT_NE(funnel->text.find("collision-free hypotheses 0, both hands touching 0, force closure 0"),
-            std::string::npos)
-      << funnel->text;
+  // The end-of-run funnel line counts the "both hands closed" stage.
+  EXPECT_NE(funnel->text.find("both hands closed 0 (closed hands touching "), std::string::npos) << funnel->text;
+  EXPECT_NE(funnel->text.find("ik solved 0, collision-free hypotheses 0"), std::string::npos) << funnel->text;
 }
 
 // A run with no patience limit on the same object goes on until Ctrl-C: progress lines come every
@@ -213,7 +216,7 @@ TEST(PlanBudget, ProgressLinesWhileNothingIsFoundAndCtrlCLeavesItResumable) {
   for (size_t i = 1; i < progress.size(); ++i) EXPECT_LE(progress[i].t - progress[i - 1].t, 2.0) << i;
   for (const auto& l : progress) {
     EXPECT_NE(l.text.find(" 0 / 30 grasps, "), std::string::npos) << l.text;
-    EXPECT_NE(l.text.find(" -> collision-free 0 -> both hands 0 -> force closure 0 -> cluster 0"),
+    EXPECT_NE(l.text.find(" -> both hands 0 -> IK 0 -> collision-free 0 -> force closure 0 -> cluster 0"),
               std::string::npos)
         << l.text;
     EXPECT_NE(l.text.find("(no patience limit)"), std::string::npos) << l.text;
@@ -235,7 +238,7 @@ TEST(PlanBudget, ProgressLinesWhileNothingIsFoundAndCtrlCLeavesItResumable) {
   const Stored t = Read(db, "cylinder");
   EXPECT_EQ(t.object.status, db::ObjectStatus::kExhausted);
   EXPECT_EQ(t.stats.attempts, std::max<int64_t>(attempts, 100));
-  EXPECT_NE(t.object.error.find("no attempt found a collision-free configuration"), std::string::npos)
+  EXPECT_NE(t.object.error.find("no attempt closed both hands on the object"), std::string::npos)
       << t.object.error;
 }
 
