@@ -63,7 +63,9 @@ for r in armar3 pr2 yumi; do
     note=$status
     [ "$status" = "exhausted" ] && note="exhausted: ${error}"
     rows+="| $r | $name | $valid | $rate | $ms | $attempts | $apg | $note |"$'\n'
-    funnel+="| $r | $name | $attempts | $(python3 -c "print(int(float('$reach')))") | $pairs | $(python3 -c "print(int(float('$ik')))") | $hyp | $(python3 -c "print(int(float('$closed')))") | $(python3 -c "print(int(float('$both')))") | $(python3 -c "print(int(float('$fc')))") | $clusters |"$'\n'
+    order=$(j closing_first); body=$(j closed_body_collide)
+    [ "$order" = "True" ] && order="closings first" || order="paper's"
+    funnel+="| $r | $name | $order | $attempts | $(python3 -c "print(int(float('$reach')))") | $pairs | $(python3 -c "print(int(float('$closed')))") | $(python3 -c "print(int(float('$both')))") | $(python3 -c "print(int(float('$ik')))") | $(python3 -c "print(int(float('$body')))") | $hyp | $(python3 -c "print(int(float('$fc')))") | $clusters |"$'\n'
   done < <(sqlite3 -separator '|' "$db" "SELECT o.name, o.status, replace(o.error, '|', '/'), s.attempts, s.valid_grasps,
              s.planning_time_s, json_extract(s.extra, '$.wall_time_s'), s.bimanual_candidates, s.bimanual_hypotheses, s.extra
              FROM objects o LEFT JOIN run_object_stats s ON s.object_id = o.id ORDER BY o.id")
@@ -86,12 +88,14 @@ cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')
   echo "|---|---|---|---|---|---|---|---|"
   printf "%s" "$rows"
   echo
-  echo "Funnel (docs/planner.md), summed over the object's attempts: reachable right-hand candidates after line 3, pairs"
-  echo "tried, IK solved, collision-free with open hands (line 9), closed hands hitting the robot, closed with contacts on"
-  echo "both hands and free, force closure, non-zero clusters."
+  echo "Funnel (docs/planner.md), summed over the object's attempts. Order: with few candidates the (cached) closings"
+  echo "come before the IK (closings first: tried -> both hands -> IK -> collision-free), otherwise the paper's order"
+  echo "(tried -> IK -> collision-free -> both hands). reachable = right-hand candidates after line 3; hands touch = pairs"
+  echo "whose closed hands touch each other; both hands = closed with contacts on both hands, hands apart; body hit ="
+  echo "IK solutions whose closed hands hit the body; collision-free = the hypotheses that reach force closure's test."
   echo
-  echo "| robot | object | attempts | reachable | pairs | IK | collision-free | closed hands collide | both hands | force closure | clusters |"
-  echo "|---|---|---|---|---|---|---|---|---|---|---|"
+  echo "| robot | object | order | attempts | reachable | pairs tried | hands touch | both hands | IK | body hit | collision-free | force closure | clusters |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
   printf "%s" "$funnel"
 } > "$out"
 echo "wrote $out"
