@@ -15,12 +15,7 @@
 namespace bigrasp {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using test::Slurp;
 
 bool Ok(int status) { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
 

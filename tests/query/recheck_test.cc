@@ -19,12 +19,7 @@
 namespace bigrasp {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using test::Slurp;
 
 struct Planned {
   std::string profile_path, db_path, error;

@@ -15,12 +15,7 @@
 namespace bigrasp {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using test::Slurp;
 
 TEST(DbCli, MigrateUpgradesAVersion1FileInPlace) {
   const std::string dir = std::string(BIGRASP_BINARY_DIR) + "/test_db_migrate_cli";

@@ -17,12 +17,7 @@
 namespace bigrasp {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using test::Slurp;
 
 void ExpectTryMatchesPlan(const std::string& robot, const std::string& object, const std::string& tag) {
   namespace fs = std::filesystem;

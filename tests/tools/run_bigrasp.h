@@ -8,7 +8,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -16,6 +18,14 @@ namespace bigrasp::test {
 
 /// Path of the built CLI.
 inline std::string BigraspBinary() { return std::string(BIGRASP_BINARY_DIR) + "/bigrasp"; }
+
+/// The whole text of a file ("" if it cannot be read), e.g. a child's captured stdout.
+inline std::string Slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
 
 /// Runs bigrasp with args and waits for it; returns the raw wait status (WIFEXITED / WIFSIGNALED).
 /// stdout / stderr go to the files out_path / err_path (truncated) when given, else they are
