@@ -24,7 +24,7 @@ $B db info "$OUT/armar3_vase.db"
 $B db verify "$OUT/armar3_vase.db"
 $B db recheck "$OUT/armar3_vase.db" --robot "$ROBOT"
 if $B query --help >/dev/null 2>&1; then
-  $B query "$OUT/armar3_vase.db" --robot "$ROBOT" --object vase --object-pose "0 0.45 0.9 0 0 1.57" \
+  $B query "$OUT/armar3_vase.db" --robot "$ROBOT" --object vase --object-pose "0 0.55 0.9 0 0 0" \
     --base-map "$OUT/armar3_base.reach" --top 5 --solve
 fi
 echo "main job done: database $OUT/armar3_vase.db, pictures $OUT/*.png"
