@@ -129,14 +129,9 @@ struct PlannerContext::Impl {
       X_OG[h].resize(n);
       usable[h].assign(n, 0);
       tbb::parallel_for(0, n, [&](int k) {
-        for (int i = 0; i <= opt.max_backoffs; ++i) {
-          X_OG[h][k] = CandidateGraspFrame(candidates[k], opt.standoff + i * opt.backoff_step, opt.roll);
-          if (!HandCollidesOpen(hands[h], hand_collider, X_OG[h][k], &closing.rays()) &&
-              clearance.Clear(X_OG[h][k], opt.open_hand_clearance)) {
-            usable[h][k] = 1;
-            break;
-          }
-        }
+        usable[h][k] = PlaceOpenHand(hands[h], hand_collider, closing.rays(), clearance, opt,
+                                     [&](double s) { return CandidateGraspFrame(candidates[k], s, opt.roll); },
+                                     &X_OG[h][k]);
       });
     }
     for (int h = 0; h < 2; ++h) {
@@ -232,13 +227,13 @@ bool ClosedHandsOverlap(const PlannerContext::Impl& c, const Pose& X_OL, const P
   const HandModel& right = c.hands[1];
   for (int a : left.collision_links()) {
     const HandLink& la = left.links()[a];
-    const Pose X_OA = X_OL * w.X_GK[0][a];
+    const Pose X_OKa = X_OL * w.X_GK[0][a];
     for (int b : right.collision_links()) {
       const HandLink& lb = right.links()[b];
-      const Pose X_OB = X_OR * w.X_GK[1][b];
-      if ((X_OA.translation() - X_OB.translation()).norm() > la.bounding_radius + lb.bounding_radius) continue;
+      const Pose X_OKb = X_OR * w.X_GK[1][b];
+      if ((X_OKa.translation() - X_OKb.translation()).norm() > la.bounding_radius + lb.bounding_radius) continue;
       if (c.profile->IsIgnoredPair(la.link, lb.link)) continue;
-      if (Collide(*c.hand_geometry[0][a], X_OA, *c.hand_geometry[1][b], X_OB)) return true;
+      if (Collide(*c.hand_geometry[0][a], X_OKa, *c.hand_geometry[1][b], X_OKb)) return true;
     }
   }
   return false;

@@ -78,6 +78,17 @@ struct PlannerOptions {
   }
 };
 
+/// The planner's open-hand placement (ComputeEEFPose's back-off ladder): frame(s) is the grasp
+/// frame X_OG backed off by s (m) along the approach; s runs through o.standoff + i * o.backoff_step,
+/// i = 0..o.max_backoffs, and the first frame where the open hand is free of the object (exact test,
+/// plus containment in the closed mesh `inside`) and o.open_hand_clearance away from it wins. *X_OG
+/// and *backoff get it; false (with the last frame tried) when none does. PlannerContext places every
+/// candidate so; `robot check` places its test hands so.
+template <typename Frame>
+bool PlaceOpenHand(const HandModel& hand, const MeshCollider& collider, const RayScene& inside,
+                   const OpenHandClearance& clearance, const PlannerOptions& o, Frame&& frame, Pose* X_OG,
+                   double* backoff = nullptr);
+
 /// Table I counters of one attempt. Times in seconds (steady clock), counts are exact.
 struct AttemptStats {
   int first_draws = 0;         ///< gc1 draws (line 1)
@@ -301,5 +312,18 @@ struct RunSummary {
 /// `patience` attempts in a row without one, attempt index max_attempts, `stop` / on_attempt.
 /// (src/planner/run_planner.cc)
 RunSummary RunPlanner(const PlannerContext& context, const RunOptions& options);
+
+template <typename Frame>
+bool PlaceOpenHand(const HandModel& hand, const MeshCollider& collider, const RayScene& inside,
+                   const OpenHandClearance& clearance, const PlannerOptions& o, Frame&& frame, Pose* X_OG,
+                   double* backoff) {
+  for (int i = 0; i <= o.max_backoffs; ++i) {
+    const double s = o.standoff + i * o.backoff_step;
+    *X_OG = frame(s);
+    if (backoff) *backoff = s;
+    if (!HandCollidesOpen(hand, collider, *X_OG, &inside) && clearance.Clear(*X_OG, o.open_hand_clearance)) return true;
+  }
+  return false;
+}
 
 }  // namespace bigrasp

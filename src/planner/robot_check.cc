@@ -56,20 +56,18 @@ std::vector<int> BranchOfLinks(const HandModel& hand) {
   return out;
 }
 
-// The planner's back-off ladder (planner.h): the hand backed off along -z of G from X_OG0 until its
-// open preshape is free of the object with the planner's clearance.
+// The planner's placement (PlaceOpenHand with its default options): the hand backed off along -z of
+// G from X_OG0 until its open preshape is free of the object with the planner's clearance.
 bool PlaceHand(const HandModel& hand, const MeshCollider& collider, const ClosingObject& object,
                const TriangleMesh& mesh_O, const Pose& X_OG0, Pose* X_OG, double* backoff) {
-  const PlannerOptions defaults;
   const OpenHandClearance clearance(hand, object, mesh_O);
-  for (int i = 0; i <= defaults.max_backoffs; ++i) {
-    *backoff = defaults.standoff + defaults.backoff_step * i;
-    *X_OG = X_OG0;
-    X_OG->translation() -= *backoff * X_OG0.linear().col(2);
-    if (!HandCollidesOpen(hand, collider, *X_OG, &object.rays()) && clearance.Clear(*X_OG, defaults.open_hand_clearance))
-      return true;
-  }
-  return false;
+  return PlaceOpenHand(hand, collider, object.rays(), clearance, PlannerOptions{},
+                       [&](double s) {
+                         Pose X = X_OG0;
+                         X.translation() -= s * X_OG0.linear().col(2);
+                         return X;
+                       },
+                       X_OG, backoff);
 }
 
 TriangleMesh CylinderAlongY(double r, double len) {
