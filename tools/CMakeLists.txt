@@ -25,6 +25,8 @@ bigrasp_cli_family(GRASP cmd_grasp.cc bigrasp_planner bigrasp_grasp bigrasp_medi
 bigrasp_cli_family(PLAN cmd_plan.cc bigrasp_planner bigrasp_db bigrasp_render)
 bigrasp_cli_family(DB cmd_db.cc bigrasp_db)
 bigrasp_cli_family(DB_RECHECK cmd_db_recheck.cc bigrasp_query bigrasp_db bigrasp_geometry)
+bigrasp_cli_family(DB_MERGE cmd_db_merge.cc bigrasp_db)
+bigrasp_cli_family(DB_REPORT cmd_db_report.cc bigrasp_db bigrasp_render bigrasp_planner)
 bigrasp_cli_family(QUERY cmd_query.cc bigrasp_query bigrasp_db bigrasp_render)
 
 if(BIGRASP_HAVE_PLAN_COMMANDS IN_LIST BIGRASP_CLI_DEFS)

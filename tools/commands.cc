@@ -38,6 +38,12 @@ void RegisterCommands(CLI::App& app) {
 #ifdef BIGRASP_HAVE_DB_RECHECK_COMMANDS
   RegisterDbRecheckCommand(app);  // adds `db recheck` to the db commands
 #endif
+#ifdef BIGRASP_HAVE_DB_MERGE_COMMANDS
+  RegisterDbMergeCommands(app);  // adds `db merge` and `db digest`
+#endif
+#ifdef BIGRASP_HAVE_DB_REPORT_COMMANDS
+  RegisterDbReportCommand(app);  // adds `db report`
+#endif
 #endif
 #ifdef BIGRASP_HAVE_QUERY_COMMANDS
   RegisterQueryCommands(app);

@@ -23,6 +23,8 @@ void RegisterGraspCommands(CLI::App& app);
 void RegisterPlanCommands(CLI::App& app);
 void RegisterDbCommands(CLI::App& app);
 void RegisterDbRecheckCommand(CLI::App& app);
+void RegisterDbMergeCommands(CLI::App& app);   // db merge, db digest (tools/cmd_db_merge.cc)
+void RegisterDbReportCommand(CLI::App& app);   // db report (tools/cmd_db_report.cc)
 void RegisterQueryCommands(CLI::App& app);
 
 }  // namespace bigrasp::tools
