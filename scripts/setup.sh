@@ -23,6 +23,7 @@ PKGS=(
   libzstd-dev          # reachability map payload compression
   libssl-dev           # SHA-256 of profiles, meshes (provenance)
   ccache
+  chromium             # screenshot test of db report (tests/tools/db_report_test.cc)
 )
 missing=()
 for p in "${PKGS[@]}"; do
