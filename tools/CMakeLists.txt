@@ -26,11 +26,17 @@ bigrasp_cli_family(PLAN cmd_plan.cc bigrasp_planner bigrasp_db bigrasp_render)
 bigrasp_cli_family(DB cmd_db.cc bigrasp_db)
 bigrasp_cli_family(DB_RECHECK cmd_db_recheck.cc bigrasp_query bigrasp_db bigrasp_geometry)
 bigrasp_cli_family(DB_MERGE cmd_db_merge.cc bigrasp_db)
-bigrasp_cli_family(DB_REPORT cmd_db_report.cc bigrasp_db bigrasp_render bigrasp_planner)
+bigrasp_cli_family(DB_REPORT cmd_db_report.cc bigrasp_db bigrasp_render bigrasp_planner nlohmann_json::nlohmann_json)
 bigrasp_cli_family(QUERY cmd_query.cc bigrasp_query bigrasp_db bigrasp_render)
 
 if(BIGRASP_HAVE_PLAN_COMMANDS IN_LIST BIGRASP_CLI_DEFS)
   list(APPEND BIGRASP_CLI_SOURCES render_grasps.cc)  # pictures of planned grasps (plan, render)
+endif()
+if(BIGRASP_HAVE_DB_REPORT_COMMANDS IN_LIST BIGRASP_CLI_DEFS)
+  list(APPEND BIGRASP_CLI_SOURCES db_report.cc)  # db report: the numbers, text and HTML
+  if(NOT render_grasps.cc IN_LIST BIGRASP_CLI_SOURCES)
+    list(APPEND BIGRASP_CLI_SOURCES render_grasps.cc)  # its pictures
+  endif()
 endif()
 add_executable(bigrasp ${BIGRASP_CLI_SOURCES})
 target_include_directories(bigrasp PRIVATE ${CMAKE_SOURCE_DIR})
