@@ -60,7 +60,7 @@ if(NOT BIGRASP_GIT_SHA)
 endif()
 
 # ---- layers: each folder defines one library; edges are stated in each folder ---------------
-# core -> kinematics, geometry -> collision (-> robot_setup), raycast, medial -> grasp -> reach -> planner -> db -> tools
+# core -> kinematics, geometry -> collision (-> robot_setup), raycast, medial -> grasp -> reach -> planner -> db -> pipeline -> tools
 set(BIGRASP_LAYERS core kinematics geometry raycast collision robot_setup medial render grasp reach planner query)
 # (db/ is the database layer; it sits above planner and is added after the src/ layers.)
 foreach(layer ${BIGRASP_LAYERS})
@@ -71,6 +71,9 @@ endforeach()
 add_subdirectory(kernels)
 if(EXISTS ${CMAKE_SOURCE_DIR}/db/CMakeLists.txt)
   add_subdirectory(db)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/src/pipeline/CMakeLists.txt AND TARGET bigrasp_db)
+  add_subdirectory(src/pipeline)  # above planner and db
 endif()
 add_subdirectory(data)
 add_subdirectory(tools)

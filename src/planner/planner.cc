@@ -105,7 +105,7 @@ struct PlannerContext::Impl {
   std::vector<std::unique_ptr<CollisionGeometry>> hand_geometry[2];
 
   const ClosingResult& Closed(int h, int k, HandClosingWorkspace* ws) const {
-    std::call_once(closed_once[h][k], [&] { CloseHandFast(hands[h], closing, X_OG[h][k], ws, &closed[h][k]); });
+    std::call_once(closed_once[h][k], [&] { CloseHandFast(hands[h], closing, X_OG[h][k], ws, &closed[h][k], options.closing); });
     return closed[h][k];
   }
 
@@ -118,9 +118,10 @@ struct PlannerContext::Impl {
         arms_map(std::move(map)),
         chains(BimanualChains::FromProfile(*profile)),
         base_chain(profile->BaseChain()),
-        hands{HandModel::Build(*profile, Side::kLeft), HandModel::Build(*profile, Side::kRight)},
+        hands{HandModel::Build(*profile, Side::kLeft, opt.hand_model),
+              HandModel::Build(*profile, Side::kRight, opt.hand_model)},
         object(obj),
-        closing(obj),
+        closing(obj, opt.closing_object),
         hand_collider(obj),
         scene(*profile, obj) {
     const int n = static_cast<int>(candidates.size());

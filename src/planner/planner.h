@@ -70,6 +70,11 @@ struct PlannerOptions {
   WrenchSpaceOptions wrench;
   ManipOptOptions manip;
   ClusterOptions cluster;
+  /// The hands' surface sampling, the fast closing's sweeps and the object's closing scene (part of
+  /// a run's identity: pipeline/run_spec.h).
+  HandModelOptions hand_model;
+  HandClosingOptions closing;
+  ClosingObjectOptions closing_object;
   PlannerOptions() {
     ik.max_iterations = 300;
     ik.iterations_per_attempt = 60;

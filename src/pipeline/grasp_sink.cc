@@ -1,0 +1,124 @@
+#include "pipeline/grasp_sink.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+#include "core/error.h"
+
+namespace bigrasp::pipeline {
+
+ResumeState ReadResumeState(db::GraspDb& gdb, int64_t run_id, int64_t object_id) {
+  ResumeState r;
+  r.run_id = run_id;
+  r.object_id = object_id;
+  r.prev.run_id = run_id;
+  r.prev.object_id = object_id;
+  bool found = false;
+  for (const auto& s : gdb.ReadRunStats(run_id))
+    if (s.object_id == object_id) {
+      r.prev = s;
+      found = true;
+    }
+  if (!found) return r;
+  const nlohmann::json extra = nlohmann::json::parse(r.prev.extra_json.empty() ? "{}" : r.prev.extra_json);
+  if (extra.contains("next_attempt") && extra.contains("streak")) {
+    // The counters cover attempts [0, next_attempt) exactly (a checkpoint is written only after
+    // the grasps before it); grasps a killed session stored beyond it are found again and skipped
+    // by the database, so the counters stay exact.
+    r.first_attempt = extra["next_attempt"].get<uint64_t>();
+    r.streak = extra["streak"].get<uint64_t>();
+  } else {  // counters from before schema 2 (no streak): continue after the last grasp
+    const int64_t last = gdb.MaxAttempt(run_id, object_id);
+    r.first_attempt = last >= 0 ? static_cast<uint64_t>(last) + 1 : 0;
+  }
+  db::GraspFilter f;
+  f.run_id = run_id;
+  f.object_id = object_id;
+  f.attempt_below = static_cast<int64_t>(r.first_attempt);
+  r.have = gdb.CountGrasps(f);
+  return r;
+}
+
+DbSink::DbSink(const std::string& db_path, db::GraspWriterOptions options) : path_(db_path) {
+  { db::GraspDb::Open(db_path, db::OpenMode::kCreate); }  // creates the file and schema if missing
+  writer_ = std::make_unique<db::GraspWriter>(db_path, options);
+}
+
+DbSink::~DbSink() = default;
+
+ResumeState DbSink::Begin(const ObjectBegin& b) {
+  ResumeState out;
+  writer_->PushOp([&b, &out](db::GraspDb& gdb) {
+    const int64_t robot_id = gdb.UpsertRobot(b.robot);
+    const int64_t object_id = gdb.UpsertObject(b.object);
+    int64_t run_id = 0;
+    for (const db::RunRecord& r : gdb.ListRuns())
+      if (r.robot_id == robot_id && r.seed == b.seed && r.params_json == b.params_json) run_id = r.id;
+    if (run_id == 0) {
+      db::RunRecord run;
+      run.robot_id = robot_id;
+      run.params_json = b.params_json;
+      run.seed = b.seed;
+      run.threads = b.threads;
+      run_id = gdb.BeginRun(run);
+      out.run_id = run_id;
+      out.object_id = object_id;
+      out.prev.run_id = run_id;
+      out.prev.object_id = object_id;
+    } else {
+      out = ReadResumeState(gdb, run_id, object_id);
+    }
+    gdb.SetObjectStatus(object_id, db::ObjectStatus::kRunning);
+  });
+  writer_->Flush();  // runs the op (or rethrows its error)
+  return out;
+}
+
+void DbSink::Push(db::GraspRecord grasp) { writer_->Push(std::move(grasp)); }
+
+void DbSink::Checkpoint(const db::RunObjectStats& stats) {
+  writer_->PushOp([row = stats](db::GraspDb& gdb) { gdb.UpsertRunStats(row); });
+}
+
+void DbSink::Finish(const ObjectFinish& f) {
+  writer_->PushOp([f](db::GraspDb& gdb) {
+    gdb.Transaction([&] {
+      if (f.stats) gdb.UpsertRunStats(*f.stats);
+      gdb.SetObjectStatus(f.object_id, f.status, f.reason);
+      db::GraspFilter all;
+      all.run_id = f.run_id;
+      gdb.FinishRun(f.run_id, nlohmann::json{{"grasps", gdb.CountGrasps(all)}}.dump());
+    });
+  });
+  writer_->Flush();
+}
+
+void DbSink::Failed(const db::ObjectRecord& object, const std::string& error) noexcept {
+  try {
+    try {
+      writer_->Flush();  // what was pushed before stays
+    } catch (...) {
+    }
+    db::GraspDb gdb = db::GraspDb::Open(path_, db::OpenMode::kCreate);
+    const auto existing = gdb.FindObject(object.name);
+    int64_t id = 0;
+    if (existing) {
+      id = existing->id;
+    } else {
+      db::ObjectRecord o = object;
+      if (!o.mesh_path.empty()) o.mesh_path = std::filesystem::absolute(o.mesh_path).string();
+      o.status = db::ObjectStatus::kFailed;
+      o.error = error;
+      id = gdb.UpsertObject(o);
+    }
+    gdb.SetObjectStatus(id, db::ObjectStatus::kFailed, error);
+  } catch (...) {
+    // Best effort: the original error is the one to report.
+  }
+}
+
+db::GraspWriterStats DbSink::Close() { return writer_->Close(); }
+db::GraspWriterStats DbSink::Stats() const { return writer_->Stats(); }
+
+}  // namespace bigrasp::pipeline

@@ -1,0 +1,89 @@
+// Where a plan's results go. PlanObject (pipeline/plan_object.h) registers an object, hands over
+// its grasps in attempt order and checkpoints of its counters, and ends it with a status; a
+// GraspSink stores them. DbSink is the SQLite database (one writer thread, group commit:
+// db/grasp_writer.h); on MPI worker ranks a sink that sends everything to rank 0, which feeds one
+// DbSink (pipeline/mpi_driver.h).
+//
+// One sink may serve several objects at a time (rank 0 serves every worker): every call names its
+// (run, object) ids, which Begin hands out.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "db/grasp_writer.h"
+#include "db/records.h"
+
+namespace bigrasp::pipeline {
+
+/// What an object's plan registers: its robot, the object row (status 'running') and the run.
+struct ObjectBegin {
+  db::RobotRecord robot;
+  db::ObjectRecord object;
+  std::string params_json;  ///< the run's canonical parameters (pipeline/run_spec.h)
+  uint64_t seed = 0;        ///< the run seed
+  int threads = 0;          ///< provenance only
+};
+
+/// Where the object's plan starts: its ids and, for a resumed run, the stored counters.
+struct ResumeState {
+  int64_t run_id = 0, object_id = 0;
+  db::RunObjectStats prev;      ///< stored counters of (run, object) (zeros if new)
+  uint64_t first_attempt = 0;   ///< the counters cover attempts [0, first_attempt)
+  uint64_t streak = 0;          ///< attempts without a grasp right before first_attempt
+  int64_t have = 0;             ///< grasps stored below first_attempt
+};
+
+/// How an object's plan ended.
+struct ObjectFinish {
+  int64_t run_id = 0, object_id = 0;
+  std::optional<db::RunObjectStats> stats;  ///< the final counters (none: keep the stored ones)
+  db::ObjectStatus status = db::ObjectStatus::kDone;
+  std::string reason;  ///< the reason of kExhausted
+};
+
+class GraspSink {
+ public:
+  virtual ~GraspSink() = default;
+  /// Registers robot, object and run (an identical earlier run is found and resumed) and marks the
+  /// object 'running'. Throws Error if the object row conflicts (another mesh under the name).
+  virtual ResumeState Begin(const ObjectBegin& begin) = 0;
+  /// A grasp (record ids from Begin). Per object in ascending attempt order.
+  virtual void Push(db::GraspRecord grasp) = 0;
+  /// The counters up to a point, stored after every grasp pushed before them (what a resume after
+  /// a kill starts from).
+  virtual void Checkpoint(const db::RunObjectStats& stats) = 0;
+  /// Final counters and status after everything pushed before; durable when it returns.
+  virtual void Finish(const ObjectFinish& finish) = 0;
+  /// Records `object` (by name; registered or not) as 'failed' with the one-line error. Best effort:
+  /// never throws (the original error is the one to report).
+  virtual void Failed(const db::ObjectRecord& object, const std::string& error) noexcept = 0;
+};
+
+/// The SQLite grasp database (created if missing). All writes go through one GraspWriter
+/// connection, in call order. Thread-safe.
+class DbSink final : public GraspSink {
+ public:
+  explicit DbSink(const std::string& db_path, db::GraspWriterOptions options = {});
+  ~DbSink() override;
+  ResumeState Begin(const ObjectBegin& begin) override;
+  void Push(db::GraspRecord grasp) override;
+  void Checkpoint(const db::RunObjectStats& stats) override;
+  void Finish(const ObjectFinish& finish) override;
+  void Failed(const db::ObjectRecord& object, const std::string& error) noexcept override;
+  /// Flushes and closes the writer (rethrows a writer error); the sink is unusable afterwards.
+  db::GraspWriterStats Close();
+  db::GraspWriterStats Stats() const;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::unique_ptr<db::GraspWriter> writer_;
+};
+
+/// The resume state of (run, object) from the stored counters (docs/planner.md, "Resume").
+ResumeState ReadResumeState(db::GraspDb& gdb, int64_t run_id, int64_t object_id);
+
+}  // namespace bigrasp::pipeline

@@ -1,0 +1,43 @@
+// Object libraries: listing (a folder or a JSON manifest), the expected cost of an object, and the
+// deterministic split of a library into shards (plan --shard K/N) and into the MPI work queue.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace bigrasp::pipeline {
+
+struct LibraryEntry {
+  std::string path;  ///< mesh file
+  std::string name;  ///< the object's key in the database
+  double scale = 1.0;
+};
+
+/// A folder (every mesh file in it, sorted by name) or a JSON manifest
+/// [{"path": "a.obj", "name": "a", "scale": 1.0}, ...] with paths relative to the manifest.
+/// Throws Error naming `where` for a bad manifest, an empty library or two entries with one name.
+std::vector<LibraryEntry> ListLibrary(const std::string& where, double default_scale);
+
+/// The planner's expected cost of an object before it is loaded: its mesh file size in bytes (0
+/// if unreadable; the load then fails and records the error). A proxy: planning time grows with
+/// triangles (medial axis, closing scene) more than with anything else known up front.
+uint64_t ExpectedCost(const LibraryEntry& entry);
+
+/// Indices into `lib`, largest expected cost first (ties: library order). The MPI queue hands
+/// objects out in this order, so that a long object does not start last.
+std::vector<size_t> CostOrder(const std::vector<LibraryEntry>& lib);
+
+/// "K/N" with 1 <= K <= N; throws Error otherwise.
+struct Shard {
+  int k = 1, n = 1;
+  static Shard Parse(const std::string& text);
+};
+
+/// The objects of shard k of n, in library order: greedy longest-processing-time assignment over
+/// CostOrder (each object goes to the shard with the least expected cost so far; ties: lowest
+/// shard), so the shards' expected work is balanced and every object is in exactly one shard.
+/// Depends only on the library's names, order and file sizes: every machine computes the same split.
+std::vector<LibraryEntry> ShardOf(const std::vector<LibraryEntry>& lib, const Shard& shard);
+
+}  // namespace bigrasp::pipeline

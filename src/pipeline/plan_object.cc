@@ -1,0 +1,357 @@
+#include "pipeline/plan_object.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "core/error.h"
+#include "core/hash.h"
+#include "pipeline/convert.h"
+#include "planner/object_setup.h"
+#include "planner/planner.h"
+#include "reach/robot_maps.h"
+
+namespace bigrasp::pipeline {
+namespace {
+
+template <typename... Args>
+std::string Format(const char* fmt, Args... args) {
+  const int n = std::snprintf(nullptr, 0, fmt, args...);
+  std::string s(static_cast<size_t>(std::max(n, 0)), '\0');
+  std::snprintf(s.data(), s.size() + 1, fmt, args...);
+  return s;
+}
+
+// The object's funnel so far, from its stored counters (run_object_stats columns and extra).
+FunnelTotals StoredTotals(const db::RunObjectStats& s) {
+  const nlohmann::json extra = nlohmann::json::parse(s.extra_json.empty() ? "{}" : s.extra_json);
+  FunnelTotals t;
+  auto u = [&](const char* k) { return static_cast<uint64_t>(extra.value(k, 0.0)); };
+  t.attempts = static_cast<uint64_t>(s.attempts);
+  t.grasps = static_cast<uint64_t>(s.valid_grasps);
+  t.reachable = u("reachable");
+  t.pairs = static_cast<uint64_t>(s.bimanual_candidates);
+  t.ik_solved = u("ik_solved");
+  t.collision_free = static_cast<uint64_t>(s.bimanual_hypotheses);
+  t.both_hands = u("both_hands_contact");
+  t.closed_hands_collide = u("closed_hands_collide");
+  t.closed_body_collide = u("closed_body_collide");
+  t.closing_first = extra.value("closing_first", false);
+  t.force_closure = u("force_closure");
+  t.clusters = static_cast<uint64_t>(s.cluster_count);
+  t.zero_volume = u("zero_volume_clusters");
+  if (extra.contains("stopped_at") && extra["stopped_at"].is_object())
+    for (int k = 0; k < kFunnelStages; ++k)
+      t.stopped_at[k] = extra["stopped_at"].value(FunnelStageKey(static_cast<FunnelStage>(k)), uint64_t{0});
+  return t;
+}
+
+// The stored counters after `sum` (one session, or its part up to a checkpoint) on top of `prev`.
+// extra holds what resume needs: next_attempt and streak (attempts without a grasp right before
+// it), and the funnel counts without a column of their own.
+db::RunObjectStats StatsAfter(const db::RunObjectStats& prev, const RunSummary& sum, const RunSpec& spec,
+                              const char* stop) {
+  db::RunObjectStats stats = prev;
+  const AttemptStats& st = sum.stats;
+  stats.attempts += static_cast<int64_t>(sum.attempts);
+  stats.valid_grasps += sum.grasps;
+  stats.bimanual_candidates += st.pairs;
+  stats.bimanual_hypotheses += st.hypotheses;
+  stats.planning_time_s += st.t_total;
+  stats.cluster_count += st.clusters;
+  stats.cluster_time_s += st.t_cluster + st.t_optimize;
+  // Force closure is evaluated for the hypotheses when the closings come first, else for those
+  // whose hands then closed (PlannerOptions::closing_first_max_candidates).
+  stats.wrench_count += st.closing_first ? st.hypotheses : st.both_hands_contact;
+  stats.wrench_time_s += st.t_wrench;
+  stats.collision_count += st.ik_solved;  // line-9 checks: the ones t_collision times
+  stats.collision_time_s += st.t_collision;
+  nlohmann::json extra = nlohmann::json::parse(prev.extra_json.empty() ? "{}" : prev.extra_json);
+  auto addd = [&](const char* k, double v) { extra[k] = extra.value(k, 0.0) + v; };
+  addd("ik_time_s", st.t_ik);
+  addd("close_time_s", st.t_close);
+  addd("optimize_time_s", st.t_optimize);
+  addd("cluster_only_time_s", st.t_cluster);
+  addd("reachable", st.reachable);
+  addd("ik_solved", st.ik_solved);
+  addd("both_hands_contact", st.both_hands_contact);
+  addd("closed_hands_collide", st.closed_hands_collide);
+  addd("closed_body_collide", st.closed_body_collide);
+  addd("optimise_reverted", st.optimise_reverted);
+  addd("force_closure", st.force_closure);
+  addd("zero_volume_clusters", st.zero_volume);
+  if (sum.attempts > 0) extra["closing_first"] = st.closing_first;
+  addd("wall_time_s", sum.wall_seconds);
+  addd("collision_checks_all", st.collision_checks);  // incl. Algorithm 2 and cluster steps
+  nlohmann::json& at = extra["stopped_at"];
+  if (!at.is_object()) at = nlohmann::json::object();
+  for (int k = 0; k < kFunnelStages; ++k) {
+    const char* key = FunnelStageKey(static_cast<FunnelStage>(k));
+    at[key] = at.value(key, uint64_t{0}) + sum.stopped_at[k];
+  }
+  extra["next_attempt"] = sum.next_attempt;
+  extra["streak"] = sum.streak;
+  extra["stop"] = stop;
+  extra["budget"] = {{"patience", spec.patience}, {"max_attempts", spec.max_attempts}};
+  stats.extra_json = extra.dump();
+  return stats;
+}
+
+const char* StopKey(RunStop s) {
+  switch (s) {
+    case RunStop::kTarget: return "target";
+    case RunStop::kPatience: return "patience";
+    case RunStop::kMaxAttempts: return "max_attempts";
+    case RunStop::kStopped: return "interrupted";
+  }
+  return "interrupted";
+}
+
+}  // namespace
+
+const char* ObjectOutcomeName(ObjectOutcome o) {
+  switch (o) {
+    case ObjectOutcome::kDone: return "done";
+    case ObjectOutcome::kExhausted: return "exhausted";
+    case ObjectOutcome::kInterrupted: return "interrupted";
+    case ObjectOutcome::kNotStarted: return "not started";
+  }
+  return "interrupted";
+}
+
+PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log) {
+  PlanSetup setup;
+  setup.spec = spec_in;
+  RunSpec& spec = setup.spec;
+  if (spec.grasps < 1) Fail("plan: --grasps must be >= 1 (got ", spec.grasps, ")");
+  if (!(spec.object.scale > 0)) Fail("plan: --scale must be > 0 (got ", spec.object.scale, ")");
+  if (spec.max_attempts < 1) Fail("plan: --max-attempts must be >= 1 (got ", spec.max_attempts, ")");
+  if (!spec.arms_map.empty() && !std::filesystem::is_regular_file(spec.arms_map))
+    Fail("load reach map '", spec.arms_map, "': no such file");
+  spec.planner.use_reach_map = spec.use_reach_map;
+  setup.profile = std::make_shared<const RobotProfile>(RobotProfile::Load(spec.robot));
+  const RobotProfile& profile = *setup.profile;
+  std::string map_sha;
+  if (spec.use_reach_map) {
+    if (!spec.arms_map.empty()) {
+      setup.arms_map = std::make_shared<const ReachMap>(LoadRobotReachMap(spec.arms_map, profile, ReachChainKind::kArms));
+      map_sha = Sha256File(spec.arms_map);
+    } else {
+      if (spec.map_samples == 0) spec.map_samples = DefaultReachSettings(ReachChainKind::kArms).samples;
+      RobotReachOptions ro;
+      ro.build.samples = spec.map_samples;
+      ro.build.seed = spec.seed;
+      ro.build.threads = spec.threads;
+      log.Info(Format("building the arms reachability map (%llu samples)...",
+                      static_cast<unsigned long long>(ro.build.samples)));
+      setup.arms_map = std::make_shared<const ReachMap>(BuildRobotReachMap(profile, ReachChainKind::kArms, ro));
+      if (!spec.save_arms_map.empty()) setup.arms_map->Save(spec.save_arms_map);
+    }
+  }
+  setup.params = CanonicalParams(spec, ArmsMapIdentity(spec, map_sha));
+  setup.params_json = setup.params.dump();
+  setup.params_sha256 = ParamsSha256(setup.params);
+  setup.robot.name = profile.name();
+  setup.robot.profile_sha256 = profile.profile_sha256();
+  setup.robot.urdf_sha256 = profile.urdf_sha256();
+  setup.robot.profile_json = nlohmann::json::parse(ReadFile(profile.profile_path())).dump();
+  return setup;
+}
+
+ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, GraspSink& sink,
+                        const PlanLog& log, const std::atomic<bool>* stop, const PlanHooks& hooks) {
+  const RunSpec& spec = setup.spec;
+  const auto& profile = setup.profile;
+  ObjectSetupOptions oopt = spec.object;
+  oopt.scale = entry.scale;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto stopped = [stop] { return stop != nullptr && stop->load(); };
+  ObjectResult res;
+  res.name = entry.name.empty() ? FileStem(entry.path) : entry.name;
+  if (!std::filesystem::is_regular_file(entry.path)) Fail("load mesh '", entry.path, "': no such file");
+  PreparedObject obj = PrepareObject(entry.path, *profile, oopt, res.name);
+  res.name = obj.name;
+  log.Info(Format("object %s: %zu triangles, %zu medial spheres, %zu candidates (%d axis, %d rim), %.2f s",
+                  obj.name.c_str(), obj.mesh.NumTriangles(), obj.medial.spheres.size(), obj.candidates.size(),
+                  obj.candidate_stats.axis_candidates, obj.candidate_stats.rim_candidates, obj.seconds));
+  if (stopped()) {
+    res.outcome = ObjectOutcome::kNotStarted;  // before anything is written
+    return res;
+  }
+  const bool enough_candidates = obj.candidates.size() >= 2;
+  std::string no_candidates;
+  if (!enough_candidates) {
+    no_candidates = NoCandidatesReason(
+        obj.candidates.size(), obj.candidate_stats, oopt.candidates.min_object_angle_deg,
+        std::min(profile->hand(Side::kLeft).max_grasp_radius, profile->hand(Side::kRight).max_grasp_radius),
+        oopt.candidates.min_neighbors);
+  }
+  PlannerContext context(profile, obj.mesh, obj.candidates, setup.arms_map, spec.planner);
+
+  ObjectBegin begin;
+  begin.robot = setup.robot;
+  begin.object.name = obj.name;
+  begin.object.mesh_path = std::filesystem::absolute(entry.path).string();
+  begin.object.mesh_sha256 = obj.mesh_sha256;
+  begin.object.scale = entry.scale;
+  begin.object.p_OM_O = context.center_of_mass();
+  begin.object.torque_scale = context.torque_scale();
+  begin.object.status = db::ObjectStatus::kRunning;
+  begin.params_json = setup.params_json;
+  begin.seed = spec.seed;
+  begin.threads = spec.threads;
+  const ResumeState rs = sink.Begin(begin);
+  res.run_id = rs.run_id;
+  res.object_id = rs.object_id;
+  if (rs.first_attempt > 0)
+    log.Info(Format("resuming run %lld: %lld grasps stored before attempt %llu, %llu attempts in a row without a "
+                    "grasp before it",
+                    static_cast<long long>(rs.run_id), static_cast<long long>(rs.have),
+                    static_cast<unsigned long long>(rs.first_attempt), static_cast<unsigned long long>(rs.streak)));
+
+  // From here on the object is 'running': every way out sets its final status.
+  try {
+    FunnelTotals totals = StoredTotals(rs.prev);
+    db::RunObjectStats stats = rs.prev;
+    stats.run_id = rs.run_id;
+    stats.object_id = rs.object_id;
+    RunSummary& sum = res.session;
+    sum.next_attempt = rs.first_attempt;
+    sum.streak = rs.streak;
+    ObjectFinish fin;
+    fin.run_id = rs.run_id;
+    fin.object_id = rs.object_id;
+    if (!enough_candidates) {
+      res.outcome = ObjectOutcome::kExhausted;
+      res.reason = no_candidates;
+      stats = StatsAfter(stats, sum, spec, "no_candidates");
+      fin.stats = stats;
+    } else if (rs.have >= spec.grasps) {
+      log.Info(Format("nothing to plan: %lld grasps stored", static_cast<long long>(rs.have)));
+    } else {
+      res.planned = true;
+      const Chain arms_chain = profile->ArmsChain();
+      int queued = 0;
+      RunOptions ro;
+      ro.seed = ObjectSeed(spec.seed, obj.name);
+      ro.first_attempt = rs.first_attempt;
+      ro.streak = rs.streak;
+      ro.patience = spec.patience;
+      ro.max_attempts = spec.max_attempts;
+      ro.target_grasps = spec.grasps - static_cast<int>(rs.have);
+      ro.threads = spec.threads;
+      ro.stop = stop;
+      ro.checkpoint_interval_s = spec.checkpoint_interval_s;
+      ro.on_attempt = [&](const AttemptResult& r) {
+        if (r.grasp) {
+          sink.Push(ToRecord(*r.grasp, *profile, arms_chain, rs.run_id, rs.object_id));
+          ++queued;
+          if (hooks.on_grasp) hooks.on_grasp(queued);
+        }
+        return !stopped();
+      };
+      // The counters up to here, stored after the grasps pushed before them: what a resume after
+      // a kill starts from.
+      ro.on_checkpoint = [&](const RunSummary& s) { sink.Checkpoint(StatsAfter(stats, s, spec, "checkpoint")); };
+      if (log.progress || hooks.on_tick) {
+        ro.on_progress = [&](const RunProgress& p) {
+          if (hooks.on_tick) hooks.on_tick();
+          if (!log.progress) return;
+          FunnelTotals t = totals;
+          t.Add(p);
+          log.progress(FormatProgressLine(obj.name, t, p, spec.grasps, spec.patience));
+        };
+      }
+      log.Info(Format("planning %s: from attempt %llu, patience %llu, at most %llu attempts, %d threads",
+                      obj.name.c_str(), static_cast<unsigned long long>(rs.first_attempt),
+                      static_cast<unsigned long long>(spec.patience),
+                      static_cast<unsigned long long>(spec.max_attempts),
+                      spec.threads > 0 ? spec.threads : static_cast<int>(std::thread::hardware_concurrency())));
+      sum = RunPlanner(context, ro);
+      {
+        const AttemptStats& st = sum.stats;
+        log.Info(Format("attempts %llu: first draws %d, reachable %d, pairs %d, both hands closed %d (closed hands "
+                        "touching %d), ik solved %d, collision-free hypotheses %d (closed hands hitting the body %d), "
+                        "force closure %d, clusters %d (zero volume %d); time ik %.2f s, collision %.2f s, close "
+                        "%.2f s, wrench %.2f s, optimise %.2f s, cluster %.2f s, total %.2f s",
+                        static_cast<unsigned long long>(sum.attempts), st.first_draws, st.reachable, st.pairs,
+                        st.both_hands_contact, st.closed_hands_collide, st.ik_solved, st.hypotheses,
+                        st.closed_body_collide, st.force_closure, st.clusters, st.zero_volume, st.t_ik,
+                        st.t_collision, st.t_close, st.t_wrench, st.t_optimize, st.t_cluster, st.t_total));
+      }
+      stats = StatsAfter(stats, sum, spec, StopKey(sum.stop));
+      fin.stats = stats;
+      totals.Add(sum);
+      switch (sum.stop) {
+        case RunStop::kTarget: res.outcome = ObjectOutcome::kDone; break;
+        case RunStop::kStopped: res.outcome = ObjectOutcome::kInterrupted; break;
+        case RunStop::kPatience:
+        case RunStop::kMaxAttempts:
+          res.outcome = ObjectOutcome::kExhausted;
+          res.reason = ExhaustedReason(totals, sum.stop, sum.streak, spec.patience, spec.max_attempts,
+                                       spec.grasps, CandidateUse::Of(context));
+          break;
+      }
+    }
+    switch (res.outcome) {
+      case ObjectOutcome::kDone: fin.status = db::ObjectStatus::kDone; break;
+      case ObjectOutcome::kExhausted: fin.status = db::ObjectStatus::kExhausted; break;
+      case ObjectOutcome::kInterrupted:
+      case ObjectOutcome::kNotStarted: fin.status = db::ObjectStatus::kInterrupted; break;
+    }
+    fin.reason = res.reason;
+    sink.Finish(fin);
+    res.stats = stats;
+    res.grasps = rs.have + sum.grasps;
+  } catch (const std::exception& e) {
+    sink.Failed(begin.object, e.what());
+    throw;
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+LibrarySummary PlanLibrary(const PlanSetup& setup, const std::vector<LibraryEntry>& entries, GraspSink& sink,
+                           const PlanLog& log, const std::atomic<bool>* stop,
+                           const std::function<void(const ObjectResult&)>& on_result, const PlanHooks& hooks) {
+  LibrarySummary out;
+  size_t i = 0;
+  for (; i < entries.size() && !(stop != nullptr && stop->load()); ++i) {
+    log.Info(Format("[%zu/%zu] %s", i + 1, entries.size(), entries[i].name.c_str()));
+    try {
+      ObjectResult r = PlanObject(setup, entries[i], sink, log, stop, hooks);
+      switch (r.outcome) {
+        case ObjectOutcome::kDone: ++out.done; break;
+        case ObjectOutcome::kExhausted: ++out.exhausted; break;
+        case ObjectOutcome::kInterrupted: ++out.interrupted; break;
+        case ObjectOutcome::kNotStarted: ++out.not_started; break;
+      }
+      out.grasps += r.grasps;
+      if (on_result) on_result(r);
+      out.results.push_back(std::move(r));
+    } catch (const Error& e) {
+      // A broken mesh is recorded with its error and the run goes on.
+      ++out.failed;
+      log.Info(Format("bigrasp: object '%s' skipped: %s", entries[i].name.c_str(), e.what()));
+      db::ObjectRecord o;
+      o.name = entries[i].name;
+      o.mesh_path = entries[i].path;
+      o.scale = entries[i].scale;
+      sink.Failed(o, e.what());
+    }
+  }
+  out.not_started += static_cast<int>(entries.size() - i);
+  return out;
+}
+
+std::string TableOneLine(const db::RunObjectStats& stats) {
+  return Format("table I: %.2f ms per valid grasp (thread time), %.1f bimanual candidates and %.2f "
+                "hypotheses per valid grasp; per hypothesis: cluster %.3f ms, wrench space %.3f ms; "
+                "collision check %.3f ms",
+                1e3 * stats.TimePerValidGrasp(), stats.CandidatesPerValidGrasp(), stats.HypothesesPerValidGrasp(),
+                1e3 * stats.ClusterTimePerHypothesis(), 1e3 * stats.WrenchTimePerHypothesis(),
+                1e3 * stats.CollisionTimePerCheck());
+}
+
+}  // namespace bigrasp::pipeline

@@ -1,0 +1,63 @@
+// A library run's specification: every option that shapes the grasps a run stores, turned into
+// canonical parameters (the run's identity in the database) and their hash. The CLI, the MPI driver
+// and the tests build a RunSpec; pipeline/plan_object.h plans objects with it.
+//
+// Identity: two runs are the same run (a resume continues it, `db merge` joins it) when robot
+// (profile and URDF hashes), seed and CanonicalParams() agree. The parameters cover the planner's,
+// the object setup's, the hand model's and the hand closing's options, the arms map (by content
+// hash, not path), the software version and kPlannerRevision, so resuming after an algorithm change
+// starts a new run instead of mixing old and new grasps. Budgets (grasps per object, patience,
+// max attempts) and the thread count are not part of it: they decide how many attempts run, not
+// what an attempt gives.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+
+#include "planner/object_setup.h"
+#include "planner/planner.h"
+
+namespace bigrasp::pipeline {
+
+/// Bumped whenever the same inputs give different grasps (an algorithm change), so that such a
+/// build never resumes or merges into an older run. Kept with the version in every run's params.
+/// History: 1 = per-object seeds (ObjectSeed), closing and hand-model options in the identity.
+inline constexpr int kPlannerRevision = 1;
+
+struct RunSpec {
+  std::string robot;          ///< robot profile (JSON) path
+  uint64_t seed = 1;          ///< run seed; object k's attempts draw from ObjectSeed(seed, name)
+  // Budgets (not part of the identity).
+  int grasps = 100;           ///< valid grasps per object
+  uint64_t patience = kDefaultPatience;
+  uint64_t max_attempts = kDefaultMaxAttempts;
+  int threads = 0;            ///< planner threads per process (0 = all cores)
+  double checkpoint_interval_s = 1.0;
+  // The arms reachability map (line 3): a file, or built from (map_samples, seed).
+  bool use_reach_map = true;
+  std::string arms_map;       ///< map file; empty = build one
+  uint64_t map_samples = 0;   ///< samples of a built map (0 = the default)
+  std::string save_arms_map;  ///< save a built map here
+  PlannerOptions planner;     ///< use_reach_map is set from the field above
+  ObjectSetupOptions object;  ///< object.scale is the default scale of library entries
+};
+
+/// The content identity of the arms map a run uses, e.g. {"file_sha256": "..."} or
+/// {"built": {"samples": N, "seed": S}}; "none" without map.
+nlohmann::json ArmsMapIdentity(const RunSpec& spec, const std::string& map_file_sha256);
+
+/// Every result-shaping option of `spec` plus `arms_map` (ArmsMapIdentity), the version and
+/// kPlannerRevision, as one JSON object with a fixed key order (nlohmann sorts keys).
+nlohmann::json CanonicalParams(const RunSpec& spec, const nlohmann::json& arms_map);
+
+/// Hex SHA-256 of CanonicalParams(...).dump(): a short name for a run's identity.
+std::string ParamsSha256(const nlohmann::json& params);
+
+/// The seed of one object's attempts: a mix of the run seed and the object's name (its key in the
+/// database), so that an object's grasps are the same whether it is planned alone, in a library,
+/// in a shard or on any MPI rank (attempt a then draws from Rng::ForStream(ObjectSeed(...), a)).
+uint64_t ObjectSeed(uint64_t run_seed, const std::string& object_name);
+
+}  // namespace bigrasp::pipeline
