@@ -24,6 +24,8 @@ add_library(bigrasp_db
   records.cc
   grasp_db.cc
   grasp_writer.cc
+  digest.cc
+  merge.cc
 )
 target_include_directories(bigrasp_db PUBLIC ${CMAKE_SOURCE_DIR}
                            PRIVATE ${BIGRASP_DB_GENERATED})

@@ -834,6 +834,28 @@ std::vector<int64_t> GraspDb::QueryCoaBox(int64_t object_id, const Box3& b) cons
   return out;
 }
 
+// ---- merging (db/merge.h) -----------------------------------------------------------------------
+
+std::map<std::pair<int64_t, int64_t>, int64_t> GraspDb::CountGraspsByRunObject() const {
+  OpScope op(impl_->c, "count grasps in");
+  Stmt s(impl_->c, "SELECT run_id, object_id, count(*) FROM grasps GROUP BY run_id, object_id");
+  std::map<std::pair<int64_t, int64_t>, int64_t> out;
+  while (s.Step()) out[{s.Int(0), s.Int(1)}] = s.Int(2);
+  return out;
+}
+
+void GraspDb::SetRunSpan(int64_t run_id, const std::string& started_at,
+                         const std::optional<std::string>& finished_at,
+                         const std::optional<std::string>& stats_json) {
+  Conn& c = impl_->c;
+  OpScope op(c, "update run in");
+  impl_->RequireWritable();
+  Stmt s(c, "UPDATE runs SET started_at = ?, finished_at = ?, stats = ? WHERE id = ?");
+  s.Bind(1, started_at).Bind(2, finished_at).Bind(3, stats_json).Bind(4, run_id);
+  s.Run();
+  if (sqlite3_changes(c.db) != 1) c.Throw(Cat("no run with id ", run_id));
+}
+
 // ---- inspection ---------------------------------------------------------------------------------
 
 DbInfo GraspDb::Info() const {

@@ -14,10 +14,12 @@
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "db/records.h"
@@ -154,6 +156,15 @@ class GraspDb {
   /// Ids of the object's grasps whose Center of Arms position p_OC lies in the closed box (O frame,
   /// m), ascending. Uses the R*Tree, then filters exactly on the stored doubles.
   std::vector<int64_t> QueryCoaBox(int64_t object_id, const Box3& box_O) const;
+
+  // ---- merging (db/merge.h) --------------------------------------------------------------------
+  /// Number of stored grasps per (run_id, object_id) that has any.
+  std::map<std::pair<int64_t, int64_t>, int64_t> CountGraspsByRunObject() const;
+  /// Overwrites a run's started_at, finished_at and stats_json (NULL when empty optionals): the
+  /// merged run of several shards spans them all. Throws Error if no such run or stats_json is
+  /// not JSON.
+  void SetRunSpan(int64_t run_id, const std::string& started_at, const std::optional<std::string>& finished_at,
+                  const std::optional<std::string>& stats_json);
 
   // ---- inspection ------------------------------------------------------------------------------
   DbInfo Info() const;

@@ -4,3 +4,6 @@ bigrasp_add_test(test_tools SOURCES plan_resume_test.cc plan_budget_test.cc db_m
 add_dependencies(test_tools bigrasp)
 bigrasp_add_test(test_tools_grasp SOURCES grasp_try_test.cc LIBS bigrasp_db bigrasp_core)
 add_dependencies(test_tools_grasp bigrasp)
+# db merge / db digest: the refused merge's error line and exit code, a missing input, digests.
+bigrasp_add_test(test_tools_merge SOURCES db_merge_cli_test.cc LIBS bigrasp_db bigrasp_core)
+add_dependencies(test_tools_merge bigrasp)
