@@ -7,3 +7,9 @@ add_dependencies(test_tools_grasp bigrasp)
 # db merge / db digest: the refused merge's error line and exit code, a missing input, digests.
 bigrasp_add_test(test_tools_merge SOURCES db_merge_cli_test.cc LIBS bigrasp_db bigrasp_core)
 add_dependencies(test_tools_merge bigrasp)
+# db report: the numbers against the database, HTML escaping, and a headless Chromium screenshot.
+if(TARGET bigrasp_render)
+  bigrasp_add_test(test_tools_report SOURCES db_report_test.cc ${CMAKE_SOURCE_DIR}/tools/db_report.cc
+    LIBS bigrasp_db bigrasp_render bigrasp_geometry bigrasp_core nlohmann_json::nlohmann_json)
+  add_dependencies(test_tools_report bigrasp)
+endif()
