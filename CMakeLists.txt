@@ -13,6 +13,7 @@ option(BIGRASP_SANITIZE "Build with ASan+UBSan" OFF)
 option(BIGRASP_TSAN "Build with ThreadSanitizer" OFF)
 option(BIGRASP_BUILD_TESTS "Build tests" ON)
 option(BIGRASP_BUILD_BENCH "Build benchmarks" ON)
+option(BIGRASP_MPI "Build 'plan --mpi' (Open MPI: libopenmpi-dev)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -51,6 +52,13 @@ pkg_check_modules(QHULL_R REQUIRED IMPORTED_TARGET qhull_r)
 find_package(SQLite3 REQUIRED)
 find_package(PNG REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+if(BIGRASP_MPI)
+  find_package(MPI COMPONENTS C)
+  if(NOT MPI_C_FOUND)
+    message(FATAL_ERROR "BIGRASP_MPI=ON but no MPI found: install libopenmpi-dev (scripts/setup.sh) or "
+                        "configure with -DBIGRASP_MPI=OFF (then 'plan --mpi' says so; shards still work)")
+  endif()
+endif()
 
 # Version / provenance
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}

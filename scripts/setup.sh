@@ -22,6 +22,7 @@ PKGS=(
   libpng-dev           # PNG writer
   libzstd-dev          # reachability map payload compression
   libssl-dev           # SHA-256 of profiles, meshes (provenance)
+  libopenmpi-dev openmpi-bin  # plan --mpi (pipeline/mpi_driver.h) and its tests
   ccache
   chromium             # screenshot test of db report (tests/tools/db_report_test.cc)
 )

@@ -62,6 +62,7 @@ struct PlanArgs {
   uint64_t seed = 1, map_samples = 0, max_attempts = kDefaultMaxAttempts, patience = kDefaultPatience;
   bool no_reach = false, quiet = false, gws_volume = false, mpi = false;
   double mpi_timeout = 60.0;
+  int debug_hooks_rank = 1;  // test hook: with --mpi, the rank whose planning the debug hooks apply to
   int debug_kill_after = 0;  // test hook: SIGKILL itself after this many grasps were handed to the sink
   int debug_interrupt_after = 0;  // test hook: SIGINT itself after this many grasps were handed to the sink
   double debug_checkpoint_interval = 1.0;  // test hook: seconds between checkpoints of the counters
@@ -162,6 +163,7 @@ int Plan(const PlanArgs& a) {
     mo.db = a.db;
     mo.worker_timeout_s = a.mpi_timeout;
     mo.hooks = DebugHooks(a);
+    mo.hooks_rank = a.debug_hooks_rank;
     return pipeline::RunMpiPlan(spec, lib, mo, log, &g_interrupted);
 #else
     Fail("plan: --mpi: this bigrasp was built without MPI (install libopenmpi-dev and configure with "
@@ -268,6 +270,8 @@ void RegisterPlanCommands(CLI::App& app) {
                    "Testing: kill the process (SIGKILL) after this many new grasps were queued")->group("");
   plan->add_option("--debug-interrupt-after", args->debug_interrupt_after,
                    "Testing: send the process SIGINT after this many new grasps were queued")->group("");
+  plan->add_option("--debug-hooks-rank", args->debug_hooks_rank,
+                   "Testing: with --mpi, the worker rank the --debug-* hooks apply to")->group("");
   plan->add_option("--debug-checkpoint-interval", args->debug_checkpoint_interval,
                    "Testing: seconds between checkpoints of the counters (0 = after every attempt)")->group("");
   plan->callback([args] { SetAction([args] { return Plan(*args); }); });

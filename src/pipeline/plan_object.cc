@@ -120,7 +120,7 @@ const char* ObjectOutcomeName(ObjectOutcome o) {
   return "interrupted";
 }
 
-PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log) {
+PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log, std::shared_ptr<const ReachMap> prebuilt) {
   PlanSetup setup;
   setup.spec = spec_in;
   RunSpec& spec = setup.spec;
@@ -139,6 +139,10 @@ PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log) {
       map_sha = Sha256File(spec.arms_map);
     } else {
       if (spec.map_samples == 0) spec.map_samples = DefaultReachSettings(ReachChainKind::kArms).samples;
+    }
+    if (spec.arms_map.empty() && prebuilt) {
+      setup.arms_map = std::move(prebuilt);
+    } else if (spec.arms_map.empty()) {
       RobotReachOptions ro;
       ro.build.samples = spec.map_samples;
       ro.build.seed = spec.seed;

@@ -43,8 +43,11 @@ struct PlanSetup {
 };
 
 /// Checks the spec's values, loads the robot, loads spec.arms_map or builds the map (with
-/// spec.threads, logged) and saves it to spec.save_arms_map if given. Throws Error.
-PlanSetup MakePlanSetup(const RunSpec& spec, const PlanLog& log = {});
+/// spec.threads, logged) and saves it to spec.save_arms_map if given. `prebuilt`: the map the
+/// build would give, built elsewhere (an MPI worker reads rank 0's); the run's identity stays that
+/// of a built map. Throws Error.
+PlanSetup MakePlanSetup(const RunSpec& spec, const PlanLog& log = {},
+                        std::shared_ptr<const ReachMap> prebuilt = nullptr);
 
 enum class ObjectOutcome {
   kDone,         ///< the grasps asked for are stored
