@@ -1,0 +1,174 @@
+// PlanObject / PlanLibrary in-process on the bundled robot: an object's rows do not depend on the
+// library around it or the thread count; a stopped plan resumes to the same rows; an option change
+// starts a new run instead of resuming; the record converters round-trip.
+#include "pipeline/plan_object.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <utility>
+#include <filesystem>
+#include <string>
+
+#include "db/digest.h"
+#include "db/grasp_db.h"
+#include "pipeline/convert.h"
+
+namespace bigrasp::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kRobot = std::string(BIGRASP_SOURCE_DIR) + "/data/robots/armar3/armar3.json";
+const std::string kBox = std::string(BIGRASP_SOURCE_DIR) + "/data/objects/box.obj";
+const std::string kBowl = std::string(BIGRASP_SOURCE_DIR) + "/data/objects/bowl.obj";
+
+RunSpec SmallSpec(int threads) {
+  RunSpec s;
+  s.robot = kRobot;
+  s.seed = 11;
+  s.grasps = 3;
+  s.threads = threads;
+  s.use_reach_map = false;  // no map build in a unit test
+  s.object.medial.num_samples = 6000;
+  s.checkpoint_interval_s = 0;  // a checkpoint after every attempt
+  return s;
+}
+
+std::string FreshDb(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("bigrasp_plan_object_test_" + name + ".db");
+  for (const char* ext : {"", "-wal", "-shm"}) fs::remove(p.string() + ext);
+  return p.string();
+}
+
+db::ObjectDigest DigestOf(const std::string& db_path, const std::string& object) {
+  const db::GraspDb gdb = db::GraspDb::Open(db_path, db::OpenMode::kReadOnly);
+  for (const auto& d : db::ContentDigest(gdb)) {
+    if (d.name == object) return d;
+  }
+  ADD_FAILURE() << "no object " << object << " in " << db_path;
+  return {};
+}
+
+// One setup for the whole suite (loading the robot is the slow part).
+const PlanSetup& SharedSetup(int threads) {
+  static const PlanSetup one = MakePlanSetup(SmallSpec(1));
+  static const PlanSetup two = MakePlanSetup(SmallSpec(2));
+  return threads == 1 ? one : two;
+}
+
+TEST(PlanObject, RowsDoNotDependOnTheLibraryOrThreads) {
+  const std::string alone = FreshDb("alone"), lib = FreshDb("lib");
+  {
+    DbSink sink(alone);
+    const ObjectResult r = PlanObject(SharedSetup(2), {kBox, "box", 1.0}, sink);
+    sink.Close();
+    ASSERT_EQ(r.outcome, ObjectOutcome::kDone) << r.reason;
+    EXPECT_EQ(r.grasps, 3);
+  }
+  {
+    DbSink sink(lib);
+    const LibrarySummary s = PlanLibrary(SharedSetup(1), {{kBowl, "bowl", 1.0}, {kBox, "box", 1.0}}, sink);
+    sink.Close();
+    EXPECT_EQ(s.done, 2);
+  }
+  const db::ObjectDigest a = DigestOf(alone, "box"), b = DigestOf(lib, "box");
+  EXPECT_EQ(a.grasps, 3);
+  EXPECT_TRUE(a == b) << a.sha256 << " vs " << b.sha256;
+}
+
+TEST(PlanObject, AStoppedPlanResumesToTheSameRows) {
+  const std::string whole = FreshDb("whole"), stopped = FreshDb("stopped");
+  {
+    DbSink sink(whole);
+    PlanObject(SharedSetup(2), {kBox, "box", 1.0}, sink);
+  }
+  std::atomic<bool> stop{false};
+  PlanHooks hooks;
+  hooks.on_grasp = [&](int queued) {
+    if (queued == 1) stop = true;
+  };
+  {
+    DbSink sink(stopped);
+    const ObjectResult r = PlanObject(SharedSetup(2), {kBox, "box", 1.0}, sink, {}, &stop, hooks);
+    EXPECT_EQ(r.outcome, ObjectOutcome::kInterrupted);
+    EXPECT_GE(r.grasps, 1);
+    EXPECT_LT(r.grasps, 3);
+  }
+  EXPECT_EQ(DigestOf(stopped, "box").status, "interrupted");
+  {
+    DbSink sink(stopped);
+    const ObjectResult r = PlanObject(SharedSetup(1), {kBox, "box", 1.0}, sink);
+    EXPECT_EQ(r.outcome, ObjectOutcome::kDone);
+    EXPECT_EQ(r.grasps, 3);
+  }
+  const db::ObjectDigest a = DigestOf(whole, "box"), b = DigestOf(stopped, "box");
+  EXPECT_TRUE(a == b) << "grasps and integer counters of a resumed plan equal an uninterrupted one";
+  const db::GraspDb gdb = db::GraspDb::Open(stopped, db::OpenMode::kReadOnly);
+  EXPECT_EQ(gdb.ListRuns().size(), 1u);
+}
+
+// Resuming after an algorithm change (here: the closing's contact depth) must not mix old and new
+// grasps in one run.
+TEST(PlanObject, AnOptionChangeStartsANewRun) {
+  const std::string path = FreshDb("option");
+  {
+    DbSink sink(path);
+    PlanObject(SharedSetup(2), {kBox, "box", 1.0}, sink);
+  }
+  RunSpec changed = SmallSpec(2);
+  changed.planner.closing.contact_depth = 0.0005;
+  const PlanSetup other = MakePlanSetup(changed);
+  EXPECT_NE(other.params_sha256, SharedSetup(2).params_sha256);
+  {
+    DbSink sink(path);
+    const ObjectResult r = PlanObject(other, {kBox, "box", 1.0}, sink);
+    EXPECT_EQ(r.outcome, ObjectOutcome::kDone);
+    EXPECT_EQ(r.session.attempts > 0, true) << "planned from attempt 0 in a new run, not resumed";
+  }
+  {
+    DbSink sink(path);
+    const ObjectResult r = PlanObject(SharedSetup(2), {kBox, "box", 1.0}, sink);  // the first run again
+    EXPECT_FALSE(r.planned) << "nothing left to plan in the first run";
+  }
+  const db::GraspDb gdb = db::GraspDb::Open(path, db::OpenMode::kReadOnly);
+  const auto runs = gdb.ListRuns();
+  ASSERT_EQ(runs.size(), 2u);
+  for (const auto& run : runs) {
+    db::GraspFilter f;
+    f.run_id = run.id;
+    EXPECT_EQ(gdb.CountGrasps(f), 3) << "run " << run.id;
+  }
+}
+
+TEST(PlanObject, RecordConvertersRoundTrip) {
+  const std::string path = FreshDb("convert");
+  {
+    DbSink sink(path);
+    PlanObject(SharedSetup(2), {kBox, "box", 1.0}, sink);
+  }
+  const db::GraspDb gdb = db::GraspDb::Open(path, db::OpenMode::kReadOnly);
+  const auto obj = gdb.FindObject("box");
+  ASSERT_TRUE(obj.has_value());
+  const RobotProfile& profile = *SharedSetup(2).profile;
+  const Chain arms = profile.ArmsChain();
+  const auto grasps = gdb.ReadGrasps(obj->id);
+  ASSERT_EQ(grasps.size(), 3u);
+  for (const auto& r : grasps) {
+    const BimanualGrasp g = FromRecord(r, profile, arms);
+    db::GraspRecord back = ToRecord(g, profile, arms, r.run_id, r.object_id);
+    back.id = r.id;
+    // Poses pass through a rotation matrix (Pose): equal to rounding; everything else exactly.
+    for (auto [a, b] : {std::pair{&back.X_OL, &r.X_OL}, {&back.X_OR, &r.X_OR}, {&back.X_OC, &r.X_OC}}) {
+      const double d[7] = {a->x - b->x, a->y - b->y, a->z - b->z, a->qw - b->qw, a->qx - b->qx, a->qy - b->qy, a->qz - b->qz};
+      for (double v : d) EXPECT_LE(std::abs(v), 1e-15) << "attempt " << r.attempt;
+      *a = *b;
+    }
+    EXPECT_TRUE(back == r) << "attempt " << r.attempt;
+    EXPECT_EQ(g.contacts.size(), r.contacts.size());
+  }
+}
+
+}  // namespace
+}  // namespace bigrasp::pipeline

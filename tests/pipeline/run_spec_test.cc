@@ -1,0 +1,94 @@
+#include "pipeline/run_spec.h"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/version.h"
+
+namespace bigrasp::pipeline {
+namespace {
+
+std::string ParamsOf(const RunSpec& spec) { return CanonicalParams(spec, ArmsMapIdentity(spec, "abc")).dump(); }
+
+// Every result-shaping option is part of the run's identity: changing any one gives other params.
+TEST(RunSpec, EveryOptionChangesTheParams) {
+  const std::vector<std::pair<const char*, std::function<void(RunSpec&)>>> changes = {
+      {"mu", [](RunSpec& s) { s.planner.wrench.mu = 0.4; }},
+      {"cone_edges", [](RunSpec& s) { s.planner.wrench.cone_edges = 6; }},
+      {"gws_volume", [](RunSpec& s) { s.planner.wrench.compute_volume = true; }},
+      {"standoff", [](RunSpec& s) { s.planner.standoff = 0.01; }},
+      {"clearance", [](RunSpec& s) { s.planner.open_hand_clearance = 0.002; }},
+      {"closing_first", [](RunSpec& s) { s.planner.closing_first_max_candidates = 10; }},
+      {"ik tol", [](RunSpec& s) { s.planner.ik.tol_position = 2e-4; }},
+      {"manip optimizer", [](RunSpec& s) { s.planner.manip.optimizer = ManipOptimizer::kPaper; }},
+      {"cluster step", [](RunSpec& s) { s.planner.cluster.step_translation = 0.03; }},
+      {"cluster resolve", [](RunSpec& s) { s.planner.cluster.resolve.ik.max_iterations = 41; }},
+      {"hand sample spacing", [](RunSpec& s) { s.planner.hand_model.sample_spacing = 0.003; }},
+      {"hand seed", [](RunSpec& s) { s.planner.hand_model.seed = 2; }},
+      {"closing step", [](RunSpec& s) { s.planner.closing.fast_step_rad = 0.05; }},
+      {"closing contact depth", [](RunSpec& s) { s.planner.closing.contact_depth = 0.0004; }},
+      {"closing feature spacing", [](RunSpec& s) { s.planner.closing_object.feature_spacing = 0.003; }},
+      {"distance bound", [](RunSpec& s) { s.planner.closing_object.distance_bound = false; }},
+      {"distance fine cell", [](RunSpec& s) { s.planner.closing_object.distance.fine_cell = 0.003; }},
+      {"medial samples", [](RunSpec& s) { s.object.medial.num_samples = 1000; }},
+      {"medial seed", [](RunSpec& s) { s.object.seed = 7; }},
+      {"object angle", [](RunSpec& s) { s.object.candidates.min_object_angle_deg = 110; }},
+      {"rho_axis", [](RunSpec& s) { s.object.candidates.rho_axis = 0.02; }},
+      {"rho_plane", [](RunSpec& s) { s.object.candidates.rho_plane = 0.3; }},
+      {"reach query", [](RunSpec& s) { s.planner.reach_query.min_count = 2; }},
+      {"no reach map", [](RunSpec& s) { s.use_reach_map = false; }},
+      {"built map samples", [](RunSpec& s) { s.map_samples = 1000; }},
+      {"map file", [](RunSpec& s) { s.arms_map = "x.reach"; }},
+  };
+  const RunSpec base;
+  std::set<std::string> seen = {ParamsOf(base)};
+  for (const auto& [what, change] : changes) {
+    RunSpec s = base;
+    change(s);
+    EXPECT_TRUE(seen.insert(ParamsOf(s)).second) << what << " does not change the run's params";
+  }
+}
+
+// Budgets and threads decide how many attempts run, not what an attempt gives.
+TEST(RunSpec, BudgetsAndThreadsAreNotPartOfTheIdentity) {
+  const RunSpec base;
+  RunSpec s = base;
+  s.grasps = 7;
+  s.patience = 3;
+  s.max_attempts = 99;
+  s.threads = 5;
+  s.checkpoint_interval_s = 0;
+  s.save_arms_map = "/tmp/elsewhere.reach";
+  EXPECT_EQ(ParamsOf(base), ParamsOf(s));
+}
+
+TEST(RunSpec, ParamsHoldVersionAndRevisionAndMapByContent) {
+  RunSpec s;
+  s.arms_map = "/some/path/arms.reach";
+  const nlohmann::json p = CanonicalParams(s, ArmsMapIdentity(s, "deadbeef"));
+  EXPECT_EQ(p["bigrasp_version"], Version());
+  EXPECT_EQ(p["planner_revision"], kPlannerRevision);
+  EXPECT_EQ(p["arms_map"]["file_sha256"], "deadbeef");
+  EXPECT_EQ(p.dump().find("/some/path"), std::string::npos) << "the map's path is not its identity";
+  RunSpec t = s;
+  t.arms_map = "/other/place/arms.reach";
+  EXPECT_EQ(p, CanonicalParams(t, ArmsMapIdentity(t, "deadbeef")));
+  EXPECT_EQ(ParamsSha256(p).size(), 64u);
+}
+
+TEST(RunSpec, ObjectSeedsDependOnSeedAndName) {
+  EXPECT_EQ(ObjectSeed(1, "vase"), ObjectSeed(1, "vase"));
+  EXPECT_NE(ObjectSeed(1, "vase"), ObjectSeed(2, "vase"));
+  EXPECT_NE(ObjectSeed(1, "vase"), ObjectSeed(1, "vase2"));
+  EXPECT_NE(ObjectSeed(1, "ab"), ObjectSeed(1, "ba"));
+  std::set<uint64_t> seeds;
+  for (int i = 0; i < 1000; ++i) seeds.insert(ObjectSeed(1, "object_" + std::to_string(i)));
+  EXPECT_EQ(seeds.size(), 1000u);
+}
+
+}  // namespace
+}  // namespace bigrasp::pipeline
