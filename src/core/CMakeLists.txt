@@ -4,6 +4,7 @@ add_library(bigrasp_core
   pose.cc
   hash.cc
   version.cc
+  strings.cc
 )
 target_include_directories(bigrasp_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(bigrasp_core PUBLIC Eigen3::Eigen PRIVATE OpenSSL::Crypto bigrasp_warnings)

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/strings.h"
 #include "db/grasp_db.h"
 #include "pipeline/grasp_sink.h"
 #include "pipeline/wire.h"
@@ -37,14 +38,6 @@ constexpr size_t kGraspBatch = 32;  // grasps per kGrasps message (rank 0 batche
 
 double Now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-template <typename... Args>
-std::string Format(const char* fmt, Args... args) {
-  const int n = std::snprintf(nullptr, 0, fmt, args...);
-  std::string s(static_cast<size_t>(std::max(n, 0)), '\0');
-  std::snprintf(s.data(), s.size() + 1, fmt, args...);
-  return s;
 }
 
 void Send(const wire::Bytes& b, int dest, int tag) {
@@ -107,7 +100,7 @@ class MpiWorkerSink final : public GraspSink {
 int RunWorker(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, const MpiPlanOptions& options,
               const PlanLog& log, const std::atomic<bool>* stop, int rank, bool threaded_heartbeat) {
   PlanLog wlog;  // info lines prefixed with the rank; no progress lines (rank 0 reports progress)
-  if (log.info) wlog.info = [&log, rank](const std::string& line) { log.info(Format("rank %d: %s", rank, line.c_str())); };
+  if (log.info) wlog.info = [&log, rank](const std::string& line) { log.info(StrPrintf("rank %d: %s", rank, line.c_str())); };
   std::atomic<bool> alive{true};
   std::thread heartbeat;
   if (threaded_heartbeat) {
@@ -208,7 +201,7 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
       queue.push_back(i);
     }
   }
-  log.Info(Format("mpi: %d ranks (rank 0 writes %s, %d plan), %zu objects (%d already done), params sha256 %s",
+  log.Info(StrPrintf("mpi: %d ranks (rank 0 writes %s, %d plan), %zu objects (%d already done), params sha256 %s",
                   size, options.db.c_str(), size - 1, lib.size(), skipped, setup.params_sha256.substr(0, 12).c_str()));
   std::vector<WorkerState> ws(static_cast<size_t>(size));
   const double t_start = Now();
@@ -253,7 +246,7 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
         --active;
         ++requeued;
         queue.push_front(static_cast<size_t>(s.object));
-        log.Info(Format("mpi: rank %d silent for %.0f s while planning %s: re-queued it (the object resumes from "
+        log.Info(StrPrintf("mpi: rank %d silent for %.0f s while planning %s: re-queued it (the object resumes from "
                         "its last checkpoint)",
                         w, now - s.last_heard, lib[static_cast<size_t>(s.object)].name.c_str()));
         s.object = -1;
@@ -264,7 +257,7 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
         last_status = now;
         int planning = 0;
         for (int w = 1; w < size; ++w) planning += ws[w].object >= 0 ? 1 : 0;
-        log.Info(Format("mpi: %d/%zu objects over (%d done, %d exhausted, %d failed), %d planning, %zu queued, "
+        log.Info(StrPrintf("mpi: %d/%zu objects over (%d done, %d exhausted, %d failed), %d planning, %zu queued, "
                         "%lld grasps, %.1f grasps/s, %.0f s",
                         done + exhausted + failed + interrupted, lib.size(), done, exhausted, failed, planning,
                         queue.size(), static_cast<long long>(grasps), grasps / std::max(now - t_start, 1e-9),
@@ -335,7 +328,7 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
         break;
       }
       case kHeartbeat: break;
-      default: log.Info(Format("mpi: unexpected message tag %d from rank %d (ignored)", st.MPI_TAG, w));
+      default: log.Info(StrPrintf("mpi: unexpected message tag %d from rank %d (ignored)", st.MPI_TAG, w));
     }
   }
   const db::GraspWriterStats wst = sink.Close();

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/strings.h"
 #include "core/hash.h"
 #include "pipeline/convert.h"
 #include "planner/object_setup.h"
@@ -14,14 +15,6 @@
 
 namespace bigrasp::pipeline {
 namespace {
-
-template <typename... Args>
-std::string Format(const char* fmt, Args... args) {
-  const int n = std::snprintf(nullptr, 0, fmt, args...);
-  std::string s(static_cast<size_t>(std::max(n, 0)), '\0');
-  std::snprintf(s.data(), s.size() + 1, fmt, args...);
-  return s;
-}
 
 // The object's funnel so far, from its stored counters (run_object_stats columns and extra).
 FunnelTotals StoredTotals(const db::RunObjectStats& s) {
@@ -147,7 +140,7 @@ PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log, std::shared_
       ro.build.samples = spec.map_samples;
       ro.build.seed = spec.seed;
       ro.build.threads = spec.threads;
-      log.Info(Format("building the arms reachability map (%llu samples)...",
+      log.Info(StrPrintf("building the arms reachability map (%llu samples)...",
                       static_cast<unsigned long long>(ro.build.samples)));
       setup.arms_map = std::make_shared<const ReachMap>(BuildRobotReachMap(profile, ReachChainKind::kArms, ro));
       if (!spec.save_arms_map.empty()) setup.arms_map->Save(spec.save_arms_map);
@@ -176,7 +169,7 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   if (!std::filesystem::is_regular_file(entry.path)) Fail("load mesh '", entry.path, "': no such file");
   PreparedObject obj = PrepareObject(entry.path, *profile, oopt, res.name);
   res.name = obj.name;
-  log.Info(Format("object %s: %zu triangles, %zu medial spheres, %zu candidates (%d axis, %d rim), %.2f s",
+  log.Info(StrPrintf("object %s: %zu triangles, %zu medial spheres, %zu candidates (%d axis, %d rim), %.2f s",
                   obj.name.c_str(), obj.mesh.NumTriangles(), obj.medial.spheres.size(), obj.candidates.size(),
                   obj.candidate_stats.axis_candidates, obj.candidate_stats.rim_candidates, obj.seconds));
   if (stopped()) {
@@ -209,7 +202,7 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   res.run_id = rs.run_id;
   res.object_id = rs.object_id;
   if (rs.first_attempt > 0)
-    log.Info(Format("resuming run %lld: %lld grasps stored before attempt %llu, %llu attempts in a row without a "
+    log.Info(StrPrintf("resuming run %lld: %lld grasps stored before attempt %llu, %llu attempts in a row without a "
                     "grasp before it",
                     static_cast<long long>(rs.run_id), static_cast<long long>(rs.have),
                     static_cast<unsigned long long>(rs.first_attempt), static_cast<unsigned long long>(rs.streak)));
@@ -232,7 +225,7 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
       stats = StatsAfter(stats, sum, spec, "no_candidates");
       fin.stats = stats;
     } else if (rs.have >= spec.grasps) {
-      log.Info(Format("nothing to plan: %lld grasps stored", static_cast<long long>(rs.have)));
+      log.Info(StrPrintf("nothing to plan: %lld grasps stored", static_cast<long long>(rs.have)));
     } else {
       res.planned = true;
       const Chain arms_chain = profile->ArmsChain();
@@ -267,7 +260,7 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
           log.progress(FormatProgressLine(obj.name, t, p, spec.grasps, spec.patience));
         };
       }
-      log.Info(Format("planning %s: from attempt %llu, patience %llu, at most %llu attempts, %d threads",
+      log.Info(StrPrintf("planning %s: from attempt %llu, patience %llu, at most %llu attempts, %d threads",
                       obj.name.c_str(), static_cast<unsigned long long>(rs.first_attempt),
                       static_cast<unsigned long long>(spec.patience),
                       static_cast<unsigned long long>(spec.max_attempts),
@@ -275,7 +268,7 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
       sum = RunPlanner(context, ro);
       {
         const AttemptStats& st = sum.stats;
-        log.Info(Format("attempts %llu: first draws %d, reachable %d, pairs %d, both hands closed %d (closed hands "
+        log.Info(StrPrintf("attempts %llu: first draws %d, reachable %d, pairs %d, both hands closed %d (closed hands "
                         "touching %d), ik solved %d, collision-free hypotheses %d (closed hands hitting the body %d), "
                         "force closure %d, clusters %d (zero volume %d); time ik %.2f s, collision %.2f s, close "
                         "%.2f s, wrench %.2f s, optimise %.2f s, cluster %.2f s, total %.2f s",
@@ -322,7 +315,7 @@ LibrarySummary PlanLibrary(const PlanSetup& setup, const std::vector<LibraryEntr
   LibrarySummary out;
   size_t i = 0;
   for (; i < entries.size() && !(stop != nullptr && stop->load()); ++i) {
-    log.Info(Format("[%zu/%zu] %s", i + 1, entries.size(), entries[i].name.c_str()));
+    log.Info(StrPrintf("[%zu/%zu] %s", i + 1, entries.size(), entries[i].name.c_str()));
     try {
       ObjectResult r = PlanObject(setup, entries[i], sink, log, stop, hooks);
       switch (r.outcome) {
@@ -337,7 +330,7 @@ LibrarySummary PlanLibrary(const PlanSetup& setup, const std::vector<LibraryEntr
     } catch (const Error& e) {
       // A broken mesh is recorded with its error and the run goes on.
       ++out.failed;
-      log.Info(Format("bigrasp: object '%s' skipped: %s", entries[i].name.c_str(), e.what()));
+      log.Info(StrPrintf("bigrasp: object '%s' skipped: %s", entries[i].name.c_str(), e.what()));
       db::ObjectRecord o;
       o.name = entries[i].name;
       o.mesh_path = entries[i].path;
@@ -350,7 +343,7 @@ LibrarySummary PlanLibrary(const PlanSetup& setup, const std::vector<LibraryEntr
 }
 
 std::string TableOneLine(const db::RunObjectStats& stats) {
-  return Format("table I: %.2f ms per valid grasp (thread time), %.1f bimanual candidates and %.2f "
+  return StrPrintf("table I: %.2f ms per valid grasp (thread time), %.1f bimanual candidates and %.2f "
                 "hypotheses per valid grasp; per hypothesis: cluster %.3f ms, wrench space %.3f ms; "
                 "collision check %.3f ms",
                 1e3 * stats.TimePerValidGrasp(), stats.CandidatesPerValidGrasp(), stats.HypothesesPerValidGrasp(),

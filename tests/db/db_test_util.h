@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "core/rng.h"
 #include "db/grasp_db.h"
 
@@ -107,6 +108,17 @@ inline SeededDb Seed(GraspDb& db, const std::string& object_name = "vase") {
   run.seed = 42;
   s.run_id = db.BeginRun(run);
   return s;
+}
+
+/// The message of the bigrasp::Error that f() throws, or "" if it throws none.
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace bigrasp::db::testing

@@ -11,14 +11,10 @@
 namespace bigrasp::db {
 namespace {
 
+using testing::DigestOf;
 using testing::MakeShard;
 using testing::ScratchDir;
 using testing::ShardSpec;
-
-std::vector<ObjectDigest> DigestOf(const std::string& path, bool counters = true) {
-  const GraspDb db = GraspDb::Open(path, OpenMode::kReadOnly);
-  return ContentDigest(db, counters);
-}
 
 // Runs SQL on a raw connection (to change one stored value without going through GraspDb).
 void RawExec(const std::string& path, const std::string& sql) {

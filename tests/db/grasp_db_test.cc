@@ -16,6 +16,8 @@
 namespace bigrasp::db {
 namespace {
 
+using testing::ErrorOf;
+
 using testing::RandomGrasp;
 using testing::ScratchDir;
 using testing::Seed;
@@ -29,16 +31,6 @@ void RawExec(const std::string& path, const std::string& sql) {
   EXPECT_EQ(rc, SQLITE_OK) << (msg ? msg : "");
   sqlite3_free(msg);
   sqlite3_close(db);
-}
-
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 bool Contains(const std::vector<std::string>& lines, const std::string& needle) {

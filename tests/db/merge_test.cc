@@ -13,24 +13,12 @@
 namespace bigrasp::db {
 namespace {
 
+using testing::ErrorOf;
+
+using testing::DigestOf;
 using testing::MakeShard;
 using testing::ScratchDir;
 using testing::ShardSpec;
-
-std::vector<ObjectDigest> DigestOf(const std::string& path, bool counters = true) {
-  const GraspDb db = GraspDb::Open(path, OpenMode::kReadOnly);
-  return ContentDigest(db, counters);
-}
-
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 // Everything a refused merge must leave as it was (content and the run rows' provenance).
 std::string Snapshot(const std::string& path) {

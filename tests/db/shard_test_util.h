@@ -9,6 +9,7 @@
 
 #include "core/rng.h"
 #include "db/db_test_util.h"
+#include "db/digest.h"
 #include "db/grasp_db.h"
 
 namespace bigrasp::db::testing {
@@ -102,6 +103,12 @@ inline int64_t MakeShard(const std::string& path, std::vector<std::string> objec
   }
   db.FinishRun(run_id, R"({"shard": true})");
   return run_id;
+}
+
+/// The content digest of the database at `path`.
+inline std::vector<ObjectDigest> DigestOf(const std::string& path, bool counters = true) {
+  const GraspDb db = GraspDb::Open(path, OpenMode::kReadOnly);
+  return ContentDigest(db, counters);
 }
 
 }  // namespace bigrasp::db::testing
