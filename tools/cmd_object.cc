@@ -1,4 +1,5 @@
-// bigrasp object info | candidates: mesh report, medial axis, single-hand grasp candidates, pictures.
+// bigrasp object info | candidates | poses: mesh report, medial axis, single-hand grasp candidates, resting
+// poses on a plane, pictures.
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -7,8 +8,10 @@
 #include "core/error.h"
 #include "geometry/mesh_analysis.h"
 #include "geometry/mesh_io.h"
+#include "geometry/stable_poses.h"
 #include "medial/candidates.h"
 #include "medial/medial_axis.h"
+#include "planner/planner.h"
 #include "render/camera.h"
 #include "render/colormap.h"
 #include "render/draw2d.h"
@@ -208,10 +211,81 @@ int RunCandidates(const CandidateArgs& a) {
   return 0;
 }
 
+struct PosesArgs {
+  MeshArgs mesh;
+  StablePoseOptions options;
+  std::string png;
+  int top = 6;
+  int width = 480, height = 360;  // one panel
+};
+
+// One panel: the object resting on a grey plane in its support frame S (S = the picture's world), the
+// support polygon outlined in red, the COM as a dark ball with a line down to its projection.
+render::Image PosePanel(const TriangleMesh& mesh, const Vec3& p_OM_O, const StablePose& pose, int index,
+                        const PosesArgs& a) {
+  render::Scene scene;
+  scene.AddMesh(mesh, pose.X_SO, Vec3(0.72, 0.76, 0.84), 0.8);  // translucent: the COM and polygon show
+  Eigen::AlignedBox3d bounds_S;
+  for (const Vec3& v : mesh.vertices) bounds_S.extend(pose.X_SO * v);
+  const double diag = bounds_S.sizes().norm();
+  const double half = 0.5 * std::max(bounds_S.sizes().x(), bounds_S.sizes().y()) + 0.25 * diag;
+  const Vec3 c = bounds_S.center();
+  TriangleMesh plane;
+  plane.vertices = {{c.x() - half, c.y() - half, 0}, {c.x() + half, c.y() - half, 0}, {c.x() + half, c.y() + half, 0},
+                    {c.x() - half, c.y() + half, 0}};
+  plane.triangles = {{0, 1, 2}, {0, 2, 3}};
+  scene.AddMesh(plane, Pose::Identity(), Vec3(0.86, 0.86, 0.82), 1.0, 0.0);
+  for (size_t i = 0; i < pose.polygon_O.size(); ++i) {
+    const Vec3 p = pose.X_SO * pose.polygon_O[i], q = pose.X_SO * pose.polygon_O[(i + 1) % pose.polygon_O.size()];
+    scene.AddCylinder(p + Vec3(0, 0, 1e-3 * diag), q + Vec3(0, 0, 1e-3 * diag), 0.004 * diag, Vec3(0.85, 0.1, 0.1));
+  }
+  const Vec3 com_S = pose.X_SO * p_OM_O;
+  scene.AddSphere(com_S, 0.012 * diag, Vec3(0.1, 0.1, 0.1));
+  scene.AddCylinder(com_S, Vec3(0, 0, 1e-3 * diag), 0.002 * diag, Vec3(0.1, 0.1, 0.1));
+  const render::Camera cam =
+      render::Camera::Fit(scene.Bounds(), Vec3(-0.55, 1.0, -0.6), Vec3::UnitZ(), a.width, a.height);
+  render::Image img = render::RenderScene(scene, cam);
+  char title[128];
+  std::snprintf(title, sizeof title, "#%d  p %.1f%%  h %.3f m", index, 100.0 * pose.probability, pose.com_height);
+  render::DrawText(&img, 10, 10, title, Vec3(0.1, 0.1, 0.1), 2);
+  return img;
+}
+
+int RunPoses(const PosesArgs& a) {
+  MeshLoadStats ls;
+  const TriangleMesh mesh = Load(a.mesh, &ls);
+  const MeshReport report = AnalyzeMesh(mesh);
+  const Vec3 com = ObjectCenterOfMass(mesh);
+  const std::vector<StablePose> poses = ComputeStablePoses(mesh, com, a.options);
+  std::printf("mesh:   %s (scale %g): %zu triangles, %s\n", a.mesh.path.c_str(), a.mesh.scale, mesh.NumTriangles(),
+              report.closed ? "closed" : "not closed");
+  std::printf("COM:    (%.4f, %.4f, %.4f) m in O (%s centroid)\n", com.x(), com.y(), com.z(),
+              report.closed ? "solid" : "surface");
+  std::printf("poses:  %zu stable faces of the convex hull; probabilities from %d drop directions\n", poses.size(),
+              a.options.num_directions);
+  std::printf("%5s %8s %10s %26s %12s %6s\n", "#", "prob(%)", "com_h(m)", "normal_O", "area(m^2)", "basin");
+  for (size_t k = 0; k < poses.size(); ++k) {
+    const StablePose& p = poses[k];
+    // Rounding noise (-1e-17) would print as -0.0000.
+    const Vec3 n = p.n_O.unaryExpr([](double x) { return std::abs(x) < 5e-5 ? 0.0 : x; });
+    std::printf("%5zu %8.3f %10.5f   (%+.4f, %+.4f, %+.4f) %12.6g %6d\n", k, 100.0 * p.probability, p.com_height,
+                n.x(), n.y(), n.z(), p.area, p.basin_faces);
+  }
+  if (!a.png.empty()) {
+    std::vector<render::Image> panels;
+    const int shown = std::min(static_cast<int>(poses.size()), std::max(1, a.top));
+    for (int k = 0; k < shown; ++k) panels.push_back(PosePanel(mesh, com, poses[static_cast<size_t>(k)], k, a));
+    if (panels.empty()) Fail("object poses '", a.mesh.path, "': no stable pose to draw");
+    render::WritePng(render::Tile(panels, std::min(3, shown), 6), a.png);
+    std::printf("wrote %s (%d poses)\n", a.png.c_str(), shown);
+  }
+  return 0;
+}
+
 }  // namespace
 
 void RegisterObjectCommands(CLI::App& app) {
-  CLI::App* object = app.add_subcommand("object", "objects: mesh report, medial axis, grasp candidates");
+  CLI::App* object = app.add_subcommand("object", "objects: mesh report, medial axis, grasp candidates, resting poses");
   object->require_subcommand(1);
 
   auto info_args = std::make_shared<MeshArgs>();
@@ -250,6 +324,24 @@ void RegisterObjectCommands(CLI::App& app) {
       ->expected(3)
       ->delimiter(',');
   cand->callback([ca] { SetAction([ca] { return RunCandidates(*ca); }); });
+
+  auto pa = std::make_shared<PosesArgs>();
+  CLI::App* poses = object->add_subcommand(
+      "poses", "resting poses on a horizontal plane (stable convex-hull faces) and their probabilities");
+  AddMeshArgs(poses, &pa->mesh);
+  poses->add_option("--directions", pa->options.num_directions, "drop directions (Fibonacci sphere) for the probabilities")
+      ->capture_default_str();
+  poses->add_option("--margin", pa->options.edge_margin,
+                    "the COM's projection must lie this far inside every edge of a stable face (m)")
+      ->capture_default_str();
+  poses->add_option("--merge", pa->options.merge_distance,
+                    "merge hull facets within this distance of a neighbour's plane (m); 0 = coplanar only")
+      ->capture_default_str();
+  poses->add_option("--png", pa->png, "write a picture of the most probable poses resting on a plane");
+  poses->add_option("--top", pa->top, "poses drawn in --png")->capture_default_str();
+  poses->add_option("--width", pa->width, "panel width (pixels)")->capture_default_str();
+  poses->add_option("--height", pa->height, "panel height (pixels)")->capture_default_str();
+  poses->callback([pa] { SetAction([pa] { return RunPoses(*pa); }); });
 }
 
 }  // namespace bigrasp::tools

@@ -181,7 +181,6 @@ std::vector<StablePose> ComputeStablePoses(const TriangleMesh& mesh_O, const Vec
   }
 
   // Stability and, for unstable faces, the tipping edge and the face across it.
-  const double on_plane_tol = 1e-7 * diag + 2.0 * options.merge_distance;
   for (size_t i = 0; i < faces.size(); ++i) {
     HullFace& f = faces[i];
     const size_t m = f.polygon_O.size();
@@ -211,24 +210,29 @@ std::vector<StablePose> ComputeStablePoses(const TriangleMesh& mesh_O, const Vec
       f.next = static_cast<int>(i);
       continue;
     }
-    // The face across the tipping edge: a neighbour whose plane holds both edge corners (on a convex
-    // polytope only the two faces sharing the edge do); qhull's neighbours first, then all faces.
-    const Vec3& a = f.polygon_O[static_cast<size_t>(tip_edge)];
-    const Vec3& b = f.polygon_O[(static_cast<size_t>(tip_edge) + 1) % m];
-    auto off_plane = [&](int j) {
-      const HullFace& g = faces[static_cast<size_t>(j)];
-      return std::max(std::abs(g.n_O.dot(a) + g.offset), std::abs(g.n_O.dot(b) + g.offset));
-    };
+    // The face across the tipping edge: the qhull neighbour whose corners include both edge corners
+    // (on a convex polytope only the two faces sharing an edge hold both); failing that (a corner that
+    // is a vertex of one facet only, e.g. on a merged facet), the neighbour whose plane passes nearest
+    // to both corners.
+    const size_t e0 = static_cast<size_t>(tip_edge), e1 = (e0 + 1) % m;
+    const int va = f.vertex_ids[e0], vb = f.vertex_ids[e1];
+    const Vec3& a = f.polygon_O[e0];
+    const Vec3& b = f.polygon_O[e1];
     int across = -1;
-    double across_off = on_plane_tol;
     for (int j : f.neighbors) {
-      const double o = off_plane(j);
-      if (j != static_cast<int>(i) && o <= across_off) across = j, across_off = o;
+      const std::vector<int>& ids = faces[static_cast<size_t>(j)].vertex_ids;
+      if (j != static_cast<int>(i) && std::find(ids.begin(), ids.end(), va) != ids.end() &&
+          std::find(ids.begin(), ids.end(), vb) != ids.end()) {
+        across = j;
+        break;
+      }
     }
     if (across < 0) {
-      for (size_t j = 0; j < faces.size(); ++j) {
-        const double o = off_plane(static_cast<int>(j));
-        if (j != i && o <= across_off) across = static_cast<int>(j), across_off = o;
+      double across_off = std::numeric_limits<double>::infinity();
+      for (int j : f.neighbors) {
+        const HullFace& g = faces[static_cast<size_t>(j)];
+        const double o = std::max(std::abs(g.n_O.dot(a) + g.offset), std::abs(g.n_O.dot(b) + g.offset));
+        if (j != static_cast<int>(i) && o < across_off) across = j, across_off = o;
       }
     }
     BIGRASP_CHECK(across >= 0, what, ": no hull face across the tipping edge of face ", i);
