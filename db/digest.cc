@@ -95,6 +95,8 @@ std::string GraspContent(const GraspRecord& g) {
   c.Tag("cluster").Dbl(g.cluster_volume);
   for (double v : g.cluster_extents) c.Dbl(v);
   c.Tag("candidates").OptInt(g.left_candidate).OptInt(g.right_candidate);
+  c.Tag("kinds").Str(CandidateKindName(g.left_kind)).Str(CandidateKindName(g.right_kind));
+  c.Tag("rest_pose").OptInt(g.rest_pose);
   c.Tag("contacts").Int(static_cast<int64_t>(g.contacts.size()));
   for (const ContactRecord& ct : g.contacts) {
     c.Str(std::string_view(&ct.hand, 1)).Str(ct.link);
@@ -128,6 +130,9 @@ std::vector<ObjectDigest> ContentDigest(const GraspDb& db, bool counters) {
     c.Tag("object").Str(o.name).Str(o.mesh_sha256).Dbl(o.scale);
     c.Dbl(o.p_OM_O.x()).Dbl(o.p_OM_O.y()).Dbl(o.p_OM_O.z()).Dbl(o.torque_scale);
     c.Str(ObjectStatusName(o.status)).Str(o.error);
+    for (const RestPoseRecord& r : db.ReadRestPoses(o.id)) {
+      c.Tag("rest_pose").Int(r.pose).Dbl(r.probability).Pose(r.X_SO);
+    }
     if (counters) {
       auto& rows = stats[o.id];
       std::sort(rows.begin(), rows.end());

@@ -68,7 +68,7 @@ constexpr const char* kGraspColumns =
     "right_x, right_y, right_z, right_qw, right_qx, right_qy, right_qz, "
     "coa_x, coa_y, coa_z, coa_qw, coa_qx, coa_qy, coa_qz, "
     "joints, epsilon, gws_volume, manip_left, manip_right, cluster_volume, cluster_extents, "
-    "left_candidate, right_candidate";
+    "left_candidate, right_candidate, left_kind, right_kind, rest_pose";
 // Number columns of the grasp table (index into kGraspColumns' select list) for Verify().
 constexpr int kFirstPoseColumn = 4;
 constexpr int kJointsColumn = 25;
@@ -122,6 +122,9 @@ Json GraspJson(const GraspRecord& g) {
          {"cluster_extents", g.cluster_extents},
          {"left_candidate", g.left_candidate ? Json(*g.left_candidate) : Json(nullptr)},
          {"right_candidate", g.right_candidate ? Json(*g.right_candidate) : Json(nullptr)},
+         {"left_kind", CandidateKindName(g.left_kind)},
+         {"right_kind", CandidateKindName(g.right_kind)},
+         {"rest_pose", g.rest_pose ? Json(*g.rest_pose) : Json(nullptr)},
          {"contacts", contacts}};
   return j;
 }
@@ -309,6 +312,44 @@ void MigrateVersion1(Conn& c) {
   }
 }
 
+// The CREATE TABLE statement of `table` in the embedded schema.
+std::string CurrentTableSql(const char* table) {
+  const std::string schema = kGraspDbSchemaSql;
+  const std::string head = Cat("CREATE TABLE ", table, " (");
+  const size_t a = schema.find(head);
+  const size_t b = a == std::string::npos ? a : schema.find("\n);", a);
+  BIGRASP_CHECK(b != std::string::npos, "the embedded schema defines no such table");
+  return schema.substr(a, b + 3 - a);
+}
+
+// Schema version 2 -> 3: grasps gain left_kind, right_kind (default 'medial': every grasp before
+// was a medial candidate's) and rest_pose (NULL: planned free-floating); the rest_poses table is
+// created. ALTER TABLE ADD COLUMN appends the columns where the version-3 schema has them, so a
+// migrated file reads like a new one. One transaction; another process may migrate concurrently
+// (the version is re-read under the write lock).
+void MigrateVersion2(Conn& c) {
+  auto count = [&](const char* sql) {
+    Stmt s(c, sql);
+    return s.Step() ? s.Int(0) : int64_t{-1};
+  };
+  c.Exec("BEGIN IMMEDIATE");
+  try {
+    if (count("PRAGMA user_version") == 2) {
+      c.Exec("ALTER TABLE grasps ADD COLUMN left_kind TEXT NOT NULL DEFAULT 'medial' "
+             "CHECK (left_kind IN ('medial', 'palm'))");
+      c.Exec("ALTER TABLE grasps ADD COLUMN right_kind TEXT NOT NULL DEFAULT 'medial' "
+             "CHECK (right_kind IN ('medial', 'palm'))");
+      c.Exec("ALTER TABLE grasps ADD COLUMN rest_pose INTEGER CHECK (rest_pose IS NULL OR rest_pose >= 0)");
+      c.Exec(CurrentTableSql("rest_poses").c_str());
+      c.Exec("PRAGMA user_version = 3");
+    }
+    c.Exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(c.db, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
 }  // namespace
 
 ExportFormat ExportFormatFromName(const std::string& name) {
@@ -354,6 +395,9 @@ struct GraspDb::Impl {
     }
     g.left_candidate = s.OptInt(32);
     g.right_candidate = s.OptInt(33);
+    g.left_kind = CandidateKindFromName(s.Text(34));
+    g.right_kind = CandidateKindFromName(s.Text(35));
+    g.rest_pose = s.OptInt(36);
     contacts.Bind(1, g.id);
     while (contacts.Step()) {
       ContactRecord ct;
@@ -423,14 +467,18 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
     c.Throw(Cat("not a bigrasp database (user_version ", version, ", expected ",
                            kGraspDbSchemaVersion, ")"));
   }
-  static_assert(kGraspDbSchemaVersion == 2, "add the migration from the previous schema version");
+  static_assert(kGraspDbSchemaVersion == 3, "add the migration from the previous schema version");
   impl->version_at_open = static_cast<int>(version);
   if (version == 1 && mode != OpenMode::kReadOnly) {
     MigrateVersion1(c);
     version = pragma_int("PRAGMA user_version");
   }
-  if (version == 1) {
-    c.Throw(Cat("schema version 1 is older than this bigrasp's ", kGraspDbSchemaVersion,
+  if (version == 2 && mode != OpenMode::kReadOnly) {
+    MigrateVersion2(c);
+    version = pragma_int("PRAGMA user_version");
+  }
+  if (version == 1 || version == 2) {
+    c.Throw(Cat("schema version ", version, " is older than this bigrasp's ", kGraspDbSchemaVersion,
                 "; migrate it in place with 'bigrasp db migrate ", path,
                 "' (any plan into it does the same)"));
   }
@@ -442,7 +490,7 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
     Stmt s(c, "SELECT count(*) FROM sqlite_master WHERE type IN ('table', 'index', 'trigger')");
     s.Step();  // reads every schema page
     for (const char* table : {"robots", "objects", "runs", "run_object_stats", "grasps", "contacts",
-                              "grasps_coa_rtree"}) {
+                              "grasps_coa_rtree", "rest_poses"}) {
       Stmt t(c, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?");
       t.Bind(1, table);
       if (!t.Step()) c.Throw(Cat("not a bigrasp database (missing table '", table, "')"));
@@ -691,9 +739,10 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
              "right_x, right_y, right_z, right_qw, right_qx, right_qy, right_qz, "
              "coa_x, coa_y, coa_z, coa_qw, coa_qx, coa_qy, coa_qz, "
              "joints, epsilon, gws_volume, manip_left, manip_right, cluster_volume, "
-             "cluster_extents, left_candidate, right_candidate) VALUES (?, ?, ?, "
+             "cluster_extents, left_candidate, right_candidate, left_kind, right_kind, rest_pose) "
+             "VALUES (?, ?, ?, "
              "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-             "?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (run_id, object_id, attempt) DO NOTHING");
+             "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (run_id, object_id, attempt) DO NOTHING");
     Stmt con(c,
              "INSERT INTO contacts (grasp_id, hand, link, px, py, pz, nx, ny, nz) "
              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
@@ -709,6 +758,9 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
       ins.Bind(i++, DumpJson(Json(g.cluster_extents)));
       ins.Bind(i++, g.left_candidate);
       ins.Bind(i++, g.right_candidate);
+      ins.Bind(i++, std::string(CandidateKindName(g.left_kind)));
+      ins.Bind(i++, std::string(CandidateKindName(g.right_kind)));
+      ins.Bind(i++, g.rest_pose);
       ins.Run();
       if (sqlite3_changes(c.db) == 0) {
         ++result.skipped;
@@ -725,6 +777,49 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
     }
   });
   return result;
+}
+
+void GraspDb::SetRestPoses(int64_t object_id, const std::vector<RestPoseRecord>& poses) {
+  impl_->RequireWritable();
+  Conn& c = impl_->c;
+  for (const auto& p : poses) {
+    if (!(p.probability >= 0 && p.probability <= 1))
+      c.Throw(Cat("rest pose ", p.pose, " of object ", object_id, ": probability ", p.probability, " not in [0, 1]"));
+    if (!UnitLength(p.X_SO.qw, p.X_SO.qx, p.X_SO.qy, p.X_SO.qz))
+      c.Throw(Cat("rest pose ", p.pose, " of object ", object_id, ": quaternion is not unit"));
+    for (double v : {p.X_SO.x, p.X_SO.y, p.X_SO.z})
+      if (!std::isfinite(v)) c.Throw(Cat("rest pose ", p.pose, " of object ", object_id, ": non-finite position"));
+  }
+  Transaction([&] {
+    {
+      Stmt del(c, "DELETE FROM rest_poses WHERE object_id = ?");
+      del.Bind(1, object_id);
+      del.Run();
+    }
+    Stmt ins(c, "INSERT INTO rest_poses (object_id, pose, probability, x, y, z, qw, qx, qy, qz) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    for (const auto& p : poses) {
+      ins.Bind(1, object_id).Bind(2, p.pose).Bind(3, p.probability);
+      BindPose(ins, 4, p.X_SO);
+      ins.Run();
+    }
+  });
+}
+
+std::vector<RestPoseRecord> GraspDb::ReadRestPoses(int64_t object_id) const {
+  Stmt s(impl_->c, "SELECT object_id, pose, probability, x, y, z, qw, qx, qy, qz FROM rest_poses "
+                   "WHERE object_id = ? ORDER BY pose");
+  s.Bind(1, object_id);
+  std::vector<RestPoseRecord> out;
+  while (s.Step()) {
+    RestPoseRecord r;
+    r.object_id = s.Int(0);
+    r.pose = s.Int(1);
+    r.probability = s.Double(2);
+    ReadPose(s, 3, &r.X_SO);
+    out.push_back(r);
+  }
+  return out;
 }
 
 InsertResult GraspDb::InsertGrasps(std::vector<GraspRecord>* grasps) {
@@ -1183,7 +1278,7 @@ void GraspDb::Export(ExportFormat format, std::ostream& out) const {
       for (const char* a : {"x", "y", "z", "roll", "pitch", "yaw"}) {
         out << ",cluster_lo_" << a << ",cluster_hi_" << a;
       }
-      out << ",left_candidate,right_candidate,contacts,joints\n";
+      out << ",left_candidate,right_candidate,left_kind,right_kind,rest_pose,contacts,joints\n";
       auto opt = [](const std::optional<int64_t>& v) { return v ? std::to_string(*v) : std::string(); };
       ForEachGrasp({}, [&](const GraspRecord& g) {
         out << g.id << ',' << g.run_id << ',' << g.object_id << ',' << CsvField(object_names[g.object_id])
@@ -1196,7 +1291,8 @@ void GraspDb::Export(ExportFormat format, std::ostream& out) const {
         }
         for (double v : g.cluster_extents) out << ',' << Shortest(v);
         out << ',' << opt(g.left_candidate) << ',' << opt(g.right_candidate) << ','
-            << g.contacts.size() << ',' << CsvField(DumpJson(Json(g.joints))) << '\n';
+            << CandidateKindName(g.left_kind) << ',' << CandidateKindName(g.right_kind) << ','
+            << opt(g.rest_pose) << ',' << g.contacts.size() << ',' << CsvField(DumpJson(Json(g.joints))) << '\n';
       });
     }
     if (own_tx) c.Exec("COMMIT");

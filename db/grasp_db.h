@@ -130,6 +130,13 @@ class GraspDb {
   /// Counters of a run (all objects), ordered by object_id.
   std::vector<RunObjectStats> ReadRunStats(int64_t run_id) const;
 
+  /// Replaces the resting poses of an object (rest_poses rows; each record's object_id is set to
+  /// object_id) in one transaction. Throws Error for a bad record (probability outside [0, 1],
+  /// non-unit quaternion, unknown object).
+  void SetRestPoses(int64_t object_id, const std::vector<RestPoseRecord>& poses);
+  /// The object's resting poses, by pose index (empty if none stored).
+  std::vector<RestPoseRecord> ReadRestPoses(int64_t object_id) const;
+
   // ---- grasps -----------------------------------------------------------------------------------
   /// Inserts grasps with their contacts in ONE transaction (all or nothing), in the given order.
   /// A grasp whose (run_id, object_id, attempt) is already stored is skipped (counted in skipped),

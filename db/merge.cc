@@ -298,6 +298,9 @@ MergeStats WriteMerge(GraspDb& db, const std::vector<Source>& sources, const std
     for (const ObjectRecord& o : in.ListObjects()) {
       object_map[o.id] = object_id.at(o.name);
       object_name[o.id] = o.name;
+      // Resting poses depend only on the mesh (checked equal above): the first input's are kept.
+      const std::vector<RestPoseRecord> rest = in.ReadRestPoses(o.id);
+      if (!rest.empty() && db.ReadRestPoses(object_map[o.id]).empty()) db.SetRestPoses(object_map[o.id], rest);
     }
     std::set<std::pair<int64_t, int64_t>> pairs;
     for (const auto& [pair, t] : in_stats) pairs.insert(pair);

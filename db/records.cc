@@ -42,6 +42,14 @@ ObjectStatus ObjectStatusFromName(const std::string& name) {
        "': unknown; expected pending, running, done, failed, exhausted or interrupted");
 }
 
+const char* CandidateKindName(CandidateKind k) { return k == CandidateKind::kPalm ? "palm" : "medial"; }
+
+CandidateKind CandidateKindFromName(const std::string& name) {
+  if (name == "medial") return CandidateKind::kMedial;
+  if (name == "palm") return CandidateKind::kPalm;
+  Fail("candidate kind '", name, "': unknown; expected medial or palm");
+}
+
 namespace {
 double Ratio(double num, double den) {
   return den > 0 ? num / den : std::numeric_limits<double>::quiet_NaN();
@@ -77,6 +85,7 @@ bool GraspRecord::operator==(const GraspRecord& o) const {
          epsilon == o.epsilon && gws_volume == o.gws_volume && manip_left == o.manip_left &&
          manip_right == o.manip_right && cluster_volume == o.cluster_volume &&
          cluster_extents == o.cluster_extents && left_candidate == o.left_candidate &&
+         left_kind == o.left_kind && right_kind == o.right_kind && rest_pose == o.rest_pose &&
          right_candidate == o.right_candidate && contacts == o.contacts;
 }
 

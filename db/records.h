@@ -95,6 +95,26 @@ struct RunObjectStats {
   double CollisionTimePerCheck() const;
 };
 
+/// The type of a hand's grasp candidate (schema 3): the paper's medial-axis power grasp, or a palm
+/// pressed on a face too big for one hand (docs/objects.md, "Palm candidates").
+enum class CandidateKind { kMedial, kPalm };
+/// "medial" / "palm".
+const char* CandidateKindName(CandidateKind k);
+/// Inverse of CandidateKindName; throws Error on an unknown name.
+CandidateKind CandidateKindFromName(const std::string& name);
+
+/// A resting pose of an object (rest_poses row): X_SO = the object in the support frame S (z up,
+/// origin on the plane below the centre of mass).
+struct RestPoseRecord {
+  int64_t object_id = 0;
+  int64_t pose = 0;            // index, most probable first
+  double probability = 0;      // in [0, 1]
+  PoseRecord X_SO;
+  bool operator==(const RestPoseRecord& o) const {
+    return object_id == o.object_id && pose == o.pose && probability == o.probability && X_SO == o.X_SO;
+  }
+};
+
 struct ContactRecord {
   char hand = 'L';              // 'L' or 'R'
   std::string link;             // link of the finger/palm that touches
@@ -124,6 +144,9 @@ struct GraspRecord {
   /// cluster bounds as offsets from X_OC along the CoA frame's axes (m, rad); lo <= 0 <= hi.
   std::array<double, kClusterExtents> cluster_extents{};
   std::optional<int64_t> left_candidate, right_candidate;  // single-hand candidate indices
+  CandidateKind left_kind = CandidateKind::kMedial;       // candidate type of each hand
+  CandidateKind right_kind = CandidateKind::kMedial;
+  std::optional<int64_t> rest_pose;     // the object's resting pose (rest_poses.pose); none = free
   std::vector<ContactRecord> contacts;  // both hands; at least one
   /// Field-wise equality (doubles compared exactly); ids compared too.
   bool operator==(const GraspRecord& o) const;

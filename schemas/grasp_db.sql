@@ -8,6 +8,10 @@
 --   1: first version.
 --   2: objects.status gains 'exhausted' and 'interrupted'. GraspDb::Open (write modes) migrates a
 --      version-1 file in place by rebuilding the objects table in one transaction (same ids).
+--   3: grasps gain left_kind / right_kind (the candidate type of each hand: 'medial' = the paper's
+--      medial-axis power grasp, 'palm' = a palm pressed on a face too big for one hand) and
+--      rest_pose (the object's resting pose the grasp was planned for, NULL = free-floating); new
+--      table rest_poses. Migrated in place by ALTER TABLE ADD COLUMN (old grasps: 'medial', NULL).
 
 PRAGMA application_id = 1111970384;  -- 0x42475250, "BGRP"
 
@@ -108,9 +112,24 @@ CREATE TABLE grasps (
       -- the cluster's bounds as offsets from X_OC along the CoA frame's axes (m, rad), lo <= 0 <= hi
   left_candidate  INTEGER,         -- planner's single-hand candidate indices (NULL if not recorded)
   right_candidate INTEGER,
+  -- schema 3 (the last columns, where ALTER TABLE ADD COLUMN puts them on a migrated file):
+  left_kind  TEXT NOT NULL DEFAULT 'medial' CHECK (left_kind IN ('medial', 'palm')),
+  right_kind TEXT NOT NULL DEFAULT 'medial' CHECK (right_kind IN ('medial', 'palm')),
+  rest_pose  INTEGER CHECK (rest_pose IS NULL OR rest_pose >= 0),  -- rest_poses.pose of the object
   UNIQUE (run_id, object_id, attempt)
 );
 CREATE INDEX grasps_object_epsilon ON grasps (object_id, epsilon);
+
+-- Quasi-static resting poses of an object on a horizontal plane (docs/objects.md): X_SO is the
+-- object in the support frame S (z up, origin on the plane below the centre of mass).
+CREATE TABLE rest_poses (
+  object_id   INTEGER NOT NULL REFERENCES objects(id),
+  pose        INTEGER NOT NULL CHECK (pose >= 0),   -- index, most probable first
+  probability REAL NOT NULL CHECK (probability >= 0 AND probability <= 1),
+  x REAL NOT NULL, y REAL NOT NULL, z REAL NOT NULL,
+  qw REAL NOT NULL, qx REAL NOT NULL, qy REAL NOT NULL, qz REAL NOT NULL,
+  PRIMARY KEY (object_id, pose)
+);
 
 -- Finger/palm contacts of a grasp: point p_OQ_O (m) and outward unit surface normal n_O.
 CREATE TABLE contacts (
@@ -138,4 +157,4 @@ CREATE TRIGGER grasps_coa_rtree_delete AFTER DELETE ON grasps BEGIN
   DELETE FROM grasps_coa_rtree WHERE id = OLD.id;
 END;
 
-PRAGMA user_version = 2;
+PRAGMA user_version = 3;

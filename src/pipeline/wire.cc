@@ -30,6 +30,9 @@ json GraspJson(const db::GraspRecord& g) {
             {"ce", g.cluster_extents},   {"c", contacts}};
   if (g.left_candidate) j["lc"] = *g.left_candidate;
   if (g.right_candidate) j["rc"] = *g.right_candidate;
+  j["lk"] = db::CandidateKindName(g.left_kind);
+  j["rk"] = db::CandidateKindName(g.right_kind);
+  if (g.rest_pose) j["rp"] = *g.rest_pose;
   return j;
 }
 
@@ -50,6 +53,9 @@ db::GraspRecord GraspOf(const json& j) {
   g.cluster_extents = j.at("ce").get<std::array<double, db::kClusterExtents>>();
   if (j.contains("lc")) g.left_candidate = j["lc"].get<int64_t>();
   if (j.contains("rc")) g.right_candidate = j["rc"].get<int64_t>();
+  g.left_kind = db::CandidateKindFromName(j.at("lk"));
+  g.right_kind = db::CandidateKindFromName(j.at("rk"));
+  if (j.contains("rp")) g.rest_pose = j["rp"].get<int64_t>();
   for (const auto& c : j.at("c")) {
     db::ContactRecord r;
     r.hand = c.at("h").get<std::string>().at(0);

@@ -257,21 +257,66 @@ TEST(GraspDb, ForeignSqliteFileIsRejected) {
   RawExec(path, "CREATE TABLE grasps(a, b); INSERT INTO grasps VALUES (1, 2);");
   for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
-              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 2)");
+              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 3)");
   }
   // The foreign file was not modified.
   RawExec(path, "SELECT a FROM grasps");
+}
+
+// Schema 3: candidate kinds and the resting pose round-trip, into export too.
+TEST(GraspDb, CandidateKindsAndRestPosesRoundTrip) {
+  ScratchDir dir("kinds");
+  GraspDb db = GraspDb::Open(dir.File("k.db"), OpenMode::kCreate);
+  const auto s = Seed(db, "box");
+  Rng rng(5);
+  GraspRecord g = RandomGrasp(rng, s.run_id, s.object_id, 0);
+  g.left_kind = CandidateKind::kPalm;
+  g.rest_pose = 1;
+  GraspRecord h = RandomGrasp(rng, s.run_id, s.object_id, 1);
+  std::vector<GraspRecord> batch = {g, h};
+  db.InsertGrasps(&batch);
+  const auto back = db.ReadGrasps(s.object_id);
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_TRUE(back[0] == batch[0]);
+  EXPECT_TRUE(back[1] == batch[1]);
+  EXPECT_EQ(back[0].left_kind, CandidateKind::kPalm);
+  EXPECT_EQ(back[1].left_kind, CandidateKind::kMedial);
+  EXPECT_FALSE(back[1].rest_pose.has_value());
+  RestPoseRecord a, b;
+  a.pose = 0;
+  a.probability = 0.7;
+  a.X_SO = PoseRecord{0, 0, 0.1, 1, 0, 0, 0};
+  b.pose = 1;
+  b.probability = 0.3;
+  b.X_SO = PoseRecord{0, 0, 0.05, std::sqrt(0.5), std::sqrt(0.5), 0, 0};
+  db.SetRestPoses(s.object_id, {a, b});
+  auto rest = db.ReadRestPoses(s.object_id);
+  ASSERT_EQ(rest.size(), 2u);
+  a.object_id = b.object_id = s.object_id;
+  EXPECT_TRUE(rest[0] == a);
+  EXPECT_TRUE(rest[1] == b);
+  db.SetRestPoses(s.object_id, {b});  // replaces
+  EXPECT_EQ(db.ReadRestPoses(s.object_id).size(), 1u);
+  RestPoseRecord bad = a;
+  bad.probability = 1.5;
+  EXPECT_NE(ErrorOf([&] { db.SetRestPoses(s.object_id, {bad}); }).find("probability 1.5 not in [0, 1]"),
+            std::string::npos);
+  std::ostringstream csv;
+  db.Export(ExportFormat::kCsv, csv);
+  EXPECT_NE(csv.str().find(",left_kind,right_kind,rest_pose,"), std::string::npos);
+  EXPECT_NE(csv.str().find(",palm,medial,1,"), std::string::npos);
+  EXPECT_TRUE(db.Verify().empty());
 }
 
 TEST(GraspDb, OtherSchemaVersionIsRejected) {
   ScratchDir dir("version");
   const std::string path = dir.File("v.db");
   GraspDb::Open(path, OpenMode::kCreate);
-  RawExec(path, "PRAGMA user_version = 3");
+  RawExec(path, "PRAGMA user_version = 4");
   for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
               "open grasp db '" + path +
-                  "': schema version 3 is not supported (expected 2); written by another bigrasp version");
+                  "': schema version 4 is not supported (expected 3); written by another bigrasp version");
   }
 }
 
@@ -280,7 +325,7 @@ TEST(GraspDb, EmptyFileIsInitialisedByCreate) {
   const std::string path = dir.File("e.db");
   std::ofstream(path).close();
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, OpenMode::kReadWrite); }),
-            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 2)");
+            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 3)");
   GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
   EXPECT_TRUE(db.Verify().empty());
   // Reopening with kCreate keeps the content.
@@ -479,6 +524,7 @@ TEST(GraspDb, VerifyReportsAnExhaustedOrFailedObjectWithoutReason) {
 // ---- schema version 1 -> 2 ----------------------------------------------------------------------
 
 const std::string kV1Schema = std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v1.sql";
+const std::string kV2Schema = std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v2.sql";
 
 // A real version-1 file: created by the frozen version-1 schema, then filled with the rows of a
 // current database (every table of version 1 has the same columns as in version 2; only the
@@ -489,9 +535,9 @@ struct V1Fixture {
   std::vector<GraspRecord> grasps;
 };
 
-V1Fixture MakeVersion1File(const ScratchDir& dir) {
+V1Fixture MakeVersion1File(const ScratchDir& dir, int version = 1) {
   V1Fixture f;
-  f.v1 = dir.File("v1.db");
+  f.v1 = dir.File("v" + std::to_string(version) + ".db");
   f.source = dir.File("source.db");
   {
     GraspDb db = GraspDb::Open(f.source, OpenMode::kCreate);
@@ -521,16 +567,23 @@ V1Fixture MakeVersion1File(const ScratchDir& dir) {
     db.UpsertRunStats(st);
     db.FinishRun(s.run_id, R"({"grasps": 9})");
   }
-  const std::string v1_sql = ReadFile(kV1Schema);
-  EXPECT_NE(v1_sql.find("PRAGMA user_version = 1;"), std::string::npos);
-  EXPECT_NE(v1_sql.find("CHECK (status IN ('pending', 'running', 'done', 'failed'))"), std::string::npos);
+  const std::string v1_sql = ReadFile(version == 1 ? kV1Schema : kV2Schema);
+  EXPECT_NE(v1_sql.find("PRAGMA user_version = " + std::to_string(version) + ";"), std::string::npos);
+  if (version == 1) {
+    EXPECT_NE(v1_sql.find("CHECK (status IN ('pending', 'running', 'done', 'failed'))"), std::string::npos);
+  }
   RawExec(f.v1, "PRAGMA journal_mode = WAL;" + v1_sql);
   RawExec(f.v1, "ATTACH '" + f.source + "' AS src; BEGIN;"
                 "INSERT INTO robots SELECT * FROM src.robots;"
                 "INSERT INTO objects SELECT * FROM src.objects;"
                 "INSERT INTO runs SELECT * FROM src.runs;"
                 "INSERT INTO run_object_stats SELECT * FROM src.run_object_stats;"
-                "INSERT INTO grasps SELECT * FROM src.grasps;"  // the trigger fills the R*Tree
+                "INSERT INTO grasps SELECT id, run_id, object_id, attempt, "
+                "left_x, left_y, left_z, left_qw, left_qx, left_qy, left_qz, "
+                "right_x, right_y, right_z, right_qw, right_qx, right_qy, right_qz, "
+                "coa_x, coa_y, coa_z, coa_qw, coa_qx, coa_qy, coa_qz, joints, epsilon, gws_volume, "
+                "manip_left, manip_right, cluster_volume, cluster_extents, left_candidate, right_candidate "
+                "FROM src.grasps;"  // the columns of versions 1 and 2; the trigger fills the R*Tree
                 "INSERT INTO contacts SELECT * FROM src.contacts; COMMIT; DETACH src;");
   return f;
 }
@@ -606,24 +659,59 @@ TEST(GraspDbMigration, Version1FileIsMigratedInPlaceKeepingIdsAndRows) {
     orphan.attempt = 100;
     EXPECT_NE(ErrorOf([&] { db.InsertGrasps({orphan}); }).find("FOREIGN KEY constraint failed"), std::string::npos);
   }
-  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 2);
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 3);  // 1 -> 2 -> 3 in one open
   EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE name = 'objects_v2'"), 0);
-  // The migrated objects table is the one a new file gets.
+  // The migrated tables are the ones a new file gets.
   const std::string fresh = dir.File("fresh.db");
   GraspDb::Open(fresh, OpenMode::kCreate);
-  EXPECT_EQ(RawTableInfo(f.v1, "objects"), RawTableInfo(fresh, "objects"));
+  for (const char* table : {"objects", "grasps", "rest_poses"}) {
+    EXPECT_EQ(RawTableInfo(f.v1, table), RawTableInfo(fresh, table)) << table;
+  }
   EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE tbl_name = 'objects'"),
             RawInt(fresh, "SELECT count(*) FROM sqlite_master WHERE tbl_name = 'objects'"));
   // Opening again does nothing more.
-  EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadWrite).schema_version_at_open(), 2);
+  EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadWrite).schema_version_at_open(), 3);
   EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadOnly).ReadObject(f.bowl)->status, ObjectStatus::kExhausted);
+}
+
+// Version 2 -> 3: the grasps gain candidate kinds ('medial') and no resting pose; rest_poses exists.
+TEST(GraspDbMigration, Version2GainsCandidateKindsAndRestPoses) {
+  ScratchDir dir("migrate_v2");
+  const V1Fixture f = MakeVersion1File(dir, 2);
+  EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
+            "open grasp db '" + f.v1 + "': schema version 2 is older than this bigrasp's 3; migrate it "
+            "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
+  {
+    GraspDb db = GraspDb::Open(f.v1, OpenMode::kReadWrite);
+    EXPECT_EQ(db.schema_version_at_open(), 2);
+    EXPECT_TRUE(db.Verify().empty());
+    const auto grasps = db.ReadGrasps(f.vase);
+    ASSERT_EQ(grasps.size(), f.grasps.size());
+    for (size_t i = 0; i < grasps.size(); ++i) {
+      GraspRecord expected = f.grasps[i];
+      expected.left_kind = expected.right_kind = CandidateKind::kMedial;
+      expected.rest_pose.reset();
+      EXPECT_TRUE(grasps[i] == expected) << i;
+    }
+    RestPoseRecord rp;
+    rp.pose = 0;
+    rp.probability = 0.5;
+    db.SetRestPoses(f.vase, {rp});
+    EXPECT_EQ(db.ReadRestPoses(f.vase).size(), 1u);
+  }
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 3);
+  const std::string fresh = dir.File("fresh.db");
+  GraspDb::Open(fresh, OpenMode::kCreate);
+  for (const char* table : {"objects", "grasps", "rest_poses"}) {
+    EXPECT_EQ(RawTableInfo(f.v1, table), RawTableInfo(fresh, table)) << table;
+  }
 }
 
 TEST(GraspDbMigration, ReadOnlyOpenOfVersion1AsksForMigrationAndChangesNothing) {
   ScratchDir dir("migrate_ro");
   const V1Fixture f = MakeVersion1File(dir);
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
-            "open grasp db '" + f.v1 + "': schema version 1 is older than this bigrasp's 2; migrate it "
+            "open grasp db '" + f.v1 + "': schema version 1 is older than this bigrasp's 3; migrate it "
             "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
   EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 1);
 }

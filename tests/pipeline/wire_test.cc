@@ -26,6 +26,8 @@ db::GraspRecord AwkwardGrasp() {
   g.cluster_volume = 1e-9;
   for (int k = 0; k < db::kClusterExtents; ++k) g.cluster_extents[k] = (k % 2 ? 1 : -1) * 0.01 * (k + 1) / 3.0;
   g.left_candidate = 4;
+  g.right_kind = db::CandidateKind::kPalm;
+  g.rest_pose = 2;
   db::ContactRecord c;
   c.hand = 'R';
   c.link = "finger_1";
