@@ -327,4 +327,26 @@ std::vector<StablePose> ComputeStablePoses(const TriangleMesh& mesh_O, const Vec
   return poses;
 }
 
+std::vector<Pose> RestingObjectPoses(const StablePose& pose, const RestingPlacement& placement) {
+  const RestingPlacement& r = placement;
+  if (r.height_steps < 1 || r.yaw_steps < 1)
+    Fail("resting object poses: height_steps = ", r.height_steps, ", yaw_steps = ", r.yaw_steps, "; expected >= 1");
+  if (!std::isfinite(r.h_min) || !std::isfinite(r.h_max) || r.h_min > r.h_max)
+    Fail("resting object poses: table heights [", r.h_min, ", ", r.h_max, "]; expected finite h_min <= h_max");
+  std::vector<Pose> out;
+  out.reserve(static_cast<size_t>(r.height_steps) * static_cast<size_t>(r.yaw_steps));
+  for (int i = 0; i < r.height_steps; ++i) {
+    const double h = r.height_steps == 1 ? 0.5 * (r.h_min + r.h_max)
+                                         : r.h_min + (r.h_max - r.h_min) * i / (r.height_steps - 1);
+    for (int k = 0; k < r.yaw_steps; ++k) {
+      const double yaw = 2.0 * M_PI * k / r.yaw_steps;
+      Pose X_TS = Pose::Identity();
+      X_TS.linear() = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+      X_TS.translation() = Vec3(0, 0, h);
+      out.push_back(r.X_BT * X_TS * pose.X_SO);
+    }
+  }
+  return out;
+}
+
 }  // namespace bigrasp

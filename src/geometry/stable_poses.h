@@ -71,6 +71,26 @@ struct StablePose {
 std::vector<StablePose> ComputeStablePoses(const TriangleMesh& mesh_O, const Vec3& p_OM_O,
                                            const StablePoseOptions& options = {});
 
+/// Where resting poses are placed for planning: a horizontal table in the robot's base frame B.
+struct RestingPlacement {
+  /// The table frame T in B at table height 0: z up (opposite to gravity), its origin where the
+  /// object's support frame S goes (the COM's projection). Height and yaw are applied in T.
+  Pose X_BT = Pose::Identity();
+  /// Table heights (m) along T's z: `height_steps` (>= 1) values evenly spaced from h_min to h_max
+  /// inclusive (h_min <= h_max; one step gives the midpoint).
+  double h_min = 0.0, h_max = 0.0;
+  int height_steps = 1;
+  /// Yaw angles about T's z: `yaw_steps` (>= 1) values 2 pi k / yaw_steps, k = 0.. (the yaw of a
+  /// plane resting pose is free; see the file comment for yaw 0).
+  int yaw_steps = 1;
+};
+
+/// The object poses X_BO to consider for resting pose `pose` on the table `placement`:
+/// X_BO = X_BT * Translation(0, 0, h) * RotZ(yaw) * X_SO, heights outer (ascending), yaws inner
+/// (ascending); height_steps * yaw_steps poses. In T every object vertex is at z >= h, the support
+/// face at z = h, the COM at (0, 0, h + com_height). Throws Error for bad steps or h_min > h_max.
+std::vector<Pose> RestingObjectPoses(const StablePose& pose, const RestingPlacement& placement);
+
 /// The `n` (>= 1) directions of the Fibonacci sphere used above: unit vectors, z_i = 1 - (2 i + 1) / n,
 /// longitude i * pi (3 - sqrt 5). Exposed for tests and other samplers.
 std::vector<Vec3> FibonacciSphere(int n);

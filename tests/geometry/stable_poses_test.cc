@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -283,6 +284,46 @@ TEST(StablePoses, BadInputIsAnError) {
   StablePoseOptions o;
   o.num_directions = 0;
   EXPECT_THROW(ComputeStablePoses(cube, Vec3::Zero(), o), Error);
+}
+
+TEST(StablePoses, RestingObjectPosesOnATable) {
+  const TriangleMesh box = MakeBox(Vec3(0.4, 0.2, 0.1));
+  const std::vector<StablePose> poses = ComputeStablePoses(box, Vec3::Zero());
+  RestingPlacement table;
+  table.X_BT = Pose::Identity();
+  table.X_BT.translation() = Vec3(0.6, -0.1, 0.0);
+  table.X_BT.linear() = Eigen::AngleAxisd(0.3, Vec3::UnitZ()).toRotationMatrix();
+  table.h_min = 0.7;
+  table.h_max = 0.9;
+  table.height_steps = 3;
+  table.yaw_steps = 4;
+  const std::vector<Pose> X_BO = RestingObjectPoses(poses[2], table);
+  ASSERT_EQ(X_BO.size(), 12u);
+  for (size_t i = 0; i < X_BO.size(); ++i) {
+    const double h = 0.7 + 0.1 * static_cast<double>(i / 4);
+    const Pose X_TO = table.X_BT.inverse() * X_BO[i];
+    double z_min = 1e9;
+    for (const Vec3& v : box.vertices) z_min = std::min(z_min, (X_TO * v).z());
+    EXPECT_NEAR(z_min, h, 1e-9) << i;
+    const Vec3 com_T = X_TO * Vec3::Zero();
+    EXPECT_NEAR((com_T - Vec3(0, 0, h + poses[2].com_height)).norm(), 0.0, 1e-9) << i;
+    // Yaw k * 90 deg about T's z relative to the yaw-0 pose of the same height.
+    const Pose X_TO0 = table.X_BT.inverse() * X_BO[i - i % 4];
+    const Mat3 R = X_TO.linear() * X_TO0.linear().transpose();
+    EXPECT_NEAR((R - Eigen::AngleAxisd(M_PI / 2 * static_cast<double>(i % 4), Vec3::UnitZ()).toRotationMatrix()).norm(),
+                0.0, 1e-12)
+        << i;
+  }
+  table.height_steps = 1;
+  table.yaw_steps = 1;
+  const std::vector<Pose> one = RestingObjectPoses(poses[0], table);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_NEAR((table.X_BT.inverse() * one[0] * Vec3::Zero()).z(), 0.8 + poses[0].com_height, 1e-12);
+  table.h_min = 1.0;
+  EXPECT_THROW(RestingObjectPoses(poses[0], table), Error);
+  table.h_min = 0.7;
+  table.yaw_steps = 0;
+  EXPECT_THROW(RestingObjectPoses(poses[0], table), Error);
 }
 
 }  // namespace
