@@ -19,10 +19,18 @@
 namespace bigrasp::tools {
 namespace {
 
+// Exit codes of `query` besides 0 and 1 (bad input, main.cc): 2 --solve not_reached, 3 --solve
+// in_collision (main.cc also uses 3 for internal errors), 4 --base-placement found no verified
+// placement (docs/query.md, docs/errors.md).
+constexpr int kExitNoVerifiedPlacement = 4;
+// Placements verified by default: ~20 ms each on average, ~1 s at worst for 10 (3 failing grasps each;
+// docs/query.md "Cost"), so the command stays interactive.
+constexpr int kDefaultVerifyTop = 10;
+
 struct QueryArgs {
   std::string db, object, object_pose, base_pose, base_map, robot, format = "table", png, object_mesh;
   double min_epsilon = std::nan("");
-  int top = 10, probes = 45, yaws = 4;
+  int top = 10, probes = 45, yaws = 4, verify_top = -1, verify_grasps = 3;  // verify_top -1: unset (10)
   uint32_t min_count = 1;
   int64_t grasp = 0;
   double radius = 1.5, step = 0.05;
@@ -104,8 +112,49 @@ void PrintHits(const query::QueryResult& r, const QueryArgs& a, int probes) {
   }
 }
 
+std::string PairsText(const std::vector<query::WholeBodyCollision::Pair>& pairs) {  // "a/b;c/d"
+  std::string out;
+  for (const auto& p : pairs) out += (out.empty() ? "" : ";") + p.a + "/" + p.b;
+  return out;
+}
+
+nlohmann::json PairsJson(const std::vector<query::WholeBodyCollision::Pair>& pairs) {
+  nlohmann::json pj = nlohmann::json::array();
+  for (const auto& p : pairs) pj.push_back({p.a, p.b});
+  return pj;
+}
+
+// One verified placement: its outcome and every grasp tried there.
+nlohmann::json CheckedJson(const query::Placement& p) {
+  nlohmann::json attempts = nlohmann::json::array();
+  for (const query::PlacementAttempt& t : p.attempts) {
+    const query::WholeBodySolution& s = t.solution;
+    attempts.push_back({{"grasp_id", t.grasp_id},
+                        {"score", t.score},
+                        {"status", query::SolveStatusName(s.status)},
+                        {"pairs", PairsJson(s.collisions)},
+                        {"starts_tried", s.starts_tried},
+                        {"colliding_starts", s.colliding_starts},
+                        {"errors", {{"left_position_m", s.left_position_error},
+                                    {"right_position_m", s.right_position_error},
+                                    {"left_rotation_rad", s.left_rotation_error},
+                                    {"right_rotation_rad", s.right_rotation_error}}}});
+  }
+  nlohmann::json j = {{"x", p.x}, {"y", p.y}, {"yaw", p.yaw}, {"reachable_grasps", p.reachable_grasps},
+                      {"status", query::SolveStatusName(p.status)}, {"seconds", p.verify_seconds},
+                      {"attempts", attempts}};
+  if (const query::PlacementAttempt* d = p.Decisive()) {
+    j["grasp_id"] = d->grasp_id;
+    if (p.status == query::SolveStatus::kSolved) j["joints"] = d->solution.joints;
+  }
+  return j;
+}
+
+// Exit codes of --base-placement: 0 at least one placement ranked (verified ones when
+// --verify-top > 0), 4 none of the verified placements passed (kExitNoVerifiedPlacement).
 int RunPlacement(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& profile,
-                 const ReachMap& map, const Pose& X_WO, const query::QueryOptions& qo) {
+                 const ReachMap& map, const Pose& X_WO, const query::QueryOptions& qo,
+                 const query::WholeBodyCollision* collision) {
   query::PlacementOptions po;
   po.query = qo;
   po.query.probes = std::min(qo.probes, 13);
@@ -113,35 +162,103 @@ int RunPlacement(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile&
   po.step = a.step;
   po.yaws = a.yaws;
   po.top = a.top;
-  const query::PlacementResult r = query::BasePlacement(gdb, profile, map, X_WO, po);
+  po.verify_top = a.verify_top < 0 ? kDefaultVerifyTop : a.verify_top;
+  po.grasps_per_placement = a.verify_grasps;
+  const query::PlacementResult r = query::BasePlacement(gdb, profile, map, X_WO, po, collision);
+  const bool verify = po.verify_top > 0;
+  const char* check = !verify ? "unverified" : collision ? "checked" : "off";
   if (a.format == "json") {
     nlohmann::json j;
     j["object"] = a.object;
     j["grasps"] = r.grasps;
     j["reachable_somewhere"] = r.reachable_somewhere;
+    j["scored_placements"] = r.scored_placements;
     j["seconds"] = r.seconds;
+    j["verification"] = {{"verify_top", po.verify_top}, {"grasps_per_placement", po.grasps_per_placement},
+                         {"collision_check", check}, {"solves", r.solves}, {"seconds", r.verify_seconds}};
     j["placements"] = nlohmann::json::array();
     for (const auto& p : r.ranked)
-      j["placements"].push_back({{"x", p.x}, {"y", p.y}, {"yaw", p.yaw}, {"reachable_grasps", p.reachable_grasps}});
+      j["placements"].push_back(verify ? CheckedJson(p)
+                                       : nlohmann::json{{"x", p.x}, {"y", p.y}, {"yaw", p.yaw},
+                                                        {"reachable_grasps", p.reachable_grasps},
+                                                        {"status", "unverified"}});
+    j["checked"] = nlohmann::json::array();
+    for (const auto& p : r.checked) j["checked"].push_back(CheckedJson(p));
     std::cout << j.dump(2) << "\n";
   } else if (a.format == "csv") {
-    std::printf("rank,x,y,yaw,reachable_grasps\n");
-    for (size_t i = 0; i < r.ranked.size(); ++i)
-      std::printf("%zu,%.17g,%.17g,%.17g,%d\n", i + 1, r.ranked[i].x, r.ranked[i].y, r.ranked[i].yaw,
-                  r.ranked[i].reachable_grasps);
+    if (!verify) {
+      std::printf("rank,x,y,yaw,reachable_grasps\n");
+      for (size_t i = 0; i < r.ranked.size(); ++i)
+        std::printf("%zu,%.17g,%.17g,%.17g,%d\n", i + 1, r.ranked[i].x, r.ranked[i].y, r.ranked[i].yaw,
+                    r.ranked[i].reachable_grasps);
+    } else {
+      // One row per verified placement in score order; rank = position among the passing ones.
+      std::printf("score_rank,rank,x,y,yaw,reachable_grasps,status,grasp_id,grasps_tried,collisions\n");
+      int rank = 0;
+      for (size_t i = 0; i < r.checked.size(); ++i) {
+        const query::Placement& p = r.checked[i];
+        const query::PlacementAttempt* d = p.Decisive();
+        const bool pass = p.status == query::SolveStatus::kSolved;
+        std::printf("%zu,%s,%.17g,%.17g,%.17g,%d,%s,%lld,%zu,%s\n", i + 1,
+                    pass ? std::to_string(++rank).c_str() : "", p.x, p.y, p.yaw, p.reachable_grasps,
+                    query::SolveStatusName(p.status), static_cast<long long>(d ? d->grasp_id : 0),
+                    p.attempts.size(), d ? PairsText(d->solution.collisions).c_str() : "");
+      }
+    }
   } else {
     std::printf("object %s: %lld grasps, %lld reachable from some platform x,y; grid %dx%d, step %.3f m, "
                 "%d yaws (%.1f ms)\n",
                 a.object.c_str(), static_cast<long long>(r.grasps), static_cast<long long>(r.reachable_somewhere),
                 r.nx, r.ny, r.step, po.yaws, 1e3 * r.seconds);
-    std::printf("%4s %8s %8s %8s %8s\n", "rank", "x (m)", "y (m)", "yaw", "grasps");
-    for (size_t i = 0; i < r.ranked.size(); ++i)
-      std::printf("%4zu %8.3f %8.3f %8.3f %8d\n", i + 1, r.ranked[i].x, r.ranked[i].y, r.ranked[i].yaw,
-                  r.ranked[i].reachable_grasps);
+    if (verify) {
+      std::printf("verified the %zu best-scored of %lld placements (up to %d grasps each, collision check %s): "
+                  "%d solves, %.1f ms\n",
+                  r.checked.size(), static_cast<long long>(r.scored_placements), po.grasps_per_placement, check,
+                  r.solves, 1e3 * r.verify_seconds);
+      std::printf("%5s %8s %8s %8s %8s  %-12s %s\n", "score", "x (m)", "y (m)", "yaw", "grasps", "outcome",
+                  "grasps tried: outcome [colliding pairs]");
+      for (size_t i = 0; i < r.checked.size(); ++i) {
+        const query::Placement& p = r.checked[i];
+        std::string tried;
+        for (const query::PlacementAttempt& t : p.attempts) {
+          tried += (tried.empty() ? "" : ", ") + std::to_string(t.grasp_id) + ": " +
+                   query::SolveStatusName(t.solution.status);
+          if (!t.solution.collisions.empty()) tried += " [" + PairsText(t.solution.collisions) + "]";
+        }
+        std::printf("%5zu %8.3f %8.3f %8.3f %8d  %-12s %s\n", i + 1, p.x, p.y, p.yaw, p.reachable_grasps,
+                    query::SolveStatusName(p.status), tried.c_str());
+      }
+      std::printf("verified ranking (solved, collision check %s):\n", check);
+      std::printf("%4s %8s %8s %8s %8s %8s\n", "rank", "x (m)", "y (m)", "yaw", "grasps", "grasp");
+      for (size_t i = 0; i < r.ranked.size(); ++i) {
+        const query::PlacementAttempt* d = r.ranked[i].Decisive();
+        std::printf("%4zu %8.3f %8.3f %8.3f %8d %8lld\n", i + 1, r.ranked[i].x, r.ranked[i].y, r.ranked[i].yaw,
+                    r.ranked[i].reachable_grasps, static_cast<long long>(d ? d->grasp_id : 0));
+      }
+      if (r.ranked.empty()) std::printf("(none)\n");
+    } else {
+      std::printf("unverified ranking (--verify-top 0: map counts only, no whole-body solve):\n");
+      std::printf("%4s %8s %8s %8s %8s\n", "rank", "x (m)", "y (m)", "yaw", "grasps");
+      for (size_t i = 0; i < r.ranked.size(); ++i)
+        std::printf("%4zu %8.3f %8.3f %8.3f %8d\n", i + 1, r.ranked[i].x, r.ranked[i].y, r.ranked[i].yaw,
+                    r.ranked[i].reachable_grasps);
+    }
   }
   if (!a.png.empty()) {
     query::WritePlacementPng(r, a.png);
     std::fprintf(stderr, "wrote %s\n", a.png.c_str());
+  }
+  if (verify && r.ranked.empty()) {
+    std::fflush(stdout);  // the outcomes first, then the verdict
+    if (r.checked.empty())
+      std::fprintf(stderr, "bigrasp: query --base-placement: no placement reaches a grasp of '%s' (exit %d)\n",
+                   a.object.c_str(), kExitNoVerifiedPlacement);
+    else
+      std::fprintf(stderr,
+                   "bigrasp: query --base-placement: none of the %zu verified placements passed the whole-body "
+                   "solve (exit %d; --verify-top K verifies more)\n",
+                   r.checked.size(), kExitNoVerifiedPlacement);
+    return kExitNoVerifiedPlacement;
   }
   return 0;
 }
@@ -161,8 +278,7 @@ int RunSolve(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& pro
   const int exit_code = s.status == query::SolveStatus::kSolved        ? 0
                         : s.status == query::SolveStatus::kInCollision ? 3
                                                                         : 2;
-  std::string pairs;  // "a/b;c/d"
-  for (const auto& p : s.collisions) pairs += (pairs.empty() ? "" : ";") + p.a + "/" + p.b;
+  const std::string pairs = PairsText(s.collisions);
   const char* check = !collision ? "off" : s.collision_checked ? "checked" : "not_checked";
   if (a.format == "csv") {
     std::printf("grasp_id,status,collision_check,collisions,starts_tried,colliding_starts,stored_fingers,"
@@ -183,11 +299,9 @@ int RunSolve(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& pro
                  {"right", {{"position_m", s.right_position_error}, {"rotation_rad", s.right_rotation_error}}}};
   j["coa_shift"] = {{"position_m", s.coa_shift_position}, {"rotation_rad", s.coa_shift_rotation}};
   j["rounds"] = s.rounds;
-  nlohmann::json pj = nlohmann::json::array();
-  for (const auto& p : s.collisions) pj.push_back({p.a, p.b});
   j["collision"] = {{"check", check},
                     {"fingers", s.stored_fingers ? "stored_closed" : "open_not_in_record"},
-                    {"pairs", pj},
+                    {"pairs", PairsJson(s.collisions)},
                     {"starts_tried", s.starts_tried},
                     {"colliding_starts", s.colliding_starts}};
   std::cout << j.dump(2) << "\n";
@@ -205,8 +319,12 @@ int Query(const QueryArgs& a) {
     X_WB = PoseFromXyzRpy(Vec3(bp[0], bp[1], 0), Vec3(0, 0, bp[2]));
   }
   const Pose X_BO = X_WB.inverse() * X_WO;
-  if (!a.solve && (!a.object_mesh.empty() || a.no_collision_check))
-    Fail("query: --object-mesh and --no-collision-check need --solve");
+  // The collision scene serves --solve and the verification of --base-placement.
+  const bool verify_placements = a.base_placement && a.verify_top != 0;
+  if (!a.solve && !verify_placements && (!a.object_mesh.empty() || a.no_collision_check))
+    Fail("query: --object-mesh and --no-collision-check need --solve or --base-placement with --verify-top > 0");
+  if (!a.base_placement && (a.verify_top >= 0 || a.verify_grasps != 3))
+    Fail("query: --verify-top and --verify-grasps need --base-placement");
   if (!a.object_mesh.empty() && a.no_collision_check)
     Fail("query: --object-mesh and --no-collision-check exclude each other");
   const RobotProfile profile = RobotProfile::Load(a.robot);
@@ -215,7 +333,7 @@ int Query(const QueryArgs& a) {
   // --solve: the object mesh (database path or --object-mesh) before the query, so a missing file
   // fails fast with one line.
   std::unique_ptr<query::WholeBodyCollision> collision;
-  if (a.solve && !a.no_collision_check) {
+  if ((a.solve || verify_placements) && !a.no_collision_check) {
     const std::optional<db::ObjectRecord> obj = gdb.FindObject(a.object);
     if (obj) {  // unknown object: RunQuery reports it
       const TriangleMesh mesh_O = query::LoadObjectMesh(*obj, a.object_mesh);
@@ -237,7 +355,7 @@ int Query(const QueryArgs& a) {
   qo.min_count = a.min_count;
   qo.free_xy = a.free_xy;
   qo.use_rtree = !a.no_rtree;
-  if (a.base_placement) return RunPlacement(a, gdb, profile, map, X_WO, qo);
+  if (a.base_placement) return RunPlacement(a, gdb, profile, map, X_WO, qo, collision.get());
   if (!a.png.empty()) Fail("query: --png needs --base-placement");
   const query::QueryResult r = query::RunQuery(gdb, profile, map, X_BO, qo);
   if (a.solve) {
@@ -275,6 +393,13 @@ void RegisterQueryCommands(CLI::App& app) {
   q->add_option("--radius", a->radius, "Half size of the placement grid (m)");
   q->add_option("--step", a->step, "Placement grid step (m)");
   q->add_option("--yaws", a->yaws, "Placement yaw values");
+  q->add_option("--verify-top", a->verify_top,
+                "--base-placement: verify the K best-scored placements (default 10) by the whole-body solve with its "
+                "collision check and rank only those that pass (exit 4 if none does); 0 = unverified score ranking")
+      ->check(CLI::NonNegativeNumber);
+  q->add_option("--verify-grasps", a->verify_grasps,
+                "--base-placement: grasps tried per verified placement, the best by query score there (default 3)")
+      ->check(CLI::PositiveNumber);
   q->callback([a] { SetAction([a] { return Query(*a); }); });
 }
 

@@ -472,7 +472,7 @@ WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRec
 
 PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile,
                               const ReachMap& base_map, const Pose& X_WO,
-                              const PlacementOptions& po) {
+                              const PlacementOptions& po, const WholeBodyCollision* collision) {
   const auto t0 = Clock::now();
   const QueryOptions& o = po.query;
   CheckOptions(o);
@@ -481,6 +481,9 @@ PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile
     Fail("base placement: need radius > 0 and 0 < step, radius / step <= 2000 (got radius ", po.radius,
          ", step ", po.step, ")");
   if (po.yaws < 1 || po.yaws > 360) Fail("base placement: yaws must be in 1..360 (got ", po.yaws, ")");
+  if (po.verify_top < 0) Fail("base placement: verify top must be >= 0 (got ", po.verify_top, ")");
+  if (po.grasps_per_placement < 1)
+    Fail("base placement: grasps per placement must be >= 1 (got ", po.grasps_per_placement, ")");
   const db::ObjectRecord obj = FindObjectOrFail(db, o.object);
   std::vector<detail::GraspSummary> grasps;
   detail::GraspSummaryReader(db.path()).ForEach(obj.id, o.min_epsilon, std::nullopt, false,
@@ -558,16 +561,78 @@ PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile
   for (int iyaw = 0; iyaw < po.yaws; ++iyaw)
     for (int i = 0; i < ncell; ++i) {
       r.best_count[i] = std::max(r.best_count[i], counts[iyaw][i]);
-      if (counts[iyaw][i] > 0)
-        all.push_back({r.x0 + (i % r.nx) * po.step, r.y0 + (i / r.nx) * po.step,
-                       2 * M_PI * iyaw / po.yaws, counts[iyaw][i]});
+      if (counts[iyaw][i] > 0) {
+        Placement p;
+        p.x = r.x0 + (i % r.nx) * po.step;
+        p.y = r.y0 + (i / r.nx) * po.step;
+        p.yaw = 2 * M_PI * iyaw / po.yaws;
+        p.reachable_grasps = counts[iyaw][i];
+        all.push_back(std::move(p));
+      }
     }
   std::stable_sort(all.begin(), all.end(),
                    [](const Placement& a, const Placement& b) { return a.reachable_grasps > b.reachable_grasps; });
-  if (po.top > 0 && static_cast<int>(all.size()) > po.top) all.resize(po.top);
-  r.ranked = std::move(all);
+  r.scored_placements = static_cast<int64_t>(all.size());
+  if (po.verify_top == 0) {
+    if (po.top > 0 && static_cast<int>(all.size()) > po.top) all.resize(po.top);
+    r.ranked = std::move(all);
+    r.seconds = Since(t0);
+    return r;
+  }
+
+  // Verification: the count is a necessary condition only (a reached map cell for some probe of
+  // the cluster); the whole-body solve with its collision check is the real test, as for --solve.
+  const auto tv = Clock::now();
+  if (static_cast<int>(all.size()) > po.verify_top) all.resize(po.verify_top);
+  QueryOptions qo = o;
+  qo.free_xy = false;
+  qo.top = po.grasps_per_placement;
+  qo.base_bounds_B = bounds;
+  auto rank = [](SolveStatus st) {
+    return st == SolveStatus::kSolved ? 2 : st == SolveStatus::kInCollision ? 1 : 0;
+  };
+  for (Placement& p : all) {
+    const auto tp = Clock::now();
+    p.verified = true;
+    const Pose X_WB = PoseFromXyzRpy(Vec3(p.x, p.y, 0), Vec3(0, 0, p.yaw));
+    const Pose X_BO = X_WB.inverse() * X_WO;
+    // The same predicate (and probes) that counted this placement, so its hits are the counted
+    // grasps, best score first.
+    const QueryResult q = RunQuery(db, profile, base_map, X_BO, qo);
+    for (const QueryHit& h : q.hits) {
+      const std::optional<db::GraspRecord> g = db.ReadGrasp(h.grasp_id);
+      BIGRASP_CHECK(g.has_value(), "grasp ", h.grasp_id);  // just listed by RunQuery in the same read-only database
+      PlacementAttempt a;
+      a.grasp_id = h.grasp_id;
+      a.score = h.score;
+      a.solution = SolveWholeBody(profile, *g, X_BO, po.solve, collision);
+      ++r.solves;
+      if (p.attempts.empty() || rank(a.solution.status) > rank(p.status)) p.status = a.solution.status;
+      p.attempts.push_back(std::move(a));
+      if (p.status == SolveStatus::kSolved) break;
+    }
+    p.verify_seconds = Since(tp);
+  }
+  r.checked = all;
+  for (Placement& p : all)
+    if (p.status == SolveStatus::kSolved && (po.top == 0 || static_cast<int>(r.ranked.size()) < po.top))
+      r.ranked.push_back(std::move(p));
+  r.verify_seconds = Since(tv);
   r.seconds = Since(t0);
   return r;
+}
+
+const PlacementAttempt* Placement::Decisive() const {
+  if (!verified || attempts.empty()) return nullptr;
+  const PlacementAttempt* best = &attempts.front();
+  for (const PlacementAttempt& a : attempts) {
+    if (a.solution.status == SolveStatus::kSolved) return &a;
+    if (a.solution.status == SolveStatus::kInCollision &&
+        (best->solution.status != SolveStatus::kInCollision ||
+         a.solution.collisions.size() < best->solution.collisions.size()))
+      best = &a;
+  }
+  return best;
 }
 
 void WritePlacementPng(const PlacementResult& r, const std::string& png_path) {

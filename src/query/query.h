@@ -221,31 +221,67 @@ struct PlacementOptions {
   int yaws = 4;          ///< Platform yaw values k * 2 pi / yaws.
   int top = 10;          ///< Ranked placements returned.
   QueryOptions query;    ///< object, min_epsilon, min_count, probes (13 by default here); free_xy unused.
+  /// The map count says only that some Center of Arms pose in a grasp's cluster is in a reached
+  /// cell: the platform may still stand in the object, an arm may pass through the torso, or the
+  /// 4-DoF body may miss the cell's pose. So the verify_top best-scored placements are checked
+  /// with the whole-body solve (SolveWholeBody, with the collision scene when one is given) and
+  /// only those that pass are ranked. 0 = the unverified score ranking.
+  int verify_top = 10;
+  /// Grasps tried per verified placement: the best ones by RunQuery score at that base pose (the
+  /// same predicate the count used), in that order, until one is solved.
+  int grasps_per_placement = 3;
+  SolveOptions solve;    ///< Options of each whole-body solve of the verification.
   PlacementOptions() { query.probes = 13; }
+};
+
+/// One grasp tried at a placement by the verification.
+struct PlacementAttempt {
+  int64_t grasp_id = 0;
+  double score = 0;               ///< Its RunQuery score at this base pose.
+  WholeBodySolution solution;     ///< SolveWholeBody at X_BO = X_WB^-1 * X_WO.
 };
 
 struct Placement {
   double x = 0, y = 0, yaw = 0;  ///< X_WB (m, rad).
-  int reachable_grasps = 0;
+  int reachable_grasps = 0;      ///< The score: grasps the fixed-base predicate accepts here.
+  bool verified = false;         ///< The whole-body solve ran here (verify_top > 0, among the best).
+  /// Best outcome over the attempts (solved > in_collision > not_reached); meaningful if verified.
+  SolveStatus status = SolveStatus::kNotReached;
+  std::vector<PlacementAttempt> attempts;  ///< In the order tried; the last one is the solved one if any.
+  double verify_seconds = 0;     ///< Wall time of the attempts.
+  /// The attempt that decided the status: the solved one, else the in_collision one with the fewest
+  /// pairs, else the first. Null if not verified.
+  const PlacementAttempt* Decisive() const;
 };
 
 struct PlacementResult {
   int nx = 0, ny = 0;
   double x0 = 0, y0 = 0, step = 0;  ///< Cell (ix, iy) is at (x0 + ix * step, y0 + iy * step).
   std::vector<int> best_count;      ///< [ix + nx * iy]: max over yaws of the reachable grasps.
-  std::vector<Placement> ranked;    ///< Descending count (ties: grid order).
+  /// verify_top > 0: only verified placements whose status is kSolved, in score order (descending
+  /// count, ties: grid order), at most `top`. verify_top = 0: the unverified score ranking.
+  std::vector<Placement> ranked;
+  /// verify_top > 0: the verify_top best-scored placements with their outcomes (score order).
+  std::vector<Placement> checked;
+  int64_t scored_placements = 0;    ///< (x, y, yaw) with a count > 0.
   int64_t grasps = 0;               ///< Grasps considered (epsilon filter).
   int64_t reachable_somewhere = 0;  ///< Grasps reachable from some x, y (CountFreeXY prefilter).
   Vec3 p_WO = Vec3::Zero();
-  double seconds = 0;
+  double seconds = 0;               ///< Wall time of BasePlacement, verification included.
+  double verify_seconds = 0;        ///< Of which the verification.
+  int solves = 0;                   ///< SolveWholeBody calls of the verification.
 };
 
 /// Platform poses X_WB = (x, y, yaw) around an object at X_WO from which the most grasps of the
 /// object are reachable (fixed-base predicate at each grid pose). Grasps not reachable from any x, y
-/// (the free-xy predicate) are skipped first. Throws Error as RunQuery.
+/// (the free-xy predicate) are skipped first. With options.verify_top > 0 the best-scored
+/// placements are verified (see PlacementOptions::verify_top; `collision` = the final collision
+/// check of SolveWholeBody, null = FK / IK verification only) and only passing ones are ranked.
+/// Throws Error as RunQuery, and for bad options.
 PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile,
                               const ReachMap& base_map, const Pose& X_WO,
-                              const PlacementOptions& options);
+                              const PlacementOptions& options,
+                              const WholeBodyCollision* collision = nullptr);
 
 /// Writes the placement heat map (count of reachable grasps, best over yaws; the object marked;
 /// the best placement circled) as a PNG. Throws Error "write png ..." on failure.

@@ -248,6 +248,7 @@ TEST(Query, BasePlacementCountsAgreeWithFixedBaseQueries) {
   po.step = 0.15;
   po.yaws = 2;
   po.top = 0;
+  po.verify_top = 0;  // the score ranking itself (synthetic grasps do not solve)
   const Pose X_WO = kX_BO;  // W = the frame of a platform at the origin
   const PlacementResult r = BasePlacement(gdb, Profile(), BaseMap(), X_WO, po);
   ASSERT_EQ(r.nx, 5);
