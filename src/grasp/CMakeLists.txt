@@ -6,9 +6,10 @@ set(BIGRASP_GRASP_SOURCES
   hand_model.cc
   hand_collision.cc
   hand_closing.cc
+  palm_candidates.cc
 )
 add_library(bigrasp_grasp ${BIGRASP_GRASP_SOURCES})
 target_include_directories(bigrasp_grasp PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(bigrasp_grasp
-  PUBLIC bigrasp_core bigrasp_kinematics bigrasp_geometry bigrasp_raycast
+  PUBLIC bigrasp_core bigrasp_kinematics bigrasp_geometry bigrasp_raycast bigrasp_medial
   PRIVATE bigrasp_collision PkgConfig::QHULL_R bigrasp_warnings)

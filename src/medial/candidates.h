@@ -29,10 +29,12 @@
 namespace bigrasp {
 
 struct GraspCandidate {
-  Vec3 p_OG;           // approach point P_g (a medial sphere centre), object frame, metres
+  Vec3 p_OG;           // approach point P_g (a medial sphere centre; kPalm: the surface point), O frame, m
   Vec3 approach_O;     // approach vector P_d, unit, pointing INTO the object
   Vec3 orientation_O;  // hand orientation P_o = e1, unit, perpendicular to approach_O
-  enum Type { kAxis, kPlaneRim } type = kAxis;
+  /// kAxis, kPlaneRim: the paper's medial candidates; kPalm: a palm pressed on a face too big for one
+  /// hand (grasp/palm_candidates.h).
+  enum Type { kAxis, kPlaneRim, kPalm } type = kAxis;
   int sphere = -1;     // index into MedialAxis::spheres
   double radius = 0;   // that sphere's radius, metres
 };

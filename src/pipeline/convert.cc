@@ -34,6 +34,8 @@ db::GraspRecord ToRecord(const BimanualGrasp& g, const RobotProfile& profile, co
   }
   r.left_candidate = g.candidate_left;
   r.right_candidate = g.candidate_right;
+  r.left_kind = g.palm_left ? db::CandidateKind::kPalm : db::CandidateKind::kMedial;
+  r.right_kind = g.palm_right ? db::CandidateKind::kPalm : db::CandidateKind::kMedial;
   for (const Contact& c : g.contacts) {
     db::ContactRecord cr;
     cr.hand = c.hand == 0 ? 'L' : 'R';
@@ -52,6 +54,8 @@ BimanualGrasp FromRecord(const db::GraspRecord& r, const RobotProfile& profile, 
   g.attempt = static_cast<uint64_t>(r.attempt);
   g.candidate_left = r.left_candidate.value_or(-1);
   g.candidate_right = r.right_candidate.value_or(-1);
+  g.palm_left = r.left_kind == db::CandidateKind::kPalm;
+  g.palm_right = r.right_kind == db::CandidateKind::kPalm;
   g.X_OL = r.X_OL.ToPose();
   g.X_OR = r.X_OR.ToPose();
   g.X_OC = r.X_OC.ToPose();

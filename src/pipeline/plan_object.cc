@@ -34,6 +34,7 @@ FunnelTotals StoredTotals(const db::RunObjectStats& s) {
   t.force_closure = u("force_closure");
   t.clusters = static_cast<uint64_t>(s.cluster_count);
   t.zero_volume = u("zero_volume_clusters");
+  t.coa_rejected = u("coa_rejected");
   if (extra.contains("stopped_at") && extra["stopped_at"].is_object())
     for (int k = 0; k < kFunnelStages; ++k)
       t.stopped_at[k] = extra["stopped_at"].value(FunnelStageKey(static_cast<FunnelStage>(k)), uint64_t{0});
@@ -74,6 +75,7 @@ db::RunObjectStats StatsAfter(const db::RunObjectStats& prev, const RunSummary& 
   addd("optimise_reverted", st.optimise_reverted);
   addd("force_closure", st.force_closure);
   addd("zero_volume_clusters", st.zero_volume);
+  addd("coa_rejected", st.coa_rejected);
   if (sum.attempts > 0) extra["closing_first"] = st.closing_first;
   addd("wall_time_s", sum.wall_seconds);
   addd("collision_checks_all", st.collision_checks);  // incl. Algorithm 2 and cluster steps
@@ -123,6 +125,7 @@ PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log, std::shared_
   if (!spec.arms_map.empty() && !std::filesystem::is_regular_file(spec.arms_map))
     Fail("load reach map '", spec.arms_map, "': no such file");
   spec.planner.use_reach_map = spec.use_reach_map;
+  spec.object.palm.mu = spec.planner.wrench.mu;  // the opposing walls' cone is the run's friction cone
   setup.profile = std::make_shared<const RobotProfile>(RobotProfile::Load(spec.robot));
   const RobotProfile& profile = *setup.profile;
   std::string map_sha;
@@ -169,9 +172,10 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   if (!std::filesystem::is_regular_file(entry.path)) Fail("load mesh '", entry.path, "': no such file");
   PreparedObject obj = PrepareObject(entry.path, *profile, oopt, res.name);
   res.name = obj.name;
-  log.Info(StrPrintf("object %s: %zu triangles, %zu medial spheres, %zu candidates (%d axis, %d rim), %.2f s",
+  log.Info(StrPrintf("object %s: %zu triangles, %zu medial spheres, %zu candidates (%d axis, %d rim, %d palm), %.2f s",
                   obj.name.c_str(), obj.mesh.NumTriangles(), obj.medial.spheres.size(), obj.candidates.size(),
-                  obj.candidate_stats.axis_candidates, obj.candidate_stats.rim_candidates, obj.seconds));
+                  obj.candidate_stats.axis_candidates, obj.candidate_stats.rim_candidates,
+                  obj.palm_stats.candidates, obj.seconds));
   if (stopped()) {
     res.outcome = ObjectOutcome::kNotStarted;  // before anything is written
     return res;

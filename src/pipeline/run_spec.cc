@@ -97,6 +97,17 @@ json CanonicalParams(const RunSpec& spec, const json& arms_map) {
                      {"flipped", os.candidates.flipped},
                      {"spacing", os.candidates.spacing},
                      {"min_neighbors", os.candidates.min_neighbors}};
+  const PalmCandidateOptions& pc = os.palm;
+  j["palm_candidates"] = {{"enabled", pc.enabled},       {"spacing", pc.spacing},
+                          {"min_width", pc.min_width},   {"max_width", pc.max_width},
+                          {"flat_radius", pc.flat_radius}, {"flat_angle_deg", pc.flat_angle_deg},
+                          {"mu", pc.mu},                 {"directions", pc.directions},
+                          {"max_candidates", pc.max_candidates}};
+  const PalmPlacementOptions& pp = p.palm;
+  j["palm_placement"] = {{"gap", pp.gap},
+                         {"patch_depth", pp.patch_depth},
+                         {"min_patch", pp.min_patch},
+                         {"point_spacing", pp.point_spacing}};
   return j;
 }
 

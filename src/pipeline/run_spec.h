@@ -23,8 +23,9 @@ namespace bigrasp::pipeline {
 
 /// Bumped whenever the same inputs give different grasps (an algorithm change), so that such a
 /// build never resumes or merges into an older run. Kept with the version in every run's params.
-/// History: 1 = per-object seeds (ObjectSeed), closing and hand-model options in the identity.
-inline constexpr int kPlannerRevision = 1;
+/// History: 1 = per-object seeds (ObjectSeed), closing and hand-model options in the identity;
+/// 2 = palm candidates (grasp/palm_candidates.h) join the medial ones.
+inline constexpr int kPlannerRevision = 2;
 
 struct RunSpec {
   std::string robot;          ///< robot profile (JSON) path

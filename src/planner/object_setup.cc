@@ -5,6 +5,7 @@
 
 #include "core/hash.h"
 #include "geometry/mesh_io.h"
+#include "raycast/ray_scene.h"
 
 namespace bigrasp {
 
@@ -31,6 +32,13 @@ PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& p
   co.max_radius = std::min(profile.hand(Side::kLeft).max_grasp_radius,
                            profile.hand(Side::kRight).max_grasp_radius);
   po.candidates = ComputeCandidates(po.medial, co, &po.candidate_stats);
+  if (options.palm.enabled) {
+    PalmCandidateOptions pc = options.palm;
+    if (!(pc.min_width > 0)) pc.min_width = 2.0 * co.max_radius;
+    const RayScene scene(po.mesh);
+    const auto palms = ComputePalmCandidates(po.mesh, scene, pc, &po.palm_stats);
+    po.candidates.insert(po.candidates.end(), palms.begin(), palms.end());
+  }
   po.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return po;
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "geometry/mesh.h"
+#include "grasp/palm_candidates.h"
 #include "kinematics/robot_profile.h"
 #include "medial/candidates.h"
 #include "medial/medial_axis.h"
@@ -17,6 +18,9 @@ struct ObjectSetupOptions {
   double scale = 1.0;       ///< mesh units -> metres (applied after the file's own unit)
   MedialOptions medial;
   CandidateOptions candidates;  ///< max_radius is replaced by the hands' limit (see below)
+  /// Palm candidates for parts too big for one hand (grasp/palm_candidates.h); min_width 0 = twice
+  /// the hands' max_grasp_radius. mu should be the run's friction coefficient.
+  PalmCandidateOptions palm;
   uint64_t seed = 1;        ///< surface sampling seed
 };
 
@@ -27,8 +31,9 @@ struct PreparedObject {
   double scale = 1.0;
   TriangleMesh mesh;        ///< frame O, metres
   MedialAxis medial;
-  std::vector<GraspCandidate> candidates;
+  std::vector<GraspCandidate> candidates;  ///< medial candidates first, then palm candidates
   CandidateStats candidate_stats;
+  PalmCandidateStats palm_stats;
   double seconds = 0.0;     ///< load + medial axis + candidates
 };
 

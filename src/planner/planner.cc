@@ -1,5 +1,7 @@
 #include "planner/planner.h"
 
+#include "grasp/palm_candidates.h"
+
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -65,6 +67,7 @@ void AttemptStats::Add(const AttemptStats& o) {
   closed_body_collide += o.closed_body_collide;
   closing_first = closing_first || o.closing_first;
   optimise_reverted += o.optimise_reverted;
+  coa_rejected += o.coa_rejected;
   force_closure += o.force_closure;
   clusters += o.clusters;
   zero_volume += o.zero_volume;
@@ -104,8 +107,27 @@ struct PlannerContext::Impl {
   // hands' overlap test.
   std::vector<std::unique_ptr<CollisionGeometry>> hand_geometry[2];
 
+  // Palm candidates (GraspCandidate::kPalm): the palm's patch contacts at X_OG[h][k] (empty for
+  // medial candidates); the closing adds them to the fingers' (grasp/palm_candidates.h).
+  std::vector<PalmPlacement> palm[2];
+
   const ClosingResult& Closed(int h, int k, HandClosingWorkspace* ws) const {
-    std::call_once(closed_once[h][k], [&] { CloseHandFast(hands[h], closing, X_OG[h][k], ws, &closed[h][k], options.closing); });
+    std::call_once(closed_once[h][k], [&] {
+      ClosingResult& r = closed[h][k];
+      if (candidates[k].type == GraspCandidate::kPalm) {
+        // A press: the open hand is the paddle, its patch the contacts (grasp/palm_candidates.h).
+        const PalmPlacement& pp = palm[h][k];
+        const VecX v = hands[h].open();
+        r.finger_joint_values.assign(v.data(), v.data() + v.size());
+        const VecX q = hands[h].JointValues(v);
+        r.hand_joint_values.assign(q.data(), q.data() + q.size());
+        r.contacts = pp.contacts;
+        r.contact_hand_link = pp.contact_hand_link;
+        r.queries = 0;
+      } else {
+        CloseHandFast(hands[h], closing, X_OG[h][k], ws, &r, options.closing);
+      }
+    });
     return closed[h][k];
   }
 
@@ -129,7 +151,18 @@ struct PlannerContext::Impl {
       const OpenHandClearance clearance(hands[h], closing, obj);
       X_OG[h].resize(n);
       usable[h].assign(n, 0);
+      palm[h].resize(n);
+      const bool any_palm = std::any_of(candidates.begin(), candidates.end(),
+                                        [](const GraspCandidate& c) { return c.type == GraspCandidate::kPalm; });
+      const PalmSurface palm_surface = any_palm ? PalmSurface::Of(hands[h], opt.palm.point_spacing) : PalmSurface{};
       tbb::parallel_for(0, n, [&](int k) {
+        if (candidates[k].type == GraspCandidate::kPalm) {
+          palm[h][k] = PlacePalm(hands[h], palm_surface, closing.rays(), hand_collider, candidates[k], opt.roll, opt.palm);
+          for (Contact& ct : palm[h][k].contacts) ct.hand = h;
+          X_OG[h][k] = palm[h][k].X_OG;
+          usable[h][k] = palm[h][k].ok;
+          return;
+        }
         usable[h][k] = PlaceOpenHand(hands[h], hand_collider, closing.rays(), clearance, opt,
                                      [&](double s) { return CandidateGraspFrame(candidates[k], s, opt.roll); },
                                      &X_OG[h][k]);
@@ -432,6 +465,12 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     t1 = Clock::now();
     st.t_optimize += Seconds(t0, t1);
 
+    // plan --rest: the Center of Arms pose must be one the robot reaches (PlannerOptions::accept_coa).
+    if (opt.accept_coa && !opt.accept_coa(CenterOfArmsInObject(c.chains, X_OL, q_robot, w.bi))) {
+      ++st.coa_rejected;
+      continue;
+    }
+
     // Line 14: the manipulability cluster.
     ++st.clusters;
     const ManipulabilityCluster cluster = ComputeManipulabilityCluster(
@@ -448,6 +487,8 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     g.attempt = attempt;
     g.candidate_left = gc1;
     g.candidate_right = gc2;
+    g.palm_left = c.candidates[gc1].type == GraspCandidate::kPalm;
+    g.palm_right = c.candidates[gc2].type == GraspCandidate::kPalm;
     g.X_OL = X_OL;
     g.X_OR = X_OR;
     g.X_OC = CenterOfArmsInObject(c.chains, X_OL, q_robot, w.bi);

@@ -37,6 +37,7 @@
 #include "grasp/contact.h"
 #include "grasp/hand_closing.h"
 #include "grasp/hand_model.h"
+#include "grasp/palm_candidates.h"
 #include "grasp/wrench_space.h"
 #include "kinematics/ik.h"
 #include "kinematics/robot_profile.h"
@@ -75,6 +76,13 @@ struct PlannerOptions {
   HandModelOptions hand_model;
   HandClosingOptions closing;
   ClosingObjectOptions closing_object;
+  /// Palm-first placement of palm candidates (GraspCandidate::kPalm).
+  PalmPlacementOptions palm;
+  /// Optional constraint on the grasp's Center of Arms pose X_OC after Algorithm 2 (before the
+  /// cluster): a grasp whose X_OC it rejects is dropped (AttemptStats::coa_rejected). `plan --rest`
+  /// sets it to "the robot pose chain reaches X_OC with the object resting in pose k" (the paper's
+  /// robot-pose reachability at planning time). Must be thread-safe and deterministic.
+  std::function<bool(const Pose& X_OC)> accept_coa;
   PlannerOptions() {
     ik.max_iterations = 300;
     ik.iterations_per_attempt = 60;
@@ -111,6 +119,7 @@ struct AttemptStats {
   /// (hypotheses = IK solutions free with open hands; both_hands_contact counts them after closing).
   bool closing_first = false;
   int optimise_reverted = 0;     ///< Algorithm 2 results dropped: the open hands collide there
+  int coa_rejected = 0;          ///< force-closure grasps whose X_OC PlannerOptions::accept_coa rejected
   int force_closure = 0;
   int clusters = 0;            ///< Algorithm 2 + cluster computed
   int zero_volume = 0;         ///< clusters discarded
@@ -124,6 +133,7 @@ struct AttemptStats {
 struct BimanualGrasp {
   uint64_t attempt = 0;
   int candidate_left = -1, candidate_right = -1;
+  bool palm_left = false, palm_right = false;  ///< the hand's candidate is a palm candidate
   Pose X_OL, X_OR, X_OC;
   /// Robot configuration: arms as optimised by Algorithm 2, fingers closed on the object (each
   /// actuated finger joint at its own URDF joint value), every other joint at zero.
@@ -236,8 +246,9 @@ enum class FunnelStage {
   kClosing,       ///< lines 10-11: no pair closed with contacts on both hands and the hands apart
   kForceClosure,  ///< line 12: no hypothesis was force closure
   kCluster,       ///< lines 13-15: every force-closure grasp got a zero-volume cluster
+  kRestReach,     ///< PlannerOptions::accept_coa (plan --rest): no Center of Arms pose the robot reaches
 };
-inline constexpr int kFunnelStages = 6;
+inline constexpr int kFunnelStages = 7;
 
 /// The per-object budget's defaults (docs/planner.md, "Budget", has the measurement behind them).
 inline constexpr uint64_t kDefaultPatience = 100;

@@ -16,11 +16,13 @@ const char* FunnelStageKey(FunnelStage s) {
     case FunnelStage::kClosing: return "closing";
     case FunnelStage::kForceClosure: return "force_closure";
     case FunnelStage::kCluster: return "cluster";
+    case FunnelStage::kRestReach: return "rest_reach";
   }
   return "pair";
 }
 
 FunnelStage AttemptStopStage(const AttemptStats& st) {
+  if (st.coa_rejected > 0 && st.clusters == 0) return FunnelStage::kRestReach;
   if (st.force_closure > 0) return FunnelStage::kCluster;
   if (st.closing_first) {  // closing, IK, collision, force closure, cluster
     if (st.hypotheses > 0) return FunnelStage::kForceClosure;
@@ -51,6 +53,7 @@ void AddStats(FunnelTotals* t, const AttemptStats& st) {
   t->force_closure += static_cast<uint64_t>(st.force_closure);
   t->clusters += static_cast<uint64_t>(st.clusters);
   t->zero_volume += static_cast<uint64_t>(st.zero_volume);
+  t->coa_rejected += static_cast<uint64_t>(st.coa_rejected);
 }
 
 template <typename... Args>
@@ -176,6 +179,10 @@ StageText DescribeStage(FunnelStage s, const FunnelTotals& t, const CandidateUse
     case FunnelStage::kCluster:
       return {"got a manipulability cluster of non-zero volume", "got only zero-volume manipulability clusters",
               Cat(t.zero_volume, " of ", t.clusters, " force-closure grasps had a cluster of zero volume")};
+    case FunnelStage::kRestReach:
+      return {"held the resting object where the robot reaches it", "held the resting object only where the robot does not reach it",
+              Cat(t.coa_rejected, " force-closure grasps put the Center of Arms where the robot pose chain does not "
+                                  "reach it for the object resting on its support (--rest, base map)")};
   }
   return {"", "", ""};
 }

@@ -33,8 +33,10 @@ RecheckOptions RecheckOptions::FromRunParams(const std::string& params_json) {
   const nlohmann::json j = nlohmann::json::parse(params_json, nullptr, false);
   if (!j.is_object()) Fail("re-check: run parameters are not a JSON object");
   RecheckOptions o;
-  if (j.contains("mu") && j["mu"].is_number()) o.mu = j["mu"].get<double>();
-  if (j.contains("cone_edges") && j["cone_edges"].is_number_integer()) o.cone_edges = j["cone_edges"].get<int>();
+  // Runs since planner revision 1 keep them under "wrench" (pipeline/run_spec.cc); older runs at the top.
+  const nlohmann::json& w = j.contains("wrench") && j["wrench"].is_object() ? j["wrench"] : j;
+  if (w.contains("mu") && w["mu"].is_number()) o.mu = w["mu"].get<double>();
+  if (w.contains("cone_edges") && w["cone_edges"].is_number_integer()) o.cone_edges = w["cone_edges"].get<int>();
   if (j.contains("ik") && j["ik"].is_object()) {
     const auto& ik = j["ik"];
     if (ik.contains("tol_position") && ik["tol_position"].is_number())

@@ -34,8 +34,9 @@ struct RecheckOptions {
   /// hands) against the object and the whole robot against itself.
   bool collisions = true;
 
-  /// The tolerances and friction model a run used (runs.params JSON, tools/cmd_plan.cc: "mu",
-  /// "cone_edges", "ik": {"tol_position", "tol_rotation"}); missing keys keep the defaults.
+  /// The tolerances and friction model a run used (runs.params JSON, pipeline/run_spec.cc:
+  /// "wrench": {"mu", "cone_edges"} (older runs: top-level "mu", "cone_edges"), "ik":
+  /// {"tol_position", "tol_rotation"}); missing keys keep the defaults.
   /// Throws Error if params_json is not a JSON object.
   static RecheckOptions FromRunParams(const std::string& params_json);
 };

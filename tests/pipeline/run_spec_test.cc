@@ -43,6 +43,11 @@ TEST(RunSpec, EveryOptionChangesTheParams) {
       {"no reach map", [](RunSpec& s) { s.use_reach_map = false; }},
       {"built map samples", [](RunSpec& s) { s.map_samples = 1000; }},
       {"map file", [](RunSpec& s) { s.arms_map = "x.reach"; }},
+      {"palm candidates off", [](RunSpec& s) { s.object.palm.enabled = false; }},
+      {"palm spacing", [](RunSpec& s) { s.object.palm.spacing = 0.04; }},
+      {"palm flatness", [](RunSpec& s) { s.object.palm.flat_angle_deg = 20; }},
+      {"palm gap", [](RunSpec& s) { s.planner.palm.gap = 3e-4; }},
+      {"palm patch", [](RunSpec& s) { s.planner.palm.patch_depth = 5e-4; }},
   };
   const RunSpec base;
   std::set<std::string> seen = {ParamsOf(base)};

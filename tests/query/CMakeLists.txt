@@ -1,5 +1,6 @@
 bigrasp_add_test(test_query
   SOURCES query_test.cc cmd_query_test.cc recheck_test.cc real_robots_test.cc placement_verify_test.cc
-  LIBS bigrasp_query bigrasp_planner bigrasp_collision bigrasp_medial bigrasp_geometry SQLite::SQLite3)
+          palm_grasps_test.cc
+  LIBS bigrasp_pipeline bigrasp_query bigrasp_planner bigrasp_collision bigrasp_medial bigrasp_geometry SQLite::SQLite3)
 # cmd_query_test.cc runs build/bigrasp as a subprocess.
 add_dependencies(test_query bigrasp)

@@ -183,3 +183,22 @@ TEST(GraspRecheck, DbRecheckCli) {
 
 }  // namespace
 }  // namespace bigrasp
+
+namespace bigrasp {
+namespace {
+
+// The friction model comes from the run's params in both layouts: "wrench": {...} (planner
+// revision >= 1) and the older top-level keys; a run with mu 0.4 is re-checked with mu 0.4.
+TEST(GraspRecheck, FrictionModelIsReadFromBothParamLayouts) {
+  const RecheckOptions now = RecheckOptions::FromRunParams(
+      R"({"wrench": {"mu": 0.4, "cone_edges": 6}, "ik": {"tol_position": 2e-4, "tol_rotation": 2e-3}})");
+  EXPECT_EQ(now.mu, 0.4);
+  EXPECT_EQ(now.cone_edges, 6);
+  EXPECT_DOUBLE_EQ(now.tol_position, 3e-4);
+  const RecheckOptions old = RecheckOptions::FromRunParams(R"({"mu": 0.3, "cone_edges": 5})");
+  EXPECT_EQ(old.mu, 0.3);
+  EXPECT_EQ(old.cone_edges, 5);
+}
+
+}  // namespace
+}  // namespace bigrasp
