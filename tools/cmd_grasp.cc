@@ -87,7 +87,7 @@ int RunTry(const TryArgs& a) {
     }
     const ClosingResult& r = e.closing[h];
     std::printf("%s hand at candidate %d (%s, sphere radius %.4f m), back-off %.4f m: %zu contacts\n",
-                SideName(side), k, c.type == GraspCandidate::kAxis ? "axis" : "plane-rim", c.radius, standoff,
+                SideName(side), k, c.type == GraspCandidate::kAxis ? "axis" : c.type == GraspCandidate::kPalm ? "palm" : "plane-rim", c.radius, standoff,
                 r.contacts.size());
     std::printf("  hand joints:");
     for (int j = 0; j < hand.num_hand_joints(); ++j) {

@@ -9,9 +9,11 @@
 #include "geometry/mesh_analysis.h"
 #include "geometry/mesh_io.h"
 #include "geometry/stable_poses.h"
+#include "grasp/palm_candidates.h"
 #include "medial/candidates.h"
 #include "medial/medial_axis.h"
 #include "planner/planner.h"
+#include "raycast/ray_scene.h"
 #include "render/camera.h"
 #include "render/colormap.h"
 #include "render/draw2d.h"
@@ -71,6 +73,7 @@ struct CandidateArgs {
   MedialOptions medial;
   CandidateOptions cand;
   bool no_flip = false;
+  bool no_palm = false;
   std::string png, spheres_png, json;
   int width = 1200, height = 900;
   size_t png_max = 400;
@@ -105,7 +108,9 @@ void WriteCandidatesJson(const CandidateArgs& a, const MedialAxis& axis, const C
     const GraspCandidate& c = cands[i];
     std::fprintf(f, "%s\n    {\"type\": \"%s\", \"p_OG\": %s, \"approach_O\": %s, \"orientation_O\": %s, \"sphere\": %d, "
                  "\"radius\": %.9g}",
-                 i == 0 ? "" : ",", c.type == GraspCandidate::kAxis ? "axis" : "plane_rim", v3(c.p_OG).c_str(),
+                 i == 0 ? "" : ",",
+                 c.type == GraspCandidate::kAxis ? "axis" : c.type == GraspCandidate::kPalm ? "palm" : "plane_rim",
+                 v3(c.p_OG).c_str(),
                  v3(c.approach_O).c_str(), v3(c.orientation_O).c_str(), c.sphere, c.radius);
   }
   std::fprintf(f, "\n  ]\n}\n");
@@ -133,7 +138,17 @@ int RunCandidates(const CandidateArgs& a) {
   CandidateOptions co = a.cand;
   co.flipped = !a.no_flip;
   CandidateStats st;
-  const std::vector<GraspCandidate> cands = ComputeCandidates(axis, co, &st);
+  std::vector<GraspCandidate> cands = ComputeCandidates(axis, co, &st);
+  // Palm candidates (grasp/palm_candidates.h) where the object is thicker than a hand can wrap, as
+  // the planner adds them (PrepareObject): min width = twice the radius limit.
+  PalmCandidateStats pst;
+  if (!a.no_palm) {
+    PalmCandidateOptions po;
+    po.min_width = 2.0 * co.max_radius;
+    const RayScene rays(mesh);
+    const auto palms = ComputePalmCandidates(mesh, rays, po, &pst);
+    cands.insert(cands.end(), palms.begin(), palms.end());
+  }
   std::printf("mesh:        %s (scale %g): %zu triangles, %d parts, %s\n", a.mesh.path.c_str(), a.mesh.scale,
               mesh.NumTriangles(), report.parts, report.closed ? "closed" : "not closed");
   std::printf("medial axis: %zu samples (%d buried dropped, spacing %.4f m), %d Delaunay cells, %zu inscribed "
@@ -145,7 +160,14 @@ int RunCandidates(const CandidateArgs& a) {
   std::printf("search:      r_s = %.4f m, thinning cell %.4f m: %d axis, %d plane-rim, %d inside-plane, %d too few "
               "neighbours\n",
               st.search_radius, st.spacing, st.axis_spheres, st.rim_spheres, st.plane_spheres, st.few_neighbors);
-  std::printf("candidates:  %zu total: %d axis, %d plane-rim\n", cands.size(), st.axis_candidates, st.rim_candidates);
+  std::printf("candidates:  %zu total: %d axis, %d plane-rim, %d palm", cands.size(), st.axis_candidates,
+              st.rim_candidates, pst.candidates);
+  if (a.no_palm) {
+    std::printf(" (--no-palm)\n");
+  } else {
+    std::printf(" (palm: %d surface points, %d flat over the palm, %d with an opposing wall %.3f-0.8 m away)\n",
+                pst.points, pst.flat, pst.opposed, 2.0 * co.max_radius);
+  }
 
   if (!a.json.empty()) WriteCandidatesJson(a, axis, st, cands);
   const double diag = mesh.Bounds().sizes().norm();
@@ -184,24 +206,27 @@ int RunCandidates(const CandidateArgs& a) {
     // Flipped copies share their line; draw each (sphere, approach) once, at most --png-max of them.
     std::vector<const GraspCandidate*> drawn;
     for (size_t i = 0; i < cands.size(); ++i) {
-      if (i > 0 && cands[i].sphere == cands[i - 1].sphere && cands[i].approach_O == cands[i - 1].approach_O) continue;
+      if (i > 0 && cands[i].sphere == cands[i - 1].sphere && cands[i].p_OG == cands[i - 1].p_OG &&
+          cands[i].approach_O == cands[i - 1].approach_O)
+        continue;
       drawn.push_back(&cands[i]);
     }
     const size_t stride = (drawn.size() + a.png_max - 1) / std::max<size_t>(1, a.png_max);
     const double len = std::min(0.06 * diag, 1.5 * st.search_radius);
-    const Vec3 axis_rgb(0.85, 0.1, 0.1), rim_rgb(0.1, 0.35, 0.9);
+    const Vec3 axis_rgb(0.85, 0.1, 0.1), rim_rgb(0.1, 0.35, 0.9), palm_rgb(0.1, 0.65, 0.2);
     size_t shown = 0;
     for (size_t i = 0; i < drawn.size(); i += std::max<size_t>(1, stride)) {
       const GraspCandidate& c = *drawn[i];
       ++shown;
-      const Vec3& rgb = c.type == GraspCandidate::kAxis ? axis_rgb : rim_rgb;
+      const Vec3& rgb = c.type == GraspCandidate::kAxis ? axis_rgb : c.type == GraspCandidate::kPalm ? palm_rgb : rim_rgb;
       scene.AddCylinder(c.p_OG - len * c.approach_O, c.p_OG, 0.0018 * diag, rgb);
       scene.AddSphere(c.p_OG, 0.004 * diag, rgb);
     }
     render::Image img = Picture(mesh, scene, a,
                                 std::to_string(cands.size()) + " candidates: red axis (" +
                                     std::to_string(st.axis_candidates) + "), blue plane-rim (" +
-                                    std::to_string(st.rim_candidates) + ")");
+                                    std::to_string(st.rim_candidates) + "), green palm (" +
+                                    std::to_string(pst.candidates) + ")");
     render::DrawText(&img, 16, 40,
                      "approach vectors drawn: " + std::to_string(shown) + " (flipped copies share a line)",
                      Vec3(0.3, 0.3, 0.3), 2);
@@ -313,6 +338,7 @@ void RegisterObjectCommands(CLI::App& app) {
   cand->add_option("--spacing", ca->cand.spacing, "thinning cell (m); 0 = r_s/2, negative = keep all")
       ->capture_default_str();
   cand->add_flag("--no-flip", ca->no_flip, "do not add copies with the orientation flipped");
+  cand->add_flag("--no-palm", ca->no_palm, "only the paper's medial candidates (no palm candidates)");
   cand->add_option("--json", ca->json, "write the candidates (object frame, metres) as JSON");
   cand->add_option("--png", ca->png, "write a picture of the candidates (approach vectors as lines)");
   cand->add_option("--spheres-png", ca->spheres_png, "write a picture of the medial spheres coloured by radius");

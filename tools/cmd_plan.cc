@@ -60,7 +60,7 @@ struct PlanArgs {
   double scale = 1.0, standoff = 0.0, mu = 0.5;
   int grasps = 100, threads = 0, medial_samples = 0;
   uint64_t seed = 1, map_samples = 0, max_attempts = kDefaultMaxAttempts, patience = kDefaultPatience;
-  bool no_reach = false, quiet = false, gws_volume = false, mpi = false;
+  bool no_reach = false, quiet = false, gws_volume = false, mpi = false, no_palm = false;
   double mpi_timeout = 60.0;
   int debug_hooks_rank = 1;  // test hook: with --mpi, the rank whose planning the debug hooks apply to
   int debug_kill_after = 0;  // test hook: SIGKILL itself after this many grasps were handed to the sink
@@ -87,6 +87,7 @@ pipeline::RunSpec SpecOf(const PlanArgs& a) {
   spec.planner.manip.optimizer = ParseManipOptimizer(a.optimizer);
   spec.object.scale = a.scale;
   if (a.medial_samples > 0) spec.object.medial.num_samples = a.medial_samples;
+  spec.object.palm.enabled = !a.no_palm;
   return spec;
 }
 
@@ -239,6 +240,8 @@ void RegisterPlanCommands(CLI::App& app) {
   plan->add_option("--save-arms-map", args->save_arms_map, "Save the built arms map here");
   plan->add_option("--map-samples", args->map_samples, "Samples for a built arms map");
   plan->add_flag("--no-reach", args->no_reach, "Do not filter candidates by the arms map (line 3)");
+  plan->add_flag("--no-palm", args->no_palm,
+                 "Only the paper's medial candidates: no palm candidates for parts too big for one hand");
   plan->add_option("--optimizer", args->optimizer, "Manipulability optimiser: nullspace (default) or paper (Algorithm 2 as written)");
   plan->add_option("--standoff", args->standoff, "First back-off of the grasp frame along the approach (m); then 5 mm steps while the open hand collides");
   plan->add_option("--mu", args->mu, "Friction coefficient");
