@@ -68,9 +68,10 @@ std::vector<LibraryEntry> ListLibrary(const std::string& where, double default_s
 }
 
 uint64_t ExpectedCost(const LibraryEntry& entry) {
+  constexpr uint64_t kPerObject = uint64_t{1} << 20;
   std::error_code ec;
   const auto size = std::filesystem::file_size(entry.path, ec);
-  return ec ? 0 : static_cast<uint64_t>(size);
+  return kPerObject + (ec ? 0 : static_cast<uint64_t>(size));
 }
 
 std::vector<size_t> CostOrder(const std::vector<LibraryEntry>& lib) {
@@ -102,7 +103,7 @@ std::vector<LibraryEntry> ShardOf(const std::vector<LibraryEntry>& lib, const Sh
   for (const size_t i : CostOrder(lib)) {
     const auto best = std::min_element(load.begin(), load.end()) - load.begin();
     owner[i] = static_cast<int>(best);
-    load[static_cast<size_t>(best)] += std::max<uint64_t>(ExpectedCost(lib[i]), 1);
+    load[static_cast<size_t>(best)] += ExpectedCost(lib[i]);
   }
   std::vector<LibraryEntry> out;
   for (size_t i = 0; i < lib.size(); ++i)

@@ -19,9 +19,12 @@ struct LibraryEntry {
 /// Throws Error naming `where` for a bad manifest, an empty library or two entries with one name.
 std::vector<LibraryEntry> ListLibrary(const std::string& where, double default_scale);
 
-/// The planner's expected cost of an object before it is loaded: its mesh file size in bytes (0
-/// if unreadable; the load then fails and records the error). A proxy: planning time grows with
-/// triangles (medial axis, closing scene) more than with anything else known up front.
+/// The planner's expected cost of an object before it is loaded, in "bytes": a fixed 1 MiB per
+/// object plus its mesh file size (an unreadable file counts the fixed part only; its load then
+/// fails and records the error). A proxy: the per-object setup (medial axis, candidates, hand
+/// placements) costs about the same for every object (0.9 s measured, docs/bench/distributed.md)
+/// and grows with the triangles; the file size alone split a library of small generated meshes and
+/// large scans 2.8 : 1 between two shards.
 uint64_t ExpectedCost(const LibraryEntry& entry);
 
 /// Indices into `lib`, largest expected cost first (ties: library order). The MPI queue hands
