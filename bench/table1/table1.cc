@@ -100,6 +100,9 @@ int main(int argc, char** argv) {
   for (const ObjectCase& oc : cases) {
     ObjectSetupOptions oo;
     oo.scale = oc.scale;
+    // Table I reproduces the paper's method: its medial candidates only (no palm candidates, which
+    // bigrasp adds for parts too big for one hand; `plan --no-palm` does the same).
+    oo.palm.enabled = false;
     const auto t0 = std::chrono::steady_clock::now();
     const PreparedObject obj = PrepareObject(oc.path, *profile, oo);
     for (const char* optimizer : {"nullspace", "paper"}) {
