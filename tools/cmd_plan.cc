@@ -6,6 +6,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -66,7 +67,24 @@ struct PlanArgs {
   int debug_kill_after = 0;  // test hook: SIGKILL itself after this many grasps were handed to the sink
   int debug_interrupt_after = 0;  // test hook: SIGINT itself after this many grasps were handed to the sink
   double debug_checkpoint_interval = 1.0;  // test hook: seconds between checkpoints of the counters
+  int rest = 0, rest_pose = -1;           // plan --rest K / --rest-pose I (docs/planner.md, "Resting poses")
+  std::string rest_height = "0.6:0.9", base_map;
 };
+
+// --rest-height MIN:MAX (metres): two numbers separated by ':'.
+void ParseRestHeight(const std::string& v, pipeline::RestSpec* rest) {
+  const size_t colon = v.find(':');
+  char* end = nullptr;
+  bool ok = colon != std::string::npos && colon > 0 && colon + 1 < v.size();
+  if (ok) {
+    const std::string a = v.substr(0, colon), b = v.substr(colon + 1);
+    rest->h_min = std::strtod(a.c_str(), &end);
+    ok = *end == '\0';
+    rest->h_max = std::strtod(b.c_str(), &end);
+    ok = ok && *end == '\0';
+  }
+  if (!ok) Fail("plan: --rest-height: expected MIN:MAX in metres (e.g. 0.6:0.9), got '", v, "'");
+}
 
 pipeline::RunSpec SpecOf(const PlanArgs& a) {
   pipeline::RunSpec spec;
@@ -88,6 +106,10 @@ pipeline::RunSpec SpecOf(const PlanArgs& a) {
   spec.object.scale = a.scale;
   if (a.medial_samples > 0) spec.object.medial.num_samples = a.medial_samples;
   spec.object.palm.enabled = !a.no_palm;
+  spec.rest.poses = a.rest;
+  spec.rest.pose = a.rest_pose;
+  spec.rest.base_map = a.base_map;
+  ParseRestHeight(a.rest_height, &spec.rest);
   return spec;
 }
 
@@ -258,6 +280,16 @@ void RegisterPlanCommands(CLI::App& app) {
                    "Hard cap per object: attempt indices from 0 up to this (ends 'exhausted')")
       ->capture_default_str()
       ->check(WholeNumber());
+  plan->add_option("--rest", args->rest,
+                   "Plan for the object resting on a table in each of its K most probable stable poses (the "
+                   "grasps split by probability, at least 1 each); keep grasps the robot pose chain reaches there "
+                   "(needs --base-map)");
+  plan->add_option("--rest-pose", args->rest_pose,
+                   "Like --rest, for stable pose I only (0 = the most probable; 'object poses MESH' lists them)");
+  plan->add_option("--rest-height", args->rest_height, "Table heights MIN:MAX (m, robot base frame, z up) for --rest")
+      ->capture_default_str();
+  plan->add_option("--base-map", args->base_map,
+                   "Base reachability map (reach build --chain base) that --rest tests the Center of Arms against");
   plan->add_option("--png", args->png, "Also draw some planned grasps into this PNG");
   plan->add_flag("--quiet", args->quiet, "No progress lines");
   plan->add_option("--shard", args->shard,

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/hash.h"
 #include "core/pose.h"
+#include "core/strings.h"
 #include "db/grasp_db.h"
 #include "query/query.h"
 #include "reach/robot_maps.h"
@@ -34,6 +35,7 @@ struct QueryArgs {
   uint32_t min_count = 1;
   int64_t grasp = 0;
   double radius = 1.5, step = 0.05;
+  double rest_tolerance_deg = 10.0;  // a resting pose matches when its support normal is this close to gravity
   bool solve = false, base_placement = false, free_xy = false, no_rtree = false, no_collision_check = false;
 };
 
@@ -355,6 +357,36 @@ int Query(const QueryArgs& a) {
   qo.min_count = a.min_count;
   qo.free_xy = a.free_xy;
   qo.use_rtree = !a.no_rtree;
+  // Grasps planned with plan --rest: only those of the resting pose(s) the object pose shows (support
+  // face down), plus grasps planned without one. No match: a line on stderr, then every grasp.
+  if (const std::optional<db::ObjectRecord> obj = gdb.FindObject(a.object)) {
+    const std::vector<db::RestPoseRecord> rest = gdb.ReadRestPoses(obj->id);
+    if (!rest.empty()) {
+      query::RestPoseMatch nearest;
+      const std::vector<query::RestPoseMatch> m =
+          query::MatchRestPoses(rest, X_BO.linear(), a.rest_tolerance_deg * M_PI / 180, &nearest);
+      if (m.empty()) {
+        std::fprintf(stderr,
+                     "bigrasp: query: no resting pose of '%s' matches the object pose (nearest: pose %lld, support "
+                     "normal %.1f deg from gravity > %.1f deg); using all grasps\n",
+                     a.object.c_str(), static_cast<long long>(nearest.pose), nearest.angle * 180 / M_PI,
+                     a.rest_tolerance_deg);
+      } else {
+        qo.rest_poses = std::vector<int64_t>{};
+        std::string list;
+        for (const query::RestPoseMatch& r : m) {
+          qo.rest_poses->push_back(r.pose);
+          list += StrPrintf("%s%lld (%.1f deg)", list.empty() ? "" : ", ", static_cast<long long>(r.pose),
+                            r.angle * 180 / M_PI);
+        }
+        std::fprintf(stderr,
+                     "query: the object pose rests on pose %lld of '%s' (support normal %.1f deg from gravity); "
+                     "grasps of poses %s and grasps without a resting pose\n",
+                     static_cast<long long>(m.front().pose), a.object.c_str(), m.front().angle * 180 / M_PI,
+                     list.c_str());
+      }
+    }
+  }
   if (a.base_placement) return RunPlacement(a, gdb, profile, map, X_WO, qo, collision.get());
   if (!a.png.empty()) Fail("query: --png needs --base-placement");
   const query::QueryResult r = query::RunQuery(gdb, profile, map, X_BO, qo);
@@ -380,6 +412,10 @@ void RegisterQueryCommands(CLI::App& app) {
   q->add_option("--min-epsilon", a->min_epsilon, "Only grasps with epsilon >= E");
   q->add_option("--top", a->top, "Hits (or placements) printed; 0 = all");
   q->add_option("--format", a->format, "table, json or csv");
+  q->add_option("--rest-tolerance", a->rest_tolerance_deg,
+                "deg: grasps planned with plan --rest are kept when their resting pose's support normal is within this "
+                "of gravity in the object frame (no pose within it: all grasps, a line on stderr)")
+      ->capture_default_str();
   q->add_option("--probes", a->probes, "Probe poses per grasp inside its manipulability cluster (>= 1; 13 = centre + axis ends)");
   q->add_option("--min-count", a->min_count, "Map count for a probe to be reachable");
   q->add_flag("--free-xy", a->free_xy, "Platform x, y free (reachable after moving the platform): ReachMap::CountFreeXY");

@@ -52,6 +52,7 @@ ResumeState DbSink::Begin(const ObjectBegin& b) {
   writer_->PushOp([&b, &out](db::GraspDb& gdb) {
     const int64_t robot_id = gdb.UpsertRobot(b.robot);
     const int64_t object_id = gdb.UpsertObject(b.object);
+    if (!b.rest_poses.empty()) gdb.SetRestPoses(object_id, b.rest_poses);
     int64_t run_id = 0;
     for (const db::RunRecord& r : gdb.ListRuns())
       if (r.robot_id == robot_id && r.seed == b.seed && r.params_json == b.params_json) run_id = r.id;

@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "db/grasp_writer.h"
 #include "db/records.h"
@@ -25,6 +26,8 @@ struct ObjectBegin {
   std::string params_json;  ///< the run's canonical parameters (pipeline/run_spec.h)
   uint64_t seed = 0;        ///< the run seed
   int threads = 0;          ///< provenance only
+  /// The object's resting poses (plan --rest; rest_poses rows, replaced at Begin); empty: none.
+  std::vector<db::RestPoseRecord> rest_poses;
 };
 
 /// Where the object's plan starts: its ids and, for a resumed run, the stored counters.

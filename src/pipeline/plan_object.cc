@@ -1,13 +1,18 @@
 #include "pipeline/plan_object.h"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include "core/error.h"
 #include "core/strings.h"
 #include "core/hash.h"
+#include "geometry/stable_poses.h"
 #include "pipeline/convert.h"
 #include "planner/object_setup.h"
 #include "planner/planner.h"
@@ -124,10 +129,37 @@ PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log, std::shared_
   if (spec.max_attempts < 1) Fail("plan: --max-attempts must be >= 1 (got ", spec.max_attempts, ")");
   if (!spec.arms_map.empty() && !std::filesystem::is_regular_file(spec.arms_map))
     Fail("load reach map '", spec.arms_map, "': no such file");
+  const RestSpec& rest = spec.rest;
+  if (rest.poses > 0 && rest.pose >= 0) Fail("plan: give --rest K or --rest-pose I, not both");
+  if (rest.poses < 0) Fail("plan: --rest K must be >= 1 (got ", rest.poses, ")");
+  if (rest.enabled()) {
+    if (rest.base_map.empty())
+      Fail("plan: --rest needs --base-map FILE, the robot pose chain's map (build it once: bigrasp reach build "
+           "--robot ", spec.robot, " --chain base -o base.reach, ~10 s)");
+    if (!std::filesystem::is_regular_file(rest.base_map)) Fail("load reach map '", rest.base_map, "': no such file");
+    if (!std::isfinite(rest.h_min) || !std::isfinite(rest.h_max) || rest.h_min > rest.h_max)
+      Fail("plan: --rest-height MIN:MAX needs finite MIN <= MAX in metres (got ", rest.h_min, ":", rest.h_max, ")");
+    if (rest.poses > spec.grasps)
+      Fail("plan: --rest ", rest.poses, " needs --grasps >= ", rest.poses, " (at least one grasp per resting pose)");
+    if (spec.max_attempts >= kRestAttemptStride)
+      Fail("plan: --max-attempts must be < 2^32 with --rest (each resting pose has its own attempt range)");
+  }
   spec.planner.use_reach_map = spec.use_reach_map;
   spec.object.palm.mu = spec.planner.wrench.mu;  // the opposing walls' cone is the run's friction cone
   setup.profile = std::make_shared<const RobotProfile>(RobotProfile::Load(spec.robot));
   const RobotProfile& profile = *setup.profile;
+  if (rest.enabled()) {
+    const ReachMap base = LoadRobotReachMap(rest.base_map, profile, ReachChainKind::kBase);
+    spec.rest.base_map_sha256 = Sha256File(rest.base_map);
+    const auto t = std::chrono::steady_clock::now();
+    setup.rest_reach = std::make_shared<const RestReachMap>(base, rest.projection);
+    log.Info(StrPrintf("rest: base map %s projected onto (height, up direction in C): %d of %d direction cells "
+                       "reached, %.2f s; table heights %.3f..%.3f m",
+                       rest.base_map.c_str(), setup.rest_reach->reached_sphere_cells(),
+                       setup.rest_reach->num_sphere_cells(),
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count(), rest.h_min,
+                       rest.h_max));
+  }
   std::string map_sha;
   if (spec.use_reach_map) {
     if (!spec.arms_map.empty()) {
@@ -188,7 +220,42 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
         std::min(profile->hand(Side::kLeft).max_grasp_radius, profile->hand(Side::kRight).max_grasp_radius),
         oopt.candidates.min_neighbors);
   }
-  PlannerContext context(profile, obj.mesh, obj.candidates, setup.arms_map, spec.planner);
+  // plan --rest: the object's stable poses (on the planner's centre of mass), the poses planned
+  // (slots) and their grasp shares; accept_coa tests the slot being planned (RunPlanner runs one
+  // slot at a time, so the slot switches between its calls, never during one).
+  const bool rest_on = spec.rest.enabled();
+  std::vector<StablePose> stable;
+  std::vector<int> rest_slots, rest_targets;
+  auto rest_slot = std::make_shared<std::atomic<int>>(0);
+  PlannerOptions popt = spec.planner;
+  if (rest_on) {
+    if (!setup.rest_reach) Fail("plan: --rest: the base map was not projected (MakePlanSetup)");
+    stable = ComputeStablePoses(obj.mesh, ObjectCenterOfMass(obj.mesh), spec.rest.stable);
+    if (spec.rest.pose >= 0) {
+      if (spec.rest.pose >= static_cast<int>(stable.size()))
+        Fail("plan: --rest-pose ", spec.rest.pose, ": object '", obj.name, "' has ", stable.size(),
+             " stable poses (0..", stable.size() - 1, ")");
+      rest_slots = {spec.rest.pose};
+    } else {
+      for (int k = 0; k < std::min<int>(spec.rest.poses, static_cast<int>(stable.size())); ++k) rest_slots.push_back(k);
+    }
+    std::vector<double> p;
+    for (const int k : rest_slots) p.push_back(stable[k].probability);
+    rest_targets = SplitRestGrasps(spec.grasps, p);
+    std::string line = StrPrintf("rest %s: %zu stable poses; planning", obj.name.c_str(), stable.size());
+    for (size_t s = 0; s < rest_slots.size(); ++s)
+      line += StrPrintf("%s pose %d (%.1f %%, normal_O %+.2f %+.2f %+.2f): %d grasps", s ? ";" : "", rest_slots[s],
+                        100 * stable[rest_slots[s]].probability, stable[rest_slots[s]].n_O.x(),
+                        stable[rest_slots[s]].n_O.y(), stable[rest_slots[s]].n_O.z(), rest_targets[s]);
+    log.Info(line);
+    std::vector<Pose> X_SO;
+    for (const int k : rest_slots) X_SO.push_back(stable[k].X_SO);
+    popt.accept_coa = [map = setup.rest_reach, X_SO, slot = rest_slot, h_min = spec.rest.h_min,
+                       h_max = spec.rest.h_max](const Pose& X_OC) {
+      return map->Reachable(X_SO[slot->load(std::memory_order_relaxed)] * X_OC, h_min, h_max);
+    };
+  }
+  PlannerContext context(profile, obj.mesh, obj.candidates, setup.arms_map, popt);
 
   ObjectBegin begin;
   begin.robot = setup.robot;
@@ -202,6 +269,13 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   begin.params_json = setup.params_json;
   begin.seed = spec.seed;
   begin.threads = spec.threads;
+  for (size_t k = 0; k < stable.size(); ++k) {
+    db::RestPoseRecord r;
+    r.pose = static_cast<int64_t>(k);
+    r.probability = std::clamp(stable[k].probability, 0.0, 1.0);
+    r.X_SO = db::PoseRecord::FromPose(stable[k].X_SO);
+    begin.rest_poses.push_back(r);
+  }
   const ResumeState rs = sink.Begin(begin);
   res.run_id = rs.run_id;
   res.object_id = rs.object_id;
@@ -234,65 +308,131 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
       res.planned = true;
       const Chain arms_chain = profile->ArmsChain();
       int queued = 0;
-      RunOptions ro;
-      ro.seed = ObjectSeed(spec.seed, obj.name);
-      ro.first_attempt = rs.first_attempt;
-      ro.streak = rs.streak;
-      ro.patience = spec.patience;
-      ro.max_attempts = spec.max_attempts;
-      ro.target_grasps = spec.grasps - static_cast<int>(rs.have);
-      ro.threads = spec.threads;
-      ro.stop = stop;
-      ro.checkpoint_interval_s = spec.checkpoint_interval_s;
-      ro.on_attempt = [&](const AttemptResult& r) {
-        if (r.grasp) {
-          sink.Push(ToRecord(*r.grasp, *profile, arms_chain, rs.run_id, rs.object_id));
-          ++queued;
-          if (hooks.on_grasp) hooks.on_grasp(queued);
-        }
-        return !stopped();
+      // One attempt stream without --rest; with it one per planned resting pose (slot s: attempts
+      // from s * kRestAttemptStride), planned in slot order. A resumed run finds its slot from the
+      // stored next_attempt; the grasps of the slots before it are in extra.rest_grasps_before.
+      const int slots = rest_on ? static_cast<int>(rest_slots.size()) : 1;
+      const nlohmann::json prev_extra =
+          nlohmann::json::parse(rs.prev.extra_json.empty() ? "{}" : rs.prev.extra_json);
+      int slot = rest_on ? static_cast<int>(rs.first_attempt / kRestAttemptStride) : 0;
+      int64_t before = rest_on && slot > 0 ? prev_extra.value("rest_grasps_before", int64_t{0}) : 0;
+      uint64_t first = rs.first_attempt, streak = rs.streak;
+      std::vector<std::string> exhausted;
+      res.outcome = ObjectOutcome::kDone;
+      auto with_rest = [&](db::RunObjectStats st, int s, int64_t g_before) {
+        if (!rest_on) return st;
+        nlohmann::json extra = nlohmann::json::parse(st.extra_json.empty() ? "{}" : st.extra_json);
+        extra["rest_slot"] = s;
+        extra["rest_pose"] = rest_slots[s];
+        extra["rest_grasps_before"] = g_before;
+        st.extra_json = extra.dump();
+        return st;
       };
-      // The counters up to here, stored after the grasps pushed before them: what a resume after
-      // a kill starts from.
-      ro.on_checkpoint = [&](const RunSummary& s) { sink.Checkpoint(StatsAfter(stats, s, spec, "checkpoint")); };
-      if (log.progress || hooks.on_tick) {
-        ro.on_progress = [&](const RunProgress& p) {
-          if (hooks.on_tick) hooks.on_tick();
-          if (!log.progress) return;
-          FunnelTotals t = totals;
-          t.Add(p);
-          log.progress(FormatProgressLine(obj.name, t, p, spec.grasps, spec.patience));
+      for (; slot < slots; ++slot) {
+        const uint64_t base = rest_on ? static_cast<uint64_t>(slot) * kRestAttemptStride : 0;
+        if (first < base) {  // a slot not begun yet: its own stream from its first attempt
+          first = base;
+          streak = 0;
+        }
+        const int64_t have = rs.have - before;  // this slot's grasps stored before `first`
+        const int target = rest_on ? rest_targets[slot] : spec.grasps;
+        if (have >= target) {
+          before += have;
+          continue;
+        }
+        std::string label = obj.name;
+        if (rest_on) {
+          label += StrPrintf(" rest pose %d", rest_slots[slot]);
+          rest_slot->store(slot);
+        }
+        RunOptions ro;
+        ro.seed = ObjectSeed(spec.seed, obj.name);
+        ro.first_attempt = first;
+        ro.streak = streak;
+        ro.patience = spec.patience;
+        ro.max_attempts = base + spec.max_attempts;
+        ro.target_grasps = target - static_cast<int>(have);
+        ro.threads = spec.threads;
+        ro.stop = stop;
+        ro.checkpoint_interval_s = spec.checkpoint_interval_s;
+        const std::optional<int64_t> rest_pose =
+            rest_on ? std::optional<int64_t>(rest_slots[slot]) : std::nullopt;
+        ro.on_attempt = [&](const AttemptResult& r) {
+          if (r.grasp) {
+            db::GraspRecord rec = ToRecord(*r.grasp, *profile, arms_chain, rs.run_id, rs.object_id);
+            rec.rest_pose = rest_pose;
+            sink.Push(std::move(rec));
+            ++queued;
+            if (hooks.on_grasp) hooks.on_grasp(queued);
+          }
+          return !stopped();
         };
-      }
-      log.Info(StrPrintf("planning %s: from attempt %llu, patience %llu, at most %llu attempts, %d threads",
-                      obj.name.c_str(), static_cast<unsigned long long>(rs.first_attempt),
-                      static_cast<unsigned long long>(spec.patience),
-                      static_cast<unsigned long long>(spec.max_attempts),
-                      spec.threads > 0 ? spec.threads : static_cast<int>(std::thread::hardware_concurrency())));
-      sum = RunPlanner(context, ro);
-      {
-        const AttemptStats& st = sum.stats;
-        log.Info(StrPrintf("attempts %llu: first draws %d, reachable %d, pairs %d, both hands closed %d (closed hands "
-                        "touching %d), ik solved %d, collision-free hypotheses %d (closed hands hitting the body %d), "
-                        "force closure %d, clusters %d (zero volume %d); time ik %.2f s, collision %.2f s, close "
-                        "%.2f s, wrench %.2f s, optimise %.2f s, cluster %.2f s, total %.2f s",
-                        static_cast<unsigned long long>(sum.attempts), st.first_draws, st.reachable, st.pairs,
-                        st.both_hands_contact, st.closed_hands_collide, st.ik_solved, st.hypotheses,
-                        st.closed_body_collide, st.force_closure, st.clusters, st.zero_volume, st.t_ik,
-                        st.t_collision, st.t_close, st.t_wrench, st.t_optimize, st.t_cluster, st.t_total));
-      }
-      stats = StatsAfter(stats, sum, spec, StopKey(sum.stop));
-      fin.stats = stats;
-      totals.Add(sum);
-      switch (sum.stop) {
-        case RunStop::kTarget: res.outcome = ObjectOutcome::kDone; break;
-        case RunStop::kStopped: res.outcome = ObjectOutcome::kInterrupted; break;
-        case RunStop::kPatience:
-        case RunStop::kMaxAttempts:
-          res.outcome = ObjectOutcome::kExhausted;
-          res.reason = ExhaustedReason(totals, sum.stop, sum.streak, spec.patience, spec.max_attempts,
-                                       spec.grasps, CandidateUse::Of(context));
+        // The counters up to here, stored after the grasps pushed before them: what a resume after
+        // a kill starts from.
+        const db::RunObjectStats stats_before = stats;
+        ro.on_checkpoint = [&](const RunSummary& s) {
+          sink.Checkpoint(with_rest(StatsAfter(stats_before, s, spec, "checkpoint"), slot, before));
+        };
+        if (log.progress || hooks.on_tick) {
+          ro.on_progress = [&](const RunProgress& p) {
+            if (hooks.on_tick) hooks.on_tick();
+            if (!log.progress) return;
+            FunnelTotals t = totals;
+            t.Add(p);
+            log.progress(FormatProgressLine(label, t, p, spec.grasps, spec.patience));
+          };
+        }
+        log.Info(StrPrintf("planning %s%s: from attempt %llu, patience %llu, at most %llu attempts, %d threads",
+                        label.c_str(), rest_on ? StrPrintf(" (%d grasps)", target).c_str() : "",
+                        static_cast<unsigned long long>(first),
+                        static_cast<unsigned long long>(spec.patience),
+                        static_cast<unsigned long long>(spec.max_attempts),
+                        spec.threads > 0 ? spec.threads : static_cast<int>(std::thread::hardware_concurrency())));
+        const RunSummary part = RunPlanner(context, ro);
+        {
+          const AttemptStats& st = part.stats;
+          log.Info(StrPrintf("attempts %llu: first draws %d, reachable %d, pairs %d, both hands closed %d (closed hands "
+                          "touching %d), ik solved %d, collision-free hypotheses %d (closed hands hitting the body %d), "
+                          "force closure %d, robot pose unreachable at rest %d, clusters %d (zero volume %d); time ik "
+                          "%.2f s, collision %.2f s, close %.2f s, wrench %.2f s, optimise %.2f s, cluster %.2f s, "
+                          "total %.2f s",
+                          static_cast<unsigned long long>(part.attempts), st.first_draws, st.reachable, st.pairs,
+                          st.both_hands_contact, st.closed_hands_collide, st.ik_solved, st.hypotheses,
+                          st.closed_body_collide, st.force_closure, st.coa_rejected, st.clusters, st.zero_volume,
+                          st.t_ik, st.t_collision, st.t_close, st.t_wrench, st.t_optimize, st.t_cluster,
+                          st.t_total));
+        }
+        stats = with_rest(StatsAfter(stats, part, spec, StopKey(part.stop)), slot, before);
+        fin.stats = stats;
+        totals.Add(part);
+        sum.grasps += part.grasps;
+        sum.attempts += part.attempts;
+        sum.next_attempt = part.next_attempt;
+        sum.streak = part.streak;
+        sum.stats.Add(part.stats);
+        for (int k = 0; k < kFunnelStages; ++k) sum.stopped_at[k] += part.stopped_at[k];
+        sum.wall_seconds += part.wall_seconds;
+        sum.stopped = part.stopped;
+        sum.stop = part.stop;
+        first = part.next_attempt;
+        streak = part.streak;
+        before += have + part.grasps;
+        if (part.stop == RunStop::kStopped) {
+          res.outcome = ObjectOutcome::kInterrupted;
           break;
+        }
+        if (part.stop == RunStop::kPatience || part.stop == RunStop::kMaxAttempts) {
+          // A pose whose budget ran out keeps its share unfilled; the next pose goes on.
+          FunnelTotals pt;
+          pt.Add(part);
+          std::string why = ExhaustedReason(rest_on ? pt : totals, part.stop, part.streak, spec.patience,
+                                            ro.max_attempts, target, CandidateUse::Of(context));
+          exhausted.push_back(rest_on ? StrPrintf("rest pose %d: ", rest_slots[slot]) + why : why);
+        }
+      }
+      if (res.outcome != ObjectOutcome::kInterrupted && !exhausted.empty()) {
+        res.outcome = ObjectOutcome::kExhausted;
+        for (const std::string& e : exhausted) res.reason += (res.reason.empty() ? "" : "; ") + e;
       }
     }
     switch (res.outcome) {
@@ -311,6 +451,27 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
+}
+
+std::vector<int> SplitRestGrasps(int grasps, const std::vector<double>& probabilities) {
+  const int k = static_cast<int>(probabilities.size());
+  if (k < 1 || grasps < k) Fail("plan: --rest: ", grasps, " grasps cannot be split over ", k, " resting poses");
+  double total = 0;
+  for (const double p : probabilities) total += std::max(0.0, p);
+  std::vector<int> out(static_cast<size_t>(k), 1);
+  const int extra = grasps - k;
+  std::vector<std::pair<double, int>> rem;
+  int given = 0;
+  for (int i = 0; i < k; ++i) {
+    const double share = total > 0 ? extra * std::max(0.0, probabilities[i]) / total : double(extra) / k;
+    const int whole = static_cast<int>(std::floor(share));
+    out[i] += whole;
+    given += whole;
+    rem.push_back({-(share - whole), i});
+  }
+  std::sort(rem.begin(), rem.end());  // largest remainder first, then lower index
+  for (int i = 0; given < extra; ++i, ++given) ++out[rem[static_cast<size_t>(i % k)].second];
+  return out;
 }
 
 LibrarySummary PlanLibrary(const PlanSetup& setup, const std::vector<LibraryEntry>& entries, GraspSink& sink,

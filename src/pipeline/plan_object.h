@@ -20,6 +20,7 @@
 #include "pipeline/run_spec.h"
 #include "planner/progress.h"
 #include "reach/reach_map.h"
+#include "reach/rest_reach.h"
 
 namespace bigrasp::pipeline {
 
@@ -40,9 +41,13 @@ struct PlanSetup {
   nlohmann::json params;                     ///< CanonicalParams
   std::string params_json, params_sha256;
   db::RobotRecord robot;                     ///< the robot row (profile JSON, hashes)
+  /// plan --rest: the base map projected onto (height, up direction in C), built once per run
+  /// from spec.rest.base_map (reach/rest_reach.h); null without --rest.
+  std::shared_ptr<const RestReachMap> rest_reach;
 };
 
-/// Checks the spec's values, loads the robot, loads spec.arms_map or builds the map (with
+/// Checks the spec's values, loads the robot, (with --rest) loads spec.rest.base_map and projects
+/// it (RestReachMap), loads spec.arms_map or builds the map (with
 /// spec.threads, logged) and saves it to spec.save_arms_map if given. `prebuilt`: the map the
 /// build would give, built elsewhere (an MPI worker reads rank 0's); the run's identity stays that
 /// of a built map. Throws Error.
@@ -78,7 +83,17 @@ struct PlanHooks {
   std::function<void()> on_tick;
 };
 
-/// Plans `entry` into `sink` (see the file comment). Throws Error for a broken input (mesh, ...);
+/// How `plan --rest` splits `grasps` over the resting poses planned (probabilities of those poses,
+/// renormalised): 1 each, the rest G - K by largest remainder of (G - K) p_k (ties: lower index).
+/// Sums to `grasps`; throws Error if grasps < probabilities.size().
+std::vector<int> SplitRestGrasps(int grasps, const std::vector<double>& probabilities);
+
+/// Plans `entry` into `sink` (see the file comment). With spec.rest enabled the object's stable
+/// poses are stored with it and each planned pose k (slot s) gets its share of the grasps
+/// (SplitRestGrasps) from its own attempt stream (attempts s * kRestAttemptStride + i), keeping only
+/// grasps whose Center of Arms the robot reaches with the object resting in pose k
+/// (PlannerOptions::accept_coa); each stored grasp names k (GraspRecord::rest_pose).
+/// Throws Error for a broken input (mesh, ...);
 /// once the object is registered, a failure is first recorded with sink.Failed. Stops early when
 /// *stop becomes true (if given).
 ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, GraspSink& sink,

@@ -108,6 +108,22 @@ json CanonicalParams(const RunSpec& spec, const json& arms_map) {
                          {"patch_depth", pp.patch_depth},
                          {"min_patch", pp.min_patch},
                          {"point_spacing", pp.point_spacing}};
+  // Only with --rest, so that the identity of every run without it stays what it was.
+  if (spec.rest.enabled()) {
+    const RestSpec& r = spec.rest;
+    j["rest"] = {{"poses", r.poses},
+                 {"pose", r.pose},
+                 {"h_min", r.h_min},
+                 {"h_max", r.h_max},
+                 {"split", "probability"},
+                 {"base_map", {{"file_sha256", r.base_map_sha256}}},
+                 {"projection", {{"sphere_divisions", r.projection.sphere_divisions},
+                                 {"yaw_steps", r.projection.yaw_steps},
+                                 {"min_count", r.projection.min_count}}},
+                 {"stable", {{"num_directions", r.stable.num_directions},
+                             {"edge_margin", r.stable.edge_margin},
+                             {"merge_distance", r.stable.merge_distance}}}};
+  }
   return j;
 }
 

@@ -16,8 +16,10 @@
 #include <cstdint>
 #include <string>
 
+#include "geometry/stable_poses.h"
 #include "planner/object_setup.h"
 #include "planner/planner.h"
+#include "reach/rest_reach.h"
 
 namespace bigrasp::pipeline {
 
@@ -26,6 +28,23 @@ namespace bigrasp::pipeline {
 /// History: 1 = per-object seeds (ObjectSeed), closing and hand-model options in the identity;
 /// 2 = palm candidates (grasp/palm_candidates.h) join the medial ones.
 inline constexpr int kPlannerRevision = 2;
+
+/// `plan --rest`: grasps planned for the object resting on a table (docs/planner.md, "Resting
+/// poses"). Off unless poses > 0 or pose >= 0.
+struct RestSpec {
+  int poses = 0;      ///< --rest K: the K most probable stable poses (ComputeStablePoses order)
+  int pose = -1;      ///< --rest-pose I: only stable pose I (0 = the most probable); excludes poses
+  double h_min = 0.6, h_max = 0.9;  ///< table heights (m) along B's z (--rest-height MIN:MAX)
+  std::string base_map;             ///< the base map file (robot pose chain B -> C), required
+  std::string base_map_sha256;      ///< its content hash (set by MakePlanSetup; the identity)
+  RestReachOptions projection;      ///< the projected map (reach/rest_reach.h)
+  StablePoseOptions stable;         ///< the resting poses
+  bool enabled() const { return poses > 0 || pose >= 0; }
+};
+
+/// Attempt indices of resting pose slot k (k-th pose planned) start at k * kRestAttemptStride, so
+/// every pose has its own attempt stream within the object's one (run, object, attempt) key space.
+inline constexpr uint64_t kRestAttemptStride = uint64_t{1} << 32;
 
 struct RunSpec {
   std::string robot;          ///< robot profile (JSON) path
@@ -43,6 +62,7 @@ struct RunSpec {
   std::string save_arms_map;  ///< save a built map here
   PlannerOptions planner;     ///< use_reach_map is set from the field above
   ObjectSetupOptions object;  ///< object.scale is the default scale of library entries
+  RestSpec rest;              ///< plan --rest (off by default; then not in the identity)
 };
 
 /// The content identity of the arms map a run uses, e.g. {"file_sha256": "..."} or

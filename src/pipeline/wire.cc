@@ -156,6 +156,9 @@ Bytes EncodeStats(const db::RunObjectStats& s) { return ToBytes(StatsJson(s)); }
 db::RunObjectStats DecodeStats(const Bytes& b) { return FromBytes(b, "checkpoint", StatsOf); }
 
 Bytes EncodeBegin(const ObjectBegin& b) {
+  json rest = json::array();
+  for (const db::RestPoseRecord& r : b.rest_poses)
+    rest.push_back({{"pose", r.pose}, {"p", r.probability}, {"X", Pose7(r.X_SO)}});
   return ToBytes({{"robot",
                    {{"name", b.robot.name},
                     {"profile_sha256", b.robot.profile_sha256},
@@ -164,7 +167,8 @@ Bytes EncodeBegin(const ObjectBegin& b) {
                   {"object", ObjectJson(b.object)},
                   {"params", b.params_json},
                   {"seed", b.seed},
-                  {"threads", b.threads}});
+                  {"threads", b.threads},
+                  {"rest", rest}});
 }
 ObjectBegin DecodeBegin(const Bytes& bytes) {
   return FromBytes(bytes, "begin", [](const json& j) {
@@ -178,6 +182,14 @@ ObjectBegin DecodeBegin(const Bytes& bytes) {
     b.params_json = j.at("params");
     b.seed = j.at("seed");
     b.threads = j.at("threads");
+    if (j.contains("rest"))
+      for (const json& e : j.at("rest")) {
+        db::RestPoseRecord rec;
+        rec.pose = e.at("pose");
+        rec.probability = e.at("p");
+        rec.X_SO = PoseOf(e.at("X"));
+        b.rest_poses.push_back(rec);
+      }
     return b;
   });
 }

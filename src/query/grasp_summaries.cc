@@ -65,7 +65,7 @@ void ParseExtents(const char* text, int64_t id, const std::string& path,
 
 constexpr const char* kColumns =
     "g.id, g.attempt, g.coa_x, g.coa_y, g.coa_z, g.coa_qw, g.coa_qx, g.coa_qy, g.coa_qz, g.epsilon, "
-    "g.manip_left, g.manip_right, g.cluster_volume, g.cluster_extents";
+    "g.manip_left, g.manip_right, g.cluster_volume, g.cluster_extents, g.rest_pose";
 
 }  // namespace
 
@@ -88,6 +88,24 @@ int64_t GraspSummaryReader::CountObjectGrasps(int64_t object_id, std::optional<d
   s.Bind(1, object_id);
   s.Bind(2, min_epsilon ? *min_epsilon : -HUGE_VAL);
   return s.Step() ? sqlite3_column_int64(s.get(), 0) : 0;
+}
+
+int64_t GraspSummaryReader::CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon,
+                                              const std::vector<int64_t>& rest_poses) const {
+  // One fixed statement per pose (bound values), summed: no SQL built from the list.
+  const double eps = min_epsilon ? *min_epsilon : -HUGE_VAL;
+  Stmt none(*impl_, "SELECT count(*) FROM grasps WHERE object_id = ?1 AND epsilon >= ?2 AND rest_pose IS NULL");
+  none.Bind(1, object_id);
+  none.Bind(2, eps);
+  int64_t n = none.Step() ? sqlite3_column_int64(none.get(), 0) : 0;
+  for (const int64_t k : rest_poses) {
+    Stmt s(*impl_, "SELECT count(*) FROM grasps WHERE object_id = ?1 AND epsilon >= ?2 AND rest_pose = ?3");
+    s.Bind(1, object_id);
+    s.Bind(2, eps);
+    s.Bind(3, k);
+    n += s.Step() ? sqlite3_column_int64(s.get(), 0) : 0;
+  }
+  return n;
 }
 
 int64_t GraspSummaryReader::CountRtreeBox(const db::Box3& b, int64_t limit) const {
@@ -150,6 +168,8 @@ void GraspSummaryReader::ForEach(int64_t object_id, std::optional<double> min_ep
     g.cluster_volume = sqlite3_column_double(st, 12);
     ParseExtents(reinterpret_cast<const char*>(sqlite3_column_text(st, 13)), g.id, impl_->path,
                  &g.cluster_extents);
+    g.rest_pose.reset();
+    if (sqlite3_column_type(st, 14) != SQLITE_NULL) g.rest_pose = sqlite3_column_int64(st, 14);
     visit(g);
   }
 }

@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "db/records.h"
 
@@ -21,6 +22,7 @@ struct GraspSummary {
   db::PoseRecord X_OC;
   double epsilon = 0, manip_left = 0, manip_right = 0, cluster_volume = 0;
   std::array<double, db::kClusterExtents> cluster_extents{};
+  std::optional<int64_t> rest_pose;  ///< grasps.rest_pose (plan --rest); none = planned free
 };
 
 class GraspSummaryReader {
@@ -33,6 +35,9 @@ class GraspSummaryReader {
 
   /// Number of the object's grasps with epsilon >= min_epsilon (if set): index only.
   int64_t CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon) const;
+  /// The same count restricted to grasps without a resting pose or with rest_pose in `rest_poses`.
+  int64_t CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon,
+                            const std::vector<int64_t>& rest_poses) const;
   /// Number of R*Tree entries (grasps of ALL objects) whose p_OC is in the box: R*Tree only.
   /// Entries of the R*Tree (all objects) in the box, counted up to `limit` (the count stops there,
   /// so deciding "fewer than the object's grasps?" costs at most `limit` entries).

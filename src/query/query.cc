@@ -162,6 +162,23 @@ bool EvaluateGrasp(const ReachMap& map, const Pose& X_BO, const db::GraspRecord&
   return EvaluateProbes(map, X_BO, g.X_OC, g.cluster_extents, probes, o, hit);
 }
 
+std::vector<RestPoseMatch> MatchRestPoses(const std::vector<db::RestPoseRecord>& poses, const Mat3& R_BO,
+                                          double tolerance, RestPoseMatch* nearest) {
+  const Vec3 g_O = R_BO.transpose() * Vec3(0, 0, -1);
+  std::vector<RestPoseMatch> out;
+  if (nearest) *nearest = {-1, 0};
+  for (const db::RestPoseRecord& r : poses) {
+    const Vec3 n_O = r.X_SO.ToPose().linear().transpose() * Vec3(0, 0, -1);
+    const RestPoseMatch m{r.pose, std::acos(std::clamp(n_O.dot(g_O), -1.0, 1.0))};
+    if (nearest && (nearest->pose < 0 || m.angle < nearest->angle)) *nearest = m;
+    if (m.angle <= tolerance) out.push_back(m);
+  }
+  std::sort(out.begin(), out.end(), [](const RestPoseMatch& a, const RestPoseMatch& b) {
+    return a.angle != b.angle ? a.angle < b.angle : a.pose < b.pose;
+  });
+  return out;
+}
+
 QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const ReachMap& base_map,
                      const Pose& X_BO, const QueryOptions& o) {
   const auto t0 = Clock::now();
@@ -173,7 +190,12 @@ QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const R
   const std::vector<Vec6> probes = ProbeOffsets(o.probes, o.probe_seed);
 
   std::vector<QueryHit> hits;
+  auto rest_ok = [&](const detail::GraspSummary& g) {
+    return !o.rest_poses || !g.rest_pose ||
+           std::find(o.rest_poses->begin(), o.rest_poses->end(), *g.rest_pose) != o.rest_poses->end();
+  };
   auto visit = [&](const detail::GraspSummary& g) {
+    if (!rest_ok(g)) return;  // planned for another resting pose
     ++result.stats.candidates;
     QueryHit hit;
     hit.grasp_id = g.id;
@@ -197,7 +219,8 @@ QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const R
     box_B.min.array() -= o.max_cluster_translation;
     box_B.max.array() += o.max_cluster_translation;
     result.stats.box_O = BoxInOtherFrame(box_B, X_BO.inverse());
-    result.stats.object_grasps = reader.CountObjectGrasps(obj.id, o.min_epsilon);
+    result.stats.object_grasps = o.rest_poses ? reader.CountObjectGrasps(obj.id, o.min_epsilon, *o.rest_poses)
+                                              : reader.CountObjectGrasps(obj.id, o.min_epsilon);
     if ((box_B.min.array() <= box_B.max.array()).all() && result.stats.object_grasps > 0) {
       // Cost-based: the R*Tree join touches every entry in the box (of all objects), the scan every
       // grasp of the object; both counts are index-only, and the box count stops at the object's
@@ -487,7 +510,12 @@ PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile
   const db::ObjectRecord obj = FindObjectOrFail(db, o.object);
   std::vector<detail::GraspSummary> grasps;
   detail::GraspSummaryReader(db.path()).ForEach(obj.id, o.min_epsilon, std::nullopt, false,
-                                                [&](const detail::GraspSummary& g) { grasps.push_back(g); });
+                                                [&](const detail::GraspSummary& g) {
+                                                  if (!o.rest_poses || !g.rest_pose ||
+                                                      std::find(o.rest_poses->begin(), o.rest_poses->end(),
+                                                                *g.rest_pose) != o.rest_poses->end())
+                                                    grasps.push_back(g);
+                                                });
   const std::vector<Vec6> probes = ProbeOffsets(o.probes, o.probe_seed);
 
   PlacementResult r;

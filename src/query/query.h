@@ -52,7 +52,23 @@ struct QueryOptions {
   /// ReachedPositionBounds(base_map), if the caller keeps it between queries (it walks every map
   /// cell: tens of ms for a 200k-cell map). Computed per call when unset. Must belong to base_map.
   std::optional<db::Box3> base_bounds_B;
+  /// Only grasps planned for one of these resting poses (grasps.rest_pose; plan --rest), plus the
+  /// grasps planned without one. Unset: every grasp. MatchRestPoses picks them for an object pose.
+  std::optional<std::vector<int64_t>> rest_poses;
 };
+
+/// A stored resting pose that matches an object pose: its support face is down.
+struct RestPoseMatch {
+  int64_t pose = 0;
+  double angle = 0;  ///< rad between the pose's support normal in O and gravity in O
+};
+
+/// The resting poses of `poses` (rest_poses rows) whose support face points down at object
+/// orientation R_BO (B z up): the support normal in O, n_O = R_SO^T (0, 0, -1), within
+/// `tolerance` (rad) of gravity in O, g_O = R_BO^T (0, 0, -1). Sorted by angle (then pose);
+/// `nearest` (if given) gets the closest pose whatever the tolerance (pose -1 if none is stored).
+std::vector<RestPoseMatch> MatchRestPoses(const std::vector<db::RestPoseRecord>& poses, const Mat3& R_BO,
+                                          double tolerance, RestPoseMatch* nearest = nullptr);
 
 /// Fixed unit probe offsets (see the file comment): result[k] = (u_x, u_y, u_z, u_roll, u_pitch,
 /// u_yaw), |u| <= 1. Deterministic in (n, seed).
@@ -78,7 +94,7 @@ struct QueryHit {
 };
 
 struct QueryStats {
-  int64_t object_grasps = 0;   ///< Grasps of the object (with epsilon >= min_epsilon).
+  int64_t object_grasps = 0;   ///< Grasps of the object (with epsilon >= min_epsilon and rest_poses).
   int64_t candidates = 0;      ///< Grasps tested against the map (after the R*Tree box).
   int64_t reachable = 0;       ///< Grasps the predicate accepted.
   db::Box3 box_O;              ///< The prefilter box in O (unbounded when use_rtree is false).

@@ -7,6 +7,7 @@ add_library(bigrasp_reach
   reach_map.cc
   reach_map_io.cc
   robot_maps.cc
+  rest_reach.cc
 )
 target_include_directories(bigrasp_reach PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(bigrasp_reach

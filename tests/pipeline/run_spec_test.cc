@@ -48,6 +48,14 @@ TEST(RunSpec, EveryOptionChangesTheParams) {
       {"palm flatness", [](RunSpec& s) { s.object.palm.flat_angle_deg = 20; }},
       {"palm gap", [](RunSpec& s) { s.planner.palm.gap = 3e-4; }},
       {"palm patch", [](RunSpec& s) { s.planner.palm.patch_depth = 5e-4; }},
+      {"rest poses", [](RunSpec& s) { s.rest.poses = 2; }},
+      {"rest pose", [](RunSpec& s) { s.rest.pose = 1; }},
+      {"rest h_min", [](RunSpec& s) { s.rest.poses = 2; s.rest.h_min = 0.5; }},
+      {"rest h_max", [](RunSpec& s) { s.rest.poses = 2; s.rest.h_max = 1.0; }},
+      {"rest base map", [](RunSpec& s) { s.rest.poses = 2; s.rest.base_map_sha256 = "beef"; }},
+      {"rest sphere", [](RunSpec& s) { s.rest.poses = 2; s.rest.projection.sphere_divisions = 16; }},
+      {"rest yaws", [](RunSpec& s) { s.rest.poses = 2; s.rest.projection.yaw_steps = 180; }},
+      {"rest merge", [](RunSpec& s) { s.rest.poses = 2; s.rest.stable.merge_distance = 0.003; }},
   };
   const RunSpec base;
   std::set<std::string> seen = {ParamsOf(base)};

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/pose.h"
 
 namespace bigrasp::pipeline {
 namespace {
@@ -68,7 +69,14 @@ TEST(Wire, ControlMessagesRoundTrip) {
   b.object.status = db::ObjectStatus::kRunning;
   b.params_json = R"({"mu":0.5})";
   b.seed = ~uint64_t{0};  // uint64 seeds survive
+  db::RestPoseRecord rp;
+  rp.pose = 3;
+  rp.probability = 1.0 / 3.0;
+  rp.X_SO = db::PoseRecord::FromPose(PoseFromXyzRpy(Vec3(0.1, 0.2, 1.0 / 7.0), Vec3(0.3, -0.2, 0.1)));
+  b.rest_poses = {rp};
   const ObjectBegin b2 = wire::DecodeBegin(wire::EncodeBegin(b));
+  ASSERT_EQ(b2.rest_poses.size(), 1u);  // plan --rest: the resting poses reach rank 0 bit-exact
+  EXPECT_TRUE(b2.rest_poses[0] == rp);
   EXPECT_EQ(b2.seed, b.seed);
   EXPECT_EQ(b2.object.p_OM_O, b.object.p_OM_O);
   EXPECT_EQ(b2.object.status, db::ObjectStatus::kRunning);
