@@ -317,6 +317,7 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
       int slot = rest_on ? static_cast<int>(rs.first_attempt / kRestAttemptStride) : 0;
       int64_t before = rest_on && slot > 0 ? prev_extra.value("rest_grasps_before", int64_t{0}) : 0;
       uint64_t first = rs.first_attempt, streak = rs.streak;
+      const int resume_slot = slot;
       std::vector<std::string> exhausted;
       res.outcome = ObjectOutcome::kDone;
       auto with_rest = [&](db::RunObjectStats st, int s, int64_t g_before) {
@@ -334,7 +335,10 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
           first = base;
           streak = 0;
         }
-        const int64_t have = rs.have - before;  // this slot's grasps stored before `first`
+        // This slot's grasps stored before `first`: only the slot a resumed run stopped in has any
+        // (later slots start fresh; grasps a killed session stored beyond its checkpoint are found
+        // again and skipped by the database).
+        const int64_t have = slot == resume_slot ? rs.have - before : 0;
         const int target = rest_on ? rest_targets[slot] : spec.grasps;
         if (have >= target) {
           before += have;
