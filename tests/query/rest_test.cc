@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -19,6 +20,7 @@
 #include "core/error.h"
 #include "core/pose.h"
 #include "core/rng.h"
+#include "db/digest.h"
 #include "db/grasp_db.h"
 #include "geometry/mesh_io.h"
 #include "geometry/primitives.h"
@@ -146,13 +148,8 @@ struct Planned {
   pipeline::ObjectResult result;
 };
 
-// 6 grasps of the bundled box on its 2 most probable faces, no arms map (a unit test).
-const Planned& PlannedBox() {
-  static const Planned p = [] {
-    Planned x;
-    x.db = Scratch() + "/box_rest.db";
-    for (const char* ext : {"", "-wal", "-shm"}) fs::remove(x.db + ext);
-    pipeline::RunSpec s;
+pipeline::RunSpec BoxSpec() {
+  pipeline::RunSpec s;
     s.robot = kRobot;
     s.seed = 3;
     s.grasps = 6;
@@ -163,7 +160,21 @@ const Planned& PlannedBox() {
     s.rest.h_min = kHMin;
     s.rest.h_max = kHMax;
     s.rest.base_map = BaseMapPath();
-    const pipeline::PlanSetup setup = pipeline::MakePlanSetup(s);
+  return s;
+}
+
+std::string FreshDb(const std::string& name) {
+  const std::string db = Scratch() + "/" + name + ".db";
+  for (const char* ext : {"", "-wal", "-shm"}) fs::remove(db + ext);
+  return db;
+}
+
+// 6 grasps of the bundled box on its 2 most probable faces, no arms map (a unit test).
+const Planned& PlannedBox() {
+  static const Planned p = [] {
+    Planned x;
+    x.db = FreshDb("box_rest");
+    const pipeline::PlanSetup setup = pipeline::MakePlanSetup(BoxSpec());
     pipeline::DbSink sink(x.db);
     x.result = pipeline::PlanObject(setup, {kBox, "box", 1.0}, sink);
     sink.Close();
@@ -249,6 +260,32 @@ TEST(RestPlan, RestPosesAreStoredAndTheQueryPicksTheFaceTheObjectRestsOn) {
   EXPECT_TRUE(query::MatchRestPoses(stored, X_BO.linear(), 10 * M_PI / 180, &nearest).empty());
   EXPECT_EQ(nearest.pose, 0);
   EXPECT_NEAR(nearest.angle, 0.52, 1e-6);
+}
+
+// Stopped in the first pose, and again in the second, each time resumed by the same call: the same
+// rows as the run without a stop.
+TEST(RestPlan, AStoppedRunResumesToTheSameRows) {
+  const Planned& p = PlannedBox();
+  const std::string db = FreshDb("box_rest_resume");
+  const pipeline::PlanSetup setup = pipeline::MakePlanSetup(BoxSpec());
+  for (const int stop_after : {2, 2, 0}) {
+    std::atomic<bool> stop{false};
+    pipeline::PlanHooks hooks;
+    if (stop_after > 0) hooks.on_grasp = [&](int queued) { if (queued >= stop_after) stop = true; };
+    pipeline::DbSink sink(db);
+    const pipeline::ObjectResult r = pipeline::PlanObject(setup, {kBox, "box", 1.0}, sink, {}, &stop, hooks);
+    sink.Close();
+    EXPECT_EQ(r.outcome, stop_after > 0 ? pipeline::ObjectOutcome::kInterrupted : pipeline::ObjectOutcome::kDone);
+  }
+  auto digest = [](const std::string& path) {
+    const db::GraspDb gdb = db::GraspDb::Open(path, db::OpenMode::kReadOnly);
+    for (const auto& d : db::ContentDigest(gdb))
+      if (d.name == "box") return d;
+    return db::ObjectDigest{};
+  };
+  const db::ObjectDigest a = digest(p.db), b = digest(db);
+  EXPECT_EQ(b.grasps, 6);
+  EXPECT_TRUE(a == b) << a.sha256 << " vs " << b.sha256;
 }
 
 struct CliRun {
