@@ -38,7 +38,7 @@ for entry in "ycb_006_mustard_bottle.obj mustard_bottle" "ycb_003_cracker_box.ob
   up=$("$bigrasp" object poses "$mesh" --top 100 | awk '$1 ~ /^[0-9]+$/ { n = $6; gsub(/[()]/, "", n); if (n + 0 < -0.99) { print $1 " " $2; exit } }')
   set -- $up
   pose=$1 prob=$2
-  zmin=$("$bigrasp" object info "$mesh" | awk '/^bounds/ { gsub(/[(),]/, " "); print $5 }')
+  zmin=$("$bigrasp" object info "$mesh" | awk '/^bounds/ { gsub(/[(),]/, " "); print $7 }')
   for mode in free rest rest75; do
     db=$work/$name.$mode.db
     case $mode in
