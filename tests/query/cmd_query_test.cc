@@ -2,6 +2,7 @@
 // final collision check comes from the database's mesh path or --object-mesh, and a missing file is
 // one error line naming it (exit 1).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -54,7 +55,9 @@ struct Fixture {
 const Fixture& Files() {
   static const Fixture f = [] {
     Fixture x;
-    x.dir = std::string(BIGRASP_BINARY_DIR) + "/test_scratch/cmd_query";
+    // Per process: ctest runs each test in its own process, in parallel; a shared folder would be
+    // wiped and its stdout/stderr files overwritten by the others.
+    x.dir = std::string(BIGRASP_BINARY_DIR) + "/test_scratch/cmd_query_" + std::to_string(getpid());
     fs::remove_all(x.dir);
     fs::create_directories(x.dir);
     const RobotProfile profile = RobotProfile::Load(kRobot);

@@ -6,6 +6,7 @@
 // the world frame, a fresh RobotCollisionModel / RobotCollisionState and the planner's
 // SceneCollision). Timings are printed, not asserted.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -52,7 +53,8 @@ struct Files {
 const Files& TestFiles() {
   static const Files f = [] {
     Files x;
-    x.dir = std::string(BIGRASP_BINARY_DIR) + "/test_scratch/placement_verify";
+    // Per process (ctest runs the tests in parallel processes; a shared folder would be wiped).
+    x.dir = std::string(BIGRASP_BINARY_DIR) + "/test_scratch/placement_verify_" + std::to_string(getpid());
     fs::remove_all(x.dir);
     fs::create_directories(x.dir);
     x.db = x.dir + "/box.db";

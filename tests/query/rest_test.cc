@@ -8,6 +8,7 @@
 //    object pose resting on face k (and none for a tilted one);
 //  - bad arguments of `bigrasp plan --rest` are one error line.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -42,7 +43,8 @@ const std::string kBox = std::string(BIGRASP_SOURCE_DIR) + "/data/objects/box.ob
 constexpr double kHMin = 0.6, kHMax = 0.9;
 
 std::string Scratch() {
-  const std::string dir = std::string(BIGRASP_BINARY_DIR) + "/test_scratch/rest";
+  // Per process: ctest runs the tests in parallel processes.
+  const std::string dir = std::string(BIGRASP_BINARY_DIR) + "/test_scratch/rest_" + std::to_string(getpid());
   fs::create_directories(dir);
   return dir;
 }
