@@ -217,8 +217,11 @@ TEST_F(Distributed, MergeRefusesOtherParametersAndOtherRobots) {
   int st = RunBigrasp({"db", "merge", d / "m.db", single_db_, d / "mu.db"}, d / "out", d / "err");
   EXPECT_EQ(ExitCode(st), 1);
   const std::string err = Slurp(d / "err");
-  EXPECT_NE(err.find("params.wrench.mu is 0.5 in '" + single_db_ + "' but 0.4 in '" + (d / "mu.db") + "'"),
-            std::string::npos) << err;
+  // The first differing key names mu (params.palm_candidates.mu sorts before params.wrench.mu: the
+  // palm candidates' opposing-wall cone is the run's friction cone).
+  EXPECT_NE(err.find("run parameters differ: params."), std::string::npos) << err;
+  EXPECT_NE(err.find(".mu is 0.5 in '" + single_db_ + "' but 0.4 in '" + (d / "mu.db") + "'"), std::string::npos)
+      << err;
   EXPECT_FALSE(fs::exists(d / "m.db")) << "a refused merge writes nothing";
   // The same robot under another profile file (other bytes: another robot identity).
   nlohmann::json profile = nlohmann::json::parse(Slurp(kRobot));
