@@ -20,10 +20,12 @@
 namespace bigrasp::tools {
 namespace {
 
-// Exit codes of `query` besides 0 and 1 (bad input, main.cc): 2 --solve not_reached, 3 --solve
-// in_collision (main.cc also uses 3 for internal errors), 4 --base-placement found no verified
+// Exit codes of `query` besides 0 and 1 (bad input, main.cc): 2 --solve not_reached, 5 --solve
+// in_collision (its own code: 3 is main.cc's internal error), 4 --base-placement found no verified
 // placement (docs/query.md, docs/errors.md).
+constexpr int kExitNotReached = 2;
 constexpr int kExitNoVerifiedPlacement = 4;
+constexpr int kExitInCollision = 5;
 // Placements verified by default: ~20 ms each on average, ~1 s at worst for 10 (3 failing grasps each;
 // docs/query.md "Cost"), so the command stays interactive.
 constexpr int kDefaultVerifyTop = 10;
@@ -265,7 +267,7 @@ int RunPlacement(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile&
   return 0;
 }
 
-// Exit codes of --solve: 0 solved, 2 not_reached, 3 in_collision.
+// Exit codes of --solve: 0 solved, 2 not_reached, 5 in_collision.
 int RunSolve(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& profile,
              const query::QueryResult& qr, const Pose& X_BO, const query::WholeBodyCollision* collision) {
   int64_t id = a.grasp;
@@ -278,8 +280,8 @@ int RunSolve(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& pro
     Fail("query --solve: no grasp ", id, " of object '", a.object, "' in '", a.db, "'");
   const query::WholeBodySolution s = query::SolveWholeBody(profile, *g, X_BO, query::SolveOptions{}, collision);
   const int exit_code = s.status == query::SolveStatus::kSolved        ? 0
-                        : s.status == query::SolveStatus::kInCollision ? 3
-                                                                        : 2;
+                        : s.status == query::SolveStatus::kInCollision ? kExitInCollision
+                                                                        : kExitNotReached;
   const std::string pairs = PairsText(s.collisions);
   const char* check = !collision ? "off" : s.collision_checked ? "checked" : "not_checked";
   if (a.format == "csv") {
@@ -420,7 +422,7 @@ void RegisterQueryCommands(CLI::App& app) {
   q->add_option("--min-count", a->min_count, "Map count for a probe to be reachable");
   q->add_flag("--free-xy", a->free_xy, "Platform x, y free (reachable after moving the platform): ReachMap::CountFreeXY");
   q->add_flag("--no-rtree", a->no_rtree, "Scan every grasp instead of the R*Tree prefilter (reference)");
-  q->add_flag("--solve", a->solve, "Whole-body configuration of the best (or --grasp) grasp, as JSON (csv with --format csv), checked for collisions (exit 0 solved, 2 not_reached, 3 in_collision)");
+  q->add_flag("--solve", a->solve, "Whole-body configuration of the best (or --grasp) grasp, as JSON (csv with --format csv), checked for collisions (exit 0 solved, 2 not_reached, 5 in_collision)");
   q->add_option("--object-mesh", a->object_mesh, "Object mesh for the --solve collision check instead of the database's mesh path (scaled by the database's scale)");
   q->add_flag("--no-collision-check", a->no_collision_check, "--solve without the final collision check");
   q->add_option("--grasp", a->grasp, "Grasp id for --solve");
