@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <map>
 #include <numeric>
 #include <thread>
 
@@ -38,6 +39,7 @@ TEST(GraspWriter, ThreadsPushAllGraspsAndWriterSortsWithinBatch) {
       for (int i = 0; i < kPerThread; i += 5) {
         std::vector<GraspRecord> chunk;
         for (int k = 0; k < 5; ++k) chunk.push_back(RandomGrasp(rng, s.run_id, s.object_id, t * kPerThread + i + k, 4));
+        std::reverse(chunk.begin(), chunk.end());  // descending: the writer must sort them
         writer.Push(std::move(chunk));
       }
     });
@@ -51,6 +53,29 @@ TEST(GraspWriter, ThreadsPushAllGraspsAndWriterSortsWithinBatch) {
   GraspDb db = GraspDb::Open(path, OpenMode::kReadOnly);
   EXPECT_EQ(db.CountGrasps(), kThreads * kPerThread);
   EXPECT_TRUE(db.Verify().empty());
+  // Every pushed grasp is stored once, bit-exactly (the same records regenerated from the threads'
+  // streams), and within each pushed chunk (5 attempts pushed in DESCENDING order, one Push) the ids
+  // ascend with the attempt: the writer sorts a transaction by (run, object, attempt) and never
+  // splits a push.
+  std::map<int64_t, GraspRecord> expected;
+  for (int t = 0; t < kThreads; ++t) {
+    Rng rng = Rng::ForStream(1, t);
+    for (int i = 0; i < kPerThread; i += 5)
+      for (int k = 0; k < 5; ++k) {
+        GraspRecord g = RandomGrasp(rng, s.run_id, s.object_id, t * kPerThread + i + k, 4);
+        expected[g.attempt] = g;
+      }
+  }
+  std::map<int64_t, int64_t> id_of_attempt;
+  for (GraspRecord g : db.ReadGrasps(s.object_id)) {
+    id_of_attempt[g.attempt] = g.id;
+    ASSERT_TRUE(expected.count(g.attempt)) << g.attempt;
+    g.id = 0;
+    EXPECT_TRUE(g == expected.at(g.attempt)) << "attempt " << g.attempt;
+  }
+  ASSERT_EQ(id_of_attempt.size(), expected.size());
+  for (int64_t a = 0; a < kThreads * kPerThread; a += 5)
+    for (int64_t k = 1; k < 5; ++k) EXPECT_LT(id_of_attempt.at(a + k - 1), id_of_attempt.at(a + k)) << a + k;
 }
 
 TEST(GraspWriter, SinglePusherInOrderChunksGivesIdsInAttemptOrder) {

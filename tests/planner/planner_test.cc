@@ -134,6 +134,7 @@ TEST(Planner, EveryGraspPassesAnIndependentRecheck) {
 
 TEST(Planner, SameSeedSameGraspsWithOneOrTwoThreads) {
   const std::vector<BimanualGrasp> a = Plan(1, 3), b = Plan(2, 3);
+  ASSERT_GE(a.size(), 1u) << "two runs without grasps would pass vacuously";
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].attempt, b[i].attempt);
