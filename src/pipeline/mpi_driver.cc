@@ -34,6 +34,9 @@ constexpr int kWork = 20;        // int64: library index, or -1 = no more work
 constexpr int kBeginReply = 21;  // BeginReply
 constexpr int kAck = 22;
 
+constexpr int64_t kNoWork = -1;           // kWork payload: no more objects
+constexpr int64_t kNoWorkPeerDied = -2;   // no more objects, and a rank died: end without MPI_Finalize
+
 constexpr size_t kGraspBatch = 32;  // grasps per kGrasps message (rank 0 batches transactions anyway)
 
 double Now() {
@@ -112,6 +115,7 @@ int RunWorker(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, cons
     });
   }
   PlanHooks hooks = rank == options.hooks_rank ? options.hooks : PlanHooks{};
+  bool peer_died = false;
   double last_tick = Now();
   if (!threaded_heartbeat) {
     hooks.on_tick = [&last_tick] {
@@ -123,8 +127,9 @@ int RunWorker(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, cons
   }
   for (;;) {
     SendEmpty(0, kReady);
-    int64_t index = -1;
+    int64_t index = kNoWork;
     MPI_Recv(&index, 1, MPI_INT64_T, 0, kWork, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    if (index == kNoWorkPeerDied) peer_died = true;
     if (index < 0 || index >= static_cast<int64_t>(lib.size())) break;
     const LibraryEntry& entry = lib[static_cast<size_t>(index)];
     MpiWorkerSink sink;
@@ -153,7 +158,7 @@ int RunWorker(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, cons
   }
   alive = false;
   if (heartbeat.joinable()) heartbeat.join();
-  return 0;
+  return peer_died ? 100 : 0;  // RunMpiPlan ends without MPI_Finalize (it would wait for the dead rank)
 }
 
 // ---- rank 0 ------------------------------------------------------------------------------------
@@ -225,10 +230,14 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
     bool busy = false;
     for (int w = 1; w < size; ++w) busy = busy || (!ws[w].dead && ws[w].object >= 0);
     if (stopping || (queue.empty() && !busy)) {
+      // After a rank died, MPI_Finalize would wait for it: the retired workers then end without it
+      // (kNoWorkPeerDied), as rank 0 does.
+      bool any_dead = false;
+      for (int v = 1; v < size; ++v) any_dead = any_dead || ws[v].dead;
       for (const int w : idle) {
         ws[w].retired = true;
         --active;
-        send_work(w, -1);
+        send_work(w, any_dead ? kNoWorkPeerDied : kNoWork);
       }
       idle.clear();
     }
@@ -272,7 +281,7 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
     s.last_heard = now;
     if (s.dead) {  // a rank taken for dead that speaks again: keep it from blocking, store nothing
       if (st.MPI_TAG == kReady) {
-        const int64_t none = -1;
+        const int64_t none = kNoWork;
         MPI_Send(&none, 1, MPI_INT64_T, w, kWork, MPI_COMM_WORLD);
       } else if (st.MPI_TAG == kBegin) {
         wire::BeginReply r;
