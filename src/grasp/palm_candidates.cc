@@ -23,7 +23,7 @@ struct SurfacePoint {
 
 // Points spread over every triangle: the centroids of an n x n subdivision (n from the longest edge
 // and `spacing`), deterministic.
-std::vector<SurfacePoint> SampleSurface(const TriangleMesh& mesh, double spacing) {
+std::vector<SurfacePoint> GridSurfacePoints(const TriangleMesh& mesh, double spacing) {
   std::vector<SurfacePoint> out;
   for (size_t t = 0; t < mesh.NumTriangles(); ++t) {
     const Vec3 a = mesh.Corner(t, 0), b = mesh.Corner(t, 1), c = mesh.Corner(t, 2);
@@ -72,7 +72,7 @@ std::vector<GraspCandidate> ComputePalmCandidates(const TriangleMesh& mesh, cons
   }
   // Dense points for the flatness test; the candidate points are one per spacing cell of them.
   const double fine = std::min(o.spacing, o.flat_radius) / 4.0;
-  std::vector<SurfacePoint> pts = SampleSurface(mesh, fine);
+  std::vector<SurfacePoint> pts = GridSurfacePoints(mesh, fine);
   // Outward normals: the winding may be inward (or mixed, on scans): a point's normal points out
   // when the ray along it from just outside crosses the surface an even number of times.
   const double eps = 1e-5;
@@ -171,7 +171,7 @@ PalmSurface PalmSurface::Of(const HandModel& hand, double spacing) {
   for (int li : hand.collision_links()) {
     const HandLink& link = hand.links()[li];
     if (link.parent == -1) {
-      for (const SurfacePoint& sp : SampleSurface(link.mesh_K, spacing)) {
+      for (const SurfacePoint& sp : GridSurfacePoints(link.mesh_K, spacing)) {
         if ((X_GK[li].linear() * sp.n).z() <= 0) continue;  // faces away from the motion
         s.palm_G.push_back(X_GK[li] * sp.p);
         s.palm_link.push_back(li);
@@ -213,14 +213,14 @@ PalmPlacement PlacePalm(const HandModel& hand, const PalmSurface& palm, const Ra
   double reach = 0;
   for (const Vec3& p : pts_G) reach = std::max(reach, p.norm());
   const double s0 = reach + 0.02;
-  const Pose X0 = CandidateGraspFrame(c, s0, roll);
-  const Vec3 a = X0.linear().col(2);
+  const Pose X_OG0 = CandidateGraspFrame(c, s0, roll);  // the start, well outside
+  const Vec3 a = X_OG0.linear().col(2);
   const double tmax = 2 * s0 + 0.05;
   double t_first = 1e30;
   std::vector<double> t(pts_G.size(), 1e30);
   std::vector<RayHit> hits(pts_G.size());
   for (size_t i = 0; i < pts_G.size(); ++i) {
-    const auto h = object.Intersect(X0 * pts_G[i], a, tmax);
+    const auto h = object.Intersect(X_OG0 * pts_G[i], a, tmax);
     if (!h) continue;
     t[i] = h->t;
     hits[i] = *h;
@@ -234,7 +234,7 @@ PalmPlacement PlacePalm(const HandModel& hand, const PalmSurface& palm, const Ra
   for (size_t i = 0; i < t.size(); ++i)
     if (t[i] <= t_first + o.patch_depth) patch.push_back(static_cast<int>(i));
   // Principal axes of the patch in the plane normal to a.
-  const Vec3 u0 = X0.linear().col(0), v0 = X0.linear().col(1);
+  const Vec3 u0 = X_OG0.linear().col(0), v0 = X_OG0.linear().col(1);
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   std::vector<Eigen::Vector2d> uv;
   for (int i : patch) {

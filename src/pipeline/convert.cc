@@ -48,7 +48,6 @@ db::GraspRecord ToRecord(const BimanualGrasp& g, const RobotProfile& profile, co
 }
 
 BimanualGrasp FromRecord(const db::GraspRecord& r, const RobotProfile& profile, const Chain& arms) {
-  (void)arms;  // the arms' joints are found by name like every other joint
   const RobotModel& model = profile.model();
   BimanualGrasp g;
   g.attempt = static_cast<uint64_t>(r.attempt);
@@ -65,8 +64,8 @@ BimanualGrasp FromRecord(const db::GraspRecord& r, const RobotProfile& profile, 
   if (!unknown.empty())
     Fail("grasp record (attempt ", r.attempt, "): joint '", unknown.front(), "' is not a joint of robot '",
          profile.name(), "'");
-  // hand_joints: the stored joints that move a link of either hand, in ToRecord's terms every
-  // joint that is neither an arms-chain joint nor only a profile finger joint; kept by name.
+  // hand_joints: every stored joint that is not an arms-chain joint (the closed hands' joints,
+  // mimic ones included, as ToRecord wrote them), by name.
   std::set<std::string> arm_joints(arms.joint_names().begin(), arms.joint_names().end());
   for (const auto& [name, value] : r.joints)
     if (!arm_joints.count(name)) g.hand_joints.emplace_back(name, value);

@@ -8,6 +8,20 @@
 
 namespace bigrasp::pipeline {
 
+int64_t FindRun(const db::GraspDb& gdb, int64_t robot_id, uint64_t seed, const std::string& params_json) {
+  int64_t run_id = 0;
+  for (const db::RunRecord& r : gdb.ListRuns())
+    if (r.robot_id == robot_id && r.seed == seed && r.params_json == params_json) run_id = r.id;
+  return run_id;
+}
+
+int64_t FindRobot(const db::GraspDb& gdb, const db::RobotRecord& robot) {
+  for (const db::RobotRecord& r : gdb.ListRobots())
+    if (r.name == robot.name && r.profile_sha256 == robot.profile_sha256 && r.urdf_sha256 == robot.urdf_sha256)
+      return r.id;
+  return 0;
+}
+
 ResumeState ReadResumeState(db::GraspDb& gdb, int64_t run_id, int64_t object_id) {
   ResumeState r;
   r.run_id = run_id;
@@ -53,9 +67,7 @@ ResumeState DbSink::Begin(const ObjectBegin& b) {
     const int64_t robot_id = gdb.UpsertRobot(b.robot);
     const int64_t object_id = gdb.UpsertObject(b.object);
     if (!b.rest_poses.empty()) gdb.SetRestPoses(object_id, b.rest_poses);
-    int64_t run_id = 0;
-    for (const db::RunRecord& r : gdb.ListRuns())
-      if (r.robot_id == robot_id && r.seed == b.seed && r.params_json == b.params_json) run_id = r.id;
+    int64_t run_id = FindRun(gdb, robot_id, b.seed, b.params_json);
     if (run_id == 0) {
       db::RunRecord run;
       run.robot_id = robot_id;

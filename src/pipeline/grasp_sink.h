@@ -86,6 +86,12 @@ class DbSink final : public GraspSink {
   std::unique_ptr<db::GraspWriter> writer_;
 };
 
+/// The id of the run with this identity (robot row, seed, canonical params), or 0 if none: what a
+/// resume continues (DbSink::Begin) and what an MPI job checks for complete objects.
+int64_t FindRun(const db::GraspDb& gdb, int64_t robot_id, uint64_t seed, const std::string& params_json);
+/// The id of the robot row with robot's (name, profile_sha256, urdf_sha256), or 0 if none.
+int64_t FindRobot(const db::GraspDb& gdb, const db::RobotRecord& robot);
+
 /// The resume state of (run, object) from the stored counters (docs/planner.md, "Resume").
 ResumeState ReadResumeState(db::GraspDb& gdb, int64_t run_id, int64_t object_id);
 

@@ -176,14 +176,7 @@ std::map<std::string, bool> CompleteObjects(const std::string& db_path, const Pl
   std::map<std::string, bool> done;
   if (!std::filesystem::exists(db_path)) return done;
   const db::GraspDb gdb = db::GraspDb::Open(db_path, db::OpenMode::kReadOnly);
-  int64_t robot_id = 0;
-  for (const auto& r : gdb.ListRobots())
-    if (r.name == setup.robot.name && r.profile_sha256 == setup.robot.profile_sha256 &&
-        r.urdf_sha256 == setup.robot.urdf_sha256)
-      robot_id = r.id;
-  int64_t run_id = 0;
-  for (const auto& r : gdb.ListRuns())
-    if (r.robot_id == robot_id && r.seed == setup.spec.seed && r.params_json == setup.params_json) run_id = r.id;
+  const int64_t run_id = FindRun(gdb, FindRobot(gdb, setup.robot), setup.spec.seed, setup.params_json);
   if (run_id == 0) return done;
   std::map<int64_t, int64_t> grasps;
   for (const auto& s : gdb.ReadRunStats(run_id)) grasps[s.object_id] = s.valid_grasps;

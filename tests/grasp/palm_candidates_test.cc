@@ -60,7 +60,7 @@ TEST(PalmCandidates, BoxFacesGiveCandidatesPointingInwardAwayFromEdges) {
   EXPECT_EQ(per_axis.size(), 3u);
 }
 
-TEST(PalmCandidates, ThinPartsAndCurvedSmallObjectsGiveNone) {
+TEST(PalmCandidates, ThinPartsGiveNoneACylinderMantleGivesSome) {
   // 8 cm thick: a hand can wrap it (min_width 12 cm), no palm candidate on the big faces.
   const TriangleMesh slab = MakeBox(Vec3(0.4, 0.4, 0.08));
   const RayScene s1(slab);
