@@ -11,10 +11,11 @@
 // Why not Euler-angle bins: their cell volumes vary with cos(pitch) (cells at the poles are
 // vanishingly small) and neighbouring cells have very different sizes. The cubed hypersphere gives
 // O(1) cell lookups with no trigonometric search, cells with simple integer neighbours inside a
-// face, and a max/min cell volume ratio that stays bounded as n grows (measured by Monte Carlo in
-// tests/reach/so3_grid_test.cc and docs/reach.md: 1.69 at n = 4 with warping, vs. 5.0 for the
-// unwarped gnomonic cube). Yershova's Hopf-fibration grid is more uniform still but its lookup is more
-// involved; the simple cube is enough for a count map.
+// face, and a max/min cell volume ratio that is at most 9/4 for every n (the range of the warped
+// density on a face; derived and checked in tests/reach/so3_grid_test.cc, docs/reach.md): exactly
+// 1.615 at n = 4, vs. 4.713 for the unwarped gnomonic cube (whose bound is 16). Yershova's
+// Hopf-fibration grid is more uniform still but its lookup is more involved; the simple cube is
+// enough for a count map.
 //
 // Resolution: along a face's axis one bin spans a rotation angle of about pi / n (180 deg / n), so
 // n = 8 gives ~22.5 deg cells, n = 12 gives ~15 deg.
