@@ -54,7 +54,7 @@ struct HandClosingOptions {
   /// exact hit, so that the touching link does not start its next sweep inside the object.
   double backoff = 1e-4;
   /// Contact refinement (m): the contact is the weighted mean of the ray hits of the patch the
-  /// touching link would penetrate by about this depth (see RefineContact in hand_closing.cc);
+  /// touching link would penetrate by about this depth (see RefineContact in hand_closing_fast.cc);
   /// 0 = the single first hit (off by up to the sample spacing).
   double contact_depth = 0.0003;
 };
@@ -133,7 +133,7 @@ class HandClosingWorkspace {
   explicit HandClosingWorkspace(const HandModel& hand) { Reserve(hand); }
   void Reserve(const HandModel& hand);
 
-  // Internal buffers (used by hand_closing.cc).
+  // Internal buffers (used by hand_closing_fast.cc).
   DriveState state;  ///< the closing's drive state (FingerDrive)
   VecX v1, q1;       ///< actuator and hand joint values at the end of the current step
   std::vector<Pose> X_GK0, X_GK1;
