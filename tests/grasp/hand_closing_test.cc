@@ -421,6 +421,7 @@ TEST(HandClosingTest, ContactsLieOnTheObjectAndFaceTheHand) {
 }
 
 TEST(HandClosingTest, FastClosingDoesNotAllocate) {
+  if (!testing::AllocationCountingAvailable()) GTEST_SKIP() << "sanitizer build";
   const TriangleMesh mesh = MakeVase();
   const MeshCollider collider(mesh);
   const RayScene scene(mesh);
