@@ -60,12 +60,7 @@ if(BIGRASP_MPI)
   endif()
 endif()
 
-# Version / provenance
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE BIGRASP_GIT_SHA OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT BIGRASP_GIT_SHA)
-  set(BIGRASP_GIT_SHA "unknown")
-endif()
+# Version / provenance: the git SHA is taken at build time (src/core/CMakeLists.txt, cmake/git_sha.cmake).
 
 # ---- layers: each folder defines one library; edges are stated in each folder ---------------
 # core -> kinematics, geometry -> collision (-> robot_setup), raycast, medial -> grasp -> reach -> planner -> db -> pipeline -> tools

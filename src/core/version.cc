@@ -7,8 +7,12 @@
 
 namespace bigrasp {
 
+namespace detail {
+extern const char kGitSha[];  // git_sha.cc, generated at build time (cmake/git_sha.cmake)
+}
+
 std::string Version() { return BIGRASP_VERSION; }
-std::string GitSha() { return BIGRASP_GIT_SHA; }
+std::string GitSha() { return detail::kGitSha; }
 
 std::string HostName() {
   char buf[256] = {0};

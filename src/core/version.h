@@ -6,7 +6,8 @@ namespace bigrasp {
 
 /// "0.1.0"
 std::string Version();
-/// Short git SHA of the source tree at configure time, or "unknown".
+/// 12-hex git SHA of HEAD when this binary was built, with "-dirty" appended when tracked files differed
+/// from HEAD; "unknown" outside a git checkout. Regenerated on every build (cmake/git_sha.cmake).
 std::string GitSha();
 /// Host name and CPU model, for provenance records.
 std::string HostName();
