@@ -67,9 +67,10 @@ std::vector<GraspCandidate> ComputeCandidates(const MedialAxis& axis, const Cand
         continue;
       }
       const Vec3 q = (centres[k] - axis.bounds.min()) / st.spacing;
-      const uint64_t key = (static_cast<uint64_t>(std::max(0.0, q.x())) << 42) |
-                           (static_cast<uint64_t>(std::max(0.0, q.y())) << 21) |
-                           static_cast<uint64_t>(std::max(0.0, q.z()));
+      // (Unmasked, as always: beyond 2^21 cells per axis, spacing < extent / 2M, keys would overlap.)
+      const uint64_t key = PackCellKey21(static_cast<uint64_t>(std::max(0.0, q.x())),
+                                         static_cast<uint64_t>(std::max(0.0, q.y())),
+                                         static_cast<uint64_t>(std::max(0.0, q.z())));
       auto [it, inserted] = best.emplace(key, static_cast<int>(k));
       if (!inserted && s.object_angle > axis.spheres[accepted[it->second]].object_angle) it->second = static_cast<int>(k);
     }

@@ -10,8 +10,8 @@ namespace bigrasp {
 
 uint64_t SphereGrid::Key(int64_t x, int64_t y, int64_t z) const {
   // 21 bits per axis (cells are counted from the lower corner; 2M cells per axis).
-  return (static_cast<uint64_t>(x & 0x1FFFFF) << 42) | (static_cast<uint64_t>(y & 0x1FFFFF) << 21) |
-         static_cast<uint64_t>(z & 0x1FFFFF);
+  return PackCellKey21(static_cast<uint64_t>(x & 0x1FFFFF), static_cast<uint64_t>(y & 0x1FFFFF),
+                       static_cast<uint64_t>(z & 0x1FFFFF));
 }
 
 SphereGrid::SphereGrid(const std::vector<Vec3>& points, double cell) : points_(points), cell_(cell) {

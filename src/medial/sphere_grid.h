@@ -10,6 +10,12 @@
 
 namespace bigrasp {
 
+/// Key of cell (x, y, z) of a grid counted from its lower corner: 21 bits per axis, x in the high
+/// bits (shared by SphereGrid and the candidate thinning, candidates.cc). Each coordinate must be
+/// below 2^21 (2M cells per axis) or it overlaps the next field; SphereGrid masks its coordinates
+/// first (wrapping modulo 2^21; Within filters by distance, so a wrapped cell only costs time).
+inline uint64_t PackCellKey21(uint64_t x, uint64_t y, uint64_t z) { return (x << 42) | (y << 21) | z; }
+
 class SphereGrid {
  public:
   SphereGrid() = default;
