@@ -1,8 +1,18 @@
 // Wrench space of typical bimanual contact sets, both methods (WrenchMethod): qhull's full hull
 // (reference) and the expanding polytope (default). 8 cone edges, mu 0.5, compute_volume = false
 // (force closure + epsilon only, as per planner hypothesis), plus the volume pass separately.
-// Paper (IV-C): 22 ms per grasp. Run: build/bench/bench_wrench_space (docs/bench/grasp.md).
+// Paper (IV-C): 22 ms per grasp. Run: build/bench/bench_wrench_space [--markdown] [benchmark flags]
+// (docs/bench/grasp.md). --markdown: the usual console table goes to stderr, and a markdown table of
+// all rows (qhull and expanding polytope side by side, speed-up) to stdout at the end.
 #include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <map>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include "core/rng.h"
 #include "grasp/wrench_space.h"
@@ -111,7 +121,118 @@ BENCHMARK(BM_GraspWrenchSpace)
     ->Args({16, 0, 1, 1})
     ->Unit(benchmark::kMicrosecond);
 
+// Console output to stderr; collects the runs and prints them as one markdown table.
+class MarkdownReporter : public benchmark::ConsoleReporter {
+ public:
+  MarkdownReporter() : ConsoleReporter(OO_Tabular) {  // no colour codes in the log
+    SetOutputStream(&std::cerr);
+    SetErrorStream(&std::cerr);
+  }
+  void ReportRuns(const std::vector<Run>& reports) override {
+    ConsoleReporter::ReportRuns(reports);
+    for (const Run& run : reports) {
+      if (run.error_occurred || run.run_type != Run::RT_Iteration) continue;
+      int contacts = 0, qhull = 0, kind = 0, volume = 0;
+      if (std::sscanf(run.run_name.args.c_str(), "%d/%d/%d/%d", &contacts, &qhull, &kind, &volume) != 4) continue;
+      Row& row = rows_[std::make_tuple(volume, kind, contacts)];
+      Method& m = qhull ? row.qhull : row.epa;
+      m.present = true;
+      m.cpu_us = run.GetAdjustedCPUTime() * Microseconds(run.time_unit);
+      m.wall_us = run.GetAdjustedRealTime() * Microseconds(run.time_unit);
+      m.facets = Counter(run, "facets");
+      m.vertices = Counter(run, "vertices");
+      m.fc = Counter(run, "fc_frac");
+      m.fallbacks = Counter(run, "fallbacks");
+      m.points = Counter(run, "points");
+    }
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    std::printf("| sets | contacts | points | volume | qhull CPU | qhull facets | expanding polytope CPU | "
+                "wall | facets | vertices | fallbacks | speed-up | force closure |\n");
+    std::printf("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (const auto& [key, row] : rows_) {
+      const auto [volume, kind, contacts] = key;
+      const Method& q = row.qhull;
+      const Method& e = row.epa;
+      const Method& any = e.present ? e : q;
+      std::printf("| %s | %d | %.0f | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.0f %% |\n",
+                  kind == 0 ? "blob" : kind == 1 ? "two hands" : "one-sided", contacts, any.points,
+                  volume ? "yes" : "no", q.present ? Time(q.cpu_us).c_str() : "-",
+                  q.present ? Count(q.facets).c_str() : "-", e.present ? Time(e.cpu_us).c_str() : "-",
+                  e.present ? Time(e.wall_us).c_str() : "-", e.present ? Count(e.facets).c_str() : "-",
+                  e.present ? Fixed(e.vertices, 1).c_str() : "-", e.present ? Fixed(e.fallbacks, 0).c_str() : "-",
+                  q.present && e.present ? (Fixed(q.cpu_us / e.cpu_us, 0) + "x").c_str() : "-", 100.0 * any.fc);
+    }
+  }
+
+ private:
+  struct Method {
+    bool present = false;
+    double cpu_us = 0, wall_us = 0, facets = 0, vertices = 0, fc = 0, fallbacks = 0, points = 0;
+  };
+  struct Row {
+    Method qhull, epa;
+  };
+  static double Microseconds(benchmark::TimeUnit unit) {
+    switch (unit) {
+      case benchmark::kNanosecond: return 1e-3;
+      case benchmark::kMicrosecond: return 1.0;
+      case benchmark::kMillisecond: return 1e3;
+      case benchmark::kSecond: return 1e6;
+    }
+    return 1.0;
+  }
+  static double Counter(const Run& run, const char* name) {
+    const auto it = run.counters.find(name);
+    return it == run.counters.end() ? 0.0 : it->second.value;
+  }
+  static std::string Fixed(double v, int digits) {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+    return buf;
+  }
+  static std::string Time(double us) {
+    char buf[64];
+    if (us >= 1000)
+      std::snprintf(buf, sizeof(buf), "%.3g ms", us / 1000);
+    else
+      std::snprintf(buf, sizeof(buf), "%.3g us", us);
+    return buf;
+  }
+  static std::string Count(double n) {
+    char buf[64];
+    if (n >= 1000)
+      std::snprintf(buf, sizeof(buf), "%.3gk", n / 1000);
+    else
+      std::snprintf(buf, sizeof(buf), "%.0f", n);
+    return buf;
+  }
+  // (compute_volume, kind, contacts) -> both methods; std::map orders the table.
+  std::map<std::tuple<int, int, int>, Row> rows_;
+};
+
 }  // namespace
 }  // namespace bigrasp
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  bool markdown = false;
+  int out = 1;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--markdown") == 0)
+      markdown = true;
+    else
+      argv[out++] = argv[i];
+  }
+  argc = out;
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  if (markdown) {
+    bigrasp::MarkdownReporter reporter;
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+  } else {
+    benchmark::RunSpecifiedBenchmarks();
+  }
+  benchmark::Shutdown();
+  return 0;
+}
