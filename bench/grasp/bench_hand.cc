@@ -2,9 +2,11 @@
 // objects (the test vase, a box, the YCB cracker box), the time to close one ARMAR-III hand with the
 // Embree path (CloseHandFast with object feature points, and rays only) and with the stepwise exact
 // reference (CloseHandReference, 0.01 rad), the speed-up and their agreement.
-// Usage: bench_hand [poses per object = 200] [sample spacing in m = 0.004]
+// Times: CPU time of the benchmark thread. Usage: bench_hand [--no-cull] [poses per object = 200] [sample spacing in m = 0.004]
+// --no-cull: the ClosingObject is built without its distance bound (ClosingObjectOptions::distance_bound
+// = false), so the "fast" columns are the unculled path (every leading sample casts every chord).
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -18,7 +20,6 @@
 #include "raycast/ray_scene.h"
 
 using namespace bigrasp;
-using Clock = std::chrono::steady_clock;
 
 namespace {
 
@@ -54,11 +55,27 @@ std::vector<Pose> NearPoses(const HandModel& hand, const MeshCollider& collider,
   return out;
 }
 
-double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+// Times are CPU time of this thread: on a shared machine the wall time also counts the time the
+// thread waited for a core (the page header records the load average).
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  ClosingObjectOptions object_options;
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    if (std::string(argv[i]) == "--no-cull")
+      object_options.distance_bound = false;
+    else
+      args.push_back(argv[i]);
+  }
+  argc = static_cast<int>(args.size());
+  argv = args.data();
   const int count = argc > 1 ? std::atoi(argv[1]) : 200;
   const RobotProfile profile = RobotProfile::Load(BIGRASP_SOURCE_DIR "/data/robots/armar3/armar3.json");
   HandModelOptions ho;
@@ -67,6 +84,7 @@ int main(int argc, char** argv) {
   std::printf("hand: %s, %d fingers, %d finger joints, %d surface samples on moving links (spacing %g m)\n",
               profile.name().c_str(), hands[0].num_fingers(), hands[0].num_finger_joints(), hands[0].num_samples(),
               ho.sample_spacing);
+  std::printf("culling (distance bound of the ClosingObject): %s\n\n", object_options.distance_bound ? "on" : "off");
   struct Obj {
     std::string name;
     TriangleMesh mesh;
@@ -75,13 +93,16 @@ int main(int argc, char** argv) {
                               {"box 6 x 10 x 16 cm", MakeBox(Vec3(0.06, 0.1, 0.16))}};
   const std::string ycb = std::string(BIGRASP_SHARED_DATA) + "/objects/ycb_003_cracker_box.obj";
   if (std::ifstream(ycb)) objects.push_back({"ycb_003_cracker_box (16k faces)", LoadMesh(ycb)});
-  std::printf("| object | poses | fast: us/hand | rays/hand | fast rays-only: us/hand | reference: ms/hand | "
-              "speed-up | fingers within 1 step | contacts within 2 mm | both hands fast: us |\n");
+  std::printf("| object | poses | fast: CPU us/hand | rays/hand | fast rays-only: CPU us/hand | reference: CPU ms/hand | "
+              "speed-up | fingers within 1 step | contacts within 2 mm | both hands fast: CPU us |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Obj& o : objects) {
     const MeshCollider collider(o.mesh);
     const RayScene scene(o.mesh);
-    const ClosingObject object(o.mesh);
+    const ClosingObject object(o.mesh, object_options);
+    if (object_options.distance_bound && !object.distance())
+      std::fprintf(stderr, "%s: no distance bound (%s); this row runs unculled\n", o.name.c_str(),
+                   object.distance_note().c_str());
     std::vector<Pose> poses[2];
     for (int s = 0; s < 2; ++s) poses[s] = NearPoses(hands[s], collider, scene, count / 2, 100 + s);
     HandClosingWorkspace ws(hands[0]);
@@ -94,22 +115,22 @@ int main(int argc, char** argv) {
     const int reps = 20;
     for (int s = 0; s < 2; ++s) {
       for (const Pose& X_OG : poses[s]) {
-        auto a = Clock::now();
+        double a = ThreadCpuSeconds();
         for (int k = 0; k < reps; ++k) CloseHandFast(hands[s], object, X_OG, &ws, &r);
-        auto b = Clock::now();
-        t_fast += Seconds(a, b) / reps;
+        double b = ThreadCpuSeconds();
+        t_fast += (b - a) / reps;
         rays += r.queries;
         const ClosingResult fast = r;
-        a = Clock::now();
+        a = ThreadCpuSeconds();
         for (int k = 0; k < reps; ++k) CloseHandFast(hands[s], scene, X_OG, &ws, &r);
-        b = Clock::now();
-        t_rays += Seconds(a, b) / reps;
-        a = Clock::now();
+        b = ThreadCpuSeconds();
+        t_rays += (b - a) / reps;
+        a = ThreadCpuSeconds();
         ReferenceClosingOptions ro;
         ro.feature_points_O = &object.feature_points();
         const ClosingResult ref = CloseHandReference(hands[s], collider, X_OG, ro);
-        b = Clock::now();
-        t_ref += Seconds(a, b);
+        b = ThreadCpuSeconds();
+        t_ref += b - a;
         ++n;
         for (int f = 0; f < hands[s].num_fingers(); ++f) {
           bool ok = true;
@@ -135,14 +156,14 @@ int main(int argc, char** argv) {
     }
     // Both hands at once (one pose each), as in the planner's grasp evaluation.
     const int pairs = static_cast<int>(std::min(poses[0].size(), poses[1].size()));
-    auto a = Clock::now();
+    const double a = ThreadCpuSeconds();
     for (int k = 0; k < 5; ++k) {
       for (int p = 0; p < pairs; ++p) {
         CloseHandFast(hands[0], object, poses[0][p], &ws, &r);
         CloseHandFast(hands[1], object, poses[1][p], &ws, &r);
       }
     }
-    const double t_both = Seconds(a, Clock::now()) / (5.0 * pairs);
+    const double t_both = (ThreadCpuSeconds() - a) / (5.0 * pairs);
     std::printf("| %s | %d | %.0f | %.0f | %.0f | %.2f | %.0fx | %.1f%% | %.1f%% | %.0f |\n", o.name.c_str(), n,
                 1e6 * t_fast / n, double(rays) / n, 1e6 * t_rays / n, 1e3 * t_ref / n, t_ref / t_fast,
                 100.0 * fingers_ok / fingers, 100.0 * contacts_ok / std::max(1, contacts), 1e6 * t_both);
