@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   }
   std::printf("| mesh | triangles | spheres | candidates (axis/rim) | load s | medial s | candidates s | total s |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
+  int under_1s = 0;
   for (const auto& spec : meshes) {
     std::string path = spec;
     MeshLoadOptions lopts;
@@ -78,6 +79,9 @@ int main(int argc, char** argv) {
                 st.axis_candidates + st.rim_candidates, st.axis_candidates, st.rim_candidates, med(tl), med(tm), med(tc),
                 med(tt));
     std::fflush(stdout);
+    if (med(tt) < 1.0) ++under_1s;
   }
+  std::printf("\nTarget (issue 3) \"under 1 s per mesh\" (median total): met for %d of %zu meshes.\n", under_1s,
+              meshes.size());
   return 0;
 }

@@ -145,18 +145,29 @@ int main(int argc, char** argv) {
                 objects, copies, real.size(), build_s, map.num_cells(), 1e3 * bounds_s);
     std::printf("| case | grasps of object | R*Tree used | tested after R*Tree | reachable | median (ms) | min (ms) |\n");
     std::printf("|---|---|---|---|---|---|---|\n");
-    auto row = [&](const char* name, const query::QueryResult& q, const std::vector<double>& t) {
-      std::printf("| %s | %lld | %s | %lld | %lld | %.1f | %.1f |\n", name, static_cast<long long>(q.stats.object_grasps),
-                  q.stats.rtree_used ? "yes" : "no (scan cheaper)",
+    // The "R*Tree used" column and the far row's label follow the measured stats, not the case's intent:
+    // with use_rtree on the query chooses R*Tree or scan by cost (QueryStats::rtree_used), with it off
+    // it always scans.
+    auto rtree_label = [](const query::QueryOptions& o, const query::QueryResult& q) -> const char* {
+      if (!o.use_rtree) return "no (use_rtree off)";
+      return q.stats.rtree_used ? "yes" : "no (scan cheaper)";
+    };
+    auto row = [&](const std::string& name, const query::QueryOptions& o, const query::QueryResult& q,
+                   const std::vector<double>& t) {
+      std::printf("| %s | %lld | %s | %lld | %lld | %.1f | %.1f |\n", name.c_str(),
+                  static_cast<long long>(q.stats.object_grasps), rtree_label(o, q),
                   static_cast<long long>(q.stats.candidates), static_cast<long long>(q.stats.reachable),
                   1e3 * Median(t), 1e3 * *std::min_element(t.begin(), t.end()));
     };
-    row("query, R*Tree, 45 probes", r, t_fast);
-    row("query, brute-force scan, 45 probes", rs, t_scan);
-    row("query, R*Tree, 25 probes", r25, t_25);
-    row("query, R*Tree, 13 probes", r13, t_13);
-    row("query, brute-force scan, 13 probes", rs13, t_s13);
-    row("query, object 1 m further away (R*Tree cuts)", rf, t_far);
+    row("query, R*Tree allowed, 45 probes", qo, r, t_fast);
+    row("query, brute-force scan, 45 probes", qs, rs, t_scan);
+    row("query, R*Tree allowed, 25 probes", q25, r25, t_25);
+    row("query, R*Tree allowed, 13 probes", q13, r13, t_13);
+    row("query, brute-force scan, 13 probes", qs13, rs13, t_s13);
+    const bool far_cut = rf.stats.rtree_used && rf.stats.candidates < rf.stats.object_grasps;
+    row(std::string("query, object 1 m further away, 45 probes (") +
+            (far_cut ? "R*Tree cuts" : rf.stats.rtree_used ? "R*Tree used, cuts nothing" : "scan cheaper") + ")",
+        qo, rf, t_far);
     std::printf("| base placement %dx%d grid, %d yaws, 13 probes | %lld | - | %lld (reachable from some x,y) | best %d | %.1f | %.1f |\n",
                 pr.nx, pr.ny, po.yaws, static_cast<long long>(pr.grasps), static_cast<long long>(pr.reachable_somewhere),
                 pr.ranked.empty() ? 0 : pr.ranked.front().reachable_grasps, 1e3 * Median(t_place),

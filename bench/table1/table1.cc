@@ -1,9 +1,13 @@
 // Reproduces the paper's Table I side by side: 100 valid bimanual grasps per object with 1 and 2
 // threads (default settings: nullspace manipulability optimiser), plus the faithful Algorithm 2
-// (optimizer = paper) on fewer grasps. Writes a markdown table and a bar chart.
+// (optimizer = paper) on fewer grasps. Prints the page body (markdown tables) to stdout and writes a
+// bar chart OUT/table1.png; docs/bench/table1.md is written by scripts/bench.sh from that output.
 //
-// Usage: bench_table1 [--grasps N] [--paper-grasps M] [--arms-map FILE] [--out docs/bench]
-// Run from the source root (object paths are relative to it and to ../shared/data).
+// Usage: bench_table1 [--grasps N] [--paper-grasps M] [--arms-map FILE] [--out DIR (docs/bench)]
+//                     [--case "LABEL|PATH|SCALE|PAPER_ROW"]...
+// PAPER_ROW names the paper's Table I row the object is set against: vase, bicycle or none. Without
+// --case the four default cases (bundled vase and bicycle, shared vase_aws_collision x2 and
+// bicycle_pybullet x0.62) are run, each with its row stated in the case table below.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +15,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -27,14 +32,42 @@ using namespace bigrasp;
 
 namespace {
 
+// One row of the paper's Table I (Vahrenkamp et al. 2011), per object.
+struct PaperRow {
+  std::string name;  // "vase", "bicycle", "none"
+  int ms_per_grasp = 0;  // "planning one bimanual grasp", ms
+  const char* cands = "-";
+  const char* hyp = "-";
+  const char* cluster_ms = "-";
+  const char* wrench_ms = "-";
+  const char* collision_ms = "-";
+};
+
+PaperRow PaperRowNamed(const std::string& name) {
+  if (name == "vase") return {"vase", 821, "1399", "1.9", "79", "22", "2.5"};
+  if (name == "bicycle") return {"bicycle", 5321, "10232", "3.7", "52", "17", "0.9"};
+  if (name == "none") return {"none"};
+  throw std::runtime_error("bench_table1: paper row '" + name + "' is not vase, bicycle or none");
+}
+
 struct ObjectCase {
   std::string label, path;
   double scale;
-  double paper_ms;  // the paper's "planning one bimanual grasp" (vase / bicycle), 0 = n/a
+  PaperRow paper;  // the paper's row this object is compared with (explicit, not guessed from the label)
 };
+
+// "LABEL|PATH|SCALE|PAPER_ROW"
+ObjectCase ParseCase(const std::string& spec) {
+  std::vector<std::string> f;
+  std::stringstream ss(spec);
+  for (std::string part; std::getline(ss, part, '|');) f.push_back(part);
+  if (f.size() != 4) throw std::runtime_error("bench_table1: --case wants \"LABEL|PATH|SCALE|PAPER_ROW\", got '" + spec + "'");
+  return {f[0], f[1], std::stod(f[2]), PaperRowNamed(f[3])};
+}
 
 struct Row {
   std::string object, optimizer;
+  PaperRow paper;
   int threads = 0, grasps = 0;
   uint64_t attempts = 0;
   double wall_s = 0;
@@ -66,15 +99,19 @@ double Div(double a, double b) { return b > 0 ? a / b : 0.0; }
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   int grasps = 100, paper_grasps = 10;
   std::string arms_map, out = "docs/bench";
-  for (int i = 1; i + 1 < argc; i += 2) {
+  std::vector<ObjectCase> cases;
+  for (int i = 1; i < argc; i += 2) {
     const std::string k = argv[i];
+    if (i + 1 >= argc) throw std::runtime_error("bench_table1: " + k + " needs a value");
     if (k == "--grasps") grasps = std::stoi(argv[i + 1]);
     else if (k == "--paper-grasps") paper_grasps = std::stoi(argv[i + 1]);
     else if (k == "--arms-map") arms_map = argv[i + 1];
     else if (k == "--out") out = argv[i + 1];
+    else if (k == "--case") cases.push_back(ParseCase(argv[i + 1]));
+    else throw std::runtime_error("bench_table1: unknown option '" + k + "'");
   }
   const std::string shared = BIGRASP_SHARED_DATA;
   const std::string src = BIGRASP_SOURCE_DIR;
@@ -90,12 +127,14 @@ int main(int argc, char** argv) {
     map = std::make_shared<const ReachMap>(BuildRobotReachMap(*profile, ReachChainKind::kArms, ro));
   }
   const double map_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tm).count();
-  const std::vector<ObjectCase> cases = {
-      {"vase (bundled)", src + "/data/objects/vase.obj", 1.0, 821},
-      {"bicycle (bundled)", src + "/data/objects/bicycle.obj", 1.0, 5321},
-      {"vase_aws_collision.dae x2", shared + "/objects/vase_aws_collision.dae", 2.0, 821},
-      {"bicycle_pybullet.stl x0.62", shared + "/objects/bicycle_pybullet.stl", 0.62, 5321},
-  };
+  if (cases.empty()) {
+    cases = {
+        {"vase (bundled)", src + "/data/objects/vase.obj", 1.0, PaperRowNamed("vase")},
+        {"bicycle (bundled)", src + "/data/objects/bicycle.obj", 1.0, PaperRowNamed("bicycle")},
+        {"vase_aws_collision.dae x2", shared + "/objects/vase_aws_collision.dae", 2.0, PaperRowNamed("vase")},
+        {"bicycle_pybullet.stl x0.62", shared + "/objects/bicycle_pybullet.stl", 0.62, PaperRowNamed("bicycle")},
+    };
+  }
   std::vector<Row> rows;
   for (const ObjectCase& oc : cases) {
     ObjectSetupOptions oo;
@@ -116,6 +155,7 @@ int main(int argc, char** argv) {
         const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         Row r = RunCase(ctx, oc.label, threads, paper ? paper_grasps : grasps, 1);
         r.candidates = obj.candidates.size();
+        r.paper = oc.paper;
         r.setup_s = setup_s;
         std::fprintf(stderr, "%s %s %d threads: %d grasps in %.2f s\n", oc.label.c_str(), optimizer,
                      threads, r.grasps, r.wall_s);
@@ -125,35 +165,30 @@ int main(int argc, char** argv) {
   }
 
   std::ostringstream md;
-  md << "# Table I, reproduced\n\n"
-     << "Harness: `bench/table1/table1.cc` (`build/bench/bench_table1 --grasps " << grasps
-     << " --paper-grasps " << paper_grasps << "`), robot `data/robots/armar3/armar3.json`, seed 1, "
-     << "default settings (mu 0.5, 8 cone edges, IK 0.1 mm / 1 mrad). Machine: " << std::thread::hardware_concurrency()
-     << " cores, " << CpuModel() << ", bigrasp " << Version() << " (" << GitSha() << "), " << UtcNowIso8601()
-     << ". Arms reachability map: " << (arms_map.empty() ? "built in-process" : arms_map) << " ("
-     << map_s << " s).\n\n"
-     << "Columns: `wall ms/grasp` = wall time / valid grasps (what a user waits); `thread ms/grasp` = "
-     << "summed attempt time over all threads / valid grasps (the paper's single-thread figure); "
-     << "`cands/grasp` = bimanual candidates (pairs) evaluated per valid grasp; `hyp/grasp` = "
-     << "collision-free IK solutions whose hands were closed (the paper's bimanual grasps) per valid "
-     << "grasp; per-hypothesis times are thread time per event. Paper: single thread, 2011 hardware.\n\n"
+  md << "Harness binary: bigrasp " << Version() << " (" << GitSha() << "), " << std::thread::hardware_concurrency()
+     << " hardware threads, " << CpuModel() << ". Run: --grasps " << grasps << " --paper-grasps " << paper_grasps
+     << ", robot `data/robots/armar3/armar3.json`, seed 1. Arms reachability map: "
+     << (arms_map.empty() ? "built in-process" : arms_map) << " (" << map_s << " s to "
+     << (arms_map.empty() ? "build" : "load") << "). Paper row per object: ";
+  for (size_t c = 0; c < cases.size(); ++c) md << (c ? ", " : "") << cases[c].label << " -> " << cases[c].paper.name;
+  md << ".\n\n"
      << "| object | optimiser | threads | grasps | wall ms/grasp | grasps/s | thread ms/grasp | paper ms/grasp | "
         "cands/grasp (paper) | hyp/grasp (paper) | cluster ms/hyp (paper) | wrench ms/hyp (paper) | "
         "collision ms/check (paper) | close ms/hyp |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   char buf[1024];
   for (const Row& r : rows) {
-    const bool vase = r.object.find("vase") != std::string::npos;
-    const int paper_ms = vase ? 821 : 5321;
+    const PaperRow& p = r.paper;
+    const std::string paper_ms = p.ms_per_grasp > 0 ? std::to_string(p.ms_per_grasp) : "-";
     std::snprintf(buf, sizeof(buf),
-                  "| %s | %s | %d | %d | %.1f | %.1f | %.1f | %d | %.1f (%s) | %.2f (%s) | %.2f (%s) | %.2f (%s) | %.4f (%s) | %.2f |\n",
+                  "| %s | %s | %d | %d | %.1f | %.1f | %.1f | %s | %.1f (%s) | %.2f (%s) | %.2f (%s) | %.2f (%s) | %.4f (%s) | %.2f |\n",
                   r.object.c_str(), r.optimizer.c_str(), r.threads, r.grasps,
                   1e3 * Div(r.wall_s, r.grasps), Div(r.grasps, r.wall_s),
-                  1e3 * Div(r.st.t_total, r.grasps), paper_ms, Div(r.st.pairs, r.grasps),
-                  vase ? "1399" : "10232", Div(r.st.hypotheses, r.grasps), vase ? "1.9" : "3.7",
-                  1e3 * Div(r.st.t_cluster + r.st.t_optimize, r.st.clusters), vase ? "79" : "52",
-                  1e3 * Div(r.st.t_wrench, r.st.hypotheses), vase ? "22" : "17",
-                  1e3 * Div(r.st.t_collision, r.st.ik_solved), vase ? "2.5" : "0.9",
+                  1e3 * Div(r.st.t_total, r.grasps), paper_ms.c_str(), Div(r.st.pairs, r.grasps),
+                  p.cands, Div(r.st.hypotheses, r.grasps), p.hyp,
+                  1e3 * Div(r.st.t_cluster + r.st.t_optimize, r.st.clusters), p.cluster_ms,
+                  1e3 * Div(r.st.t_wrench, r.st.hypotheses), p.wrench_ms,
+                  1e3 * Div(r.st.t_collision, r.st.ik_solved), p.collision_ms,
                   1e3 * Div(r.st.t_close, r.st.hypotheses));
     md << buf;
   }
@@ -171,10 +206,6 @@ int main(int argc, char** argv) {
     md << buf;
   }
   md << "\n![Table I](table1.png)\n";
-  {
-    std::ofstream f(out + "/table1.md");
-    f << md.str();
-  }
   std::cout << md.str();
 
   // Bar chart: valid grasps per second (log scale) per object, 1 and 2 threads, vs the paper.
@@ -191,7 +222,8 @@ int main(int argc, char** argv) {
   const int group_w = (W - left - 20) / static_cast<int>(cases.size());
   for (size_t c = 0; c < cases.size(); ++c) {
     const int x0 = left + static_cast<int>(c) * group_w + 10;
-    std::vector<std::pair<double, Vec3>> bars = {{1000.0 / cases[c].paper_ms, Vec3(0.6, 0.6, 0.6)}};
+    std::vector<std::pair<double, Vec3>> bars;
+    if (cases[c].paper.ms_per_grasp > 0) bars.push_back({1000.0 / cases[c].paper.ms_per_grasp, Vec3(0.6, 0.6, 0.6)});
     for (const Row& r : rows) {
       if (r.object != cases[c].label) continue;
       const Vec3 col = r.optimizer == "paper" ? render::CategoryColor(3) : render::CategoryColor(r.threads - 1);
@@ -206,4 +238,7 @@ int main(int argc, char** argv) {
   }
   render::WritePng(img, out + "/table1.png");
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s\n", e.what());
+  return 2;
 }
