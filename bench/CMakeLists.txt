@@ -1,5 +1,5 @@
 # Benchmarks (Google Benchmark or documented harnesses). Never part of the pass/fail tests.
-# Run: scripts/bench.sh (writes docs/bench/*.md).
+# Run: scripts/bench.sh [PAGE...] (writes docs/bench/*.md from each page generator bench/<dir>/PAGE.page.sh).
 get_filename_component(BIGRASP_SHARED_DATA ${CMAKE_SOURCE_DIR}/../shared/data ABSOLUTE)
 function(bigrasp_add_bench name)
   cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
@@ -17,3 +17,8 @@ foreach(d ${BIGRASP_BENCH_DIRS})
     add_subdirectory(${d})
   endif()
 endforeach()
+# CI check (ctest bench_pages; reads files only, runs no benchmark): every docs/bench/*.md is
+# written by scripts/bench.sh from a generator bench/*/P.page.sh and names the 12-hex SHA it ran.
+if(BIGRASP_BUILD_TESTS)
+  add_test(NAME bench_pages COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/bench_pages_check.sh ${CMAKE_SOURCE_DIR})
+endif()

@@ -8,7 +8,8 @@
 #
 # Usage: bench/budget/gaps.sh [--robot PROFILE] [--arms-map FILE] [--grasps N] [--patience P] [--out FILE]
 # Default: the bundled ARMAR-III, the bundled objects and the objects of ../shared/data, 300 grasps,
-# P = 100, output docs/bench/budget.md. Needs build/bigrasp (or BIGRASP=path/to/bigrasp).
+# P = 100, the table to stdout (docs/bench/budget.md: bench/budget/budget.page.sh via scripts/bench.sh).
+# Needs build/bigrasp (or BIGRASP=path/to/bigrasp).
 set -euo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
 shared=$(cd "$top/../shared/data" 2>/dev/null && pwd || true)
@@ -17,7 +18,7 @@ robot=$top/data/robots/armar3/armar3.json
 arms_map=""
 grasps=300
 patience=100
-out=$top/docs/bench/budget.md
+out=/dev/stdout
 while [ $# -gt 0 ]; do
   case $1 in
     --robot) robot=$2; shift 2 ;;
@@ -57,7 +58,7 @@ start=$(date +%s)
 "$bigrasp" plan --robot "$robot" --objects "$work/library.json" --grasps "$grasps" --db "$work/gaps.db" \
   --threads 2 --seed 1 --patience 0 --max-attempts $((grasps * 20)) --quiet "${map_args[@]}" > "$work/plan.out"
 seconds=$(( $(date +%s) - start ))
-"$bigrasp" db export "$work/gaps.db" --format csv -o "$work/grasps.csv"
+"$bigrasp" db export "$work/gaps.db" --format csv -o "$work/grasps.csv" >&2
 "$bigrasp" db info "$work/gaps.db" > "$work/info.txt"
 
 # Per object: attempts made (the stats line of db info), grasps and gaps from the attempt column.
@@ -88,20 +89,11 @@ table=$(awk -F, -v P="$patience" -v N="$grasps" '
   }' "$work/info.txt" "$work/grasps.csv" | sort)
 
 {
-  echo "# The per-object budget: gaps between grasps"
-  echo
-  echo "Harness: \`bench/budget/gaps.sh\` (robot \`${robot#$top/}\`, $grasps grasps per object, \`--patience 0\`, hard cap"
-  echo "$((grasps * 20)) attempts, 2 threads, seed 1${arms_map:+, arms map \`$arms_map\`}). Machine: $(nproc) cores,"
-  echo "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $("$bigrasp" --version) (tree at $(git -C "$top" rev-parse --short HEAD)), $(date -u +%Y-%m-%dT%H:%M:%SZ);"
-  echo "the whole run took $seconds s."
-  echo
-  echo "Columns: attempts made; grasps stored; p = grasps / attempts (the attempt success rate); max gap = the"
-  echo "longest run of attempts without a grasp; risk = $grasps (1 - p)^$patience, the expected number of runs of"
-  echo "$patience attempts without a grasp while planning $grasps grasps at that rate, i.e. about the chance that the"
-  echo "default patience stops such an object early."
+  echo "Run: robot \`${robot#$top/}\`, $grasps grasps per object, \`--patience 0\`, hard cap $((grasps * 20)) attempts,"
+  echo "2 threads, seed 1, arms map: ${arms_map:+\`$(basename "$arms_map")\`}${arms_map:-built by plan (default)}; $("$bigrasp" --version); planning took $seconds s."
   echo
   echo "| object | status | attempts | grasps | p | max gap | risk at patience $patience |"
   echo "|---|---|---|---|---|---|---|"
   echo "$table"
 } > "$out"
-echo "wrote $out"
+[ "$out" = /dev/stdout ] || echo "wrote $out" >&2

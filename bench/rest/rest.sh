@@ -3,11 +3,13 @@
 # 0.7 m in front of the bundled ARMAR-III; 20 grasps each planned without and with --rest (the
 # upright stable pose, table heights 0.6:0.9 and the exact table height); the share of stored grasps
 # `query --free-xy` (platform free on the floor) finds reachable at table heights 0.6 / 0.75 / 0.9 m.
-# Usage: bench/rest/rest.sh [BUILD_DIR] (default build); prints the markdown table rows.
+# Usage: bench/rest/rest.sh [BUILD_DIR] (default build); prints the markdown table.
+# Env: BIGRASP (default BUILD_DIR/bigrasp); ARMS_MAP = an arms map to use (default: the first plan
+# builds the default one and saves it, the others reuse it). Page: bench/rest/rest.page.sh.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-$top/build}
-bigrasp=$build/bigrasp
+bigrasp=${BIGRASP:-$build/bigrasp}
 robot=$top/data/robots/armar3/armar3.json
 shared=$(cd "$top/../shared/data/objects" && pwd)
 work=$(mktemp -d)
@@ -16,7 +18,8 @@ grasps=20
 heights="0.6 0.75 0.9"
 
 "$bigrasp" reach build --robot "$robot" --chain base -o "$work/base.reach" --threads 2 > /dev/null 2>&1
-arms=(--save-arms-map "$work/arms.reach")
+arms_map=${ARMS_MAP:-}
+if [ -n "$arms_map" ]; then arms=(--arms-map "$arms_map"); else arms=(--save-arms-map "$work/arms.reach"); fi
 
 # share DB NAME Z_OFFSET H: "reachable/considered" for the object upright with its bottom on a table at H.
 share() {
@@ -50,7 +53,7 @@ for entry in "ycb_006_mustard_bottle.obj mustard_bottle" "ycb_003_cracker_box.ob
     "$bigrasp" plan --robot "$robot" --object "$mesh" --name "$name" --grasps $grasps --db "$db" --threads 2 \
       --seed 1 --quiet "${arms[@]}" "${extra[@]}" > "$work/plan.out" 2>&1 || true
     secs=$(awk -v s="$start" -v e="$(date +%s.%N)" 'BEGIN { printf "%.1f", e - s }')
-    arms=(--arms-map "$work/arms.reach")
+    [ -n "$arms_map" ] || arms=(--arms-map "$work/arms.reach")
     n=$(awk '/^planned/ { print $2 }' "$work/plan.out")
     label=$mode
     [ "$mode" = free ] && label="without --rest"

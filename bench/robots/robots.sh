@@ -2,7 +2,8 @@
 # The same objects planned for three robots: the bundled ARMAR-III (hand-written profile) and the
 # real PR2 and YuMi of ../shared/data (profiles drafted by `bigrasp robot init`, unedited). Per robot
 # and object: valid grasps per second (wall, 2 threads), thread time and attempts per valid grasp,
-# the Algorithm 1 funnel (docs/planner.md), the final status. Writes docs/bench/robots.md.
+# the Algorithm 1 funnel (docs/planner.md), the final status. Prints the tables (stdout or --out FILE);
+# docs/bench/robots.md is written by scripts/bench.sh (bench/robots/robots.page.sh).
 #
 # Usage: bench/robots/robots.sh [--grasps N (50)] [--out FILE] [--keep DIR]
 # Needs build/bigrasp (or BIGRASP=path) and sqlite3. Every robot gets its default arms map
@@ -12,7 +13,7 @@ top=$(cd "$(dirname "$0")/../.." && pwd)
 shared=$(cd "$top/../shared/data" && pwd)
 bigrasp=${BIGRASP:-$top/build/bigrasp}
 grasps=50
-out=$top/docs/bench/robots.md
+out=/dev/stdout
 work=""
 while [ $# -gt 0 ]; do
   case $1 in
@@ -71,31 +72,15 @@ for r in armar3 pr2 yumi; do
              FROM objects o LEFT JOIN run_object_stats s ON s.object_id = o.id ORDER BY o.id")
 done
 
-cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')
 {
-  echo "# Three robots, the same objects"
-  echo
-  echo "Harness: \`bench/robots/robots.sh --grasps $grasps\` ($(date -u +%Y-%m-%dT%H:%MZ), bigrasp $(git -C "$top" rev-parse --short HEAD), $(nproc) cores, $cpu)."
-  echo "Profiles: ARMAR-III \`data/robots/armar3/armar3.json\` (hand-written); PR2 and YuMi drafted by"
-  echo "\`bigrasp robot init\` from \`../shared/data/robots/{pr2,yumi}\` and used unedited. Each robot has its default"
-  echo "arms reachability map (\`reach build\`, 32 M samples). \`plan --objects\` with $grasps grasps per object, 2 threads, seed 1,"
-  echo "the default budget (patience 100)."
-  echo
-  echo "Columns: grasps/s = stored grasps / wall time of the planning (2 threads); thread ms/grasp = summed attempt time"
-  echo "/ grasps (the paper's single-thread figure); attempts/grasp = Algorithm 1 runs per stored grasp."
+  echo "Run: \`plan --objects\` with $grasps grasps per object, 2 threads, seed 1; $("$bigrasp" --version)."
   echo
   echo "| robot | object | grasps | grasps/s | thread ms/grasp | attempts | attempts/grasp | status |"
   echo "|---|---|---|---|---|---|---|---|"
   printf "%s" "$rows"
   echo
-  echo "Funnel (docs/planner.md), summed over the object's attempts. Order: with few candidates the (cached) closings"
-  echo "come before the IK (closings first: tried -> both hands -> IK -> collision-free), otherwise the paper's order"
-  echo "(tried -> IK -> collision-free -> both hands). reachable = right-hand candidates after line 3; hands touch = pairs"
-  echo "whose closed hands touch each other; both hands = closed with contacts on both hands, hands apart; body hit ="
-  echo "IK solutions whose closed hands hit the body; collision-free = the hypotheses that reach force closure's test."
-  echo
   echo "| robot | object | order | attempts | reachable | pairs tried | hands touch | both hands | IK | body hit | collision-free | force closure | clusters |"
   echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
   printf "%s" "$funnel"
 } > "$out"
-echo "wrote $out"
+[ "$out" = /dev/stdout ] || echo "wrote $out" >&2
