@@ -245,11 +245,157 @@ TEST(HandClosingTest, FastAgreesWithReferenceOnYcbCrackerBox) {
 }
 
 // The distance-bound culling (conservative steps, skipped clusters / groups / samples / feature
-// points) only skips rays that cannot hit: with and without it the same links touch and the
-// fingers stop within one reference step, as often as against the reference. (Not always
-// identical: the two cut the motion into different chords, and when a finger's two phalanges
-// touch almost together, which one is found first decides whether the finger wraps on.) The
-// bounds themselves are checked exactly in hand_model_test.cc.
+// points) only skips rays that cannot hit (the bounds themselves are checked exactly in
+// hand_model_test.cc). It is still not bit-exact against the unculled path, because the two cut the
+// motion into chords at different places: the culled finger advances by safe steps of any length and
+// casts its chords from there, the unculled one by fixed coarse chords. Both find every stopping
+// contact on a chord of h = fine_step_rad (the unculled path always redoes a coarse hit with fine
+// chords; the culled path's chords are either fine chords or >= kRayChordMin = 0.05 rad > 2 fine
+// chords, which are redone the same way), but at different places along the arc. So, per stopping
+// contact (link point p moving with the closing parameter t, object normal n there):
+//  - chord error: a chord of the path p(t) over [t0, t0 + h] lies within (h^2 / 8) max |p''| of it
+//    (linear interpolation error); both chord hits err to the same side (p'' hardly changes over a
+//    few chords), so they differ by at most that distance over the approach speed |n . p'|;
+//  - backoff: the stop is the hit minus backoff / |p'| (along the chord), clamped at the chord's start,
+//    i.e. anywhere in [hit - backoff / |p'|, hit]: another backoff / |p'|;
+//  - propagation: joints on the link's path stopped earlier (by another contact) may differ by
+//    their own bound e_k; that shifts p by e_k |n . dp/dq_k| along the normal, i.e. the hit by that
+//    over |n . p'|.
+// Hence each joint a contact stops agrees within e = ((h^2 / 8) |p''| + sum_k e_k |n . dp/dq_k|) /
+// |n . p'| + backoff / |p'| (times |multiplier| for a mimic joint), evaluated at the two results' own
+// contacts with the hand FK (test side, central differences; the larger of the two). A
+// near-tangential contact (|n . p'| -> 0) is ill-conditioned and gets a large bound; the test
+// reports how many bounds exceed one reference step. The contact moves with the link (speed x e),
+// plus the chord error, plus the shift of the patch weights (see CompareCulled).
+// Exact in any case: the same link stops every joint in both (a flip of the first-touching link
+// needs two links' hits within e of each other, which these poses do not have), and a joint no
+// contact stopped ends at the same (closed) value.
+// The bounds are asserted with backoff = 0, which isolates what culling changes (where the chords
+// lie). With the default backoff (the planner's options) only the exact part is asserted and the
+// value ratios are printed: the clamp term backoff / |p'| belongs to the hitting sample, which the
+// result does not record (its speed differs from the patch centre's: the bound evaluated at the
+// contact is exceeded by up to 1.8x), and a joint that stops a little earlier can change which lobe
+// of a later contact's patch is heaviest, so such a contact jumps along its link (tens of mm).
+struct StopBound {
+  double worst_ratio = 0.0;   // largest |difference| / bound
+  int joints = 0, loose = 0;  // joints stopped by a contact; those whose bound exceeds one step
+  double contact_worst = 0.0, contact_ratio = 0.0;
+};
+
+// For result r: per hand joint, the index of the contact that stopped it (-1: none) and the joints
+// stopped before that contact.
+void StopsOf(const HandModel& hand, const ClosingResult& r, std::vector<int>* stop, std::vector<uint64_t>* before) {
+  stop->assign(hand.num_hand_joints(), -1);
+  before->assign(hand.num_hand_joints(), 0);
+  uint64_t stopped = 0;
+  for (size_t c = 0; c < r.contacts.size(); ++c) {
+    const uint64_t s = hand.drive().StopJoints(r.contact_hand_link[c]) & ~stopped;
+    for (int j = 0; j < hand.num_hand_joints(); ++j) {
+      if ((s >> j) & 1) (*stop)[j] = static_cast<int>(c), (*before)[j] = stopped;
+    }
+    stopped |= s;
+  }
+}
+
+// The bound e (actuator units) of the joints that contact c of r stopped; tol: the bounds of the
+// joints stopped before.
+struct ContactBound {
+  double e;      // joint bound (actuator units)
+  double speed;  // |p'| of the contact point (m per unit actuator motion)
+  double chord;  // (h^2 / 8) |p''|: the chord's largest distance from the path (m)
+};
+ContactBound ContactStopBound(const HandModel& hand, const Pose& X_OG, const ClosingResult& r, int c,
+                              uint64_t stopped_here, uint64_t stopped_before, const std::vector<double>& tol,
+                              const HandClosingOptions& o) {
+  const int li = r.contact_hand_link[c];
+  const uint64_t path = hand.links()[li].path_joints;
+  const VecX q = Eigen::Map<const VecX>(r.hand_joint_values.data(), r.hand_joint_values.size());
+  std::vector<Pose> X_GK;
+  hand.LinkPoses(q, &X_GK);
+  const Vec3 p_K = (X_OG * X_GK[li]).inverse() * r.contacts[c].p_O;
+  const Vec3& n = r.contacts[c].n_O;
+  auto at = [&](const VecX& dq) {
+    hand.LinkPoses(q + dq, &X_GK);
+    return Vec3(X_OG * X_GK[li] * p_K);
+  };
+  // Closing direction per unit actuator motion of the joints that moved into this contact.
+  VecX u = VecX::Zero(q.size());
+  for (int j = 0; j < q.size(); ++j) {
+    if (!(((stopped_here & path) >> j) & 1)) continue;
+    const HandJoint& hj = hand.hand_joints()[j];
+    const HandFingerJoint& fj = hand.finger_joints()[hj.driver];
+    u[j] = hj.multiplier * (fj.closed > fj.open ? 1.0 : -1.0);
+  }
+  constexpr double eta = 1e-3;  // rad: central differences, error O(eta^2) relative
+  const Vec3 p0 = at(VecX::Zero(q.size())), pp = at(eta * u), pm = at(-eta * u);
+  const Vec3 d1 = (pp - pm) / (2 * eta), d2 = (pp - 2 * p0 + pm) / (eta * eta);
+  const double h = o.fine_step_rad;
+  const double chord = h * h / 8 * d2.norm();
+  double normal_shift = chord;
+  for (int k = 0; k < q.size(); ++k) {
+    if (!(((stopped_before & path) >> k) & 1)) continue;
+    VecX dk = VecX::Zero(q.size());
+    dk[k] = eta;
+    normal_shift += tol[k] * std::abs(n.dot(at(dk) - at(-dk))) / (2 * eta);
+  }
+  return {normal_shift / std::abs(n.dot(d1)) + o.backoff / d1.norm(), d1.norm(), chord};
+}
+
+void CompareCulled(const HandModel& hand, const Pose& X_OG, const ClosingResult& a, const ClosingResult& b,
+                   const HandClosingOptions& o, bool check_values, StopBound* out) {
+  std::vector<int> sa, sb;
+  std::vector<uint64_t> ba, bb;
+  StopsOf(hand, a, &sa, &ba);
+  StopsOf(hand, b, &sb, &bb);
+  std::vector<double> tol(hand.num_hand_joints(), 0.0);
+  for (int j = 0; j < hand.num_hand_joints(); ++j) {
+    const std::string& name = hand.hand_joints()[j].name;
+    ASSERT_EQ(sa[j] < 0, sb[j] < 0) << name << ": stopped by a contact in one closing only";
+    if (sa[j] < 0) {
+      EXPECT_EQ(a.hand_joint_values[j], b.hand_joint_values[j]) << name << " (no contact)";
+      continue;
+    }
+    ASSERT_EQ(a.contact_hand_link[sa[j]], b.contact_hand_link[sb[j]]) << name << ": stopped by another link";
+  }
+  // Contacts in the culled result's order: a joint's earlier-stopped path joints come first.
+  for (size_t c = 0; c < a.contacts.size(); ++c) {
+    int j0 = -1;
+    uint64_t mine = 0;
+    for (int j = 0; j < hand.num_hand_joints(); ++j) {
+      if (sa[j] == static_cast<int>(c)) mine |= uint64_t{1} << j, j0 = j;
+    }
+    if (j0 < 0) continue;
+    const ContactBound ka = ContactStopBound(hand, X_OG, a, sa[j0], mine, ba[j0], tol, o);
+    const ContactBound kb = ContactStopBound(hand, X_OG, b, sb[j0], mine, bb[j0], tol, o);
+    const double e = std::max(ka.e, kb.e);
+    for (int j = 0; j < hand.num_hand_joints(); ++j) {
+      if (!((mine >> j) & 1)) continue;
+      tol[j] = e * std::abs(hand.hand_joints()[j].multiplier);
+      const double diff = std::abs(a.hand_joint_values[j] - b.hand_joint_values[j]);
+      if (check_values) {
+        EXPECT_LE(diff, tol[j]) << hand.hand_joints()[j].name;
+      }
+      out->worst_ratio = std::max(out->worst_ratio, diff / tol[j]);
+      ++out->joints;
+      out->loose += tol[j] > kStepRad;
+    }
+    // The contact: the link moved by at most speed x e between the two stops, each patch entry (a chord
+    // hit) lies within `chord` of the path, and the entries' weights (depth windows, contact_depth
+    // deep) shift by up to 2 chord / contact_depth of the weight range each: the weighted mean moves
+    // by that fraction of the patch's extent, at most the link's diameter.
+    const double dp = (a.contacts[c].p_O - b.contacts[sb[j0]].p_O).norm();
+    const double link_diameter = 2 * hand.links()[a.contact_hand_link[c]].bounding_radius;
+    const double chord = std::max(ka.chord, kb.chord);
+    const double contact_tol =
+        std::max(ka.speed, kb.speed) * e + chord + 2 * chord / o.contact_depth * link_diameter;
+    if (check_values) {
+      EXPECT_LE(dp, contact_tol) << hand.links()[a.contact_hand_link[c]].name;
+    }
+    out->contact_worst = std::max(out->contact_worst, dp);
+    out->contact_ratio = std::max(out->contact_ratio, dp / contact_tol);
+  }
+}
+
 TEST(HandClosingTest, CullingSkipsNoContact) {
   for (const TriangleMesh& mesh : {MakeVase(), MakeBox(Vec3(0.06, 0.1, 0.16))}) {
     const MeshCollider collider(mesh);
@@ -261,40 +407,35 @@ TEST(HandClosingTest, CullingSkipsNoContact) {
     ASSERT_NE(culled.distance(), nullptr);
     ASSERT_EQ(unculled.distance(), nullptr);
     HandClosingWorkspace ws;
-    int fingers = 0, same = 0, links_same = 0, closings = 0, rays_culled = 0, rays_unculled = 0;
-    double worst = 0.0;
-    for (Side side : {Side::kLeft, Side::kRight}) {
-      const HandModel& hand = Armar3Hand(side);
-      for (const Pose& X_OG : NearPoses(hand, collider, scene, 100, 21 + static_cast<int>(side)).X_OG) {
-        const ClosingResult a = CloseHandFast(hand, culled, X_OG, &ws);
-        const ClosingResult b = CloseHandFast(hand, unculled, X_OG, &ws);
-        rays_culled += a.queries;
-        rays_unculled += b.queries;
-        ++closings;
-        for (uint64_t br : Branches(hand)) {
-          const double diff = FingerDiffSteps(hand, br, a, b);
-          worst = std::max(worst, diff * kJointTolRad);
-          ++fingers;
-          same += diff <= 1.0;
+    for (double backoff : {0.0, HandClosingOptions().backoff}) {
+      HandClosingOptions o;
+      o.backoff = backoff;
+      StopBound sb;
+      int closings = 0, rays_culled = 0, rays_unculled = 0;
+      for (Side side : {Side::kLeft, Side::kRight}) {
+        const HandModel& hand = Armar3Hand(side);
+        for (const Pose& X_OG : NearPoses(hand, collider, scene, 100, 21 + static_cast<int>(side)).X_OG) {
+          const ClosingResult a = CloseHandFast(hand, culled, X_OG, &ws, o);
+          const ClosingResult b = CloseHandFast(hand, unculled, X_OG, &ws, o);
+          rays_culled += a.queries;
+          rays_unculled += b.queries;
+          ++closings;
+          CompareCulled(hand, X_OG, a, b, o, /*check_values=*/backoff == 0.0, &sb);
         }
-        std::vector<int> la = a.contact_hand_link, lb = b.contact_hand_link;
-        std::sort(la.begin(), la.end());
-        std::sort(lb.begin(), lb.end());
-        links_same += la == lb;
       }
+      std::printf("[%s, backoff %g] culled vs unculled: %d stopped joints, worst difference / bound %.3f, %d bounds "
+                  "above one step; contacts up to %.3f mm apart (difference / bound %.3f); rays %.0f vs %.0f per closing\n",
+                  mesh.source.c_str(), backoff, sb.joints, sb.worst_ratio, sb.loose, 1e3 * sb.contact_worst,
+                  sb.contact_ratio, double(rays_culled) / closings, double(rays_unculled) / closings);
+      EXPECT_LT(rays_culled * 10, rays_unculled) << mesh.source << ": culling should remove most rays";
     }
-    std::printf("[%s] culled vs unculled: %d/%d fingers within one step (worst %.4f rad), %d/%d closings with the "
-                "same contact links, rays %.0f vs %.0f per closing\n",
-                mesh.source.c_str(), same, fingers, worst, links_same, closings, double(rays_culled) / closings,
-                double(rays_unculled) / closings);
-    EXPECT_GE(same, kFingerAgreement * fingers) << mesh.source;
-    EXPECT_GE(links_same, 0.95 * closings) << mesh.source;
-    EXPECT_LT(rays_culled * 10, rays_unculled) << mesh.source << ": culling should remove most rays";
   }
 }
 
-// An object whose distance grid exceeds the memory cap gets coarser cells, then no culling; the
-// closing still works and agrees with the culled one.
+// An object whose distance grid exceeds the memory cap gets coarser cells, then no culling. Without
+// a grid the closing takes the unculled path (dist == nullptr, the same code as distance_bound =
+// false): bit-identical results. With the coarser grid it is a culled closing like any other: the same
+// exact agreement and bounds as CullingSkipsNoContact (backoff 0 for the value bounds).
 TEST(HandClosingTest, DistanceGridOverTheCapFallsBack) {
   const TriangleMesh box = MakeBox(Vec3(0.06, 0.1, 0.16));
   ClosingObjectOptions tiny;
@@ -309,17 +450,38 @@ TEST(HandClosingTest, DistanceGridOverTheCapFallsBack) {
   const ClosingObject coarser(box, tight);
   ASSERT_NE(coarser.distance(), nullptr);
   EXPECT_GT(coarser.distance()->options().fine_cell, normal.distance()->options().fine_cell);
+  ClosingObjectOptions no_bound;
+  no_bound.distance_bound = false;
+  const ClosingObject unculled(box, no_bound);
   const MeshCollider collider(box);
   const RayScene scene(box);
   HandClosingWorkspace ws;
   const HandModel& hand = Armar3Hand(Side::kLeft);
+  int contacts = 0;
   for (const Pose& X_OG : NearPoses(hand, collider, scene, 10, 31).X_OG) {
-    const ClosingResult a = CloseHandFast(hand, normal, X_OG, &ws);
-    for (const ClosingObject* o : {&none, &coarser}) {
-      const ClosingResult b = CloseHandFast(hand, *o, X_OG, &ws);
-      EXPECT_EQ(a.contacts.size(), b.contacts.size());
+    for (double backoff : {0.0, HandClosingOptions().backoff}) {
+      HandClosingOptions o;
+      o.backoff = backoff;
+      const ClosingResult a = CloseHandFast(hand, none, X_OG, &ws, o);
+      const ClosingResult b = CloseHandFast(hand, unculled, X_OG, &ws, o);
+      EXPECT_EQ(a.finger_joint_values, b.finger_joint_values);
+      EXPECT_EQ(a.hand_joint_values, b.hand_joint_values);
+      EXPECT_EQ(a.contact_hand_link, b.contact_hand_link);
+      ASSERT_EQ(a.contacts.size(), b.contacts.size());
+      for (size_t c = 0; c < a.contacts.size(); ++c) {
+        EXPECT_EQ(a.contacts[c].p_O, b.contacts[c].p_O);
+        EXPECT_EQ(a.contacts[c].n_O, b.contacts[c].n_O);
+        EXPECT_EQ(a.contacts[c].link, b.contacts[c].link);
+        EXPECT_EQ(a.contacts[c].hand, b.contacts[c].hand);
+      }
+      EXPECT_EQ(a.queries, b.queries);
+      contacts += static_cast<int>(a.contacts.size());
+      const ClosingResult c = CloseHandFast(hand, coarser, X_OG, &ws, o);
+      StopBound sb;
+      CompareCulled(hand, X_OG, c, b, o, /*check_values=*/backoff == 0.0, &sb);
     }
   }
+  EXPECT_GT(contacts, 20) << "the poses should produce contacts";
 }
 
 // One workspace serves hands with different sample hierarchies (the left and right ARMAR-III
