@@ -8,6 +8,7 @@
 #include <memory>
 #include <sstream>
 
+#include "collision/scene_collision.h"
 #include "core/error.h"
 #include "core/hash.h"
 #include "core/pose.h"
@@ -116,13 +117,13 @@ void PrintHits(const query::QueryResult& r, const QueryArgs& a, int probes) {
   }
 }
 
-std::string PairsText(const std::vector<query::WholeBodyCollision::Pair>& pairs) {  // "a/b;c/d"
+std::string PairsText(const std::vector<SceneCollision::Pair>& pairs) {  // "a/b;c/d"
   std::string out;
   for (const auto& p : pairs) out += (out.empty() ? "" : ";") + p.a + "/" + p.b;
   return out;
 }
 
-nlohmann::json PairsJson(const std::vector<query::WholeBodyCollision::Pair>& pairs) {
+nlohmann::json PairsJson(const std::vector<SceneCollision::Pair>& pairs) {
   nlohmann::json pj = nlohmann::json::array();
   for (const auto& p : pairs) pj.push_back({p.a, p.b});
   return pj;
@@ -158,7 +159,7 @@ nlohmann::json CheckedJson(const query::Placement& p) {
 // --verify-top > 0), 4 none of the verified placements passed (kExitNoVerifiedPlacement).
 int RunPlacement(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& profile,
                  const ReachMap& map, const Pose& X_WO, const query::QueryOptions& qo,
-                 const query::WholeBodyCollision* collision) {
+                 const SceneCollision* collision) {
   query::PlacementOptions po;
   po.query = qo;
   po.query.probes = std::min(qo.probes, 13);
@@ -269,7 +270,7 @@ int RunPlacement(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile&
 
 // Exit codes of --solve: 0 solved, 2 not_reached, 5 in_collision.
 int RunSolve(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& profile,
-             const query::QueryResult& qr, const Pose& X_BO, const query::WholeBodyCollision* collision) {
+             const query::QueryResult& qr, const Pose& X_BO, const SceneCollision* collision) {
   int64_t id = a.grasp;
   if (id == 0) {
     if (qr.hits.empty()) Fail("query --solve: no reachable grasp of '", a.object, "' for this object pose");
@@ -336,7 +337,7 @@ int Query(const QueryArgs& a) {
   const db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadOnly);
   // --solve: the object mesh (database path or --object-mesh) before the query, so a missing file
   // fails fast with one line.
-  std::unique_ptr<query::WholeBodyCollision> collision;
+  std::unique_ptr<SceneCollision> collision;
   if ((a.solve || verify_placements) && !a.no_collision_check) {
     const std::optional<db::ObjectRecord> obj = gdb.FindObject(a.object);
     if (obj) {  // unknown object: RunQuery reports it
@@ -347,7 +348,7 @@ int Query(const QueryArgs& a) {
                      "bigrasp: warning: --object-mesh '%s' differs from the mesh the database "
                      "records for '%s' (sha256)\n",
                      a.object_mesh.c_str(), a.object.c_str());
-      collision = std::make_unique<query::WholeBodyCollision>(profile, mesh_O);
+      collision = std::make_unique<SceneCollision>(profile, mesh_O);
     }
   }
 

@@ -1,7 +1,9 @@
-# collision: FCL-backed collision/distance queries and collision worlds. FCL stays PRIVATE (pimpl).
+# collision: FCL-backed collision/distance queries, collision worlds, and the robot-object scene
+# (scene_collision: one for the planner and the query). FCL stays PRIVATE (pimpl).
 add_library(bigrasp_collision
   collision.cc
   robot_collision.cc
+  scene_collision.cc
 )
 target_include_directories(bigrasp_collision PUBLIC ${CMAKE_SOURCE_DIR}/src)
 # fcl.pc adds -std=c++11 to the compile flags, which would override C++17: use only its include

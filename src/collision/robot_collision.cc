@@ -132,6 +132,18 @@ bool RobotCollisionState::BodyObjectCollision(CollisionPair* first) const {
   return state_.AnyCollision(CollisionFilter::Between(kR, kO), first);
 }
 
+std::vector<CollisionPair> RobotCollisionState::ObjectCollisionPairs(bool with_hands) const {
+  std::vector<CollisionPair> out;
+  if (!model_->has_object()) return out;
+  out = state_.AllCollisions(CollisionFilter::Between(kR, kO));
+  if (!with_hands) return out;
+  for (int hand : {kH, kH2}) {
+    const auto more = state_.AllCollisions(CollisionFilter::Between(hand, kO));
+    out.insert(out.end(), more.begin(), more.end());
+  }
+  return out;
+}
+
 std::vector<CollisionPair> RobotCollisionState::SelfCollisionPairs(bool within_hands) const {
   std::vector<CollisionPair> out;
   for (const CollisionFilter& f : kAcross) {

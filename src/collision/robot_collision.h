@@ -80,6 +80,9 @@ class RobotCollisionState {
   /// close independently of each other (docs/hand_closing.md), so one that missed the object may
   /// fold into another or into the palm; a real finger would stop there.
   bool HeldSelfCollision(CollisionPair* first = nullptr) const;
+  /// All colliding link-object pairs (body_a / body_b = link index or object_body()), for
+  /// diagnostics; the hand links' pairs too when `with_hands`. Empty without object.
+  std::vector<CollisionPair> ObjectCollisionPairs(bool with_hands = true) const;
   /// All colliding self pairs (body = link indices), for diagnostics; without pairs within one hand
   /// when `within_hands` is false.
   std::vector<CollisionPair> SelfCollisionPairs(bool within_hands = true) const;

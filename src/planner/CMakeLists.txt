@@ -1,5 +1,5 @@
 # planner: Algorithm 1 (pair search), Algorithm 2 (manipulability optimisation), manipulability
-# clusters, the whole-robot collision scene, and the thread-pooled, deterministic run over attempts.
+# clusters, and the thread-pooled, deterministic run over attempts.
 add_library(bigrasp_planner
   bimanual_kinematics.cc
   manipulability_opt.cc
@@ -9,7 +9,6 @@ add_library(bigrasp_planner
   robot_check.cc
   progress.cc
   run_planner.cc
-  scene_collision.cc
 )
 target_link_libraries(bigrasp_planner
   PUBLIC bigrasp_kinematics bigrasp_geometry bigrasp_medial bigrasp_grasp bigrasp_reach

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "collision/collision.h"
+#include "collision/scene_collision.h"
 #include "core/error.h"
 #include "core/pose.h"
 #include "geometry/mesh_analysis.h"
@@ -19,7 +20,6 @@
 #include "grasp/hand_model.h"
 #include "kinematics/manipulability.h"
 #include "planner/bimanual_kinematics.h"
-#include "planner/scene_collision.h"
 #include "raycast/ray_scene.h"
 
 namespace bigrasp {

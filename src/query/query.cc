@@ -7,8 +7,6 @@
 #include <set>
 #include <utility>
 
-#include "collision/collision.h"
-#include "collision/robot_collision.h"
 #include "core/error.h"
 #include "core/pose.h"
 #include "core/rng.h"
@@ -271,52 +269,6 @@ const char* SolveStatusName(SolveStatus s) {
   return "not_reached";
 }
 
-struct WholeBodyCollision::Impl {
-  Impl(const RobotProfile& profile, const TriangleMesh& object_O)
-      : model(profile.model()), object(CollisionGeometry::FromMesh(object_O)),
-        robot(RobotCollisionModel::FromProfile(profile, &object, /*separate_hands=*/true)) {}
-  const RobotModel& model;
-  CollisionGeometry object;
-  RobotCollisionModel robot;
-};
-
-WholeBodyCollision::WholeBodyCollision(const RobotProfile& profile, const TriangleMesh& object_O)
-    : impl_(std::make_unique<Impl>(profile, object_O)) {}
-WholeBodyCollision::~WholeBodyCollision() = default;
-WholeBodyCollision::WholeBodyCollision(WholeBodyCollision&&) noexcept = default;
-
-std::vector<WholeBodyCollision::Pair> WholeBodyCollision::Check(const VecX& q_robot, const Pose& X_BO,
-                                                                const JointOverrides& overrides) const {
-  const Impl& m = *impl_;
-  const CollisionWorld& world = m.robot.world();
-  if (q_robot.size() != m.model.num_q())
-    Fail("whole-body collision: configuration has ", q_robot.size(), " entries; robot '", m.model.name(),
-         "' has ", m.model.num_q());
-  // Scene frame: the base frame B (links at X_BK, the object at X_BO).
-  std::vector<Pose> X_B_body = m.model.ForwardKinematics(q_robot, overrides);
-  X_B_body.resize(std::max<size_t>(X_B_body.size(), static_cast<size_t>(world.num_bodies())), Pose::Identity());
-  const int object_body = m.robot.object_body();
-  X_B_body[object_body] = X_BO;
-  CollisionWorldState state(world);
-  state.SetPoses(X_B_body);
-  constexpr int kR = RobotCollisionModel::kRobotGroup, kH = RobotCollisionModel::kHandGroup,
-                kH2 = RobotCollisionModel::kSecondHandGroup, kO = RobotCollisionModel::kObjectGroup;
-  std::set<std::pair<int, int>> body_object, self;  // unique body pairs, (min, max)
-  for (const CollisionPair& c : state.AllCollisions(CollisionFilter::Between(kR, kO)))
-    body_object.insert({std::min(c.body_a, c.body_b), std::max(c.body_a, c.body_b)});
-  // Self-collision of the robot holding the object with closed hands: every pair but those of two
-  // links of one hand (the fingers close independently; the planner checks the same pairs).
-  for (const CollisionFilter& f : {CollisionFilter::SelfCollision(kR), CollisionFilter::Between(kR, kH),
-                                   CollisionFilter::Between(kR, kH2), CollisionFilter::Between(kH, kH2)})
-    for (const CollisionPair& c : state.AllCollisions(f))
-      self.insert({std::min(c.body_a, c.body_b), std::max(c.body_a, c.body_b)});
-  auto name = [&](int body) { return body == object_body ? std::string("object") : m.model.link(body).name; };
-  std::vector<Pair> out;
-  for (const auto& [a, b] : body_object) out.push_back({name(a == object_body ? b : a), "object"});
-  for (const auto& [a, b] : self) out.push_back({name(a), name(b)});
-  return out;
-}
-
 TriangleMesh LoadObjectMesh(const db::ObjectRecord& object, const std::string& override_path) {
   const std::string path = override_path.empty() ? object.mesh_path : override_path;
   if (path.empty())
@@ -394,7 +346,7 @@ double TotalError(const WholeBodySolution& s) {
 }  // namespace
 
 WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRecord& g,
-                                 const Pose& X_BO, const SolveOptions& o, const WholeBodyCollision* collision) {
+                                 const Pose& X_BO, const SolveOptions& o, const SceneCollision* collision) {
   if (o.starts < 1) Fail("solve grasp ", g.id, ": starts must be >= 1 (got ", o.starts, ")");
   SolveContext c(profile);
   const RobotModel& model = profile.model();
@@ -413,6 +365,8 @@ WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRec
       for (const std::string& j : f.joints) stored_fingers = stored_fingers && g.joints.count(j) > 0;
   const Pose X_OB = X_BO.inverse();
   const Pose X_OL = g.X_OL.ToPose();
+  std::optional<SceneCollisionWorkspace> collision_ws;
+  if (collision) collision_ws.emplace(*collision);
 
   IkOptions ik;
   ik.max_iterations = 400;
@@ -466,7 +420,8 @@ WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRec
     Verify(c, g, X_BO, o, &s);
     if (collision && s.status == SolveStatus::kSolved) {
       s.collision_checked = true;
-      s.collisions = collision->Check(s.q_robot, X_BO, s.joint_overrides);
+      s.collisions =
+          collision->CollidingPairs(s.q_robot, s.joint_overrides, X_OB, SceneCollision::kHeld, *collision_ws);
       if (!s.collisions.empty()) {
         s.status = SolveStatus::kInCollision;
         ++colliding;
@@ -495,7 +450,7 @@ WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRec
 
 PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile,
                               const ReachMap& base_map, const Pose& X_WO,
-                              const PlacementOptions& po, const WholeBodyCollision* collision) {
+                              const PlacementOptions& po, const SceneCollision* collision) {
   const auto t0 = Clock::now();
   const QueryOptions& o = po.query;
   CheckOptions(o);

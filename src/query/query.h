@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "collision/scene_collision.h"
 #include "core/types.h"
 #include "db/grasp_db.h"
 #include "geometry/mesh.h"
@@ -131,40 +132,17 @@ bool EvaluateGrasp(const ReachMap& base_map, const Pose& X_BO, const db::GraspRe
 enum class SolveStatus { kSolved, kNotReached, kInCollision };
 const char* SolveStatusName(SolveStatus s);  // "solved" / "not_reached" / "in_collision"
 
-/// Collision scene of the final whole-body check: the robot's URDF collision shapes and the
-/// object's mesh in O (FCL through the collision layer). Checked at a configuration q_robot with
-/// the object at X_BO:
+/// The final whole-body collision check is the planner's scene (collision/scene_collision.h:
+/// the robot's URDF collision shapes and the object's mesh in O) in SceneCollision::kHeld mode,
+/// at a configuration q_robot with the object at X_BO:
 ///   - every link that is not a hand link (profile `hands.*.links`: hand base, palm, fingers) vs
 ///     the object: touching or penetrating counts. Hand links vs the object are NOT checked: the
 ///     closed fingers touch the object at their contacts by construction (and the palm may touch).
 ///   - self-collision of all links incl. the hands (closed fingers vs the other hand, the other arm
 ///     or the torso count), except the profile's ignored pairs (adjacent links, ignore_pairs, SRDF
-///     disables) and pairs of two links of the same hand (SceneCollision::kHeld).
-/// The object mesh is a surface (collision/collision.h): a link entirely inside a closed object
-/// without touching its surface is not reported. Built once (loads the robot's collision meshes);
-/// Check is const and thread-safe (a per-call query state).
-class WholeBodyCollision {
- public:
-  /// Throws Error if a robot collision mesh cannot be loaded or object_O has no triangles.
-  /// `profile` must outlive this object.
-  WholeBodyCollision(const RobotProfile& profile, const TriangleMesh& object_O);
-  ~WholeBodyCollision();
-  WholeBodyCollision(WholeBodyCollision&&) noexcept;
-
-  struct Pair {
-    std::string a, b;  ///< Link names; "object" for the object. Self pairs: a < b by link index.
-  };
-  /// Every colliding pair (each body pair once; body-object pairs first, then self pairs, both
-  /// in ascending link index order) at q_robot (size model.num_q()) with the object at X_BO.
-  /// Empty: collision-free.
-  /// overrides: decoupled <mimic> finger joints of closed hands (RobotModel::ForwardKinematics).
-  std::vector<Pair> Check(const VecX& q_robot, const Pose& X_BO, const JointOverrides& overrides = {}) const;
-
-  struct Impl;
-
- private:
-  std::unique_ptr<Impl> impl_;
-};
+///     disables) and pairs of two links of the same hand.
+/// The object mesh is a surface: a link entirely inside a closed object without touching its
+/// surface is not reported.
 
 struct SolveOptions {
   int max_rounds = 30;              ///< Rounds of "body toward arms, arms toward body".
@@ -201,7 +179,7 @@ struct WholeBodySolution {
   bool stored_fingers = false;
   bool collision_checked = false;   ///< A collision scene was given and a verified q was checked.
   /// Colliding pairs of the returned q_robot (status kInCollision), else empty.
-  std::vector<WholeBodyCollision::Pair> collisions;
+  std::vector<SceneCollision::Pair> collisions;
   int starts_tried = 0;             ///< Start poses run (1 = the stored Center of Arms sufficed).
   int colliding_starts = 0;         ///< Of those, verified but colliding.
 };
@@ -214,13 +192,14 @@ struct WholeBodySolution {
 /// joints are within limits. Fingers: the record's stored (closed) values; any finger joint the
 /// record lacks stays at the profile's open value.
 /// collision: null = no collision check (status kSolved / kNotReached only). Otherwise a verified
-/// configuration is checked (WholeBodyCollision::Check); a colliding one makes the search go on
+/// configuration is checked (SceneCollision::CollidingPairs, kHeld, at X_OB = X_BO^-1; one
+/// workspace per call); a colliding one makes the search go on
 /// with the next start pose (up to options.starts), and kInCollision is returned (with the pairs of
 /// the verified start with the fewest pairs) if no start is collision-free. Deterministic in
 /// options.seed. Throws Error if a stored joint is not in the robot.
 WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRecord& grasp,
                                  const Pose& X_BO, const SolveOptions& options,
-                                 const WholeBodyCollision* collision = nullptr);
+                                 const SceneCollision* collision = nullptr);
 
 /// The object mesh for the final collision check of `object` (a database record): loaded from
 /// `override_path` if non-empty, else from object.mesh_path, with object.scale (mesh units ->
@@ -297,7 +276,7 @@ struct PlacementResult {
 PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile,
                               const ReachMap& base_map, const Pose& X_WO,
                               const PlacementOptions& options,
-                              const WholeBodyCollision* collision = nullptr);
+                              const SceneCollision* collision = nullptr);
 
 /// Writes the placement heat map (count of reachable grasps, best over yaws; the object marked;
 /// the best placement circled) as a PNG. Throws Error "write png ..." on failure.

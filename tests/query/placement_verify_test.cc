@@ -18,11 +18,11 @@
 
 #include "collision/collision.h"
 #include "collision/robot_collision.h"
+#include "collision/scene_collision.h"
 #include "core/error.h"
 #include "core/pose.h"
 #include "db/grasp_db.h"
 #include "geometry/mesh_io.h"
-#include "planner/scene_collision.h"
 #include "query/query.h"
 #include "reach/robot_maps.h"
 #include "tools/run_bigrasp.h"
@@ -151,7 +151,7 @@ TEST(QueryPlacement, VerifiedRankingHoldsOnlyPlacementsThatRecheckClean) {
   MeshLoadOptions lo;
   lo.scale = obj->scale > 0 ? obj->scale : 1.0;
   const Recheck recheck(gdb, LoadMesh(kBox, lo));
-  const WholeBodyCollision collision(Profile(), LoadObjectMesh(*obj));
+  const SceneCollision collision(Profile(), LoadObjectMesh(*obj));
 
   int top_fails = 0, fixed = 0, verified_total = 0, solves = 0;
   double verify_seconds = 0, worst_placement = 0;
@@ -266,7 +266,7 @@ std::vector<std::string> PlacementArgs(double z) {
 TEST(QueryPlacement, CliPrintsOutcomesAndExitsFourWhenNoVerifiedPlacementPasses) {
   const Files& f = TestFiles();
   const db::GraspDb gdb = db::GraspDb::Open(f.db, db::OpenMode::kReadOnly);
-  const WholeBodyCollision collision(Profile(), LoadObjectMesh(*gdb.FindObject("box")));
+  const SceneCollision collision(Profile(), LoadObjectMesh(*gdb.FindObject("box")));
   // A height at which the best-scored placement fails but one of the 10 best passes (found by the
   // library, as above).
   double z_fail = -1;
