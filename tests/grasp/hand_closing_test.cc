@@ -35,8 +35,6 @@ constexpr double kContactTol = 0.002;  // m, from the task statement
 // triangle-triangle stepping and the entry points by exact segment-triangle tests (no Embree).
 constexpr double kFingerAgreement = 0.95;
 constexpr double kContactAgreement = 0.95;
-// Largest penetration (in joint angle) of a closed finger seen in the fast path: ~3 mrad = 0.3 mm.
-constexpr double kGrazeRad = 0.005;
 
 const RobotProfile& Armar3() {
   static const RobotProfile p = RobotProfile::Load(BIGRASP_SOURCE_DIR "/data/robots/armar3/armar3.json");
@@ -531,6 +529,135 @@ TEST(HandClosingTest, ClosingOnNothingReachesClosedLimits) {
   }
 }
 
+// ---- how deep a closed hand may graze the object (ContactsLieOnTheObjectAndFaceTheHand) --------
+// The fast path stops a joint at the first ray hit of a link sample's chord or an object feature
+// point's backward sweep. What it can miss, and so how deep a closed link may sit in the object:
+//  - a gentle object ridge or vertex (faces differing by less than sharp_angle = 20 deg, so no feature
+//    points) poking into a link face between its samples. The part of the face inside the object is a
+//    strip (vertex: a cone's section) no sample lies in; with the ridge's faces inclined a1 + a2 = phi
+//    (<= sharp_angle) to the face, a ridge d deep makes it d (cot a1 + cot a2) >= 2 d cot(phi / 2) wide.
+//    Every point of the face lies within R (the covering radius of the link's samples, computed below
+//    from the model) of a sample, so the strip's centre line would hold a sample if d cot(phi / 2) > R:
+//    d <= R tan(sharp_angle / 2);
+//  - a sharp object edge (feature points every feature_spacing a) crossing a convex link edge of
+//    dihedral turn theta: between two caught feature points the straight edge can reach
+//    (a / 2) tan(theta / 2) deeper;
+//  - the chord: a fine chord (h = fine_step_rad) lies within (h^2 / 8) |p''| of the arc (p'' of the
+//    crossing point, central differences), a few um here.
+// So a link penetrates by at most d_max = max(R tan(phi / 2), (a / 2) tan(theta / 2)) + (h^2 / 8) |p''|
+// (the backoff only makes it shallower). Opening the link's path joints by delta (actuator units
+// along the closing direction u, mimic joints at their ratio) moves each boundary point q of the
+// penetration (the crossing points of link and object triangles, object normal n there) out by
+// at least delta (n . q') - (delta^2 / 2) |q''| (Taylor, q'' bounded by the largest at the crossing
+// points). The displacement normal to the link face, which is what frees it, is at least
+// cos(phi) of that along n (the link face is tilted by at most phi against the ridge's faces). So the
+// link is freed once delta w - (delta^2 / 2) |q''| >= d_max / cos(phi), w = min over the crossing
+// points of n . q': the smallest root delta of that quadratic. A link whose w <= 0 (opening drags some
+// crossing point further in: a link touching near its joint axis or on its back) or whose quadratic
+// has no root is exempt: no opening of its own joints frees it by this argument; the test counts those.
+
+// Covering radius of a link's samples: the largest distance from a point of its mesh (probed on a
+// barycentric grid of `probe` spacing, which underestimates the radius by at most probe) to the
+// nearest sample; returned with probe added.
+double SampleCoveringRadius(const HandLink& l, double probe) {
+  double worst = 0;
+  const TriangleMesh& m = l.mesh_K;
+  for (size_t t = 0; t < m.NumTriangles(); ++t) {
+    const Vec3 a = m.Corner(t, 0), b = m.Corner(t, 1), c = m.Corner(t, 2);
+    const double longest = std::max({(b - a).norm(), (c - a).norm(), (c - b).norm()});
+    const int n = std::max(1, static_cast<int>(std::ceil(longest / probe)));
+    for (int i = 0; i <= n; ++i) {
+      for (int k = 0; i + k <= n; ++k) {
+        const Vec3 p = a + (b - a) * (double(i) / n) + (c - a) * (double(k) / n);
+        double best = 1e30;
+        for (const Vec3& s : l.samples_K) best = std::min(best, (s - p).squaredNorm());
+        worst = std::max(worst, std::sqrt(best));
+      }
+    }
+  }
+  return worst + probe;
+}
+
+// Largest turn (rad) between the normals of two adjacent faces of a link mesh (its sharpest edge).
+double SharpestEdgeTurn(const TriangleMesh& m) {
+  std::map<std::pair<int, int>, Vec3> first;
+  double worst = 0;
+  for (size_t t = 0; t < m.NumTriangles(); ++t) {
+    const Vec3 n = m.FaceNormalScaled(t).normalized();
+    for (int k = 0; k < 3; ++k) {
+      int a = m.triangles[t][k], b = m.triangles[t][(k + 1) % 3];
+      if (a > b) std::swap(a, b);
+      auto [it, fresh] = first.emplace(std::make_pair(a, b), n);
+      if (!fresh) worst = std::max(worst, std::acos(std::clamp(n.dot(it->second), -1.0, 1.0)));
+    }
+  }
+  return worst;
+}
+
+struct GrazeCheck {
+  int links = 0, freed = 0, exempt = 0;
+  double worst_delta = 0.0;
+};
+
+// Checks every link of the closed hand (hand joint values q) that intersects the object: its opening
+// delta from the bound above frees it, unless it is exempt.
+void CheckGrazingLinks(const HandModel& hand, const VecX& q, const MeshCollider& collider, const Pose& X_OG,
+                       GrazeCheck* out) {
+  const ClosingObjectOptions co;
+  const HandClosingOptions ho;
+  const TriangleMesh& object = collider.mesh();
+  std::vector<Pose> X_GK;
+  hand.LinkPoses(q, &X_GK);
+  for (int li : hand.collision_links()) {
+    const HandLink& l = hand.links()[li];
+    std::vector<Vec3> points;
+    std::vector<int> tris;
+    if (l.parent < 0 || collider.CrossingPoints(l.mesh_K, X_OG * X_GK[li], &points, &tris) == 0) continue;
+    ++out->links;
+    static std::map<const HandLink*, double> depth_of;  // the link's d_max without the chord term
+    if (!depth_of.count(&l)) {
+      depth_of[&l] = std::max(SampleCoveringRadius(l, 2e-4) * std::tan(co.sharp_angle / 2),
+                              co.feature_spacing / 2 * std::tan(std::min(SharpestEdgeTurn(l.mesh_K), 0.5 * M_PI) / 2));
+    }
+    VecX u = VecX::Zero(q.size());
+    for (int j = 0; j < q.size(); ++j) {
+      if (!((l.path_joints >> j) & 1)) continue;
+      const HandJoint& hj = hand.hand_joints()[j];
+      const HandFingerJoint& fj = hand.finger_joints()[hj.driver];
+      u[j] = hj.multiplier * (fj.closed > fj.open ? 1.0 : -1.0);  // closing direction
+    }
+    auto at = [&](const Vec3& p_K, double t) {
+      std::vector<Pose> X;
+      hand.LinkPoses(q - t * u, &X);  // t > 0 opens
+      return Vec3(X_OG * X[li] * p_K);
+    };
+    constexpr double eta = 1e-3;  // rad: central differences
+    double w = 1e30, curv = 0;
+    const Pose X_KO = (X_OG * X_GK[li]).inverse();
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Vec3 p_K = X_KO * points[i];
+      const Vec3 pp = at(p_K, eta), pm = at(p_K, -eta), p0 = at(p_K, 0);
+      const Vec3 n = object.FaceNormalScaled(tris[i]).normalized();
+      w = std::min(w, n.dot(pp - pm) / (2 * eta));
+      curv = std::max(curv, ((pp - 2 * p0 + pm) / (eta * eta)).norm());
+    }
+    const double h = ho.fine_step_rad;
+    const double d = (depth_of[&l] + h * h / 8 * curv) / std::cos(co.sharp_angle);
+    const double disc = w * w - 2 * curv * d;
+    if (w <= 0 || disc < 0) {
+      ++out->exempt;
+      continue;
+    }
+    const double delta = curv > 0 ? (w - std::sqrt(disc)) / curv : d / w;
+    out->worst_delta = std::max(out->worst_delta, delta);
+    hand.LinkPoses(q - delta * u, &X_GK);
+    const bool freed = !collider.Intersects(l.mesh_K, X_OG * X_GK[li]);
+    out->freed += freed;
+    EXPECT_TRUE(freed) << l.name << ": opened by " << delta << " (d_max " << d << " m, normal speed " << w << ")";
+    hand.LinkPoses(q, &X_GK);
+  }
+}
+
 // A finger closing on a wall in front of it: the fast path's contact lies on the wall, its normal
 // faces the finger, and the joints stop where the reference stops.
 TEST(HandClosingTest, ContactsLieOnTheObjectAndFaceTheHand) {
@@ -540,22 +667,18 @@ TEST(HandClosingTest, ContactsLieOnTheObjectAndFaceTheHand) {
   const HandModel& hand = Armar3Hand(Side::kLeft);
   const Poses p = NearPoses(hand, collider, scene, 30, 99);
   HandClosingWorkspace ws;
-  int contacts = 0, intersecting = 0, not_freed = 0;
+  int contacts = 0, intersecting = 0;
+  GrazeCheck graze;
   const ClosingObject object(mesh);
   std::vector<Pose> X_GK;
   for (const Pose& X_OG : p.X_OG) {
     const ClosingResult r = CloseHandFast(hand, object, X_OG, &ws);
     VecX v = Eigen::Map<const VecX>(r.hand_joint_values.data(), r.hand_joint_values.size());
-    // The closed hand may graze the object by a sampling error: opening every moving finger
-    // joint by kGrazeRad must free it.
+    // The closed hand may graze the object by a sampling error: every grazing link is freed by
+    // opening its joints by the angle derived above (CheckGrazingLinks), unless it is exempt.
     if (HandCollidesAt(hand, v, collider, X_OG)) {
       ++intersecting;
-      VecX w = v;
-      for (int j = 0; j < w.size(); ++j) {
-        const HandFingerJoint& fj = hand.finger_joints()[hand.hand_joints()[j].driver];
-        w[j] -= std::copysign(kGrazeRad, hand.hand_joints()[j].multiplier * (fj.closed - fj.open));
-      }
-      not_freed += HandCollidesAt(hand, w, collider, X_OG);
+      CheckGrazingLinks(hand, v, collider, X_OG, &graze);
     }
     hand.LinkPoses(v, &X_GK);
     for (size_t c = 0; c < r.contacts.size(); ++c) {
@@ -577,9 +700,12 @@ TEST(HandClosingTest, ContactsLieOnTheObjectAndFaceTheHand) {
     }
   }
   EXPECT_GT(contacts, 30);
-  std::printf("closed hands grazing the object: %d / %zu, not freed by opening %g rad: %d\n", intersecting,
-              p.X_OG.size(), kGrazeRad, not_freed);
-  EXPECT_LE(not_freed, 0.1 * p.X_OG.size());
+  std::printf("closed hands grazing the object: %d / %zu; grazing links %d: freed %d, exempt %d; largest "
+              "opening %.2f mrad\n", intersecting, p.X_OG.size(), graze.links, graze.freed, graze.exempt,
+              1e3 * graze.worst_delta);
+  // Every non-exempt grazing link is freed (EXPECT_TRUE above); and the check must have run.
+  EXPECT_EQ(graze.freed + graze.exempt, graze.links);
+  EXPECT_GT(graze.freed, 0) << "no grazing link was checked";
 }
 
 TEST(HandClosingTest, FastClosingDoesNotAllocate) {
