@@ -232,7 +232,9 @@ TEST(WrenchEpaTest, EpsilonAndVerdictDoNotDependOnComputeVolume) {
 }
 
 TEST(WrenchEpaTest, FacetCapFallsBackToQhull) {
-  // The fallback path (taken on any internal inconsistency; never observed in 100,000 random sets)
+  // The fallback path (taken on any internal inconsistency; 0 fallbacks in 100,000 random sets of this
+  // file's generator: `build/bench/bench_wrench_check --robustness 100000 --seed 1`,
+  // bench/grasp/wrench_space_check.cc, docs/wrench_space.md)
   // exercised through the facet cap: the result must then be qhull's, flagged and counted.
   WrenchSpaceWorkspace ws;
   int fallbacks = 0;

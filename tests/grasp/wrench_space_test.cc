@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -112,6 +113,35 @@ double Support(const std::vector<Vec6>& w, const Vec6& u) {
   double h = -std::numeric_limits<double>::infinity();
   for (const Vec6& p : w) h = std::max(h, u.dot(p));
   return h;
+}
+
+// A lower bound of epsilon: the hull of a subset of the points lies inside the full hull, so the
+// subset's exact (brute-force) epsilon is at most the full set's. The subset: the most extreme point
+// along each of +-e_1..e_6 (at most 12) plus the points of largest norm up to `size` (brute force is
+// C(size, 6) subsets). 0 when the subset does not hold the origin (then it bounds nothing).
+double SubsetEpsilon(const std::vector<Vec6>& w, int size = 14) {
+  std::vector<int> pick;
+  auto add = [&](int i) {
+    if (std::find(pick.begin(), pick.end(), i) == pick.end()) pick.push_back(i);
+  };
+  for (int k = 0; k < 6; ++k) {
+    for (double sign : {1.0, -1.0}) {
+      int best = 0;
+      for (int i = 1; i < static_cast<int>(w.size()); ++i)
+        if (sign * w[i][k] > sign * w[best][k]) best = i;
+      add(best);
+    }
+  }
+  std::vector<int> by_norm(w.size());
+  for (size_t i = 0; i < w.size(); ++i) by_norm[i] = static_cast<int>(i);
+  std::sort(by_norm.begin(), by_norm.end(), [&](int a, int b) { return w[a].norm() > w[b].norm(); });
+  for (int i : by_norm) {
+    if (static_cast<int>(pick.size()) >= size) break;
+    add(i);
+  }
+  std::vector<Vec6> sub;
+  for (int i : pick) sub.push_back(w[i]);
+  return BruteForceHull(sub).epsilon;
 }
 
 std::vector<Contact> OctahedralContacts(double radius) {
@@ -357,6 +387,11 @@ TEST_P(WrenchSpaceMethodTest, NearlyFlatSetsAreQuietAndHaveTinyEpsilon) {
   const std::string printed = testing::internal::GetCapturedStderr();
   EXPECT_EQ(printed, "");
   EXPECT_LE(r.epsilon, 1e-6);
+  // From below: the brute-force epsilon of all 30 points (C(30, 6) hyperplanes; a 14-point subset
+  // does not hold the origin here, so its bound would be 0). kEpsilonTol covers both sides' rounding.
+  const double lower = SubsetEpsilon(w, 30);
+  std::printf("nearly flat set: epsilon %.3g, subset lower bound %.3g\n", r.epsilon, lower);
+  EXPECT_GE(r.epsilon, lower - kEpsilonTol);
   EXPECT_TRUE(r2.force_closure);
 }
 
@@ -494,6 +529,7 @@ TEST_P(WrenchSpaceMethodTest, SupportFunctionBoundsOnLargeSets) {
   // a non-force-closure hull has a direction with h(u) <= 0 reachable by local descent... The
   // latter needs an optimiser; here: for a force-closure result, h(u) > 0 for all sampled u.
   WrenchSpaceWorkspace ws;
+  int bounded = 0;  // trials whose subset lower bound is positive (not trivially 0)
   for (int trial = 0; trial < 30; ++trial) {
     Rng rng = Rng::ForStream(99, trial);
     const int count = 8 + static_cast<int>(rng.UniformInt(9));
@@ -509,10 +545,15 @@ TEST_P(WrenchSpaceMethodTest, SupportFunctionBoundsOnLargeSets) {
       min_h = std::min(min_h, Support(w, u));
     }
     EXPECT_GE(min_h, r.epsilon - 1e-12) << "trial " << trial;
+    // From below: the exact epsilon of a 14-point subset (its hull lies inside the full one).
+    const double lower = SubsetEpsilon(w);
+    EXPECT_GE(r.epsilon, lower - kEpsilonTol) << "trial " << trial;
+    if (lower > 0) ++bounded;
     if (r.force_closure) {
       EXPECT_GT(min_h, 0.0);
     }
   }
+  std::printf("large sets: %d / 30 with a positive subset lower bound\n", bounded);
 }
 
 TEST_P(WrenchSpaceMethodTest, ConcurrentEvaluationMatchesSerial) {
