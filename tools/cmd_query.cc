@@ -17,6 +17,7 @@
 #include "query/query.h"
 #include "reach/robot_maps.h"
 #include "tools/commands.h"
+#include "tools/placement_png.h"
 
 namespace bigrasp::tools {
 namespace {
@@ -250,7 +251,7 @@ int RunPlacement(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile&
     }
   }
   if (!a.png.empty()) {
-    query::WritePlacementPng(r, a.png);
+    WritePlacementPng(r, a.png);
     std::fprintf(stderr, "wrote %s\n", a.png.c_str());
   }
   if (verify && r.ranked.empty()) {

@@ -278,8 +278,4 @@ PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile
                               const PlacementOptions& options,
                               const SceneCollision* collision = nullptr);
 
-/// Writes the placement heat map (count of reachable grasps, best over yaws; the object marked;
-/// the best placement circled) as a PNG. Throws Error "write png ..." on failure.
-void WritePlacementPng(const PlacementResult& result, const std::string& png_path);
-
 }  // namespace bigrasp::query
