@@ -1,5 +1,11 @@
 bigrasp_add_test(test_planner
-  SOURCES manipulability_opt_test.cc manipulability_cluster_test.cc planner_test.cc
+  SOURCES manipulability_opt_test.cc manipulability_cluster_test.cc planner_test.cc reference_scene.cc
   LIBS bigrasp_planner bigrasp_geometry)
+# reference_scene.cc re-checks planned grasps with FCL used directly (not through collision/). fcl.pc
+# adds -std=c++11 to the compile flags: use only its include directories and libraries.
+get_target_property(_fcl_inc PkgConfig::FCL INTERFACE_INCLUDE_DIRECTORIES)
+get_target_property(_fcl_libs PkgConfig::FCL INTERFACE_LINK_LIBRARIES)
+target_include_directories(test_planner SYSTEM PRIVATE ${_fcl_inc})
+target_link_libraries(test_planner PRIVATE ${_fcl_libs})
 bigrasp_add_test(test_robot_check SOURCES robot_check_test.cc LIBS bigrasp_planner bigrasp_grasp)
 bigrasp_add_test(test_progress SOURCES progress_test.cc LIBS bigrasp_planner)

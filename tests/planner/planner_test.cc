@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+
 #include "core/pose.h"
 #include "geometry/primitives.h"
 #include "grasp/wrench_space.h"
@@ -11,6 +14,7 @@
 #include "medial/candidates.h"
 #include "medial/medial_axis.h"
 #include "planner/planner_test_util.h"
+#include "planner/reference_scene.h"
 #include "planner/scene_collision.h"
 #include "reach/robot_maps.h"
 
@@ -143,6 +147,189 @@ TEST(Planner, SameSeedSameGraspsWithOneOrTwoThreads) {
     EXPECT_EQ((a[i].q_robot - b[i].q_robot).norm(), 0.0);
     EXPECT_EQ(a[i].wrench.epsilon, b[i].wrench.epsilon);
     EXPECT_EQ(a[i].cluster.volume, b[i].cluster.volume);
+  }
+}
+
+// ---- collisions re-checked through a code path of their own --------------------------------------
+// testing::ReferenceScene (tests/planner/reference_scene.*): the URDF collision primitives as FCL
+// shapes built in the test, posed by RobotModel's tree FK (not the planner's chain FK), tested with
+// fcl::collide / fcl::distance directly (not collision/), plus a winding-number containment test.
+
+// A contact is the centre of a 0.3 mm deep patch and the finger stops 0.1 mm short of the surface
+// (docs/hand_closing.md): 1 mm is the re-check's bound (query/recheck.h, contact_on_link).
+constexpr double kContactTol = 1e-3;
+// FCL's GJK distance tolerance (fcl::DistanceRequest's default, 1e-6 m) for primitive/triangle pairs.
+constexpr double kFclDistanceTol = 1e-6;
+
+const std::vector<BimanualGrasp>& PlannedGrasps() {
+  static const std::vector<BimanualGrasp> grasps = Plan(2, 4);
+  return grasps;
+}
+
+// Every link's pose in O for robot joints q (+ overrides), with the base placed from the left grasp
+// frame: X_OB = X_OL X_BL^-1 (the planner's placement: the arms chain starts at L).
+std::vector<Pose> LinkPosesInO(const RobotProfile& profile, const VecX& q, const JointOverrides& overrides,
+                               const Pose& X_OL) {
+  const std::vector<Pose> X_BK = profile.model().ForwardKinematics(q, overrides);
+  const Pose X_OB = X_OL * profile.X_BG(Side::kLeft, X_BK).inverse();
+  std::vector<Pose> X_OKs(X_BK.size());
+  for (size_t k = 0; k < X_BK.size(); ++k) X_OKs[k] = X_OB * X_BK[k];
+  return X_OKs;
+}
+
+VecX OpenHands(const RobotProfile& profile, const VecX& q_robot) {
+  VecX q = q_robot;
+  for (Side s : {Side::kLeft, Side::kRight}) profile.SetHandClosure(s, 0.0, &q);
+  return q;
+}
+
+// The clearance each open hand must keep at the stored configuration. The planner measured
+// open_hand_clearance at X_OG on the hand model's tessellated shapes, which lie inside the exact
+// primitives by at most TessellationGap; the left hand sits exactly at X_OL, the right one within
+// the arms IK tolerance of X_OR, which moves its points by at most tol_position + tol_rotation * r
+// (r: the hand's extent about its grasp frame).
+std::array<double, 2> RequiredClearance(const PlannerContext& context, const testing::ReferenceScene& ref,
+                                        const std::vector<Pose>& X_OKs_open, const Pose& X_OR) {
+  const RobotProfile& profile = context.profile();
+  const PlannerOptions& opt = context.options();
+  std::array<double, 2> out{};
+  for (int h = 0; h < 2; ++h) {
+    const Side side = h == 0 ? Side::kLeft : Side::kRight;
+    double gap = 0, extent = 0;
+    for (int k : profile.hand(side).link_indices) {
+      if (!ref.HasShapes(k)) continue;
+      gap = std::max(gap, ref.TessellationGap(k, opt.hand_model.cylinder_segments, opt.hand_model.sphere_subdivisions));
+      extent = std::max(extent, ref.ExtentAbout(k, X_OKs_open[k].inverse() * X_OR.translation()));
+    }
+    const double ik = h == 0 ? 0.0 : 1.01 * (opt.ik.tol_position + opt.ik.tol_rotation * extent);
+    out[h] = opt.open_hand_clearance - gap - ik - kFclDistanceTol;
+  }
+  return out;
+}
+
+bool Contains(const std::vector<std::string>& lines, const std::string& text) {
+  for (const std::string& l : lines)
+    if (l.find(text) != std::string::npos) return true;
+  return false;
+}
+
+std::string Joined(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const std::string& l : lines) out += l + "\n";
+  return out;
+}
+
+std::vector<Pose> Translated(std::vector<Pose> X_OKs, const Vec3& t_O) {
+  for (Pose& X : X_OKs) X.pretranslate(t_O);
+  return X_OKs;
+}
+
+// The first link of a hand (profile order) with a collision shape.
+int FirstHandLinkWithShape(const RobotProfile& profile, const testing::ReferenceScene& ref, Side side) {
+  for (int k : profile.hand(side).link_indices)
+    if (ref.HasShapes(k)) return k;
+  return -1;
+}
+
+TEST(Planner, EveryGraspPassesTheReferenceSceneCheck) {
+  const Fixture& f = Shared();
+  const RobotProfile& profile = *f.profile;
+  const std::vector<BimanualGrasp>& grasps = PlannedGrasps();
+  ASSERT_EQ(grasps.size(), 4u);
+  const testing::ReferenceScene ref(profile, f.object);
+  for (const BimanualGrasp& g : grasps) {
+    SCOPED_TRACE("attempt " + std::to_string(g.attempt));
+    // Open hands at the stored arm joints (no overrides: every finger joint at its open value).
+    const std::vector<Pose> X_OKs_open = LinkPosesInO(profile, OpenHands(profile, g.q_robot), {}, g.X_OL);
+    const std::array<double, 2> clearance = RequiredClearance(*f.context, ref, X_OKs_open, g.X_OR);
+    EXPECT_GT(clearance[0], 0.0);
+    EXPECT_GT(clearance[1], 0.0);
+    const std::vector<std::string> open = ref.OpenHandsProblems(X_OKs_open, clearance);
+    EXPECT_TRUE(open.empty()) << Joined(open);
+    // Closed hands as stored (mimic joints decoupled by the closing as overrides).
+    const std::vector<Pose> X_OKs_closed = LinkPosesInO(profile, g.q_robot, g.joint_overrides, g.X_OL);
+    const std::vector<std::string> closed = ref.ClosedHandsProblems(X_OKs_closed, g.contacts, kContactTol);
+    EXPECT_TRUE(closed.empty()) << Joined(closed);
+  }
+}
+
+TEST(Planner, ReferenceSceneCheckFlagsPerturbedGrasps) {
+  const Fixture& f = Shared();
+  const RobotProfile& profile = *f.profile;
+  const RobotModel& model = profile.model();
+  const std::vector<BimanualGrasp>& grasps = PlannedGrasps();
+  ASSERT_FALSE(grasps.empty());
+  const BimanualGrasp& g = grasps.front();
+  const testing::ReferenceScene ref(profile, f.object);
+  const std::vector<Pose> X_OKs_open = LinkPosesInO(profile, OpenHands(profile, g.q_robot), {}, g.X_OL);
+  const std::vector<Pose> X_OKs_closed = LinkPosesInO(profile, g.q_robot, g.joint_overrides, g.X_OL);
+  const std::array<double, 2> clearance = RequiredClearance(*f.context, ref, X_OKs_open, g.X_OR);
+  ASSERT_TRUE(ref.OpenHandsProblems(X_OKs_open, clearance).empty());
+  ASSERT_TRUE(ref.ClosedHandsProblems(X_OKs_closed, g.contacts, kContactTol).empty());
+  const int left = FirstHandLinkWithShape(profile, ref, Side::kLeft);
+  const int right = FirstHandLinkWithShape(profile, ref, Side::kRight);
+  ASSERT_GE(left, 0);
+  ASSERT_GE(right, 0);
+  // A point of the bar's axis (the bar lies along x, |x| <= 0.3 m, radius 3 cm): inside the object.
+  auto on_axis = [](const Vec3& p_O) { return Vec3(std::clamp(p_O.x(), -0.25, 0.25), 0, 0); };
+
+  // 1. The whole robot moved so that the centre of a left-hand shape lies on the bar's axis: that
+  //    link touches the object or is inside it.
+  {
+    const Vec3 c_O = X_OKs_open[left] * ref.ShapeCentre(left);
+    const std::vector<std::string> p = ref.OpenHandsProblems(Translated(X_OKs_open, on_axis(c_O) - c_O), clearance);
+    EXPECT_TRUE(Contains(p, "open hands: " + model.link(left).name + " / object")) << Joined(p);
+  }
+  // 2. The open hand's clearance rule: asking for a little more than the left hand keeps fails.
+  {
+    const double d = ref.HandObjectDistance(0, X_OKs_open);
+    EXPECT_GE(d, clearance[0]);
+    const std::vector<std::string> p = ref.OpenHandsProblems(X_OKs_open, {d + 1e-4, clearance[1]});
+    EXPECT_TRUE(Contains(p, "mm from the object")) << Joined(p);
+  }
+  // 3. Closed hands, a body link (the left elbow) moved onto the bar's axis.
+  {
+    const int elbow = model.LinkIndex("Elbow_L");
+    ASSERT_TRUE(ref.HasShapes(elbow));
+    const Vec3 c_O = X_OKs_closed[elbow] * ref.ShapeCentre(elbow);
+    const std::vector<std::string> p =
+        ref.ClosedHandsProblems(Translated(X_OKs_closed, on_axis(c_O) - c_O), g.contacts, kContactTol);
+    EXPECT_TRUE(Contains(p, "closed hands: body link Elbow_L / object")) << Joined(p);
+  }
+  // 4. Closed hands, the right hand's links moved so that a shape of it has its centre at a left-hand
+  //    shape's centre: the two hands touch (a pair of links of different hands).
+  {
+    std::vector<Pose> X = X_OKs_closed;
+    const Vec3 t_O = X_OKs_closed[left] * ref.ShapeCentre(left) - X_OKs_closed[right] * ref.ShapeCentre(right);
+    for (int k : profile.hand(Side::kRight).link_indices) X[k].pretranslate(t_O);
+    const std::vector<std::string> p = ref.ClosedHandsProblems(X, g.contacts, kContactTol);
+    const std::string a = model.link(std::min(left, right)).name, b = model.link(std::max(left, right)).name;
+    EXPECT_TRUE(Contains(p, "self-collision: " + a + " / " + b)) << Joined(p);
+  }
+  // 4b. Two links of ONE hand made to overlap: a self-collision with open hands, allowed with closed
+  //     ones (the fingers of one hand close independently, SceneCollision::kHeld).
+  {
+    int other = -1;
+    for (int k : profile.hand(Side::kLeft).link_indices)
+      if (k != left && ref.HasShapes(k) && !profile.IsIgnoredPair(left, k)) other = k;
+    ASSERT_GE(other, 0);
+    const std::string line = "self-collision: " + model.link(std::min(left, other)).name + " / " +
+                             model.link(std::max(left, other)).name;
+    for (const bool closed : {false, true}) {
+      std::vector<Pose> X = closed ? X_OKs_closed : X_OKs_open;
+      X[other].pretranslate(X[left] * ref.ShapeCentre(left) - X[other] * ref.ShapeCentre(other));
+      const std::vector<std::string> p =
+          closed ? ref.ClosedHandsProblems(X, g.contacts, kContactTol) : ref.OpenHandsProblems(X, clearance);
+      EXPECT_EQ(Contains(p, line), !closed) << (closed ? "closed: " : "open: ") << Joined(p);
+    }
+  }
+  // 5. The robot moved 0.5 m away (more than any finger link is long): no contact is on its link.
+  {
+    const std::vector<std::string> p =
+        ref.ClosedHandsProblems(Translated(X_OKs_closed, Vec3(0, 0, 0.5)), g.contacts, kContactTol);
+    int far = 0;
+    for (const std::string& l : p) far += l.find("mm from its link") != std::string::npos;
+    EXPECT_EQ(far, static_cast<int>(g.contacts.size())) << Joined(p);
   }
 }
 
