@@ -4,11 +4,13 @@
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "core/error.h"
@@ -336,6 +338,136 @@ TEST(Query, WrongMapKindIsRejected) {
   QueryOptions o;
   o.object = "synth";
   EXPECT_THROW(RunQuery(gdb, Profile(), arms, kX_BO, o), Error);
+}
+
+// ---- the predicate and the score from their definitions ------------------------------------------
+// docs/query.md ("Reachability predicate", "Score") and the query.h file comment, written out here
+// without EvaluateGrasp or ProbePose: probe poses composed by hand, counts looked up through
+// ReachMap::Count / CountFreeXY, the score from the stored fields.
+
+// The 13 probe offsets the definition fixes: u_0 = 0, then -e_i, +e_i for i = x, y, z, roll, pitch,
+// yaw (the order of ProbesFillTheClusterAndHitItsAxisEnds: u_1 = -x, u_2 = +x, ..., u_7 = -roll).
+std::vector<Vec6> DefinedProbes() {
+  std::vector<Vec6> u(1, Vec6::Zero());
+  for (int i = 0; i < 6; ++i)
+    for (double sign : {-1.0, 1.0}) u.push_back(sign * Vec6::Unit(i));
+  return u;
+}
+
+enum class ProbeOrder { kTranslateThenRotate, kRotateThenTranslate };
+
+// X_BC_k = X_BC * Translation(d_xyz) * Rotation(exp(d_rpy)), d_i = u_i * (u_i >= 0 ? hi_i : -lo_i)
+// with stored extents [lo_i, hi_i] = [e[2i], e[2i+1]] (lo_i <= 0). kRotateThenTranslate is the
+// other order, a frame bug the comparison must be able to see.
+Pose DefinedProbePose(const Pose& X_BC, const std::array<double, db::kClusterExtents>& e, const Vec6& u,
+                      ProbeOrder order = ProbeOrder::kTranslateThenRotate) {
+  Vec6 d;
+  for (int i = 0; i < 6; ++i) d[i] = u[i] * (u[i] >= 0 ? e[2 * i + 1] : -e[2 * i]);
+  Pose T = Pose::Identity();
+  T.translation() = d.head<3>();
+  Pose R = Pose::Identity();
+  const Vec3 w = d.tail<3>();
+  if (w.norm() > 0) R.linear() = Eigen::AngleAxisd(w.norm(), w / w.norm()).toRotationMatrix();
+  return order == ProbeOrder::kTranslateThenRotate ? X_BC * T * R : X_BC * R * T;
+}
+
+struct DefinedHit {
+  int reachable_probes = 0;
+  uint32_t best_count = 0;
+  double score = 0;
+};
+
+// Every grasp of the object through the definition; the score over the reachable ones.
+std::map<int64_t, DefinedHit> DefinedQuery(const db::GraspDb& gdb, const QueryOptions& o,
+                                           const std::vector<Vec6>& probes,
+                                           ProbeOrder order = ProbeOrder::kTranslateThenRotate) {
+  const ReachMap& map = BaseMap();
+  std::map<int64_t, DefinedHit> hits;
+  std::map<int64_t, db::GraspRecord> rows;
+  for (const db::GraspRecord& g : gdb.ReadGrasps(gdb.FindObject(o.object)->id)) {
+    if (o.min_epsilon && g.epsilon < *o.min_epsilon) continue;
+    const Pose X_BC = kX_BO * g.X_OC.ToPose();
+    DefinedHit h;
+    for (const Vec6& u : probes) {
+      const Pose X_BC_k = DefinedProbePose(X_BC, g.cluster_extents, u, order);
+      const uint32_t c = o.free_xy ? map.CountFreeXY(X_BC_k) : map.Count(X_BC_k);
+      h.best_count = std::max(h.best_count, c);
+      if (c >= o.min_count) ++h.reachable_probes;
+    }
+    if (h.reachable_probes == 0) continue;
+    hits[g.id] = h;
+    rows[g.id] = g;
+  }
+  double max_eps = 0, max_manip = 0, max_volume = 0;
+  for (const auto& [id, g] : rows) {
+    max_eps = std::max(max_eps, g.epsilon);
+    max_manip = std::max(max_manip, std::min(g.manip_left, g.manip_right));
+    max_volume = std::max(max_volume, g.cluster_volume);
+  }
+  for (auto& [id, h] : hits) {
+    const db::GraspRecord& g = rows.at(id);
+    h.score = (g.epsilon / max_eps) * (std::min(g.manip_left, g.manip_right) / max_manip) *
+              (g.cluster_volume / max_volume) * (static_cast<double>(h.reachable_probes) / probes.size());
+  }
+  return hits;
+}
+
+TEST(Query, PredicateAndScoreMatchTheirDefinition) {
+  const SyntheticDb s = MakeSyntheticDb("definition_" + std::to_string(getpid()) + ".db", "synth", 400);
+  const db::GraspDb gdb = db::GraspDb::Open(s.path, db::OpenMode::kReadOnly);
+  // The seeded probes (k >= 13) can only come from ProbeOffsets; the first 13 are the defined ones.
+  const std::vector<Vec6> seeded = ProbeOffsets(45, 1);
+  const std::vector<Vec6> defined = DefinedProbes();
+  for (size_t k = 0; k < defined.size(); ++k) EXPECT_EQ(seeded[k], defined[k]) << "probe " << k;
+  for (const Vec6& u : seeded) EXPECT_LE(u.norm(), 1.0 + 1e-12);
+  int partial = 0;  // hits with some probes unreachable: the last score factor is not 1
+  for (const int n : {13, 45}) {
+    const std::vector<Vec6> probes = n == 13 ? defined : seeded;
+    for (const bool free_xy : {false, true}) {
+      for (const uint32_t min_count : {1u, 4u}) {
+        SCOPED_TRACE("probes " + std::to_string(n) + " free_xy " + std::to_string(free_xy) + " min_count " +
+                     std::to_string(min_count));
+        QueryOptions o;
+        o.object = "synth";
+        o.top = 0;
+        o.probes = n;
+        o.probe_seed = 1;
+        o.free_xy = free_xy;
+        o.min_count = min_count;
+        const QueryResult r = RunQuery(gdb, Profile(), BaseMap(), kX_BO, o);
+        const std::map<int64_t, DefinedHit> want = DefinedQuery(gdb, o, probes);
+        // Non-trivial: some grasps reachable, not all.
+        EXPECT_GT(want.size(), 5u);
+        EXPECT_LT(static_cast<int64_t>(want.size()), s.grasps);
+        ASSERT_EQ(r.hits.size(), want.size());
+        for (const QueryHit& h : r.hits) {
+          SCOPED_TRACE("grasp " + std::to_string(h.grasp_id));
+          const auto it = want.find(h.grasp_id);
+          ASSERT_NE(it, want.end()) << "RunQuery reached a grasp the definition does not";
+          EXPECT_EQ(h.reachable_probes, it->second.reachable_probes);
+          EXPECT_EQ(h.best_count, it->second.best_count);
+          // The same products of the same stored doubles in another order: rounding only.
+          EXPECT_NEAR(h.score, it->second.score, 1e-12);
+          partial += h.reachable_probes < n;
+        }
+      }
+    }
+  }
+  EXPECT_GT(partial, 0) << "every hit reached all its probes: the probe fraction of the score was not tested";
+  // The comparison sees a frame-order bug: rotating before translating changes the reachable
+  // probes of some grasp.
+  QueryOptions o;
+  o.object = "synth";
+  o.top = 0;
+  o.probes = 45;
+  const QueryResult r = RunQuery(gdb, Profile(), BaseMap(), kX_BO, o);
+  const std::map<int64_t, DefinedHit> swapped = DefinedQuery(gdb, o, seeded, ProbeOrder::kRotateThenTranslate);
+  int differ = static_cast<int>(swapped.size() != r.hits.size());
+  for (const QueryHit& h : r.hits) {
+    const auto it = swapped.find(h.grasp_id);
+    differ += it == swapped.end() || it->second.reachable_probes != h.reachable_probes;
+  }
+  EXPECT_GT(differ, 0) << "rotate-then-translate gives RunQuery's result: the check cannot tell the orders apart";
 }
 
 // ---- whole-body solve on real planned grasps ------------------------------------------------------
