@@ -4,6 +4,11 @@ bigrasp_add_test(test_tools SOURCES plan_resume_test.cc plan_budget_test.cc db_m
 add_dependencies(test_tools bigrasp)
 bigrasp_add_test(test_tools_grasp SOURCES grasp_try_test.cc LIBS bigrasp_db bigrasp_core)
 add_dependencies(test_tools_grasp bigrasp)
+# A successful query --solve end to end (plan, reach build, query --solve; the printed configuration
+# checked by tree FK). query/query.h only for SolveOptions' tolerances.
+bigrasp_add_test(test_tools_query SOURCES query_solve_cli_test.cc
+  LIBS bigrasp_db bigrasp_kinematics bigrasp_core nlohmann_json::nlohmann_json)
+add_dependencies(test_tools_query bigrasp)
 # db merge / db digest: the refused merge's error line and exit code, a missing input, digests.
 bigrasp_add_test(test_tools_merge SOURCES db_merge_cli_test.cc LIBS bigrasp_db bigrasp_core)
 add_dependencies(test_tools_merge bigrasp)
