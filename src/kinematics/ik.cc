@@ -115,6 +115,7 @@ IkResult SolveIk(const Chain& chain, const Pose& X_AB_target, const IkOptions& o
       ++since_improve;
     }
     if (++attempt_iter >= opt.iterations_per_attempt || since_improve >= 8) {
+      if (opt.max_attempts > 0 && result.attempts >= opt.max_attempts) break;  // no restart left
       RandomInto(chain, rng, &q);
       attempt_iter = 0;
       attempt_best = std::numeric_limits<double>::infinity();

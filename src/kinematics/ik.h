@@ -14,7 +14,7 @@ namespace bigrasp {
 
 enum class IkStatus {
   kSolved,          ///< Within tolerance and within limits.
-  kNoConvergence,   ///< Iteration budget used up; q_inout holds the best configuration found.
+  kNoConvergence,   ///< Iteration or attempt budget used up; q_inout holds the best found.
   kInvalidInput,    ///< Target not finite or start configuration of the wrong size.
 };
 const char* IkStatusName(IkStatus status);
@@ -23,7 +23,14 @@ struct IkOptions {
   double tol_position = 1e-4;     ///< m: |p_target - p| must be <= this.
   double tol_rotation = 1e-3;     ///< rad: rotation angle between target and actual.
   int max_iterations = 2000;      ///< Total iteration budget over all attempts.
-  int iterations_per_attempt = 60;  ///< Then restart from a random configuration.
+  /// An attempt ends after this many iterations, or after 8 iterations without a 1 % decrease of
+  /// the weighted cost (stagnation), whichever comes first; the next attempt restarts from a random
+  /// configuration within the limits.
+  int iterations_per_attempt = 60;
+  /// At most this many attempts (0 = no limit but max_iterations). 1 = a local solve: only the
+  /// attempt from the start configuration, no random restart, so a solution found is the one that
+  /// continues from *q_inout (with use_start); when it ends unsolved the result is kNoConvergence.
+  int max_attempts = 0;
   /// Scale of the rotation error relative to position in the step (m per rad). Rotation errors
   /// are multiplied by this so position and rotation have comparable weight.
   double rotation_weight = 0.2;

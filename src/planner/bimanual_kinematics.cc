@@ -40,7 +40,8 @@ bool ResolveArmsForCenterOfArms(const BimanualChains& chains, const Pose& X_OL, 
                                 BimanualWorkspace& ws, VecX* q_robot) {
   IkOptions ik = options.ik;
   ik.use_start = true;
-  ik.iterations_per_attempt = ik.max_iterations;  // local: never restart
+  ik.iterations_per_attempt = ik.max_iterations;
+  ik.max_attempts = 1;  // local: a stalled attempt fails rather than restarting at random
   Rng unused(0);
   const Pose X_CO = X_OC_new.inverse();
   chains.left.FromRobotQ(*q_robot, &ws.q_left_try);

@@ -45,7 +45,9 @@ Pose CenterOfArmsInObject(const BimanualChains& chains, const Pose& X_OL, const 
 
 /// Options of the local arm re-solve ("MoveJointToPose" of Algorithm 2).
 struct ArmResolveOptions {
-  IkOptions ik;  ///< use_start is forced true; restarts are disabled (local solve).
+  /// use_start is forced true and max_attempts 1 (local solve: no random restart, so a step that
+  /// stalls fails instead of jumping to another posture of the arm).
+  IkOptions ik;
   ArmResolveOptions() {
     ik.max_iterations = 40;
     ik.iterations_per_attempt = 40;
@@ -55,7 +57,8 @@ struct ArmResolveOptions {
 /// Moves the Center of Arms to X_OC_new while both hands stay at X_OL, X_OR: solves each arm chain
 /// locally from its current values in *q_robot. On success writes the arms' new values into
 /// *q_robot and returns true; on failure (IK did not converge within limits) leaves *q_robot
-/// unchanged and returns false. Deterministic (no random restarts).
+/// unchanged and returns false. Deterministic (no random restarts: IkOptions::max_attempts = 1; a
+/// solution is reached by damped least-squares steps from the current arm joints).
 bool ResolveArmsForCenterOfArms(const BimanualChains& chains, const Pose& X_OL, const Pose& X_OR,
                                 const Pose& X_OC_new, const ArmResolveOptions& options,
                                 BimanualWorkspace& ws, VecX* q_robot);

@@ -85,6 +85,7 @@ ManipOptResult OptimizeNullspace(const BimanualChains& chains, const Pose& X_OL,
   IkOptions ik = opt.resolve.ik;
   ik.use_start = true;
   ik.iterations_per_attempt = ik.max_iterations;
+  ik.max_attempts = 1;  // a local re-projection: never a random restart (another posture)
   Rng unused(0);
   double step = opt.step;
   for (res.iterations = 0; res.iterations < opt.max_iterations && step >= opt.min_step;) {

@@ -108,6 +108,44 @@ TEST(IkTest, UnreachableTargetReportsNoConvergenceWithinLimits) {
   EXPECT_EQ(SolveIk(chain, target, opt, rng, ws, &bad).status, IkStatus::kInvalidInput);
 }
 
+// max_attempts = 1 is a local solve: it never restarts (never draws from the Rng), and it follows
+// exactly the same iterations as the unlimited solve until that one would restart, so it solves
+// exactly the targets the unlimited solve solves in its first attempt, with the same q. Targets
+// from random joints and a start at mid-range: far enough that some first attempts stall (required
+// below, else the comparison would not exercise the limit).
+TEST(IkTest, MaxAttemptsOneIsTheFirstAttemptOnly) {
+  const Chain chain = testing::Armar3().ArmChain(Side::kLeft);
+  ChainWorkspace ws(chain);
+  IkOptions unlimited;
+  IkOptions local = unlimited;
+  local.max_attempts = 1;
+  int restarted = 0, solved_locally = 0;
+  for (int i = 0; i < 200; ++i) {
+    SCOPED_TRACE(i);
+    Rng target_rng = Rng::ForStream(7, i);
+    const Pose target = ChainForward(chain, RandomChainQ(chain, target_rng), ws);
+    VecX q_unlimited = chain.MidQ(), q_local = chain.MidQ();
+    Rng rng_unlimited(11), rng_local(11), untouched(11);
+    const IkResult a = SolveIk(chain, target, unlimited, rng_unlimited, ws, &q_unlimited);
+    const IkResult b = SolveIk(chain, target, local, rng_local, ws, &q_local);
+    EXPECT_EQ(b.attempts, 1);
+    EXPECT_EQ(rng_local.NextU64(), untouched.NextU64());  // no restart drew a configuration
+    EXPECT_TRUE(chain.WithinLimits(q_local));
+    restarted += a.attempts > 1;
+    solved_locally += b.ok();
+    EXPECT_EQ(b.ok(), a.ok() && a.attempts == 1);
+    if (a.attempts == 1) {
+      EXPECT_EQ(b.iterations, a.iterations);
+      EXPECT_EQ(q_local, q_unlimited);
+    } else {
+      EXPECT_EQ(b.status, IkStatus::kNoConvergence);
+      EXPECT_LT(b.iterations, a.iterations);  // stopped where the unlimited solve restarted
+    }
+  }
+  EXPECT_GT(restarted, 0);
+  EXPECT_GT(solved_locally, 0);
+}
+
 TEST(IkTest, ZeroDofChain) {
   const Chain chain = Chain::Between(testing::Armar3().model(), "Hand_L_Base", Pose::Identity(), "GCP_L",
                                      Pose::Identity());
