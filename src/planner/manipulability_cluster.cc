@@ -16,7 +16,8 @@ ManipulabilityCluster ComputeManipulabilityCluster(const BimanualChains& chains,
                                                    const Pose& X_OR, const VecX& q_robot,
                                                    const ClusterOptions& opt,
                                                    const ConfigPredicate& feasible,
-                                                   BimanualWorkspace& ws) {
+                                                   BimanualWorkspace& ws,
+                                                   const ClusterObserver& observe) {
   ManipulabilityCluster cluster;
   const Pose X_OC = CenterOfArmsInObject(chains, X_OL, q_robot, ws);
   VecX q_good(q_robot.size()), q_try(q_robot.size());
@@ -26,18 +27,20 @@ ManipulabilityCluster ComputeManipulabilityCluster(const BimanualChains& chains,
     const double max = rot ? opt.max_rotation : opt.max_translation;
     const int n_steps = static_cast<int>(std::floor(max / step + 1e-9));
     for (int sign = -1; sign <= 1; sign += 2) {
+      const int extent = 2 * axis + (sign > 0 ? 1 : 0);
+      double t_good = 0.0;
       auto try_at = [&](double t) {
         Vec6 twist = Vec6::Zero();
         twist[axis] = sign * t;
         q_try = q_good;  // continue from the last good configuration (a continuous path)
         ++cluster.steps;
-        if (!ResolveArmsForCenterOfArms(chains, X_OL, X_OR, MoveLocal(X_OC, twist), opt.resolve, ws,
-                                        &q_try))
-          return false;
-        return !feasible || feasible(q_try);
+        const bool ok = ResolveArmsForCenterOfArms(chains, X_OL, X_OR, MoveLocal(X_OC, twist),
+                                                   opt.resolve, ws, &q_try) &&
+                        (!feasible || feasible(q_try));
+        if (observe) observe(ClusterTrial{extent, t_good, t, &q_good, ok ? &q_try : nullptr});
+        return ok;
       };
       q_good = q_robot;
-      double t_good = 0.0;
       bool blocked = false;
       for (int i = 1; i <= n_steps; ++i) {
         if (!try_at(i * step)) {
@@ -57,7 +60,7 @@ ManipulabilityCluster ComputeManipulabilityCluster(const BimanualChains& chains,
           }
         }
       }
-      cluster.extents[2 * axis + (sign > 0 ? 1 : 0)] = t_good;
+      cluster.extents[extent] = t_good;
     }
   }
   cluster.volume = ClusterVolume(cluster.extents);

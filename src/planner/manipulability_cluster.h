@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 
 #include "planner/bimanual_kinematics.h"
 
@@ -32,11 +33,26 @@ struct ManipulabilityCluster {
 /// Volume of the 6D ellipsoid with semi-axes (e[2k] + e[2k+1]) / 2.
 double ClusterVolume(const std::array<double, 12>& extents);
 
+/// One move of the search, as reported to a ClusterObserver: C moved along extent `extent` (index
+/// into ManipulabilityCluster::extents) from offset t_from to t_to (>= 0, m or rad along the
+/// extent's direction), both arms re-solved locally from q_from (the configuration at t_from).
+/// q_to: the re-solved configuration if the move was accepted (IK solved and `feasible`), else
+/// null. References are valid only during the call.
+struct ClusterTrial {
+  int extent = 0;
+  double t_from = 0.0, t_to = 0.0;
+  const VecX* q_from = nullptr;
+  const VecX* q_to = nullptr;
+};
+/// Sees every move of the search in order (for tests and diagnostics; empty = none).
+using ClusterObserver = std::function<void(const ClusterTrial&)>;
+
 /// Computes the cluster of the configuration q_robot (both hands at X_OL, X_OR).
 ManipulabilityCluster ComputeManipulabilityCluster(const BimanualChains& chains, const Pose& X_OL,
                                                    const Pose& X_OR, const VecX& q_robot,
                                                    const ClusterOptions& options,
                                                    const ConfigPredicate& feasible,
-                                                   BimanualWorkspace& ws);
+                                                   BimanualWorkspace& ws,
+                                                   const ClusterObserver& observe = {});
 
 }  // namespace bigrasp
