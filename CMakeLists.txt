@@ -63,9 +63,12 @@ endif()
 # Version / provenance: the git SHA is taken at build time (src/core/CMakeLists.txt, cmake/git_sha.cmake).
 
 # ---- layers: each folder defines one library; edges are stated in each folder ---------------
-# core -> kinematics, geometry -> collision (-> robot_setup), raycast, medial -> grasp -> reach -> planner -> db -> pipeline -> tools
+# The allowed edges are the table in tests/layers/check_layers.cmake (a ctest checks includes and
+# links against it): core <- kinematics, geometry, kernels, db; geometry <- raycast, render, medial;
+# collision (geometry, kinematics) <- robot_setup; reach (kinematics, kernels); grasp (raycast,
+# collision, medial); planner (grasp, reach); query, pipeline (planner, db); tools (all).
 set(BIGRASP_LAYERS core kinematics geometry raycast collision robot_setup medial render grasp reach planner query)
-# (db/ is the database layer; it sits above planner and is added after the src/ layers.)
+# (db/ needs only core; it is added after the src/ layers, which target_link_libraries resolves.)
 foreach(layer ${BIGRASP_LAYERS})
   if(EXISTS ${CMAKE_SOURCE_DIR}/src/${layer}/CMakeLists.txt)
     add_subdirectory(src/${layer})

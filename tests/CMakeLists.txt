@@ -13,7 +13,7 @@ function(bigrasp_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
 
-foreach(layer core kinematics geometry raycast collision robot_setup medial render grasp reach planner db pipeline query tools)
+foreach(layer core kinematics geometry raycast collision robot_setup medial render grasp reach planner db pipeline query tools layers)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()
