@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <string>
 
 #include "core/error.h"
 #include "core/pose.h"
@@ -54,10 +55,11 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
     const db::GraspRecord& g = grasps[i];
     render::Scene posed;
     posed.AddMesh(mesh, Pose::Identity(), object_rgb);
-    // The stored joints, mimic finger joints included (adaptive closing decouples them).
-    VecX q = model.ZeroQ();
+    // The stored joints, mimic finger joints included (adaptive closing decouples them), on the
+    // open-hands reference configuration (RobotProfile::ConfigurationFromJoints, the query's rule).
     JointOverrides overrides;
-    model.SplitJointValues(g.joints, &q, &overrides);
+    const VecX q = profile.ConfigurationFromJoints(
+        g.joints, "render: database '" + gdb.path() + "', grasp " + std::to_string(g.id), &overrides);
     const auto X_BK = model.ForwardKinematics(q, overrides);
     const Pose X_OB = g.X_OL.ToPose() * profile.X_BG(Side::kLeft, X_BK).inverse();
     const Vec3 rgb = render::CategoryColor(i);

@@ -13,7 +13,10 @@ namespace bigrasp::tools {
 /// dots and normals as short lines) and (right panel) the manipulability clusters of all grasps as
 /// ellipsoids at their Center of Arms positions (semi-axes = translational extents, as in the
 /// paper's Fig. 6-7). The mesh is loaded from the path stored in the database (with its scale).
-/// Throws Error if the object is unknown or has no grasps.
+/// Each posed grasp's configuration: RobotProfile::ConfigurationFromJoints of its stored joints
+/// (open-hands reference, named joints set). Throws Error if the object is unknown or has no
+/// grasps, or a posed grasp stores a joint the robot does not have ("render: database '<db>',
+/// grasp <id>: stored joint '<name>' is not a moving joint of robot '<robot>'").
 void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
                      const RobotProfile& profile, const std::string& png_path, int num_posed);
 

@@ -326,6 +326,16 @@ VecX RobotProfile::OpenHandsQ() const {
   return q;
 }
 
+VecX RobotProfile::ConfigurationFromJoints(const std::map<std::string, double>& joints, const std::string& source,
+                                           JointOverrides* overrides) const {
+  VecX q = OpenHandsQ();
+  std::vector<std::string> unknown;
+  model_->SplitJointValues(joints, &q, overrides, &unknown);
+  if (!unknown.empty())
+    Fail(source, ": stored joint '", unknown.front(), "' is not a moving joint of robot '", name_, "'");
+  return q;
+}
+
 void RobotProfile::SetHandClosure(Side side, double t, VecX* q) const {
   for (const auto& f : hand(side).fingers) {
     for (size_t i = 0; i < f.joints.size(); ++i) {

@@ -7,6 +7,7 @@
 // direction into the object, y = the axis the fingers wrap around, x = y cross z).
 #pragma once
 
+#include <map>
 #include <memory>
 #include <set>
 #include <string>
@@ -92,6 +93,16 @@ class RobotProfile {
 
   /// Robot configuration with every finger of both hands open and all other joints at ZeroQ().
   VecX OpenHandsQ() const;
+  /// The one rule for a stored joint map (a grasp record's `joints`, a solved configuration) ->
+  /// robot configuration, used by the query, its whole-body solve and the grasp pictures:
+  /// start from OpenHandsQ() (the reference configuration ZeroQ(), both hands at their open
+  /// values), set every named joint (actuated joints in the returned q; a <mimic> joint whose value
+  /// differs from its formula becomes an override in *overrides, RobotModel::SplitJointValues).
+  /// Joints the map does not name keep the open-hands value. A name that is not a moving joint of
+  /// the robot is an error: Error "<source>: stored joint '<name>' is not a moving joint of robot
+  /// '<robot>'" (the first such name in map order; `source` names the record, e.g. its database).
+  VecX ConfigurationFromJoints(const std::map<std::string, double>& joints, const std::string& source,
+                               JointOverrides* overrides) const;
   /// Sets the fingers of `side` to open + t * (closed - open), t in [0, 1], in q_robot.
   void SetHandClosure(Side side, double t, VecX* q_robot) const;
 

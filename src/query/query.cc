@@ -346,16 +346,9 @@ WholeBodySolution SolveWholeBody(const RobotProfile& profile, const db::GraspRec
                                  const Pose& X_BO, const SolveOptions& o, const SceneCollision* collision) {
   if (o.starts < 1) Fail("solve grasp ", g.id, ": starts must be >= 1 (got ", o.starts, ")");
   SolveContext c(profile);
-  const RobotModel& model = profile.model();
-  VecX q_stored = profile.OpenHandsQ();
   JointOverrides stored_overrides;  // decoupled mimic finger joints, as stored
-  {
-    std::vector<std::string> unknown;
-    model.SplitJointValues(g.joints, &q_stored, &stored_overrides, &unknown);
-    if (!unknown.empty())
-      Fail("solve grasp ", g.id, ": stored joint '", unknown.front(), "' is not a moving joint of robot '",
-           profile.name(), "'");
-  }
+  const VecX q_stored =
+      profile.ConfigurationFromJoints(g.joints, "solve grasp " + std::to_string(g.id), &stored_overrides);
   bool stored_fingers = true;
   for (Side side : {Side::kLeft, Side::kRight})
     for (const FingerSpec& f : profile.hand(side).fingers)

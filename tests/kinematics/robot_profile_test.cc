@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -270,6 +271,70 @@ TEST(RobotProfileTest, Armar3ZeroConfigurationHasNoSelfCollision) {
       }
     }
   }
+}
+
+// ---- stored joint maps (RobotProfile::ConfigurationFromJoints: query, solve and render) ----------
+
+TEST(RobotProfileTest, JointMapStartsFromOpenHandsAndSetsTheNamedJoints) {
+  const RobotProfile& p = testing::Pr2();  // open grippers at 0.548 rad, mimic finger joints
+  const RobotModel& m = p.model();
+  JointOverrides ov{{0, 1.0}};  // cleared by the call
+  // An empty map: the reference configuration with both hands open (not ZeroQ's fingers).
+  const VecX q0 = p.ConfigurationFromJoints({}, "test", &ov);
+  EXPECT_TRUE(ov.empty());
+  ASSERT_EQ(q0.size(), m.num_q());
+  EXPECT_EQ(q0, p.OpenHandsQ());
+  int open_nonzero = 0;
+  for (Side side : {Side::kLeft, Side::kRight})
+    for (const FingerSpec& f : p.hand(side).fingers)
+      for (size_t i = 0; i < f.joints.size(); ++i) {
+        EXPECT_EQ(q0[f.q_indices[i]], f.open[i]) << f.joints[i];
+        open_nonzero += f.open[i] != 0.0;
+      }
+  EXPECT_GT(open_nonzero, 0) << "every open value is 0: open hands and ZeroQ cannot be told apart";
+  for (int i = 0; i < m.num_q(); ++i) {
+    bool finger = false;
+    for (Side side : {Side::kLeft, Side::kRight})
+      for (const FingerSpec& f : p.hand(side).fingers)
+        finger = finger || std::find(f.q_indices.begin(), f.q_indices.end(), i) != f.q_indices.end();
+    if (!finger) {
+      EXPECT_EQ(q0[i], m.ZeroQ()[i]) << m.q_names()[i];
+    }
+  }
+  // Named joints are set, the others keep their open-hands value; a mimic joint off its formula
+  // becomes an override.
+  const std::string arm = p.ArmChain(Side::kLeft).joint_names().front();
+  int mimic = -1;
+  for (int j = 0; j < m.num_joints() && mimic < 0; ++j)
+    if (m.joint(j).is_mimic) mimic = j;
+  ASSERT_GE(mimic, 0) << "PR2 has mimic finger joints";
+  const std::string mimic_name = m.joint(mimic).name;
+  const double mimic_value = m.JointValue(mimic, q0) + 0.1;
+  const VecX q = p.ConfigurationFromJoints({{arm, 0.3}, {mimic_name, mimic_value}}, "test", &ov);
+  for (int i = 0; i < m.num_q(); ++i) EXPECT_EQ(q[i], m.q_names()[i] == arm ? 0.3 : q0[i]) << m.q_names()[i];
+  ASSERT_EQ(ov.size(), 1u);
+  EXPECT_EQ(ov[0].joint, mimic);
+  EXPECT_EQ(ov[0].value, mimic_value);
+}
+
+TEST(RobotProfileTest, JointMapWithAnUnknownJointIsOneErrorNamingIt) {
+  const RobotProfile& p = testing::Armar3();
+  const std::string arm = p.ArmChain(Side::kLeft).joint_names().front();
+  JointOverrides ov;
+  try {
+    p.ConfigurationFromJoints({{arm, 0.1}, {"No_Such_Joint", 0.2}}, "render: database 'x.db', grasp 7", &ov);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "render: database 'x.db', grasp 7: stored joint 'No_Such_Joint' is not a "
+                                     "moving joint of robot '" + p.name() + "'");
+  }
+  // A fixed joint is not a joint a map can set either.
+  const RobotModel& m = p.model();
+  int fixed = -1;
+  for (int j = 0; j < m.num_joints() && fixed < 0; ++j)
+    if (!m.joint(j).moves()) fixed = j;
+  ASSERT_GE(fixed, 0);
+  EXPECT_THROW(p.ConfigurationFromJoints({{m.joint(fixed).name, 0.0}}, "test", &ov), Error);
 }
 
 }  // namespace
