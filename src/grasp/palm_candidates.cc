@@ -80,11 +80,10 @@ std::vector<GraspCandidate> ComputePalmCandidates(const TriangleMesh& mesh, cons
     const int crossings = scene.CountCrossings(sp.p + eps * sp.n, sp.n);
     if (crossings % 2 == 1) sp.n = -sp.n;
   }
-  std::unordered_map<int64_t, std::vector<int>> grid;  // flat_radius cells -> point indices
-  auto key = [](const CellKey& k) {
-    return (std::get<0>(k) * 73856093) ^ (std::get<1>(k) * 19349663) ^ (std::get<2>(k) * 83492791);
-  };
-  for (int i = 0; i < static_cast<int>(pts.size()); ++i) grid[key(CellOf(pts[i].p, o.flat_radius))].push_back(i);
+  // flat_radius cells -> point indices, keyed by the exact cell (an XOR hash used to merge cells,
+  // e.g. (x,-1,-1) and (x,1,1), so the 27-cell loop below counted their points twice).
+  std::map<CellKey, std::vector<int>> grid;
+  for (int i = 0; i < static_cast<int>(pts.size()); ++i) grid[CellOf(pts[i].p, o.flat_radius)].push_back(i);
   // One representative per spacing cell: the point nearest the cell centre (deterministic).
   std::map<CellKey, int> reps;
   for (int i = 0; i < static_cast<int>(pts.size()); ++i) {
@@ -112,7 +111,7 @@ std::vector<GraspCandidate> ComputePalmCandidates(const TriangleMesh& mesh, cons
       for (int dy = -1; dy <= 1 && flat; ++dy)
         for (int dz = -1; dz <= 1 && flat; ++dz) {
           const CellKey c{std::get<0>(c0) + dx, std::get<1>(c0) + dy, std::get<2>(c0) + dz};
-          const auto it = grid.find(key(c));
+          const auto it = grid.find(c);
           if (it == grid.end()) continue;
           for (int j : it->second) {
             const Vec3 d = pts[j].p - sp.p;
