@@ -4,6 +4,7 @@
 #include "pipeline/plan_object.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
@@ -37,7 +38,7 @@ RunSpec SmallSpec(int threads) {
 }
 
 std::string FreshDb(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("bigrasp_plan_object_test_" + name + ".db");
+  const fs::path p = fs::temp_directory_path() / ("bigrasp_plan_object_test_" + std::to_string(::getpid()) + "_" + name + ".db");
   for (const char* ext : {"", "-wal", "-shm"}) fs::remove(p.string() + ext);
   return p.string();
 }
