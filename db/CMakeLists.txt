@@ -23,6 +23,13 @@ configure_file(${BIGRASP_DB_GENERATED}/db/grasp_db_schema.h.tmp
 add_library(bigrasp_db
   records.cc
   grasp_db.cc
+  grasp_db_migrate.cc
+  grasp_db_catalog.cc
+  grasp_db_grasps.cc
+  grasp_db_summaries.cc
+  grasp_db_inspect.cc
+  grasp_db_verify.cc
+  grasp_db_export.cc
   grasp_writer.cc
   digest.cc
   merge.cc

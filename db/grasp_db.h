@@ -164,6 +164,24 @@ class GraspDb {
   /// m), ascending. Uses the R*Tree, then filters exactly on the stored doubles.
   std::vector<int64_t> QueryCoaBox(int64_t object_id, const Box3& box_O) const;
 
+  // ---- the online query's lean read path (src/query/grasp_summaries.h) --------------------------
+  // Only the columns the query needs (GraspSummary), fixed SQL, every value bound; errors read
+  // "query '<path>': <problem>".
+  /// Number of the object's grasps with epsilon >= min_epsilon (if set): index only.
+  int64_t CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon) const;
+  /// The same count restricted to grasps without a resting pose or with rest_pose in `rest_poses`.
+  int64_t CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon,
+                            const std::vector<int64_t>& rest_poses) const;
+  /// Entries of the R*Tree (grasps of ALL objects) whose p_OC box meets box_O, counted up to `limit`
+  /// (the count stops there, so deciding "fewer than the object's grasps?" costs at most `limit`).
+  int64_t CountCoaRtreeBox(const Box3& box_O, int64_t limit) const;
+  /// Streams the object's grasps with epsilon >= min_epsilon (if set) and p_OC in box_O (closed; if
+  /// set) in ascending id order, through one prepared statement and one reused GraspSummary.
+  /// use_rtree: the box goes through the R*Tree (cost ~ entries of all objects in the box); else the
+  /// object's rows are scanned and tested (cost ~ the object's grasps). Same rows either way.
+  void ForEachSummary(int64_t object_id, std::optional<double> min_epsilon, const std::optional<Box3>& box_O,
+                      bool use_rtree, const std::function<void(const GraspSummary&)>& visit) const;
+
   // ---- merging (db/merge.h) --------------------------------------------------------------------
   /// Number of stored grasps per (run_id, object_id) that has any.
   std::map<std::pair<int64_t, int64_t>, int64_t> CountGraspsByRunObject() const;

@@ -152,6 +152,16 @@ struct GraspRecord {
   bool operator==(const GraspRecord& o) const;
 };
 
+/// The columns of a grasp the online query's reachability predicate and score need
+/// (GraspDb::ForEachSummary): no contacts, no joints, no hand poses.
+struct GraspSummary {
+  int64_t id = 0, attempt = 0;
+  PoseRecord X_OC;
+  double epsilon = 0, manip_left = 0, manip_right = 0, cluster_volume = 0;
+  std::array<double, kClusterExtents> cluster_extents{};
+  std::optional<int64_t> rest_pose;  ///< grasps.rest_pose (plan --rest); none = planned free
+};
+
 /// Axis-aligned box in O (m), closed: min <= p <= max.
 struct Box3 {
   Vec3 min = Vec3::Zero();

@@ -91,6 +91,8 @@ class Stmt {
     const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(s_, col));
     return p ? std::string(p, static_cast<size_t>(sqlite3_column_bytes(s_, col))) : std::string();
   }
+  /// The column's text without a copy (nullptr for NULL); valid until the next Step or Reset.
+  const char* CText(int col) const { return reinterpret_cast<const char*>(sqlite3_column_text(s_, col)); }
   bool IsNull(int col) const { return sqlite3_column_type(s_, col) == SQLITE_NULL; }
   bool IsNumber(int col) const {
     const int t = sqlite3_column_type(s_, col);

@@ -1,11 +1,11 @@
-// Private to bigrasp_query: a lean read path for the online query. Reads only the columns the
-// reachability predicate and the score need (no contacts, no joints JSON) through its own read-only
-// SQLite connection, with the R*Tree box test and the exact p_OC filter in one statement. Fixed SQL,
-// every value bound. The database must have been opened by db::GraspDb before (schema checked there);
-// this reader checks the schema version again.
+// Private to bigrasp_query: the online query's lean read path. Reads only the columns the
+// reachability predicate and the score need (no contacts, no joints JSON), with the R*Tree box test
+// and the exact p_OC filter in one statement. The reading itself is the db layer's
+// (db::GraspDb::ForEachSummary and the counts next to it: fixed SQL, every value bound, one prepared
+// statement per call); this class is a thin adapter that either borrows an open db::GraspDb's
+// connection or opens the file read-only through db::GraspDb::Open.
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -13,22 +13,21 @@
 #include <string>
 #include <vector>
 
+#include "db/grasp_db.h"
 #include "db/records.h"
 
 namespace bigrasp::query::detail {
 
-struct GraspSummary {
-  int64_t id = 0, attempt = 0;
-  db::PoseRecord X_OC;
-  double epsilon = 0, manip_left = 0, manip_right = 0, cluster_volume = 0;
-  std::array<double, db::kClusterExtents> cluster_extents{};
-  std::optional<int64_t> rest_pose;  ///< grasps.rest_pose (plan --rest); none = planned free
-};
+using GraspSummary = db::GraspSummary;
 
 class GraspSummaryReader {
  public:
-  /// Opens `path` read-only. Throws Error "query '<path>': ..." on failure.
+  /// Opens `path` with db::GraspDb::Open(path, kReadOnly) (its checks and error lines: "open grasp
+  /// db '<path>': ..."). The query opened the same file before, so this does not fail in practice;
+  /// prefer the GraspDb constructor, which needs no second connection.
   explicit GraspSummaryReader(const std::string& path);
+  /// Reads through `db`'s connection; `db` must outlive the reader.
+  explicit GraspSummaryReader(const db::GraspDb& db);
   ~GraspSummaryReader();
   GraspSummaryReader(const GraspSummaryReader&) = delete;
   GraspSummaryReader& operator=(const GraspSummaryReader&) = delete;
@@ -38,9 +37,8 @@ class GraspSummaryReader {
   /// The same count restricted to grasps without a resting pose or with rest_pose in `rest_poses`.
   int64_t CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon,
                             const std::vector<int64_t>& rest_poses) const;
-  /// Number of R*Tree entries (grasps of ALL objects) whose p_OC is in the box: R*Tree only.
   /// Entries of the R*Tree (all objects) in the box, counted up to `limit` (the count stops there,
-  /// so deciding "fewer than the object's grasps?" costs at most `limit` entries).
+  /// so deciding "fewer than the object's grasps?" costs at most `limit` entries). R*Tree only.
   int64_t CountRtreeBox(const db::Box3& box_O, int64_t limit) const;
 
   /// Grasps of object_id with epsilon >= min_epsilon (if set) and p_OC in box_O (closed; if set),
@@ -49,10 +47,9 @@ class GraspSummaryReader {
   void ForEach(int64_t object_id, std::optional<double> min_epsilon, const std::optional<db::Box3>& box_O,
                bool use_rtree, const std::function<void(const GraspSummary&)>& visit) const;
 
-  struct Impl;
-
  private:
-  std::unique_ptr<Impl> impl_;
+  std::optional<db::GraspDb> owned_;  // set by the path constructor
+  const db::GraspDb* db_ = nullptr;   // owned_ or the borrowed database
 };
 
 }  // namespace bigrasp::query::detail

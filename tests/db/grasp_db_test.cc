@@ -456,6 +456,78 @@ TEST(GraspDb, CoaBoxQueryEqualsBruteForce) {
   EXPECT_TRUE(db.Verify().empty());
 }
 
+// The query's lean read path returns exactly the written values of the matching grasps, by id, for
+// each of its three statements (no box, box by scan, box by R*Tree), and its counts agree.
+TEST(GraspDb, SummariesEqualTheWrittenGrasps) {
+  ScratchDir dir("summaries");
+  const std::string path = dir.File("s.db");
+  GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+  auto s = Seed(db);
+  ObjectRecord other;
+  other.name = "bicycle";
+  const int64_t other_id = db.UpsertObject(other);
+  Rng rng(11);
+  std::vector<GraspRecord> grasps;
+  for (int a = 0; a < 900; ++a) {
+    GraspRecord g = RandomGrasp(rng, s.run_id, a % 3 == 0 ? other_id : s.object_id, a, 1);
+    if (a % 4 == 1) g.rest_pose = a % 3;
+    grasps.push_back(std::move(g));
+  }
+  db.InsertGrasps(&grasps);
+  for (int q = 0; q < 40; ++q) {
+    std::optional<Box3> box;
+    if (q % 3 != 0) {
+      box.emplace();
+      for (int k = 0; k < 3; ++k) {
+        const double a = rng.Uniform(-1.1, 1.1), b = rng.Uniform(-1.1, 1.1);
+        box->min[k] = std::min(a, b);
+        box->max[k] = std::max(a, b);
+      }
+    }
+    const std::optional<double> min_eps = q % 2 ? std::optional<double>(0.25) : std::nullopt;
+    for (int64_t object : {s.object_id, other_id}) {
+      std::vector<const GraspRecord*> expected;
+      int64_t count = 0, count_rest = 0;
+      for (const auto& g : grasps) {
+        if (g.object_id != object || (min_eps && g.epsilon < *min_eps)) continue;
+        ++count;
+        if (!g.rest_pose || *g.rest_pose == 0 || *g.rest_pose == 2) ++count_rest;
+        if (!box || box->Contains(Vec3(g.X_OC.x, g.X_OC.y, g.X_OC.z))) expected.push_back(&g);
+      }
+      EXPECT_EQ(db.CountObjectGrasps(object, min_eps), count);
+      EXPECT_EQ(db.CountObjectGrasps(object, min_eps, {0, 2}), count_rest);
+      for (bool use_rtree : {false, true}) {
+        size_t i = 0;
+        db.ForEachSummary(object, min_eps, box, use_rtree, [&](const GraspSummary& g) {
+          ASSERT_LT(i, expected.size());
+          const GraspRecord& w = *expected[i++];
+          EXPECT_EQ(g.id, w.id);
+          EXPECT_EQ(g.attempt, w.attempt);
+          EXPECT_EQ(g.X_OC, w.X_OC);
+          EXPECT_EQ(g.epsilon, w.epsilon);
+          EXPECT_EQ(g.manip_left, w.manip_left);
+          EXPECT_EQ(g.manip_right, w.manip_right);
+          EXPECT_EQ(g.cluster_volume, w.cluster_volume);
+          EXPECT_EQ(g.cluster_extents, w.cluster_extents);
+          EXPECT_EQ(g.rest_pose, w.rest_pose);
+        });
+        EXPECT_EQ(i, expected.size()) << "query " << q << " rtree " << use_rtree;
+      }
+    }
+    if (box) {
+      int64_t in_box = 0;  // every object: the R*Tree has no object dimension
+      for (const auto& g : grasps) in_box += box->Contains(Vec3(g.X_OC.x, g.X_OC.y, g.X_OC.z));
+      EXPECT_GE(db.CountCoaRtreeBox(*box, 100000), in_box);  // float boxes contain the doubles
+      EXPECT_LE(db.CountCoaRtreeBox(*box, 3), 3);
+    }
+  }
+  RawExec(path, "UPDATE grasps SET cluster_extents = '[1, 2]' WHERE id = " + std::to_string(grasps[0].id));
+  EXPECT_EQ(ErrorOf([&] { db.ForEachSummary(grasps[0].object_id, std::nullopt, std::nullopt, false,
+                                            [](const GraspSummary&) {}); }),
+            "query '" + path + "': grasp " + std::to_string(grasps[0].id) +
+                ": cluster_extents has fewer than 12 numbers");
+}
+
 TEST(GraspDb, VerifyReportsEachKindOfDamage) {
   ScratchDir dir("verify");
   const std::string path = dir.File("v.db");

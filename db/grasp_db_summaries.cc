@@ -1,0 +1,149 @@
+// GraspDb's lean read path for the online query (src/query/grasp_summaries.h, docs/query.md): the
+// 15 columns of a grasp the reachability predicate and the score need (GraspSummary; no contacts,
+// no joints JSON), with the R*Tree box test and the exact p_OC filter in one statement, and the
+// index-only counts the query's cost-based choice between the R*Tree join and a scan needs. Fixed
+// SQL, every value bound; one prepared statement per call and one GraspSummary reused for every row
+// (cluster_extents is decoded in place from the column text, no per-row allocation): this is the
+// query's hot path. Error lines read "query '<path>': <problem>".
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "db/grasp_db.h"
+#include "db/grasp_db_internal.h"
+#include "db/sqlite_stmt.h"
+
+namespace bigrasp::db {
+
+using detail::Cat;
+using detail::Conn;
+using detail::OpScope;
+using detail::Stmt;
+
+namespace {
+
+constexpr const char* kQueryOp = "query";
+
+// Decodes the stored JSON array of 12 numbers (written by InsertGrasps as "[a,b,...]") without
+// building a JSON value: strtod on the column text.
+void ParseExtents(const Conn& c, const char* text, int64_t id, std::array<double, kClusterExtents>* out) {
+  const char* p = text ? text : "";
+  while (*p == ' ') ++p;
+  if (*p != '[') c.Throw(Cat("grasp ", id, ": cluster_extents is not a JSON array"));
+  ++p;
+  for (int k = 0; k < kClusterExtents; ++k) {
+    char* end = nullptr;
+    (*out)[k] = std::strtod(p, &end);
+    if (end == p) c.Throw(Cat("grasp ", id, ": cluster_extents entry ", k, " is not a number"));
+    p = end;
+    while (*p == ' ') ++p;
+    if (k + 1 < kClusterExtents) {
+      if (*p != ',') c.Throw(Cat("grasp ", id, ": cluster_extents has fewer than 12 numbers"));
+      ++p;
+    }
+  }
+  while (*p == ' ') ++p;
+  if (*p != ']') c.Throw(Cat("grasp ", id, ": cluster_extents has more than 12 numbers"));
+}
+
+constexpr const char* kSummaryColumns =
+    "g.id, g.attempt, g.coa_x, g.coa_y, g.coa_z, g.coa_qw, g.coa_qx, g.coa_qy, g.coa_qz, g.epsilon, "
+    "g.manip_left, g.manip_right, g.cluster_volume, g.cluster_extents, g.rest_pose";
+
+}  // namespace
+
+int64_t GraspDb::CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon) const {
+  OpScope op(impl_->c, kQueryOp);
+  Stmt s(impl_->c, "SELECT count(*) FROM grasps WHERE object_id = ?1 AND epsilon >= ?2");
+  s.Bind(1, object_id);
+  s.Bind(2, min_epsilon ? *min_epsilon : -HUGE_VAL);
+  return s.Step() ? s.Int(0) : 0;
+}
+
+int64_t GraspDb::CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon,
+                                   const std::vector<int64_t>& rest_poses) const {
+  OpScope op(impl_->c, kQueryOp);
+  // One fixed statement per pose (bound values), summed: no SQL built from the list.
+  const double eps = min_epsilon ? *min_epsilon : -HUGE_VAL;
+  Stmt none(impl_->c, "SELECT count(*) FROM grasps WHERE object_id = ?1 AND epsilon >= ?2 AND rest_pose IS NULL");
+  none.Bind(1, object_id);
+  none.Bind(2, eps);
+  int64_t n = none.Step() ? none.Int(0) : 0;
+  for (const int64_t k : rest_poses) {
+    Stmt s(impl_->c, "SELECT count(*) FROM grasps WHERE object_id = ?1 AND epsilon >= ?2 AND rest_pose = ?3");
+    s.Bind(1, object_id);
+    s.Bind(2, eps);
+    s.Bind(3, k);
+    n += s.Step() ? s.Int(0) : 0;
+  }
+  return n;
+}
+
+int64_t GraspDb::CountCoaRtreeBox(const Box3& b, int64_t limit) const {
+  OpScope op(impl_->c, kQueryOp);
+  Stmt s(impl_->c,
+         "SELECT count(*) FROM (SELECT 1 FROM grasps_coa_rtree WHERE max_x >= ?1 AND min_x <= ?2 "
+         "AND max_y >= ?3 AND min_y <= ?4 AND max_z >= ?5 AND min_z <= ?6 LIMIT ?7)");
+  s.Bind(7, limit);
+  for (int i = 0; i < 3; ++i) {
+    s.Bind(1 + 2 * i, b.min[i]);
+    s.Bind(2 + 2 * i, b.max[i]);
+  }
+  return s.Step() ? s.Int(0) : 0;
+}
+
+void GraspDb::ForEachSummary(int64_t object_id, std::optional<double> min_epsilon, const std::optional<Box3>& b,
+                             bool use_rtree, const std::function<void(const GraspSummary&)>& visit) const {
+  Conn& c = impl_->c;
+  OpScope op(c, kQueryOp);
+  // Fixed statements; -inf stands for "no epsilon bound" so one statement serves both cases.
+  const double eps = min_epsilon ? *min_epsilon : -HUGE_VAL;
+  const std::string sql =
+      !b ? std::string("SELECT ") + kSummaryColumns +
+               " FROM grasps AS g WHERE g.object_id = ?7 AND g.epsilon >= ?8 ORDER BY g.id"
+      : !use_rtree
+          ? std::string("SELECT ") + kSummaryColumns +
+                " FROM grasps AS g WHERE g.object_id = ?7 AND g.epsilon >= ?8 "
+                "AND g.coa_x BETWEEN ?1 AND ?2 AND g.coa_y BETWEEN ?3 AND ?4 AND g.coa_z BETWEEN ?5 AND ?6 "
+                "ORDER BY g.id"
+          : std::string("SELECT ") + kSummaryColumns +
+              " FROM grasps_coa_rtree AS r CROSS JOIN grasps AS g ON g.id = r.id "
+              "WHERE r.max_x >= ?1 AND r.min_x <= ?2 AND r.max_y >= ?3 AND r.min_y <= ?4 "
+              "AND r.max_z >= ?5 AND r.min_z <= ?6 AND g.object_id = ?7 AND g.epsilon >= ?8 "
+              "AND g.coa_x BETWEEN ?1 AND ?2 AND g.coa_y BETWEEN ?3 AND ?4 AND g.coa_z BETWEEN ?5 AND ?6 "
+              "ORDER BY g.id";
+  Stmt s(c, sql.c_str());
+  if (b) {
+    s.Bind(1, b->min.x());
+    s.Bind(2, b->max.x());
+    s.Bind(3, b->min.y());
+    s.Bind(4, b->max.y());
+    s.Bind(5, b->min.z());
+    s.Bind(6, b->max.z());
+  }
+  s.Bind(7, object_id);
+  s.Bind(8, eps);
+  GraspSummary g;
+  while (s.Step()) {
+    g.id = s.Int(0);
+    g.attempt = s.Int(1);
+    g.X_OC.x = s.Double(2);
+    g.X_OC.y = s.Double(3);
+    g.X_OC.z = s.Double(4);
+    g.X_OC.qw = s.Double(5);
+    g.X_OC.qx = s.Double(6);
+    g.X_OC.qy = s.Double(7);
+    g.X_OC.qz = s.Double(8);
+    g.epsilon = s.Double(9);
+    g.manip_left = s.Double(10);
+    g.manip_right = s.Double(11);
+    g.cluster_volume = s.Double(12);
+    ParseExtents(c, s.CText(13), g.id, &g.cluster_extents);
+    g.rest_pose = s.OptInt(14);
+    visit(g);
+  }
+}
+
+}  // namespace bigrasp::db
