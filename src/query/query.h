@@ -1,6 +1,7 @@
 // The online phase (paper Sec. V, Fig. 7): which stored bimanual grasps of an object the robot can
 // reach for a given object pose, the whole-body configuration of one of them, and where to place
-// the platform. Design and semantics: docs/query.md.
+// the platform. Design and semantics: docs/query.md. One header, three files by job: query.cc
+// (probes, predicate, RunQuery), whole_body.cc (SolveWholeBody), base_placement.cc (BasePlacement).
 //
 // Frames (docs/notation.md): W world, B robot base (the base map's root), C Center of Arms, O object,
 // L / R grasp frames. A grasp stores X_OC, X_OL, X_OR; for an object pose X_BO it needs the Center of
