@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 
+#include "collision/scene_collision.h"
 #include "core/pose.h"
 #include "geometry/primitives.h"
 #include "grasp/wrench_space.h"
@@ -15,7 +16,6 @@
 #include "medial/medial_axis.h"
 #include "planner/planner_test_util.h"
 #include "planner/reference_scene.h"
-#include "planner/scene_collision.h"
 #include "reach/robot_maps.h"
 
 namespace bigrasp {

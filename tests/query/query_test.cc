@@ -13,6 +13,7 @@
 #include <map>
 #include <set>
 
+#include "collision/scene_collision.h"
 #include "core/error.h"
 #include "core/pose.h"
 #include "core/rng.h"
@@ -21,7 +22,6 @@
 #include "medial/candidates.h"
 #include "medial/medial_axis.h"
 #include "planner/planner.h"
-#include "planner/scene_collision.h"
 #include "reach/robot_maps.h"
 
 namespace bigrasp::query {
