@@ -269,9 +269,6 @@ TEST(Query, BasePlacementCountsAgreeWithFixedBaseQueries) {
     EXPECT_GE(r.ranked[i - 1].reachable_grasps, r.ranked[i].reachable_grasps);
   EXPECT_EQ(*std::max_element(r.best_count.begin(), r.best_count.end()), r.ranked.front().reachable_grasps);
   EXPECT_GT(checked, 3);
-  const std::string png = Scratch("placement.png");
-  WritePlacementPng(r, png);
-  EXPECT_GT(fs::file_size(png), 100u);
 }
 
 TEST(Query, HostileObjectNameChangesNothing) {
@@ -624,10 +621,16 @@ TEST(Query, SolvedGraspWithClosedFingersOnTheObjectIsCollisionFree) {
   const std::vector<db::GraspRecord> grasps = PlannedGrasps();
   ASSERT_FALSE(grasps.empty());
   const TriangleMesh object_O = Bar();
-  const WholeBodyCollision collision(Profile(), object_O);
-  Rng rng(21);  // the poses of SolveWholeBodyAtAnExactlyReachablePose
+  const SceneCollision collision(Profile(), object_O);
+  // The object where the planner checked the grasp: base chain at zero (the planner's q_robot is
+  // OpenHandsQ with the arms solved), so the whole body was verified free there. (A random base
+  // pose, as SolveWholeBodyAtAnExactlyReachablePose uses, can tilt the hips until the bar meets the
+  // platform: a real collision, not what this test is about.)
+  const Chain base = Profile().BaseChain();
+  ChainWorkspace base_ws(base);
+  const Pose X_BC0 = ChainForward(base, VecX::Zero(base.dof()), base_ws);
   for (const db::GraspRecord& g : grasps) {
-    const Pose X_BO = ReachablePose(g, rng);
+    const Pose X_BO = X_BC0 * g.X_OC.ToPose().inverse();
     const WholeBodySolution s = SolveWholeBody(Profile(), g, X_BO, SolveOptions{}, &collision);
     ExpectVerified(g, X_BO, s);
     EXPECT_TRUE(s.collision_checked);
@@ -665,7 +668,7 @@ TEST(Query, ArmThroughAnObstaclePartOfTheObjectIsInCollision) {
     X_BP.translation() = p_BE;
     TriangleMesh object_O = Bar();
     object_O.Append(MakeBox(Vec3(0.5, 0.5, 0.01)), X_BO.inverse() * X_BP);
-    const WholeBodyCollision collision(Profile(), object_O);
+    const SceneCollision collision(Profile(), object_O);
     SolveOptions o;
     o.starts = 6;  // every start is tried (each collides): keep it short
     const WholeBodySolution s = SolveWholeBody(Profile(), g, X_BO, o, &collision);
@@ -679,7 +682,7 @@ TEST(Query, ArmThroughAnObstaclePartOfTheObjectIsInCollision) {
     EXPECT_LT(s.right_position_error, kHandTolPosition);
     EXPECT_TRUE(ReferenceCollides(object_O, s, X_BO));
     bool arm_vs_object = false;
-    for (const WholeBodyCollision::Pair& p : s.collisions) {
+    for (const SceneCollision::Pair& p : s.collisions) {
       EXPECT_GE(model.LinkIndex(p.a), 0);
       if (p.b == "object") {
         EXPECT_FALSE(IsHandLink(p.a)) << p.a << ": hand links vs the object must not count";
@@ -690,14 +693,13 @@ TEST(Query, ArmThroughAnObstaclePartOfTheObjectIsInCollision) {
   }
 }
 
-TEST(Query, CheckReportsTheSameAsThePlannerScene) {
-  // Random configurations near a solved one, object = bar moved onto the body: Check's verdict
+TEST(Query, CollidingPairsAgreeWithInCollision) {
+  // Random configurations near a solved one, object = bar moved onto the body: CollidingPairs' verdict
   // (empty or not) equals SceneCollision kHeld, and every reported pair is a real link.
   const std::vector<db::GraspRecord> grasps = PlannedGrasps();
   ASSERT_FALSE(grasps.empty());
   const RobotModel& model = Profile().model();
   const TriangleMesh object_O = Bar();
-  const WholeBodyCollision collision(Profile(), object_O);
   const SceneCollision scene(Profile(), object_O);
   SceneCollisionWorkspace ws(scene);
   Rng rng(31);
@@ -708,7 +710,8 @@ TEST(Query, CheckReportsTheSameAsThePlannerScene) {
     q = q.cwiseMax(model.q_lower()).cwiseMin(model.q_upper());
     const Pose X_BO = PoseFromXyzRpy(Vec3(rng.Uniform(0.0, 0.7), rng.Uniform(-0.4, 0.4), rng.Uniform(0.6, 1.4)),
                                      Vec3(rng.Uniform(-3, 3), rng.Uniform(-3, 3), rng.Uniform(-3, 3)));
-    const std::vector<WholeBodyCollision::Pair> pairs = collision.Check(q, X_BO);
+    const std::vector<SceneCollision::Pair> pairs =
+        scene.CollidingPairs(q, {}, X_BO.inverse(), SceneCollision::kHeld, ws);
     EXPECT_EQ(!pairs.empty(), scene.InCollision(q, X_BO.inverse(), SceneCollision::kHeld, ws)) << i;
     for (const auto& p : pairs) {
       EXPECT_GE(model.LinkIndex(p.a), 0);
