@@ -14,7 +14,7 @@
 //   the axis probes are exactly the cluster's end points), and the probe pose is
 //   X_BC_k = X_BC * Translation(d_xyz) * Rotation(RotationExp(d_rpy)) (translate along C's own axes,
 //   then rotate about C's own axes: the motions the cluster was measured along).
-//   A probe is reachable when the base map's count at X_BC_k is >= min_count: ReachMap::Count with a
+//   A probe is reachable when the base map's count at X_BC_k is >= min_count and > 0: ReachMap::Count with a
 //   fixed base, ReachMap::CountFreeXY when the platform's planar x, y are free. A grasp is reachable
 //   when at least one probe is.
 #pragma once
@@ -43,7 +43,7 @@ struct QueryOptions {
   /// false: the base sits at B (ReachMap::Count). true: the platform may translate freely in the x-y
   /// plane of B (ReachMap::CountFreeXY), i.e. "reachable after moving the platform".
   bool free_xy = false;
-  uint32_t min_count = 1;  ///< A map cell with at least this many samples counts as reachable.
+  uint32_t min_count = 1;  ///< A map cell with at least this many samples (and at least one) counts as reachable.
   int probes = 45;         ///< Probe poses per grasp (>= 1; 13 = centre + the 12 cluster axis ends).
   uint64_t probe_seed = 1;  ///< Seed of the random probes (k >= 13).
   /// R*Tree prefilter on p_OC (true) or a scan of every grasp of the object (false, the reference).
