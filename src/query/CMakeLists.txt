@@ -11,4 +11,4 @@ add_library(bigrasp_query
 )
 target_link_libraries(bigrasp_query
   PUBLIC bigrasp_db bigrasp_planner bigrasp_reach bigrasp_kinematics bigrasp_geometry bigrasp_collision
-  PRIVATE bigrasp_grasp nlohmann_json::nlohmann_json SQLite::SQLite3 bigrasp_warnings)
+  PRIVATE bigrasp_grasp nlohmann_json::nlohmann_json bigrasp_warnings)

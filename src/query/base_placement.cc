@@ -34,7 +34,7 @@ PlacementResult BasePlacement(const db::GraspDb& db, const RobotProfile& profile
     Fail("base placement: grasps per placement must be >= 1 (got ", po.grasps_per_placement, ")");
   const db::ObjectRecord obj = detail::FindObjectOrFail(db, o.object);
   std::vector<detail::GraspSummary> grasps;
-  detail::GraspSummaryReader(db.path()).ForEach(obj.id, o.min_epsilon, std::nullopt, false,
+  detail::GraspSummaryReader(db).ForEach(obj.id, o.min_epsilon, std::nullopt, false,
                                                 [&](const detail::GraspSummary& g) {
                                                   if (!o.rest_poses || !g.rest_pose ||
                                                       std::find(o.rest_poses->begin(), o.rest_poses->end(),

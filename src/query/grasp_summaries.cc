@@ -2,9 +2,6 @@
 
 namespace bigrasp::query::detail {
 
-GraspSummaryReader::GraspSummaryReader(const std::string& path)
-    : owned_(db::GraspDb::Open(path, db::OpenMode::kReadOnly)), db_(&*owned_) {}
-
 GraspSummaryReader::GraspSummaryReader(const db::GraspDb& db) : db_(&db) {}
 
 GraspSummaryReader::~GraspSummaryReader() = default;

@@ -2,8 +2,8 @@
 // reachability predicate and the score need (no contacts, no joints JSON), with the R*Tree box test
 // and the exact p_OC filter in one statement. The reading itself is the db layer's
 // (db::GraspDb::ForEachSummary and the counts next to it: fixed SQL, every value bound, one prepared
-// statement per call); this class is a thin adapter that either borrows an open db::GraspDb's
-// connection or opens the file read-only through db::GraspDb::Open.
+// statement per call); this class is a thin adapter over an open db::GraspDb's connection (the
+// query opens no second connection).
 #pragma once
 
 #include <cstdint>
@@ -22,10 +22,6 @@ using GraspSummary = db::GraspSummary;
 
 class GraspSummaryReader {
  public:
-  /// Opens `path` with db::GraspDb::Open(path, kReadOnly) (its checks and error lines: "open grasp
-  /// db '<path>': ..."). The query opened the same file before, so this does not fail in practice;
-  /// prefer the GraspDb constructor, which needs no second connection.
-  explicit GraspSummaryReader(const std::string& path);
   /// Reads through `db`'s connection; `db` must outlive the reader.
   explicit GraspSummaryReader(const db::GraspDb& db);
   ~GraspSummaryReader();
@@ -48,8 +44,7 @@ class GraspSummaryReader {
                bool use_rtree, const std::function<void(const GraspSummary&)>& visit) const;
 
  private:
-  std::optional<db::GraspDb> owned_;  // set by the path constructor
-  const db::GraspDb* db_ = nullptr;   // owned_ or the borrowed database
+  const db::GraspDb* db_ = nullptr;  // the borrowed database
 };
 
 }  // namespace bigrasp::query::detail

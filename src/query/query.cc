@@ -199,7 +199,7 @@ QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const R
     if (EvaluateProbes(base_map, X_BO, g.X_OC, g.cluster_extents, probes, o, &hit)) hits.push_back(hit);
   };
   // The lean read path (only the predicate's and the score's columns), same rows as the db layer's.
-  const detail::GraspSummaryReader reader(db.path());
+  const detail::GraspSummaryReader reader(db);  // the database's own connection
   if (o.use_rtree) {
     db::Box3 box_B = o.base_bounds_B ? *o.base_bounds_B : ReachedPositionBounds(base_map);
     if (o.free_xy) {
