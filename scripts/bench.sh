@@ -77,7 +77,8 @@ done
 
 # --- the tree that runs --------------------------------------------------------------------------
 cd "$src"
-tree_state() { git status --porcelain --untracked-files=no; }
+# Tracked files outside docs/bench (the pages and figures this script writes are not the code that ran).
+tree_state() { git status --porcelain --untracked-files=no -- . ':(exclude)docs/bench'; }
 head_sha=$(git rev-parse --short=12 HEAD)
 state0=$(tree_state)
 if [ -n "$state0" ]; then
