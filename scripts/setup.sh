@@ -25,6 +25,7 @@ PKGS=(
   libopenmpi-dev openmpi-bin  # plan --mpi (pipeline/mpi_driver.h) and its tests
   ccache
   chromium             # screenshot test of db report (tests/tools/db_report_test.cc)
+  python3 time         # scripts/bench.sh page generators (Google Benchmark JSON -> markdown, GNU time)
 )
 missing=()
 for p in "${PKGS[@]}"; do
