@@ -13,7 +13,7 @@
 //   bench_wrench_check --lattice N [--seed S]     N box sets whose contacts lie on a 2.5 cm grid, 30 %
 //       of them duplicated (many exactly coplanar and repeated cones), compared with qhull.
 //
-// Set kinds and their generator are a copy of the unit test's MakeSet (sphere, box, near-degenerate,
+// Set kinds and their generator are the unit test's (tests/grasp/random_contact_sets.h: sphere, box, near-degenerate,
 // two hands; mu 0.2-1; 8 cone edges with probability 0.7, else 4 or 6). Set `trial` of kind k uses
 // Rng::ForStream(4242 + k + 8 S, trial): seed 0 gives the unit test's sets (its first 280/280/250/200
 // trials), any other seed other sets.
@@ -29,6 +29,7 @@
 #include "core/rng.h"
 #include "grasp/wrench_epa.h"
 #include "grasp/wrench_space.h"
+#include "tests/grasp/random_contact_sets.h"
 
 namespace bigrasp {
 namespace {
@@ -38,141 +39,10 @@ constexpr double kAbsTol = 1e-9;
 constexpr double kRelTol = 1e-7;
 constexpr double kBoundaryBand = 1e-8;
 
-enum class SetKind { kSphere, kBox, kDegenerate, kTwoHands, kLattice };
-
-const char* KindName(SetKind kind) {
-  switch (kind) {
-    case SetKind::kSphere: return "sphere";
-    case SetKind::kBox: return "box";
-    case SetKind::kDegenerate: return "near-degenerate";
-    case SetKind::kTwoHands: return "two hands";
-    case SetKind::kLattice: return "lattice box";
-  }
-  return "?";
-}
-
-Contact MakeContact(const Vec3& p, const Vec3& n, int hand) {
-  Contact c;
-  c.p_O = p;
-  c.n_O = n;
-  c.hand = hand;
-  return c;
-}
-
-Contact BoxContact(Rng& rng, const Vec3& half, int hand) {
-  const int axis = static_cast<int>(rng.UniformInt(3));
-  const double sign = rng.Uniform() < 0.5 ? -1.0 : 1.0;
-  Vec3 p(rng.Uniform(-half.x(), half.x()), rng.Uniform(-half.y(), half.y()), rng.Uniform(-half.z(), half.z()));
-  p[axis] = sign * half[axis];
-  return MakeContact(p, sign * Vec3::Unit(axis), hand);
-}
-
-struct RandomSet {
-  std::vector<Contact> contacts;
-  WrenchSpaceOptions options;
-  double rho = 0.1;
-};
-
-// Copy of MakeSet in tests/grasp/wrench_epa_test.cc (seed 4242 there), plus the lattice kind.
-RandomSet MakeSet(SetKind kind, uint64_t seed, int trial) {
-  Rng rng = Rng::ForStream(4242 + static_cast<int>(kind) + 8 * seed, trial);
-  RandomSet set;
-  set.options.mu = rng.Uniform(0.2, 1.0);
-  const double edge_pick = rng.Uniform();
-  set.options.cone_edges = edge_pick < 0.7 ? 8 : (edge_pick < 0.85 ? 4 : 6);
-  std::vector<Contact>& c = set.contacts;
-  switch (kind) {
-    case SetKind::kSphere: {
-      const int count = 2 + static_cast<int>(rng.UniformInt(15));
-      for (int i = 0; i < count; ++i) {
-        const Vec3 d = rng.UnitVector();
-        c.push_back(MakeContact(0.1 * d, d, i % 2));
-      }
-      break;
-    }
-    case SetKind::kBox: {
-      const Vec3 half(rng.Uniform(0.02, 0.1), rng.Uniform(0.02, 0.1), rng.Uniform(0.02, 0.1));
-      const int count = 2 + static_cast<int>(rng.UniformInt(15));
-      for (int i = 0; i < count; ++i) c.push_back(BoxContact(rng, half, i % 2));
-      set.rho = half.norm();
-      break;
-    }
-    case SetKind::kDegenerate: {
-      const int variant = static_cast<int>(rng.UniformInt(5));
-      if (variant == 0) {
-        for (int i = 0; i < 2; ++i) {
-          const Vec3 d = rng.UnitVector();
-          c.push_back(MakeContact(0.1 * d, d, i));
-        }
-      } else if (variant == 1) {
-        const int count = 3 + static_cast<int>(rng.UniformInt(4));
-        for (int i = 0; i < count; ++i) {
-          const double a = rng.Uniform(0, 2 * M_PI);
-          const Vec3 d(std::cos(a), std::sin(a), 0.0);
-          c.push_back(MakeContact(0.1 * d, d, i % 2));
-        }
-      } else if (variant == 2) {
-        const int count = 3 + static_cast<int>(rng.UniformInt(2));
-        for (int i = 0; i < count; ++i) {
-          const Vec3 d = rng.UnitVector();
-          c.push_back(MakeContact(0.1 * d, (d + 0.2 * rng.UnitVector()).normalized(), i % 2));
-        }
-      } else if (variant == 3) {
-        const int count = 3 + static_cast<int>(rng.UniformInt(4));
-        for (int i = 0; i < count; ++i) {
-          const double sign = i % 2 ? 1.0 : -1.0;
-          c.push_back(MakeContact(Vec3(rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05), 0.0),
-                                  Vec3(0, 0, sign), i % 2));
-        }
-      } else {
-        for (int axis = 0; axis < 3; ++axis)
-          for (double sign : {1.0, -1.0}) {
-            const Vec3 n = sign * Vec3::Unit(axis);
-            c.push_back(MakeContact(0.1 * n, n, 0));
-            if (rng.Uniform() < 0.5) c.push_back(MakeContact(0.1 * n, n, 1));
-          }
-        set.options.cone_edges = 8;
-      }
-      break;
-    }
-    case SetKind::kTwoHands: {
-      const int count = 10 + static_cast<int>(rng.UniformInt(9));
-      const Vec3 side = rng.UnitVector();
-      for (int i = 0; i < count; ++i) {
-        const int hand = i < count / 2 ? 0 : 1;
-        const Vec3 centre = hand == 0 ? side : Vec3(-side + 0.6 * rng.UnitVector()).normalized();
-        const Vec3 d = (centre + 0.5 * rng.UnitVector()).normalized();
-        const double r = 0.1 * rng.Uniform(0.7, 1.0);
-        c.push_back(MakeContact(r * d, (d + 0.3 * rng.UnitVector()).normalized(), hand));
-      }
-      break;
-    }
-    case SetKind::kLattice: {  // box 5-20 cm per side (multiples of 2.5 cm), contacts on its 2.5 cm grid
-      const double g = 0.025;
-      Eigen::Vector3i cells;
-      for (int k = 0; k < 3; ++k) cells[k] = 2 + 2 * static_cast<int>(rng.UniformInt(4));  // 2, 4, 6, 8 cells
-      const Vec3 half = 0.5 * g * cells.cast<double>();
-      const int count = 4 + static_cast<int>(rng.UniformInt(13));
-      while (static_cast<int>(c.size()) < count) {
-        if (!c.empty() && rng.Uniform() < 0.3) {  // a duplicate of an earlier contact
-          Contact d = c[rng.UniformInt(c.size())];
-          d.hand = static_cast<int>(c.size()) % 2;
-          c.push_back(d);
-          continue;
-        }
-        const int axis = static_cast<int>(rng.UniformInt(3));
-        const double sign = rng.Uniform() < 0.5 ? -1.0 : 1.0;
-        Vec3 p;
-        for (int k = 0; k < 3; ++k) p[k] = -half[k] + g * static_cast<double>(rng.UniformInt(cells[k] + 1));
-        p[axis] = sign * half[axis];
-        c.push_back(MakeContact(p, sign * Vec3::Unit(axis), static_cast<int>(c.size()) % 2));
-      }
-      set.rho = half.norm();
-      break;
-    }
-  }
-  return set;
-}
+using testing::KindName;
+using testing::MakeSet;
+using testing::RandomSet;
+using testing::SetKind;
 
 double Seconds(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();

@@ -13,6 +13,7 @@
 
 #include "core/rng.h"
 #include "grasp/wrench_space.h"
+#include "grasp/random_contact_sets.h"
 #include "kinematics/alloc_counter.h"
 
 namespace bigrasp {
@@ -29,117 +30,13 @@ constexpr double kRelTol = 1e-7;
 // counted, not compared.
 constexpr double kBoundaryBand = 1e-8;
 
-enum class SetKind { kSphere, kBox, kDegenerate, kTwoHands };
+using testing::KindName;
+using testing::MakeContact;
+using testing::RandomSet;
+using testing::SetKind;
 
-const char* KindName(SetKind kind) {
-  switch (kind) {
-    case SetKind::kSphere: return "sphere";
-    case SetKind::kBox: return "box";
-    case SetKind::kDegenerate: return "degenerate";
-    case SetKind::kTwoHands: return "two-hands";
-  }
-  return "?";
-}
-
-Contact MakeContact(const Vec3& p, const Vec3& n, int hand) {
-  Contact c;
-  c.p_O = p;
-  c.n_O = n;
-  c.hand = hand;
-  return c;
-}
-
-// Contact on the surface of the box [-a, a] (half sizes), uniformly on a random face.
-Contact BoxContact(Rng& rng, const Vec3& half, int hand) {
-  const int axis = static_cast<int>(rng.UniformInt(3));
-  const double sign = rng.Uniform() < 0.5 ? -1.0 : 1.0;
-  Vec3 p(rng.Uniform(-half.x(), half.x()), rng.Uniform(-half.y(), half.y()), rng.Uniform(-half.z(), half.z()));
-  p[axis] = sign * half[axis];
-  return MakeContact(p, sign * Vec3::Unit(axis), hand);
-}
-
-struct RandomSet {
-  std::vector<Contact> contacts;
-  WrenchSpaceOptions options;
-  double rho = 0.1;
-};
-
-RandomSet MakeSet(SetKind kind, int trial) {
-  Rng rng = Rng::ForStream(4242 + static_cast<int>(kind), trial);
-  RandomSet set;
-  set.options.mu = rng.Uniform(0.2, 1.0);
-  const double edge_pick = rng.Uniform();
-  set.options.cone_edges = edge_pick < 0.7 ? 8 : (edge_pick < 0.85 ? 4 : 6);
-  std::vector<Contact>& c = set.contacts;
-  switch (kind) {
-    case SetKind::kSphere: {  // 2-16 contacts on a 0.1 m sphere, normals radial
-      const int count = 2 + static_cast<int>(rng.UniformInt(15));
-      for (int i = 0; i < count; ++i) {
-        const Vec3 d = rng.UnitVector();
-        c.push_back(MakeContact(0.1 * d, d, i % 2));
-      }
-      break;
-    }
-    case SetKind::kBox: {  // 2-16 contacts on a box: many share a face normal (coplanar cones)
-      const Vec3 half(rng.Uniform(0.02, 0.1), rng.Uniform(0.02, 0.1), rng.Uniform(0.02, 0.1));
-      const int count = 2 + static_cast<int>(rng.UniformInt(15));
-      for (int i = 0; i < count; ++i) c.push_back(BoxContact(rng, half, i % 2));
-      set.rho = half.norm();
-      break;
-    }
-    case SetKind::kDegenerate: {
-      const int variant = static_cast<int>(rng.UniformInt(5));
-      if (variant == 0) {  // two contacts (never force closure)
-        for (int i = 0; i < 2; ++i) {
-          const Vec3 d = rng.UnitVector();
-          c.push_back(MakeContact(0.1 * d, d, i));
-        }
-      } else if (variant == 1) {  // 3-6 coplanar contacts, normals in the plane z = 0
-        const int count = 3 + static_cast<int>(rng.UniformInt(4));
-        for (int i = 0; i < count; ++i) {
-          const double a = rng.Uniform(0, 2 * M_PI);
-          const Vec3 d(std::cos(a), std::sin(a), 0.0);
-          c.push_back(MakeContact(0.1 * d, d, i % 2));
-        }
-      } else if (variant == 2) {  // 3-4 contacts on a sphere
-        const int count = 3 + static_cast<int>(rng.UniformInt(2));
-        for (int i = 0; i < count; ++i) {
-          const Vec3 d = rng.UnitVector();
-          c.push_back(MakeContact(0.1 * d, (d + 0.2 * rng.UnitVector()).normalized(), i % 2));
-        }
-      } else if (variant == 3) {  // 3-6 contacts in the plane z = 0 with normals along +-z (a flat pinch)
-        const int count = 3 + static_cast<int>(rng.UniformInt(4));
-        for (int i = 0; i < count; ++i) {
-          const double sign = i % 2 ? 1.0 : -1.0;
-          c.push_back(MakeContact(Vec3(rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05), 0.0),
-                                  Vec3(0, 0, sign), i % 2));
-        }
-      } else {  // an exact octahedral grasp, scaled and with duplicated contacts
-        for (int axis = 0; axis < 3; ++axis)
-          for (double sign : {1.0, -1.0}) {
-            const Vec3 n = sign * Vec3::Unit(axis);
-            c.push_back(MakeContact(0.1 * n, n, 0));
-            if (rng.Uniform() < 0.5) c.push_back(MakeContact(0.1 * n, n, 1));
-          }
-        set.options.cone_edges = 8;
-      }
-      break;
-    }
-    case SetKind::kTwoHands: {  // 10-18 contacts: two hands, each a cluster on one side
-      const int count = 10 + static_cast<int>(rng.UniformInt(9));
-      const Vec3 side = rng.UnitVector();
-      for (int i = 0; i < count; ++i) {
-        const int hand = i < count / 2 ? 0 : 1;
-        const Vec3 centre = hand == 0 ? side : Vec3(-side + 0.6 * rng.UnitVector()).normalized();
-        const Vec3 d = (centre + 0.5 * rng.UnitVector()).normalized();
-        const double r = 0.1 * rng.Uniform(0.7, 1.0);
-        c.push_back(MakeContact(r * d, (d + 0.3 * rng.UnitVector()).normalized(), hand));
-      }
-      break;
-    }
-  }
-  return set;
-}
+// The unit test's sets are seed 0 of the shared generator.
+RandomSet MakeSet(SetKind kind, int trial) { return testing::MakeSet(kind, 0, trial); }
 
 TEST(WrenchEpaTest, AgreesWithQhullOnRandomContactSets) {
   WrenchSpaceWorkspace ws;
