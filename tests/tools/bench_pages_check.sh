@@ -28,12 +28,14 @@ for g in bench/*/*.page.sh; do
   [ "${listed[$p]:-}" = "$g" ] || bad "generator $g is not listed by scripts/bench.sh --list"
   grep -q '^# title: ' "$g" || bad "generator $g has no '# title: ' line"
 done
-declare -A pending
+declare -A pending=()
+npending=0
 if [ -f bench/pages_pending.txt ]; then
   while read -r page reason; do
     case $page in ''|'#'*) continue ;; esac
     [ -n "$reason" ] || bad "bench/pages_pending.txt: '$page' has no reason"
     pending[$page]=$reason
+    npending=$((npending + 1))
   done < bench/pages_pending.txt
 fi
 for f in docs/bench/*.md; do
@@ -60,6 +62,6 @@ for f in docs/bench/*.md; do
     bad "$f was generated from a dirty tree or in --quick mode"
   fi
 done
-for p in "${!pending[@]}"; do [ -f "docs/bench/$p.md" ] || bad "bench/pages_pending.txt names '$p', which has no page"; done
-[ $fail -eq 0 ] && echo "bench_pages_check: $(ls docs/bench/*.md | wc -l) pages (${#pending[@]} pending), ${#listed[@]} generators: ok"
+for p in ${pending[@]+"${!pending[@]}"}; do [ -f "docs/bench/$p.md" ] || bad "bench/pages_pending.txt names '$p', which has no page"; done
+[ $fail -eq 0 ] && echo "bench_pages_check: $(ls docs/bench/*.md | wc -l) pages ($npending pending), ${#listed[@]} generators: ok"
 exit $fail
