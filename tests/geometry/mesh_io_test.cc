@@ -5,6 +5,8 @@
 #include <assimp/scene.h>
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <filesystem>
 #include <fstream>
 
@@ -59,6 +61,7 @@ TEST(MeshIo, ObjAndStlRoundTrip) {
 }
 
 TEST(MeshIo, ColladaUnitsAndUpAxis) {
+  BIGRASP_NEEDS_SHARED_DATA();
   // cardboard_box.dae is authored in millimetres: 0.40 m cube after the unit is applied.
   const TriangleMesh box = LoadMesh(kObjects + "cardboard_box.dae");
   const Vec3 size = box.Bounds().sizes();
@@ -72,6 +75,7 @@ TEST(MeshIo, ColladaUnitsAndUpAxis) {
 }
 
 TEST(MeshIo, RealFilesLoadAndReport) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const MeshReport bike = AnalyzeMesh(LoadMesh(kObjects + "bicycle_pybullet.stl"));
   EXPECT_GE(bike.parts, 4);
   EXPECT_NEAR(bike.bounds.sizes().maxCoeff(), 2.77, 0.05);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -865,6 +867,7 @@ TEST(CoupledHandClosingTest, ParallelJawsSelfCentreOnAnOffsetObject) {
 }
 
 TEST(CoupledHandClosingTest, FastAgreesWithReferenceOnUnderactuatedHand) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const RobotProfile& p = TestRobot(testing::TestHand::kUnderactuated3, false);
   const HandModel left = HandModel::Build(p, Side::kLeft), right = HandModel::Build(p, Side::kRight);
   // Flat box phalanges: on a real scan and on a box. (On a coarse 40-facet revolution the flat
@@ -878,6 +881,7 @@ TEST(CoupledHandClosingTest, FastAgreesWithReferenceOnUnderactuatedHand) {
 }
 
 TEST(CoupledHandClosingTest, FastAgreesWithReferenceOnPr2Gripper) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const RobotProfile p = RobotProfile::Load(BIGRASP_SOURCE_DIR "/tests/data/robots/pr2.json");
   const HandModel left = HandModel::Build(p, Side::kLeft), right = HandModel::Build(p, Side::kRight);
   const std::string path = std::string(BIGRASP_SHARED_DATA) + "/objects/ycb_006_mustard_bottle.obj";
@@ -886,6 +890,7 @@ TEST(CoupledHandClosingTest, FastAgreesWithReferenceOnPr2Gripper) {
 }
 
 TEST(CoupledHandClosingTest, FastAgreesWithReferenceOnYumiGripper) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const RobotProfile p = RobotProfile::Load(BIGRASP_SOURCE_DIR "/tests/data/robots/yumi.json");
   const HandModel left = HandModel::Build(p, Side::kLeft), right = HandModel::Build(p, Side::kRight);
   TriangleMesh box = MakeBox(Vec3(0.02, 0.03, 0.06));

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <algorithm>
 #include <map>
 
@@ -50,6 +52,7 @@ TEST(HandModelTest, Armar3HandMatchesRobotFk) {
 }
 
 TEST(HandModelTest, Pr2MimicGripperMatchesRobotFk) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const RobotProfile pr2 = RobotProfile::Load(BIGRASP_SOURCE_DIR "/tests/data/robots/pr2.json");
   ExpectMatchesRobotFk(pr2, Side::kLeft);
   const HandModel hand = HandModel::Build(pr2, Side::kLeft);
@@ -59,6 +62,7 @@ TEST(HandModelTest, Pr2MimicGripperMatchesRobotFk) {
 }
 
 TEST(HandModelTest, YumiPrismaticGripperMatchesRobotFk) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const RobotProfile yumi = RobotProfile::Load(BIGRASP_SOURCE_DIR "/tests/data/robots/yumi.json");
   ExpectMatchesRobotFk(yumi, Side::kRight);
   const HandModel hand = HandModel::Build(yumi, Side::kRight);
@@ -217,6 +221,7 @@ void ExpectSpeedBoundHoldsWithStoppedJoints(const HandModel& hand) {
 }
 
 TEST(HandModelTest, SpeedBoundHoldsWithStoppedJoints) {
+  BIGRASP_NEEDS_SHARED_DATA();
   ExpectSpeedBoundHoldsWithStoppedJoints(HandModel::Build(Armar3(), Side::kLeft));
   ExpectSpeedBoundHoldsWithStoppedJoints(
       HandModel::Build(RobotProfile::Load(BIGRASP_SOURCE_DIR "/tests/data/robots/pr2.json"), Side::kLeft));
@@ -272,6 +277,7 @@ void ExpectDecoupledValuesMatchRobotFk(const RobotProfile& profile, Side side) {
 }
 
 TEST(HandModelTest, DecoupledJointValuesMatchRobotFk) {
+  BIGRASP_NEEDS_SHARED_DATA();
   ExpectDecoupledValuesMatchRobotFk(RobotProfile::Load(BIGRASP_SOURCE_DIR "/tests/data/robots/pr2.json"),
                                     Side::kLeft);
   ExpectDecoupledValuesMatchRobotFk(RobotProfile::Load(BIGRASP_SOURCE_DIR "/tests/data/robots/yumi.json"),
@@ -319,6 +325,7 @@ TEST(HandModelTest, CullingBoundsHoldArmar3) {
 }
 
 TEST(HandModelTest, CullingBoundsHoldPr2MimicGripper) {
+  BIGRASP_NEEDS_SHARED_DATA();
   ExpectCullingBoundsHold(RobotProfile::Load(BIGRASP_SOURCE_DIR "/tests/data/robots/pr2.json"), Side::kLeft);
 }
 

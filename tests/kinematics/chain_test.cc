@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include "core/error.h"
 #include "core/pose.h"
 #include "core/rng.h"
@@ -59,6 +61,7 @@ TEST(ChainTest, ArmarJacobiansMatchFiniteDifferences) {
 }
 
 TEST(ChainTest, Pr2AndYumiJacobiansMatchFiniteDifferences) {
+  BIGRASP_NEEDS_SHARED_DATA();
   for (const RobotProfile* p : {&Pr2(), &Yumi()}) {
     SCOPED_TRACE(p->name());
     ExpectJacobianMatchesFiniteDifferences(p->ArmsChain(), 21);
@@ -69,6 +72,7 @@ TEST(ChainTest, Pr2AndYumiJacobiansMatchFiniteDifferences) {
 }
 
 TEST(ChainTest, ChainsEqualTreeForwardKinematics) {
+  BIGRASP_NEEDS_SHARED_DATA();
   for (const RobotProfile* p : {&Armar3(), &Pr2(), &Yumi()}) {
     SCOPED_TRACE(p->name());
     const RobotModel& model = p->model();
@@ -121,6 +125,7 @@ TEST(ChainTest, RobotQRoundTrip) {
 
 // PR2's gripper: one actuated joint, five mimic joints (multipliers +1 and -1).
 TEST(ChainTest, MimicJointsFollowTheirMasterInsideAChain) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const RobotModel& model = Pr2().model();
   // Path l_finger_tip -> l_finger -> palm -> r_finger -> r_finger_tip: master (going up) + mimics.
   const Chain chain = Chain::Between(model, "r_gripper_l_finger_tip_link", Pose::Identity(),
@@ -143,6 +148,7 @@ TEST(ChainTest, MimicJointsFollowTheirMasterInsideAChain) {
 }
 
 TEST(ChainTest, MimicWithMasterOffThePathIsFrozenAtQFixed) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const RobotModel& model = Pr2().model();
   VecX q_fixed = model.ZeroQ();
   q_fixed[model.QIndex("r_gripper_l_finger_joint")] = 0.3;

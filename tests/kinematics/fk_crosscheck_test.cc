@@ -7,6 +7,8 @@
 //    the same products in the same order on the same Chain::Element data.
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <string>
 #include <vector>
 
@@ -54,6 +56,7 @@ std::vector<NamedChain> ProfileChains(const RobotProfile& p) {
 }
 
 TEST(FkCrossCheck, ChainFkFastMatchesTreeFkOnEveryProfileChain) {
+  BIGRASP_NEEDS_SHARED_DATA();
   for (const RobotProfile* p : {&testing::Armar3(), &testing::Pr2(), &testing::Yumi()}) {
     const RobotModel& model = p->model();
     std::vector<Pose> X_BK;
@@ -81,6 +84,7 @@ TEST(FkCrossCheck, ChainFkFastMatchesTreeFkOnEveryProfileChain) {
 }
 
 TEST(FkCrossCheck, KernelReferenceEqualsChainForwardExactly) {
+  BIGRASP_NEEDS_SHARED_DATA();
   for (const RobotProfile* p : {&testing::Armar3(), &testing::Pr2(), &testing::Yumi()}) {
     for (const NamedChain& nc : ProfileChains(*p)) {
       SCOPED_TRACE(nc.name);

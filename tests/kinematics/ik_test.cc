@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include "core/pose.h"
 #include "kinematics/alloc_counter.h"
 #include "kinematics/test_util.h"
@@ -66,6 +68,7 @@ TEST(IkTest, Armar3EachArmRandomReachableTargets) {
 }
 
 TEST(IkTest, Pr2AndYumiArmsChains) {
+  BIGRASP_NEEDS_SHARED_DATA();
   for (const RobotProfile* p : {&testing::Pr2(), &testing::Yumi()}) {
     SCOPED_TRACE(p->name());
     const IkStats s = RunRandomTargets(*p, p->ArmsChain(), 200, 300, [&](const std::vector<Pose>& X_BK) {

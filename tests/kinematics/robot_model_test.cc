@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <cstdlib>
 
 #include "core/error.h"
@@ -67,6 +69,7 @@ TEST(RobotModelTest, ArmarZeroConfigurationMatchesPublishedFrames) {
 }
 
 TEST(RobotModelTest, Pr2ContinuousJointsAndMeshes) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const RobotModel& model = testing::Pr2().model();
   const int i = model.QIndex("l_forearm_roll_joint");
   EXPECT_EQ(model.joint(model.JointIndex("l_forearm_roll_joint")).type, JointType::kContinuous);

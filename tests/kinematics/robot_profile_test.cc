@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -61,6 +63,7 @@ TEST(RobotProfileTest, GraspFramesFromTreeForwardKinematics) {
 }
 
 TEST(RobotProfileTest, Pr2AndYumiProfiles) {
+  BIGRASP_NEEDS_SHARED_DATA();
   for (const RobotProfile* p : {&testing::Pr2(), &testing::Yumi()}) {
     SCOPED_TRACE(p->name());
     EXPECT_TRUE(p->Check().empty());
@@ -276,6 +279,7 @@ TEST(RobotProfileTest, Armar3ZeroConfigurationHasNoSelfCollision) {
 // ---- stored joint maps (RobotProfile::ConfigurationFromJoints: query, solve and render) ----------
 
 TEST(RobotProfileTest, JointMapStartsFromOpenHandsAndSetsTheNamedJoints) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const RobotProfile& p = testing::Pr2();  // open grippers at 0.548 rad, mimic finger joints
   const RobotModel& m = p.model();
   JointOverrides ov{{0, 1.0}};  // cleared by the call

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <algorithm>
 
 #include "core/error.h"
@@ -88,6 +90,7 @@ TEST(MedialAxis, GridMatchesBruteForce) {
 // object angle (the ones that make candidates) may lie outside the union; checked with the exact
 // winding number of the whole mesh.
 TEST(MedialAxis, BicycleSpheresAreInsideTheUnion) {
+  BIGRASP_NEEDS_SHARED_DATA();
   MeshLoadOptions lo;
   lo.scale = 0.62;
   const TriangleMesh bike = LoadMesh(kObjects + "bicycle_pybullet.stl", lo);
@@ -106,6 +109,7 @@ TEST(MedialAxis, BicycleSpheresAreInsideTheUnion) {
 // The open-rimmed vase: spheres exist and lie within its bounding box; with the open rim the winding
 // number (not a parity test) decides.
 TEST(MedialAxis, OpenRimVaseWorks) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const TriangleMesh vase = LoadMesh(kObjects + "vase_aws.dae");
   const MedialAxis axis = ComputeMedialAxis(vase, MedialOptions{}, 1);
   const WindingNumber w(vase);

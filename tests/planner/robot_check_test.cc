@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <fstream>
 #include <sstream>
 
@@ -94,6 +96,7 @@ TEST(RobotCheck, OpenAndClosedSwapped) {
 }
 
 TEST(RobotCheck, SelfCollisionOfTheDefaultPoseIsReported) {
+  BIGRASP_NEEDS_SHARED_DATA();
   // The hand-written PR2 test profile ignores adjacent links only: its collision meshes overlap.
   const RobotProfile p = RobotProfile::Load(BIGRASP_SOURCE_DIR "/tests/data/robots/pr2.json");
   const RobotCheckReport r = CheckRobot(p, Fast());

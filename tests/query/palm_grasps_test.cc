@@ -5,6 +5,8 @@
 // with qhull, collisions).
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <filesystem>
 #include <string>
 
@@ -81,9 +83,13 @@ TEST(PalmGrasps, GeneratedCylinder30cm) {
   PlanAndRecheck(path, 1.0, "cyl30", 1);
 }
 
-TEST(PalmGrasps, SharedCarWheel) { PlanAndRecheck(BIGRASP_SHARED_DATA "/objects/car_wheel.dae", 1.0, "car_wheel", 1); }
+TEST(PalmGrasps, SharedCarWheel) {
+  BIGRASP_NEEDS_SHARED_DATA();
+  PlanAndRecheck(BIGRASP_SHARED_DATA "/objects/car_wheel.dae", 1.0, "car_wheel", 1);
+}
 
 TEST(PalmGrasps, SharedCardboardBoxAtScale2) {
+  BIGRASP_NEEDS_SHARED_DATA();
   PlanAndRecheck(BIGRASP_SHARED_DATA "/objects/cardboard_box.dae", 2.0, "cardboard_box", 1);
 }
 

@@ -3,6 +3,8 @@
 // every stored grasp passes the independent re-check (query/recheck.h).
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -56,11 +58,13 @@ void InitCheckPlanRecheck(const std::string& robot, const std::string& urdf, con
 }
 
 TEST(RealRobots, Pr2FromRobotInitPlansGraspsThatPassTheRecheck) {
+  BIGRASP_NEEDS_SHARED_DATA();
   InitCheckPlanRecheck("pr2", BIGRASP_SHARED_DATA "/robots/pr2/pr2.urdf",
                        BIGRASP_SHARED_DATA "/objects/ycb_006_mustard_bottle.obj", 20);
 }
 
 TEST(RealRobots, YumiFromRobotInitPlansGraspsThatPassTheRecheck) {
+  BIGRASP_NEEDS_SHARED_DATA();
   InitCheckPlanRecheck("yumi", BIGRASP_SHARED_DATA "/robots/yumi/yumi.urdf",
                        BIGRASP_SHARED_DATA "/objects/ycb_006_mustard_bottle.obj", 20);
 }

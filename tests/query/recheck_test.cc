@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -67,6 +69,7 @@ std::string Join(const std::vector<std::string>& v) {
 }
 
 TEST(GraspRecheck, YumiGraspsPlannedThroughTheCliPass) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const Planned& p = YumiMustard();
   ASSERT_TRUE(p.error.empty()) << p.error;
   ASSERT_EQ(p.grasps.size(), 20u);
@@ -91,6 +94,7 @@ TEST(GraspRecheck, YumiGraspsPlannedThroughTheCliPass) {
 
 // Each check can fail: a row changed in one respect is reported for that respect.
 TEST(GraspRecheck, CatchesWhatItChecks) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const Planned& p = YumiMustard();
   ASSERT_TRUE(p.error.empty()) << p.error;
   ASSERT_FALSE(p.grasps.empty());
@@ -156,6 +160,7 @@ TEST(GraspRecheck, CatchesWhatItChecks) {
 // The same through the CLI (`bigrasp db recheck`): ok on the planned rows, one line per problem and
 // exit 1 on a copy whose epsilon was changed behind the planner's back.
 TEST(GraspRecheck, DbRecheckCli) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const Planned& p = YumiMustard();
   ASSERT_TRUE(p.error.empty()) << p.error;
   const std::string dir = std::filesystem::path(p.db_path).parent_path().string();

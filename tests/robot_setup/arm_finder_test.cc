@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include "robot_setup/setup_test_util.h"
 
 namespace bigrasp {
@@ -32,6 +34,7 @@ TEST(ArmFinderTest, NameSideCueSplitsTokens) {
 }
 
 TEST(ArmFinderTest, Pr2ArmsLeaveTheTorsoAndEndAtTheGripperPalms) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const RobotModel m = RobotModel::LoadUrdf(testing::Pr2Urdf());
   const ArmSearch s = FindArmCandidates(m);
   ASSERT_EQ(s.arms.size(), 2u);
@@ -74,6 +77,7 @@ TEST(ArmFinderTest, Armar3TipIsWhereTheHandPartsBranch) {
 }
 
 TEST(ArmFinderTest, SidesFromNamesAndGeometry) {
+  BIGRASP_NEEDS_SHARED_DATA();
   {
     const RobotModel m = RobotModel::LoadUrdf(testing::Pr2Urdf());
     const ArmSearch s = FindArmCandidates(m);

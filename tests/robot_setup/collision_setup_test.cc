@@ -1,6 +1,8 @@
 #include "robot_setup/collision_setup.h"
 
 #include <gtest/gtest.h>
+
+#include "shared_data.h"
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -71,6 +73,7 @@ TEST(CollisionSetupTest, Armar3DraftCoversTheHandWrittenSrdf) {
 }
 
 TEST(CollisionSetupTest, DeterministicForAnyThreadCount) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const RobotModel m = RobotModel::LoadUrdf(testing::YumiUrdf());
   const LinkGeometry g(m);
   CollisionSetupOptions o;
@@ -101,6 +104,7 @@ TEST(CollisionSetupTest, DeterministicForAnyThreadCount) {
 }
 
 TEST(CollisionSetupTest, YumiArmsStayCheckedAgainstEachOther) {
+  BIGRASP_NEEDS_SHARED_DATA();
   // YuMi's zero configuration has the arms crossed in collision: MoveIt would disable those pairs
   // as Default. Pairs across the arms stay checked here.
   const testing::Draft& d = testing::DraftOf("yumi", testing::YumiUrdf());
@@ -123,6 +127,7 @@ TEST(CollisionSetupTest, YumiArmsStayCheckedAgainstEachOther) {
 }
 
 TEST(CollisionSetupTest, Pr2DraftIsSelfCollisionFreeAtDefaultAndMostlyWhenSampled) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const testing::Draft& d = testing::DraftOf("pr2", testing::Pr2Urdf());
   const RobotProfile drafted = RobotProfile::Load(d.profile_path);
   const RobotProfile by_hand = RobotProfile::Load(testing::Pr2TestProfile());  // parent/child pairs only

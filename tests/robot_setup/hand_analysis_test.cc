@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -90,6 +92,7 @@ void CheckGripperFrame(const Analysed& a) {
 }
 
 TEST(HandAnalysisTest, Pr2GripperOneFingerMimicsFollow) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const Analysed a = AnalyseLeft(testing::Pr2Urdf(), "l_shoulder_pan_link");
   const HandGuess& h = a.hand;
   EXPECT_TRUE(h.problems.empty()) << h.problems.front();
@@ -116,6 +119,7 @@ TEST(HandAnalysisTest, Pr2GripperOneFingerMimicsFollow) {
 }
 
 TEST(HandAnalysisTest, YumiPrismaticJaws) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const Analysed a = AnalyseLeft(testing::YumiUrdf(), "yumi_link_1_l");
   const HandGuess& h = a.hand;
   EXPECT_TRUE(h.problems.empty()) << h.problems.front();

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <cmath>
 #include <set>
 
@@ -44,6 +46,7 @@ void ExpectGraspFramesNear(const RobotProfile& draft, const RobotProfile& ref, d
 }
 
 TEST(ProfileDraftTest, Pr2DraftLoadsAndMatchesTheTestProfile) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const testing::Draft& d = testing::DraftOf("pr2", testing::Pr2Urdf());
   const RobotProfile p = RobotProfile::Load(d.profile_path);
   EXPECT_TRUE(p.Check().empty());
@@ -71,6 +74,7 @@ TEST(ProfileDraftTest, Pr2DraftLoadsAndMatchesTheTestProfile) {
 }
 
 TEST(ProfileDraftTest, YumiDraftLoadsAndMatchesTheTestProfile) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const testing::Draft& d = testing::DraftOf("yumi", testing::YumiUrdf());
   const RobotProfile p = RobotProfile::Load(d.profile_path);
   EXPECT_TRUE(p.Check().empty());
@@ -214,6 +218,7 @@ TEST(ProfileDraftTest, AmbiguitiesNameTheChoices) {
 }
 
 TEST(ProfileDraftTest, BadInputIsOneLine) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const auto dir = testing::TempDir("draft_bad");
   RobotInitOptions o;
   o.profile_path = (dir / "out.json").string();

@@ -1,6 +1,8 @@
 // `bigrasp robot init` as a user runs it (subprocess of build/bigrasp): exit codes and messages.
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -44,6 +46,7 @@ void ExpectOneErrorLine(const CliRun& r, const std::string& needle) {
 }
 
 TEST(RobotInitCliTest, BadInputGivesOneErrorLine) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const std::string dir = testing::TempDir("cli_bad").string();
   const std::string out = dir + "/out.json";
   ExpectOneErrorLine(RobotInit(dir, {dir + "/missing.urdf", "-o", out}), dir + "/missing.urdf': URDF file not found");
@@ -67,6 +70,7 @@ TEST(RobotInitCliTest, BadInputGivesOneErrorLine) {
 }
 
 TEST(RobotInitCliTest, WritesALoadableDraftAndReports) {
+  BIGRASP_NEEDS_SHARED_DATA();
   const std::string dir = testing::TempDir("cli_ok").string();
   const std::string out = dir + "/yumi.json";
   const CliRun r = RobotInit(dir, {testing::YumiUrdf(), "-o", out, "--samples", "200"});

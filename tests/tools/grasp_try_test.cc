@@ -3,6 +3,8 @@
 // closure about the same centre of mass, so it prints the stored contacts and epsilon.
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -69,6 +71,7 @@ void ExpectTryMatchesPlan(const std::string& robot, const std::string& object, c
 }
 
 TEST(GraspTryCli, SameContactsAndEpsilonAsPlanOnYumi) {
+  BIGRASP_NEEDS_SHARED_DATA();
   ExpectTryMatchesPlan(BIGRASP_SOURCE_DIR "/tests/data/robots/yumi.json",
                        BIGRASP_SOURCE_DIR "/../shared/data/objects/ycb_006_mustard_bottle.obj", "yumi");
 }
