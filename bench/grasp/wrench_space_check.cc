@@ -34,11 +34,10 @@
 namespace bigrasp {
 namespace {
 
-// The unit test's agreement criterion (tests/grasp/wrench_epa_test.cc).
-constexpr double kAbsTol = 1e-9;
-constexpr double kRelTol = 1e-7;
-constexpr double kBoundaryBand = 1e-8;
-
+// The unit test's agreement criterion (tests/grasp/random_contact_sets.h).
+using testing::kAbsTol;
+using testing::kBoundaryBand;
+using testing::kRelTol;
 using testing::KindName;
 using testing::MakeSet;
 using testing::RandomSet;

@@ -30,9 +30,7 @@ ReachDefaults DefaultReachSettings(ReachChainKind kind) {
   return {0.025, 12, 10000000};
 }
 
-namespace {
-
-kernels::FkChainFast CompileChain(const Chain& chain) {
+kernels::FkChainSpec ChainFkSpec(const Chain& chain) {
   kernels::FkChainSpec spec;
   for (const Chain::Element& e : chain.elements()) {
     kernels::FkJointSpec j;
@@ -46,13 +44,11 @@ kernels::FkChainFast CompileChain(const Chain& chain) {
     spec.joints.push_back(j);
   }
   spec.X_last_B = chain.X_last_B();
-  return kernels::CompileChainFk(spec);
+  return spec;
 }
 
-}  // namespace
-
 PoseSamplerFactory ChainPoseSampler(const Chain& chain, ChainConfigFilter filter) {
-  auto fk = std::make_shared<const kernels::FkChainFast>(CompileChain(chain));
+  auto fk = std::make_shared<const kernels::FkChainFast>(kernels::CompileChainFk(ChainFkSpec(chain)));
   const VecX lower = chain.lower(), range = chain.upper() - chain.lower();
   return [fk, lower, range, filter]() -> PoseSampler {
     auto q = std::make_shared<VecX>(lower.size());

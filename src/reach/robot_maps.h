@@ -12,6 +12,7 @@
 #include <functional>
 #include <string>
 
+#include "kernels/chain_fk.h"
 #include "kinematics/chain.h"
 #include "kinematics/robot_profile.h"
 #include "reach/reach_map.h"
@@ -52,6 +53,8 @@ using ChainConfigFilter = std::function<bool(const VecX& q_chain)>;
 /// chain variable order), X_AB by the fast FK kernel; rejects q for which `filter` (if set)
 /// returns false.
 PoseSamplerFactory ChainPoseSampler(const Chain& chain, ChainConfigFilter filter = nullptr);
+/// The fast FK kernel's description of `chain` (kernels/chain_fk.h), as the samplers compile it.
+kernels::FkChainSpec ChainFkSpec(const Chain& chain);
 
 struct RobotReachOptions {
   ReachBuildOptions build;       ///< samples, seed, threads, progress.

@@ -19,16 +19,9 @@
 namespace bigrasp {
 namespace {
 
-// Agreement of the two exact methods: both compute facet-plane distances to rounding (~1e-14 on
-// O(1) coordinates) plus, for the expanding polytope, its plane tolerance kEpaPlaneTolerance
-// (1e-12 of the point scale); qhull merges coplanar facets (moving planes by ~1e-13). 1e-9 absolute
-// or 1e-7 relative is far above both and far below the gap between distinct facet distances.
-constexpr double kAbsTol = 1e-9;
-constexpr double kRelTol = 1e-7;
-// Sets whose exact epsilon lies this close to the force-closure margin may legitimately get
-// different verdicts from two exact methods (the margin is 1e-9, both errors ~1e-12); they are
-// counted, not compared.
-constexpr double kBoundaryBand = 1e-8;
+using testing::kAbsTol;
+using testing::kBoundaryBand;
+using testing::kRelTol;
 
 using testing::KindName;
 using testing::MakeContact;

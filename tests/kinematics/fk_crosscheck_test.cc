@@ -16,6 +16,7 @@
 #include "kernels/chain_fk.h"
 #include "kinematics/chain.h"
 #include "kinematics/test_util.h"
+#include "reach/robot_maps.h"
 
 namespace bigrasp {
 namespace {
@@ -25,23 +26,6 @@ namespace {
 constexpr double kTol = 1e-12;
 
 double PoseDiff(const Pose& a, const Pose& b) { return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff(); }
-
-// The kernel's chain spec of a Chain (the same mapping as reach/robot_maps.cc's CompileChain).
-kernels::FkChainSpec SpecOf(const Chain& chain) {
-  kernels::FkChainSpec spec;
-  for (const Chain::Element& e : chain.elements()) {
-    kernels::FkJointSpec j;
-    j.X_fixed = e.X_fixed;
-    j.prismatic = e.type == JointType::kPrismatic;
-    j.axis = e.axis;
-    j.var = e.var;
-    j.scale = e.scale;
-    j.offset = e.offset;
-    spec.joints.push_back(j);
-  }
-  spec.X_last_B = chain.X_last_B();
-  return spec;
-}
 
 struct NamedChain {
   std::string name;
@@ -63,7 +47,7 @@ TEST(FkCrossCheck, ChainFkFastMatchesTreeFkOnEveryProfileChain) {
     for (const NamedChain& nc : ProfileChains(*p)) {
       SCOPED_TRACE(nc.name);
       const Chain& chain = nc.chain;
-      const kernels::FkChainFast fast = kernels::CompileChainFk(SpecOf(chain));
+      const kernels::FkChainFast fast = kernels::CompileChainFk(ChainFkSpec(chain));
       const int from = model.LinkIndex(chain.from_link()), to = model.LinkIndex(chain.to_link());
       for (int s = 0; s < 100; ++s) {
         Rng rng = Rng::ForStream(41, s);
@@ -89,7 +73,7 @@ TEST(FkCrossCheck, KernelReferenceEqualsChainForwardExactly) {
     for (const NamedChain& nc : ProfileChains(*p)) {
       SCOPED_TRACE(nc.name);
       const Chain& chain = nc.chain;
-      const kernels::FkChainSpec spec = SpecOf(chain);
+      const kernels::FkChainSpec spec = ChainFkSpec(chain);
       ChainWorkspace ws(chain);
       for (int s = 0; s < 100; ++s) {
         Rng rng = Rng::ForStream(43, s);
