@@ -17,7 +17,10 @@ option(BIGRASP_MPI "Build 'plan --mpi' (Open MPI: libopenmpi-dev)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  # Paths relative to the source tree in the cache keys (CCACHE_BASEDIR), and the working directory
+  # not hashed for -g builds (sanitizer and fuzz builds): two clones at different paths share hits.
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR}
+                                  CCACHE_NOHASHDIR=1 ${CCACHE_PROGRAM})
 endif()
 
 # Warnings for the project's own code only (third-party headers are SYSTEM).
@@ -27,8 +30,9 @@ if(BIGRASP_WERROR)
   target_compile_options(bigrasp_warnings INTERFACE -Werror)
 endif()
 if(BIGRASP_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # UBSan findings are fatal (no recovery), so a ctest fails on the first one (scripts/sanitize.sh).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined)
 endif()
 if(BIGRASP_TSAN)
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)

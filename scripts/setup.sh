@@ -26,6 +26,7 @@ PKGS=(
   ccache
   chromium             # screenshot test of db report (tests/tools/db_report_test.cc)
   python3 time         # scripts/bench.sh page generators (Google Benchmark JSON -> markdown, GNU time)
+  clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer harnesses (tests/fuzz/), clang's ASan/UBSan runtime
 )
 missing=()
 for p in "${PKGS[@]}"; do
