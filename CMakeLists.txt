@@ -31,8 +31,11 @@ if(BIGRASP_WERROR)
 endif()
 if(BIGRASP_SANITIZE)
   # UBSan findings are fatal (no recovery), so a ctest fails on the first one (scripts/sanitize.sh).
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined)
+  # float-cast-overflow (a double outside the target integer's range, e.g. a grid index) is UB that
+  # gcc's -fsanitize=undefined leaves out.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all)
 endif()
 if(BIGRASP_TSAN)
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
