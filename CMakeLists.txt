@@ -14,6 +14,7 @@ option(BIGRASP_TSAN "Build with ThreadSanitizer" OFF)
 option(BIGRASP_BUILD_TESTS "Build tests" ON)
 option(BIGRASP_BUILD_BENCH "Build benchmarks" ON)
 option(BIGRASP_MPI "Build 'plan --mpi' (Open MPI: libopenmpi-dev)" ON)
+option(BIGRASP_FUZZ "libFuzzer harnesses (tests/fuzz/, clang only): project code with fuzzer-no-link+ASan+UBSan" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -40,6 +41,20 @@ endif()
 if(BIGRASP_TSAN)
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
+endif()
+if(BIGRASP_FUZZ)
+  # Every target of the project gets coverage instrumentation + ASan + UBSan (UB is a crash, not a
+  # message); only the harnesses (tests/fuzz/CMakeLists.txt) link libFuzzer's main with -fsanitize=fuzzer.
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "BIGRASP_FUZZ=ON needs clang (libFuzzer), but CMAKE_CXX_COMPILER is "
+                        "${CMAKE_CXX_COMPILER_ID} '${CMAKE_CXX_COMPILER}': configure a fresh build folder with "
+                        "-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ (scripts/fuzz.sh does)")
+  endif()
+  if(BIGRASP_SANITIZE OR BIGRASP_TSAN)
+    message(FATAL_ERROR "BIGRASP_FUZZ=ON already builds with ASan+UBSan; turn BIGRASP_SANITIZE and BIGRASP_TSAN off")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # ---- third-party packages (Debian 12) -------------------------------------------------------
@@ -100,4 +115,7 @@ endif()
 if(BIGRASP_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(BIGRASP_FUZZ)
+  add_subdirectory(tests/fuzz)  # scripts/fuzz.sh
 endif()
