@@ -3,6 +3,7 @@
 add_library(bigrasp_geometry
   primitives.cc
   mesh_io.cc
+  mesh_precheck.cc
   mesh_analysis.cc
   winding_number.cc
   distance_bound.cc

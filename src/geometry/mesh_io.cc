@@ -15,6 +15,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "geometry/mesh_precheck.h"
 
 namespace bigrasp {
 namespace {
@@ -87,6 +88,7 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& opts, Mesh
     Fail(what, ": unsupported extension '", ext, "'; supported: .obj .stl .ply .off .dae .gltf .glb");
   }
 
+  CheckMeshFileBeforeParsing(path, ext, what);  // inputs known to hang or crash assimp
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);

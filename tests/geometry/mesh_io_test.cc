@@ -195,5 +195,24 @@ TEST(MeshIo, OffPlyAndGlbLoad) {
   EXPECT_NEAR(r.volume, 0.006, 1e-6);
 }
 
+// Fuzzer findings (tests/fuzz/fuzz_mesh.cc): minimised inputs under tests/data/fuzz_regressions/mesh/.
+const std::string kFuzzRegressions = std::string(BIGRASP_SOURCE_DIR) + "/tests/data/fuzz_regressions/mesh/";
+
+TEST(MeshIo, FuzzPlyWithoutEndHeaderIsRejectedNotAHang) {
+  // assimp 5.2's PLY reader loops forever on a header without 'end_header' (ASCII or binary).
+  for (const char* name : {"ply_ascii_no_end_header.ply", "ply_binary_no_end_header.ply"}) {
+    const std::string path = kFuzzRegressions + name;
+    EXPECT_EQ(LoadError(path), "load mesh '" + path + "': PLY header has no 'end_header' line (truncated or not a PLY file)");
+  }
+  EXPECT_EQ(LoadError(WriteText("not_ply.ply", "solid x\nendsolid x\n")),
+            "load mesh '" + TempPath("not_ply.ply") + "': not a PLY file (the first line is not 'ply')");
+  // A header line ending in CR LF still counts.
+  const MeshReport r = AnalyzeMesh(LoadMesh(WriteText(
+      "crlf.ply", "ply\r\nformat ascii 1.0\r\nelement vertex 3\r\nproperty float x\r\nproperty float y\r\n"
+                  "property float z\r\nelement face 1\r\nproperty list uchar int vertex_indices\r\nend_header\r\n"
+                  "0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n")));
+  EXPECT_EQ(r.num_triangles, 1u);
+}
+
 }  // namespace
 }  // namespace bigrasp
