@@ -1,8 +1,13 @@
 # One gtest executable per layer (tests/<layer>/), one test file per source file.
 # Tests read third-party data from ../shared/data (BIGRASP_SHARED_DATA) and bundled data from data/.
 get_filename_component(BIGRASP_SHARED_DATA ${CMAKE_SOURCE_DIR}/../shared/data ABSOLUTE)
+# THREADED: a gtest filter (Suite.Name patterns joined by ':') of the executable's tests that run
+# threads of the project (thread pool, TBB loops, the grasp writer); they get the ctest LABEL
+# `threaded`, which scripts/sanitize.sh tsan runs (ctest -L threaded), and the executable joins the
+# target bigrasp_threaded_tests (what the TSan build compiles).
+add_custom_target(bigrasp_threaded_tests)
 function(bigrasp_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "THREADED" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main bigrasp_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tests)
@@ -10,7 +15,14 @@ function(bigrasp_add_test name)
     BIGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     BIGRASP_SHARED_DATA="${BIGRASP_SHARED_DATA}"
     BIGRASP_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  if(T_THREADED)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${T_THREADED}" PROPERTIES TIMEOUT 900)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${T_THREADED}"
+                         PROPERTIES TIMEOUT 900 LABELS threaded)
+    add_dependencies(bigrasp_threaded_tests ${name})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  endif()
 endfunction()
 
 foreach(layer core kinematics geometry raycast collision robot_setup medial render grasp reach planner db pipeline query tools layers)

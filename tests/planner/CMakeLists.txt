@@ -1,4 +1,5 @@
 bigrasp_add_test(test_planner
+  THREADED "Planner.SameSeedSameGraspsWithOneOrTwoThreads"  # the thread pool; its fixture samples the reach map in threads
   SOURCES manipulability_opt_test.cc manipulability_cluster_test.cc planner_test.cc reference_scene.cc
   LIBS bigrasp_planner bigrasp_geometry)
 # reference_scene.cc re-checks planned grasps with FCL used directly (not through collision/). fcl.pc
@@ -7,5 +8,5 @@ get_target_property(_fcl_inc PkgConfig::FCL INTERFACE_INCLUDE_DIRECTORIES)
 get_target_property(_fcl_libs PkgConfig::FCL INTERFACE_LINK_LIBRARIES)
 target_include_directories(test_planner SYSTEM PRIVATE ${_fcl_inc})
 target_link_libraries(test_planner PRIVATE ${_fcl_libs})
-bigrasp_add_test(test_robot_check SOURCES robot_check_test.cc LIBS bigrasp_planner bigrasp_grasp)
+bigrasp_add_test(test_robot_check THREADED "RobotCheck.BundledArmar3Passes" SOURCES robot_check_test.cc LIBS bigrasp_planner bigrasp_grasp)
 bigrasp_add_test(test_progress SOURCES progress_test.cc LIBS bigrasp_planner)

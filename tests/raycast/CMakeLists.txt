@@ -1,1 +1,1 @@
-bigrasp_add_test(test_raycast SOURCES ray_scene_test.cc LIBS bigrasp_raycast)
+bigrasp_add_test(test_raycast THREADED "RayScene.ConcurrentQueriesMatchSerial" SOURCES ray_scene_test.cc LIBS bigrasp_raycast)

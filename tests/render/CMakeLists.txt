@@ -1,4 +1,5 @@
 bigrasp_add_test(test_render
+  THREADED "RenderScene.*"  # the TBB tile loop of the ray tracer
   SOURCES image_test.cc colormap_test.cc camera_test.cc scene_test.cc renderer_test.cc draw2d_test.cc
   LIBS bigrasp_render TBB::tbb)
 target_include_directories(test_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)

@@ -1,4 +1,5 @@
 bigrasp_add_test(test_robot_setup
+  THREADED "CollisionSetupTest.DeterministicForAnyThreadCount"  # TBB self-collision sampling
   SOURCES arm_finder_test.cc collision_setup_test.cc hand_analysis_test.cc profile_draft_test.cc srdf_test.cc
           robot_init_cli_test.cc
   LIBS bigrasp_robot_setup bigrasp_collision bigrasp_kinematics TBB::tbb)

@@ -1,5 +1,7 @@
 # Tests of the CLI as a user runs it (subprocesses of build/bigrasp).
-bigrasp_add_test(test_tools SOURCES plan_resume_test.cc plan_budget_test.cc db_migrate_test.cc
+bigrasp_add_test(test_tools
+  THREADED "PlanBudget.SameSeedOneAndTwoThreadsGiveTheSameRowsAndTheSameExhaustedDecision:PlanLibrary.NeverLeavesAnObjectRunning"  # the CLI: pool, progress thread
+  SOURCES plan_resume_test.cc plan_budget_test.cc db_migrate_test.cc
   LIBS bigrasp_db bigrasp_geometry bigrasp_core nlohmann_json::nlohmann_json SQLite::SQLite3)
 add_dependencies(test_tools bigrasp)
 bigrasp_add_test(test_tools_grasp SOURCES grasp_try_test.cc LIBS bigrasp_db bigrasp_core)

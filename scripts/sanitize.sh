@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Sanitizer builds and their test runs (docs/reliability.md, "Sanitizers").
+#   scripts/sanitize.sh [asan|tsan|all]      (default: all)
+# asan: build-asan (gcc, ASan+UBSan, -O1 -g, warnings as errors, no benchmarks: no test needs one)
+#       and the WHOLE ctest suite. Any ASan report, leak (LSan) or UBSan finding fails its test.
+# tsan: build-tsan (gcc, TSan, -O1 -g) and the tests labelled `threaded` (tests/CMakeLists.txt:
+#       bigrasp_add_test(... THREADED <gtest filter>)): planner thread pool, reach map sampling,
+#       render, grasp writer, library pipeline.
+# Suppressions (third-party code only, one reason per line): tests/sanitizers/{lsan,tsan,ubsan}.supp.
+# Tests that cannot run under a sanitizer skip with a message; they read BIGRASP_SANITIZER (set here)
+# or the compiler's __SANITIZE_ADDRESS__ / __SANITIZE_THREAD__ (tests/sanitizer.h).
+# Environment: JOBS (default: nproc), CTEST_ARGS (extra ctest arguments, e.g. "-LE slow_under_asan").
+set -euo pipefail
+cd "$(dirname "$0")/.."
+src=$(pwd)
+mode=${1:-all}
+jobs=${JOBS:-$(nproc)}
+supp=$src/tests/sanitizers
+case $mode in asan|tsan|all) ;; *) echo "usage: scripts/sanitize.sh [asan|tsan|all]" >&2; exit 2 ;; esac
+
+# -O1 -g: fast enough to run the suite, symbolised stacks; NDEBUG as in the Release build CI tests.
+common=(-DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=RelWithDebInfo
+        "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g -DNDEBUG"
+        -DBIGRASP_WERROR=ON -DBIGRASP_BUILD_BENCH=OFF)
+
+stamp() { date +%s; }
+report() { printf 'sanitize.sh: %s\n' "$*"; }
+
+run_asan() {
+  local t0 t1 t2
+  t0=$(stamp)
+  cmake -S . -B build-asan "${common[@]}" -DBIGRASP_SANITIZE=ON -DBIGRASP_TSAN=OFF >/dev/null
+  cmake --build build-asan -j"$jobs"
+  t1=$(stamp)
+  report "asan build: $((t1 - t0)) s"
+  export BIGRASP_SANITIZER=address
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1:print_summary=1"
+  export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS="halt_on_error=1:abort_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp"
+  (cd build-asan && ctest --output-on-failure -j"$jobs" ${CTEST_ARGS:-})
+  t2=$(stamp)
+  report "asan ctest: $((t2 - t1)) s"
+}
+
+run_tsan() {
+  local t0 t1 t2
+  t0=$(stamp)
+  cmake -S . -B build-tsan "${common[@]}" -DBIGRASP_TSAN=ON -DBIGRASP_SANITIZE=OFF >/dev/null
+  # Only the test executables that hold threaded tests, and the CLI some of them run
+  # (tests/CMakeLists.txt: bigrasp_add_test(... THREADED filter) adds them to bigrasp_threaded_tests).
+  cmake --build build-tsan -j"$jobs" --target bigrasp_threaded_tests
+  t1=$(stamp)
+  report "tsan build: $((t1 - t0)) s"
+  export BIGRASP_SANITIZER=thread
+  export TSAN_OPTIONS="halt_on_error=1:abort_on_error=1:second_deadlock_stack=1:history_size=4:suppressions=$supp/tsan.supp"
+  (cd build-tsan && ctest --output-on-failure -j"$jobs" -L threaded ${CTEST_ARGS:-})
+  t2=$(stamp)
+  report "tsan ctest -L threaded: $((t2 - t1)) s"
+}
+
+case $mode in
+  asan) run_asan ;;
+  tsan) run_tsan ;;
+  all) run_asan; run_tsan ;;
+esac
