@@ -38,7 +38,15 @@ void ReachGrid::Validate(const std::string& what) const {
     Fail(what, ": orientation divisions ", orientation_divisions, "; expected 1..256");
   }
   double total = 4.0 * std::pow(orientation_divisions, 3);
-  for (int k = 0; k < 3; ++k) total *= std::ceil((upper[k] - lower[k]) / cell_size);
+  for (int k = 0; k < 3; ++k) {
+    const double cells = std::ceil((upper[k] - lower[k]) / cell_size);
+    // Slices and per-plane counts are dense along an axis (a forged map header asked for 10^9).
+    if (cells > kReachMaxCellsPerAxis) {
+      Fail(what, ": grid has ", cells, " cells along ", "xyz"[k], "; at most ", kReachMaxCellsPerAxis,
+           " per axis are supported (coarser cells?)");
+    }
+    total *= cells;
+  }
   if (total > std::ldexp(1.0, 62)) {
     Fail(what, ": grid has ", total, " cells; at most 2^62 are supported (coarser cells?)");
   }
@@ -185,6 +193,10 @@ ReachSlice ReachMap::Slice(int axis_normal, double coordinate, bool orientation_
   s.axis_normal = axis_normal;
   s.axis_u = axis_normal == 0 ? 1 : 0;
   s.axis_v = axis_normal == 2 ? 1 : 2;
+  if (static_cast<uint64_t>(dims_[s.axis_u]) * dims_[s.axis_v] > kReachMaxSliceCells) {
+    Fail("reach map slice: the cut has ", dims_[s.axis_u], " x ", dims_[s.axis_v], " cells; at most ",
+         kReachMaxSliceCells, " are supported (a map with coarser cells?)");
+  }
   s.coordinate = coordinate;
   s.u0 = grid_.lower[s.axis_u];
   s.v0 = grid_.lower[s.axis_v];

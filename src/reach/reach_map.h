@@ -26,6 +26,11 @@
 
 namespace bigrasp {
 
+/// Largest number of position cells along one axis of a map (2^16: 655 m at 1 cm cells).
+constexpr double kReachMaxCellsPerAxis = 65536;
+/// Largest planar cut ReachMap::Slice returns (2^24 cells, 128 MiB of doubles).
+constexpr uint64_t kReachMaxSliceCells = uint64_t{1} << 24;
+
 /// Resolution and bounds of a map. Positions are in frame A, metres.
 struct ReachGrid {
   Vec3 lower = Vec3::Constant(-1.0);  ///< Box corner (m).
@@ -36,7 +41,8 @@ struct ReachGrid {
   /// Cells per axis: ceil((upper - lower) / cell_size) (the box is extended to whole cells).
   std::array<int, 3> dims() const;
   /// Throws Error "<what>: ..." naming the bad field if the grid is unusable (non-finite or
-  /// inverted bounds, cell_size <= 0, more than 2^62 cells, divisions out of 1..256).
+  /// inverted bounds, cell_size <= 0, more than kReachMaxCellsPerAxis cells along an axis, more than
+  /// 2^62 cells, divisions out of 1..256).
   void Validate(const std::string& what) const;
 };
 
@@ -139,7 +145,8 @@ class ReachMap {
 
   /// A cut perpendicular to `axis_normal` (0/1/2) at `coordinate` (m, in A). With
   /// orientation_fraction == false values are the max count over orientations; with true, the
-  /// fraction of orientation cells with a non-zero count. Throws Error if the cut misses the grid.
+  /// fraction of orientation cells with a non-zero count. Throws Error if the cut misses the grid or
+  /// has more than kReachMaxSliceCells cells.
   ReachSlice Slice(int axis_normal, double coordinate, bool orientation_fraction = false) const;
 
   /// Number of reached cells in each plane perpendicular to `axis_normal` (size dims()[axis]).

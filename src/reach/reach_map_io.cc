@@ -1,7 +1,9 @@
 // ReachMap::Save / Load: the file format of schemas/reach_map.md.
 #include <zstd.h>
 
+#include <algorithm>
 #include <cstring>
+#include <memory>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -197,28 +199,57 @@ ReachMap ReachMapIo::Load(const std::string& path, const std::string& expect_pro
       Fail(what, ": bad grid in header (", e.what(), ")");
     }
   }();
-  std::string raw(raw_bytes, '\0');
-  const size_t got = ZSTD_decompress(raw.data(), raw.size(), file.data() + kPrefixBytes + header_bytes,
-                                     payload_bytes);
-  if (ZSTD_isError(got) || got != raw_bytes) {
-    Fail(what, ": corrupted payload (zstd: ",
-         ZSTD_isError(got) ? ZSTD_getErrorName(got) : "size differs from header", ")");
+  // Each cell is two varints (key delta <= 10 bytes, count <= 5 bytes): a header whose counts
+  // disagree is corrupted, and is refused before anything is allocated from them.
+  if (num_cells > map.total_cells() || raw_bytes < 2 * num_cells || raw_bytes > 15 * num_cells) {
+    Fail(what, ": corrupted header (", num_cells, " cells in ", raw_bytes, " payload bytes; each cell takes 2 to 15 bytes",
+         num_cells > map.total_cells() ? ", and the grid has fewer cells" : "", ")");
   }
-  map.table_.Reserve(num_cells);
-  size_t at = 0;
-  uint64_t key = 0;
-  for (uint64_t i = 0; i < num_cells; ++i) {
-    uint64_t delta = 0, count = 0;
-    if (!GetVarint(raw, &at, &delta) || !GetVarint(raw, &at, &count)) {
-      Fail(what, ": corrupted payload (cell ", i, " of ", num_cells, " unreadable)");
+  // The payload is streamed through zstd in fixed chunks, so memory is the cell table alone,
+  // whatever the header claims (a forged payload_raw_bytes asked for 100 GB); the table grows with
+  // the cells actually decoded (its reservation is capped: zstd can expand a byte ~32000 times).
+  map.table_.Reserve(static_cast<size_t>(std::min<uint64_t>(num_cells, 16 * payload_bytes + 1024)));
+  std::unique_ptr<ZSTD_DCtx, size_t (*)(ZSTD_DCtx*)> dctx(ZSTD_createDCtx(), ZSTD_freeDCtx);
+  if (!dctx) Fail(what, ": zstd: cannot create a decompression context");
+  ZSTD_inBuffer zin{file.data() + kPrefixBytes + header_bytes, static_cast<size_t>(payload_bytes), 0};
+  std::string chunk(size_t{1} << 16, '\0');
+  std::string pending;  // decompressed bytes not decoded yet: at most one partial cell between chunks
+  uint64_t decompressed = 0, i = 0, key = 0;
+  for (;;) {
+    ZSTD_outBuffer out{chunk.data(), chunk.size(), 0};
+    const size_t ret = ZSTD_decompressStream(dctx.get(), &out, &zin);
+    if (ZSTD_isError(ret)) Fail(what, ": corrupted payload (zstd: ", ZSTD_getErrorName(ret), ")");
+    decompressed += out.pos;
+    if (decompressed > raw_bytes) Fail(what, ": corrupted payload (zstd: size differs from header)");
+    pending.append(chunk.data(), out.pos);
+    size_t at = 0;
+    while (i < num_cells) {
+      const size_t cell_start = at;
+      uint64_t delta = 0, count = 0;
+      if (!GetVarint(pending, &at, &delta) || !GetVarint(pending, &at, &count)) {
+        at = cell_start;
+        if (pending.size() - at >= 20) Fail(what, ": corrupted payload (cell ", i, " of ", num_cells, " unreadable)");
+        break;  // a cell cut by the chunk boundary
+      }
+      if ((i > 0 && delta == 0) || key + delta >= map.total_cells() || key + delta < key || count == 0 ||
+          count > 0xFFFFFFFFull) {
+        Fail(what, ": corrupted payload (cell ", i, ": key or count out of range)");
+      }
+      key += delta;
+      map.table_.Add(key, static_cast<uint32_t>(count));
+      ++i;
     }
-    if ((i > 0 && delta == 0) || key + delta >= map.total_cells() || count == 0 || count > 0xFFFFFFFFull) {
-      Fail(what, ": corrupted payload (cell ", i, ": key or count out of range)");
+    if (i == num_cells && at < pending.size()) {
+      Fail(what, ": corrupted payload (", raw_bytes - (decompressed - (pending.size() - at)), " unread bytes)");
     }
-    key += delta;
-    map.table_.Add(key, static_cast<uint32_t>(count));
+    pending.erase(0, at);
+    if (zin.pos == zin.size && out.pos < out.size) {  // input consumed and everything flushed
+      if (ret != 0) Fail(what, ": corrupted payload (zstd: truncated frame)");
+      break;
+    }
   }
-  if (at != raw.size()) Fail(what, ": corrupted payload (", raw.size() - at, " unread bytes)");
+  if (decompressed != raw_bytes) Fail(what, ": corrupted payload (zstd: size differs from header)");
+  if (i != num_cells) Fail(what, ": corrupted payload (cell ", i, " of ", num_cells, " unreadable)");
   map.Finish();
   return map;
 }

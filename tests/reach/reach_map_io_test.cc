@@ -116,5 +116,46 @@ TEST(ReachMapIo, RefusesMismatchedRobotOrChain) {
   EXPECT_NO_THROW(ReachMap::Load(path, std::string(64, 'a'), "arms"));
 }
 
+// The payload is decoded in 64 KiB chunks: a map whose payload spans many of them loads whole.
+TEST(ReachMapIo, PayloadsLongerThanOneDecodeChunkRoundTrip) {
+  ReachGrid grid = testing::ToyGrid();
+  grid.cell_size = 0.02;
+  grid.orientation_divisions = 8;
+  ReachMapInfo info;
+  info.chain = "arms";
+  ReachBuildOptions opt;
+  opt.samples = 400000;
+  opt.seed = 3;
+  opt.threads = 2;
+  const ReachMap map = ReachMap::Build(grid, info, testing::ToyChainSampler(), opt);
+  ASSERT_GT(map.num_cells(), 3u * 65536 / 2);  // >= 2 bytes per cell: over 3 chunks
+  const std::string path = TempPath("reach_many_chunks.reach");
+  map.Save(path);
+  EXPECT_EQ(ReachMap::Load(path).SortedCells(), map.SortedCells());
+}
+
+// Fuzzer findings (tests/fuzz/fuzz_reach_map.cc): maps whose header was changed and whose checksum
+// was then recomputed, in tests/data/fuzz_regressions/reach_map/. Each asked for a huge allocation.
+TEST(ReachMapIo, FuzzForgedHeadersAreRefusedBeforeAllocating) {
+  const std::string dir = std::string(BIGRASP_SOURCE_DIR) + "/tests/data/fuzz_regressions/reach_map/";
+  // payload_raw_bytes 10^11 (the decode buffer was allocated from it), num_cells 10^12 (reserved).
+  ExpectLoadError(dir + "raw_bytes_100gb.bgrmap", "corrupted header (52 cells in 99999999999 payload bytes; each cell takes 2 to 15 bytes)");
+  ExpectLoadError(dir + "num_cells_1e12.bgrmap", "corrupted header (999999999999 cells in");
+  // cell_size 10 um: 200000 x 100000 x 100000 cells (CellsPerPlane and Slice are dense per axis).
+  ExpectLoadError(dir + "cell_size_10um.bgrmap", "grid has 200000 cells along x; at most 65536 per axis");
+  // cell_size 100 um loads (sparse), but no cut fits in a picture (10^8 cells and more).
+  const ReachMap map = ReachMap::Load(dir + "cell_size_100um.bgrmap");
+  EXPECT_EQ(map.grid().dims()[0], 20000);
+  EXPECT_EQ(map.CellsPerPlane(0).size(), 20000u);
+  for (int axis = 0; axis < 3; ++axis) {
+    try {
+      map.Slice(axis, 0.25);
+      ADD_FAILURE() << "expected an error for axis " << axis;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("cells; at most 16777216 are supported"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace bigrasp
