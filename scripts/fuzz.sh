@@ -4,13 +4,15 @@
 # Builds build-fuzz (clang, BIGRASP_FUZZ=ON: the project's code with fuzzer-no-link + ASan + UBSan,
 # UB is a crash; -O1 -g, assertions on), writes the seed corpora (fuzz_make_seeds: generated meshes,
 # robots, reach maps and databases, tests/fuzz/seeds/, ../shared/data read in place), then runs each
-# harness for SECONDS on build-fuzz/fuzz-corpus/<harness>/ (kept between runs, grows), the seeds and
-# the committed reproducers of tests/data/fuzz_regressions/<harness>/ (so every fixed bug is re-run
-# first). Limits: -rss_limit_mb=2048 (also the largest single malloc), -timeout=20 s per input (a
+# harness for SECONDS on build-fuzz/fuzz-corpus/<harness>/ (kept between runs, grows) and the seeds,
+# which include the committed reproducers of tests/data/fuzz_regressions/<harness>/ (so every fixed
+# bug is re-run first). Limits: -rss_limit_mb=2048 (also the largest single malloc), -timeout=20 s per input (a
 # slower input is a hang), -max_len per harness. Crash / timeout / OOM / leak inputs go to
 # build-fuzz/fuzz-artifacts/<harness>/. Prints one summary line per harness; exits 1 if any run
 # left an artifact (or failed to start), 0 otherwise. CI smoke run: scripts/fuzz.sh 20.
-# Environment: FUZZ_BUILD (default build-fuzz), FUZZ_ARGS (extra libFuzzer flags, e.g. -jobs=2).
+# Environment: FUZZ_BUILD (default build-fuzz), FUZZ_ARGS (extra libFuzzer flags; for long runs that
+# go on after a finding: FUZZ_ARGS="-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1").
+# To see why an input is rejected: BIGRASP_FUZZ_VERBOSE=1 build-fuzz/fuzz/fuzz_X FILE.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 src=$(pwd)
@@ -60,11 +62,9 @@ for h in "${harnesses[@]}"; do
   name=${h#fuzz_}
   corpus=$build/fuzz-corpus/$h
   artifacts=$build/fuzz-artifacts/$h
-  regressions=$src/tests/data/fuzz_regressions/$name
   log=$build/fuzz-logs/$h.log
   mkdir -p "$corpus" "$artifacts" "$(dirname "$log")"
   dirs=("$corpus" "$build/fuzz-seeds/$name")
-  [ -d "$regressions" ] && dirs+=("$regressions")
   stamp=$build/fuzz-logs/$h.stamp
   touch "$stamp"
   before=$(find "$corpus" -type f | wc -l)
@@ -75,6 +75,8 @@ for h in "${harnesses[@]}"; do
     -print_final_stats=1 -artifact_prefix="$artifacts/" ${FUZZ_ARGS:-} "${dirs[@]}" >"$log" 2>&1 || rc=$?
   te=$(date +%s)
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  # -fork=N prints no final stats: the last status line "#EXECS: cov: ..." counts them.
+  [ -n "$execs" ] || execs=$(sed -n 's/^#\([0-9]*\): cov:.*/\1/p' "$log" | tail -1)
   rss=$(sed -n 's/^stat::peak_rss_mb: *//p' "$log" | tail -1)
   after=$(find "$corpus" -type f | wc -l)
   found=$(find "$artifacts" -type f -newer "$stamp" | wc -l)

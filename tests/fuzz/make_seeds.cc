@@ -3,8 +3,11 @@
 // comment at the top of tests/fuzz/fuzz_*.cc). Sources: meshes, robots, reachability maps and grasp
 // databases the project generates itself (primitives, the generated test robots, a toy-sampler map,
 // a seeded database), the bundled ARMAR-III robot (data/robots/armar3), the hand-written text seeds
-// of tests/fuzz/seeds/, and, when SHARED_DATA_DIR exists, its meshes and URDFs read in place (the
-// copies live in the build folder only). Every seed is cut to the harness's -max_len.
+// of tests/fuzz/seeds/, the reproducers of fixed findings (tests/data/fuzz_regressions/<harness>/,
+// stored as the files the CLI reads: mesh files, robot folders with robot.urdf + robot.json
+// [+ robot.srdf], whole reach maps, databases; so every run re-checks them first), and, when
+// SHARED_DATA_DIR exists, its meshes and URDFs read in place (the copies live in the build folder
+// only). Every seed is cut to the harness's -max_len.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -126,6 +129,13 @@ void MeshSeeds(const fs::path& out, const fs::path& source_dir, const fs::path& 
     const std::string ext = e.path().extension().string();
     MeshSeed(dir, "seed_" + e.path().filename().string(), ext, ReadFile(e.path()));
   }
+  // Reproducers of fixed findings.
+  const fs::path regressions = source_dir / "tests/data/fuzz_regressions/mesh";
+  if (fs::is_directory(regressions)) {
+    for (const auto& e : fs::directory_iterator(regressions)) {
+      MeshSeed(dir, "regression_" + e.path().filename().string(), e.path().extension().string(), ReadFile(e.path()));
+    }
+  }
   // Third-party meshes, read in place (cut to -max_len: the parsers see a truncated file).
   if (fs::is_directory(shared / "objects")) {
     for (const auto& e : fs::directory_iterator(shared / "objects")) {
@@ -156,6 +166,16 @@ void RobotSeeds(const fs::path& out, const fs::path& source_dir, const fs::path&
     const std::string p = Replace(ReadFile(profile_path), "\"" + urdf_name + ".urdf\"", "\"robot.urdf\"");
     WriteSeed(dir, "gen_" + name, ReadFile(scratch / (urdf_name + ".urdf")) + sep + p, kMaxLenRobot);
   }
+  // Reproducers of fixed findings: one folder each with robot.urdf, robot.json [, robot.srdf].
+  const fs::path regressions = source_dir / "tests/data/fuzz_regressions/robot";
+  if (fs::is_directory(regressions)) {
+    for (const auto& e : fs::directory_iterator(regressions)) {
+      if (!e.is_directory()) continue;
+      std::string input = ReadFile(e.path() / "robot.urdf") + sep + ReadFile(e.path() / "robot.json");
+      if (fs::is_regular_file(e.path() / "robot.srdf")) input += sep + ReadFile(e.path() / "robot.srdf");
+      WriteSeed(dir, "regression_" + e.path().filename().string(), input, kMaxLenRobot);
+    }
+  }
   // Third-party URDFs with the project's test profiles (tests/data/robots), read in place.
   for (const char* robot : {"pr2", "yumi"}) {
     const fs::path urdf_path = shared / "robots" / robot / (std::string(robot) + ".urdf");
@@ -175,9 +195,15 @@ void RobotSeeds(const fs::path& out, const fs::path& source_dir, const fs::path&
 
 std::string StripChecksum(const std::string& file) { return file.substr(0, file.size() - 64); }
 
-void ReachSeeds(const fs::path& out) {
+void ReachSeeds(const fs::path& out, const fs::path& source_dir) {
   const fs::path dir = out / "reach_map";
   const fs::path scratch = out / "scratch";
+  const fs::path regressions = source_dir / "tests/data/fuzz_regressions/reach_map";
+  if (fs::is_directory(regressions)) {
+    for (const auto& e : fs::directory_iterator(regressions)) {
+      WriteSeed(dir, "regression_" + e.path().filename().string(), StripChecksum(ReadFile(e.path())), kMaxLenReach);
+    }
+  }
   struct Variant {
     const char* name;
     double cell;
@@ -219,10 +245,16 @@ void ReachSeeds(const fs::path& out) {
   }
 }
 
-void DbSeeds(const fs::path& out) {
+void DbSeeds(const fs::path& out, const fs::path& source_dir) {
   namespace db = bigrasp::db;
   const fs::path dir = out / "grasp_db";
   const fs::path scratch = out / "scratch";
+  const fs::path regressions = source_dir / "tests/data/fuzz_regressions/grasp_db";
+  if (fs::is_directory(regressions)) {
+    for (const auto& e : fs::directory_iterator(regressions)) {
+      WriteSeed(dir, "regression_" + e.path().filename().string(), ReadFile(e.path()), kMaxLenDb);
+    }
+  }
   for (const int grasps : {0, 3}) {
     for (const bool wal : {true, false}) {
       const fs::path file = scratch / ("db_" + std::to_string(grasps) + (wal ? "_wal" : "_delete") + ".db");
@@ -275,8 +307,8 @@ int main(int argc, char** argv) {
     const fs::path source_dir = BIGRASP_SOURCE_DIR;
     MeshSeeds(out, source_dir, shared);
     RobotSeeds(out, source_dir, shared);
-    ReachSeeds(out);
-    DbSeeds(out);
+    ReachSeeds(out, source_dir);
+    DbSeeds(out, source_dir);
     fs::remove_all(out / "scratch");
     std::cout << "fuzz_make_seeds: " << g_written << " seeds in " << out.string() << "\n";
   } catch (const std::exception& e) {
