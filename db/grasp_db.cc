@@ -6,6 +6,7 @@
 #include "db/grasp_db.h"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "core/error.h"
 #include "db/grasp_db_internal.h"
@@ -47,6 +48,7 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   c.op = "open grasp db";
   impl->read_only = mode == OpenMode::kReadOnly;
   if (mode != OpenMode::kCreate && !FileExists(path)) c.Throw("no such file");
+  const bool created = mode == OpenMode::kCreate && !FileExists(path);
   int flags = SQLITE_OPEN_NOMUTEX;
   if (mode == OpenMode::kReadOnly) {
     flags |= SQLITE_OPEN_READONLY;
@@ -65,13 +67,24 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   int64_t app_id = pragma_int("PRAGMA application_id");  // first read: NOTADB / CORRUPT show here
   int64_t version = pragma_int("PRAGMA user_version");
   if (mode == OpenMode::kCreate && app_id == 0 && version == 0 && table_count() == 0) {
-    c.Exec("PRAGMA journal_mode = WAL");
-    c.Exec("BEGIN IMMEDIATE");
     try {
-      if (table_count() == 0) c.Exec(kGraspDbSchemaSql);  // re-checked under the write lock
-      c.Exec("COMMIT");
-    } catch (...) {
-      sqlite3_exec(c.db, "ROLLBACK", nullptr, nullptr, nullptr);
+      c.Exec("PRAGMA journal_mode = WAL");
+      c.Exec("BEGIN IMMEDIATE");
+      try {
+        if (table_count() == 0) c.Exec(kGraspDbSchemaSql);  // re-checked under the write lock
+        c.Exec("COMMIT");
+      } catch (...) {
+        sqlite3_exec(c.db, "ROLLBACK", nullptr, nullptr, nullptr);
+        throw;
+      }
+    } catch (const StorageError&) {
+      // Disk full or file size limit while creating: a file this Open created holds no schema, so
+      // it is removed (with its -wal and -shm) rather than left as a foreign-looking empty database.
+      if (created) {
+        sqlite3_close_v2(c.db);
+        c.db = nullptr;
+        for (const char* ext : {"", "-wal", "-shm"}) ::unlink((path + ext).c_str());
+      }
       throw;
     }
     app_id = pragma_int("PRAGMA application_id");
@@ -135,6 +148,22 @@ void GraspDb::Transaction(const std::function<void()>& body) {
     }
     throw;
   }
+}
+
+void GraspDb::ReadSnapshot(const std::function<void()>& body) const {
+  Conn& c = impl_->c;
+  if (sqlite3_get_autocommit(c.db) == 0) {  // already in a transaction: its snapshot
+    body();
+    return;
+  }
+  c.Exec("BEGIN");  // deferred: the snapshot starts at the first read
+  try {
+    body();
+  } catch (...) {
+    sqlite3_exec(c.db, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+  c.Exec("COMMIT");
 }
 
 }  // namespace bigrasp::db

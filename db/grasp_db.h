@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/error.h"
 #include "db/records.h"
 
 namespace bigrasp::db {
@@ -30,6 +31,16 @@ enum class OpenMode {
   kCreate,     // create the file (and schema) if missing or empty; else open an existing bigrasp db
   kReadWrite,  // the file must be a bigrasp database
   kReadOnly,   // likewise; writes throw
+};
+
+/// The storage under the database failed, not its content: the disk is full, a file size limit
+/// (`ulimit -f`, RLIMIT_FSIZE) or quota was reached, or an I/O error. Every later write would fail
+/// the same way, so a plan stops at once instead of recording objects as failed. Message:
+/// "<operation> '<file>': disk full or file size limit reached (SQLite: <message>[; <errno text>])"
+/// or "<operation> '<file>': I/O error (SQLite: ...)". What was committed before stays committed.
+class StorageError : public Error {
+ public:
+  using Error::Error;
 };
 
 enum class ExportFormat { kJson, kCsv };
@@ -192,6 +203,8 @@ class GraspDb {
                   const std::optional<std::string>& stats_json);
 
   // ---- inspection ------------------------------------------------------------------------------
+  /// Counts, robots, runs, objects with their grasps' distributions and counters, read in one
+  /// snapshot (ReadSnapshot): consistent while another process writes.
   DbInfo Info() const;
   /// Full check; one line per problem, empty if the database is sound: PRAGMA integrity_check,
   /// foreign_key_check, R*Tree check, schema version, per object: a known status and a non-empty
@@ -208,10 +221,17 @@ class GraspDb {
 
   /// Runs `body` in one transaction (BEGIN IMMEDIATE ... COMMIT; ROLLBACK if it throws).
   void Transaction(const std::function<void()>& body);
+  /// Runs `body` in one read transaction (BEGIN ... COMMIT): every read in it sees one snapshot of
+  /// the file, also while another connection or process commits (WAL: the writer and the readers
+  /// never block each other). Inside a transaction it just runs `body`. While a snapshot is open
+  /// the writer's checkpoints cannot restart the WAL past it, so the -wal file grows by what is
+  /// committed meanwhile (docs/database.md, "Readers during writes"): keep snapshots short.
+  void ReadSnapshot(const std::function<void()>& body) const;
 
  private:
   struct Impl;
   explicit GraspDb(std::unique_ptr<Impl> impl);
+  DbInfo InfoInSnapshot() const;  // Info()'s reads, inside ReadSnapshot
   std::unique_ptr<Impl> impl_;
 };
 

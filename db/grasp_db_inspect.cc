@@ -56,6 +56,13 @@ Distribution Distribute(std::vector<double> v) {
 // ---- inspection ---------------------------------------------------------------------------------
 
 DbInfo GraspDb::Info() const {
+  DbInfo info;
+  // One snapshot: the counts, the objects and their grasps agree while a plan appends.
+  ReadSnapshot([&] { info = InfoInSnapshot(); });
+  return info;
+}
+
+DbInfo GraspDb::InfoInSnapshot() const {
   Conn& c = impl_->c;
   OpScope op(c, "read info from");
   DbInfo info;

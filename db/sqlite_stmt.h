@@ -3,12 +3,19 @@
 #pragma once
 
 #include <sqlite3.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdint>
+#include <cstring>
 #include <optional>
 #include <string>
 
 #include "core/error.h"
+#include "db/grasp_db.h"
 
 namespace bigrasp::db::detail {
 
@@ -19,14 +26,71 @@ struct Conn {
   const char* op = "grasp db";  // current operation, set by OpScope
 
   [[noreturn]] void Throw(const std::string& what) const { Fail(op, " '", path, "': ", what); }
-  [[noreturn]] void ThrowSqlite() const { Throw(db ? sqlite3_errmsg(db) : "out of memory"); }
+  /// Throws the connection's last error: StorageError when the storage failed (disk full, file
+  /// size limit, I/O error), Error otherwise.
+  [[noreturn]] void ThrowSqlite() const { ThrowCode(db ? sqlite3_extended_errcode(db) : SQLITE_NOMEM, ""); }
   void Exec(const char* sql) const {
     char* msg = nullptr;
-    if (sqlite3_exec(db, sql, nullptr, nullptr, &msg) != SQLITE_OK) {
-      std::string m = msg ? msg : sqlite3_errmsg(db);
+    const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &msg);
+    if (rc != SQLITE_OK) {
+      std::string m = msg ? msg : "";
       sqlite3_free(msg);
-      Throw(m);
+      ThrowCode(sqlite3_extended_errcode(db), m);
     }
+  }
+
+ private:
+  // SQLite reports a full disk as SQLITE_FULL (ENOSPC) but a file size limit (RLIMIT_FSIZE, i.e.
+  // `ulimit -f`; a quota) as SQLITE_IOERR_WRITE / _SHMSIZE / _TRUNCATE whose errno (EFBIG, EDQUOT)
+  // is often overwritten by the calls after the failed write (sqlite3_system_errno() is then 0 or
+  // unrelated); so a failed write is also checked against the limit and the free space itself
+  // (StorageFull). Both are the storage under the database, named the same way.
+  [[noreturn]] void ThrowCode(int ext, const std::string& msg_in) const {
+    const std::string msg = !msg_in.empty() ? msg_in : db ? sqlite3_errmsg(db) : "out of memory";
+    const int primary = ext & 0xff;
+    const int sys = db ? sqlite3_system_errno(db) : 0;
+    std::string sqlite = "SQLite: " + msg;
+    if (sys != 0 && primary == SQLITE_IOERR) sqlite += Concat("; ", std::strerror(sys));
+    const std::string where = Concat(op, " '", path, "': ");
+    const bool write_failed = ext == SQLITE_IOERR_WRITE || ext == SQLITE_IOERR_SHMSIZE ||
+                              ext == SQLITE_IOERR_TRUNCATE || ext == SQLITE_IOERR_SHMMAP;
+    if (primary == SQLITE_FULL || (primary == SQLITE_IOERR && (sys == ENOSPC || sys == EFBIG || sys == EDQUOT)))
+      throw StorageError(where + "disk full or file size limit reached (" + sqlite + ")");
+    if (write_failed) {
+      const std::string why = StorageFull(path);
+      if (!why.empty()) throw StorageError(where + why + " (" + sqlite + ")");
+      throw StorageError(where + "write failed: I/O error (" + sqlite + ")");
+    }
+    if (primary == SQLITE_IOERR) throw StorageError(where + "I/O error (" + sqlite + ")");
+    Throw(msg);
+  }
+  template <typename... Args>
+  static std::string Concat(const Args&... args) {
+    return bigrasp::detail::Concat(args...);
+  }
+  // After a failed write: "disk full or file size limit reached; <which>" if the process's file
+  // size limit is within 64 KiB of the database's, its -wal's or its -shm's size, or the file
+  // system holds less than 64 KiB for this user; "" otherwise.
+  static std::string StorageFull(const std::string& db_path) {
+    constexpr int64_t kSlack = 64 * 1024;  // a write is at most a few pages past the current size
+    rlimit lim{};
+    if (::getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY) {
+      int64_t biggest = 0;
+      for (const char* ext : {"", "-wal", "-shm"}) {
+        struct stat st {};
+        if (::stat((db_path + ext).c_str(), &st) == 0) biggest = std::max<int64_t>(biggest, st.st_size);
+      }
+      if (biggest + kSlack >= static_cast<int64_t>(lim.rlim_cur))
+        return Concat("disk full or file size limit reached; the file size limit (ulimit -f) is ", lim.rlim_cur,
+                      " bytes");
+    }
+    std::string dir = db_path.substr(0, db_path.find_last_of('/') + 1);
+    if (dir.empty()) dir = ".";
+    struct statvfs fs {};
+    if (::statvfs(dir.c_str(), &fs) == 0 && static_cast<int64_t>(fs.f_bavail) * fs.f_frsize < kSlack)
+      return Concat("disk full or file size limit reached; ", static_cast<int64_t>(fs.f_bavail) * fs.f_frsize,
+                    " bytes free");
+    return "";
   }
 };
 

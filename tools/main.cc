@@ -2,6 +2,7 @@
 // non-zero exit; nothing else is caught here.
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <iostream>
 
 #include "core/error.h"
@@ -9,6 +10,10 @@
 #include "tools/commands.h"
 
 int main(int argc, char** argv) {
+  // A file size limit (`ulimit -f`, RLIMIT_FSIZE) kills a process with SIGXFSZ by default; ignored,
+  // the write fails with EFBIG instead and the command reports it like a full disk (one line,
+  // exit 1, the database intact: docs/database.md, "Disk full").
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"bigrasp: bimanual grasp databases for two-armed robots (Vahrenkamp et al., 2011)"};
   app.set_version_flag("--version", "bigrasp " + bigrasp::Version() + " (" + bigrasp::GitSha() + ")");
   app.require_subcommand(1);

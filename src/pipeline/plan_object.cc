@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/strings.h"
 #include "core/hash.h"
+#include "db/grasp_db.h"
 #include "geometry/stable_poses.h"
 #include "pipeline/convert.h"
 #include "planner/object_setup.h"
@@ -276,7 +277,20 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
     r.X_SO = db::PoseRecord::FromPose(stable[k].X_SO);
     begin.rest_poses.push_back(r);
   }
-  const ResumeState rs = sink.Begin(begin);
+  // The storage under the database failed (disk full, file size limit): not this object's fault
+  // and fatal for the run; the object stays 'running' (what was committed is kept, the same
+  // command resumes it) and the error says so.
+  auto storage_failed = [&](const db::StorageError& e) {
+    return db::StorageError(StrPrintf("plan: %s; the grasps committed before are kept: free space and run the "
+                                      "same command again to resume",
+                                      e.what()));
+  };
+  ResumeState rs;
+  try {
+    rs = sink.Begin(begin);
+  } catch (const db::StorageError& e) {
+    throw storage_failed(e);
+  }
   res.run_id = rs.run_id;
   res.object_id = rs.object_id;
   if (rs.first_attempt > 0)
@@ -449,6 +463,8 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
     sink.Finish(fin);
     res.stats = stats;
     res.grasps = rs.have + sum.grasps;
+  } catch (const db::StorageError& e) {
+    throw storage_failed(e);  // no 'failed' status: that write would fail too, and the object is fine
   } catch (const std::exception& e) {
     sink.Failed(begin.object, e.what());
     throw;
@@ -496,6 +512,8 @@ LibrarySummary PlanLibrary(const PlanSetup& setup, const std::vector<LibraryEntr
       out.grasps += r.grasps;
       if (on_result) on_result(r);
       out.results.push_back(std::move(r));
+    } catch (const db::StorageError&) {
+      throw;  // the database cannot be written: every later object would fail the same way
     } catch (const Error& e) {
       // A broken mesh is recorded with its error and the run goes on.
       ++out.failed;
