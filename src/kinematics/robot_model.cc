@@ -8,7 +8,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include "core/error.h"
 #include "core/hash.h"
@@ -123,8 +125,40 @@ class RobotModelBuilder {
       Fail("load urdf '", display, "': malformed URDF (",
            urdfdom_error.empty() ? std::string("urdfdom could not parse it") : "urdfdom: " + urdfdom_error, ")");
     }
+    // urdfdom holds its tree by shared_ptr from parent to child links, so a joint loop (a link that
+    // is its own ancestor) is a reference cycle that leaks the whole parsed model: cut the child
+    // references when Build returns or throws (RobotModel keeps copies, not urdfdom's objects).
+    struct CutUrdfTree {
+      const urdf::ModelInterface& model;
+      ~CutUrdfTree() {
+        for (const auto& entry : model.links_) {
+          if (entry.second) entry.second->child_links.clear();
+        }
+      }
+    } cut_tree{*urdf};
     auto root = urdf->getRoot();
     if (!root) Fail("load urdf '", display, "': malformed URDF (no root link)");
+
+    // Every link must hang from the root: urdfdom leaves the links of a joint loop that does not
+    // pass through the root (a joint whose parent is its own child, two links each the other's
+    // parent) outside its tree, and they would be silently missing from the model.
+    {
+      std::set<const urdf::Link*> reached = {root.get()};
+      std::vector<const urdf::Link*> todo = {root.get()};
+      while (!todo.empty()) {
+        const urdf::Link* link = todo.back();
+        todo.pop_back();
+        for (const auto& child : link->child_links) {
+          if (child && reached.insert(child.get()).second) todo.push_back(child.get());
+        }
+      }
+      for (const auto& [name, link] : urdf->links_) {
+        if (link && reached.count(link.get()) == 0) {
+          Fail("load urdf '", display, "': link '", name, "' is not connected to the root link '", root->name,
+               "' (its joints form a loop, e.g. a joint whose parent is its own child); a URDF must be a tree");
+        }
+      }
+    }
 
     model_.name_ = urdf->getName();
     model_.urdf_path_ = fs::absolute(urdf_path_).lexically_normal().string();

@@ -227,5 +227,26 @@ TEST(RobotModelTest, NameLookupErrorsNameTheUrdf) {
   EXPECT_GE(model.FindLink("GCP_L"), 0);
 }
 
+// Fuzzer finding (tests/fuzz/fuzz_robot.cc, minimised in tests/data/fuzz_regressions/robot/): links
+// of a joint loop that misses the root were dropped silently (and urdfdom's model leaked: under
+// ASan/LSan this test also checks that the parsed model is freed).
+TEST(RobotModelTest, FuzzJointLoopOutsideTheTreeIsRefused) {
+  const std::string self_loop =
+      std::string(BIGRASP_SOURCE_DIR) + "/tests/data/fuzz_regressions/robot/self_loop_joint/robot.urdf";
+  EXPECT_EQ(ErrorOf([&] { RobotModel::LoadUrdf(self_loop); }),
+            "load urdf '" + self_loop +
+                "': link 'finger' is not connected to the root link 'base' (its joints form a loop, e.g. a joint "
+                "whose parent is its own child); a URDF must be a tree");
+  // Two links, each the other's parent, beside the root.
+  const auto dir = TempDir("joint_loop");
+  const std::string two = WriteText(
+      dir / "two_link_loop.urdf",
+      "<robot name='x'><link name='base'/><link name='a'/><link name='b'/>"
+      "<joint name='ja' type='fixed'><parent link='a'/><child link='b'/></joint>"
+      "<joint name='jb' type='fixed'><parent link='b'/><child link='a'/></joint></robot>");
+  EXPECT_NE(ErrorOf([&] { RobotModel::LoadUrdf(two); }).find("link 'a' is not connected to the root link 'base'"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace bigrasp
