@@ -133,6 +133,7 @@ void GraspWriter::Run() {
         stats_.transactions += 1;
         stats_.out_of_order += out_of_order;
         stats_.busy_s += dt;
+        stats_.max_commit_s = std::max(stats_.max_commit_s, dt);
       }
     } catch (...) {
       std::unique_lock<std::mutex> lock(mu_);

@@ -42,6 +42,7 @@ struct GraspWriterStats {
   int64_t transactions = 0;  // committed grasp transactions
   int64_t out_of_order = 0;  // grasps pushed with an attempt below one already written (same run, object)
   double busy_s = 0;         // wall time spent inside InsertGrasps
+  double max_commit_s = 0;   // the longest single InsertGrasps (one transaction, incl. its checkpoint)
   /// inserted / busy_s (0 if nothing was written).
   double InsertsPerSecond() const { return busy_s > 0 ? inserted / busy_s : 0.0; }
 };

@@ -156,6 +156,14 @@ void PrintObjectResult(const ObjectResult& r, const std::string& db) {
   std::fflush(stdout);
 }
 
+// The database writer's figures (stderr, not with --quiet): how long the commits took.
+void PrintWriterStats(const db::GraspWriterStats& w, bool quiet) {
+  if (quiet) return;
+  std::fprintf(stderr, "database writer: %lld grasps in %lld transactions, %.3f s in commits, longest commit %.1f ms\n",
+               static_cast<long long>(w.inserted), static_cast<long long>(w.transactions), w.busy_s,
+               1e3 * w.max_commit_s);
+}
+
 int Plan(const PlanArgs& a) {
   const pipeline::RunSpec spec = SpecOf(a);
   if (a.object.empty() == a.objects.empty()) Fail("plan: give exactly one of --object MESH or --objects DIR_OR_MANIFEST");
@@ -202,7 +210,7 @@ int Plan(const PlanArgs& a) {
     }
     const ObjectResult r = pipeline::PlanObject(setup, LibraryEntry{a.object, a.name, a.scale}, sink, log,
                                                 &g_interrupted, DebugHooks(a));
-    sink.Close();
+    PrintWriterStats(sink.Close(), a.quiet);
     PrintObjectResult(r, a.db);
     if (!a.png.empty() && r.grasps > 0) {
       db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadOnly);
@@ -220,7 +228,7 @@ int Plan(const PlanArgs& a) {
   const pipeline::LibrarySummary s = pipeline::PlanLibrary(
       setup, lib, sink, log, &g_interrupted, [&](const ObjectResult& r) { PrintObjectResult(r, a.db); },
       DebugHooks(a));
-  sink.Close();
+  PrintWriterStats(sink.Close(), a.quiet);
   std::printf("library %s%s: %zu objects: %d done, %d exhausted, %d failed, %d interrupted, %d not started\n",
               a.objects.c_str(), a.shard.empty() ? "" : (" shard " + a.shard).c_str(), lib.size(), s.done,
               s.exhausted, s.failed, s.interrupted, s.not_started);

@@ -130,7 +130,19 @@ double LibraryReport::Yield() const {
   return attempts > 0 ? static_cast<double>(grasps) / static_cast<double>(attempts) : kNaN;
 }
 
+namespace {
+LibraryReport BuildLibraryReportInSnapshot(const db::GraspDb& gdb);
+}  // namespace
+
 LibraryReport BuildLibraryReport(const db::GraspDb& gdb) {
+  LibraryReport r;
+  // One snapshot: counts, counters and histograms agree while a plan appends to the database.
+  gdb.ReadSnapshot([&] { r = BuildLibraryReportInSnapshot(gdb); });
+  return r;
+}
+
+namespace {
+LibraryReport BuildLibraryReportInSnapshot(const db::GraspDb& gdb) {
   LibraryReport r;
   r.db_path = gdb.path();
   std::map<int64_t, size_t> index;
@@ -179,6 +191,7 @@ LibraryReport BuildLibraryReport(const db::GraspDb& gdb) {
   }
   return r;
 }
+}  // namespace
 
 namespace {
 

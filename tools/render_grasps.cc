@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "core/error.h"
@@ -19,9 +20,13 @@ namespace bigrasp::tools {
 
 void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
                      const RobotProfile& profile, const std::string& png_path, int num_posed) {
-  const auto obj = gdb.FindObject(object_name);
+  std::optional<db::ObjectRecord> obj;
+  std::vector<db::GraspRecord> grasps;
+  gdb.ReadSnapshot([&] {  // one snapshot while a plan appends
+    obj = gdb.FindObject(object_name);
+    if (obj) grasps = gdb.ReadGrasps(obj->id);
+  });
   if (!obj) Fail("render: database '", gdb.path(), "' has no object named '", object_name, "'");
-  std::vector<db::GraspRecord> grasps = gdb.ReadGrasps(obj->id);
   if (grasps.empty()) Fail("render: object '", object_name, "' has no grasps in '", gdb.path(), "'");
   MeshLoadOptions lo;
   lo.scale = obj->scale;

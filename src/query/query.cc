@@ -171,8 +171,9 @@ std::vector<RestPoseMatch> MatchRestPoses(const std::vector<db::RestPoseRecord>&
   return out;
 }
 
-QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const ReachMap& base_map,
-                     const Pose& X_BO, const QueryOptions& o) {
+namespace {
+QueryResult RunQueryInSnapshot(const db::GraspDb& db, const RobotProfile& profile, const ReachMap& base_map,
+                               const Pose& X_BO, const QueryOptions& o) {
   const auto t0 = Clock::now();
   detail::CheckOptions(o);
   detail::CheckBaseMap(base_map, profile);
@@ -249,6 +250,15 @@ QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const R
   if (o.top > 0 && static_cast<int>(hits.size()) > o.top) hits.resize(o.top);
   result.hits = std::move(hits);
   result.stats.seconds = Since(t0);
+  return result;
+}
+}  // namespace
+
+QueryResult RunQuery(const db::GraspDb& db, const RobotProfile& profile, const ReachMap& base_map,
+                     const Pose& X_BO, const QueryOptions& o) {
+  QueryResult result;
+  // One snapshot: the object's grasp count and the grasps tested agree while a plan appends.
+  db.ReadSnapshot([&] { result = RunQueryInSnapshot(db, profile, base_map, X_BO, o); });
   return result;
 }
 

@@ -26,3 +26,8 @@ add_dependencies(test_tools_distributed bigrasp)
 if(BIGRASP_MPI)
   target_compile_definitions(test_tools_distributed PRIVATE BIGRASP_TEST_MPI)
 endif()
+# Storage (issue 15, parts 4 and 5): plan under a file size limit (disk full) resumes to the
+# uninterrupted rows; db info / report / query / render as readers while plan writes.
+bigrasp_add_test(test_tools_storage SOURCES plan_disk_full_test.cc db_readers_test.cc
+  LIBS bigrasp_db bigrasp_core nlohmann_json::nlohmann_json SQLite::SQLite3)
+add_dependencies(test_tools_storage bigrasp)
