@@ -109,6 +109,10 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
                 "; migrate it in place with 'bigrasp db migrate ", path,
                 "' (any plan into it does the same)"));
   }
+  if (version > kGraspDbSchemaVersion) {  // checked before any write: the file stays as it is
+    Fail("database '", path, "' has schema version ", version, ", newer than this bigrasp's ", kGraspDbSchemaVersion,
+         "; use a newer bigrasp");
+  }
   if (version != kGraspDbSchemaVersion) {
     c.Throw(Cat("schema version ", version, " is not supported (expected ",
                            kGraspDbSchemaVersion, "); written by another bigrasp version"));

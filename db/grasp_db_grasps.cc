@@ -22,10 +22,12 @@ using detail::BindPose;
 using detail::Cat;
 using detail::Conn;
 using detail::DumpJson;
+using detail::FiniteColumn;
+using detail::kFirstPoseColumn;
+using detail::kPoseColumnNames;
 using detail::Json;
 using detail::kGraspColumns;
 using detail::OpScope;
-using detail::ReadPose;
 using detail::Stmt;
 using detail::UnitLength;
 
@@ -79,26 +81,33 @@ GraspRecord GraspDb::Impl::ReadGraspRow(const Stmt& s, Stmt& contacts) const {
   g.run_id = s.Int(1);
   g.object_id = s.Int(2);
   g.attempt = s.Int(3);
-  ReadPose(s, 4, &g.X_OL);
-  ReadPose(s, 11, &g.X_OR);
-  ReadPose(s, 18, &g.X_OC);
+  // Every number finite (FiniteColumn): a damaged row fails the read with one line naming it.
+  PoseRecord* const poses[] = {&g.X_OL, &g.X_OR, &g.X_OC};
+  for (int p = 0; p < 3; ++p) {
+    double v[7];
+    for (int k = 0; k < 7; ++k) {
+      v[k] = FiniteColumn(c, s, kFirstPoseColumn + 7 * p + k, g.id, kPoseColumnNames[7 * p + k]);
+    }
+    *poses[p] = PoseRecord{v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
+  }
   const Json joints = Json::parse(s.Text(25), nullptr, false);
   if (!joints.is_object()) c.Throw(Cat("grasp ", g.id, ": joints is not a JSON object"));
   for (const auto& [name, v] : joints.items()) {
     if (!v.is_number()) c.Throw(Cat("grasp ", g.id, ": joint '", name, "' not a number"));
+    if (!std::isfinite(v.get<double>())) c.Throw(Cat("grasp ", g.id, ": joint '", name, "' is not finite"));
     g.joints[name] = v.get<double>();
   }
-  g.epsilon = s.Double(26);
-  g.gws_volume = s.Double(27);
-  g.manip_left = s.Double(28);
-  g.manip_right = s.Double(29);
-  g.cluster_volume = s.Double(30);
+  g.epsilon = FiniteColumn(c, s, 26, g.id, "epsilon");
+  g.gws_volume = FiniteColumn(c, s, 27, g.id, "gws_volume");
+  g.manip_left = FiniteColumn(c, s, 28, g.id, "manip_left");
+  g.manip_right = FiniteColumn(c, s, 29, g.id, "manip_right");
+  g.cluster_volume = FiniteColumn(c, s, 30, g.id, "cluster_volume");
   const Json ext = Json::parse(s.Text(31), nullptr, false);
   if (!ext.is_array() || ext.size() != kClusterExtents)
     c.Throw(Cat("grasp ", g.id, ": cluster_extents is not an array of 12 numbers"));
   for (int k = 0; k < kClusterExtents; ++k) {
-    if (!ext[k].is_number())
-      c.Throw(Cat("grasp ", g.id, ": cluster_extents[", k, "] is not a number"));
+    if (!ext[k].is_number() || !std::isfinite(ext[k].get<double>()))
+      c.Throw(Cat("grasp ", g.id, ": cluster_extents[", k, "] is not a finite number"));
     g.cluster_extents[k] = ext[k].get<double>();
   }
   g.left_candidate = s.OptInt(32);
@@ -112,8 +121,12 @@ GraspRecord GraspDb::Impl::ReadGraspRow(const Stmt& s, Stmt& contacts) const {
     const std::string hand = contacts.Text(0);
     ct.hand = hand.empty() ? '?' : hand[0];
     ct.link = contacts.Text(1);
-    ct.p_OQ_O = Vec3(contacts.Double(2), contacts.Double(3), contacts.Double(4));
-    ct.n_O = Vec3(contacts.Double(5), contacts.Double(6), contacts.Double(7));
+    static const char* const kContactColumns[] = {"contact px", "contact py", "contact pz",
+                                                  "contact nx", "contact ny", "contact nz"};
+    double v[6];
+    for (int k = 0; k < 6; ++k) v[k] = FiniteColumn(c, contacts, 2 + k, g.id, kContactColumns[k]);
+    ct.p_OQ_O = Vec3(v[0], v[1], v[2]);
+    ct.n_O = Vec3(v[3], v[4], v[5]);
     g.contacts.push_back(std::move(ct));
   }
   contacts.Reset();

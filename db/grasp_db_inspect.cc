@@ -81,14 +81,14 @@ DbInfo GraspDb::InfoInSnapshot() const {
   info.contacts = count("SELECT count(*) FROM contacts");
   info.robot_list = ListRobots();
   info.run_list = ListRuns();
-  Stmt eps(c, "SELECT epsilon, cluster_volume FROM grasps WHERE object_id = ?");
+  Stmt eps(c, "SELECT epsilon, cluster_volume, id FROM grasps WHERE object_id = ?");
   for (auto& o : ListObjects()) {
     ObjectInfo oi;
     std::vector<double> e, v;
     eps.Bind(1, o.id);
     while (eps.Step()) {
-      e.push_back(eps.Double(0));
-      v.push_back(eps.Double(1));
+      e.push_back(detail::FiniteColumn(c, eps, 0, eps.Int(2), "epsilon"));  // no NaN/inf distributions
+      v.push_back(detail::FiniteColumn(c, eps, 1, eps.Int(2), "cluster_volume"));
     }
     eps.Reset();
     oi.grasps = static_cast<int64_t>(e.size());

@@ -49,6 +49,32 @@ inline constexpr const char* kGraspColumns =
 inline constexpr int kFirstPoseColumn = 4;
 inline constexpr int kJointsColumn = 25;
 
+// A stored number of grasp `id` (column `col` of s, named `column`) that the read paths use: a
+// finite double, else Error "<op> '<db>': grasp <id>: <column> is <value>, not a finite number
+// (run 'bigrasp db verify <db>')". SQLite stores a NaN as NULL, reads 1e999 back as inf, and keeps
+// text such as 'nan' as text in a REAL column; none of them may reach a result.
+inline double FiniteColumn(const Conn& c, const Stmt& s, int col, int64_t id, const char* column) {
+  std::string value;
+  if (s.IsNumber(col)) {
+    const double v = s.Double(col);
+    if (std::isfinite(v)) return v;
+    value = Cat(v);
+  } else if (s.IsNull(col)) {
+    value = "NULL";
+  } else {
+    const std::string text = s.Text(col);
+    value = "'" + text.substr(0, 32) + (text.size() > 32 ? "...'" : "'");
+  }
+  c.Throw(Cat("grasp ", id, ": ", column, " is ", value, ", not a finite number (run 'bigrasp db verify ", c.path,
+              "')"));
+}
+
+// The grasps table's pose columns in order (the 21 numbers from kFirstPoseColumn).
+inline constexpr const char* kPoseColumnNames[] = {
+    "left_x",  "left_y",  "left_z",  "left_qw",  "left_qx",  "left_qy",  "left_qz",
+    "right_x", "right_y", "right_z", "right_qw", "right_qx", "right_qy", "right_qz",
+    "coa_x",   "coa_y",   "coa_z",   "coa_qw",   "coa_qx",   "coa_qy",   "coa_qz"};
+
 inline void ReadPose(const Stmt& s, int col, PoseRecord* p) {
   p->x = s.Double(col + 0);
   p->y = s.Double(col + 1);

@@ -19,6 +19,8 @@ namespace bigrasp::db {
 
 using detail::Cat;
 using detail::Conn;
+using detail::FiniteColumn;
+using detail::kPoseColumnNames;
 using detail::OpScope;
 using detail::Stmt;
 
@@ -36,7 +38,9 @@ void ParseExtents(const Conn& c, const char* text, int64_t id, std::array<double
   for (int k = 0; k < kClusterExtents; ++k) {
     char* end = nullptr;
     (*out)[k] = std::strtod(p, &end);
-    if (end == p) c.Throw(Cat("grasp ", id, ": cluster_extents entry ", k, " is not a number"));
+    if (end == p || !std::isfinite((*out)[k])) {
+      c.Throw(Cat("grasp ", id, ": cluster_extents entry ", k, " is not a finite number"));
+    }
     p = end;
     while (*p == ' ') ++p;
     if (k + 1 < kClusterExtents) {
@@ -129,17 +133,13 @@ void GraspDb::ForEachSummary(int64_t object_id, std::optional<double> min_epsilo
   while (s.Step()) {
     g.id = s.Int(0);
     g.attempt = s.Int(1);
-    g.X_OC.x = s.Double(2);
-    g.X_OC.y = s.Double(3);
-    g.X_OC.z = s.Double(4);
-    g.X_OC.qw = s.Double(5);
-    g.X_OC.qx = s.Double(6);
-    g.X_OC.qy = s.Double(7);
-    g.X_OC.qz = s.Double(8);
-    g.epsilon = s.Double(9);
-    g.manip_left = s.Double(10);
-    g.manip_right = s.Double(11);
-    g.cluster_volume = s.Double(12);
+    // Finite numbers only (FiniteColumn): a damaged row fails the query with one line naming it.
+    double* const coa[] = {&g.X_OC.x, &g.X_OC.y, &g.X_OC.z, &g.X_OC.qw, &g.X_OC.qx, &g.X_OC.qy, &g.X_OC.qz};
+    for (int k = 0; k < 7; ++k) *coa[k] = FiniteColumn(c, s, 2 + k, g.id, kPoseColumnNames[14 + k]);
+    g.epsilon = FiniteColumn(c, s, 9, g.id, "epsilon");
+    g.manip_left = FiniteColumn(c, s, 10, g.id, "manip_left");
+    g.manip_right = FiniteColumn(c, s, 11, g.id, "manip_right");
+    g.cluster_volume = FiniteColumn(c, s, 12, g.id, "cluster_volume");
     ParseExtents(c, s.CText(13), g.id, &g.cluster_extents);
     g.rest_pose = s.OptInt(14);
     visit(g);

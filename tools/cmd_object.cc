@@ -29,18 +29,23 @@ struct MeshArgs {
   std::string path;
   double scale = 1.0;
   double max_mb = 512;
+  uint64_t max_triangles = MeshLoadOptions{}.max_triangles;
 };
 
 void AddMeshArgs(CLI::App* cmd, MeshArgs* a) {
   cmd->add_option("MESH", a->path, "mesh file: .obj .stl .ply .off .dae .gltf .glb")->required();
   cmd->add_option("--scale", a->scale, "uniform scale applied after the file's unit (metres)")->capture_default_str();
   cmd->add_option("--max-mb", a->max_mb, "refuse files larger than this (MiB)")->capture_default_str();
+  cmd->add_option("--max-triangles", a->max_triangles,
+                  "refuse meshes with more triangles (time and memory cap; decimate big scans)")
+      ->capture_default_str();
 }
 
 TriangleMesh Load(const MeshArgs& a, MeshLoadStats* stats) {
   MeshLoadOptions o;
   o.scale = a.scale;
   o.max_bytes = static_cast<uint64_t>(a.max_mb * 1024.0 * 1024.0);
+  o.max_triangles = a.max_triangles;
   return LoadMesh(a.path, o, stats);
 }
 

@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "db/grasp_db.h"
+#include "geometry/mesh_io.h"
 #include "pipeline/grasp_sink.h"
 #include "pipeline/library.h"
 #include "pipeline/plan_object.h"
@@ -60,6 +61,7 @@ struct PlanArgs {
   std::string robot, object, objects, db, arms_map, save_arms_map, optimizer = "nullspace", png, name, shard;
   double scale = 1.0, standoff = 0.0, mu = 0.5;
   int grasps = 100, threads = 0, medial_samples = 0;
+  uint64_t max_triangles = MeshLoadOptions{}.max_triangles;
   uint64_t seed = 1, map_samples = 0, max_attempts = kDefaultMaxAttempts, patience = kDefaultPatience;
   bool no_reach = false, quiet = false, gws_volume = false, mpi = false, no_palm = false;
   double mpi_timeout = 60.0;
@@ -105,6 +107,7 @@ pipeline::RunSpec SpecOf(const PlanArgs& a) {
   spec.planner.manip.optimizer = ParseManipOptimizer(a.optimizer);
   spec.object.scale = a.scale;
   if (a.medial_samples > 0) spec.object.medial.num_samples = a.medial_samples;
+  spec.object.max_triangles = a.max_triangles;
   spec.object.palm.enabled = !a.no_palm;
   spec.rest.poses = a.rest;
   spec.rest.pose = a.rest_pose;
@@ -202,6 +205,7 @@ int Plan(const PlanArgs& a) {
 #endif
   }
   const pipeline::PlanSetup setup = pipeline::MakePlanSetup(spec, log);
+  PrintWarnings(setup.profile->warnings());
   pipeline::DbSink sink(a.db);
   if (a.objects.empty()) {
     if (g_interrupted) {
@@ -279,6 +283,9 @@ void RegisterPlanCommands(CLI::App& app) {
                  "Also store the grasp wrench space hull volume of each grasp (qhull, 7-50 ms per grasp; "
                  "stored as 0 otherwise)");
   plan->add_option("--medial-samples", args->medial_samples, "Surface samples for the medial axis");
+  plan->add_option("--max-triangles", args->max_triangles,
+                   "Refuse object meshes with more triangles (time and memory cap; decimate big scans)")
+      ->capture_default_str();
   plan->add_option("--patience", args->patience,
                    "Per-object budget: stop after this many attempts in a row without a new grasp "
                    "(the object ends 'exhausted'); 0 = no limit")

@@ -334,6 +334,7 @@ int Query(const QueryArgs& a) {
   if (!a.object_mesh.empty() && a.no_collision_check)
     Fail("query: --object-mesh and --no-collision-check exclude each other");
   const RobotProfile profile = RobotProfile::Load(a.robot);
+  PrintWarnings(profile.warnings());
   const ReachMap map = LoadRobotReachMap(a.base_map, profile, ReachChainKind::kBase);
   const db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadOnly);
   // --solve: the object mesh (database path or --object-mesh) before the query, so a missing file

@@ -41,6 +41,7 @@ struct BuildArgs {
 int ReachBuild(const BuildArgs& a) {
   const ReachChainKind kind = ParseReachChain(a.chain);
   const RobotProfile profile = RobotProfile::Load(a.robot);
+  PrintWarnings(profile.warnings());
   RobotReachOptions opt;
   opt.build.samples = a.samples > 0 ? a.samples : DefaultReachSettings(kind).samples;
   opt.build.seed = a.seed;

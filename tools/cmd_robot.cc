@@ -26,6 +26,7 @@ void PrintChain(std::ostream& os, const char* label, const Chain& chain) {
 
 int RobotInfo(const std::string& profile_path) {
   const RobotProfile profile = RobotProfile::Load(profile_path);
+  PrintWarnings(profile.warnings());
   const RobotModel& model = profile.model();
   std::ostream& os = std::cout;
   os << "robot: " << profile.name() << "\n";

@@ -57,6 +57,7 @@ render::Image Panel(const TriangleMesh& object, const std::vector<const HandMode
 
 int RunCheck(const CheckArgs& a) {
   const RobotProfile profile = RobotProfile::Load(a.profile);
+  PrintWarnings(profile.warnings());
   RobotCheckOptions o;
   o.self_collision_samples = a.samples;
   o.seed = a.seed;

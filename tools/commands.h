@@ -4,7 +4,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace bigrasp::tools {
 
@@ -26,5 +29,10 @@ void RegisterDbRecheckCommand(CLI::App& app);
 void RegisterDbMergeCommands(CLI::App& app);   // db merge, db digest (tools/cmd_db_merge.cc)
 void RegisterDbReportCommand(CLI::App& app);   // db report (tools/cmd_db_report.cc)
 void RegisterQueryCommands(CLI::App& app);
+
+/// Prints each line on stderr as "bigrasp: warning: <line>" (e.g. RobotProfile::warnings()).
+inline void PrintWarnings(const std::vector<std::string>& lines) {
+  for (const std::string& w : lines) std::fprintf(stderr, "bigrasp: warning: %s\n", w.c_str());
+}
 
 }  // namespace bigrasp::tools

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -138,6 +139,21 @@ class RobotModelBuilder {
     } cut_tree{*urdf};
     auto root = urdf->getRoot();
     if (!root) Fail("load urdf '", display, "': malformed URDF (no root link)");
+    // urdfdom keeps the last parent of a link that several joints name as their child, which
+    // leaves a cycle in its tree when one of them is a descendant (a kinematic loop): refuse both.
+    {
+      std::map<std::string, std::string> parent_joint_of;  // child link -> joint (sorted: deterministic)
+      for (const auto& [name, joint] : urdf->joints_) {
+        if (!joint) continue;
+        auto [it, inserted] = parent_joint_of.emplace(joint->child_link_name, name);
+        if (!inserted) {
+          Fail("load urdf '", display, "': link '", joint->child_link_name, "' is the child of two joints, '",
+               it->second, "' and '", name,
+               "' (a kinematic loop or a link with two parents); a URDF must be a tree: every link but the "
+               "root has one parent joint");
+        }
+      }
+    }
 
     // Every link must hang from the root: urdfdom leaves the links of a joint loop that does not
     // pass through the root (a joint whose parent is its own child, two links each the other's
@@ -163,7 +179,7 @@ class RobotModelBuilder {
     model_.name_ = urdf->getName();
     model_.urdf_path_ = fs::absolute(urdf_path_).lexically_normal().string();
     base_dir_ = fs::path(model_.urdf_path_).parent_path();
-    AddLink(*root, -1);
+    AddTree(*root, urdf->links_.size());
 
     // Resolve mimic joints now that every joint has been created.
     for (size_t j = 0; j < model_.joints_.size(); ++j) {
@@ -292,7 +308,42 @@ class RobotModelBuilder {
     return out;
   }
 
-  void AddLink(const urdf::Link& ulink, int parent_joint) {
+  // Depth first from the root, each link's joints in file order, each joint followed by its
+  // child's subtree (the link and joint indices of the model), with an explicit stack: a 10,000-link
+  // chain must not overflow the call stack. max_links (the URDF's link count) guards against a cycle
+  // urdfdom left in its tree.
+  void AddTree(const urdf::Link& root, size_t max_links) {
+    struct Frame {
+      const urdf::Link* ulink;
+      int index;
+      size_t next_joint;
+    };
+    std::vector<Frame> stack;
+    stack.push_back({&root, AddLink(root, -1), 0});
+    while (!stack.empty()) {
+      Frame& f = stack.back();
+      if (f.next_joint == f.ulink->child_joints.size()) {
+        stack.pop_back();
+        continue;
+      }
+      const urdf::Link* ulink = f.ulink;
+      const urdf::JointSharedPtr& uj = ulink->child_joints[f.next_joint++];
+      const int jindex = AddJoint(*uj, f.index);
+      auto child = ulink->child_links.end();
+      for (auto it = ulink->child_links.begin(); it != ulink->child_links.end(); ++it) {
+        if ((*it)->name == uj->child_link_name) child = it;
+      }
+      BIGRASP_CHECK(child != ulink->child_links.end(), "urdfdom child link missing: ", uj->child_link_name);
+      if (model_.links_.size() >= max_links) {
+        Fail("load urdf '", urdf_path_, "': the tree below the root has more links than the file's ", max_links,
+             " (a kinematic loop through joint '", uj->name, "')");
+      }
+      stack.push_back({child->get(), AddLink(**child, jindex), 0});
+    }
+  }
+
+  // Appends the link (its shapes, its parent joint's child index); returns its index.
+  int AddLink(const urdf::Link& ulink, int parent_joint) {
     const int index = static_cast<int>(model_.links_.size());
     Link link;
     link.name = ulink.name;
@@ -303,72 +354,68 @@ class RobotModelBuilder {
     model_.links_.push_back(std::move(link));
     model_.link_by_name_[ulink.name] = index;
     if (parent_joint >= 0) model_.joints_[parent_joint].child_link = index;
+    return index;
+  }
 
-    for (const auto& uj : ulink.child_joints) {
-      Joint joint;
-      joint.name = uj->name;
-      joint.parent_link = index;
-      joint.X_PJ = ToPose(uj->parent_to_joint_origin_transform);
-      Vec3 axis(uj->axis.x, uj->axis.y, uj->axis.z);
-      switch (uj->type) {
-        case urdf::Joint::FIXED:
-          joint.type = JointType::kFixed;
-          break;
-        case urdf::Joint::REVOLUTE:
-          joint.type = JointType::kRevolute;
-          break;
-        case urdf::Joint::CONTINUOUS:
-          joint.type = JointType::kContinuous;
-          break;
-        case urdf::Joint::PRISMATIC:
-          joint.type = JointType::kPrismatic;
-          break;
-        default:
-          Fail("load urdf '", urdf_path_, "': joint '", uj->name,
-               "' has an unsupported type (floating/planar); use fixed, revolute, continuous or "
-               "prismatic joints");
-      }
-      if (joint.moves()) {
-        if (!(axis.norm() > 1e-12) || !axis.allFinite()) {
-          Fail("load urdf '", urdf_path_, "': joint '", uj->name, "' has a zero axis");
-        }
-        joint.axis_J = axis.normalized();
-        if (joint.type == JointType::kContinuous) {
-          joint.lower = -kContinuousLimit;
-          joint.upper = kContinuousLimit;
-        } else if (uj->limits) {
-          joint.lower = uj->limits->lower;
-          joint.upper = uj->limits->upper;
-        }
-        if (!(joint.lower <= joint.upper)) {
-          Fail("load urdf '", urdf_path_, "': joint '", uj->name, "' has lower limit ", joint.lower,
-               " > upper limit ", joint.upper);
-        }
-        if (uj->mimic) {
-          joint.is_mimic = true;
-          joint.multiplier = uj->mimic->multiplier;
-          joint.offset = uj->mimic->offset;
-        }
-      }
-      const int jindex = static_cast<int>(model_.joints_.size());
-      if (joint.actuated()) {
-        joint.q_index = static_cast<int>(model_.q_joints_.size());
-        model_.q_joints_.push_back(jindex);
-        model_.q_names_.push_back(joint.name);
-      }
-      if (joint.is_mimic) mimic_master_[jindex] = uj->mimic->joint_name;
-      model_.joint_by_name_[joint.name] = jindex;
-      model_.joints_.push_back(std::move(joint));
-      model_.links_[index].child_joints.push_back(jindex);
-
-      auto child = ulink.child_links.end();
-      for (auto it = ulink.child_links.begin(); it != ulink.child_links.end(); ++it) {
-        if ((*it)->name == uj->child_link_name) child = it;
-      }
-      BIGRASP_CHECK(child != ulink.child_links.end(), "urdfdom child link missing: ",
-                    uj->child_link_name);
-      AddLink(**child, jindex);
+  // Appends the joint uj of link parent_index (type, axis, limits, mimic); returns its index.
+  int AddJoint(const urdf::Joint& uj_ref, int parent_index) {
+    const urdf::Joint* uj = &uj_ref;
+    Joint joint;
+    joint.name = uj->name;
+    joint.parent_link = parent_index;
+    joint.X_PJ = ToPose(uj->parent_to_joint_origin_transform);
+    Vec3 axis(uj->axis.x, uj->axis.y, uj->axis.z);
+    switch (uj->type) {
+      case urdf::Joint::FIXED:
+        joint.type = JointType::kFixed;
+        break;
+      case urdf::Joint::REVOLUTE:
+        joint.type = JointType::kRevolute;
+        break;
+      case urdf::Joint::CONTINUOUS:
+        joint.type = JointType::kContinuous;
+        break;
+      case urdf::Joint::PRISMATIC:
+        joint.type = JointType::kPrismatic;
+        break;
+      default:
+        Fail("load urdf '", urdf_path_, "': joint '", uj->name,
+             "' has an unsupported type (floating/planar); use fixed, revolute, continuous or "
+             "prismatic joints");
     }
+    if (joint.moves()) {
+      if (!(axis.norm() > 1e-12) || !axis.allFinite()) {
+        Fail("load urdf '", urdf_path_, "': joint '", uj->name, "' has a zero axis");
+      }
+      joint.axis_J = axis.normalized();
+      if (joint.type == JointType::kContinuous) {
+        joint.lower = -kContinuousLimit;
+        joint.upper = kContinuousLimit;
+      } else if (uj->limits) {
+        joint.lower = uj->limits->lower;
+        joint.upper = uj->limits->upper;
+      }
+      if (!(joint.lower <= joint.upper)) {
+        Fail("load urdf '", urdf_path_, "': joint '", uj->name, "' has lower limit ", joint.lower,
+             " > upper limit ", joint.upper);
+      }
+      if (uj->mimic) {
+        joint.is_mimic = true;
+        joint.multiplier = uj->mimic->multiplier;
+        joint.offset = uj->mimic->offset;
+      }
+    }
+    const int jindex = static_cast<int>(model_.joints_.size());
+    if (joint.actuated()) {
+      joint.q_index = static_cast<int>(model_.q_joints_.size());
+      model_.q_joints_.push_back(jindex);
+      model_.q_names_.push_back(joint.name);
+    }
+    if (joint.is_mimic) mimic_master_[jindex] = uj->mimic->joint_name;
+    model_.joint_by_name_[joint.name] = jindex;
+    model_.joints_.push_back(std::move(joint));
+    model_.links_[parent_index].child_joints.push_back(jindex);
+    return jindex;
   }
 
   std::string urdf_path_;

@@ -287,6 +287,41 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
     const int ib = need_link("collision ignore pair", b);
     if (ia != ib) prof.ignored_pairs_.emplace(std::min(ia, ib), std::max(ia, ib));
   }
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const int dof = prof.ArmChain(side).dof();
+    if (dof > kMaxArmDof) {
+      p.Bad("arm '" + std::string(SideName(side)) + "' (center of arms '" + prof.center_of_arms_link_ +
+            "' to grasp link '" + prof.hand(side).grasp_link + "') has " + std::to_string(dof) +
+            " DoF; at most " + std::to_string(kMaxArmDof) +
+            " are supported (bigrasp plans for arms of 6-7 DoF; check arms." + SideName(side) + ".root_link)");
+    }
+  }
+
+  // Files outside the profile's folder: allowed (a shared URDF, meshes of a ROS package), reported.
+  const auto outside = [&](const fs::path& file) {
+    const fs::path rel = file.lexically_normal().lexically_relative(dir);
+    return rel.empty() || *rel.begin() == "..";
+  };
+  const std::string where = "profile '" + profile_path + "': ";
+  const std::string folder = "' is outside the profile's folder '" + dir.string() + "'";
+  if (outside(urdf_path)) prof.warnings_.push_back(where + "urdf '" + urdf_path.string() + folder);
+  if (!prof.srdf_path_.empty() && outside(prof.srdf_path_)) {
+    prof.warnings_.push_back(where + "srdf '" + prof.srdf_path_ + folder);
+  }
+  std::set<std::string> outside_meshes;
+  for (int k = 0; k < model.num_links(); ++k) {
+    for (const auto* shapes : {&model.link(k).collision, &model.link(k).visual}) {
+      for (const Shape& s : *shapes) {
+        if (s.type == Shape::Type::kMesh && outside(s.mesh_path)) outside_meshes.insert(s.mesh_path);
+      }
+    }
+  }
+  if (!outside_meshes.empty()) {
+    prof.warnings_.push_back(where + std::to_string(outside_meshes.size()) + " URDF mesh file" +
+                             (outside_meshes.size() > 1 ? "s (the first '" : " ('") + *outside_meshes.begin() +
+                             "')" + (outside_meshes.size() > 1 ? " are" : " is") + " outside the profile's folder '" +
+                             dir.string() + "'");
+  }
   return prof;
 }
 

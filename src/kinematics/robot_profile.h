@@ -58,12 +58,24 @@ struct ArmSpec {
   std::string tip_link;   ///< Last link of the arm (the hand's mount / grasp link).
 };
 
+/// Most actuated joints one arm (Center of Arms to a grasp frame) may have: bigrasp plans for arms
+/// of 6-7 DoF (a torso joint or two on top is fine); the IK, the Jacobians and the manipulability
+/// cost grow with the DoF, and a URDF chain of thousands of joints would plan for hours.
+constexpr int kMaxArmDof = 32;
+
 class RobotProfile {
  public:
-  /// Loads and validates a profile. The URDF path in the profile is relative to the profile file;
-  /// package_paths (optional) are relative to the profile file too. Throws Error with messages like
-  /// "load profile 'x.json': hand 'left' names link 'foo' which is not in 'robot.urdf'".
+  /// Loads and validates a profile. The URDF path in the profile is relative to the profile file's
+  /// folder (never to the current directory); package_paths (optional) and srdf too. Throws Error
+  /// with messages like "load profile 'x.json': hand 'left' names link 'foo' which is not in
+  /// 'robot.urdf'", and for an arm of more than kMaxArmDof DoF. Files outside the profile's folder
+  /// (a `..` path, meshes elsewhere) are allowed and listed in warnings().
   static RobotProfile Load(const std::string& profile_path);
+
+  /// One line each, "profile '<path>': <what> '<file>' is outside the profile's folder '<dir>'"
+  /// for the URDF and SRDF, one line for all URDF meshes outside it (their count and the first);
+  /// the CLI prints them as warnings (robot info/check, plan, reach build, query).
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
   const std::string& name() const { return name_; }
   const std::string& profile_path() const { return profile_path_; }  ///< Absolute.
@@ -119,6 +131,7 @@ class RobotProfile {
 
  private:
   std::string name_, profile_path_, srdf_path_, profile_sha256_, urdf_sha256_;
+  std::vector<std::string> warnings_;
   std::shared_ptr<const RobotModel> model_;
   std::string base_link_, center_of_arms_link_;
   ArmSpec arms_[2];

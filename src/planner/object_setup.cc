@@ -25,6 +25,7 @@ PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& p
   po.scale = options.scale;
   MeshLoadOptions lo;
   lo.scale = options.scale;
+  lo.max_triangles = options.max_triangles;
   po.mesh = LoadMesh(mesh_path, lo);
   po.mesh_sha256 = Sha256File(mesh_path);
   po.medial = ComputeMedialAxis(po.mesh, options.medial, options.seed);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "geometry/mesh.h"
+#include "geometry/mesh_io.h"
 #include "grasp/palm_candidates.h"
 #include "kinematics/robot_profile.h"
 #include "medial/candidates.h"
@@ -22,6 +23,9 @@ struct ObjectSetupOptions {
   /// the hands' max_grasp_radius. mu should be the run's friction coefficient.
   PalmCandidateOptions palm;
   uint64_t seed = 1;        ///< surface sampling seed
+  /// Meshes with more triangles are refused (MeshLoadOptions::max_triangles; plan --max-triangles).
+  /// Not part of the run's identity: it changes no result, only which meshes load.
+  uint64_t max_triangles = MeshLoadOptions{}.max_triangles;
 };
 
 struct PreparedObject {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -32,9 +33,15 @@ double Rounded(double v, double scale = kRound) {
   return r == 0.0 ? 0.0 : r;  // no "-0"
 }
 
-std::string Join(const std::vector<std::string>& v, const char* sep = ", ") {
+constexpr size_t kMaxListed = 12;  // items an error line lists
+
+// The items joined by sep; past max_items, "... and N more" (an error line stays one readable line
+// for a URDF with thousands of chains).
+std::string Join(const std::vector<std::string>& v, const char* sep = ", ",
+                 size_t max_items = std::numeric_limits<size_t>::max()) {
   std::string out;
-  for (size_t i = 0; i < v.size(); ++i) out += (i ? sep : "") + v[i];
+  for (size_t i = 0; i < v.size() && i < max_items; ++i) out += (i ? sep : "") + v[i];
+  if (v.size() > max_items) out += std::string(sep) + "... and " + std::to_string(v.size() - max_items) + " more";
   return out;
 }
 
@@ -182,7 +189,10 @@ RobotInitResult DraftRobotProfile(const RobotInitOptions& opt) {
         for (const ArmCandidate& c : search.arms) {
           if (OnArm(model, c, k)) match = &c;
         }
-        if (!match) Fail(what, ": --arms link '", ln, "' is on none of the arm candidates (", Join(names, "; "), ")");
+        if (!match) {
+          Fail(what, ": --arms link '", ln, "' is on none of the arm candidates (", Join(names, "; ", kMaxListed),
+               ")");
+        }
         chosen.push_back(*match);
       }
       if (chosen[0].root_link == chosen[1].root_link) Fail(what, ": both --arms links are on the same arm");
@@ -190,9 +200,11 @@ RobotInitResult DraftRobotProfile(const RobotInitOptions& opt) {
       std::ostringstream os;
       os << what << ": found " << search.arms.size() << " arm candidates (serial chains of " << opt.min_arm_dof << "-"
          << opt.max_arm_dof << " DoF that leave a common link and end in a hand whose moving joints branch)";
-      if (!names.empty()) os << ": " << Join(names, "; ");
+      if (!names.empty()) os << ": " << Join(names, "; ", kMaxListed);
       if (search.arms.size() > 2) os << "; pass --arms LINK,LINK (one link on each arm) to choose";
-      if (search.arms.size() < 2 && !search.rejected.empty()) os << "; other chains: " << Join(search.rejected, "; ");
+      if (search.arms.size() < 2 && !search.rejected.empty()) {
+        os << "; other chains: " << Join(search.rejected, "; ", kMaxListed);
+      }
       if (search.arms.size() < 2) os << "; a two-armed robot needs two (or give an SRDF with arm groups)";
       throw Error(os.str());
     }

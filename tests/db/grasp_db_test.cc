@@ -315,8 +315,13 @@ TEST(GraspDb, OtherSchemaVersionIsRejected) {
   RawExec(path, "PRAGMA user_version = 4");
   for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
+              "database '" + path + "' has schema version 4, newer than this bigrasp's 3; use a newer bigrasp");
+  }
+  RawExec(path, "PRAGMA user_version = 0");  // a bigrasp application id with no version
+  for (OpenMode mode : {OpenMode::kReadWrite, OpenMode::kReadOnly}) {
+    EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
               "open grasp db '" + path +
-                  "': schema version 4 is not supported (expected 3); written by another bigrasp version");
+                  "': schema version 0 is not supported (expected 3); written by another bigrasp version");
   }
 }
 

@@ -108,7 +108,12 @@ TEST(MeshIo, MalformedFilesGiveOneClearMessage) {
     bytes.assign(std::istreambuf_iterator<char>(in), {});
   }
   const std::string cut = LoadError(WriteText("truncated.stl", bytes.substr(0, bytes.size() / 2)));
-  EXPECT_NE(cut.find("cannot parse .stl file"), std::string::npos) << cut;
+  // Refused from its header before assimp parses it: the count says 84 + 50 N bytes.
+  EXPECT_NE(cut.find("binary STL header says " + std::to_string(sphere.triangles.size()) + " triangles"),
+            std::string::npos)
+      << cut;
+  EXPECT_NE(cut.find("but the file has " + std::to_string(bytes.size() / 2) + " bytes (truncated"), std::string::npos)
+      << cut;
   // Binary STL bytes under an .obj name: wrong content for the extension.
   const std::string wrong = LoadError(WriteText("binary_as.obj", bytes));
   EXPECT_TRUE(wrong.find("cannot parse .obj") != std::string::npos || wrong.find("0 triangles") != std::string::npos ||

@@ -26,6 +26,12 @@ add_dependencies(test_tools_distributed bigrasp)
 if(BIGRASP_MPI)
   target_compile_definitions(test_tools_distributed PRIVATE BIGRASP_TEST_MPI)
 endif()
+# Hostile inputs (issue 15, part 6): huge meshes, wrong units, NaN/inf grasps, URDF loops and 10,000
+# links, profile paths outside their folder, damaged reach maps, a newer schema: one error line each,
+# bounded memory (the child's peak RSS), files left as they are.
+bigrasp_add_test(test_tools_hostile SOURCES hostile_inputs_test.cc
+  LIBS bigrasp_core nlohmann_json::nlohmann_json SQLite::SQLite3)
+add_dependencies(test_tools_hostile bigrasp)
 # Storage (issue 15, parts 4 and 5): plan under a file size limit (disk full) resumes to the
 # uninterrupted rows; db info / report / query / render as readers while plan writes.
 bigrasp_add_test(test_tools_storage SOURCES plan_disk_full_test.cc db_readers_test.cc
