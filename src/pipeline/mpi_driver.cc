@@ -295,6 +295,8 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
         wire::BeginReply r;
         try {
           r.state = sink.Begin(wire::DecodeBegin(msg));
+        } catch (const db::StorageError&) {
+          throw;  // the database cannot be written (disk full): the job stops with that one line
         } catch (const Error& e) {
           r.ok = false;
           r.error = e.what();

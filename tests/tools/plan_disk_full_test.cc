@@ -31,8 +31,17 @@ const std::string kRobot = std::string(BIGRASP_SOURCE_DIR) + "/data/robots/armar
 const std::string kObject = std::string(BIGRASP_SOURCE_DIR) + "/data/objects/box.obj";
 constexpr int kGrasps = 60;
 
+std::string ScratchRoot() { return "/tmp/bigrasp_disk_full_" + std::to_string(getpid()); }
+
+// Removes this process's scratch folder after the last test.
+class ScratchCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(ScratchRoot()); }
+};
+[[maybe_unused]] ::testing::Environment* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+
 std::string Scratch(const std::string& name) {
-  const std::string dir = "/tmp/bigrasp_disk_full_" + std::to_string(getpid()) + "/" + name;
+  const std::string dir = ScratchRoot() + "/" + name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
