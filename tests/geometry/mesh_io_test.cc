@@ -219,5 +219,25 @@ TEST(MeshIo, FuzzPlyWithoutEndHeaderIsRejectedNotAHang) {
   EXPECT_EQ(r.num_triangles, 1u);
 }
 
+TEST(MeshIo, FuzzColladaIndexListWithALetterIsRejectedNotAnOom) {
+  // assimp 5.2 appends zeros to a <p> list without end (until memory runs out) at a non-digit.
+  const std::string path = kFuzzRegressions + "collada_letter_in_index_list.dae";
+  EXPECT_EQ(LoadError(path), "load mesh '" + path +
+                                 "': COLLADA <p> index list holds byte 116 at offset 849; expected only digits and "
+                                 "spaces (malformed file)");
+  // The same file with the letter replaced loads; a <p> inside a comment is not checked.
+  std::string text;
+  {
+    std::ifstream in(path, std::ios::binary);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string good = text.replace(text.find("2 t</p>"), 7, "2 3</p>");
+  const std::string commented = good.substr(0, good.find("<library_geometries>")) + "<!-- <p>not an index</p> -->" +
+                                good.substr(good.find("<library_geometries>"));
+  for (const auto& [name, content] : {std::pair{"good.dae", good}, std::pair{"commented.dae", commented}}) {
+    EXPECT_EQ(AnalyzeMesh(LoadMesh(WriteText(name, content))).num_triangles, 8u) << name;
+  }
+}
+
 }  // namespace
 }  // namespace bigrasp
