@@ -9,7 +9,10 @@
 # Suppressions (third-party code only, one reason per line): tests/sanitizers/{lsan,tsan,ubsan}.supp.
 # Tests that cannot run under a sanitizer skip with a message; they read BIGRASP_SANITIZER (set here)
 # or the compiler's __SANITIZE_ADDRESS__ / __SANITIZE_THREAD__ (tests/sanitizer.h).
-# Environment: JOBS (default: nproc), CTEST_ARGS (extra ctest arguments, e.g. "-LE slow_under_asan").
+# Environment: JOBS (default: nproc), CTEST_ARGS (extra ctest arguments, e.g. "-LE slow_under_asan"),
+# TSAN_TBB_DIR: the CMake package folder of a oneTBB built with -DTBB_SANITIZE=thread (its
+# lib/cmake/TBB). Debian's libtbb is not instrumented: TSan cannot see its task hand-off and reports
+# TBB's own partitioner and parallel_sort code, and the data a task was handed, as races.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 src=$(pwd)
@@ -45,7 +48,9 @@ run_asan() {
 run_tsan() {
   local t0 t1 t2
   t0=$(stamp)
-  cmake -S . -B build-tsan "${common[@]}" -DBIGRASP_TSAN=ON -DBIGRASP_SANITIZE=OFF >/dev/null
+  local tbb=()
+  [ -z "${TSAN_TBB_DIR:-}" ] || tbb=(-DTBB_DIR="$TSAN_TBB_DIR")
+  cmake -S . -B build-tsan "${common[@]}" "${tbb[@]}" -DBIGRASP_TSAN=ON -DBIGRASP_SANITIZE=OFF >/dev/null
   # Only the test executables that hold threaded tests, and the CLI some of them run
   # (tests/CMakeLists.txt: bigrasp_add_test(... THREADED filter) adds them to bigrasp_threaded_tests).
   cmake --build build-tsan -j"$jobs" --target bigrasp_threaded_tests
