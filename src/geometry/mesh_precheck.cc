@@ -1,7 +1,11 @@
 #include "geometry/mesh_precheck.h"
 
+#include <algorithm>
 #include <cctype>
+#include <cstring>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 #include <vector>
 
 #include "core/error.h"
@@ -94,6 +98,124 @@ void CheckColladaIndexLists(const std::string& path, const std::string& what) {
 void CheckMeshFileBeforeParsing(const std::string& path, const std::string& ext, const std::string& what) {
   if (ext == ".ply") CheckPlyHeader(path, what);
   if (ext == ".dae") CheckColladaIndexLists(path, what);
+}
+
+int64_t CountTrianglesBeforeParsing(const std::string& path, const std::string& ext, uint64_t bytes,
+                                    const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (ext == ".stl") {
+    char head[84] = {};
+    in.read(head, sizeof head);
+    const bool ascii_start = [&] {
+      size_t i = 0;
+      while (i < static_cast<size_t>(in.gcount()) && std::isspace(static_cast<unsigned char>(head[i]))) ++i;
+      return in.gcount() >= 5 && std::strncmp(head + i, "solid", 5) == 0;
+    }();
+    if (in.gcount() == 84) {
+      uint32_t n = 0;
+      std::memcpy(&n, head + 80, 4);
+      if (84 + 50 * static_cast<uint64_t>(n) == bytes) return n;  // binary, as assimp decides
+      if (!ascii_start) {
+        Fail(what, ": binary STL header says ", n, " triangles (", 84 + 50 * static_cast<uint64_t>(n),
+             " bytes) but the file has ", bytes, " bytes (truncated or not an STL file)");
+      }
+    } else if (!ascii_start) {
+      Fail(what, ": ", bytes, " bytes, shorter than a binary STL header (84 bytes) and not an ASCII STL");
+    }
+    in.clear();
+    in.seekg(0);
+  }
+  if (ext == ".ply" || ext == ".off") {
+    // The header: PLY 'element face N' lines before 'end_header'; OFF the counts after the keyword.
+    std::string line;
+    int64_t faces = -1;
+    bool first = true;
+    for (int lines = 0; lines < 1000 && std::getline(in, line); ++lines) {
+      std::istringstream ls(line);
+      std::string word;
+      ls >> word;
+      if (ext == ".ply") {
+        int64_t n = 0;
+        std::string kind;
+        if (word == "element" && (ls >> kind >> n) && kind == "face") faces = n;
+        if (word == "end_header") break;
+        continue;
+      }
+      if (word.empty() || word[0] == '#') continue;
+      if (first && word.size() >= 3 && word.compare(word.size() - 3, 3, "OFF") == 0) {
+        first = false;
+        if (!(ls >> word)) continue;  // the counts on the next line
+      }
+      first = false;
+      int64_t nv = 0, nf = 0;
+      std::istringstream cs(word + " " + std::string(std::istreambuf_iterator<char>(ls), {}));
+      if (cs >> nv >> nf) faces = nf;
+      break;
+    }
+    return faces;
+  }
+  if (ext != ".obj" && ext != ".stl") return -1;
+  // OBJ: per 'f' line, its vertex references minus 2; ASCII STL: 'endfacet' keywords.
+  int64_t triangles = 0;
+  std::vector<char> buf(1 << 20);
+  if (ext == ".obj") {
+    bool line_start = true, keyword = false, face = false, token = false, continued = false;
+    int64_t refs = 0;
+    while (in.read(buf.data(), static_cast<std::streamsize>(buf.size())) || in.gcount() > 0) {
+      const std::streamsize n = in.gcount();
+      for (std::streamsize i = 0; i < n; ++i) {
+        const char c = buf[static_cast<size_t>(i)];
+        if (c == '\n') {
+          token = false;
+          if (continued) {  // a backslash at the end of a line continues it
+            continued = false;
+            continue;
+          }
+          if (face) triangles += std::max<int64_t>(0, refs - 2);
+          line_start = true;
+          face = keyword = false;
+          continue;
+        }
+        const bool space = c == ' ' || c == '\t' || c == '\r';
+        if (c == '\\') {
+          continued = true;
+          continue;
+        }
+        if (!space) continued = false;
+        if (line_start) {
+          if (space) continue;
+          line_start = false;
+          face = keyword = c == 'f';
+          refs = 0;
+          continue;
+        }
+        if (keyword) {  // 'f' must be the whole first word
+          keyword = false;
+          if (!space) face = false;
+        }
+        if (face && !space && !token) ++refs;
+        token = !space;
+      }
+      if (!in) break;
+    }
+    if (face) triangles += std::max<int64_t>(0, refs - 2);
+    return triangles;
+  }
+  static const char kKey[] = "endfacet";
+  size_t matched = 0;
+  while (in.read(buf.data(), static_cast<std::streamsize>(buf.size())) || in.gcount() > 0) {
+    const std::streamsize n = in.gcount();
+    for (std::streamsize i = 0; i < n; ++i) {
+      const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(buf[static_cast<size_t>(i)])));
+      matched = c == kKey[matched] ? matched + 1 : (c == kKey[0] ? 1 : 0);
+      if (matched == sizeof kKey - 1) {
+        ++triangles;
+        matched = 0;
+      }
+    }
+    if (!in) break;
+  }
+  return triangles;
 }
 
 }  // namespace bigrasp

@@ -1,7 +1,8 @@
-// Structure checks bigrasp makes on a mesh file before assimp parses it, for inputs that make
-// assimp 5.2 (Debian 12) hang or crash instead of reporting an error. Each rule below names the
-// input the fuzzer found (tests/fuzz/fuzz_mesh.cc, tests/data/fuzz_regressions/mesh/); the checks
-// are cheap (they read the header, at most the whole file once) and accept every well-formed file.
+// What bigrasp reads from a mesh file before assimp parses it: the triangle count for the cap, and
+// structure checks for inputs that make assimp 5.2 (Debian 12) hang or crash instead of reporting an
+// error. Each structure rule names the input the fuzzer found (tests/fuzz/fuzz_mesh.cc,
+// tests/data/fuzz_regressions/mesh/); both are cheap (they read the header, at most the whole file
+// once) and accept every well-formed file.
 #pragma once
 
 #include <cstdint>
@@ -17,5 +18,16 @@ namespace bigrasp {
 ///    COLLADA reader appends zeros without end, until memory runs out, at any other byte, e.g. a
 ///    letter in a <p> list).
 void CheckMeshFileBeforeParsing(const std::string& path, const std::string& ext, const std::string& what);
+
+/// Triangle count of `path` (`bytes` long) before assimp parses it, where the format makes it cheap
+/// (the triangle cap, MeshLoadOptions::max_triangles, is checked against it): a lower bound (a
+/// polygon counts as its triangles when the count is per vertex, as one face otherwise), or -1 when
+/// the format does not say (COLLADA, glTF: counted from the parsed scene). Binary STL: its header's
+/// count; PLY: 'element face N'; OFF: the counts line; OBJ and ASCII STL: one streaming pass ('f'
+/// lines, 'endfacet' keywords; about 0.1 s per 100 MB). Throws Error "<what>: ..." for a binary STL
+/// whose size is not the one its header's triangle count gives, or a file shorter than an STL header
+/// that is not ASCII STL.
+int64_t CountTrianglesBeforeParsing(const std::string& path, const std::string& ext, uint64_t bytes,
+                                    const std::string& what);
 
 }  // namespace bigrasp
