@@ -61,24 +61,8 @@ class RemoveScratch : public ::testing::Environment {
 CliRun RunCli(const std::vector<std::string>& args) {
   const std::string dir = Scratch();
   const std::string out_path = dir + "/stdout.txt", err_path = dir + "/stderr.txt";
-  const std::string bin = test::BigraspBinary();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    for (const auto& [path, fd] : {std::pair<const std::string&, int>{out_path, 1}, {err_path, 2}}) {
-      const int f = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (f < 0) _exit(126);
-      dup2(f, fd);
-    }
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(bin.c_str()));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(bin.c_str(), argv.data());
-    _exit(127);
-  }
-  int status = 0;
   rusage usage{};
-  wait4(pid, &status, 0, &usage);
+  const int status = test::RunBigrasp(args, out_path, err_path, &usage);
   CliRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.max_rss_kb = usage.ru_maxrss;

@@ -50,7 +50,6 @@ struct LimitOptions {
 };
 
 inline LimitedRun RunBigraspLimited(const std::vector<std::string>& args, const LimitOptions& o = {}) {
-  const std::string bin = BigraspBinary();
   int out_pipe[2], err_pipe[2];
   LimitedRun run;
   if (pipe(out_pipe) != 0 || pipe(err_pipe) != 0) {
@@ -68,12 +67,7 @@ inline LimitedRun RunBigraspLimited(const std::vector<std::string>& args, const 
       rlimit lim{static_cast<rlim_t>(o.fsize_limit), static_cast<rlim_t>(o.fsize_limit)};
       if (setrlimit(RLIMIT_FSIZE, &lim) != 0) _exit(125);
     }
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(bin.c_str()));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(bin.c_str(), argv.data());
-    _exit(127);
+    ExecBigrasp(args);
   }
   close(out_pipe[1]);
   close(err_pipe[1]);

@@ -199,14 +199,28 @@ TEST(PlanDiskFull, LibraryStopsAtOnceAndResumes) {
   const test::LimitedRun r = RunBigraspLimited(args(ref));
   ASSERT_TRUE(r.Exited(0)) << r.Describe();
   LimitOptions o;
-  o.fsize_limit = 150 * 1024;  // within object a's 20 grasps
+  // About object a's 20 grasps: where the limit lands (in a's grasps, at b's registration, in b's
+  // first grasps) depends on how the writer batched its transactions, which follows the clock.
+  o.fsize_limit = 150 * 1024;
   const test::LimitedRun failed = RunBigraspLimited(args(db), o);
   ExpectOneDiskFullLine(failed, db);
-  EXPECT_EQ(failed.out.find("library"), std::string::npos) << "the library summary is not printed: " << failed.out;
+  // The summary line is "library <path>: N objects: ..." (the scratch path itself holds "library").
+  EXPECT_TRUE(failed.out.rfind("library ", 0) != 0 && failed.out.find("\nlibrary ") == std::string::npos)
+      << "the library summary is not printed: " << failed.out;
   {
     db::GraspDb gdb = db::GraspDb::Open(db, db::OpenMode::kReadOnly);
-    for (const auto& o2 : gdb.ListObjects()) EXPECT_NE(o2.status, db::ObjectStatus::kFailed) << o2.name;
-    EXPECT_FALSE(gdb.FindObject("b").has_value()) << "object b was started after the storage error";
+    const auto objects = gdb.ListObjects();
+    // The object the limit hit stays 'running' (resumable), one before it is 'done', none is
+    // 'failed', and nothing after it was started.
+    int running = 0;
+    for (const auto& o2 : objects) {
+      EXPECT_NE(o2.status, db::ObjectStatus::kFailed) << o2.name;
+      if (o2.status == db::ObjectStatus::kRunning) ++running;
+    }
+    EXPECT_LE(running, 1);
+    if (const auto a = gdb.FindObject("a"); a && a->status == db::ObjectStatus::kRunning) {
+      EXPECT_FALSE(gdb.FindObject("b").has_value()) << "object b was started after the storage error on a";
+    }
   }
   EXPECT_EQ(IntegrityCheck(db), "ok");
   const test::LimitedRun again = RunBigraspLimited(args(db));

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -27,12 +28,23 @@ inline std::string Slurp(const std::string& path) {
   return ss.str();
 }
 
+/// In a forked child: replaces the process by bigrasp with args; exits 127 if that fails.
+[[noreturn]] inline void ExecBigrasp(const std::vector<std::string>& args) {
+  const std::string bin = BigraspBinary();
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(bin.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  execv(bin.c_str(), argv.data());
+  _exit(127);
+}
+
 /// Runs bigrasp with args and waits for it; returns the raw wait status (WIFEXITED / WIFSIGNALED).
 /// stdout / stderr go to the files out_path / err_path (truncated) when given, else they are
 /// inherited. A child that cannot open them exits 126, one that cannot exec the binary 127.
+/// usage (optional) receives the child's resource usage (wait4), e.g. its peak RSS.
 inline int RunBigrasp(const std::vector<std::string>& args, const std::string& out_path = "",
-                      const std::string& err_path = "") {
-  const std::string bin = BigraspBinary();
+                      const std::string& err_path = "", rusage* usage = nullptr) {
   const pid_t pid = fork();
   if (pid == 0) {
     for (const auto& [path, fd] : {std::pair<const std::string&, int>{out_path, 1}, {err_path, 2}}) {
@@ -41,15 +53,11 @@ inline int RunBigrasp(const std::vector<std::string>& args, const std::string& o
       if (f < 0) _exit(126);
       dup2(f, fd);
     }
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(bin.c_str()));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(bin.c_str(), argv.data());
-    _exit(127);
+    ExecBigrasp(args);
   }
   int status = 0;
-  waitpid(pid, &status, 0);
+  rusage ignored{};
+  wait4(pid, &status, 0, usage ? usage : &ignored);
   return status;
 }
 
@@ -70,7 +78,6 @@ struct TimedRun {
 /// send it a signal, say). Returns when the child has exited and both pipes are at EOF.
 inline TimedRun RunBigraspTimed(const std::vector<std::string>& args,
                                 const std::function<void(pid_t, const TimedLine&)>& on_err_line = {}) {
-  const std::string bin = BigraspBinary();
   int out_pipe[2], err_pipe[2];
   if (pipe(out_pipe) != 0 || pipe(err_pipe) != 0) return TimedRun{-1, {}, {}};
   const auto t0 = std::chrono::steady_clock::now();
@@ -79,12 +86,7 @@ inline TimedRun RunBigraspTimed(const std::vector<std::string>& args,
     dup2(out_pipe[1], 1);
     dup2(err_pipe[1], 2);
     for (int fd : {out_pipe[0], out_pipe[1], err_pipe[0], err_pipe[1]}) close(fd);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(bin.c_str()));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(bin.c_str(), argv.data());
-    _exit(127);
+    ExecBigrasp(args);
   }
   close(out_pipe[1]);
   close(err_pipe[1]);
