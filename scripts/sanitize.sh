@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
 # Sanitizer builds and their test runs (docs/reliability.md, "Sanitizers").
-#   scripts/sanitize.sh [asan|tsan|all]      (default: all)
+#   scripts/sanitize.sh [asan|asan-ci|tsan|all]      (default: all)
 # asan: build-asan (gcc, ASan+UBSan, -O1 -g, warnings as errors, no benchmarks: no test needs one)
 #       and the WHOLE ctest suite. Any ASan report, leak (LSan) or UBSan finding fails its test.
+# asan-ci: the same build and suite without the tests listed in tests/sanitizers/asan_ci_skip.txt
+#       (1 s or more in Release: 16-150x that under ASan; what .ci/run runs within its budget).
 # tsan: build-tsan (gcc, TSan, -O1 -g) and the tests labelled `threaded` (tests/CMakeLists.txt:
 #       bigrasp_add_test(... THREADED <gtest filter>)): planner thread pool, reach map sampling,
 #       render, grasp writer, library pipeline.
 # Suppressions (third-party code only, one reason per line): tests/sanitizers/{lsan,tsan,ubsan}.supp.
 # Tests that cannot run under a sanitizer skip with a message; they read BIGRASP_SANITIZER (set here)
 # or the compiler's __SANITIZE_ADDRESS__ / __SANITIZE_THREAD__ (tests/sanitizer.h).
-# Environment: JOBS (default: nproc), CTEST_ARGS (extra ctest arguments, e.g. "-LE slow_under_asan"),
+# Environment: JOBS (default: nproc), CTEST_ARGS (extra ctest arguments, e.g. "-R GraspDb"),
 # TSAN_TBB_DIR: the CMake package folder of a oneTBB built with -DTBB_SANITIZE=thread (its
 # lib/cmake/TBB). Debian's libtbb is not instrumented: TSan cannot see its task hand-off and reports
 # TBB's own partitioner and parallel_sort code, and the data a task was handed, as races.
@@ -19,7 +21,7 @@ src=$(pwd)
 mode=${1:-all}
 jobs=${JOBS:-$(nproc)}
 supp=$src/tests/sanitizers
-case $mode in asan|tsan|all) ;; *) echo "usage: scripts/sanitize.sh [asan|tsan|all]" >&2; exit 2 ;; esac
+case $mode in asan|asan-ci|tsan|all) ;; *) echo "usage: scripts/sanitize.sh [asan|asan-ci|tsan|all]" >&2; exit 2 ;; esac
 
 # -O1 -g: fast enough to run the suite, symbolised stacks; NDEBUG as in the Release build CI tests.
 common=(-DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=RelWithDebInfo
@@ -40,7 +42,16 @@ run_asan() {
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1:print_summary=1"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="halt_on_error=1:abort_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp"
-  (cd build-asan && ctest --output-on-failure -j"$jobs" ${CTEST_ARGS:-})
+  local exclude=()
+  if [ "${1:-}" = ci ]; then
+    # ^(A|B|...)$ of the listed names, dots escaped.
+    local names
+    names=$(grep -v '^#' "$supp/asan_ci_skip.txt" | awk 'NF {gsub(/\./, "\\."); print $1}' | paste -sd'|')
+    exclude=(-E "^($names)\$")
+    report "asan-ci: leaving out the $(grep -vc '^#' "$supp/asan_ci_skip.txt") tests of tests/sanitizers/asan_ci_skip.txt"
+  fi
+  # shellcheck disable=SC2086
+  (cd build-asan && ctest --output-on-failure -j"$jobs" "${exclude[@]}" ${CTEST_ARGS:-})
   t2=$(stamp)
   report "asan ctest: $((t2 - t1)) s"
 }
@@ -65,6 +76,7 @@ run_tsan() {
 
 case $mode in
   asan) run_asan ;;
+  asan-ci) run_asan ci ;;
   tsan) run_tsan ;;
   all) run_asan; run_tsan ;;
 esac

@@ -5,13 +5,11 @@ get_filename_component(BIGRASP_SHARED_DATA ${CMAKE_SOURCE_DIR}/../shared/data AB
 # threads of the project (thread pool, TBB loops, the grasp writer); they get the ctest LABEL
 # `threaded`, which scripts/sanitize.sh tsan runs (ctest -L threaded), and the executable joins the
 # target bigrasp_threaded_tests (what the TSan build compiles).
-# SLOW_UNDER_ASAN: a gtest filter of tests that take minutes under ASan+UBSan (brute-force
-# reference loops over 10^5 points, unoptimised Eigen under instrumentation); LABEL
-# `slow_under_asan`, so a quicker sanitizer pass can leave them out (ctest -LE slow_under_asan).
-# The two filters must not overlap.
+# (The tests the CI's quicker ASan+UBSan pass leaves out are listed by name in
+# tests/sanitizers/asan_ci_skip.txt, not labelled here: a label per filter cannot overlap THREADED.)
 add_custom_target(bigrasp_threaded_tests)
 function(bigrasp_add_test name)
-  cmake_parse_arguments(T "" "THREADED;SLOW_UNDER_ASAN" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "THREADED" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main bigrasp_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tests)
@@ -19,19 +17,11 @@ function(bigrasp_add_test name)
     BIGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     BIGRASP_SHARED_DATA="${BIGRASP_SHARED_DATA}"
     BIGRASP_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  # One discovery per label (a gtest filter each) and one for the rest (the negated filters).
-  set(labelled "")
-  foreach(kind THREADED SLOW_UNDER_ASAN)
-    if(T_${kind})
-      string(TOLOWER ${kind} label)
-      gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${T_${kind}}"
-                           PROPERTIES TIMEOUT 900 LABELS ${label})
-      list(APPEND labelled "${T_${kind}}")
-    endif()
-  endforeach()
-  if(labelled)
-    list(JOIN labelled ":" labelled)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${labelled}" PROPERTIES TIMEOUT 900)
+  # One discovery for the threaded tests (their gtest filter) and one for the rest (the negated filter).
+  if(T_THREADED)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${T_THREADED}"
+                         PROPERTIES TIMEOUT 900 LABELS threaded)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${T_THREADED}" PROPERTIES TIMEOUT 900)
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   endif()
