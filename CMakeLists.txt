@@ -30,12 +30,6 @@ target_compile_options(bigrasp_warnings INTERFACE -Wall -Wextra -Wshadow -Wno-un
 if(BIGRASP_WERROR)
   target_compile_options(bigrasp_warnings INTERFACE -Werror)
 endif()
-if(BIGRASP_SANITIZE OR BIGRASP_TSAN)
-  # Sanitizer instrumentation makes gcc's -Wmaybe-uninitialized report false positives (gcc's manual
-  # says so for -fsanitize); with -Werror the ASan build stopped on one inside libstdc++'s std::regex
-  # (tests/tools/grasp_try_test.cc). The Release build keeps the warning, as an error.
-  target_compile_options(bigrasp_warnings INTERFACE -Wno-maybe-uninitialized)
-endif()
 if(BIGRASP_SANITIZE)
   # UBSan findings are fatal (no recovery), so a ctest fails on the first one (scripts/sanitize.sh).
   # float-cast-overflow (a double outside the target integer's range, e.g. a grid index) is UB that

@@ -37,3 +37,11 @@ add_dependencies(test_tools_hostile bigrasp)
 bigrasp_add_test(test_tools_storage SOURCES plan_disk_full_test.cc db_readers_test.cc
   LIBS bigrasp_db bigrasp_core nlohmann_json::nlohmann_json SQLite::SQLite3)
 add_dependencies(test_tools_storage bigrasp)
+
+# Sanitizer instrumentation makes gcc's -Wmaybe-uninitialized report false positives (gcc's manual
+# says so for -fsanitize): under -Werror the ASan build stopped on one inside libstdc++'s std::regex,
+# which these three files use. Only there, only in sanitizer builds; Release keeps the warning.
+if(BIGRASP_SANITIZE OR BIGRASP_TSAN)
+  set_source_files_properties(grasp_try_test.cc db_report_test.cc db_readers_test.cc
+                              PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
