@@ -107,12 +107,34 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& opts, Mesh
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_SortByPType);
+  // assimp 5.2's readers (OFF, ASCII PLY) build faces with out-of-range, missing or no indices from
+  // a header that declares more elements than the file holds, and its triangulation crashes on
+  // them (tests/data/fuzz_regressions/mesh/). So the scene is read with only
+  // aiProcess_ValidateDataStructure (out-of-range and missing indices), faces without an index are
+  // refused here, and only then is it triangulated.
+  const aiScene* scene = importer.ReadFile(path, aiProcess_ValidateDataStructure);
+  if (scene != nullptr && scene->mRootNode != nullptr) {
+    for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+      const aiMesh* mesh = scene->mMeshes[m];
+      for (unsigned f = 0; mesh != nullptr && f < mesh->mNumFaces; ++f) {
+        if (mesh->mFaces[f].mNumIndices == 0) {
+          Fail(what, ": malformed ", ext, " file: face ", f, " of mesh ", m,
+               " has no vertex indices (fewer elements than the header declares?)");
+        }
+      }
+    }
+    scene = importer.ApplyPostProcessing(aiProcess_Triangulate | aiProcess_SortByPType);
+  }
   if (scene == nullptr || scene->mRootNode == nullptr) {
     std::string msg = importer.GetErrorString();
     while (!msg.empty() && std::isspace(static_cast<unsigned char>(msg.back()))) msg.pop_back();
-    if (Lower(msg).find("no meshes") != std::string::npos) {
+    if (Lower(msg).find("no meshes") != std::string::npos || msg.find("mNumMeshes is 0") != std::string::npos ||
+        msg.find("contains no faces") != std::string::npos) {
       Fail(what, ": 0 triangles; expected a triangle mesh (assimp: ", msg, ")");
+    }
+    if (msg.rfind("Validation failed", 0) == 0) {  // aiProcess_ValidateDataStructure
+      Fail(what, ": malformed ", ext, " file, rejected by assimp's structure check (typically a face index out of "
+           "range, or fewer elements than the header declares): ", msg);
     }
     Fail(what, ": cannot parse ", ext, " file (", msg.empty() ? "unknown assimp error" : msg, ")");
   }

@@ -2,6 +2,7 @@
 
 #include <console_bridge/console.h>
 #include <urdf_model/model.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
@@ -93,6 +94,60 @@ std::vector<std::string> SplitPath(const std::string& s) {
   return out;
 }
 
+// The joint graph of a URDF, checked on its XML before urdfdom builds its tree. urdfdom holds the
+// tree by shared_ptr from parent to child links and never frees a cycle: a link with two parent
+// joints, or a joint loop, leaks the parsed model, and when urdfdom then fails (e.g. "two root
+// links", tests/data/fuzz_regressions/robot/) the model is gone before it can be cut. Throws for
+// either shape; leaves everything else (XML errors, missing elements) to urdfdom's own messages.
+void CheckUrdfJointGraph(const std::string& xml, const std::string& display) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) return;
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) return;
+  std::set<std::string> links;
+  for (const TiXmlElement* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
+    if (const char* name = l->Attribute("name")) links.insert(name);
+  }
+  std::map<std::string, std::pair<std::string, std::string>> joints;  // name -> (parent, child), sorted
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const char* name = j->Attribute("name");
+    const TiXmlElement* parent = j->FirstChildElement("parent");
+    const TiXmlElement* child = j->FirstChildElement("child");
+    const char* parent_link = parent ? parent->Attribute("link") : nullptr;
+    const char* child_link = child ? child->Attribute("link") : nullptr;
+    if (name && parent_link && child_link) joints.emplace(name, std::pair{parent_link, child_link});
+  }
+  std::map<std::string, std::string> parent_joint_of;  // child link -> joint
+  std::map<std::string, std::string> parent_link_of;   // child link -> parent link
+  for (const auto& [name, ends] : joints) {
+    auto [it, inserted] = parent_joint_of.emplace(ends.second, name);
+    if (!inserted) {
+      Fail("load urdf '", display, "': link '", ends.second, "' is the child of two joints, '", it->second, "' and '",
+           name,
+           "' (a kinematic loop or a link with two parents); a URDF must be a tree: every link but the root has "
+           "one parent joint");
+    }
+    parent_link_of.emplace(ends.second, ends.first);
+  }
+  std::vector<std::string> roots;
+  for (const auto& l : links) {
+    if (parent_link_of.count(l) == 0) roots.push_back(l);
+  }
+  // Each link has at most one parent now: a link whose parent chain never ends is on, or hangs
+  // from, a loop (a joint whose parent is its own child, two links each the other's parent).
+  for (const auto& l : links) {
+    std::set<std::string> seen = {l};
+    for (auto it = parent_link_of.find(l); it != parent_link_of.end(); it = parent_link_of.find(it->second)) {
+      if (!seen.insert(it->second).second) {
+        Fail("load urdf '", display, "': link '", l, "' is not connected to ",
+             roots.size() == 1 ? "the root link '" + roots[0] + "'" : std::string("a root link"),
+             " (its joints form a loop, e.g. a joint whose parent is its own child); a URDF must be a tree");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 /// Builds a RobotModel from a parsed urdfdom model (friend of RobotModel).
@@ -112,6 +167,7 @@ class RobotModelBuilder {
       Fail("load urdf '", display, "': file not found");
     }
     const std::string xml = ReadFile(urdf_path_);
+    CheckUrdfJointGraph(xml, display);
     urdf::ModelInterfaceSharedPtr urdf;
     std::string urdfdom_error;
     try {
@@ -139,25 +195,8 @@ class RobotModelBuilder {
     } cut_tree{*urdf};
     auto root = urdf->getRoot();
     if (!root) Fail("load urdf '", display, "': malformed URDF (no root link)");
-    // urdfdom keeps the last parent of a link that several joints name as their child, which
-    // leaves a cycle in its tree when one of them is a descendant (a kinematic loop): refuse both.
-    {
-      std::map<std::string, std::string> parent_joint_of;  // child link -> joint (sorted: deterministic)
-      for (const auto& [name, joint] : urdf->joints_) {
-        if (!joint) continue;
-        auto [it, inserted] = parent_joint_of.emplace(joint->child_link_name, name);
-        if (!inserted) {
-          Fail("load urdf '", display, "': link '", joint->child_link_name, "' is the child of two joints, '",
-               it->second, "' and '", name,
-               "' (a kinematic loop or a link with two parents); a URDF must be a tree: every link but the "
-               "root has one parent joint");
-        }
-      }
-    }
-
-    // Every link must hang from the root: urdfdom leaves the links of a joint loop that does not
-    // pass through the root (a joint whose parent is its own child, two links each the other's
-    // parent) outside its tree, and they would be silently missing from the model.
+    // Every link must hang from the root (CheckUrdfJointGraph refuses the loops that would leave
+    // links outside urdfdom's tree; this is the check on the tree urdfdom built).
     {
       std::set<const urdf::Link*> reached = {root.get()};
       std::vector<const urdf::Link*> todo = {root.get()};

@@ -239,5 +239,36 @@ TEST(MeshIo, FuzzColladaIndexListWithALetterIsRejectedNotAnOom) {
   }
 }
 
+TEST(MeshIo, FuzzFacesThatDoNotMatchTheVerticesAreRejectedNotACrash) {
+  // assimp 5.2's OFF and ASCII PLY readers build faces with missing or out-of-range indices when a
+  // header declares more elements than the file holds (or fewer vertices than it gives); its
+  // triangulation step then crashed. aiProcess_ValidateDataStructure now rejects the scene first.
+  for (const char* name :
+       {"off_more_faces_than_given.off", "ply_ascii_fewer_vertices_declared.ply", "ply_ascii_mutated_body.ply"}) {
+    const std::string path = kFuzzRegressions + name;
+    const std::string ext = std::filesystem::path(path).extension().string();
+    const std::string prefix = "load mesh '" + path + "': malformed " + ext +
+                               " file, rejected by assimp's structure check (typically a face index out of range, "
+                               "or fewer elements than the header declares): Validation failed: ";
+    const std::string error = LoadError(path);
+    EXPECT_EQ(error.substr(0, prefix.size()), prefix) << error;
+  }
+  // Faces without an index pass assimp's structure check and failed an assertion (abort) in its
+  // triangulation: refused before it.
+  const std::string empty_face = kFuzzRegressions + "ply_ascii_face_without_indices.ply";
+  EXPECT_EQ(LoadError(empty_face), "load mesh '" + empty_face +
+                                       "': malformed .ply file: face 0 of mesh 0 has no vertex indices (fewer "
+                                       "elements than the header declares?)");
+  // The same OFF file with its true face count and its fourth vertex loads: the check rejects only the inconsistency.
+  std::string text;
+  {
+    std::ifstream in(kFuzzRegressions + "off_more_faces_than_given.off", std::ios::binary);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_NE(text.find("4 40 0\n"), std::string::npos);  // and it gives 3 of its 4 vertices
+  const std::string good = text.replace(text.find("4 40 0\n"), 7, "4 4 0\n0 0 0\n");
+  EXPECT_EQ(AnalyzeMesh(LoadMesh(WriteText("good.off", good))).num_triangles, 4u);
+}
+
 }  // namespace
 }  // namespace bigrasp

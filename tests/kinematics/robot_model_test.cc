@@ -248,5 +248,25 @@ TEST(RobotModelTest, FuzzJointLoopOutsideTheTreeIsRefused) {
             std::string::npos);
 }
 
+// Fuzzer finding: a joint whose parent is its own child, on a link that already has a parent, left
+// two root links; urdfdom failed on them after building a reference cycle and leaked its model
+// before bigrasp could cut it. The joint graph is now checked on the XML, before urdfdom (under
+// ASan/LSan this test also checks that nothing leaks).
+TEST(RobotModelTest, FuzzSelfJointOnALinkWithAParentIsRefusedBeforeUrdfdom) {
+  const std::string urdf = std::string(BIGRASP_SOURCE_DIR) +
+                           "/tests/data/fuzz_regressions/robot/self_joint_leaves_two_roots/robot.urdf";
+  EXPECT_EQ(ErrorOf([&] { RobotModel::LoadUrdf(urdf); }),
+            "load urdf '" + urdf +
+                "': link 'right_fa_1' is the child of two joints, 'right_fa_j1' and 'right_fa_j2' (a kinematic loop "
+                "or a link with two parents); a URDF must be a tree: every link but the root has one parent joint");
+  // A forest without loops is left to urdfdom, whose message names both roots.
+  const auto dir = TempDir("two_roots");
+  const std::string two_roots = WriteText(
+      dir / "two_roots.urdf",
+      "<robot name='x'><link name='base'/><link name='a'/><link name='b'/>"
+      "<joint name='ja' type='fixed'><parent link='base'/><child link='a'/></joint></robot>");
+  EXPECT_NE(ErrorOf([&] { RobotModel::LoadUrdf(two_roots); }).find("Two root links found"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace bigrasp

@@ -340,30 +340,3 @@
     <collision><origin xyz="0 0 0.0175" rpy="0 0 0"/><geometry><box size="0.012 0.012 0.0336"/></geometry></collision>
   </link>
 </robot>
-
-@@@@
-{
-  "name": "test_underactuated",
-  "urdf": "robot.urdf",
-  "base_link": "base_link",
-  "center_of_arms_link": "chest",
-  "arms": {
-    "left": {"root_link": "left_shoulder_link", "tip_link": "left_wrist"},
-    "right": {"root_link": "right_shoulder_link", "tip_link": "right_wrist"}
-  },
-  "hands": {
-    "left": {
-      "grasp_frame": {"link": "left_palm", "xyz": [0, 0, 0.055], "rpy": [0, 0, 0]},
-      "fingers": [{"name": "all", "joints": ["left_fa_j0"], "open": [0.0], "closed": [1.7]}],
-      "links": ["left_palm", "left_fa_0", "left_fa_1", "left_fa_2", "left_fb_0", "left_fb_1", "left_fb_2", "left_th_0", "left_th_1", "left_th_2"],
-      "max_grasp_radius": 0.04
-    },
-    "rlinksight": {
-      "grasp_frame": {"link": "right_palm", "xyz": [0, 0, 0.055], "rpy": [0, 0, 0]},
-      "fingers": [{"name": "all", "joints": ["right_fa_j0"], "open": [0.0], "closed": [1.7]}],
-      "links": ["tight_palm", "right_fa_0", "right_fa_1", "right_fa_2", "right_fb_0", "right_fb_1", "right_fb_2", "right_th_0", "right_th_1", "right_th_2"],
-      "max_grasp_radius": 0.04
-    }
-  },
-  "collision": {"ignore_adjacent": true, "ignore_pairs": [["left_upper_link", "left_fore_link"], ["right_upper_link", "right_fore_link"]]}
-}
