@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -93,11 +94,45 @@ void CheckColladaIndexLists(const std::string& path, const std::string& what) {
   }
 }
 
+// The GLB container (glTF 2.0 spec, "Binary glTF Layout"): a 12-byte header (magic "glTF",
+// version, total length), then chunks of (uint32 length, uint32 type, data). Every length must fit
+// in the file: assimp 5.2 allocates a chunk's declared length before reading it.
+void CheckGlbChunks(const std::string& path, uint64_t bytes, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[12] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  const auto u32 = [](const unsigned char* p) {
+    return static_cast<uint64_t>(p[0]) | static_cast<uint64_t>(p[1]) << 8 | static_cast<uint64_t>(p[2]) << 16 |
+           static_cast<uint64_t>(p[3]) << 24;
+  };
+  if (in.gcount() < 12 || std::memcmp(head, "glTF", 4) != 0) {
+    Fail(what, ": not a binary glTF file (no 12-byte header starting with 'glTF')");
+  }
+  const uint64_t length = u32(head + 8);
+  if (length > bytes) {
+    Fail(what, ": GLB header says ", length, " bytes but the file has ", bytes, " (truncated or damaged)");
+  }
+  uint64_t offset = 12;
+  for (int chunk = 0; offset + 8 <= length; ++chunk) {
+    unsigned char ch[8] = {};
+    in.seekg(static_cast<std::streamoff>(offset));
+    in.read(reinterpret_cast<char*>(ch), sizeof ch);
+    if (in.gcount() < 8) break;
+    const uint64_t chunk_length = u32(ch);
+    if (offset + 8 + chunk_length > length) {
+      Fail(what, ": GLB chunk ", chunk, " at offset ", offset, " declares ", chunk_length, " bytes, past the end of the ",
+           length, "-byte file (truncated or damaged)");
+    }
+    offset += 8 + chunk_length;
+  }
+}
+
 }  // namespace
 
 void CheckMeshFileBeforeParsing(const std::string& path, const std::string& ext, const std::string& what) {
   if (ext == ".ply") CheckPlyHeader(path, what);
   if (ext == ".dae") CheckColladaIndexLists(path, what);
+  if (ext == ".glb") CheckGlbChunks(path, static_cast<uint64_t>(std::filesystem::file_size(path)), what);
 }
 
 int64_t CountTrianglesBeforeParsing(const std::string& path, const std::string& ext, uint64_t bytes,

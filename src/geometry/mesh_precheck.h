@@ -17,6 +17,8 @@ namespace bigrasp {
 ///  - .dae: the index lists <p>, <h>, <v>, <vcount> hold only digits and white space (assimp's
 ///    COLLADA reader appends zeros without end, until memory runs out, at any other byte, e.g. a
 ///    letter in a <p> list).
+///  - .glb: the header's length and every chunk's length fit in the file (assimp allocates a
+///    chunk's declared length, up to 4 GB, before reading it).
 void CheckMeshFileBeforeParsing(const std::string& path, const std::string& ext, const std::string& what);
 
 /// Triangle count of `path` (`bytes` long) before assimp parses it, where the format makes it cheap

@@ -239,6 +239,16 @@ TEST(MeshIo, FuzzColladaIndexListWithALetterIsRejectedNotAnOom) {
   }
 }
 
+TEST(MeshIo, FuzzGlbChunkLongerThanTheFileIsRejectedBeforeAllocating) {
+  // assimp 5.2 allocated a GLB chunk's declared length (here 3.8 GB) before reading it.
+  const std::string path = kFuzzRegressions + "glb_chunk_length_4gb.glb";
+  EXPECT_EQ(LoadError(path), "load mesh '" + path +
+                                 "': GLB chunk 0 at offset 12 declares 4127194640 bytes, past the end of the "
+                                 "2252-byte file (truncated or damaged)");
+  EXPECT_EQ(LoadError(WriteText("short.glb", "glTF")),
+            "load mesh '" + TempPath("short.glb") + "': not a binary glTF file (no 12-byte header starting with 'glTF')");
+}
+
 TEST(MeshIo, FuzzFacesThatDoNotMatchTheVerticesAreRejectedNotACrash) {
   // assimp 5.2's OFF and ASCII PLY readers build faces with missing or out-of-range indices when a
   // header declares more elements than the file holds (or fewer vertices than it gives); its
