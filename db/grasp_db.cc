@@ -130,6 +130,11 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   if (mode != OpenMode::kReadOnly) {
     Stmt s(c, "PRAGMA journal_mode = WAL");
     if (!s.Step() || s.Text(0) != "wal") c.Throw("cannot switch to WAL journal mode");
+    // A reader holding a snapshot stops the WAL from restarting, so it grows by what is committed
+    // meanwhile; after the next checkpoint that gets past it, the file is truncated back to 64 MiB
+    // (SQLite keeps it at its largest size otherwise, until the last connection closes).
+    Stmt limit(c, "PRAGMA journal_size_limit = 67108864");
+    limit.Step();
   }
   c.Exec("PRAGMA synchronous = NORMAL");
   c.Exec("PRAGMA foreign_keys = ON");
