@@ -40,4 +40,4 @@ echo "Loading the arms map (\`bigrasp reach info\`, which loads the whole map): 
 echo
 echo "## Lookup time"
 echo
-bench_run "$BENCH_BIN/reach_bench" lookup
+bench_run "$BENCH_BIN/reach_bench" lookup --map "$WORK_DIR/armar3_arms.reach"

@@ -1,6 +1,8 @@
 // Reachability map harness (documented in docs/bench/reach.md). Modes:
 //   reach_bench speed    [--samples N]          samples/s of the arms-chain build, 1 and 2 threads
-//   reach_bench lookup                          time per Count / CountNear / ReachableCandidates
+//   reach_bench lookup [--map FILE]             time per Count / CountNear / ReachableCandidates and
+//                                               memory, compact cell table vs CountTable (a 4 M-sample
+//                                               arms map built here, or FILE)
 //   reach_bench accuracy [--ik-poses N]         recall / precision against IK ground truth for a
 //                                               few resolutions and sample counts
 // Robot: data/robots/armar3/armar3.json. Output: markdown table rows on stdout.
@@ -67,30 +69,47 @@ int Speed(uint64_t samples) {
   return 0;
 }
 
-int Lookup() {
+// Lookups on one map, its cells in the compact table (what Build and Load give) and in the
+// CountTable it replaced (the reference twin), in one run: same answers (checked), time and memory.
+int Lookup(const std::string& map_path) {
   const ReachDefaults d = DefaultReachSettings(ReachChainKind::kArms);
-  const ReachMap map = Build(ReachChainKind::kArms, d.cell_size, d.orientation_divisions, 4000000, 1, 0);
+  ReachMap map = map_path.empty()
+                     ? Build(ReachChainKind::kArms, d.cell_size, d.orientation_divisions, 4000000, 1, 0)
+                     : ReachMap::Load(map_path);
   const Chain chain = ReachChain(Profile(), ReachChainKind::kArms);
   const PoseSampler sampler = ChainPoseSampler(chain)();
   std::vector<Pose> poses(200000);
   Rng rng(77);
   for (Pose& X : poses) sampler(rng, &X);
+  std::printf("map: %s, %zu cells, %llu samples\n\n", map_path.empty() ? "built here" : map_path.c_str(),
+              map.num_cells(), static_cast<unsigned long long>(map.info().samples));
   // CPU time, not wall time: the measurement machine is shared.
-  std::printf("| query | poses | CPU ns per pose |\n|---|---|---|\n");
-  uint64_t sink = 0;
-  auto Now = CpuNow;
-  double t0 = Now();
-  for (const Pose& X : poses) sink += map.Count(X);
-  std::printf("| Count (one cell) | %zu | %.0f |\n", poses.size(), (Now() - t0) / poses.size() * 1e9);
-  t0 = Now();
-  for (const Pose& X : poses) sink += map.CountNear(X);
-  std::printf("| CountNear (27 x 7 cells) | %zu | %.0f |\n", poses.size(), (Now() - t0) / poses.size() * 1e9);
-  t0 = Now();
-  const auto idx = ReachableCandidates(map, Pose::Identity(), poses);
-  std::printf("| ReachableCandidates (neighbours on) | %zu | %.0f |\n", poses.size(),
-              (Now() - t0) / poses.size() * 1e9);
-  std::fprintf(stderr, "(sink %llu, %zu candidates, map %zu cells)\n", static_cast<unsigned long long>(sink),
-               idx.size(), map.num_cells());
+  std::printf("| cell table | memory MiB | Count CPU ns/pose | CountNear (27 x 7 cells) CPU ns/pose | "
+              "ReachableCandidates (neighbours on) CPU ns/pose |\n|---|---|---|---|---|\n");
+  std::vector<uint64_t> sums;
+  for (bool compact : {true, false}) {
+    map.UseCompactCells(compact);
+    uint64_t sink = 0;
+    auto Now = CpuNow;
+    double t0 = Now();
+    for (const Pose& X : poses) sink += map.Count(X);
+    const double count_ns = (Now() - t0) / poses.size() * 1e9;
+    t0 = Now();
+    for (const Pose& X : poses) sink += 1000 * map.CountNear(X);
+    const double near_ns = (Now() - t0) / poses.size() * 1e9;
+    t0 = Now();
+    const auto idx = ReachableCandidates(map, Pose::Identity(), poses);
+    const double cand_ns = (Now() - t0) / poses.size() * 1e9;
+    sums.push_back(sink * 1000003 + idx.size());
+    std::printf("| %s | %.0f | %.0f | %.0f | %.0f |\n",
+                compact ? "CompactCountTable (6-byte slots, <= 80 % full)" : "CountTable (16-byte slots, <= 50 % full)",
+                map.memory_bytes() / 1048576.0, count_ns, near_ns, cand_ns);
+  }
+  if (sums[0] != sums[1]) {
+    std::fprintf(stderr, "reach_bench lookup: the two tables answered differently\n");
+    return 1;
+  }
+  std::printf("\nBoth tables gave the same counts for every pose.\n");
   return 0;
 }
 
@@ -165,18 +184,20 @@ int Accuracy(int ik_poses, uint64_t max_samples) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: reach_bench speed|lookup|accuracy [--samples N] [--ik-poses N]\n");
+    std::fprintf(stderr, "usage: reach_bench speed|lookup|accuracy [--samples N] [--ik-poses N] [--map FILE]\n");
     return 2;
   }
   const std::string mode = argv[1];
   uint64_t samples = 4000000;
   int ik_poses = 200;
+  std::string map_path;
   for (int i = 2; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--map")) map_path = argv[i + 1];
     if (!std::strcmp(argv[i], "--samples")) samples = std::stoull(argv[i + 1]);
     if (!std::strcmp(argv[i], "--ik-poses")) ik_poses = std::stoi(argv[i + 1]);
   }
   if (mode == "speed") return Speed(samples);
-  if (mode == "lookup") return Lookup();
+  if (mode == "lookup") return Lookup(map_path);
   if (mode == "accuracy") return Accuracy(ik_poses, samples);
   std::fprintf(stderr, "reach_bench: unknown mode '%s'\n", mode.c_str());
   return 2;

@@ -1,9 +1,10 @@
-# reach: 6D reachability maps (paper Sec. II-A). The core map (reach_map, so3_grid, count_table) is
+# reach: 6D reachability maps (paper Sec. II-A). The core map (reach_map, so3_grid, count_table, compact_count_table) is
 # robot-independent; robot_maps wires it to a robot profile's chains (bigrasp_kinematics).
 # TBB, zstd and nlohmann-json are private dependencies.
 add_library(bigrasp_reach
   so3_grid.cc
   count_table.cc
+  compact_count_table.cc
   reach_map.cc
   reach_map_io.cc
   robot_maps.cc

@@ -81,6 +81,7 @@ uint64_t ReachMap::CellKey(const Pose& X_AB) const {
 bool ReachMap::AddPose(const Pose& X_AB, uint32_t count) {
   const uint64_t key = CellKey(X_AB);
   if (key == kOutside) return false;
+  if (compact_) Thaw();
   table_.Add(key, count);
   const uint32_t c = table_.Get(key);
   max_count_ = std::max(max_count_, c);
@@ -95,14 +96,38 @@ void ReachMap::Merge(const ReachMap& other) {
       other.grid_.cell_size != grid_.cell_size) {
     Fail("merge reach maps: the grids differ (bounds, cell size or orientation divisions)");
   }
-  table_.Merge(other.table_);
+  if (compact_) Thaw();
+  table_.Reserve(table_.size() + other.num_cells());
+  other.ForEachCell([&](uint64_t key, uint32_t c) { table_.Add(key, c); });
   Finish();
 }
 
+void ReachMap::Thaw() {
+  table_ = CountTable();
+  table_.Reserve(cells_.size());
+  cells_.ForEach([&](uint64_t key, uint32_t c) { table_.Add(key, c); });
+  cells_ = CompactCountTable();
+  compact_ = false;
+}
+
+void ReachMap::UseCompactCells(bool on) {
+  if (on == compact_) return;
+  if (on) {
+    Finish();
+  } else {
+    Thaw();
+  }
+}
+
 void ReachMap::Finish() {
+  if (!compact_ && total_cells_ <= CompactCountTable::kMaxKey) {
+    cells_ = CompactCountTable(table_);
+    table_ = CountTable();
+    compact_ = true;
+  }
   max_count_ = 0;
   free_xy_.Clear();
-  table_.ForEach([&](uint64_t key, uint32_t c) {
+  ForEachCell([&](uint64_t key, uint32_t c) {
     max_count_ = std::max(max_count_, c);
     const uint64_t o = key % n_ori_;
     const uint64_t iz = (key / n_ori_) % dims_[2];
@@ -112,7 +137,7 @@ void ReachMap::Finish() {
 
 uint32_t ReachMap::Count(const Pose& X_AB) const {
   const uint64_t key = CellKey(X_AB);
-  return key == kOutside ? 0 : table_.Get(key);
+  return key == kOutside ? 0 : CellCount(key);
 }
 
 uint32_t ReachMap::CountNear(const Pose& X_AB) const { return NearImpl(X_AB, 0xFFFFFFFFu); }
@@ -148,7 +173,7 @@ uint32_t ReachMap::NearImpl(const Pose& X_AB, uint32_t stop_at) const {
         const int iz = c[2] + dz;
         if (iz < 0 || iz >= dims_[2]) continue;
         for (int i = 0; i < n_ori; ++i) {
-          best = std::max(best, table_.Get(KeyOf(ix, iy, iz, ori[i])));
+          best = std::max(best, CellCount(KeyOf(ix, iy, iz, ori[i])));
           if (best >= stop_at) return best;
         }
       }
@@ -202,7 +227,7 @@ ReachSlice ReachMap::Slice(int axis_normal, double coordinate, bool orientation_
   s.v0 = grid_.lower[s.axis_v];
   s.cell = grid_.cell_size;
   s.values = MatX::Zero(dims_[s.axis_u], dims_[s.axis_v]);
-  table_.ForEach([&](uint64_t key, uint32_t c) {
+  ForEachCell([&](uint64_t key, uint32_t c) {
     uint64_t rest = key / n_ori_;
     int idx[3];
     idx[2] = static_cast<int>(rest % dims_[2]);
@@ -223,7 +248,7 @@ ReachSlice ReachMap::Slice(int axis_normal, double coordinate, bool orientation_
 std::vector<uint64_t> ReachMap::CellsPerPlane(int axis_normal) const {
   if (axis_normal < 0 || axis_normal > 2) Fail("reach map planes: axis ", axis_normal, "; expected 0, 1 or 2");
   std::vector<uint64_t> out(dims_[axis_normal], 0);
-  table_.ForEach([&](uint64_t key, uint32_t) {
+  ForEachCell([&](uint64_t key, uint32_t) {
     uint64_t rest = key / n_ori_;
     int idx[3];
     idx[2] = static_cast<int>(rest % dims_[2]);

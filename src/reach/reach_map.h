@@ -21,6 +21,7 @@
 
 #include "core/rng.h"
 #include "core/types.h"
+#include "reach/compact_count_table.h"
 #include "reach/count_table.h"
 #include "reach/so3_grid.h"
 
@@ -111,13 +112,21 @@ class ReachMap {
   ReachMapInfo& mutable_info() { return info_; }
   const So3Grid& so3() const { return so3_; }
   /// Number of cells with a non-zero count.
-  size_t num_cells() const { return table_.size(); }
+  size_t num_cells() const { return compact_ ? cells_.size() : table_.size(); }
   /// Total number of cells of the grid (reached or not).
   uint64_t total_cells() const { return total_cells_; }
   /// The largest count of any cell (0 for an empty map).
   uint32_t max_count() const { return max_count_; }
-  /// Bytes of memory used by the cell table.
-  size_t memory_bytes() const { return table_.memory_bytes() + free_xy_.memory_bytes(); }
+  /// Bytes of memory used by the cell tables.
+  size_t memory_bytes() const {
+    return (compact_ ? cells_.memory_bytes() : table_.memory_bytes()) + free_xy_.memory_bytes();
+  }
+  /// True once the cells are in the 6-byte-slot CompactCountTable (after Build, Load or Merge,
+  /// for grids of fewer than 2^32 - 1 cells); AddPose turns it back into a CountTable.
+  bool compact() const { return compact_; }
+  /// Moves the cells into the compact table (on, if the grid's keys fit it) or into a CountTable
+  /// (off): same content and answers, for the tests and benchmarks that compare the two.
+  void UseCompactCells(bool on);
 
   /// The cell of a pose X_AB, or kOutside if its position is outside the grid box.
   uint64_t CellKey(const Pose& X_AB) const;
@@ -153,7 +162,9 @@ class ReachMap {
   std::vector<uint64_t> CellsPerPlane(int axis_normal) const;
 
   /// The non-zero cells sorted by key (the canonical content; equal maps give equal vectors).
-  std::vector<std::pair<uint64_t, uint32_t>> SortedCells() const { return table_.Sorted(); }
+  std::vector<std::pair<uint64_t, uint32_t>> SortedCells() const {
+    return compact_ ? cells_.Sorted() : table_.Sorted();
+  }
 
   /// Writes the map (schemas/reach_map.md). Throws Error naming the file on I/O failure.
   void Save(const std::string& path) const;
@@ -164,7 +175,17 @@ class ReachMap {
                        const std::string& expect_chain = "");
 
  private:
-  void Finish();  // recomputes max_count_ and the free-xy table after bulk changes
+  void Finish();  // compacts the cells, recomputes max_count_ and the free-xy table after bulk changes
+  void Thaw();    // cells_ back into table_ (for AddPose and Merge)
+  uint32_t CellCount(uint64_t key) const { return compact_ ? cells_.Get(key) : table_.Get(key); }
+  template <typename F>
+  void ForEachCell(F&& f) const {
+    if (compact_) {
+      cells_.ForEach(f);
+    } else {
+      table_.ForEach(f);
+    }
+  }
   uint64_t KeyOf(int ix, int iy, int iz, int o) const {
     return ((static_cast<uint64_t>(ix) * dims_[1] + iy) * dims_[2] + iz) * n_ori_ + o;
   }
@@ -177,7 +198,9 @@ class ReachMap {
   std::array<int, 3> dims_;
   uint64_t n_ori_ = 0;
   uint64_t total_cells_ = 0;
-  CountTable table_;
+  CountTable table_;           // the cells while the map is built (and for huge grids)
+  CompactCountTable cells_;    // the cells of a finished map (compact_)
+  bool compact_ = false;
   CountTable free_xy_;  // key iz * n_ori + o -> max count over (ix, iy)
   uint32_t max_count_ = 0;
 

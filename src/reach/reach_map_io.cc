@@ -208,7 +208,14 @@ ReachMap ReachMapIo::Load(const std::string& path, const std::string& expect_pro
   // The payload is streamed through zstd in fixed chunks, so memory is the cell table alone,
   // whatever the header claims (a forged payload_raw_bytes asked for 100 GB); the table grows with
   // the cells actually decoded (its reservation is capped: zstd can expand a byte ~32000 times).
-  map.table_.Reserve(static_cast<size_t>(std::min<uint64_t>(num_cells, 16 * payload_bytes + 1024)));
+  // Cells go straight into the compact table (6 bytes per slot) when the grid's keys fit it.
+  const size_t reserve = static_cast<size_t>(std::min<uint64_t>(num_cells, 16 * payload_bytes + 1024));
+  map.compact_ = map.total_cells() <= CompactCountTable::kMaxKey;
+  if (map.compact_) {
+    map.cells_.Init(reserve);
+  } else {
+    map.table_.Reserve(reserve);
+  }
   std::unique_ptr<ZSTD_DCtx, size_t (*)(ZSTD_DCtx*)> dctx(ZSTD_createDCtx(), ZSTD_freeDCtx);
   if (!dctx) Fail(what, ": zstd: cannot create a decompression context");
   ZSTD_inBuffer zin{file.data() + kPrefixBytes + header_bytes, static_cast<size_t>(payload_bytes), 0};
@@ -236,7 +243,11 @@ ReachMap ReachMapIo::Load(const std::string& path, const std::string& expect_pro
         Fail(what, ": corrupted payload (cell ", i, ": key or count out of range)");
       }
       key += delta;
-      map.table_.Add(key, static_cast<uint32_t>(count));
+      if (map.compact_) {
+        map.cells_.Add(key, static_cast<uint32_t>(count));
+      } else {
+        map.table_.Add(key, static_cast<uint32_t>(count));
+      }
       ++i;
     }
     if (i == num_cells && at < pending.size()) {

@@ -41,6 +41,43 @@ TEST(ReachMap, BuildIsDeterministicAcrossThreadCounts) {
   EXPECT_NE(one.SortedCells(), other_seed.SortedCells());
 }
 
+TEST(ReachMap, CompactCellsAnswerLikeTheCountTable) {
+  // Build and Load give the compact table; the CountTable it replaced is the reference twin.
+  ReachMap map = BuildToy(200000, 5, 2);
+  ASSERT_TRUE(map.compact());
+  const auto cells = map.SortedCells();
+  Rng rng(11);
+  std::vector<Pose> poses;
+  for (int i = 0; i < 3000; ++i) {
+    Pose X = Pose::Identity();
+    X.translation() = Vec3(rng.Uniform(-0.8, 0.8), rng.Uniform(-0.8, 0.8), rng.Uniform(-0.8, 0.8));
+    X.linear() = Quat::UnitRandom().toRotationMatrix();
+    poses.push_back(X);
+    poses.push_back(ToyChainPose(ToyChainRandomQ(rng)));
+  }
+  const auto count = map.Counts(poses, false), near = map.Counts(poses, true);
+  const ReachSlice slice = map.Slice(2, 0.1, true);
+  std::vector<uint32_t> free_xy;
+  for (const Pose& X : poses) free_xy.push_back(map.CountFreeXY(X));
+  const size_t compact_bytes = map.memory_bytes();
+  map.UseCompactCells(false);
+  EXPECT_FALSE(map.compact());
+  EXPECT_EQ(map.SortedCells(), cells);
+  EXPECT_EQ(map.Counts(poses, false), count);
+  EXPECT_EQ(map.Counts(poses, true), near);
+  EXPECT_EQ(map.Slice(2, 0.1, true).values, slice.values);
+  for (size_t i = 0; i < poses.size(); ++i) ASSERT_EQ(map.CountFreeXY(poses[i]), free_xy[i]);
+  EXPECT_LT(compact_bytes, map.memory_bytes());
+  map.UseCompactCells(true);
+  EXPECT_EQ(map.SortedCells(), cells);
+  // AddPose after Build works on the thawed table.
+  const Pose X = ToyChainPose(ToyChainRandomQ(rng));
+  const uint32_t before = map.Count(X);
+  ASSERT_TRUE(map.AddPose(X, 3));
+  EXPECT_FALSE(map.compact());
+  EXPECT_EQ(map.Count(X), before + 3);
+}
+
 TEST(ReachMap, SampleBookkeepingAddsUp) {
   const ReachMap map = BuildToy(30000, 7, 2, /*reject_above=*/0.0);
   const ReachMapInfo& info = map.info();
