@@ -397,6 +397,9 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
             if (!log.progress) return;
             FunnelTotals t = totals;
             t.Add(p);
+            // The funnel's order from the context: before any attempt has ended (a slow first
+            // attempt, or a sanitizer build) the totals do not know it yet.
+            t.closing_first = context.closing_first();
             log.progress(FormatProgressLine(label, t, p, spec.grasps, spec.patience));
           };
         }

@@ -202,6 +202,7 @@ double PlannerContext::torque_scale() const { return impl_->rho; }
 const ReachMap* PlannerContext::arms_map() const { return impl_->arms_map.get(); }
 const HandModel& PlannerContext::hand(int h) const { return impl_->hands[h]; }
 const ClosingObject& PlannerContext::closing_object() const { return impl_->closing; }
+bool PlannerContext::closing_first() const { return impl_->closing_first; }
 
 struct PlannerWorkspace::Impl {
   explicit Impl(const PlannerContext::Impl& c)

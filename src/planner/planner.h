@@ -188,6 +188,9 @@ class PlannerContext {
   const HandModel& hand(int h) const;
   /// The object as the hands close on it (ray scene, feature points, distance bound).
   const ClosingObject& closing_object() const;
+  /// The order of the checks every attempt on this object uses (AttemptStats::closing_first),
+  /// known before the first attempt: a progress line printed before any attempt ends shows it.
+  bool closing_first() const;
 
   struct Impl;
   const Impl& impl() const { return *impl_; }
