@@ -67,7 +67,8 @@ class CompactCountTable {
   template <typename F>
   void ForEach(F&& f) const {
     for (const Slot& s : slots_) {
-      if (s.key != kEmptyKey) f(uint64_t{s.key}, s.count == kCountOverflow ? overflow_.at(s.key) : uint32_t{s.count});
+      const uint32_t key = s.key;  // a copy: the packed member is not 4-byte aligned (at() takes a reference)
+      if (key != kEmptyKey) f(uint64_t{key}, s.count == kCountOverflow ? overflow_.at(key) : uint32_t{s.count});
     }
   }
   /// (key, count) pairs sorted by key.
