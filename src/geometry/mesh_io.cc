@@ -103,7 +103,7 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& opts, Mesh
     FailOverTriangleCap(what, precount, ext != ".stl", opts.max_triangles);
   }
 
-  CheckMeshFileBeforeParsing(path, ext, what);  // inputs known to hang or crash assimp
+  CheckMeshFileBeforeParsing(path, ext, bytes, what);  // inputs known to hang or crash assimp
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);

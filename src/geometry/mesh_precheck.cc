@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -129,10 +128,11 @@ void CheckGlbChunks(const std::string& path, uint64_t bytes, const std::string& 
 
 }  // namespace
 
-void CheckMeshFileBeforeParsing(const std::string& path, const std::string& ext, const std::string& what) {
+void CheckMeshFileBeforeParsing(const std::string& path, const std::string& ext, uint64_t bytes,
+                                const std::string& what) {
   if (ext == ".ply") CheckPlyHeader(path, what);
   if (ext == ".dae") CheckColladaIndexLists(path, what);
-  if (ext == ".glb") CheckGlbChunks(path, static_cast<uint64_t>(std::filesystem::file_size(path)), what);
+  if (ext == ".glb") CheckGlbChunks(path, bytes, what);
 }
 
 int64_t CountTrianglesBeforeParsing(const std::string& path, const std::string& ext, uint64_t bytes,

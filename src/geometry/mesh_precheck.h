@@ -10,7 +10,7 @@
 
 namespace bigrasp {
 
-/// Throws Error "<what>: <rule>" when `path` (extension `ext`, lower case with the dot) is known to
+/// Throws Error "<what>: <rule>" when `path` (extension `ext`, lower case with the dot, `bytes` long) is known to
 /// be unsafe for assimp:
 ///  - .ply: the header must begin with the line "ply" and end with an "end_header" line (assimp's
 ///    PLY reader loops forever, seeking, on a header without one, ASCII or binary).
@@ -19,7 +19,8 @@ namespace bigrasp {
 ///    letter in a <p> list).
 ///  - .glb: the header's length and every chunk's length fit in the file (assimp allocates a
 ///    chunk's declared length, up to 4 GB, before reading it).
-void CheckMeshFileBeforeParsing(const std::string& path, const std::string& ext, const std::string& what);
+void CheckMeshFileBeforeParsing(const std::string& path, const std::string& ext, uint64_t bytes,
+                                const std::string& what);
 
 /// Triangle count of `path` (`bytes` long) before assimp parses it, where the format makes it cheap
 /// (the triangle cap, MeshLoadOptions::max_triangles, is checked against it): a lower bound (a
