@@ -8,6 +8,9 @@ get_filename_component(BIGRASP_SHARED_DATA ${CMAKE_SOURCE_DIR}/../shared/data AB
 # (The tests the CI's quicker ASan+UBSan pass leaves out are listed by name in
 # tests/sanitizers/asan_ci_skip.txt, not labelled here: a label per filter cannot overlap THREADED.)
 add_custom_target(bigrasp_threaded_tests)
+set(BIGRASP_TEST_TMPDIR ${CMAKE_BINARY_DIR}/test-tmp/)
+file(MAKE_DIRECTORY ${BIGRASP_TEST_TMPDIR})
+
 function(bigrasp_add_test name)
   cmake_parse_arguments(T "" "THREADED" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
@@ -17,13 +20,17 @@ function(bigrasp_add_test name)
     BIGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     BIGRASP_SHARED_DATA="${BIGRASP_SHARED_DATA}"
     BIGRASP_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  # ::testing::TempDir() is this build tree's test-tmp/ (TEST_TMPDIR), not the machine's /tmp: tests
+  # name their scratch folders by test, so two suites run at once from two build trees (Release and
+  # ASan, a CI clone beside a work tree) would otherwise write the same files.
+  set(env "TEST_TMPDIR=${BIGRASP_TEST_TMPDIR}")
   # One discovery for the threaded tests (their gtest filter) and one for the rest (the negated filter).
   if(T_THREADED)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${T_THREADED}"
-                         PROPERTIES TIMEOUT 900 LABELS threaded)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${T_THREADED}" PROPERTIES TIMEOUT 900)
+                         PROPERTIES TIMEOUT 900 LABELS threaded ENVIRONMENT "${env}")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${T_THREADED}" PROPERTIES TIMEOUT 900 ENVIRONMENT "${env}")
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ENVIRONMENT "${env}")
   endif()
   if(T_THREADED)
     add_dependencies(bigrasp_threaded_tests ${name})

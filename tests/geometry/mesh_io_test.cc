@@ -20,7 +20,7 @@ namespace {
 const std::string kObjects = std::string(BIGRASP_SHARED_DATA) + "/objects/";
 
 std::string TempPath(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "bigrasp_mesh_io_test";
+  const std::filesystem::path dir = ::testing::TempDir() + "bigrasp_mesh_io_test";
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }
