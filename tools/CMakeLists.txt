@@ -41,6 +41,11 @@ if(BIGRASP_HAVE_DB_REPORT_COMMANDS IN_LIST BIGRASP_CLI_DEFS)
     list(APPEND BIGRASP_CLI_SOURCES render_grasps.cc)  # its pictures
   endif()
 endif()
+if(BIGRASP_SANITIZE)
+  # A dlclose that keeps modules loaded, so LeakSanitizer can name Open MPI's components
+  # (tests/sanitizers/keep_modules_loaded.cc, lsan.supp).
+  list(APPEND BIGRASP_CLI_SOURCES ${CMAKE_SOURCE_DIR}/tests/sanitizers/keep_modules_loaded.cc)
+endif()
 add_executable(bigrasp ${BIGRASP_CLI_SOURCES})
 target_include_directories(bigrasp PRIVATE ${CMAKE_SOURCE_DIR})
 target_compile_definitions(bigrasp PRIVATE ${BIGRASP_CLI_DEFS})

@@ -74,6 +74,16 @@ int RunProgram(const std::vector<std::string>& args, const std::string& out_path
 
 std::vector<std::string> Mpirun(int ranks, std::vector<std::string> extra_mpirun, const std::vector<std::string>& bigrasp_args) {
   std::vector<std::string> a = {"timeout", "300", "mpirun", "-n", std::to_string(ranks), "--oversubscribe"};
+  // Under ASan (scripts/sanitize.sh exports BIGRASP_SANITIZER): the ranks record whole malloc stacks,
+  // so that LeakSanitizer sees the Open MPI frames of what MPI_Init_thread never frees (the fast
+  // unwinder stops in libc's frames) and tests/sanitizers/lsan.supp can name them; ~5 % slower.
+  const char* sanitizer = std::getenv("BIGRASP_SANITIZER");
+  if (sanitizer != nullptr && std::string(sanitizer) == "address") {
+    const char* asan = std::getenv("ASAN_OPTIONS");
+    a.push_back("-x");
+    a.push_back(std::string("ASAN_OPTIONS=") + (asan != nullptr ? std::string(asan) + ":" : "") +
+                "fast_unwind_on_malloc=0");
+  }
   a.insert(a.end(), extra_mpirun.begin(), extra_mpirun.end());
   a.push_back(BigraspBinary());
   a.insert(a.end(), bigrasp_args.begin(), bigrasp_args.end());
