@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
     const int objects = argc > 7 ? std::atoi(argv[7]) : 4;
     const int reps = argc > 8 ? std::atoi(argv[8]) : 20;
     const RobotProfile profile = RobotProfile::Load(robot);
-    const ReachMap map = LoadRobotReachMap(map_path, profile, ReachChainKind::kBase);
+    ReachMap map = LoadRobotReachMap(map_path, profile, ReachChainKind::kBase);
 
     std::vector<db::GraspRecord> real;
     db::RobotRecord robot_rec;
@@ -113,6 +113,23 @@ int main(int argc, char** argv) {
     const double bounds_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tbounds).count();
     query::QueryResult r;
     const auto t_fast = Time(reps, [&] { r = query::RunQuery(gdb, profile, map, X_BO, qo); });
+    // The same query without the map's position bits (ReachMap::UsePositionBits(false): every probe
+    // computes its rotation, orientation cell and lookup), timed interleaved with the default so
+    // both see the same machine load; the hits must be the same.
+    query::QueryResult r_nobits, r_bits;
+    std::vector<double> t_nobits, t_bits;
+    for (int i = 0; i < reps; ++i) {
+      map.UsePositionBits(false);
+      t_nobits.push_back(Time(1, [&] { r_nobits = query::RunQuery(gdb, profile, map, X_BO, qo); }).front());
+      map.UsePositionBits(true);
+      t_bits.push_back(Time(1, [&] { r_bits = query::RunQuery(gdb, profile, map, X_BO, qo); }).front());
+    }
+    if (r_nobits.hits.size() != r_bits.hits.size()) Fail("bench: position bits change the query's hits");
+    for (size_t i = 0; i < r_bits.hits.size(); ++i) {
+      if (r_nobits.hits[i].grasp_id != r_bits.hits[i].grasp_id ||
+          r_nobits.hits[i].reachable_probes != r_bits.hits[i].reachable_probes)
+        Fail("bench: position bits change the query's hits");
+    }
     query::QueryOptions qs = qo;
     qs.use_rtree = false;
     query::QueryResult rs;
@@ -160,6 +177,8 @@ int main(int argc, char** argv) {
                   1e3 * Median(t), 1e3 * *std::min_element(t.begin(), t.end()));
     };
     row("query, R*Tree allowed, 45 probes", qo, r, t_fast);
+    row("query, 45 probes, without the map's position bits (interleaved pair: before)", qo, r_nobits, t_nobits);
+    row("query, 45 probes, with the map's position bits (interleaved pair: after)", qo, r_bits, t_bits);
     row("query, brute-force scan, 45 probes", qs, rs, t_scan);
     row("query, R*Tree allowed, 25 probes", q25, r25, t_25);
     row("query, R*Tree allowed, 13 probes", q13, r13, t_13);

@@ -89,12 +89,21 @@ std::vector<Vec6> ProbeOffsets(int n, uint64_t seed) {
   return out;
 }
 
+namespace {
+// Offset i of probe u within the cluster's extents e (lower bounds stored negative).
+double ProbeOffset(const std::array<double, db::kClusterExtents>& e, const Vec6& u, int i) {
+  return u[i] * (u[i] >= 0 ? e[2 * i + 1] : -e[2 * i]);
+}
+}  // namespace
+
+Vec3 ProbeTranslation(const std::array<double, db::kClusterExtents>& e, const Vec6& u) {
+  return Vec3(ProbeOffset(e, u, 0), ProbeOffset(e, u, 1), ProbeOffset(e, u, 2));
+}
+
 Pose ProbePose(const Pose& X_BC, const std::array<double, db::kClusterExtents>& e, const Vec6& u) {
-  Vec6 d;
-  for (int i = 0; i < 6; ++i) d[i] = u[i] * (u[i] >= 0 ? e[2 * i + 1] : -e[2 * i]);
   Pose X_CP = Pose::Identity();
-  X_CP.translation() = d.head<3>();
-  X_CP.linear() = RotationExp(d.tail<3>());
+  X_CP.translation() = ProbeTranslation(e, u);
+  X_CP.linear() = RotationExp(Vec3(ProbeOffset(e, u, 3), ProbeOffset(e, u, 4), ProbeOffset(e, u, 5)));
   return X_BC * X_CP;
 }
 
@@ -131,6 +140,10 @@ bool EvaluateProbes(const ReachMap& map, const Pose& X_BO, const db::PoseRecord&
   hit->best_probe = -1;
   hit->best_count = 0;
   for (int k = 0; k < static_cast<int>(probes.size()); ++k) {
+    // The probe's position first (X_BC * p_CP): where no cell of the map is reached at that
+    // position, Count is 0 whatever the orientation (ReachMap::PositionReached), so neither the
+    // rotation nor the lookup is computed. The free-xy count has no such bound.
+    if (!o.free_xy && !map.PositionReached(X_BC * ProbeTranslation(extents, probes[k]))) continue;
     const Pose X_BP = ProbePose(X_BC, extents, probes[k]);
     const uint32_t count = o.free_xy ? map.CountFreeXY(X_BP) : map.Count(X_BP);
     if (count >= o.min_count && count > 0) ++hit->reachable_probes;

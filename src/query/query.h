@@ -77,6 +77,8 @@ std::vector<RestPoseMatch> MatchRestPoses(const std::vector<db::RestPoseRecord>&
 std::vector<Vec6> ProbeOffsets(int n, uint64_t seed);
 /// The probe pose X_BC_k for cluster centre X_BC, stored extents and unit offset u (see above).
 Pose ProbePose(const Pose& X_BC, const std::array<double, db::kClusterExtents>& extents, const Vec6& u);
+/// Its translation p_CP in the cluster frame C: ProbePose(X_BC, e, u).translation() = X_BC * p_CP.
+Vec3 ProbeTranslation(const std::array<double, db::kClusterExtents>& extents, const Vec6& u);
 
 /// Bounding box (in the map's root frame, m) of the centres of the map's non-zero cells, grown by
 /// half a cell: every pose with a non-zero Count lies inside. Empty map: min > max.

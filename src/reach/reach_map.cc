@@ -72,6 +72,29 @@ bool ReachMap::PositionCell(const Vec3& p, int* ix, int* iy, int* iz) const {
   return true;
 }
 
+void ReachMap::MarkPosition(uint64_t key) {
+  if (reached_positions_.empty()) return;
+  const uint64_t i = key / n_ori_;
+  reached_positions_[i >> 6] |= uint64_t{1} << (i & 63);
+}
+
+void ReachMap::BuildPositionBits() {
+  const uint64_t positions = total_cells_ / n_ori_;
+  reached_positions_.clear();
+  if (positions > kMaxPositionBits) return;
+  reached_positions_.assign((positions + 63) / 64, 0);
+  ForEachCell([&](uint64_t key, uint32_t) { MarkPosition(key); });
+}
+
+void ReachMap::UsePositionBits(bool on) {
+  if (on) {
+    BuildPositionBits();
+  } else {
+    reached_positions_.clear();
+    reached_positions_.shrink_to_fit();
+  }
+}
+
 uint64_t ReachMap::CellKey(const Pose& X_AB) const {
   int ix, iy, iz;
   if (!PositionCell(X_AB.translation(), &ix, &iy, &iz)) return kOutside;
@@ -83,6 +106,7 @@ bool ReachMap::AddPose(const Pose& X_AB, uint32_t count) {
   if (key == kOutside) return false;
   if (compact_) Thaw();
   table_.Add(key, count);
+  MarkPosition(key);
   const uint32_t c = table_.Get(key);
   max_count_ = std::max(max_count_, c);
   const uint64_t o = key % n_ori_;
@@ -127,6 +151,7 @@ void ReachMap::Finish() {
   }
   max_count_ = 0;
   free_xy_.Clear();
+  BuildPositionBits();
   ForEachCell([&](uint64_t key, uint32_t c) {
     max_count_ = std::max(max_count_, c);
     const uint64_t o = key % n_ori_;
@@ -136,8 +161,9 @@ void ReachMap::Finish() {
 }
 
 uint32_t ReachMap::Count(const Pose& X_AB) const {
-  const uint64_t key = CellKey(X_AB);
-  return key == kOutside ? 0 : CellCount(key);
+  int ix, iy, iz;
+  if (!PositionCell(X_AB.translation(), &ix, &iy, &iz) || !PositionBit(ix, iy, iz)) return 0;
+  return CellCount(KeyOf(ix, iy, iz, so3_.CellOf(Quat(X_AB.linear()))));
 }
 
 uint32_t ReachMap::CountNear(const Pose& X_AB) const { return NearImpl(X_AB, 0xFFFFFFFFu); }

@@ -119,7 +119,8 @@ class ReachMap {
   uint32_t max_count() const { return max_count_; }
   /// Bytes of memory used by the cell tables.
   size_t memory_bytes() const {
-    return (compact_ ? cells_.memory_bytes() : table_.memory_bytes()) + free_xy_.memory_bytes();
+    return (compact_ ? cells_.memory_bytes() : table_.memory_bytes()) + free_xy_.memory_bytes() +
+           reached_positions_.capacity() * sizeof(uint64_t);
   }
   /// True once the cells are in the 6-byte-slot CompactCountTable (after Build, Load or Merge,
   /// for grids of fewer than 2^32 - 1 cells); AddPose turns it back into a CountTable.
@@ -137,6 +138,21 @@ class ReachMap {
 
   /// Samples counted in the cell of X_AB; 0 outside the grid.
   uint32_t Count(const Pose& X_AB) const;
+  /// False if no cell at the position p_AB (any orientation) has a count, or p_AB is outside the
+  /// grid: then Count is 0 for every orientation there. One bit per position cell (the grid's
+  /// x * y * z cells; up to kMaxPositionBits, beyond which it answers true inside the grid), so
+  /// Count and the query's probes skip the orientation cell and the table lookup where nothing
+  /// was reached.
+  bool PositionReached(const Vec3& p_AB) const {
+    int ix, iy, iz;
+    if (!PositionCell(p_AB, &ix, &iy, &iz)) return false;
+    return PositionBit(ix, iy, iz);
+  }
+  /// Drops the position bits (off: PositionReached is true inside the grid, Count looks every
+  /// pose up) or rebuilds them from the cells (on): same answers, for the benchmarks that compare.
+  void UsePositionBits(bool on);
+  /// Grids with more position cells than this keep no position bits (32 MiB of bits).
+  static constexpr uint64_t kMaxPositionBits = uint64_t{1} << 28;
   /// Max count over the cell of X_AB and its neighbours: the 3x3x3 position cells around it times
   /// the orientation cells of R_AB rotated by +-bin_angle() about each axis of B (7 orientations,
   /// which reaches the adjacent orientation cells also across cube faces).
@@ -191,6 +207,13 @@ class ReachMap {
   }
   uint32_t NearImpl(const Pose& X_AB, uint32_t stop_at) const;  // CountNear, stops at >= stop_at
   bool PositionCell(const Vec3& p, int* ix, int* iy, int* iz) const;
+  bool PositionBit(int ix, int iy, int iz) const {
+    if (reached_positions_.empty()) return true;  // grid too large for the bits: no filter
+    const uint64_t i = (static_cast<uint64_t>(ix) * dims_[1] + iy) * dims_[2] + iz;
+    return (reached_positions_[i >> 6] >> (i & 63)) & 1u;
+  }
+  void MarkPosition(uint64_t key);  // sets the bit of key's position cell (if the bits are kept)
+  void BuildPositionBits();         // the bits from the cells (none for grids beyond kMaxPositionBits)
 
   ReachGrid grid_;
   ReachMapInfo info_;
@@ -202,6 +225,9 @@ class ReachMap {
   CompactCountTable cells_;    // the cells of a finished map (compact_)
   bool compact_ = false;
   CountTable free_xy_;  // key iz * n_ori + o -> max count over (ix, iy)
+  // Bit (ix * dims_y + iy) * dims_z + iz: some orientation cell at that position has a count
+  // (empty when the grid has more than kMaxPositionBits position cells).
+  std::vector<uint64_t> reached_positions_;
   uint32_t max_count_ = 0;
 
   friend class ReachMapIo;

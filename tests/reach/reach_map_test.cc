@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <set>
+
 #include "core/error.h"
 #include "core/hash.h"
 #include "reach/toy_chain.h"
@@ -76,6 +80,52 @@ TEST(ReachMap, CompactCellsAnswerLikeTheCountTable) {
   ASSERT_TRUE(map.AddPose(X, 3));
   EXPECT_FALSE(map.compact());
   EXPECT_EQ(map.Count(X), before + 3);
+}
+
+TEST(ReachMap, PositionBitsMarkExactlyTheReachedPositionsAndCountAgreesWithTheSortedCells) {
+  // Reference twin of the position filter: the position indices (key / orientation cells) of the
+  // sorted cells, and Count as a binary search in them by CellKey.
+  ReachMap map = BuildToy(100000, 6, 2);
+  const uint64_t n_ori = static_cast<uint64_t>(map.so3().num_cells());
+  auto check = [&](const ReachMap& m, uint64_t seed) {
+    const auto cells = m.SortedCells();
+    std::set<uint64_t> positions;
+    for (const auto& [key, c] : cells) positions.insert(key / n_ori);
+    Rng rng(seed);
+    int reached = 0;
+    for (int i = 0; i < 20000; ++i) {
+      Pose X = i % 2 ? ToyChainPose(ToyChainRandomQ(rng)) : Pose::Identity();
+      if (i % 2 == 0) {
+        X.translation() = Vec3(rng.Uniform(-0.9, 0.9), rng.Uniform(-0.9, 0.9), rng.Uniform(-0.9, 0.9));
+        X.linear() = Quat::UnitRandom().toRotationMatrix();
+      }
+      const uint64_t key = m.CellKey(X);
+      const bool expect = key != ReachMap::kOutside && positions.count(key / n_ori) > 0;
+      ASSERT_EQ(m.PositionReached(X.translation()), expect) << X.translation().transpose();
+      reached += expect;
+      auto it = std::lower_bound(cells.begin(), cells.end(), std::make_pair(key, uint32_t{0}));
+      const uint32_t ref = key != ReachMap::kOutside && it != cells.end() && it->first == key ? it->second : 0;
+      ASSERT_EQ(m.Count(X), ref);
+    }
+    EXPECT_GT(reached, 1000);      // both answers occur
+    EXPECT_LT(reached, 19000);
+  };
+  check(map, 21);
+  // A pose at a position nothing reached: the bit follows AddPose (on the thawed table).
+  Pose far = Pose::Identity();
+  far.translation() = Vec3(0.7, -0.7, 0.7);
+  ASSERT_FALSE(map.PositionReached(far.translation()));
+  ASSERT_TRUE(map.AddPose(far, 2));
+  EXPECT_TRUE(map.PositionReached(far.translation()));
+  EXPECT_EQ(map.Count(far), 2u);
+  check(map, 22);
+  // Load rebuilds the bits from the file's cells.
+  const std::string path = std::string(BIGRASP_BINARY_DIR) + "/reach_position_bits.reach";
+  map.Save(path);
+  check(ReachMap::Load(path), 23);
+  // Outside the grid and NaN: not reached.
+  EXPECT_FALSE(map.PositionReached(Vec3(5, 0, 0)));
+  EXPECT_FALSE(map.PositionReached(Vec3(std::nan(""), 0, 0)));
 }
 
 TEST(ReachMap, SampleBookkeepingAddsUp) {
