@@ -18,8 +18,7 @@ namespace bigrasp::db {
 using detail::Cat;
 using detail::Conn;
 using detail::kApplicationId;
-using detail::MigrateVersion1;
-using detail::MigrateVersion2;
+using detail::MigrateToCurrent;
 using detail::Stmt;
 
 namespace {
@@ -94,17 +93,13 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
     c.Throw(Cat("not a bigrasp database (user_version ", version, ", expected ",
                            kGraspDbSchemaVersion, ")"));
   }
-  static_assert(kGraspDbSchemaVersion == 3, "add the migration from the previous schema version");
+  static_assert(kGraspDbSchemaVersion == 4, "add the migration from the previous schema version");
   impl->version_at_open = static_cast<int>(version);
-  if (version == 1 && mode != OpenMode::kReadOnly) {
-    MigrateVersion1(c);
+  if (version >= 1 && version < kGraspDbSchemaVersion && mode != OpenMode::kReadOnly) {
+    MigrateToCurrent(c);
     version = pragma_int("PRAGMA user_version");
   }
-  if (version == 2 && mode != OpenMode::kReadOnly) {
-    MigrateVersion2(c);
-    version = pragma_int("PRAGMA user_version");
-  }
-  if (version == 1 || version == 2) {
+  if (version >= 1 && version < kGraspDbSchemaVersion) {
     c.Throw(Cat("schema version ", version, " is older than this bigrasp's ", kGraspDbSchemaVersion,
                 "; migrate it in place with 'bigrasp db migrate ", path,
                 "' (any plan into it does the same)"));
@@ -120,8 +115,8 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   {
     Stmt s(c, "SELECT count(*) FROM sqlite_master WHERE type IN ('table', 'index', 'trigger')");
     s.Step();  // reads every schema page
-    for (const char* table : {"robots", "objects", "runs", "run_object_stats", "grasps", "contacts",
-                              "grasps_coa_rtree", "rest_poses"}) {
+    for (const char* table : {"robots", "objects", "runs", "run_object_stats", "grasps", "grasps_coa_rtree",
+                              "rest_poses"}) {
       Stmt t(c, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?");
       t.Bind(1, table);
       if (!t.Step()) c.Throw(Cat("not a bigrasp database (missing table '", table, "')"));
@@ -155,6 +150,7 @@ void GraspDb::Transaction(const std::function<void()>& body) {
     } else {
       sqlite3_exec(c.db, "ROLLBACK TO bigrasp_tx; RELEASE bigrasp_tx", nullptr, nullptr, nullptr);
     }
+    impl_->ForgetNames();  // they may name rows the rollback removed
     throw;
   }
 }

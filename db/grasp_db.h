@@ -95,14 +95,16 @@ class GraspDb {
   static const char* SchemaSql();
 
   /// Opens (or with kCreate creates) a grasp database. Sets WAL mode (not for kReadOnly),
-  /// synchronous=NORMAL, foreign_keys=ON. A schema version 1 file is migrated in place to version
-  /// 2 by kCreate / kReadWrite (objects table rebuilt in one transaction, ids kept; see
-  /// docs/database.md) and rejected by kReadOnly ("schema version 1 is older than this bigrasp's
-  /// 2; migrate it in place with 'bigrasp db migrate <path>' ..."). Throws Error "open grasp db
-  /// '<path>': <problem>" for a missing file (kReadWrite/kReadOnly), a non-database file ("file is
-  /// not a database"), a foreign SQLite file ("not a bigrasp database (user_version 0, expected
-  /// 2)"), another schema version, or a file whose schema pages are corrupt ("database disk image
-  /// is malformed"). Open does not read every page: run Verify() for a full check.
+  /// synchronous=NORMAL, foreign_keys=ON. A file of schema version 1, 2 or 3 is migrated in place to
+  /// version 4 by kCreate / kReadWrite, every step in ONE transaction (ids kept; see
+  /// docs/database.md, "Versioning and identification"; an old file whose grasps of one robot have
+  /// different joint names is refused and left as it was) and rejected by kReadOnly ("schema version
+  /// 3 is older than this bigrasp's 4; migrate it in place with 'bigrasp db migrate <path>' ...").
+  /// Throws Error "open grasp db '<path>': <problem>" for a missing file (kReadWrite/kReadOnly), a
+  /// non-database file ("file is not a database"), a foreign SQLite file ("not a bigrasp database
+  /// (user_version 0, expected 4)"), another schema version, or a file whose schema pages are
+  /// corrupt ("database disk image is malformed"). Open does not read every page: run Verify() for
+  /// a full check.
   static GraspDb Open(const std::string& path, OpenMode mode);
 
   GraspDb(GraspDb&&) noexcept;
@@ -110,7 +112,7 @@ class GraspDb {
   ~GraspDb();
 
   const std::string& path() const;
-  /// The file's schema version before Open: SchemaVersion(), or 1 if Open migrated it.
+  /// The file's schema version before Open: SchemaVersion(), or the older version Open migrated.
   int schema_version_at_open() const;
 
   // ---- robots, objects, runs --------------------------------------------------------------------
@@ -153,8 +155,12 @@ class GraspDb {
   /// A grasp whose (run_id, object_id, attempt) is already stored is skipped (counted in skipped),
   /// also within the batch: the first one wins. Throws Error (and inserts nothing) if a record is
   /// invalid: non-finite number, quaternion not unit (|q| - 1 > 1e-6), no contacts, hand not L/R,
-  /// cluster_volume <= 0, unknown run/object. Sets each stored record's id in `grasps` if non-const
-  /// overload is used.
+  /// a contact value beyond float32's range, cluster_volume <= 0, unknown run/object, or joint
+  /// names other than its robot's joint order (schema 4: the robot of the grasp's run stores one
+  /// order, the sorted joint names of its first stored grasp; the error names the grasp and the
+  /// first differing joint). Contacts are stored as float32 (AsStored() in db/records.h gives what
+  /// a read returns); every other value bit-exactly. Sets each stored record's id in `grasps` if the
+  /// non-const overload is used. One prepared statement serves every call on this connection.
   InsertResult InsertGrasps(const std::vector<GraspRecord>& grasps);
   InsertResult InsertGrasps(std::vector<GraspRecord>* grasps);
 
@@ -209,8 +215,10 @@ class GraspDb {
   /// Full check; one line per problem, empty if the database is sound: PRAGMA integrity_check,
   /// foreign_key_check, R*Tree check, schema version, per object: a known status and a non-empty
   /// error / reason for 'failed' / 'exhausted', and per grasp: finite values, unit
-  /// quaternions, contacts exist (hand L/R, unit normals), joints JSON object of numbers,
-  /// cluster_extents 12 numbers with lo <= hi, cluster_volume > 0, R*Tree row containing p_OC.
+  /// quaternions, the joints blob (as many finite float64 as its robot's joint order has names),
+  /// the contacts blob (at least one contact; hand L/R, link index in the robot's contact_links,
+  /// finite values, unit normals), cluster_extents 12 finite float64 with lo <= hi,
+  /// cluster_volume > 0, R*Tree row containing p_OC.
   std::vector<std::string> Verify() const;
   /// Writes everything: kJson = one JSON document {schema_version, robots, objects, runs,
   /// run_object_stats, grasps (with contacts)}; kCsv = one row per grasp (header first, RFC 4180

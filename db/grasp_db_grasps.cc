@@ -1,10 +1,13 @@
 // GraspDb's grasp rows: validating and inserting grasps with their contacts (one transaction, a
-// repeated (run, object, attempt) skipped), the attempts already done (resume), counting and
-// streaming grasps by GraspFilter with full decoding (joints and cluster_extents JSON, contacts),
-// reading one grasp, the Center of Arms box query through the R*Tree, and the per-(run, object)
-// grasp counts merging compares.
+// repeated (run, object, attempt) skipped; one prepared statement kept per connection, the joints,
+// cluster_extents and contacts blobs encoded into reused buffers and bound without a copy), the
+// robots' joint order and contact link names the blobs refer to (schema 4), the attempts already
+// done (resume), counting and streaming grasps by GraspFilter with full decoding, reading one grasp,
+// the Center of Arms box query through the R*Tree, and the per-(run, object) grasp counts merging
+// compares.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -30,6 +33,21 @@ using detail::kGraspColumns;
 using detail::OpScope;
 using detail::Stmt;
 using detail::UnitLength;
+using detail::GetF32;
+using detail::GetF64;
+using detail::GetU16;
+using detail::kContactBytes;
+using detail::kContactLinkOffset;
+using detail::kContactNormalOffset;
+using detail::kContactPointOffset;
+using detail::kContactsColumn;
+using detail::kExtentsBytes;
+using detail::kExtentsColumn;
+using detail::kJointsColumn;
+using detail::PutF32;
+using detail::PutF64;
+using detail::PutU16;
+using detail::RobotNames;
 
 namespace {
 
@@ -69,13 +87,86 @@ void ValidateGrasp(const Conn& c, const GraspRecord& g) {
   for (const auto& ct : g.contacts) {
     if (ct.hand != 'L' && ct.hand != 'R') bad("contact hand '", ct.hand, "' is not L or R");
     if (!ct.p_OQ_O.allFinite() || !ct.n_O.allFinite()) bad("contact has a non-finite value");
-    if (!UnitLength(ct.n_O.x(), ct.n_O.y(), ct.n_O.z())) bad("contact normal is not unit");
+    // Stored as float32: a value beyond its range would become inf.
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(static_cast<float>(ct.p_OQ_O[k])) || !std::isfinite(static_cast<float>(ct.n_O[k])))
+        bad("contact value ", std::abs(ct.p_OQ_O[k]) > std::abs(ct.n_O[k]) ? ct.p_OQ_O[k] : ct.n_O[k],
+            " is beyond the float32 range of stored contacts");
+    }
+    const auto f = [](double v) { return static_cast<double>(static_cast<float>(v)); };
+    if (!UnitLength(f(ct.n_O.x()), f(ct.n_O.y()), f(ct.n_O.z()))) bad("contact normal is not unit");
   }
+  if (g.contacts.size() > static_cast<size_t>(std::numeric_limits<int>::max() / kContactBytes))
+    bad(g.contacts.size(), " contacts");
+}
+
+const char* const kContactValueNames[] = {"contact px", "contact py", "contact pz",
+                                          "contact nx", "contact ny", "contact nz"};
+
+std::string FloatText(double v) { return Cat(v); }
+
+}  // namespace
+
+namespace detail {
+
+bool LoadRobotNames(const Conn& c, int64_t robot_id, RobotNames* out) {
+  Stmt s(c, "SELECT joint_names, contact_links FROM robots WHERE id = ?");
+  s.Bind(1, robot_id);
+  if (!s.Step()) return false;
+  auto strings = [&](int col, const char* column) {
+    const Json j = Json::parse(s.Text(col), nullptr, false);
+    bool ok = j.is_array();
+    for (const auto& v : j) ok = ok && v.is_string();
+    if (!ok) c.Throw(Cat("robot ", robot_id, ": ", column, " is not a JSON array of names"));
+    return j.get<std::vector<std::string>>();
+  };
+  RobotNames n;
+  if (!s.IsNull(0)) n.joints = strings(0, "joint_names");
+  n.links = strings(1, "contact_links");
+  for (size_t i = 0; i < n.links.size(); ++i) n.link_index.emplace(n.links[i], static_cast<int>(i));
+  *out = std::move(n);
+  return true;
+}
+
+}  // namespace detail
+
+int64_t GraspDb::Impl::RobotOfRun(int64_t run_id) const {
+  const auto it = run_robot.find(run_id);
+  if (it != run_robot.end()) return it->second;
+  Stmt s(c, "SELECT robot_id FROM runs WHERE id = ?");
+  s.Bind(1, run_id);
+  if (!s.Step()) return 0;
+  const int64_t robot = s.Int(0);
+  run_robot.emplace(run_id, robot);
+  return robot;
+}
+
+RobotNames& GraspDb::Impl::Names(int64_t robot_id, bool reload) const {
+  auto it = robot_names.find(robot_id);
+  if (it != robot_names.end() && !reload) return it->second;
+  RobotNames n;
+  if (!detail::LoadRobotNames(c, robot_id, &n)) c.Throw(Cat("robot ", robot_id, " does not exist"));
+  return robot_names[robot_id] = std::move(n);
+}
+
+namespace {
+
+// The first difference between a grasp's joint names and its robot's joint order, in words.
+std::string JointMismatch(const std::map<std::string, double>& joints, const std::vector<std::string>& order) {
+  for (const std::string& name : order)
+    if (!joints.count(name)) return Cat("it has no joint '", name, "'");
+  for (const auto& [name, v] : joints)
+    if (!std::binary_search(order.begin(), order.end(), name)) return Cat("joint '", name, "' is not in it");
+  return "the order differs";
 }
 
 }  // namespace
 
-GraspRecord GraspDb::Impl::ReadGraspRow(const Stmt& s, Stmt& contacts) const {
+namespace {
+
+}  // namespace
+
+GraspRecord GraspDb::Impl::ReadGraspRow(const Stmt& s) const {
   GraspRecord g;
   g.id = s.Int(0);
   g.run_id = s.Int(1);
@@ -90,46 +181,74 @@ GraspRecord GraspDb::Impl::ReadGraspRow(const Stmt& s, Stmt& contacts) const {
     }
     *poses[p] = PoseRecord{v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
   }
-  const Json joints = Json::parse(s.Text(25), nullptr, false);
-  if (!joints.is_object()) c.Throw(Cat("grasp ", g.id, ": joints is not a JSON object"));
-  for (const auto& [name, v] : joints.items()) {
-    if (!v.is_number()) c.Throw(Cat("grasp ", g.id, ": joint '", name, "' not a number"));
-    if (!std::isfinite(v.get<double>())) c.Throw(Cat("grasp ", g.id, ": joint '", name, "' is not finite"));
-    g.joints[name] = v.get<double>();
+  auto damaged = [&](const auto&... what) {
+    c.Throw(Cat("grasp ", g.id, ": ", what..., " (run 'bigrasp db verify ", c.path, "')"));
+  };
+  const int64_t robot = RobotOfRun(g.run_id);
+  if (robot == 0) damaged("run ", g.run_id, " does not exist");
+  // joints: float64[n] in the robot's joint order.
+  {
+    if (!s.IsBlob(kJointsColumn)) damaged("joints is not a blob");
+    const unsigned char* p = s.BlobData(kJointsColumn);
+    const size_t bytes = s.BlobSize(kJointsColumn);
+    const RobotNames* names = &Names(robot, false);
+    if (!names->joints || names->joints->size() * 8 != bytes) names = &Names(robot, true);
+    if (!names->joints) damaged("robot ", robot, " has no joint order (robots.joint_names is NULL)");
+    if (bytes % 8 != 0 || bytes / 8 != names->joints->size())
+      damaged("joints is ", bytes, " bytes; robot ", robot, "'s joint order has ", names->joints->size(),
+              " joints (8 bytes each)");
+    auto hint = g.joints.end();
+    for (size_t k = 0; k < names->joints->size(); ++k) {
+      const double v = GetF64(p + 8 * k);
+      if (!std::isfinite(v)) damaged("joint '", (*names->joints)[k], "' is ", FloatText(v), ", not a finite number");
+      hint = g.joints.emplace_hint(hint, (*names->joints)[k], v);
+    }
   }
   g.epsilon = FiniteColumn(c, s, 26, g.id, "epsilon");
   g.gws_volume = FiniteColumn(c, s, 27, g.id, "gws_volume");
   g.manip_left = FiniteColumn(c, s, 28, g.id, "manip_left");
   g.manip_right = FiniteColumn(c, s, 29, g.id, "manip_right");
   g.cluster_volume = FiniteColumn(c, s, 30, g.id, "cluster_volume");
-  const Json ext = Json::parse(s.Text(31), nullptr, false);
-  if (!ext.is_array() || ext.size() != kClusterExtents)
-    c.Throw(Cat("grasp ", g.id, ": cluster_extents is not an array of 12 numbers"));
-  for (int k = 0; k < kClusterExtents; ++k) {
-    if (!ext[k].is_number() || !std::isfinite(ext[k].get<double>()))
-      c.Throw(Cat("grasp ", g.id, ": cluster_extents[", k, "] is not a finite number"));
-    g.cluster_extents[k] = ext[k].get<double>();
+  {
+    const unsigned char* p = s.BlobData(kExtentsColumn);
+    if (!s.IsBlob(kExtentsColumn) || s.BlobSize(kExtentsColumn) != kExtentsBytes)
+      damaged("cluster_extents is not a blob of 12 float64");
+    for (int k = 0; k < kClusterExtents; ++k) {
+      g.cluster_extents[k] = GetF64(p + 8 * k);
+      if (!std::isfinite(g.cluster_extents[k])) damaged("cluster_extents[", k, "] is not a finite number");
+    }
   }
   g.left_candidate = s.OptInt(32);
   g.right_candidate = s.OptInt(33);
   g.left_kind = CandidateKindFromName(s.Text(34));
   g.right_kind = CandidateKindFromName(s.Text(35));
   g.rest_pose = s.OptInt(36);
-  contacts.Bind(1, g.id);
-  while (contacts.Step()) {
-    ContactRecord ct;
-    const std::string hand = contacts.Text(0);
-    ct.hand = hand.empty() ? '?' : hand[0];
-    ct.link = contacts.Text(1);
-    static const char* const kContactColumns[] = {"contact px", "contact py", "contact pz",
-                                                  "contact nx", "contact ny", "contact nz"};
-    double v[6];
-    for (int k = 0; k < 6; ++k) v[k] = FiniteColumn(c, contacts, 2 + k, g.id, kContactColumns[k]);
-    ct.p_OQ_O = Vec3(v[0], v[1], v[2]);
-    ct.n_O = Vec3(v[3], v[4], v[5]);
-    g.contacts.push_back(std::move(ct));
+  {
+    const unsigned char* p = s.BlobData(kContactsColumn);
+    const size_t bytes = s.BlobSize(kContactsColumn);
+    if (!s.IsBlob(kContactsColumn) || bytes % kContactBytes != 0)
+      damaged("contacts is ", bytes, " bytes, not a blob of ", kContactBytes, "-byte contacts");
+    const size_t n = bytes / kContactBytes;
+    g.contacts.resize(n);
+    const RobotNames* names = &Names(robot, false);
+    for (size_t i = 0; i < n; ++i, p += kContactBytes) {
+      ContactRecord& ct = g.contacts[i];
+      ct.hand = static_cast<char>(p[0]);
+      const unsigned link = GetU16(p + kContactLinkOffset);
+      if (link >= names->links.size()) names = &Names(robot, true);
+      if (link >= names->links.size())
+        damaged("contact ", i, " has link index ", link, "; robot ", robot, " has ", names->links.size(),
+                " contact_links");
+      ct.link = names->links[link];
+      double v[6];
+      for (int k = 0; k < 6; ++k) {
+        v[k] = GetF32(p + kContactPointOffset + 4 * k);
+        if (!std::isfinite(v[k])) damaged(kContactValueNames[k], " is ", FloatText(v[k]), ", not a finite number");
+      }
+      ct.p_OQ_O = Vec3(v[0], v[1], v[2]);
+      ct.n_O = Vec3(v[3], v[4], v[5]);
+    }
   }
-  contacts.Reset();
   return g;
 }
 
@@ -142,47 +261,110 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
   for (const auto& g : grasps) ValidateGrasp(c, g);
   InsertResult result;
   Transaction([&] {
-    Stmt ins(c,
-             "INSERT INTO grasps (run_id, object_id, attempt, "
-             "left_x, left_y, left_z, left_qw, left_qx, left_qy, left_qz, "
-             "right_x, right_y, right_z, right_qw, right_qx, right_qy, right_qz, "
-             "coa_x, coa_y, coa_z, coa_qw, coa_qx, coa_qy, coa_qz, "
-             "joints, epsilon, gws_volume, manip_left, manip_right, cluster_volume, "
-             "cluster_extents, left_candidate, right_candidate, left_kind, right_kind, rest_pose) "
-             "VALUES (?, ?, ?, "
-             "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-             "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (run_id, object_id, attempt) DO NOTHING");
-    Stmt con(c,
-             "INSERT INTO contacts (grasp_id, hand, link, px, py, pz, nx, ny, nz) "
-             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    if (!impl_->insert_grasp) {
+      impl_->insert_grasp = std::make_unique<Stmt>(
+          c,
+          "INSERT INTO grasps (run_id, object_id, attempt, "
+          "left_x, left_y, left_z, left_qw, left_qx, left_qy, left_qz, "
+          "right_x, right_y, right_z, right_qw, right_qx, right_qy, right_qz, "
+          "coa_x, coa_y, coa_z, coa_qw, coa_qx, coa_qy, coa_qz, "
+          "joints, epsilon, gws_volume, manip_left, manip_right, cluster_volume, "
+          "cluster_extents, left_candidate, right_candidate, left_kind, right_kind, rest_pose, contacts) "
+          "VALUES (?, ?, ?, "
+          "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+          "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (run_id, object_id, attempt) DO NOTHING",
+          Stmt::Persistent{});
+    }
+    Stmt& ins = *impl_->insert_grasp;
+    std::vector<unsigned char>& jb = impl_->joints_buf;
+    std::vector<unsigned char>& cb = impl_->contacts_buf;
+    std::vector<unsigned char>& eb = impl_->extents_buf;
+    eb.resize(kExtentsBytes);
     for (const auto& g : grasps) {
+      auto bad = [&](const auto&... what) {
+        c.Throw(Cat("grasp (run ", g.run_id, ", object ", g.object_id, ", attempt ", g.attempt, "): ", what...));
+      };
+      const int64_t robot = impl_->RobotOfRun(g.run_id);
+      if (robot == 0) bad("run ", g.run_id, " does not exist (FOREIGN KEY constraint failed)");
+      // Joints in the robot's order; the robot's first grasp sets it (under the write lock: the file's
+      // value is re-read before that, another connection may have set it).
+      RobotNames* names = &impl_->Names(robot, false);
+      if (!names->joints) names = &impl_->Names(robot, true);
+      if (!names->joints) {
+        std::vector<std::string> order;
+        order.reserve(g.joints.size());
+        for (const auto& [name, v] : g.joints) order.push_back(name);
+        Stmt up(c, "UPDATE robots SET joint_names = ? WHERE id = ?");
+        up.Bind(1, DumpJson(Json(order))).Bind(2, robot);
+        up.Run();
+        names->joints = std::move(order);
+      }
+      const std::vector<std::string>& order = *names->joints;
+      jb.resize(8 * order.size());
+      bool same = g.joints.size() == order.size();
+      size_t k = 0;
+      for (auto it = g.joints.begin(); same && it != g.joints.end(); ++it, ++k) {
+        same = it->first == order[k];
+        PutF64(jb.data() + 8 * k, it->second);
+      }
+      if (!same)
+        bad("its ", g.joints.size(), " joints do not match robot ", robot, "'s joint order (", order.size(),
+            " joints, robots.joint_names, set by its first grasp): ", JointMismatch(g.joints, order));
+      detail::EncodeExtents(g.cluster_extents, eb.data());
+      // Contacts; a link not in the robot's contact_links is appended (re-read first, as above).
+      cb.resize(kContactBytes * g.contacts.size());
+      unsigned char* p = cb.data();
+      for (const auto& ct : g.contacts) {
+        auto li = names->link_index.find(ct.link);
+        if (li == names->link_index.end()) {
+          names = &impl_->Names(robot, true);
+          li = names->link_index.find(ct.link);
+          if (li == names->link_index.end()) {
+            if (names->links.size() >= static_cast<size_t>(detail::kMaxContactLinks))
+              bad("robot ", robot, " has ", names->links.size(), " contact links, the most a uint16 index holds");
+            names->links.push_back(ct.link);
+            li = names->link_index.emplace(ct.link, static_cast<int>(names->links.size() - 1)).first;
+            Stmt up(c, "UPDATE robots SET contact_links = ? WHERE id = ?");
+            up.Bind(1, DumpJson(Json(names->links))).Bind(2, robot);
+            up.Run();
+          }
+        }
+        p[0] = static_cast<unsigned char>(ct.hand);
+        PutU16(p + kContactLinkOffset, static_cast<unsigned>(li->second));
+        for (int k3 = 0; k3 < 3; ++k3) {
+          PutF32(p + kContactPointOffset + 4 * k3, static_cast<float>(ct.p_OQ_O[k3]));
+          PutF32(p + kContactNormalOffset + 4 * k3, static_cast<float>(ct.n_O[k3]));
+        }
+        p += kContactBytes;
+      }
       ins.Bind(1, g.run_id).Bind(2, g.object_id).Bind(3, g.attempt);
       int i = BindPose(ins, 4, g.X_OL);
       i = BindPose(ins, i, g.X_OR);
       i = BindPose(ins, i, g.X_OC);
-      ins.Bind(i++, DumpJson(Json(g.joints)));
+      ins.BindBlobStatic(i++, jb.data(), jb.size());
       for (double v : {g.epsilon, g.gws_volume, g.manip_left, g.manip_right, g.cluster_volume}) {
         ins.Bind(i++, v);
       }
-      ins.Bind(i++, DumpJson(Json(g.cluster_extents)));
+      ins.BindBlobStatic(i++, eb.data(), eb.size());
       ins.Bind(i++, g.left_candidate);
       ins.Bind(i++, g.right_candidate);
-      ins.Bind(i++, std::string(CandidateKindName(g.left_kind)));
-      ins.Bind(i++, std::string(CandidateKindName(g.right_kind)));
+      ins.BindStaticText(i++, CandidateKindName(g.left_kind));
+      ins.BindStaticText(i++, CandidateKindName(g.right_kind));
       ins.Bind(i++, g.rest_pose);
-      ins.Run();
+      ins.BindBlobStatic(i++, cb.data(), cb.size());
+      try {
+        while (ins.Step()) {
+        }
+      } catch (...) {
+        ins.Reset();
+        throw;
+      }
+      ins.Reset();
       if (sqlite3_changes(c.db) == 0) {
         ++result.skipped;
         continue;
       }
       ++result.inserted;
-      const int64_t id = sqlite3_last_insert_rowid(c.db);
-      for (const auto& ct : g.contacts) {
-        con.Bind(1, id).Bind(2, std::string(1, ct.hand)).Bind(3, ct.link);
-        con.Bind(4, ct.p_OQ_O.x()).Bind(5, ct.p_OQ_O.y()).Bind(6, ct.p_OQ_O.z());
-        con.Bind(7, ct.n_O.x()).Bind(8, ct.n_O.y()).Bind(9, ct.n_O.z());
-        con.Run();
-      }
     }
   });
   return result;
@@ -255,10 +437,7 @@ void GraspDb::ForEachGrasp(const GraspFilter& filter,
                        .c_str());
   const int i = BindFilter(s, filter);
   s.Bind(i, filter.limit ? *filter.limit : int64_t{-1});
-  Stmt contacts(impl_->c,
-                "SELECT hand, link, px, py, pz, nx, ny, nz FROM contacts WHERE grasp_id = ? "
-                "ORDER BY rowid");
-  while (s.Step()) visit(impl_->ReadGraspRow(s, contacts));
+  while (s.Step()) visit(impl_->ReadGraspRow(s));
 }
 
 std::vector<GraspRecord> GraspDb::ReadGrasps(int64_t object_id, GraspFilter filter) const {
@@ -272,11 +451,8 @@ std::optional<GraspRecord> GraspDb::ReadGrasp(int64_t grasp_id) const {
   OpScope op(impl_->c, "read grasp from");
   Stmt s(impl_->c, (std::string("SELECT ") + kGraspColumns + " FROM grasps WHERE id = ?").c_str());
   s.Bind(1, grasp_id);
-  Stmt contacts(impl_->c,
-                "SELECT hand, link, px, py, pz, nx, ny, nz FROM contacts WHERE grasp_id = ? "
-                "ORDER BY rowid");
   if (!s.Step()) return std::nullopt;
-  return impl_->ReadGraspRow(s, contacts);
+  return impl_->ReadGraspRow(s);
 }
 
 std::vector<int64_t> GraspDb::QueryCoaBox(int64_t object_id, const Box3& b) const {

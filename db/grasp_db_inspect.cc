@@ -78,7 +78,7 @@ DbInfo GraspDb::InfoInSnapshot() const {
   info.objects = count("SELECT count(*) FROM objects");
   info.runs = count("SELECT count(*) FROM runs");
   info.grasps = count("SELECT count(*) FROM grasps");
-  info.contacts = count("SELECT count(*) FROM contacts");
+  info.contacts = count("SELECT coalesce(sum(length(contacts)), 0) / 27 FROM grasps");  // 27 bytes each
   info.robot_list = ListRobots();
   info.run_list = ListRuns();
   Stmt eps(c, "SELECT epsilon, cluster_volume, id FROM grasps WHERE object_id = ?");

@@ -10,8 +10,13 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <unordered_map>
+#include <vector>
 
 #include "core/error.h"
 #include "db/grasp_db.h"
@@ -44,10 +49,56 @@ inline constexpr const char* kGraspColumns =
     "right_x, right_y, right_z, right_qw, right_qx, right_qy, right_qz, "
     "coa_x, coa_y, coa_z, coa_qw, coa_qx, coa_qy, coa_qz, "
     "joints, epsilon, gws_volume, manip_left, manip_right, cluster_volume, cluster_extents, "
-    "left_candidate, right_candidate, left_kind, right_kind, rest_pose";
-// Number columns of the grasp table (index into kGraspColumns' select list) for Verify().
+    "left_candidate, right_candidate, left_kind, right_kind, rest_pose, contacts";
+// Columns of the grasp table (index into kGraspColumns' select list).
 inline constexpr int kFirstPoseColumn = 4;
 inline constexpr int kJointsColumn = 25;
+inline constexpr int kExtentsColumn = 31;
+inline constexpr int kContactsColumn = 37;
+
+// ---- blob layouts (schema 4; docs/database.md, "Blob layouts"): little-endian on every host -------
+// joints: float64[n] in the robot's joint order; cluster_extents: float64[12]; contacts: per contact
+// 27 bytes = hand uint8 ('L' / 'R'), link uint16 (index into robots.contact_links), p_OQ_O float32[3],
+// n_O float32[3].
+inline constexpr int kExtentsBytes = 8 * 12;
+inline constexpr int kContactBytes = 27;
+inline constexpr int kContactLinkOffset = 1, kContactPointOffset = 3, kContactNormalOffset = 15;
+inline constexpr int kMaxContactLinks = 65536;  // uint16 index
+
+inline void PutF64(unsigned char* p, double v) {
+  uint64_t u;
+  std::memcpy(&u, &v, 8);
+  for (int k = 0; k < 8; ++k) p[k] = static_cast<unsigned char>(u >> (8 * k));
+}
+inline double GetF64(const unsigned char* p) {
+  uint64_t u = 0;
+  for (int k = 0; k < 8; ++k) u |= static_cast<uint64_t>(p[k]) << (8 * k);
+  double v;
+  std::memcpy(&v, &u, 8);
+  return v;
+}
+inline void PutF32(unsigned char* p, float v) {
+  uint32_t u;
+  std::memcpy(&u, &v, 4);
+  for (int k = 0; k < 4; ++k) p[k] = static_cast<unsigned char>(u >> (8 * k));
+}
+inline float GetF32(const unsigned char* p) {
+  uint32_t u = 0;
+  for (int k = 0; k < 4; ++k) u |= static_cast<uint32_t>(p[k]) << (8 * k);
+  float v;
+  std::memcpy(&v, &u, 4);
+  return v;
+}
+inline void PutU16(unsigned char* p, unsigned v) {
+  p[0] = static_cast<unsigned char>(v);
+  p[1] = static_cast<unsigned char>(v >> 8);
+}
+inline unsigned GetU16(const unsigned char* p) { return unsigned{p[0]} | (unsigned{p[1]} << 8); }
+
+// The cluster extents as their 96-byte blob.
+inline void EncodeExtents(const std::array<double, kClusterExtents>& e, unsigned char* out) {
+  for (int k = 0; k < kClusterExtents; ++k) PutF64(out + 8 * k, e[k]);
+}
 
 // A stored number of grasp `id` (column `col` of s, named `column`) that the read paths use: a
 // finite double, else Error "<op> '<db>': grasp <id>: <column> is <value>, not a finite number
@@ -91,10 +142,22 @@ inline int BindPose(Stmt& s, int i, const PoseRecord& p) {
   return i + 7;
 }
 
-// Schema migrations run by GraspDb::Open (grasp_db_migrate.cc): version 1 -> 2 and 2 -> 3, each in
-// one transaction, a no-op if another process migrated first.
-void MigrateVersion1(Conn& c);
-void MigrateVersion2(Conn& c);
+// The schema migrations run by GraspDb::Open (grasp_db_migrate.cc): from the file's version (1, 2
+// or 3) to the current one, every step in ONE transaction; a no-op if another process migrated first.
+void MigrateToCurrent(Conn& c);
+
+// The joint and link names of a robot (robots.joint_names, robots.contact_links) as GraspDb::Impl
+// caches them. Both only ever grow (joint_names is set once, contact_links appended to), so an entry
+// read from a committed file stays valid; what a rolled-back transaction added is forgotten
+// (GraspDb::Impl::ForgetNames).
+struct RobotNames {
+  std::optional<std::vector<std::string>> joints;  // none = not set yet (no grasp stored)
+  std::vector<std::string> links;
+  std::unordered_map<std::string, int> link_index;
+};
+// Reads the names of robot `robot_id` from the robots row into *out; false if there is no such robot.
+// Throws Error naming the robot if a column is not a JSON array of strings.
+bool LoadRobotNames(const Conn& c, int64_t robot_id, RobotNames* out);
 
 }  // namespace bigrasp::db::detail
 
@@ -104,11 +167,28 @@ struct GraspDb::Impl {
   detail::Conn c;
   bool read_only = false;
   int version_at_open = 0;
+  // Caches of grasp_db_grasps.cc: the robot of a run, the names of a robot, the prepared insert
+  // statement and its blob buffers (bound SQLITE_STATIC: they live until the statement ran).
+  mutable std::unordered_map<int64_t, int64_t> run_robot;
+  mutable std::unordered_map<int64_t, detail::RobotNames> robot_names;
+  std::unique_ptr<detail::Stmt> insert_grasp;
+  std::vector<unsigned char> joints_buf, extents_buf, contacts_buf;
   ~Impl() {
+    insert_grasp.reset();
     if (c.db) sqlite3_close_v2(c.db);
   }
-  // One row of `SELECT kGraspColumns` plus its contacts (grasp_db_grasps.cc).
-  GraspRecord ReadGraspRow(const detail::Stmt& s, detail::Stmt& contacts) const;
+  // One row of `SELECT kGraspColumns`, joints and contacts decoded (grasp_db_grasps.cc).
+  GraspRecord ReadGraspRow(const detail::Stmt& s) const;
+  // The robot of run `run_id` (runs.robot_id), 0 if there is no such run.
+  int64_t RobotOfRun(int64_t run_id) const;
+  // The cached names of a robot; `reload` re-reads them from the file first (a name not cached may
+  // have been added by another connection). Throws Error if there is no such robot.
+  detail::RobotNames& Names(int64_t robot_id, bool reload) const;
+  // Drops the name caches (after a rollback: they may hold names the file no longer has).
+  void ForgetNames() const {
+    robot_names.clear();
+    run_robot.clear();
+  }
   void RequireWritable() const {
     if (read_only) c.Throw("database opened read-only");
   }

@@ -1,9 +1,9 @@
 // GraspDb's lean read path for the online query (src/query/grasp_summaries.h, docs/query.md): the
 // 15 columns of a grasp the reachability predicate and the score need (GraspSummary; no contacts,
-// no joints JSON), with the R*Tree box test and the exact p_OC filter in one statement, and the
+// no joints), with the R*Tree box test and the exact p_OC filter in one statement, and the
 // index-only counts the query's cost-based choice between the R*Tree join and a scan needs. Fixed
 // SQL, every value bound; one prepared statement per call and one GraspSummary reused for every row
-// (cluster_extents is decoded in place from the column text, no per-row allocation): this is the
+// (cluster_extents is decoded in place from the column's blob, no per-row allocation): this is the
 // query's hot path. Error lines read "query '<path>': <problem>".
 #include <cmath>
 #include <cstdlib>
@@ -28,28 +28,15 @@ namespace {
 
 constexpr const char* kQueryOp = "query";
 
-// Decodes the stored JSON array of 12 numbers (written by InsertGrasps as "[a,b,...]") without
-// building a JSON value: strtod on the column text.
-void ParseExtents(const Conn& c, const char* text, int64_t id, std::array<double, kClusterExtents>* out) {
-  const char* p = text ? text : "";
-  while (*p == ' ') ++p;
-  if (*p != '[') c.Throw(Cat("grasp ", id, ": cluster_extents is not a JSON array"));
-  ++p;
+// Decodes the stored cluster_extents blob (float64[12], little-endian; schema 4) in place.
+void ParseExtents(const Conn& c, const Stmt& s, int col, int64_t id, std::array<double, kClusterExtents>* out) {
+  if (!s.IsBlob(col) || s.BlobSize(col) != static_cast<size_t>(detail::kExtentsBytes))
+    c.Throw(Cat("grasp ", id, ": cluster_extents is not a blob of 12 float64"));
+  const unsigned char* p = s.BlobData(col);
   for (int k = 0; k < kClusterExtents; ++k) {
-    char* end = nullptr;
-    (*out)[k] = std::strtod(p, &end);
-    if (end == p || !std::isfinite((*out)[k])) {
-      c.Throw(Cat("grasp ", id, ": cluster_extents entry ", k, " is not a finite number"));
-    }
-    p = end;
-    while (*p == ' ') ++p;
-    if (k + 1 < kClusterExtents) {
-      if (*p != ',') c.Throw(Cat("grasp ", id, ": cluster_extents has fewer than 12 numbers"));
-      ++p;
-    }
+    (*out)[k] = detail::GetF64(p + 8 * k);
+    if (!std::isfinite((*out)[k])) c.Throw(Cat("grasp ", id, ": cluster_extents entry ", k, " is not a finite number"));
   }
-  while (*p == ' ') ++p;
-  if (*p != ']') c.Throw(Cat("grasp ", id, ": cluster_extents has more than 12 numbers"));
 }
 
 constexpr const char* kSummaryColumns =
@@ -140,7 +127,7 @@ void GraspDb::ForEachSummary(int64_t object_id, std::optional<double> min_epsilo
     g.manip_left = FiniteColumn(c, s, 10, g.id, "manip_left");
     g.manip_right = FiniteColumn(c, s, 11, g.id, "manip_right");
     g.cluster_volume = FiniteColumn(c, s, 12, g.id, "cluster_volume");
-    ParseExtents(c, s.CText(13), g.id, &g.cluster_extents);
+    ParseExtents(c, s, 13, g.id, &g.cluster_extents);
     g.rest_pose = s.OptInt(14);
     visit(g);
   }

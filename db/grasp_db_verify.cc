@@ -2,11 +2,13 @@
 // own (an SQLite error such as corruption becomes a problem line) and reports at most
 // kMaxProblemsPerCheck lines: PRAGMA integrity_check, the schema's application_id and user_version,
 // object statuses, foreign_key_check, rtreecheck, per grasp the stored values (finite numbers, unit
-// quaternions, joints and cluster_extents JSON, lo <= hi, cluster_volume > 0), the contacts, and the
-// R*Tree rows against p_OC.
+// quaternions, the joints blob against its robot's joint order, the cluster_extents blob with
+// lo <= hi, cluster_volume > 0), its contacts blob (at least one contact, hand L/R, link index in the
+// robot's contact_links, finite values, unit normals), and the R*Tree rows against p_OC.
 #include <cmath>
 #include <functional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "core/error.h"
@@ -23,7 +25,12 @@ using detail::Json;
 using detail::kApplicationId;
 using detail::kFirstPoseColumn;
 using detail::kGraspColumns;
+using detail::kContactBytes;
+using detail::kContactsColumn;
+using detail::kExtentsBytes;
+using detail::kExtentsColumn;
 using detail::kJointsColumn;
+using detail::RobotNames;
 using detail::OpScope;
 using detail::Stmt;
 using detail::UnitLength;
@@ -96,6 +103,21 @@ std::vector<std::string> GraspDb::Verify() const {
   });
   check("grasps", [&] {
     const size_t start = problems.size();
+    std::unordered_map<int64_t, int64_t> run_robot;
+    std::unordered_map<int64_t, RobotNames> robots;
+    {
+      Stmt runs(c, "SELECT id, robot_id FROM runs");
+      while (runs.Step()) run_robot[runs.Int(0)] = runs.Int(1);
+      Stmt ids(c, "SELECT id FROM robots");
+      while (ids.Step()) {
+        RobotNames n;
+        try {
+          if (detail::LoadRobotNames(c, ids.Int(0), &n)) robots[ids.Int(0)] = std::move(n);
+        } catch (const Error& e) {
+          problems.push_back(e.what());
+        }
+      }
+    }
     Stmt s(c, (std::string("SELECT ") + kGraspColumns + " FROM grasps ORDER BY id").c_str());
     auto bad = [&](int64_t id, const auto&... what) {
       if (limited(start)) problems.push_back(Cat("grasp ", id, ": ", what...));
@@ -128,51 +150,75 @@ std::vector<std::string> GraspDb::Verify() const {
           }
         }
       }
-      const Json joints = Json::parse(s.Text(kJointsColumn), nullptr, false);
-      if (!joints.is_object()) {
-        bad(id, "joints is not a JSON object");
-      } else {
-        for (const auto& [name, v] : joints.items()) {
-          if (!v.is_number() || !std::isfinite(v.get<double>())) bad(id, "joint '", name, "' is not a finite number");
+      // The blobs, decoded with the names of the grasp's robot (runs.robot_id).
+      const RobotNames* names = nullptr;
+      {
+        const auto run = run_robot.find(s.Int(1));
+        const auto robot = run == run_robot.end() ? robots.end() : robots.find(run->second);
+        if (robot != robots.end()) names = &robot->second;
+      }
+      if (!names) {
+        bad(id, "its run ", s.Int(1), " or that run's robot does not exist; joints and contacts cannot be decoded");
+      }
+      const size_t jbytes = s.BlobSize(kJointsColumn);
+      if (!s.IsBlob(kJointsColumn) || jbytes % 8 != 0) {
+        bad(id, "joints is not a blob of float64");
+      } else if (names && !names->joints) {
+        bad(id, "its robot has no joint order (robots.joint_names is NULL)");
+      } else if (names && jbytes / 8 != names->joints->size()) {
+        bad(id, "joints holds ", jbytes / 8, " values; its robot's joint order has ", names->joints->size());
+      } else if (names) {
+        const unsigned char* p = s.BlobData(kJointsColumn);
+        for (size_t k = 0; k < jbytes / 8; ++k) {
+          const double v = detail::GetF64(p + 8 * k);
+          if (!std::isfinite(v)) bad(id, "joint '", (*names->joints)[k], "' is not a finite number (", v, ")");
         }
       }
-      const Json ext = Json::parse(s.Text(31), nullptr, false);
-      if (!ext.is_array() || ext.size() != kClusterExtents) {
-        bad(id, "cluster_extents is not a JSON array of 12 numbers");
+      if (!s.IsBlob(kExtentsColumn) || s.BlobSize(kExtentsColumn) != static_cast<size_t>(kExtentsBytes)) {
+        bad(id, "cluster_extents is not a blob of 12 float64");
       } else {
+        const unsigned char* p = s.BlobData(kExtentsColumn);
+        double ext[kClusterExtents];
         bool ok = true;
-        for (const auto& v : ext) ok = ok && v.is_number() && std::isfinite(v.get<double>());
+        for (int k = 0; k < kClusterExtents; ++k) {
+          ext[k] = detail::GetF64(p + 8 * k);
+          ok = ok && std::isfinite(ext[k]);
+        }
         if (!ok) {
-          bad(id, "cluster_extents has a non-number");
+          bad(id, "cluster_extents has a non-finite number");
         } else {
           for (int k = 0; k < kClusterExtents; k += 2) {
-            if (ext[k].get<double>() > ext[k + 1].get<double>()) {
+            if (ext[k] > ext[k + 1]) {
               bad(id, "cluster_extents[", k, "] > cluster_extents[", k + 1, "] (lo > hi)");
             }
           }
         }
       }
-    }
-  });
-  check("contacts", [&] {
-    const size_t start = problems.size();
-    Stmt none(c,
-              "SELECT g.id FROM grasps AS g WHERE NOT EXISTS "
-              "(SELECT 1 FROM contacts AS c WHERE c.grasp_id = g.id) ORDER BY g.id");
-    while (none.Step() && limited(start)) {
-      problems.push_back(Cat("grasp ", none.Int(0), ": no contacts"));
-    }
-    Stmt s(c, "SELECT rowid, grasp_id, hand, px, py, pz, nx, ny, nz FROM contacts ORDER BY rowid");
-    while (s.Step() && limited(start)) {
-      const std::string where = Cat("contact ", s.Int(0), " of grasp ", s.Int(1), ": ");
-      const std::string hand = s.Text(2);
-      if (hand != "L" && hand != "R") problems.push_back(where + "hand '" + hand + "' is not L or R");
-      bool finite = true;
-      for (int col = 3; col < 9; ++col) finite = finite && s.IsNumber(col) && std::isfinite(s.Double(col));
-      if (!finite) {
-        problems.push_back(where + "non-finite point or normal");
-      } else if (!UnitLength(s.Double(6), s.Double(7), s.Double(8))) {
-        problems.push_back(where + "normal is not unit");
+      const size_t cbytes = s.BlobSize(kContactsColumn);
+      if (!s.IsBlob(kContactsColumn) || cbytes % kContactBytes != 0) {
+        bad(id, "contacts is not a blob of ", kContactBytes, "-byte contacts");
+      } else if (cbytes == 0) {
+        bad(id, "no contacts");
+      } else {
+        const unsigned char* p = s.BlobData(kContactsColumn);
+        for (size_t i = 0; i < cbytes / kContactBytes; ++i, p += kContactBytes) {
+          const std::string where = Cat("contact ", i, ": ");
+          if (p[0] != 'L' && p[0] != 'R') bad(id, where, "hand byte ", int{p[0]}, " is not 'L' or 'R'");
+          const unsigned link = detail::GetU16(p + detail::kContactLinkOffset);
+          if (names && link >= names->links.size())
+            bad(id, where, "link index ", link, " is not in its robot's contact_links (", names->links.size(), ")");
+          double v[6];
+          bool finite = true;
+          for (int k = 0; k < 6; ++k) {
+            v[k] = detail::GetF32(p + detail::kContactPointOffset + 4 * k);
+            finite = finite && std::isfinite(v[k]);
+          }
+          if (!finite) {
+            bad(id, where, "non-finite point or normal");
+          } else if (!UnitLength(v[3], v[4], v[5])) {
+            bad(id, where, "normal is not unit");
+          }
+        }
       }
     }
   });

@@ -79,6 +79,25 @@ bool ContactRecord::operator==(const ContactRecord& o) const {
   return hand == o.hand && link == o.link && p_OQ_O == o.p_OQ_O && n_O == o.n_O;
 }
 
+namespace {
+
+// One contact's point and normal rounded to float32. Not inlined on purpose: GCC 12.2 at -O3
+// vectorized the loop over the contacts in AsStored wrongly (the last contact's normal y and z kept
+// their float64 values; -fno-tree-vectorize or this call boundary fixes it).
+[[gnu::noinline]] void RoundToFloat32(ContactRecord* c) {
+  for (int k = 0; k < 3; ++k) {
+    c->p_OQ_O[k] = static_cast<double>(static_cast<float>(c->p_OQ_O[k]));
+    c->n_O[k] = static_cast<double>(static_cast<float>(c->n_O[k]));
+  }
+}
+
+}  // namespace
+
+GraspRecord AsStored(GraspRecord g) {
+  for (ContactRecord& c : g.contacts) RoundToFloat32(&c);
+  return g;
+}
+
 bool GraspRecord::operator==(const GraspRecord& o) const {
   return id == o.id && run_id == o.run_id && object_id == o.object_id && attempt == o.attempt &&
          X_OL == o.X_OL && X_OR == o.X_OR && X_OC == o.X_OC && joints == o.joints &&

@@ -115,6 +115,9 @@ struct RestPoseRecord {
   }
 };
 
+/// A contact. The database (schema 4) stores p_OQ_O and n_O as float32: a read gives back the
+/// values rounded to the nearest float32 (each coordinate within 2^-24 of its magnitude: <= 0.06 um
+/// below 2 m; AsStored() gives the exact values a read returns).
 struct ContactRecord {
   char hand = 'L';              // 'L' or 'R'
   std::string link;             // link of the finger/palm that touches
@@ -151,6 +154,10 @@ struct GraspRecord {
   /// Field-wise equality (doubles compared exactly); ids compared too.
   bool operator==(const GraspRecord& o) const;
 };
+
+/// `g` exactly as GraspDb stores it and reads it back (schema 4, docs/database.md "Blob layouts"):
+/// the contacts' points and normals rounded to float32; every other field is stored bit-exactly.
+GraspRecord AsStored(GraspRecord g);
 
 /// The columns of a grasp the online query's reachability predicate and score need
 /// (GraspDb::ForEachSummary): no contacts, no joints, no hand poses.

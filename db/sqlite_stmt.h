@@ -112,6 +112,11 @@ class Stmt {
   Stmt(const Conn& c, const char* sql) : c_(&c) {
     if (sqlite3_prepare_v2(c.db, sql, -1, &s_, nullptr) != SQLITE_OK) c.ThrowSqlite();
   }
+  /// A statement kept for the life of the connection (SQLITE_PREPARE_PERSISTENT).
+  struct Persistent {};
+  Stmt(const Conn& c, const char* sql, Persistent) : c_(&c) {
+    if (sqlite3_prepare_v3(c.db, sql, -1, SQLITE_PREPARE_PERSISTENT, &s_, nullptr) != SQLITE_OK) c.ThrowSqlite();
+  }
   ~Stmt() { sqlite3_finalize(s_); }
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
@@ -124,7 +129,17 @@ class Stmt {
     return Check(sqlite3_bind_text64(s_, i, v.data(), v.size(), SQLITE_TRANSIENT, SQLITE_UTF8));
   }
   Stmt& Bind(int i, const char* v) { return Bind(i, std::string(v)); }
+  /// Binds a string literal (or other text that outlives the statement's use) without a copy.
+  Stmt& BindStaticText(int i, const char* v) { return Check(sqlite3_bind_text(s_, i, v, -1, SQLITE_STATIC)); }
   Stmt& BindNull(int i) { return Check(sqlite3_bind_null(s_, i)); }
+  /// Binds n bytes at p WITHOUT a copy (SQLITE_STATIC): they must stay unchanged until the
+  /// statement is stepped to its end, reset or re-bound.
+  Stmt& BindBlobStatic(int i, const void* p, size_t n) {
+    return Check(sqlite3_bind_blob64(s_, i, n == 0 ? "" : p, n, SQLITE_STATIC));
+  }
+  Stmt& BindBlob(int i, const void* p, size_t n) {
+    return Check(sqlite3_bind_blob64(s_, i, n == 0 ? "" : p, n, SQLITE_TRANSIENT));
+  }
   template <typename T>
   Stmt& Bind(int i, const std::optional<T>& v) {
     return v ? Bind(i, *v) : BindNull(i);
@@ -158,6 +173,15 @@ class Stmt {
   /// The column's text without a copy (nullptr for NULL); valid until the next Step or Reset.
   const char* CText(int col) const { return reinterpret_cast<const char*>(sqlite3_column_text(s_, col)); }
   bool IsNull(int col) const { return sqlite3_column_type(s_, col) == SQLITE_NULL; }
+  bool IsBlob(int col) const { return sqlite3_column_type(s_, col) == SQLITE_BLOB; }
+  /// The column's bytes without a copy (valid until the next Step or Reset) and their number.
+  const unsigned char* BlobData(int col) const {
+    return static_cast<const unsigned char*>(sqlite3_column_blob(s_, col));
+  }
+  size_t BlobSize(int col) const { return static_cast<size_t>(sqlite3_column_bytes(s_, col)); }
+  sqlite3_stmt* raw() const { return s_; }
+  /// Resets without clearing the bindings (a reused statement that re-binds every parameter).
+  void ResetKeepBindings() { sqlite3_reset(s_); }
   bool IsNumber(int col) const {
     const int t = sqlite3_column_type(s_, col);
     return t == SQLITE_FLOAT || t == SQLITE_INTEGER;

@@ -12,6 +12,13 @@
 --      medial-axis power grasp, 'palm' = a palm pressed on a face too big for one hand) and
 --      rest_pose (the object's resting pose the grasp was planned for, NULL = free-floating); new
 --      table rest_poses. Migrated in place by ALTER TABLE ADD COLUMN (old grasps: 'medial', NULL).
+--   4: compact grasp rows. grasps.joints becomes a BLOB of little-endian float64 in the order of the
+--      robot's joint_names (a new robots column, set by the robot's first stored grasp);
+--      grasps.cluster_extents a BLOB of 12 little-endian float64; the contacts table (and its index)
+--      is replaced by grasps.contacts, one BLOB per grasp of 27-byte contacts (hand, index into the
+--      new robots.contact_links, point and normal as float32). Layouts: docs/database.md, "Blob
+--      layouts". Views robot_joints and robot_links list the names as rows. GraspDb::Open (write
+--      modes) migrates versions 1, 2 and 3 to 4 in ONE transaction (grasps table rebuilt, same ids).
 
 PRAGMA application_id = 1111970384;  -- 0x42475250, "BGRP"
 
@@ -23,6 +30,13 @@ CREATE TABLE robots (
   urdf_sha256    TEXT NOT NULL,   -- SHA-256 (hex) of the URDF file
   profile_json   TEXT NOT NULL DEFAULT '{}' CHECK (json_valid(profile_json)),  -- the profile itself
   created_at     TEXT NOT NULL,   -- UTC ISO-8601
+  -- schema 4 (the last columns, where ALTER TABLE ADD COLUMN puts them on a migrated file):
+  -- the joint order of grasps.joints: a JSON array of joint names, sorted by name (byte-wise, the
+  -- iteration order of GraspRecord::joints); NULL until the robot's first grasp is stored, which sets
+  -- it. Every grasp of the robot must have exactly these joints.
+  joint_names    TEXT CHECK (joint_names IS NULL OR json_valid(joint_names)),
+  -- the link names grasps.contacts index into: a JSON array, appended to as new links touch.
+  contact_links  TEXT NOT NULL DEFAULT '[]' CHECK (json_valid(contact_links)),
   UNIQUE (name, profile_sha256, urdf_sha256)
 );
 
@@ -87,6 +101,8 @@ CREATE TABLE run_object_stats (
 
 -- One valid bimanual grasp. attempt is the planner's deterministic attempt index: a resumed run
 -- skips attempts already stored, and UNIQUE (run_id, object_id, attempt) makes a repeat a no-op.
+-- The grasp's robot is runs.robot_id of its run: joints and contacts are decoded with that robot's
+-- joint_names and contact_links. Blob layouts (all little-endian): docs/database.md, "Blob layouts".
 CREATE TABLE grasps (
   id        INTEGER PRIMARY KEY,
   run_id    INTEGER NOT NULL REFERENCES runs(id),
@@ -101,14 +117,15 @@ CREATE TABLE grasps (
   -- X_OC: Center of Arms in O
   coa_x REAL NOT NULL, coa_y REAL NOT NULL, coa_z REAL NOT NULL,
   coa_qw REAL NOT NULL, coa_qx REAL NOT NULL, coa_qy REAL NOT NULL, coa_qz REAL NOT NULL,
-  joints          TEXT NOT NULL CHECK (json_valid(joints)),  -- {"joint name": rad or m}, both arms + closed fingers
+  -- joint values (rad or m), both arms + closed fingers: float64[n] in the order of robots.joint_names
+  joints          BLOB NOT NULL CHECK (typeof(joints) = 'blob' AND length(joints) % 8 = 0),
   epsilon         REAL NOT NULL,   -- wrench-space quality (grasp layer's definition)
   gws_volume      REAL NOT NULL,   -- grasp wrench space hull volume; 0 = not computed (plan without --gws-volume)
   manip_left      REAL NOT NULL,   -- manipulability of the left arm at the grasp
   manip_right     REAL NOT NULL,
   cluster_volume  REAL NOT NULL,   -- 6D manipulability cluster volume (m^3 rad^3), > 0
-  cluster_extents TEXT NOT NULL CHECK (json_valid(cluster_extents)),
-      -- 12 numbers [lo_x, hi_x, lo_y, hi_y, lo_z, hi_z, lo_roll, hi_roll, lo_pitch, hi_pitch, lo_yaw, hi_yaw]:
+  cluster_extents BLOB NOT NULL CHECK (typeof(cluster_extents) = 'blob' AND length(cluster_extents) = 96),
+      -- float64[12] [lo_x, hi_x, lo_y, hi_y, lo_z, hi_z, lo_roll, hi_roll, lo_pitch, hi_pitch, lo_yaw, hi_yaw]:
       -- the cluster's bounds as offsets from X_OC along the CoA frame's axes (m, rad), lo <= 0 <= hi
   left_candidate  INTEGER,         -- planner's single-hand candidate indices (NULL if not recorded)
   right_candidate INTEGER,
@@ -116,6 +133,11 @@ CREATE TABLE grasps (
   left_kind  TEXT NOT NULL DEFAULT 'medial' CHECK (left_kind IN ('medial', 'palm')),
   right_kind TEXT NOT NULL DEFAULT 'medial' CHECK (right_kind IN ('medial', 'palm')),
   rest_pose  INTEGER CHECK (rest_pose IS NULL OR rest_pose >= 0),  -- rest_poses.pose of the object
+  -- schema 4: the finger/palm contacts, 27 bytes each (stored order): hand uint8 ('L' = 76 or
+  -- 'R' = 82), link uint16 (index into robots.contact_links), p_OQ_O float32[3] (m), n_O float32[3]
+  -- (outward unit surface normal). float32: each coordinate within 2^-24 of its magnitude
+  -- (<= 0.06 um below 2 m); at least one contact (checked on insert and by db verify).
+  contacts   BLOB NOT NULL CHECK (typeof(contacts) = 'blob' AND length(contacts) % 27 = 0),
   UNIQUE (run_id, object_id, attempt)
 );
 CREATE INDEX grasps_object_epsilon ON grasps (object_id, epsilon);
@@ -131,15 +153,15 @@ CREATE TABLE rest_poses (
   PRIMARY KEY (object_id, pose)
 );
 
--- Finger/palm contacts of a grasp: point p_OQ_O (m) and outward unit surface normal n_O.
-CREATE TABLE contacts (
-  grasp_id INTEGER NOT NULL REFERENCES grasps(id) ON DELETE CASCADE,
-  hand     TEXT NOT NULL CHECK (hand IN ('L', 'R')),
-  link     TEXT NOT NULL,
-  px REAL NOT NULL, py REAL NOT NULL, pz REAL NOT NULL,
-  nx REAL NOT NULL, ny REAL NOT NULL, nz REAL NOT NULL
-);
-CREATE INDEX contacts_grasp ON contacts (grasp_id);
+-- The robots' name lists as rows, for sqlite3 / pandas users (the blobs themselves need a decoder:
+-- plain SQL cannot turn bytes into a REAL; docs/database.md shows numpy's, and 'bigrasp db export'
+-- writes every grasp with its joints and contacts expanded).
+CREATE VIEW robot_joints AS
+  SELECT r.id AS robot_id, CAST(j.key AS INTEGER) AS idx, j.value AS name
+  FROM robots AS r, json_each(r.joint_names) AS j;
+CREATE VIEW robot_links AS
+  SELECT r.id AS robot_id, CAST(l.key AS INTEGER) AS idx, l.value AS name
+  FROM robots AS r, json_each(r.contact_links) AS l;
 
 -- Spatial index over the Center of Arms positions p_OC (a degenerate box per grasp; R*Tree stores
 -- 32-bit floats rounded outwards, so queries filter exactly on grasps.coa_* afterwards).
@@ -157,4 +179,4 @@ CREATE TRIGGER grasps_coa_rtree_delete AFTER DELETE ON grasps BEGIN
   DELETE FROM grasps_coa_rtree WHERE id = OLD.id;
 END;
 
-PRAGMA user_version = 3;
+PRAGMA user_version = 4;

@@ -1,8 +1,10 @@
-// Grasp database write throughput: grasps/s (12 contacts each) for InsertGrasps batches of 100 and
-// 1000 and through the GraspWriter, plus file size per grasp. Results: docs/bench/db.md.
+// Grasp database write throughput: grasps/s (12 contacts, 20 joints each) for InsertGrasps batches
+// of 1 to 1000 and through the GraspWriter, the file size per grasp and where it goes (dbstat), and
+// what the R*Tree trigger and the epsilon index cost per insert. Results: docs/bench/db.md.
 // Run: build/bench/bench_db [--benchmark_filter=...]  (writes scratch files under /tmp by default;
 // set BIGRASP_BENCH_DIR to put them elsewhere, e.g. on the disk that will hold real databases).
 #include <benchmark/benchmark.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -102,6 +104,46 @@ GraspRecord MakeGrasp(Rng& rng, const Ids& ids, int64_t attempt) {
   return g;
 }
 
+// Runs SQL on a raw connection; false (and nothing done) on error.
+bool RawExec(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  bool ok = sqlite3_open(path.c_str(), &db) == SQLITE_OK &&
+            sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr) == SQLITE_OK;
+  sqlite3_close(db);
+  return ok;
+}
+
+// Bytes per grasp of the file's parts (SQLite's dbstat table: every page, its b-tree's name), as
+// counters: grasps table, its two indices (UNIQUE, epsilon), the R*Tree's three tables, the rest.
+void SpaceCounters(const std::string& path, int64_t grasps, benchmark::State& state) {
+  sqlite3* db = nullptr;
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK &&
+      sqlite3_prepare_v2(db, "SELECT name, sum(pgsize) FROM dbstat GROUP BY name", -1, &st, nullptr) == SQLITE_OK) {
+    double table = 0, index = 0, rtree = 0, other = 0;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      const std::string name = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+      const double bytes = sqlite3_column_double(st, 1);
+      if (name == "grasps") {
+        table += bytes;
+      } else if (name.rfind("sqlite_autoindex_grasps", 0) == 0 || name == "grasps_object_epsilon") {
+        index += bytes;
+      } else if (name.rfind("grasps_coa_rtree", 0) == 0) {
+        rtree += bytes;
+      } else {
+        other += bytes;
+      }
+    }
+    const double n = static_cast<double>(std::max<int64_t>(grasps, 1));
+    state.counters["B/grasp: row"] = table / n;
+    state.counters["B/grasp: indices"] = index / n;
+    state.counters["B/grasp: rtree"] = rtree / n;
+    state.counters["B/grasp: rest"] = other / n;
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+}
+
 // One iteration = one InsertGrasps call (one transaction) of state.range(0) grasps.
 void BM_InsertGrasps(benchmark::State& state) {
   const int64_t batch = state.range(0);
@@ -128,9 +170,49 @@ void BM_InsertGrasps(benchmark::State& state) {
   state.counters["grasps/cpu_s"] = static_cast<double>(total) / cpu_s;
   state.counters["bytes/grasp"] =
       static_cast<double>(std::filesystem::file_size(path)) / static_cast<double>(std::max<int64_t>(total, 1));
+  if (batch == 1000) SpaceCounters(path, total, state);
   RemoveDb(path);
 }
 BENCHMARK(BM_InsertGrasps)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// What the per-row extras cost: batches of 1000 as BM_InsertGrasps/1000 into a file whose R*Tree
+// insert trigger (state.range(0) bit 0) and/or epsilon index (bit 1) were dropped first. The UNIQUE
+// (run_id, object_id, attempt) index cannot be dropped: the insert's ON CONFLICT clause needs it.
+void BM_InsertCost(benchmark::State& state) {
+  const int drop = static_cast<int>(state.range(0));
+  const std::string path = ScratchPath("cost_" + std::to_string(drop));
+  int64_t total = 0;
+  double cpu_s = 0;
+  {
+    GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+    const Ids ids = SeedDb(db);
+    std::string sql;
+    if (drop & 1) sql += "DROP TRIGGER grasps_coa_rtree_insert;";
+    if (drop & 2) sql += "DROP INDEX grasps_object_epsilon;";
+    if (!sql.empty() && !RawExec(path, sql)) {
+      state.SkipWithError("cannot drop the trigger / index");
+      return;
+    }
+    Rng rng(1);
+    int64_t attempt = 0;
+    for (auto _ : state) {
+      state.PauseTiming();
+      std::vector<GraspRecord> grasps;
+      for (int64_t i = 0; i < 1000; ++i) grasps.push_back(MakeGrasp(rng, ids, attempt++));
+      state.ResumeTiming();
+      const double c0 = ProcessCpuSeconds();
+      db.InsertGrasps(grasps);
+      cpu_s += ProcessCpuSeconds() - c0;
+    }
+    total = db.CountGrasps();
+  }
+  state.counters["grasps/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
+  state.counters["grasps/cpu_s"] = static_cast<double>(total) / cpu_s;
+  state.counters["bytes/grasp"] =
+      static_cast<double>(std::filesystem::file_size(path)) / static_cast<double>(std::max<int64_t>(total, 1));
+  RemoveDb(path);
+}
+BENCHMARK(BM_InsertCost)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // GraspWriter end to end: state.range(0) producer threads push 10-grasp chunks; one iteration =
 // 10000 grasps pushed and flushed (includes queueing and sorting, excludes record generation).

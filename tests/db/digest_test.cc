@@ -81,12 +81,20 @@ TEST(Digest, ChangesWhenOneDoubleChangesByOneUlp) {
   RawExec(a, sql);
   EXPECT_EQ(DigestOf(a), before);  // back
 
-  // A contact coordinate (second contact of the grasp, stored order).
+  // A contact coordinate (second contact of the grasp, stored order): its float32 px (schema 4:
+  // bytes 4..7 of the 27-byte contact, docs/database.md "Blob layouts") one float32 ulp lower.
+  const float px32 = std::nextafter(static_cast<float>(px), -1.0f);
+  uint32_t u = 0;
+  std::memcpy(&u, &px32, 4);
   std::snprintf(sql, sizeof(sql),
-                "UPDATE contacts SET px = %.17g WHERE rowid = (SELECT rowid FROM contacts WHERE grasp_id = %lld "
-                "ORDER BY rowid LIMIT 1 OFFSET 1)",
-                std::nextafter(px, -1.0), static_cast<long long>(grasp_id));
+                "UPDATE grasps SET contacts = CAST(substr(contacts, 1, 30) || X'%02X%02X%02X%02X' || substr(contacts, 35) AS BLOB) "
+                "WHERE id = %lld",
+                u & 0xFF, (u >> 8) & 0xFF, (u >> 16) & 0xFF, u >> 24, static_cast<long long>(grasp_id));
   RawExec(a, sql);
+  {
+    const GraspDb db = GraspDb::Open(a, OpenMode::kReadOnly);
+    EXPECT_EQ(db.ReadGrasp(grasp_id)->contacts.at(1).p_OQ_O.x(), static_cast<double>(px32));
+  }
   EXPECT_NE(DigestOf(a)[1].sha256, before[1].sha256);
 }
 

@@ -33,6 +33,8 @@ void RawExec(const std::string& path, const std::string& sql) {
   sqlite3_close(db);
 }
 
+int64_t RawInt(const std::string& path, const std::string& sql);  // below, with the migration tests
+
 bool Contains(const std::vector<std::string>& lines, const std::string& needle) {
   for (const auto& l : lines) {
     if (l.find(needle) != std::string::npos) return true;
@@ -64,7 +66,10 @@ TEST(GraspDb, RoundTripsEveryFieldBitExactly) {
     written[0].manip_right = 4.9406564584124654e-324;
     written[0].cluster_extents[0] = -0.1;
     written[0].cluster_extents[1] = 0.30000000000000004;
+    // Every grasp of a robot has the robot's joints (schema 4: one joint order per robot).
+    for (auto& g : written) g.joints["weird"] = -0.25;
     written[0].joints["weird"] = 1.0 / 3.0;
+    written[0].joints["l_arm_joint_0"] = -0.0;
     written[0].X_OC.x = std::nextafter(0.1, 1.0);
     written[0].left_candidate.reset();
     InsertResult r = db.InsertGrasps(&written);
@@ -93,14 +98,27 @@ TEST(GraspDb, RoundTripsEveryFieldBitExactly) {
   ASSERT_EQ(read.size(), written.size());
   for (size_t i = 0; i < read.size(); ++i) {
     EXPECT_NE(written[i].id, 0);
-    EXPECT_TRUE(read[i] == written[i]) << "grasp " << i;
+    // Bit-exact against the stored form: everything as written, the contacts' points and normals
+    // rounded to float32 (schema 4) ...
+    EXPECT_TRUE(read[i] == AsStored(written[i])) << "grasp " << i;
+    // ... which is within the documented 2^-24 of each coordinate's magnitude.
+    ASSERT_EQ(read[i].contacts.size(), written[i].contacts.size());
+    for (size_t k = 0; k < read[i].contacts.size(); ++k) {
+      for (int d = 0; d < 3; ++d) {
+        const double p = written[i].contacts[k].p_OQ_O[d], n = written[i].contacts[k].n_O[d];
+        EXPECT_LE(std::abs(read[i].contacts[k].p_OQ_O[d] - p), std::ldexp(std::abs(p), -24)) << i << " " << k;
+        EXPECT_LE(std::abs(read[i].contacts[k].n_O[d] - n), std::ldexp(std::abs(n), -24)) << i << " " << k;
+      }
+    }
   }
   // The one documented exception to bit-exactness: SQLite stores integral REAL values as integers,
-  // so -0.0 reads back as +0.0 (equal under ==, different sign bit).
+  // so -0.0 in a REAL column reads back as +0.0 (equal under ==, different sign bit); in a blob
+  // (joints, cluster_extents) it keeps its sign.
   EXPECT_FALSE(std::signbit(read[0].manip_left));
+  EXPECT_TRUE(std::signbit(read[0].joints.at("l_arm_joint_0")));
   const auto one = db.ReadGrasp(written[3].id);
   ASSERT_TRUE(one.has_value());
-  EXPECT_TRUE(*one == written[3]);
+  EXPECT_TRUE(*one == AsStored(written[3]));
   EXPECT_FALSE(db.ReadGrasp(999999).has_value());
 
   const auto objects = db.ListObjects();
@@ -136,6 +154,104 @@ TEST(GraspDb, LargeSeedRoundTrips) {
   r.seed = 0xFFFFFFFFFFFFFFF0ull;
   const int64_t id = db.BeginRun(r);
   EXPECT_EQ(db.ReadRun(id)->seed, 0xFFFFFFFFFFFFFFF0ull);
+}
+
+// Schema 4: the first grasp of a robot sets its joint order; a grasp with other joint names is an
+// error naming it (nothing of the batch is stored), never silently reordered or padded.
+TEST(GraspDb, JointsMustMatchTheRobotsJointOrder) {
+  ScratchDir dir("joint_order");
+  const std::string path = dir.File("g.db");
+  GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+  const auto s = Seed(db);
+  Rng rng(3);
+  db.InsertGrasps({RandomGrasp(rng, s.run_id, s.object_id, 0)});
+  EXPECT_EQ(RawInt(path, "SELECT json_array_length(joint_names) FROM robots WHERE id = 1"), 20);
+  std::vector<GraspRecord> batch{RandomGrasp(rng, s.run_id, s.object_id, 1),
+                                 RandomGrasp(rng, s.run_id, s.object_id, 2)};
+  batch[1].joints["extra_joint"] = 0.5;
+  EXPECT_EQ(ErrorOf([&] { db.InsertGrasps(batch); }),
+            "insert grasps into '" + path + "': grasp (run 1, object 1, attempt 2): its 21 joints do not match "
+            "robot 1's joint order (20 joints, robots.joint_names, set by its first grasp): joint 'extra_joint' "
+            "is not in it");
+  batch[1].joints.erase("extra_joint");
+  batch[1].joints.erase("r_finger_2");
+  EXPECT_NE(ErrorOf([&] { db.InsertGrasps(batch); }).find("it has no joint 'r_finger_2'"), std::string::npos);
+  EXPECT_EQ(db.CountGrasps(), 1);
+  batch[1] = RandomGrasp(rng, s.run_id, s.object_id, 2);
+  EXPECT_EQ(db.InsertGrasps(batch).inserted, 2);
+  EXPECT_TRUE(db.Verify().empty());
+}
+
+// The stored bytes follow the documented little-endian layouts (docs/database.md, "Blob layouts"),
+// decoded here by hand from a raw connection.
+TEST(GraspDb, BlobsHaveTheDocumentedLayout) {
+  ScratchDir dir("layout");
+  const std::string path = dir.File("g.db");
+  GraspRecord g;
+  {
+    GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+    const auto s = Seed(db);
+    Rng rng(8);
+    g = RandomGrasp(rng, s.run_id, s.object_id, 0, 3);
+    g.contacts[2].link = g.contacts[0].link;  // a link used twice: one name, one index
+    db.InsertGrasps({g});
+  }
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(raw,
+                               "SELECT g.joints, g.cluster_extents, g.contacts, r.joint_names, r.contact_links "
+                               "FROM grasps AS g JOIN runs AS u ON u.id = g.run_id JOIN robots AS r ON r.id = u.robot_id",
+                               -1, &st, nullptr),
+            SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  auto bytes = [&](int col) {
+    const auto* p = static_cast<const unsigned char*>(sqlite3_column_blob(st, col));
+    return std::vector<unsigned char>(p, p + sqlite3_column_bytes(st, col));
+  };
+  auto le = [](const unsigned char* p, int n) {
+    uint64_t u = 0;
+    for (int k = 0; k < n; ++k) u |= static_cast<uint64_t>(p[k]) << (8 * k);
+    return u;
+  };
+  auto f64 = [&](const unsigned char* p) {
+    const uint64_t u = le(p, 8);
+    double v;
+    std::memcpy(&v, &u, 8);
+    return v;
+  };
+  auto f32 = [&](const unsigned char* p) {
+    const uint32_t u = static_cast<uint32_t>(le(p, 4));
+    float v;
+    std::memcpy(&v, &u, 4);
+    return static_cast<double>(v);
+  };
+  const auto joints = bytes(0), ext = bytes(1), contacts = bytes(2);
+  const auto names = nlohmann::json::parse(reinterpret_cast<const char*>(sqlite3_column_text(st, 3)));
+  const auto links = nlohmann::json::parse(reinterpret_cast<const char*>(sqlite3_column_text(st, 4)));
+  ASSERT_EQ(joints.size(), 8 * g.joints.size());
+  ASSERT_EQ(names.size(), g.joints.size());
+  size_t k = 0;
+  for (const auto& [name, v] : g.joints) {  // sorted by name
+    EXPECT_EQ(names[k].get<std::string>(), name);
+    EXPECT_EQ(f64(joints.data() + 8 * k), v) << name;
+    ++k;
+  }
+  ASSERT_EQ(ext.size(), 96u);
+  for (int e = 0; e < kClusterExtents; ++e) EXPECT_EQ(f64(ext.data() + 8 * e), g.cluster_extents[e]);
+  ASSERT_EQ(contacts.size(), 3u * 27u);
+  EXPECT_EQ(links, nlohmann::json::array({g.contacts[0].link, g.contacts[1].link}));
+  for (size_t i = 0; i < 3; ++i) {
+    const unsigned char* p = contacts.data() + 27 * i;
+    EXPECT_EQ(p[0], static_cast<unsigned char>(g.contacts[i].hand));
+    EXPECT_EQ(links.at(le(p + 1, 2)).get<std::string>(), g.contacts[i].link);
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_EQ(f32(p + 3 + 4 * d), static_cast<double>(static_cast<float>(g.contacts[i].p_OQ_O[d])));
+      EXPECT_EQ(f32(p + 15 + 4 * d), static_cast<double>(static_cast<float>(g.contacts[i].n_O[d])));
+    }
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(raw);
 }
 
 TEST(GraspDb, ExistingAttemptIsSkippedNotDuplicated) {
@@ -257,7 +373,7 @@ TEST(GraspDb, ForeignSqliteFileIsRejected) {
   RawExec(path, "CREATE TABLE grasps(a, b); INSERT INTO grasps VALUES (1, 2);");
   for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
-              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 3)");
+              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 4)");
   }
   // The foreign file was not modified.
   RawExec(path, "SELECT a FROM grasps");
@@ -277,8 +393,8 @@ TEST(GraspDb, CandidateKindsAndRestPosesRoundTrip) {
   db.InsertGrasps(&batch);
   const auto back = db.ReadGrasps(s.object_id);
   ASSERT_EQ(back.size(), 2u);
-  EXPECT_TRUE(back[0] == batch[0]);
-  EXPECT_TRUE(back[1] == batch[1]);
+  EXPECT_TRUE(back[0] == AsStored(batch[0]));
+  EXPECT_TRUE(back[1] == AsStored(batch[1]));
   EXPECT_EQ(back[0].left_kind, CandidateKind::kPalm);
   EXPECT_EQ(back[1].left_kind, CandidateKind::kMedial);
   EXPECT_FALSE(back[1].rest_pose.has_value());
@@ -312,16 +428,16 @@ TEST(GraspDb, OtherSchemaVersionIsRejected) {
   ScratchDir dir("version");
   const std::string path = dir.File("v.db");
   GraspDb::Open(path, OpenMode::kCreate);
-  RawExec(path, "PRAGMA user_version = 4");
+  RawExec(path, "PRAGMA user_version = 5");
   for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
-              "database '" + path + "' has schema version 4, newer than this bigrasp's 3; use a newer bigrasp");
+              "database '" + path + "' has schema version 5, newer than this bigrasp's 4; use a newer bigrasp");
   }
   RawExec(path, "PRAGMA user_version = 0");  // a bigrasp application id with no version
   for (OpenMode mode : {OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
               "open grasp db '" + path +
-                  "': schema version 0 is not supported (expected 3); written by another bigrasp version");
+                  "': schema version 0 is not supported (expected 4); written by another bigrasp version");
   }
 }
 
@@ -330,7 +446,7 @@ TEST(GraspDb, EmptyFileIsInitialisedByCreate) {
   const std::string path = dir.File("e.db");
   std::ofstream(path).close();
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, OpenMode::kReadWrite); }),
-            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 3)");
+            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 4)");
   GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
   EXPECT_TRUE(db.Verify().empty());
   // Reopening with kCreate keeps the content.
@@ -526,11 +642,20 @@ TEST(GraspDb, SummariesEqualTheWrittenGrasps) {
       EXPECT_LE(db.CountCoaRtreeBox(*box, 3), 3);
     }
   }
-  RawExec(path, "UPDATE grasps SET cluster_extents = '[1, 2]' WHERE id = " + std::to_string(grasps[0].id));
+  // Entry 1 of the float64[12] blob made inf (bytes 9..16), then a blob of the wrong length (written
+  // past the CHECK constraint, as a foreign tool might).
+  RawExec(path, "UPDATE grasps SET cluster_extents = CAST(substr(cluster_extents, 1, 8) || X'000000000000F07F' || "
+                "substr(cluster_extents, 17) AS BLOB) WHERE id = " + std::to_string(grasps[0].id));
   EXPECT_EQ(ErrorOf([&] { db.ForEachSummary(grasps[0].object_id, std::nullopt, std::nullopt, false,
                                             [](const GraspSummary&) {}); }),
             "query '" + path + "': grasp " + std::to_string(grasps[0].id) +
-                ": cluster_extents has fewer than 12 numbers");
+                ": cluster_extents entry 1 is not a finite number");
+  RawExec(path, "PRAGMA ignore_check_constraints = ON; UPDATE grasps SET cluster_extents = X'0102' WHERE id = " +
+                    std::to_string(grasps[0].id));
+  EXPECT_EQ(ErrorOf([&] { db.ForEachSummary(grasps[0].object_id, std::nullopt, std::nullopt, false,
+                                            [](const GraspSummary&) {}); }),
+            "query '" + path + "': grasp " + std::to_string(grasps[0].id) +
+                ": cluster_extents is not a blob of 12 float64");
 }
 
 TEST(GraspDb, VerifyReportsEachKindOfDamage) {
@@ -541,30 +666,49 @@ TEST(GraspDb, VerifyReportsEachKindOfDamage) {
     GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
     auto s = Seed(db);
     Rng rng(10);
-    for (int a = 0; a < 8; ++a) grasps.push_back(RandomGrasp(rng, s.run_id, s.object_id, a));
+    for (int a = 0; a < 9; ++a) grasps.push_back(RandomGrasp(rng, s.run_id, s.object_id, a));
     db.InsertGrasps(&grasps);
     ASSERT_TRUE(db.Verify().empty());
   }
   auto id = [&](int i) { return std::to_string(grasps[i].id); };
+  // Blob damage by byte offsets of the documented layouts (docs/database.md, "Blob layouts"): the
+  // joints' value 1 (bytes 9..16) made NaN; contact 0's nx (float32 at bytes 16..19) made 5.0;
+  // contact 0's link index (uint16 at bytes 2..3) made 65535; a cluster_extents blob of the wrong
+  // length written past the CHECK constraint.
   RawExec(path, "UPDATE grasps SET left_qw = 2 WHERE id = " + id(0) + ";"
-                "DELETE FROM contacts WHERE grasp_id = " + id(1) + ";"
-                "UPDATE grasps SET cluster_extents = '[1, 2]' WHERE id = " + id(2) + ";"
+                "UPDATE grasps SET contacts = X'' WHERE id = " + id(1) + ";"
+                "PRAGMA ignore_check_constraints = ON;"
+                "UPDATE grasps SET cluster_extents = X'00' WHERE id = " + id(2) + ";"
+                "PRAGMA ignore_check_constraints = OFF;"
                 "UPDATE grasps SET cluster_volume = 0 WHERE id = " + id(3) + ";"
                 "DELETE FROM grasps_coa_rtree WHERE id = " + id(4) + ";"
                 "UPDATE grasps SET epsilon = 'abc' WHERE id = " + id(5) + ";"
-                "UPDATE grasps SET joints = '{\"a\": \"b\"}' WHERE id = " + id(6) + ";"
-                "UPDATE contacts SET nx = 5 WHERE rowid = 1;");
+                "UPDATE grasps SET joints = CAST(substr(joints, 1, 8) || X'000000000000F87F' || substr(joints, 17) AS BLOB) "
+                "WHERE id = " + id(6) + ";"
+                "UPDATE grasps SET contacts = CAST(substr(contacts, 1, 15) || X'0000A040' || substr(contacts, 20) AS BLOB) "
+                "WHERE id = " + id(0) + ";"
+                "UPDATE grasps SET contacts = CAST(substr(contacts, 1, 1) || X'FFFF' || substr(contacts, 4) AS BLOB) "
+                "WHERE id = " + id(7) + ";");
   GraspDb db = GraspDb::Open(path, OpenMode::kReadOnly);
   const auto problems = db.Verify();
   EXPECT_TRUE(Contains(problems, "grasp " + id(0) + ": left quaternion is not unit"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(1) + ": no contacts"));
-  EXPECT_TRUE(Contains(problems, "grasp " + id(2) + ": cluster_extents is not a JSON array of 12 numbers"));
+  EXPECT_TRUE(Contains(problems, "grasp " + id(2) + ": cluster_extents is not a blob of 12 float64"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(3) + ": cluster_volume 0 is not > 0"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(4) + ": no R*Tree row"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(5) + ": epsilon is not a finite number"));
-  EXPECT_TRUE(Contains(problems, "grasp " + id(6) + ": joint 'a' is not a finite number"));
-  EXPECT_TRUE(Contains(problems, "contact 1 of grasp " + id(0) + ": normal is not unit"));
-  EXPECT_EQ(problems.size(), 8u) << ::testing::PrintToString(problems);
+  EXPECT_TRUE(Contains(problems, "grasp " + id(6) + ": joint 'l_arm_joint_1' is not a finite number (nan)"));
+  EXPECT_TRUE(Contains(problems, "grasp " + id(0) + ": contact 0: normal is not unit"));
+  EXPECT_TRUE(Contains(problems, "grasp " + id(7) + ": contact 0: link index 65535 is not in its robot's "
+                                 "contact_links (12)"));
+  EXPECT_EQ(problems.size(), 9u) << ::testing::PrintToString(problems);
+  // The read paths name the damage too.
+  EXPECT_EQ(ErrorOf([&] { db.ReadGrasp(grasps[6].id); }),
+            "read grasp from '" + path + "': grasp " + id(6) + ": joint 'l_arm_joint_1' is nan, not a finite number "
+            "(run 'bigrasp db verify " + path + "')");
+  EXPECT_EQ(ErrorOf([&] { db.ReadGrasp(grasps[7].id); }),
+            "read grasp from '" + path + "': grasp " + id(7) + ": contact 0 has link index 65535; robot 1 has 12 "
+            "contact_links (run 'bigrasp db verify " + path + "')");
 }
 
 TEST(GraspDb, VerifyReportsAnExhaustedOrFailedObjectWithoutReason) {
@@ -598,14 +742,83 @@ TEST(GraspDb, VerifyReportsAnExhaustedOrFailedObjectWithoutReason) {
   sqlite3_close(raw);
 }
 
-// ---- schema version 1 -> 2 ----------------------------------------------------------------------
+// ---- migrations from schema versions 1, 2 and 3 ----------------------------------------------------
 
 const std::string kV1Schema = std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v1.sql";
 const std::string kV2Schema = std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v2.sql";
+const std::string kV3Schema = std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v3.sql";
 
-// A real version-1 file: created by the frozen version-1 schema, then filled with the rows of a
-// current database (every table of version 1 has the same columns as in version 2; only the
-// objects.status CHECK differs). Objects get ids 1, 3 (id 2 deleted) to show ids are kept.
+// Writes grasps into an old-version file the way that version's InsertGrasps did: joints and
+// cluster_extents as JSON text (nlohmann's round-trip-exact doubles), one contacts row per contact
+// with float64 columns and the link name as text, and (version 3) the kinds and resting pose. Keeps
+// each record's id.
+void WriteOldGrasps(const std::string& path, int version, const std::vector<GraspRecord>& grasps) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "BEGIN", nullptr, nullptr, nullptr), SQLITE_OK);
+  const std::string cols = std::string("id, run_id, object_id, attempt, "
+                                       "left_x, left_y, left_z, left_qw, left_qx, left_qy, left_qz, "
+                                       "right_x, right_y, right_z, right_qw, right_qx, right_qy, right_qz, "
+                                       "coa_x, coa_y, coa_z, coa_qw, coa_qx, coa_qy, coa_qz, joints, epsilon, "
+                                       "gws_volume, manip_left, manip_right, cluster_volume, cluster_extents, "
+                                       "left_candidate, right_candidate") +
+                           (version >= 3 ? ", left_kind, right_kind, rest_pose" : "");
+  const int n = version >= 3 ? 37 : 34;
+  std::string marks;
+  for (int k = 0; k < n; ++k) marks += k ? ", ?" : "?";
+  sqlite3_stmt* g = nullptr;
+  sqlite3_stmt* c = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, ("INSERT INTO grasps (" + cols + ") VALUES (" + marks + ")").c_str(), -1, &g,
+                               nullptr),
+            SQLITE_OK)
+      << sqlite3_errmsg(db);
+  ASSERT_EQ(sqlite3_prepare_v2(db, "INSERT INTO contacts VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)", -1, &c, nullptr),
+            SQLITE_OK);
+  for (const GraspRecord& r : grasps) {
+    int i = 1;
+    for (int64_t v : {r.id, r.run_id, r.object_id, r.attempt}) sqlite3_bind_int64(g, i++, v);
+    for (const PoseRecord* p : {&r.X_OL, &r.X_OR, &r.X_OC})
+      for (double v : {p->x, p->y, p->z, p->qw, p->qx, p->qy, p->qz}) sqlite3_bind_double(g, i++, v);
+    const std::string joints = nlohmann::json(r.joints).dump();
+    const std::string ext = nlohmann::json(r.cluster_extents).dump();
+    sqlite3_bind_text(g, i++, joints.c_str(), -1, SQLITE_TRANSIENT);
+    for (double v : {r.epsilon, r.gws_volume, r.manip_left, r.manip_right, r.cluster_volume})
+      sqlite3_bind_double(g, i++, v);
+    sqlite3_bind_text(g, i++, ext.c_str(), -1, SQLITE_TRANSIENT);
+    for (const auto& cand : {r.left_candidate, r.right_candidate}) {
+      if (cand) sqlite3_bind_int64(g, i++, *cand); else sqlite3_bind_null(g, i++);
+    }
+    if (version >= 3) {
+      sqlite3_bind_text(g, i++, CandidateKindName(r.left_kind), -1, SQLITE_STATIC);
+      sqlite3_bind_text(g, i++, CandidateKindName(r.right_kind), -1, SQLITE_STATIC);
+      if (r.rest_pose) sqlite3_bind_int64(g, i++, *r.rest_pose); else sqlite3_bind_null(g, i++);
+    }
+    ASSERT_EQ(sqlite3_step(g), SQLITE_DONE) << sqlite3_errmsg(db);
+    sqlite3_reset(g);
+    for (const ContactRecord& ct : r.contacts) {
+      const std::string hand(1, ct.hand);
+      sqlite3_bind_int64(c, 1, r.id);
+      sqlite3_bind_text(c, 2, hand.c_str(), -1, SQLITE_TRANSIENT);
+      sqlite3_bind_text(c, 3, ct.link.data(), static_cast<int>(ct.link.size()), SQLITE_TRANSIENT);
+      for (int k = 0; k < 3; ++k) {
+        sqlite3_bind_double(c, 4 + k, ct.p_OQ_O[k]);
+        sqlite3_bind_double(c, 7 + k, ct.n_O[k]);
+      }
+      ASSERT_EQ(sqlite3_step(c), SQLITE_DONE) << sqlite3_errmsg(db);
+      sqlite3_reset(c);
+    }
+  }
+  sqlite3_finalize(g);
+  sqlite3_finalize(c);
+  ASSERT_EQ(sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+}
+
+// A real old-version file (1, 2 or 3): created by that version's frozen schema
+// (tests/db/data/grasp_db_vN.sql), its robots, objects, runs and counters copied from a current
+// database (same columns but the robots' new ones), its grasps written as that version wrote them
+// (WriteOldGrasps) with the ids the current database gave them. Objects get ids 1, 3 (id 2 deleted)
+// to show ids are kept. f.grasps are the records as written (contacts in float64).
 struct V1Fixture {
   std::string v1, source;
   int64_t vase = 0, bowl = 0;
@@ -634,7 +847,12 @@ V1Fixture MakeVersion1File(const ScratchDir& dir, int version = 1) {
     db.SetObjectStatus(f.bowl, ObjectStatus::kFailed, "load mesh '/x/bowl.obj': no such file");
     Rng rng(21);
     for (int a = 0; a < 9; ++a) f.grasps.push_back(RandomGrasp(rng, s.run_id, s.object_id, 3 * a));
-    db.InsertGrasps(&f.grasps);
+    if (version >= 3) {  // what version 3 added
+      f.grasps[1].left_kind = CandidateKind::kPalm;
+      f.grasps[2].right_kind = CandidateKind::kPalm;
+      f.grasps[2].rest_pose = 1;
+    }
+    db.InsertGrasps(&f.grasps);  // for the ids
     RunObjectStats st;
     st.run_id = s.run_id;
     st.object_id = s.object_id;
@@ -644,24 +862,20 @@ V1Fixture MakeVersion1File(const ScratchDir& dir, int version = 1) {
     db.UpsertRunStats(st);
     db.FinishRun(s.run_id, R"({"grasps": 9})");
   }
-  const std::string v1_sql = ReadFile(version == 1 ? kV1Schema : kV2Schema);
-  EXPECT_NE(v1_sql.find("PRAGMA user_version = " + std::to_string(version) + ";"), std::string::npos);
+  const std::string old_sql = ReadFile(version == 1 ? kV1Schema : version == 2 ? kV2Schema : kV3Schema);
+  EXPECT_NE(old_sql.find("PRAGMA user_version = " + std::to_string(version) + ";"), std::string::npos);
   if (version == 1) {
-    EXPECT_NE(v1_sql.find("CHECK (status IN ('pending', 'running', 'done', 'failed'))"), std::string::npos);
+    EXPECT_NE(old_sql.find("CHECK (status IN ('pending', 'running', 'done', 'failed'))"), std::string::npos);
   }
-  RawExec(f.v1, "PRAGMA journal_mode = WAL;" + v1_sql);
+  RawExec(f.v1, "PRAGMA journal_mode = WAL;" + old_sql);
   RawExec(f.v1, "ATTACH '" + f.source + "' AS src; BEGIN;"
-                "INSERT INTO robots SELECT * FROM src.robots;"
+                "INSERT INTO robots SELECT id, name, profile_sha256, urdf_sha256, profile_json, created_at "
+                "FROM src.robots;"
                 "INSERT INTO objects SELECT * FROM src.objects;"
                 "INSERT INTO runs SELECT * FROM src.runs;"
                 "INSERT INTO run_object_stats SELECT * FROM src.run_object_stats;"
-                "INSERT INTO grasps SELECT id, run_id, object_id, attempt, "
-                "left_x, left_y, left_z, left_qw, left_qx, left_qy, left_qz, "
-                "right_x, right_y, right_z, right_qw, right_qx, right_qy, right_qz, "
-                "coa_x, coa_y, coa_z, coa_qw, coa_qx, coa_qy, coa_qz, joints, epsilon, gws_volume, "
-                "manip_left, manip_right, cluster_volume, cluster_extents, left_candidate, right_candidate "
-                "FROM src.grasps;"  // the columns of versions 1 and 2; the trigger fills the R*Tree
-                "INSERT INTO contacts SELECT * FROM src.contacts; COMMIT; DETACH src;");
+                "COMMIT; DETACH src;");
+  WriteOldGrasps(f.v1, version, f.grasps);  // the trigger fills the R*Tree
   return f;
 }
 
@@ -724,7 +938,7 @@ TEST(GraspDbMigration, Version1FileIsMigratedInPlaceKeepingIdsAndRows) {
     }
     const auto grasps = db.ReadGrasps(f.vase);
     ASSERT_EQ(grasps.size(), f.grasps.size());
-    for (size_t i = 0; i < grasps.size(); ++i) EXPECT_TRUE(grasps[i] == f.grasps[i]) << "grasp " << i;
+    for (size_t i = 0; i < grasps.size(); ++i) EXPECT_TRUE(grasps[i] == AsStored(f.grasps[i])) << "grasp " << i;
     EXPECT_EQ(db.ReadRunStats(1).at(0).attempts, 27);
     EXPECT_EQ(db.QueryCoaBox(f.vase, Box3{Vec3(-2, -2, -2), Vec3(2, 2, 2)}).size(), 9u);
     // The new statuses are accepted, and the foreign keys still hold (enforced: a grasp of a
@@ -736,18 +950,19 @@ TEST(GraspDbMigration, Version1FileIsMigratedInPlaceKeepingIdsAndRows) {
     orphan.attempt = 100;
     EXPECT_NE(ErrorOf([&] { db.InsertGrasps({orphan}); }).find("FOREIGN KEY constraint failed"), std::string::npos);
   }
-  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 3);  // 1 -> 2 -> 3 in one open
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 4);  // 1 -> 2 -> 3 -> 4 in one open
   EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE name = 'objects_v2'"), 0);
   // The migrated tables are the ones a new file gets.
   const std::string fresh = dir.File("fresh.db");
   GraspDb::Open(fresh, OpenMode::kCreate);
-  for (const char* table : {"objects", "grasps", "rest_poses"}) {
+  for (const char* table : {"robots", "objects", "grasps", "rest_poses"}) {
     EXPECT_EQ(RawTableInfo(f.v1, table), RawTableInfo(fresh, table)) << table;
   }
   EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE tbl_name = 'objects'"),
             RawInt(fresh, "SELECT count(*) FROM sqlite_master WHERE tbl_name = 'objects'"));
+  EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master"), RawInt(fresh, "SELECT count(*) FROM sqlite_master"));
   // Opening again does nothing more.
-  EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadWrite).schema_version_at_open(), 3);
+  EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadWrite).schema_version_at_open(), 4);
   EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadOnly).ReadObject(f.bowl)->status, ObjectStatus::kExhausted);
 }
 
@@ -756,7 +971,7 @@ TEST(GraspDbMigration, Version2GainsCandidateKindsAndRestPoses) {
   ScratchDir dir("migrate_v2");
   const V1Fixture f = MakeVersion1File(dir, 2);
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
-            "open grasp db '" + f.v1 + "': schema version 2 is older than this bigrasp's 3; migrate it "
+            "open grasp db '" + f.v1 + "': schema version 2 is older than this bigrasp's 4; migrate it "
             "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
   {
     GraspDb db = GraspDb::Open(f.v1, OpenMode::kReadWrite);
@@ -765,7 +980,7 @@ TEST(GraspDbMigration, Version2GainsCandidateKindsAndRestPoses) {
     const auto grasps = db.ReadGrasps(f.vase);
     ASSERT_EQ(grasps.size(), f.grasps.size());
     for (size_t i = 0; i < grasps.size(); ++i) {
-      GraspRecord expected = f.grasps[i];
+      GraspRecord expected = AsStored(f.grasps[i]);
       expected.left_kind = expected.right_kind = CandidateKind::kMedial;
       expected.rest_pose.reset();
       EXPECT_TRUE(grasps[i] == expected) << i;
@@ -776,19 +991,85 @@ TEST(GraspDbMigration, Version2GainsCandidateKindsAndRestPoses) {
     db.SetRestPoses(f.vase, {rp});
     EXPECT_EQ(db.ReadRestPoses(f.vase).size(), 1u);
   }
-  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 3);
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 4);
   const std::string fresh = dir.File("fresh.db");
   GraspDb::Open(fresh, OpenMode::kCreate);
-  for (const char* table : {"objects", "grasps", "rest_poses"}) {
+  for (const char* table : {"robots", "objects", "grasps", "rest_poses"}) {
     EXPECT_EQ(RawTableInfo(f.v1, table), RawTableInfo(fresh, table)) << table;
   }
+}
+
+// Version 3 -> 4: joints, cluster_extents and contacts become blobs; every value survives (bit-exactly,
+// the contacts to float32), the ids stay, the contacts table goes.
+TEST(GraspDbMigration, Version3GetsCompactRowsKeepingEveryValue) {
+  ScratchDir dir("migrate_v3");
+  const V1Fixture f = MakeVersion1File(dir, 3);
+  ASSERT_EQ(RawInt(f.v1, "SELECT count(*) FROM contacts"), 9 * 12);
+  EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
+            "open grasp db '" + f.v1 + "': schema version 3 is older than this bigrasp's 4; migrate it "
+            "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
+  {
+    GraspDb db = GraspDb::Open(f.v1, OpenMode::kReadWrite);
+    EXPECT_EQ(db.schema_version_at_open(), 3);
+    EXPECT_TRUE(db.Verify().empty()) << ::testing::PrintToString(db.Verify());
+    const auto grasps = db.ReadGrasps(f.vase);
+    ASSERT_EQ(grasps.size(), f.grasps.size());
+    for (size_t i = 0; i < grasps.size(); ++i) {
+      EXPECT_EQ(grasps[i].id, f.grasps[i].id);
+      EXPECT_TRUE(grasps[i] == AsStored(f.grasps[i])) << "grasp " << i;
+      for (size_t k = 0; k < grasps[i].contacts.size(); ++k) {
+        for (int d = 0; d < 3; ++d) {
+          const double p = f.grasps[i].contacts[k].p_OQ_O[d];
+          EXPECT_LE(std::abs(grasps[i].contacts[k].p_OQ_O[d] - p), std::ldexp(std::abs(p), -24));
+        }
+      }
+    }
+    EXPECT_EQ(grasps[1].left_kind, CandidateKind::kPalm);
+    EXPECT_EQ(grasps[2].rest_pose, std::optional<int64_t>(1));
+    EXPECT_EQ(db.Info().contacts, 9 * 12);
+    EXPECT_EQ(db.QueryCoaBox(f.vase, Box3{Vec3(-2, -2, -2), Vec3(2, 2, 2)}).size(), 9u);
+    // New grasps go in as on a new file.
+    Rng rng(4);
+    db.InsertGrasps({RandomGrasp(rng, f.grasps[0].run_id, f.vase, 1000)});
+    EXPECT_TRUE(db.Verify().empty());
+  }
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 4);
+  EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE name IN ('contacts', 'contacts_grasp', "
+                         "'grasps_v4')"),
+            0);
+  EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM robot_joints WHERE robot_id = 1"), 20);
+  EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM robot_links WHERE robot_id = 1"), 12);
+  EXPECT_EQ(RawInt(f.v1, "SELECT min(length(joints)) FROM grasps"), 20 * 8);
+  EXPECT_EQ(RawInt(f.v1, "SELECT max(length(contacts)) FROM grasps"), 12 * 27);
+  const std::string fresh = dir.File("fresh.db");
+  GraspDb::Open(fresh, OpenMode::kCreate);
+  for (const char* table : {"robots", "objects", "grasps", "rest_poses"}) {
+    EXPECT_EQ(RawTableInfo(f.v1, table), RawTableInfo(fresh, table)) << table;
+  }
+  EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master"), RawInt(fresh, "SELECT count(*) FROM sqlite_master"));
+}
+
+// Schema 4 keeps one joint order per robot: an old file whose grasps of one robot have different
+// joint names cannot be converted; the whole migration rolls back, naming both grasps.
+TEST(GraspDbMigration, Version3WithTwoJointSetsForOneRobotIsNotMigrated) {
+  ScratchDir dir("migrate_v3_joints");
+  const V1Fixture f = MakeVersion1File(dir, 3);
+  RawExec(f.v1, "UPDATE grasps SET joints = '{\"a\": 1}' WHERE id = " + std::to_string(f.grasps[4].id));
+  EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadWrite); }),
+            "open grasp db '" + f.v1 + "': migrate schema 3 -> 4: grasp " + std::to_string(f.grasps[4].id) +
+                " has other joints than grasp " + std::to_string(f.grasps[0].id) +
+                " of the same robot (robot 1, 1 vs 20 joints); schema 4 stores one joint order per robot; the "
+                "file was not changed");
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 3);
+  EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM contacts"), 9 * 12);
+  EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE name = 'grasps_v4'"), 0);
 }
 
 TEST(GraspDbMigration, ReadOnlyOpenOfVersion1AsksForMigrationAndChangesNothing) {
   ScratchDir dir("migrate_ro");
   const V1Fixture f = MakeVersion1File(dir);
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
-            "open grasp db '" + f.v1 + "': schema version 1 is older than this bigrasp's 3; migrate it "
+            "open grasp db '" + f.v1 + "': schema version 1 is older than this bigrasp's 4; migrate it "
             "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
   EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 1);
 }
@@ -869,7 +1150,7 @@ TEST(GraspDb, ExportFormatsParseAndMatch) {
     EXPECT_EQ(g.at("epsilon").get<double>(), grasps[i].epsilon);
     EXPECT_EQ(g.at("cluster_extents").at(11).get<double>(), grasps[i].cluster_extents[11]);
     EXPECT_EQ(g.at("contacts").size(), grasps[i].contacts.size());
-    EXPECT_EQ(g.at("contacts").at(3).at("n").at(2).get<double>(), grasps[i].contacts[3].n_O.z());
+    EXPECT_EQ(g.at("contacts").at(3).at("n").at(2).get<double>(), AsStored(grasps[i]).contacts[3].n_O.z());
     EXPECT_EQ(g.at("joints").at("r_arm_joint_4").get<double>(), grasps[i].joints.at("r_arm_joint_4"));
   }
 

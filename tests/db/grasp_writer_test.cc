@@ -63,7 +63,7 @@ TEST(GraspWriter, ThreadsPushAllGraspsAndWriterSortsWithinBatch) {
     for (int i = 0; i < kPerThread; i += 5)
       for (int k = 0; k < 5; ++k) {
         GraspRecord g = RandomGrasp(rng, s.run_id, s.object_id, t * kPerThread + i + k, 4);
-        expected[g.attempt] = g;
+        expected[g.attempt] = AsStored(g);  // as read back: contacts in float32
       }
   }
   std::map<int64_t, int64_t> id_of_attempt;
@@ -248,7 +248,7 @@ void RunKillTest(bool use_writer) {
     // Stored values are the deterministic ones (spot check).
     const auto g = db.ReadGrasps(s.object_id, GraspFilter{std::nullopt, std::nullopt, std::nullopt, 1, std::nullopt});
     Rng rng = Rng::ForStream(99, 0);
-    GraspRecord expected = RandomGrasp(rng, s.run_id, s.object_id, 0);
+    GraspRecord expected = AsStored(RandomGrasp(rng, s.run_id, s.object_id, 0));
     expected.id = g.at(0).id;
     EXPECT_TRUE(g.at(0) == expected);
   }

@@ -254,12 +254,24 @@ TEST(HostileInputs, NonFiniteGraspValuesAreNamedNeverPrinted) {
   ExpectOneErrorLine(RunCli({"query", db, "--object", "vase", "--object-pose", "0.6 0 1.0 0 0 0", "--base-map",
                           p.base_map, "--robot", kRobot}),
                      {"grasp 3: coa_qw is 'nan', not a finite number"});
-  // A contact and the cluster extents JSON.
+  // A contact, a joint and the cluster extents: inside their blobs (schema 4, docs/database.md "Blob
+  // layouts"), where SQLite cannot see a NaN or inf: contact 0's nx (float32 at bytes 16..19) made
+  // inf (0x7F800000), joint value 0 (bytes 1..8) made NaN, cluster extent 1 (bytes 9..16) made inf.
   Sql(db, "UPDATE grasps SET coa_qw = 1, coa_qx = 0, coa_qy = 0, coa_qz = 0 WHERE id = 3; "
-          "UPDATE contacts SET nx = 1e999 WHERE grasp_id = 2");
+          "UPDATE grasps SET contacts = CAST(substr(contacts, 1, 15) || X'0000807F' || substr(contacts, 20) AS BLOB) WHERE id = 2");
   ExpectOneErrorLine(RunCli({"db", "export", db, "--format", "json"}), {"grasp 2: contact nx is inf, not a finite number"});
-  Sql(db, "UPDATE contacts SET nx = 0 WHERE grasp_id = 2; "
-          "UPDATE grasps SET cluster_extents = '[-1,1e999,-1,1,-1,1,-1,1,-1,1,-1,1]' WHERE id = 1");
+  CliRun v = RunCli({"db", "verify", db});
+  EXPECT_EQ(v.exit_code, 1) << Describe(v);
+  EXPECT_NE((v.out + v.err).find("grasp 2: contact 0: non-finite point or normal"), std::string::npos) << v.out << v.err;
+  Sql(db, "UPDATE grasps SET contacts = CAST(substr(contacts, 1, 15) || X'00000000' || substr(contacts, 20) AS BLOB) WHERE id = 2; "
+          "UPDATE grasps SET joints = CAST(X'000000000000F87F' || substr(joints, 9) AS BLOB) WHERE id = 2");
+  ExpectOneErrorLine(RunCli({"db", "export", db, "--format", "csv"}), {"grasp 2: joint '", "' is nan, not a finite number"});
+  v = RunCli({"db", "verify", db});
+  EXPECT_EQ(v.exit_code, 1) << Describe(v);
+  EXPECT_NE((v.out + v.err).find("' is not a finite number (nan)"), std::string::npos) << v.out << v.err;
+  Sql(db, "UPDATE grasps SET joints = (SELECT joints FROM grasps WHERE id = 1) WHERE id = 2; "
+          "UPDATE grasps SET cluster_extents = CAST(substr(cluster_extents, 1, 8) || X'000000000000F07F' || "
+          "substr(cluster_extents, 17) AS BLOB) WHERE id = 1");
   ExpectOneErrorLine(RunCli({"query", db, "--object", "vase", "--object-pose", "0.6 0 1.0 0 0 0", "--base-map",
                           p.base_map, "--robot", kRobot}),
                      {"grasp 1: cluster_extents entry 1 is not a finite number"});
@@ -468,9 +480,9 @@ TEST(HostileInputs, NewerSchemaIsRefusedByEveryCommandAndLeftAsItIs) {
   const Planned& p = PlannedVase();
   const std::string dir = Scratch(), db = dir + "/newer.db";
   fs::copy_file(p.db, db, fs::copy_options::overwrite_existing);
-  Sql(db, "PRAGMA user_version = 4");
+  Sql(db, "PRAGMA user_version = 5");
   const FileState before = StateOf(db);
-  const std::string line = "database '" + db + "' has schema version 4, newer than this bigrasp's 3; use a newer bigrasp";
+  const std::string line = "database '" + db + "' has schema version 5, newer than this bigrasp's 4; use a newer bigrasp";
   const std::vector<std::vector<std::string>> commands = {
       {"db", "info", db},
       {"db", "verify", db},
