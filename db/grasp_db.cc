@@ -23,6 +23,11 @@ using detail::Stmt;
 
 namespace {
 
+// The page size of a new file. A schema-4 grasp row is ~850 bytes (12 contacts, 20 joints): 4 KiB
+// pages hold 4 of them and leave ~17% of every page empty; 16 KiB pages hold 19 (~1% left). Bigger
+// pages cost more WAL bytes per small commit (a page is written whole): docs/bench/db.md.
+constexpr int kPageSize = 16384;
+
 bool FileExists(const std::string& path) {
   struct stat st {};
   return ::stat(path.c_str(), &st) == 0;
@@ -57,6 +62,11 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   }
   if (sqlite3_open_v2(path.c_str(), &c.db, flags, nullptr) != SQLITE_OK) c.ThrowSqlite();
   sqlite3_busy_timeout(c.db, 30000);
+  // This connection maintains the R*Tree itself (InsertGrasps, after a batch's rows): the schema's
+  // triggers stay for every other writer, but fired per row they cost ~3x the R*Tree insert (each
+  // row's statement savepoint resets the R*Tree module's node blob handle). GraspDb never updates
+  // p_OC nor deletes a grasp, so only the insert trigger's work needs doing (docs/database.md).
+  if (sqlite3_db_config(c.db, SQLITE_DBCONFIG_ENABLE_TRIGGER, 0, nullptr) != SQLITE_OK) c.ThrowSqlite();
 
   auto pragma_int = [&](const char* sql) {
     Stmt s(c, sql);
@@ -67,6 +77,8 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   int64_t version = pragma_int("PRAGMA user_version");
   if (mode == OpenMode::kCreate && app_id == 0 && version == 0 && table_count() == 0) {
     try {
+      // Before WAL mode, which fixes the page size of the file (docs/database.md, "Page size").
+      c.Exec(Cat("PRAGMA page_size = ", kPageSize).c_str());
       c.Exec("PRAGMA journal_mode = WAL");
       c.Exec("BEGIN IMMEDIATE");
       try {

@@ -275,7 +275,17 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
           "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (run_id, object_id, attempt) DO NOTHING",
           Stmt::Persistent{});
     }
+    if (!impl_->insert_rtree) {
+      impl_->insert_rtree = std::make_unique<Stmt>(
+          c, "INSERT INTO grasps_coa_rtree (id, min_x, max_x, min_y, max_y, min_z, max_z) VALUES (?1, ?2, ?2, ?3, ?3, ?4, ?4)",
+          Stmt::Persistent{});
+    }
     Stmt& ins = *impl_->insert_grasp;
+    // The R*Tree rows of the stored grasps (id, p_OC), inserted after all rows of the batch: the
+    // connection's triggers are off (GraspDb::Open), and one R*Tree insert after another keeps the
+    // module's node blob handle open (a grasps insert in between resets it).
+    std::vector<std::pair<int64_t, const PoseRecord*>> stored;
+    stored.reserve(grasps.size());
     std::vector<unsigned char>& jb = impl_->joints_buf;
     std::vector<unsigned char>& cb = impl_->contacts_buf;
     std::vector<unsigned char>& eb = impl_->extents_buf;
@@ -365,6 +375,17 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
         continue;
       }
       ++result.inserted;
+      stored.emplace_back(sqlite3_last_insert_rowid(c.db), &g.X_OC);
+    }
+    Stmt& rt = *impl_->insert_rtree;
+    for (const auto& [id, X_OC] : stored) {
+      rt.Bind(1, id).Bind(2, X_OC->x).Bind(3, X_OC->y).Bind(4, X_OC->z);
+      try {
+        rt.Run();
+      } catch (...) {
+        rt.Reset();
+        throw;
+      }
     }
   });
   return result;

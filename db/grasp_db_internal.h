@@ -171,10 +171,11 @@ struct GraspDb::Impl {
   // statement and its blob buffers (bound SQLITE_STATIC: they live until the statement ran).
   mutable std::unordered_map<int64_t, int64_t> run_robot;
   mutable std::unordered_map<int64_t, detail::RobotNames> robot_names;
-  std::unique_ptr<detail::Stmt> insert_grasp;
+  std::unique_ptr<detail::Stmt> insert_grasp, insert_rtree;
   std::vector<unsigned char> joints_buf, extents_buf, contacts_buf;
   ~Impl() {
     insert_grasp.reset();
+    insert_rtree.reset();
     if (c.db) sqlite3_close_v2(c.db);
   }
   // One row of `SELECT kGraspColumns`, joints and contacts decoded (grasp_db_grasps.cc).

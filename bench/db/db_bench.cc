@@ -1,12 +1,14 @@
 // Grasp database write throughput: grasps/s (12 contacts, 20 joints each) for InsertGrasps batches
 // of 1 to 1000 and through the GraspWriter, the file size per grasp and where it goes (dbstat), and
-// what the R*Tree trigger and the epsilon index cost per insert. Results: docs/bench/db.md.
+// what SQLite's parts of an insert cost (row, UNIQUE, epsilon index, R*Tree rows, R*Tree trigger).
+// Results: docs/bench/db.md.
 // Run: build/bench/bench_db [--benchmark_filter=...]  (writes scratch files under /tmp by default;
 // set BIGRASP_BENCH_DIR to put them elsewhere, e.g. on the disk that will hold real databases).
 #include <benchmark/benchmark.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -104,15 +106,6 @@ GraspRecord MakeGrasp(Rng& rng, const Ids& ids, int64_t attempt) {
   return g;
 }
 
-// Runs SQL on a raw connection; false (and nothing done) on error.
-bool RawExec(const std::string& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  bool ok = sqlite3_open(path.c_str(), &db) == SQLITE_OK &&
-            sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr) == SQLITE_OK;
-  sqlite3_close(db);
-  return ok;
-}
-
 // Bytes per grasp of the file's parts (SQLite's dbstat table: every page, its b-tree's name), as
 // counters: grasps table, its two indices (UNIQUE, epsilon), the R*Tree's three tables, the rest.
 void SpaceCounters(const std::string& path, int64_t grasps, benchmark::State& state) {
@@ -168,6 +161,7 @@ void BM_InsertGrasps(benchmark::State& state) {
   }  // closed: WAL checkpointed into the main file
   state.counters["grasps/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
   state.counters["grasps/cpu_s"] = static_cast<double>(total) / cpu_s;
+  state.counters["us/grasp (cpu)"] = 1e6 * cpu_s / static_cast<double>(std::max<int64_t>(total, 1));
   state.counters["bytes/grasp"] =
       static_cast<double>(std::filesystem::file_size(path)) / static_cast<double>(std::max<int64_t>(total, 1));
   if (batch == 1000) SpaceCounters(path, total, state);
@@ -175,44 +169,119 @@ void BM_InsertGrasps(benchmark::State& state) {
 }
 BENCHMARK(BM_InsertGrasps)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// What the per-row extras cost: batches of 1000 as BM_InsertGrasps/1000 into a file whose R*Tree
-// insert trigger (state.range(0) bit 0) and/or epsilon index (bit 1) were dropped first. The UNIQUE
-// (run_id, object_id, attempt) index cannot be dropped: the insert's ON CONFLICT clause needs it.
+// What SQLite's side of a grasp insert costs, part by part: raw SQLite (no GraspDb, no encoding or
+// validation) on the schema-4 file, the production INSERT statement with blobs of the production
+// sizes (160-byte joints, 96-byte extents, 324-byte contacts) bound SQLITE_STATIC, 1000 grasps per
+// transaction, p_OC and epsilon random. state.range(0):
+//   0  as GraspDb does it: triggers off on the connection, the R*Tree rows inserted after the batch
+//   1  no R*Tree rows at all
+//   2  as 0 without the epsilon index
+//   3  the R*Tree through the schema's insert trigger, fired per row (what GraspDb did before)
+//   4  the bare row: no R*Tree, no epsilon index, a grasps table without UNIQUE, plain INSERT
+// So 0 - 1 = the R*Tree, 0 - 2 = the epsilon index, 1 - 4 (minus the epsilon index) = UNIQUE, and
+// BM_InsertGrasps/1000 - 0 = GraspDb's own work (validation, joint order, link names, encoding).
 void BM_InsertCost(benchmark::State& state) {
-  const int drop = static_cast<int>(state.range(0));
-  const std::string path = ScratchPath("cost_" + std::to_string(drop));
-  int64_t total = 0;
-  double cpu_s = 0;
+  const int variant = static_cast<int>(state.range(0));
+  const std::string path = ScratchPath("cost_" + std::to_string(variant));
+  Ids ids;
   {
-    GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
-    const Ids ids = SeedDb(db);
-    std::string sql;
-    if (drop & 1) sql += "DROP TRIGGER grasps_coa_rtree_insert;";
-    if (drop & 2) sql += "DROP INDEX grasps_object_epsilon;";
-    if (!sql.empty() && !RawExec(path, sql)) {
-      state.SkipWithError("cannot drop the trigger / index");
-      return;
-    }
-    Rng rng(1);
-    int64_t attempt = 0;
-    for (auto _ : state) {
-      state.PauseTiming();
-      std::vector<GraspRecord> grasps;
-      for (int64_t i = 0; i < 1000; ++i) grasps.push_back(MakeGrasp(rng, ids, attempt++));
-      state.ResumeTiming();
-      const double c0 = ProcessCpuSeconds();
-      db.InsertGrasps(grasps);
-      cpu_s += ProcessCpuSeconds() - c0;
-    }
-    total = db.CountGrasps();
+    GraspDb db = GraspDb::Open(path, OpenMode::kCreate);  // the schema, 16 KiB pages, WAL
+    ids = SeedDb(db);
   }
+  sqlite3* db = nullptr;
+  auto fail = [&](const char* what) {
+    state.SkipWithError(what);
+    sqlite3_close(db);
+    RemoveDb(path);
+  };
+  if (sqlite3_open(path.c_str(), &db) != SQLITE_OK) return fail("open");
+  sqlite3_exec(db, "PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON", nullptr, nullptr, nullptr);
+  if (variant != 3) sqlite3_db_config(db, SQLITE_DBCONFIG_ENABLE_TRIGGER, 0, nullptr);
+  const std::string columns =
+      "run_id, object_id, attempt, left_x, left_y, left_z, left_qw, left_qx, left_qy, left_qz, "
+      "right_x, right_y, right_z, right_qw, right_qx, right_qy, right_qz, "
+      "coa_x, coa_y, coa_z, coa_qw, coa_qx, coa_qy, coa_qz, joints, epsilon, gws_volume, manip_left, manip_right, "
+      "cluster_volume, cluster_extents, left_candidate, right_candidate, left_kind, right_kind, rest_pose, contacts";
+  std::string table = "grasps", setup;
+  if (variant == 2) setup = "DROP INDEX grasps_object_epsilon;";
+  if (variant == 4) {
+    // The grasps table's columns and CHECKs without UNIQUE; no index, no trigger.
+    std::string create = GraspDb::SchemaSql();
+    const size_t a = create.find("CREATE TABLE grasps (");
+    create = create.substr(a, create.find("\n);", a) + 3 - a);
+    const size_t u = create.find(",\n  UNIQUE (run_id, object_id, attempt)");
+    create = create.substr(0, u) + create.substr(create.find('\n', u + 2));
+    create.replace(0, std::string("CREATE TABLE grasps").size(), "CREATE TABLE bare_grasps");
+    setup = create + ";";
+    table = "bare_grasps";
+  }
+  if (!setup.empty() && sqlite3_exec(db, setup.c_str(), nullptr, nullptr, nullptr) != SQLITE_OK)
+    return fail(sqlite3_errmsg(db));
+  const std::string insert = "INSERT INTO " + table + " (" + columns +
+                             ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                             "?, ?, ?, ?, ?, ?, ?, ?, ?, 'medial', 'medial', NULL, ?)" +
+                             (variant == 4 ? "" : " ON CONFLICT (run_id, object_id, attempt) DO NOTHING");
+  sqlite3_stmt* ins = nullptr;
+  sqlite3_stmt* rt = nullptr;
+  if (sqlite3_prepare_v3(db, insert.c_str(), -1, SQLITE_PREPARE_PERSISTENT, &ins, nullptr) != SQLITE_OK ||
+      sqlite3_prepare_v3(db, "INSERT INTO grasps_coa_rtree VALUES (?1, ?2, ?2, ?3, ?3, ?4, ?4)", -1,
+                         SQLITE_PREPARE_PERSISTENT, &rt, nullptr) != SQLITE_OK) {
+    return fail(sqlite3_errmsg(db));
+  }
+  const std::vector<unsigned char> joints(160, 0x3f), extents(96, 0x3f), contacts(324, 0x3f);
+  Rng rng(1);
+  int64_t attempt = 0, total = 0;
+  double cpu_s = 0;
+  struct Row {
+    double v[26];
+  };
+  std::vector<Row> rows(1000);
+  std::vector<int64_t> stored;
+  for (auto _ : state) {
+    state.PauseTiming();
+    for (Row& r : rows)
+      for (double& x : r.v) x = rng.Uniform(-1, 1);
+    state.ResumeTiming();
+    const double c0 = ProcessCpuSeconds();
+    sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+    stored.clear();
+    for (const Row& r : rows) {
+      int i = 1;
+      sqlite3_bind_int64(ins, i++, ids.run);
+      sqlite3_bind_int64(ins, i++, ids.object);
+      sqlite3_bind_int64(ins, i++, attempt++);
+      for (int k = 0; k < 21; ++k) sqlite3_bind_double(ins, i++, r.v[k]);
+      sqlite3_bind_blob(ins, i++, joints.data(), static_cast<int>(joints.size()), SQLITE_STATIC);
+      for (int k = 21; k < 26; ++k) sqlite3_bind_double(ins, i++, std::abs(r.v[k]) + 1e-9);
+      sqlite3_bind_blob(ins, i++, extents.data(), static_cast<int>(extents.size()), SQLITE_STATIC);
+      sqlite3_bind_int64(ins, i++, 1);
+      sqlite3_bind_int64(ins, i++, 2);
+      sqlite3_bind_blob(ins, i++, contacts.data(), static_cast<int>(contacts.size()), SQLITE_STATIC);
+      if (sqlite3_step(ins) != SQLITE_DONE) return fail(sqlite3_errmsg(db));
+      sqlite3_reset(ins);
+      stored.push_back(sqlite3_last_insert_rowid(db));
+    }
+    if (variant == 0 || variant == 2) {
+      for (size_t k = 0; k < rows.size(); ++k) {
+        sqlite3_bind_int64(rt, 1, stored[k]);
+        for (int d = 0; d < 3; ++d) sqlite3_bind_double(rt, 2 + d, rows[k].v[14 + d]);  // coa_x..z
+        if (sqlite3_step(rt) != SQLITE_DONE) return fail(sqlite3_errmsg(db));
+        sqlite3_reset(rt);
+      }
+    }
+    if (sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr) != SQLITE_OK) return fail(sqlite3_errmsg(db));
+    cpu_s += ProcessCpuSeconds() - c0;
+    total += static_cast<int64_t>(rows.size());
+  }
+  sqlite3_finalize(ins);
+  sqlite3_finalize(rt);
+  sqlite3_close(db);
   state.counters["grasps/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
   state.counters["grasps/cpu_s"] = static_cast<double>(total) / cpu_s;
-  state.counters["bytes/grasp"] =
-      static_cast<double>(std::filesystem::file_size(path)) / static_cast<double>(std::max<int64_t>(total, 1));
+  state.counters["us/grasp (cpu)"] = 1e6 * cpu_s / static_cast<double>(std::max<int64_t>(total, 1));
   RemoveDb(path);
 }
-BENCHMARK(BM_InsertCost)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_InsertCost)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // GraspWriter end to end: state.range(0) producer threads push 10-grasp chunks; one iteration =
 // 10000 grasps pushed and flushed (includes queueing and sorting, excludes record generation).

@@ -1,5 +1,5 @@
 // Private to bigrasp_query: the online query's lean read path. Reads only the columns the
-// reachability predicate and the score need (no contacts, no joints JSON), with the R*Tree box test
+// reachability predicate and the score need (no contacts, no joints), with the R*Tree box test
 // and the exact p_OC filter in one statement. The reading itself is the db layer's
 // (db::GraspDb::ForEachSummary and the counts next to it: fixed SQL, every value bound, one prepared
 // statement per call); this class is a thin adapter over an open db::GraspDb's connection (the
