@@ -5,6 +5,8 @@
 // of GraspDb live in the grasp_db_*.cc files listed in db/grasp_db_internal.h.
 #include "db/grasp_db.h"
 
+#include <algorithm>
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -142,6 +144,11 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
     // (SQLite keeps it at its largest size otherwise, until the last connection closes).
     Stmt limit(c, "PRAGMA journal_size_limit = 67108864");
     limit.Step();
+    // SQLite checkpoints the WAL after 1000 pages by default: 4 MiB of 4 KiB pages, 16 MiB of the
+    // 16 KiB pages new files have since schema 4. Keep it at 4 MiB whatever the page size.
+    const int64_t page = pragma_int("PRAGMA page_size");
+    c.Exec(Cat("PRAGMA wal_autocheckpoint = ", std::max<int64_t>(1, (int64_t{4} << 20) / std::max<int64_t>(page, 512)))
+               .c_str());
   }
   c.Exec("PRAGMA synchronous = NORMAL");
   c.Exec("PRAGMA foreign_keys = ON");

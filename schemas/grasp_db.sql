@@ -19,6 +19,7 @@
 --      new robots.contact_links, point and normal as float32). Layouts: docs/database.md, "Blob
 --      layouts". Views robot_joints and robot_links list the names as rows. GraspDb::Open (write
 --      modes) migrates versions 1, 2 and 3 to 4 in ONE transaction (grasps table rebuilt, same ids).
+--      New files get 16 KiB pages (set by GraspDb::Open before this script; docs/database.md).
 
 PRAGMA application_id = 1111970384;  -- 0x42475250, "BGRP"
 

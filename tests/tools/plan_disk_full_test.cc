@@ -153,18 +153,21 @@ void FailThenResume(long long limit, bool ignore_sigxfsz, const std::string& nam
   EXPECT_EQ(IntegrityCheck(db), "ok");
 }
 
-// The database file after creation is 86 KiB (schema pages) and its WAL starts empty; each commit
-// of the writer appends ~10 pages (grasp, contacts, indexes, R*Tree), so 100 KiB hits within the
-// first few grasps, 250 KiB after about half of the 60 (the WAL is then ~250 KiB and the main file
-// unchanged: the limit hits the growing WAL, 4 MiB below SQLite's automatic checkpoint).
-TEST(PlanDiskFull, LimitAtTheFirstGraspsThenResume) { FailThenResume(100 * 1024, true, "first_grasps"); }
-TEST(PlanDiskFull, LimitWhileTheWalGrowsThenResume) { FailThenResume(250 * 1024, true, "wal_grows"); }
+// Where the limits land follows the page size (schema 4: 16 KiB pages, docs/database.md "Page
+// size"; the limits were 100 KiB and 250 KiB with the 4 KiB pages before). The database file after
+// creation is 256 KiB (16 schema pages, checkpointed when the creating connection closes) and the
+// writer's WAL starts empty; each commit of the writer appends a few 16 KiB pages (grasp rows,
+// indexes, R*Tree), so 300 KiB hits within the first commits (by hand, 270 to 320 KiB: 4 to 32 of
+// the 60 grasps committed in 7 runs), 600 KiB later (5 to 48 in 5 runs, most often 48). Both hit the growing WAL, below SQLite's automatic
+// checkpoint (4 MiB, GraspDb::Open).
+TEST(PlanDiskFull, LimitAtTheFirstGraspsThenResume) { FailThenResume(300 * 1024, true, "first_grasps"); }
+TEST(PlanDiskFull, LimitWhileTheWalGrowsThenResume) { FailThenResume(600 * 1024, true, "wal_grows"); }
 // Without SIGXFSZ ignored by the parent: bigrasp ignores it itself, so `ulimit -f` gives the error
 // line instead of "File size limit exceeded (core dumped)".
-TEST(PlanDiskFull, BigraspIgnoresSigxfszItself) { FailThenResume(250 * 1024, false, "sigxfsz_default"); }
+TEST(PlanDiskFull, BigraspIgnoresSigxfszItself) { FailThenResume(600 * 1024, false, "sigxfsz_default"); }
 
 // Limits below what creating the schema writes (0: nothing; 16 KiB: below the 32 KiB -shm; 64 KiB:
-// the schema's WAL frames): one line, exit 1, no half-created file left, and a rerun with space
+// the schema's WAL frames, 256 KiB of 16 KiB pages): one line, exit 1, no half-created file left, and a rerun with space
 // creates it and gives the reference rows.
 TEST(PlanDiskFull, LimitAtCreation) {
   const Reference& ref = Ref();
@@ -201,7 +204,8 @@ TEST(PlanDiskFull, LibraryStopsAtOnceAndResumes) {
   LimitOptions o;
   // About object a's 20 grasps: where the limit lands (in a's grasps, at b's registration, in b's
   // first grasps) depends on how the writer batched its transactions, which follows the clock.
-  o.fsize_limit = 150 * 1024;
+  // (150 KiB with the 4 KiB pages before schema 4; see LimitAtTheFirstGraspsThenResume.)
+  o.fsize_limit = 400 * 1024;
   const test::LimitedRun failed = RunBigraspLimited(args(db), o);
   ExpectOneDiskFullLine(failed, db);
   // The summary line is "library <path>: N objects: ..." (the scratch path itself holds "library").
