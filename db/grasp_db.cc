@@ -1,14 +1,15 @@
 // GraspDb's connection: opening (or creating) a grasp database file, creating the schema from the
 // embedded schemas/grasp_db.sql, checking that an existing file is a bigrasp database of this
 // schema version (migrating older versions in place through grasp_db_migrate.cc), the connection
-// settings (WAL, synchronous=NORMAL, foreign keys, busy timeout) and Transaction(). The other jobs
+// settings (16 KiB pages for a new file, WAL, synchronous=NORMAL, foreign keys, busy timeout,
+// triggers off: GraspDb maintains the R*Tree itself) and Transaction(). The other jobs
 // of GraspDb live in the grasp_db_*.cc files listed in db/grasp_db_internal.h.
 #include "db/grasp_db.h"
 
-#include <algorithm>
-
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <algorithm>
 
 #include "core/error.h"
 #include "db/grasp_db_internal.h"

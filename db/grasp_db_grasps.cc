@@ -32,7 +32,6 @@ using detail::Json;
 using detail::kGraspColumns;
 using detail::OpScope;
 using detail::Stmt;
-using detail::UnitLength;
 using detail::GetF32;
 using detail::GetF64;
 using detail::GetU16;
@@ -48,6 +47,7 @@ using detail::PutF32;
 using detail::PutF64;
 using detail::PutU16;
 using detail::RobotNames;
+using detail::UnitLength;
 
 namespace {
 
@@ -156,13 +156,9 @@ std::string JointMismatch(const std::map<std::string, double>& joints, const std
   for (const std::string& name : order)
     if (!joints.count(name)) return Cat("it has no joint '", name, "'");
   for (const auto& [name, v] : joints)
-    if (!std::binary_search(order.begin(), order.end(), name)) return Cat("joint '", name, "' is not in it");
+    if (std::find(order.begin(), order.end(), name) == order.end()) return Cat("joint '", name, "' is not in it");
   return "the order differs";
 }
-
-}  // namespace
-
-namespace {
 
 }  // namespace
 
