@@ -1,12 +1,15 @@
 // GraspDb's connection: opening (or creating) a grasp database file, creating the schema from the
 // embedded schemas/grasp_db.sql, checking that an existing file is a bigrasp database of this
 // schema version (migrating older versions in place through grasp_db_migrate.cc), the connection
-// settings (WAL, synchronous=NORMAL, foreign keys, busy timeout) and Transaction(). The other jobs
+// settings (16 KiB pages for a new file, WAL, synchronous=NORMAL, foreign keys, busy timeout,
+// triggers off: GraspDb maintains the R*Tree itself) and Transaction(). The other jobs
 // of GraspDb live in the grasp_db_*.cc files listed in db/grasp_db_internal.h.
 #include "db/grasp_db.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <algorithm>
 
 #include "core/error.h"
 #include "db/grasp_db_internal.h"
@@ -18,11 +21,15 @@ namespace bigrasp::db {
 using detail::Cat;
 using detail::Conn;
 using detail::kApplicationId;
-using detail::MigrateVersion1;
-using detail::MigrateVersion2;
+using detail::MigrateToCurrent;
 using detail::Stmt;
 
 namespace {
+
+// The page size of a new file. A schema-4 grasp row is ~850 bytes (12 contacts, 20 joints): 4 KiB
+// pages hold 4 of them and leave ~17% of every page empty; 16 KiB pages hold 19 (~1% left). Bigger
+// pages cost more WAL bytes per small commit (a page is written whole): docs/bench/db.md.
+constexpr int kPageSize = 16384;
 
 bool FileExists(const std::string& path) {
   struct stat st {};
@@ -58,6 +65,11 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   }
   if (sqlite3_open_v2(path.c_str(), &c.db, flags, nullptr) != SQLITE_OK) c.ThrowSqlite();
   sqlite3_busy_timeout(c.db, 30000);
+  // This connection maintains the R*Tree itself (InsertGrasps, after a batch's rows): the schema's
+  // triggers stay for every other writer, but fired per row they cost ~3x the R*Tree insert (each
+  // row's statement savepoint resets the R*Tree module's node blob handle). GraspDb never updates
+  // p_OC nor deletes a grasp, so only the insert trigger's work needs doing (docs/database.md).
+  if (sqlite3_db_config(c.db, SQLITE_DBCONFIG_ENABLE_TRIGGER, 0, nullptr) != SQLITE_OK) c.ThrowSqlite();
 
   auto pragma_int = [&](const char* sql) {
     Stmt s(c, sql);
@@ -68,6 +80,8 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   int64_t version = pragma_int("PRAGMA user_version");
   if (mode == OpenMode::kCreate && app_id == 0 && version == 0 && table_count() == 0) {
     try {
+      // Before WAL mode, which fixes the page size of the file (docs/database.md, "Page size").
+      c.Exec(Cat("PRAGMA page_size = ", kPageSize).c_str());
       c.Exec("PRAGMA journal_mode = WAL");
       c.Exec("BEGIN IMMEDIATE");
       try {
@@ -94,17 +108,13 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
     c.Throw(Cat("not a bigrasp database (user_version ", version, ", expected ",
                            kGraspDbSchemaVersion, ")"));
   }
-  static_assert(kGraspDbSchemaVersion == 3, "add the migration from the previous schema version");
+  static_assert(kGraspDbSchemaVersion == 4, "add the migration from the previous schema version");
   impl->version_at_open = static_cast<int>(version);
-  if (version == 1 && mode != OpenMode::kReadOnly) {
-    MigrateVersion1(c);
+  if (version >= 1 && version < kGraspDbSchemaVersion && mode != OpenMode::kReadOnly) {
+    MigrateToCurrent(c);
     version = pragma_int("PRAGMA user_version");
   }
-  if (version == 2 && mode != OpenMode::kReadOnly) {
-    MigrateVersion2(c);
-    version = pragma_int("PRAGMA user_version");
-  }
-  if (version == 1 || version == 2) {
+  if (version >= 1 && version < kGraspDbSchemaVersion) {
     c.Throw(Cat("schema version ", version, " is older than this bigrasp's ", kGraspDbSchemaVersion,
                 "; migrate it in place with 'bigrasp db migrate ", path,
                 "' (any plan into it does the same)"));
@@ -120,8 +130,8 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   {
     Stmt s(c, "SELECT count(*) FROM sqlite_master WHERE type IN ('table', 'index', 'trigger')");
     s.Step();  // reads every schema page
-    for (const char* table : {"robots", "objects", "runs", "run_object_stats", "grasps", "contacts",
-                              "grasps_coa_rtree", "rest_poses"}) {
+    for (const char* table : {"robots", "objects", "runs", "run_object_stats", "grasps", "grasps_coa_rtree",
+                              "rest_poses"}) {
       Stmt t(c, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?");
       t.Bind(1, table);
       if (!t.Step()) c.Throw(Cat("not a bigrasp database (missing table '", table, "')"));
@@ -135,6 +145,11 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
     // (SQLite keeps it at its largest size otherwise, until the last connection closes).
     Stmt limit(c, "PRAGMA journal_size_limit = 67108864");
     limit.Step();
+    // SQLite checkpoints the WAL after 1000 pages by default: 4 MiB of 4 KiB pages, 16 MiB of the
+    // 16 KiB pages new files have since schema 4. Keep it at 4 MiB whatever the page size.
+    const int64_t page = pragma_int("PRAGMA page_size");
+    c.Exec(Cat("PRAGMA wal_autocheckpoint = ", std::max<int64_t>(1, (int64_t{4} << 20) / std::max<int64_t>(page, 512)))
+               .c_str());
   }
   c.Exec("PRAGMA synchronous = NORMAL");
   c.Exec("PRAGMA foreign_keys = ON");
@@ -155,6 +170,7 @@ void GraspDb::Transaction(const std::function<void()>& body) {
     } else {
       sqlite3_exec(c.db, "ROLLBACK TO bigrasp_tx; RELEASE bigrasp_tx", nullptr, nullptr, nullptr);
     }
+    impl_->ForgetNames();  // they may name rows the rollback removed
     throw;
   }
 }

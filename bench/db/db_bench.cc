@@ -1,10 +1,14 @@
-// Grasp database write throughput: grasps/s (12 contacts each) for InsertGrasps batches of 100 and
-// 1000 and through the GraspWriter, plus file size per grasp. Results: docs/bench/db.md.
+// Grasp database write throughput: grasps/s (12 contacts, 20 joints each) for InsertGrasps batches
+// of 1 to 1000 and through the GraspWriter, the file size per grasp and where it goes (dbstat), and
+// what SQLite's parts of an insert cost (row, UNIQUE, epsilon index, R*Tree rows, R*Tree trigger).
+// Results: docs/bench/db.md.
 // Run: build/bench/bench_db [--benchmark_filter=...]  (writes scratch files under /tmp by default;
 // set BIGRASP_BENCH_DIR to put them elsewhere, e.g. on the disk that will hold real databases).
 #include <benchmark/benchmark.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -102,6 +106,37 @@ GraspRecord MakeGrasp(Rng& rng, const Ids& ids, int64_t attempt) {
   return g;
 }
 
+// Bytes per grasp of the file's parts (SQLite's dbstat table: every page, its b-tree's name), as
+// counters: grasps table, its two indices (UNIQUE, epsilon), the R*Tree's three tables, the rest.
+void SpaceCounters(const std::string& path, int64_t grasps, benchmark::State& state) {
+  sqlite3* db = nullptr;
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK &&
+      sqlite3_prepare_v2(db, "SELECT name, sum(pgsize) FROM dbstat GROUP BY name", -1, &st, nullptr) == SQLITE_OK) {
+    double table = 0, index = 0, rtree = 0, other = 0;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      const std::string name = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+      const double bytes = sqlite3_column_double(st, 1);
+      if (name == "grasps") {
+        table += bytes;
+      } else if (name.rfind("sqlite_autoindex_grasps", 0) == 0 || name == "grasps_object_epsilon") {
+        index += bytes;
+      } else if (name.rfind("grasps_coa_rtree", 0) == 0) {
+        rtree += bytes;
+      } else {
+        other += bytes;
+      }
+    }
+    const double n = static_cast<double>(std::max<int64_t>(grasps, 1));
+    state.counters["B/grasp: row"] = table / n;
+    state.counters["B/grasp: indices"] = index / n;
+    state.counters["B/grasp: rtree"] = rtree / n;
+    state.counters["B/grasp: rest"] = other / n;
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+}
+
 // One iteration = one InsertGrasps call (one transaction) of state.range(0) grasps.
 void BM_InsertGrasps(benchmark::State& state) {
   const int64_t batch = state.range(0);
@@ -126,11 +161,127 @@ void BM_InsertGrasps(benchmark::State& state) {
   }  // closed: WAL checkpointed into the main file
   state.counters["grasps/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
   state.counters["grasps/cpu_s"] = static_cast<double>(total) / cpu_s;
+  state.counters["us/grasp (cpu)"] = 1e6 * cpu_s / static_cast<double>(std::max<int64_t>(total, 1));
   state.counters["bytes/grasp"] =
       static_cast<double>(std::filesystem::file_size(path)) / static_cast<double>(std::max<int64_t>(total, 1));
+  if (batch == 1000) SpaceCounters(path, total, state);
   RemoveDb(path);
 }
 BENCHMARK(BM_InsertGrasps)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// What SQLite's side of a grasp insert costs, part by part: raw SQLite (no GraspDb, no encoding or
+// validation) on the schema-4 file, the production INSERT statement with blobs of the production
+// sizes (160-byte joints, 96-byte extents, 324-byte contacts) bound SQLITE_STATIC, 1000 grasps per
+// transaction, p_OC and epsilon random. state.range(0):
+//   0  as GraspDb does it: triggers off on the connection, the R*Tree rows inserted after the batch
+//   1  no R*Tree rows at all
+//   2  as 0 without the epsilon index
+//   3  the R*Tree through the schema's insert trigger, fired per row (what GraspDb did before)
+//   4  the bare row: no R*Tree, no epsilon index, a grasps table without UNIQUE, plain INSERT
+// So 0 - 1 = the R*Tree, 0 - 2 = the epsilon index, 1 - 4 (minus the epsilon index) = UNIQUE, and
+// BM_InsertGrasps/1000 - 0 = GraspDb's own work (validation, joint order, link names, encoding).
+void BM_InsertCost(benchmark::State& state) {
+  const int variant = static_cast<int>(state.range(0));
+  const std::string path = ScratchPath("cost_" + std::to_string(variant));
+  Ids ids;
+  {
+    GraspDb db = GraspDb::Open(path, OpenMode::kCreate);  // the schema, 16 KiB pages, WAL
+    ids = SeedDb(db);
+  }
+  sqlite3* db = nullptr;
+  auto fail = [&](const char* what) {
+    state.SkipWithError(what);
+    sqlite3_close(db);
+    RemoveDb(path);
+  };
+  if (sqlite3_open(path.c_str(), &db) != SQLITE_OK) return fail("open");
+  sqlite3_exec(db, "PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON", nullptr, nullptr, nullptr);
+  if (variant != 3) sqlite3_db_config(db, SQLITE_DBCONFIG_ENABLE_TRIGGER, 0, nullptr);
+  const std::string columns =
+      "run_id, object_id, attempt, left_x, left_y, left_z, left_qw, left_qx, left_qy, left_qz, "
+      "right_x, right_y, right_z, right_qw, right_qx, right_qy, right_qz, "
+      "coa_x, coa_y, coa_z, coa_qw, coa_qx, coa_qy, coa_qz, joints, epsilon, gws_volume, manip_left, manip_right, "
+      "cluster_volume, cluster_extents, left_candidate, right_candidate, left_kind, right_kind, rest_pose, contacts";
+  std::string table = "grasps", setup;
+  if (variant == 2) setup = "DROP INDEX grasps_object_epsilon;";
+  if (variant == 4) {
+    // The grasps table's columns and CHECKs without UNIQUE; no index, no trigger.
+    std::string create = GraspDb::SchemaSql();
+    const size_t a = create.find("CREATE TABLE grasps (");
+    create = create.substr(a, create.find("\n);", a) + 3 - a);
+    const size_t u = create.find(",\n  UNIQUE (run_id, object_id, attempt)");
+    create = create.substr(0, u) + create.substr(create.find('\n', u + 2));
+    create.replace(0, std::string("CREATE TABLE grasps").size(), "CREATE TABLE bare_grasps");
+    setup = create + ";";
+    table = "bare_grasps";
+  }
+  if (!setup.empty() && sqlite3_exec(db, setup.c_str(), nullptr, nullptr, nullptr) != SQLITE_OK)
+    return fail(sqlite3_errmsg(db));
+  const std::string insert = "INSERT INTO " + table + " (" + columns +
+                             ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                             "?, ?, ?, ?, ?, ?, ?, ?, ?, 'medial', 'medial', NULL, ?)" +
+                             (variant == 4 ? "" : " ON CONFLICT (run_id, object_id, attempt) DO NOTHING");
+  sqlite3_stmt* ins = nullptr;
+  sqlite3_stmt* rt = nullptr;
+  if (sqlite3_prepare_v3(db, insert.c_str(), -1, SQLITE_PREPARE_PERSISTENT, &ins, nullptr) != SQLITE_OK ||
+      sqlite3_prepare_v3(db, "INSERT INTO grasps_coa_rtree VALUES (?1, ?2, ?2, ?3, ?3, ?4, ?4)", -1,
+                         SQLITE_PREPARE_PERSISTENT, &rt, nullptr) != SQLITE_OK) {
+    return fail(sqlite3_errmsg(db));
+  }
+  const std::vector<unsigned char> joints(160, 0x3f), extents(96, 0x3f), contacts(324, 0x3f);
+  Rng rng(1);
+  int64_t attempt = 0, total = 0;
+  double cpu_s = 0;
+  struct Row {
+    double v[26];
+  };
+  std::vector<Row> rows(1000);
+  std::vector<int64_t> stored;
+  for (auto _ : state) {
+    state.PauseTiming();
+    for (Row& r : rows)
+      for (double& x : r.v) x = rng.Uniform(-1, 1);
+    state.ResumeTiming();
+    const double c0 = ProcessCpuSeconds();
+    sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+    stored.clear();
+    for (const Row& r : rows) {
+      int i = 1;
+      sqlite3_bind_int64(ins, i++, ids.run);
+      sqlite3_bind_int64(ins, i++, ids.object);
+      sqlite3_bind_int64(ins, i++, attempt++);
+      for (int k = 0; k < 21; ++k) sqlite3_bind_double(ins, i++, r.v[k]);
+      sqlite3_bind_blob(ins, i++, joints.data(), static_cast<int>(joints.size()), SQLITE_STATIC);
+      for (int k = 21; k < 26; ++k) sqlite3_bind_double(ins, i++, std::abs(r.v[k]) + 1e-9);
+      sqlite3_bind_blob(ins, i++, extents.data(), static_cast<int>(extents.size()), SQLITE_STATIC);
+      sqlite3_bind_int64(ins, i++, 1);
+      sqlite3_bind_int64(ins, i++, 2);
+      sqlite3_bind_blob(ins, i++, contacts.data(), static_cast<int>(contacts.size()), SQLITE_STATIC);
+      if (sqlite3_step(ins) != SQLITE_DONE) return fail(sqlite3_errmsg(db));
+      sqlite3_reset(ins);
+      stored.push_back(sqlite3_last_insert_rowid(db));
+    }
+    if (variant == 0 || variant == 2) {
+      for (size_t k = 0; k < rows.size(); ++k) {
+        sqlite3_bind_int64(rt, 1, stored[k]);
+        for (int d = 0; d < 3; ++d) sqlite3_bind_double(rt, 2 + d, rows[k].v[14 + d]);  // coa_x..z
+        if (sqlite3_step(rt) != SQLITE_DONE) return fail(sqlite3_errmsg(db));
+        sqlite3_reset(rt);
+      }
+    }
+    if (sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr) != SQLITE_OK) return fail(sqlite3_errmsg(db));
+    cpu_s += ProcessCpuSeconds() - c0;
+    total += static_cast<int64_t>(rows.size());
+  }
+  sqlite3_finalize(ins);
+  sqlite3_finalize(rt);
+  sqlite3_close(db);
+  state.counters["grasps/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
+  state.counters["grasps/cpu_s"] = static_cast<double>(total) / cpu_s;
+  state.counters["us/grasp (cpu)"] = 1e6 * cpu_s / static_cast<double>(std::max<int64_t>(total, 1));
+  RemoveDb(path);
+}
+BENCHMARK(BM_InsertCost)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // GraspWriter end to end: state.range(0) producer threads push 10-grasp chunks; one iteration =
 // 10000 grasps pushed and flushed (includes queueing and sorting, excludes record generation).
