@@ -153,6 +153,11 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   }
   c.Exec("PRAGMA synchronous = NORMAL");
   c.Exec("PRAGMA foreign_keys = ON");
+  // Page cache of up to 64 MiB per connection (SQLite's default is 2 MiB): an online query reads
+  // the rows of one object (5000 grasps are ~4 MiB of pages at schema 4), and with the default
+  // cache every query read them again from the OS through pread (a quarter of its time). Pages
+  // are cached only as read; the cache is dropped when another connection commits.
+  c.Exec("PRAGMA cache_size = -65536");
   c.op = "grasp db";
   return GraspDb(std::move(impl));
 }

@@ -4,11 +4,15 @@
 // the vase is close to rotationally symmetric), under `objects` object names. Then times RunQuery
 // (R*Tree and brute force) for one object pose and BasePlacement; prints a markdown table.
 //
-// usage: query_bench SRC.db OBJECT BASE.reach ROBOT.json BIG.db [copies=10000] [objects=4] [reps=20]
+// usage: query_bench SRC.db OBJECT BASE.reach ROBOT.json BIG.db [copies=10000] [objects=4] [reps=20] [verify]
+// With `verify` (the scale benchmarks) it also times GraspDb::Verify (what `db verify` runs) on the
+// big database; the file size and insert rate are printed either way.
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -30,13 +34,38 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Nearest-rank percentile (p in (0, 100]): with fewer than 100 values p99 is the maximum.
+double Percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const size_t rank = static_cast<size_t>(std::ceil(p / 100.0 * static_cast<double>(v.size())));
+  return v[std::min(v.size(), std::max<size_t>(1, rank)) - 1];
+}
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Wall and CPU seconds (of this thread: the query runs on it) of each run. On a loaded machine the
+// wall time includes waiting for a core; the CPU time is what carries over to an idle one.
+struct Timings {
+  std::vector<double> wall, cpu;
+  void Append(const Timings& o) {
+    wall.insert(wall.end(), o.wall.begin(), o.wall.end());
+    cpu.insert(cpu.end(), o.cpu.begin(), o.cpu.end());
+  }
+};
+
 template <typename F>
-std::vector<double> Time(int reps, F&& f) {
-  std::vector<double> t;
+Timings Time(int reps, F&& f) {
+  Timings t;
   for (int i = 0; i < reps; ++i) {
+    const double c0 = ThreadCpuSeconds();
     const auto t0 = std::chrono::steady_clock::now();
     f();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    t.wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    t.cpu.push_back(ThreadCpuSeconds() - c0);
   }
   return t;
 }
@@ -98,6 +127,7 @@ int main(int argc, char** argv) {
       }
     }
     const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count();
+    const bool verify = argc > 9 && std::string(argv[9]) == "verify";
 
     const db::GraspDb gdb = db::GraspDb::Open(big, db::OpenMode::kReadOnly);
     // The object pose at which the first real grasp is exactly where the planner put the body
@@ -117,12 +147,12 @@ int main(int argc, char** argv) {
     // computes its rotation, orientation cell and lookup), timed interleaved with the default so
     // both see the same machine load; the hits must be the same.
     query::QueryResult r_nobits, r_bits;
-    std::vector<double> t_nobits, t_bits;
+    Timings t_nobits, t_bits;
     for (int i = 0; i < reps; ++i) {
       map.UsePositionBits(false);
-      t_nobits.push_back(Time(1, [&] { r_nobits = query::RunQuery(gdb, profile, map, X_BO, qo); }).front());
+      t_nobits.Append(Time(1, [&] { r_nobits = query::RunQuery(gdb, profile, map, X_BO, qo); }));
       map.UsePositionBits(true);
-      t_bits.push_back(Time(1, [&] { r_bits = query::RunQuery(gdb, profile, map, X_BO, qo); }).front());
+      t_bits.Append(Time(1, [&] { r_bits = query::RunQuery(gdb, profile, map, X_BO, qo); }));
     }
     if (r_nobits.hits.size() != r_bits.hits.size()) Fail("bench: position bits change the query's hits");
     for (size_t i = 0; i < r_bits.hits.size(); ++i) {
@@ -157,11 +187,23 @@ int main(int argc, char** argv) {
     const Pose X_WO = X_BO;
     const auto t_place = Time(3, [&] { pr = query::BasePlacement(gdb, profile, map, X_WO, po); });
 
-    std::printf("database: %d objects x %d grasps (%zu real grasps replicated), built in %.1f s; "
+    const double n_grasps = static_cast<double>(objects) * copies;
+    const double file_bytes = static_cast<double>(std::filesystem::file_size(big));
+    std::printf("database: %d objects x %d grasps (%zu real grasps replicated), built in %.1f s "
+                "(%.0f grasps/s, record generation included, %d grasps per transaction); file %.3f GB, "
+                "%.0f bytes per grasp (contacts, indexes and R*Tree included); "
                 "base map %zu cells, ReachedPositionBounds %.1f ms (once)\n\n",
-                objects, copies, real.size(), build_s, map.num_cells(), 1e3 * bounds_s);
-    std::printf("| case | grasps of object | R*Tree used | tested after R*Tree | reachable | median (ms) | min (ms) |\n");
-    std::printf("|---|---|---|---|---|---|---|\n");
+                objects, copies, real.size(), build_s, n_grasps / build_s, copies, file_bytes / 1e9,
+                file_bytes / n_grasps, map.num_cells(), 1e3 * bounds_s);
+    if (verify) {
+      std::vector<std::string> problems;
+      const auto tv = Time(1, [&] { problems = gdb.Verify(); });
+      std::printf("GraspDb::Verify (db verify): %.1f s wall, %.1f s CPU, %zu problem(s)%s%s\n\n", tv.wall.front(),
+                  tv.cpu.front(), problems.size(),
+                  problems.empty() ? "" : "; first: ", problems.empty() ? "" : problems.front().c_str());
+    }
+    std::printf("| case | grasps of object | R*Tree used | tested after R*Tree | reachable | median (ms) | p99 (ms) | min (ms) | median CPU (ms) |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|\n");
     // The "R*Tree used" column and the far row's label follow the measured stats, not the case's intent:
     // with use_rtree on the query chooses R*Tree or scan by cost (QueryStats::rtree_used), with it off
     // it always scans.
@@ -170,11 +212,13 @@ int main(int argc, char** argv) {
       return q.stats.rtree_used ? "yes" : "no (scan cheaper)";
     };
     auto row = [&](const std::string& name, const query::QueryOptions& o, const query::QueryResult& q,
-                   const std::vector<double>& t) {
-      std::printf("| %s | %lld | %s | %lld | %lld | %.1f | %.1f |\n", name.c_str(),
+                   const Timings& tt) {
+      const std::vector<double>& t = tt.wall;
+      std::printf("| %s | %lld | %s | %lld | %lld | %.1f | %.1f | %.1f | %.1f |\n", name.c_str(),
                   static_cast<long long>(q.stats.object_grasps), rtree_label(o, q),
                   static_cast<long long>(q.stats.candidates), static_cast<long long>(q.stats.reachable),
-                  1e3 * Median(t), 1e3 * *std::min_element(t.begin(), t.end()));
+                  1e3 * Median(t), 1e3 * Percentile(t, 99), 1e3 * *std::min_element(t.begin(), t.end()),
+                  1e3 * Median(tt.cpu));
     };
     row("query, R*Tree allowed, 45 probes", qo, r, t_fast);
     row("query, 45 probes, without the map's position bits (interleaved pair: before)", qo, r_nobits, t_nobits);
@@ -187,10 +231,11 @@ int main(int argc, char** argv) {
     row(std::string("query, object 1 m further away, 45 probes (") +
             (far_cut ? "R*Tree cuts" : rf.stats.rtree_used ? "R*Tree used, cuts nothing" : "scan cheaper") + ")",
         qo, rf, t_far);
-    std::printf("| base placement %dx%d grid, %d yaws, 13 probes | %lld | - | %lld (reachable from some x,y) | best %d | %.1f | %.1f |\n",
+    std::printf("| base placement %dx%d grid, %d yaws, 13 probes | %lld | - | %lld (reachable from some x,y) | best %d | %.1f | %.1f | %.1f | %.1f |\n",
                 pr.nx, pr.ny, po.yaws, static_cast<long long>(pr.grasps), static_cast<long long>(pr.reachable_somewhere),
-                pr.ranked.empty() ? 0 : pr.ranked.front().reachable_grasps, 1e3 * Median(t_place),
-                1e3 * *std::min_element(t_place.begin(), t_place.end()));
+                pr.ranked.empty() ? 0 : pr.ranked.front().reachable_grasps, 1e3 * Median(t_place.wall),
+                1e3 * Percentile(t_place.wall, 99), 1e3 * *std::min_element(t_place.wall.begin(), t_place.wall.end()),
+                1e3 * Median(t_place.cpu));
   } catch (const Error& e) {
     std::fprintf(stderr, "query_bench: error: %s\n", e.what());
     return 1;
