@@ -32,20 +32,13 @@ using detail::Json;
 using detail::kGraspColumns;
 using detail::OpScope;
 using detail::Stmt;
-using detail::GetF32;
 using detail::GetF64;
-using detail::GetU16;
 using detail::kContactBytes;
-using detail::kContactLinkOffset;
-using detail::kContactNormalOffset;
-using detail::kContactPointOffset;
 using detail::kContactsColumn;
 using detail::kExtentsBytes;
 using detail::kExtentsColumn;
 using detail::kJointsColumn;
-using detail::PutF32;
 using detail::PutF64;
-using detail::PutU16;
 using detail::RobotNames;
 using detail::UnitLength;
 
@@ -230,15 +223,14 @@ GraspRecord GraspDb::Impl::ReadGraspRow(const Stmt& s) const {
     for (size_t i = 0; i < n; ++i, p += kContactBytes) {
       ContactRecord& ct = g.contacts[i];
       ct.hand = static_cast<char>(p[0]);
-      const unsigned link = GetU16(p + kContactLinkOffset);
+      double v[6];
+      const unsigned link = detail::DecodeContact(p, v);
       if (link >= names->links.size()) names = &Names(robot, true);
       if (link >= names->links.size())
         damaged("contact ", i, " has link index ", link, "; robot ", robot, " has ", names->links.size(),
                 " contact_links");
       ct.link = names->links[link];
-      double v[6];
       for (int k = 0; k < 6; ++k) {
-        v[k] = GetF32(p + kContactPointOffset + 4 * k);
         if (!std::isfinite(v[k])) damaged(kContactValueNames[k], " is ", FloatText(v[k]), ", not a finite number");
       }
       ct.p_OQ_O = Vec3(v[0], v[1], v[2]);
@@ -335,12 +327,8 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
             up.Run();
           }
         }
-        p[0] = static_cast<unsigned char>(ct.hand);
-        PutU16(p + kContactLinkOffset, static_cast<unsigned>(li->second));
-        for (int k3 = 0; k3 < 3; ++k3) {
-          PutF32(p + kContactPointOffset + 4 * k3, static_cast<float>(ct.p_OQ_O[k3]));
-          PutF32(p + kContactNormalOffset + 4 * k3, static_cast<float>(ct.n_O[k3]));
-        }
+        const double v[6] = {ct.p_OQ_O.x(), ct.p_OQ_O.y(), ct.p_OQ_O.z(), ct.n_O.x(), ct.n_O.y(), ct.n_O.z()};
+        detail::EncodeContact(static_cast<unsigned char>(ct.hand), static_cast<unsigned>(li->second), v, p);
         p += kContactBytes;
       }
       ins.Bind(1, g.run_id).Bind(2, g.object_id).Bind(3, g.attempt);

@@ -100,6 +100,18 @@ inline void EncodeExtents(const std::array<double, kClusterExtents>& e, unsigned
   for (int k = 0; k < kClusterExtents; ++k) PutF64(out + 8 * k, e[k]);
 }
 
+// One contact's 27 bytes: hand, link index, then v = (p_OQ_O, n_O) rounded to float32.
+inline void EncodeContact(unsigned char hand, unsigned link, const double v[6], unsigned char* rec) {
+  rec[0] = hand;
+  PutU16(rec + kContactLinkOffset, link);
+  for (int k = 0; k < 6; ++k) PutF32(rec + kContactPointOffset + 4 * k, static_cast<float>(v[k]));
+}
+// Its inverse: the link index and v = (p_OQ_O, n_O); the hand is rec[0].
+inline unsigned DecodeContact(const unsigned char* rec, double v[6]) {
+  for (int k = 0; k < 6; ++k) v[k] = GetF32(rec + kContactPointOffset + 4 * k);
+  return GetU16(rec + kContactLinkOffset);
+}
+
 // A stored number of grasp `id` (column `col` of s, named `column`) that the read paths use: a
 // finite double, else Error "<op> '<db>': grasp <id>: <column> is <value>, not a finite number
 // (run 'bigrasp db verify <db>')". SQLite stores a NaN as NULL, reads 1e999 back as inf, and keeps

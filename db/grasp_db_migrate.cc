@@ -184,7 +184,6 @@ void Migrate3To4(Conn& c) {
     while (contacts.Step()) {
       unsigned char rec[kContactBytes];
       const std::string hand = contacts.Text(0);
-      rec[0] = hand.size() == 1 ? static_cast<unsigned char>(hand[0]) : static_cast<unsigned char>('?');
       const std::string link = contacts.Text(1);
       auto li = robot.link_index.find(link);
       if (li == robot.link_index.end()) {
@@ -193,11 +192,13 @@ void Migrate3To4(Conn& c) {
         robot.links.push_back(link);
         li = robot.link_index.emplace(link, static_cast<unsigned>(robot.links.size() - 1)).first;
       }
-      PutU16(rec + kContactLinkOffset, li->second);
+      double v[6];
       for (int k = 0; k < 6; ++k) {
         if (!contacts.IsNumber(2 + k)) fail("grasp ", id, ": a contact value is not a number");
-        PutF32(rec + kContactPointOffset + 4 * k, static_cast<float>(contacts.Double(2 + k)));
+        v[k] = contacts.Double(2 + k);
       }
+      detail::EncodeContact(hand.size() == 1 ? static_cast<unsigned char>(hand[0]) : static_cast<unsigned char>('?'),
+                            li->second, v, rec);
       cb.insert(cb.end(), rec, rec + kContactBytes);
     }
     contacts.Reset();

@@ -204,15 +204,12 @@ std::vector<std::string> GraspDb::Verify() const {
         for (size_t i = 0; i < cbytes / kContactBytes; ++i, p += kContactBytes) {
           const std::string where = Cat("contact ", i, ": ");
           if (p[0] != 'L' && p[0] != 'R') bad(id, where, "hand byte ", int{p[0]}, " is not 'L' or 'R'");
-          const unsigned link = detail::GetU16(p + detail::kContactLinkOffset);
+          double v[6];
+          const unsigned link = detail::DecodeContact(p, v);
           if (names && link >= names->links.size())
             bad(id, where, "link index ", link, " is not in its robot's contact_links (", names->links.size(), ")");
-          double v[6];
           bool finite = true;
-          for (int k = 0; k < 6; ++k) {
-            v[k] = detail::GetF32(p + detail::kContactPointOffset + 4 * k);
-            finite = finite && std::isfinite(v[k]);
-          }
+          for (int k = 0; k < 6; ++k) finite = finite && std::isfinite(v[k]);
           if (!finite) {
             bad(id, where, "non-finite point or normal");
           } else if (!UnitLength(v[3], v[4], v[5])) {
