@@ -1,6 +1,7 @@
 // Fast forward kinematics of a serial chain for the reachability map builder (the inner loop of
 // `bigrasp reach build`), plus the plain reference it is tested against
-// (tests/reach/chain_fk_test.cc).
+// (tests/reach/chain_fk_test.cc), and a batched twin (ChainFkBatch, chain_fk_batch.cc) that
+// evaluates four configurations per call in SIMD lanes.
 //
 // A chain is a product X_AB = prod_i (X_fixed_i * Motion(axis_i, v_i)) * X_last_B with joint value
 // v_i = scale_i * q[var_i] + offset_i (var_i < 0: v_i = offset_i), Motion a rotation about (revolute)
@@ -13,6 +14,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "core/types.h"
@@ -68,7 +71,13 @@ inline void FastSinCos(double v, double* s, double* c) {
   constexpr double kTwoOverPi = 0.63661977236758134308;
   constexpr double kPiOver2Hi = 1.57079632673412561417;   // first 33 bits of pi/2
   constexpr double kPiOver2Lo = 6.07710050650619224932e-11;  // pi/2 - kPiOver2Hi
-  const double k = std::nearbyint(v * kTwoOverPi);
+  // k = nearbyint(v * 2/pi) without the libm call: adding 1.5 * 2^52 rounds to an integer (round
+  // to nearest even, exact for |v * 2/pi| < 2^51), and the sum's low mantissa bits hold k mod 4.
+  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52
+  const double kr = v * kTwoOverPi + kRound;
+  const double k = kr - kRound;
+  uint64_t k_bits;
+  std::memcpy(&k_bits, &kr, sizeof k_bits);
   const double r = (v - k * kPiOver2Hi) - k * kPiOver2Lo;
   const double r2 = r * r;
   // sin r = r (1 - r2/3! + r2^2/5! - ...), cos r = 1 - r2/2! + ...
@@ -79,7 +88,7 @@ inline void FastSinCos(double v, double* s, double* c) {
                     r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600 + r2 * (-1.0 / 87178291200.0 +
                     r2 * (1.0 / 20922789888000.0 + r2 * (-1.0 / 6402373705728000.0)))))))));
   const double sr = r * sp;
-  switch (static_cast<long long>(k) & 3) {
+  switch (k_bits & 3) {
     case 0: *s = sr; *c = cp; break;
     case 1: *s = cp; *c = -sr; break;
     case 2: *s = -sr; *c = -cp; break;
@@ -166,5 +175,14 @@ inline void ChainFkFast(const FkChainFast& chain, const double* q, Pose* X_AB) {
   }
   M.row(3) << 0.0, 0.0, 0.0, 1.0;
 }
+
+/// Lanes of ChainFkBatch.
+constexpr int kFkLanes = 4;
+
+/// ChainFkFast on kFkLanes configurations at once, lane-wise the same operations in the same order
+/// (no fused multiply-add), so each pose is bit-identical to ChainFkFast's (tests/reach/
+/// chain_fk_test.cc checks it). q is lane-major: q[var * kFkLanes + lane]. Writes X_AB[0..kFkLanes).
+/// Built for AVX2 and plain x86-64 (the CPU picks at load time; both give the same bits).
+void ChainFkBatch(const FkChainFast& chain, const double* q, Pose* X_AB);
 
 }  // namespace bigrasp::kernels

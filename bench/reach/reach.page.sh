@@ -11,7 +11,7 @@ bench_run "$BENCH_BIN/reach_bench" accuracy --samples "$(bench_quick 2000000 320
 echo
 echo "## Build speed"
 echo
-bench_run "$BENCH_BIN/reach_bench" speed --samples "$(bench_quick 500000 4000000)"
+bench_run "$BENCH_BIN/reach_bench" speed --samples "$(bench_quick 500000 32000000)"
 echo
 echo "## Default maps of the bundled robot (CLI)"
 echo

@@ -1,5 +1,6 @@
 // Reachability map harness (documented in docs/bench/reach.md). Modes:
-//   reach_bench speed    [--samples N]          samples/s of the arms-chain build, 1 and 2 threads
+//   reach_bench speed    [--samples N]          samples/s of the map builds, 1 and 2 threads, plain
+//                                               and batched/bucketed (same cells, checked)
 //   reach_bench lookup [--map FILE]             time per Count / CountNear / ReachableCandidates and
 //                                               memory, compact cell table vs CountTable (a 4 M-sample
 //                                               arms map built here, or FILE)
@@ -45,27 +46,45 @@ ReachMap Build(ReachChainKind kind, double cell, int divisions, uint64_t samples
   return BuildRobotReachMap(Profile(), kind, opt);
 }
 
+// Map build only (no file I/O), the default grid per chain, 1 and 2 threads, two ways in one run:
+// the plain path (per-sample FK, per-thread hash tables merged) and the default (FK four samples
+// at a time, bucketed counting). Both maps must have the same cells (checked).
 int Speed(uint64_t samples) {
-  std::printf("| chain | DoF | threads | samples | wall s | samples/s (wall) | CPU s | samples/s per CPU s |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+  std::printf("| chain | DoF | counting | threads | samples | wall s | samples/s (wall) | CPU s | samples/s per CPU s |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (ReachChainKind kind : {ReachChainKind::kArms, ReachChainKind::kBase}) {
     const Chain chain = ReachChain(Profile(), kind);
     const ReachDefaults d = DefaultReachSettings(kind);
     const ReachGrid grid = ReachGridForChain(chain, d.cell_size, d.orientation_divisions);
-    for (int threads : {1, 2}) {
-      ReachBuildOptions opt;
-      opt.samples = samples;
-      opt.seed = 1;
-      opt.threads = threads;
-      const double t0 = Now(), c0 = CpuNow();
-      const ReachMap map = ReachMap::Build(grid, {}, ChainPoseSampler(chain), opt);
-      const double wall = Now() - t0, cpu = CpuNow() - c0;
-      std::printf("| %s | %d | %d | %llu | %.2f | %.3gM | %.2f | %.3gM |\n", ReachChainName(kind), chain.dof(),
-                  threads, static_cast<unsigned long long>(samples), wall, samples / wall / 1e6, cpu,
-                  samples / cpu / 1e6);
-      std::fflush(stdout);
+    std::vector<std::pair<uint64_t, uint32_t>> reference;
+    for (bool plain : {true, false}) {
+      for (int threads : {1, 2}) {
+        ReachBuildOptions opt;
+        opt.samples = samples;
+        opt.seed = 1;
+        opt.threads = threads;
+        opt.hash_tables = plain;
+        const double t0 = Now(), c0 = CpuNow();
+        const ReachMap map = plain ? ReachMap::Build(grid, {}, ChainPoseSampler(chain), opt)
+                                   : ReachMap::Build(grid, {}, ChainPoseBatchSampler(chain), opt);
+        const double wall = Now() - t0, cpu = CpuNow() - c0;
+        std::printf("| %s | %d | %s | %d | %llu | %.2f | %.3gM | %.2f | %.3gM |\n", ReachChainName(kind),
+                    chain.dof(), plain ? "plain: per-sample FK, hash tables merged" : "batched FK, buckets",
+                    threads, static_cast<unsigned long long>(samples), wall, samples / wall / 1e6, cpu,
+                    samples / cpu / 1e6);
+        std::fflush(stdout);
+        const auto cells = map.SortedCells();
+        if (reference.empty()) {
+          reference = cells;
+        } else if (cells != reference) {
+          std::fprintf(stderr, "reach_bench speed: the %s map differs between counting paths or threads\n",
+                       ReachChainName(kind));
+          return 1;
+        }
+      }
     }
   }
+  std::printf("\nAll four builds of each chain gave the same cells.\n");
   return 0;
 }
 

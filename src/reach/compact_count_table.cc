@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
-#include <sys/mman.h>
-
+#include "core/error.h"
+#include "core/huge_pages.h"
 #include "reach/count_table.h"
 
 namespace bigrasp {
@@ -33,18 +33,8 @@ static_assert(kTail >= 8, "the lookup window must fit in the tail");
 void CompactCountTable::Init(size_t n) {
   home_slots_ = std::max<size_t>(16, (n * 5 + 3) / 4);  // at most 80 % full with n cells
   const size_t n_slots = home_slots_ + kTail;
-  slots_ = std::vector<Slot>();
-  slots_.reserve(n_slots);
-  // Lookups land on random slots: 2 MiB pages (transparent huge pages, where the kernel allows
-  // them for madvise'd memory) save most of their TLB misses. Advised before the slots are first
-  // written, so the first touch already faults huge pages in.
-  const size_t bytes = n_slots * sizeof(Slot);
-  if (bytes >= (size_t{8} << 20)) {
-    constexpr uintptr_t kHuge = uintptr_t{2} << 20;
-    const uintptr_t begin = (reinterpret_cast<uintptr_t>(slots_.data()) + kHuge - 1) & ~(kHuge - 1);
-    const uintptr_t end = (reinterpret_cast<uintptr_t>(slots_.data()) + bytes) & ~(kHuge - 1);
-    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice only
-  }
+  // Lookups land on random slots: 2 MiB pages save most of their TLB misses.
+  slots_ = HugePageVector<Slot>(n_slots);
   slots_.assign(n_slots, Slot{kEmptyKey, 0});
   size_ = 0;
   overflow_.clear();
@@ -95,12 +85,83 @@ size_t CompactCountTable::memory_bytes() const {
          overflow_.bucket_count() * sizeof(void*);
 }
 
+namespace {
+// LSD radix sort of v by sort_key(x) < 2^bits (11-bit digits: a 2048-entry histogram per pass
+// stays in L1); stable, so ties keep their order. sort_key is evaluated twice per pass instead of
+// stored: the sort moves 8-byte values only.
+template <typename SortKey>
+void RadixSort(std::vector<uint64_t>* v, int bits, SortKey sort_key) {
+  constexpr int kDigit = 11;
+  constexpr size_t kRadix = size_t{1} << kDigit;
+  std::vector<uint64_t> tmp = HugePageVector<uint64_t>(v->size());
+  tmp.resize(v->size());
+  std::vector<size_t> offset(kRadix);
+  for (int shift = 0; shift < bits; shift += kDigit) {
+    std::fill(offset.begin(), offset.end(), 0);
+    for (const uint64_t x : *v) ++offset[(sort_key(x) >> shift) & (kRadix - 1)];
+    size_t sum = 0;
+    for (size_t& o : offset) {
+      const size_t c = o;
+      o = sum;
+      sum += c;
+    }
+    for (const uint64_t x : *v) tmp[offset[(sort_key(x) >> shift) & (kRadix - 1)]++] = x;
+    v->swap(tmp);
+  }
+}
+
+int BitWidth(uint64_t x) {
+  int bits = 0;
+  while (bits < 64 && (x >> bits) != 0) ++bits;
+  return bits;
+}
+}  // namespace
+
 std::vector<std::pair<uint64_t, uint32_t>> CompactCountTable::Sorted() const {
+  // Keys and counts are 32-bit: sort (key << 32 | count) by its high half (keys are unique).
+  std::vector<uint64_t> packed = HugePageVector<uint64_t>(size_);
+  uint64_t max_key = 0;
+  ForEach([&](uint64_t key, uint32_t count) {
+    packed.push_back(key << 32 | count);
+    max_key = std::max(max_key, key);
+  });
+  RadixSort(&packed, BitWidth(max_key), [](uint64_t x) { return x >> 32; });
   std::vector<std::pair<uint64_t, uint32_t>> out;
-  out.reserve(size_);
-  ForEach([&](uint64_t key, uint32_t count) { out.emplace_back(key, count); });
-  std::sort(out.begin(), out.end());
+  out.reserve(packed.size());
+  for (const uint64_t x : packed) out.emplace_back(x >> 32, static_cast<uint32_t>(x));
   return out;
+}
+
+CompactCountTable CompactCountTable::FromPackedCells(std::vector<uint64_t> order) {
+  CompactCountTable t;
+  t.Init(order.size());
+  // Sorted by home slot (stable: equal homes keep their order), then every cell goes to the first
+  // free slot at or after its home: the ordered table Add builds.
+  RadixSort(&order, BitWidth(t.home_slots_ - 1), [&t](uint64_t x) { return t.Home(static_cast<uint32_t>(x >> 32)); });
+  size_t next = 0, group = 0;  // order[group..i): the cells of the current home so far
+  for (size_t i = 0; i < order.size(); ++i) {
+    const uint64_t x = order[i];
+    const uint32_t key = static_cast<uint32_t>(x >> 32), count = static_cast<uint32_t>(x);
+    const size_t home = t.Home(key);
+    if (i > 0 && t.Home(static_cast<uint32_t>(order[i - 1] >> 32)) != home) group = i;
+    for (size_t g = group; g < i; ++g) {
+      BIGRASP_CHECK(static_cast<uint32_t>(order[g] >> 32) != key, "CompactCountTable::FromPackedCells: repeated key ", key);
+    }
+    const size_t slot = std::max<size_t>(next, home);
+    while (slot >= t.slots_.size()) t.slots_.push_back(Slot{kEmptyKey, 0});
+    Slot& s = t.slots_[slot];
+    BIGRASP_CHECK(key != kEmptyKey, "CompactCountTable::FromPackedCells: key ", key, " >= kMaxKey");
+    s.key = key;
+    if (count >= kCountOverflow) {
+      s.count = kCountOverflow;
+      t.overflow_[key] = count;
+    } else {
+      s.count = static_cast<uint16_t>(count);
+    }
+    next = slot + 1;
+  }
+  t.size_ = order.size();
+  return t;
 }
 
 }  // namespace bigrasp

@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 
 namespace bigrasp {
 
@@ -288,15 +289,111 @@ std::vector<uint64_t> ReachMap::CellsPerPlane(int axis_normal) const {
 
 ReachMap ReachMap::Build(const ReachGrid& grid, ReachMapInfo info,
                          const PoseSamplerFactory& sampler_factory, const ReachBuildOptions& options) {
+  const PoseBatchSamplerFactory batched = [&sampler_factory]() -> PoseBatchSampler {
+    return [sample = sampler_factory()](Rng& rng, int n, Pose* X_AB, bool* ok) {
+      for (int i = 0; i < n; ++i) ok[i] = sample(rng, &X_AB[i]);
+    };
+  };
+  return Build(grid, std::move(info), batched, options);
+}
+
+namespace {
+
+// Bucketed counting (ReachBuildOptions::hash_tables == false): cell keys < 2^32 - 1, bucket
+// key >> shift. A worker appends raw keys to its buckets; past kRawKeysPerWorker raw keys it
+// sorts and run-length counts them into its sorted (key, count) runs, so memory stays bounded
+// for any number of samples.
+constexpr size_t kTargetBuckets = 2048;
+constexpr size_t kRawKeysPerWorker = size_t{16} << 20;  // 64 MiB of 32-bit keys
+
+using CellRun = std::vector<std::pair<uint32_t, uint32_t>>;  // sorted by key, keys unique
+
+uint32_t SaturatingSum(uint64_t a, uint64_t b) {
+  const uint64_t v = a + b;
+  return v > 0xFFFFFFFFull ? 0xFFFFFFFFu : static_cast<uint32_t>(v);
+}
+
+// Sorts `keys` (which differ only in their low `bits` bits: one bucket's) and appends their
+// (key, multiplicity) runs to `out` (keys ascending). LSD radix sort, 11-bit digits.
+void CountSortedKeys(std::vector<uint32_t>* keys, int bits, CellRun* out) {
+  if (keys->size() < 256) {
+    std::sort(keys->begin(), keys->end());
+  } else {
+    constexpr int kDigit = 11;
+    constexpr uint32_t kRadix = uint32_t{1} << kDigit;
+    std::vector<uint32_t> tmp(keys->size());
+    size_t offset[kRadix];
+    for (int shift = 0; shift < bits; shift += kDigit) {
+      std::fill(offset, offset + kRadix, size_t{0});
+      for (const uint32_t k : *keys) ++offset[(k >> shift) & (kRadix - 1)];
+      size_t sum = 0;
+      for (size_t& o : offset) {
+        const size_t c = o;
+        o = sum;
+        sum += c;
+      }
+      for (const uint32_t k : *keys) tmp[offset[(k >> shift) & (kRadix - 1)]++] = k;
+      keys->swap(tmp);
+    }
+  }
+  for (size_t i = 0; i < keys->size();) {
+    size_t j = i + 1;
+    while (j < keys->size() && (*keys)[j] == (*keys)[i]) ++j;
+    out->emplace_back((*keys)[i], static_cast<uint32_t>(std::min<size_t>(j - i, 0xFFFFFFFFu)));
+    i = j;
+  }
+}
+
+// The union of sorted runs, counts of equal keys added (saturating).
+CellRun MergeRuns(const CellRun& a, const CellRun& b) {
+  CellRun out;
+  out.reserve(a.size() + b.size());
+  size_t i = 0, j = 0;
+  while (i < a.size() || j < b.size()) {
+    if (j == b.size() || (i < a.size() && a[i].first < b[j].first)) {
+      out.push_back(a[i++]);
+    } else if (i == a.size() || b[j].first < a[i].first) {
+      out.push_back(b[j++]);
+    } else {
+      out.emplace_back(a[i].first, SaturatingSum(a[i].second, b[j].second));
+      ++i;
+      ++j;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+ReachMap ReachMap::Build(const ReachGrid& grid, ReachMapInfo info,
+                         const PoseBatchSamplerFactory& sampler_factory, const ReachBuildOptions& options) {
   ReachMap result(grid, std::move(info));
   const uint64_t total = options.samples;
   const uint64_t blocks = (total + kBuildBlock - 1) / kBuildBlock;
   const uint64_t seed = options.seed;
+  const bool bucketed = !options.hash_tables && result.total_cells_ <= CompactCountTable::kMaxKey;
+  int shift = 0;
+  while ((result.total_cells_ >> shift) >= kTargetBuckets) ++shift;
+  const size_t n_buckets = bucketed ? static_cast<size_t>((result.total_cells_ >> shift) + 1) : 0;
 
   struct Local {
-    PoseSampler sampler;
-    CountTable table;
+    PoseBatchSampler sampler;
+    CountTable table;                           // hash_tables
+    std::vector<std::vector<uint32_t>> raw;     // bucketed: raw keys per bucket
+    std::vector<CellRun> runs;                  // bucketed: counted keys per bucket
+    size_t raw_keys = 0;
     uint64_t accepted = 0, rejected = 0, out_of_bounds = 0;
+
+    void FlushRaw(int shift) {
+      for (size_t b = 0; b < raw.size(); ++b) {
+        if (raw[b].empty()) continue;
+        CellRun counted;
+        CountSortedKeys(&raw[b], shift, &counted);
+        runs[b] = runs[b].empty() ? std::move(counted) : MergeRuns(runs[b], counted);
+        raw[b].clear();
+      }
+      raw_keys = 0;
+    }
   };
   tbb::enumerable_thread_specific<std::unique_ptr<Local>> locals;
   std::atomic<uint64_t> done{0};
@@ -308,39 +405,56 @@ ReachMap ReachMap::Build(const ReachGrid& grid, ReachMapInfo info,
     if (!lp) {
       lp = std::make_unique<Local>();
       lp->sampler = sampler_factory();
-      lp->table.Reserve(std::min<uint64_t>(total, uint64_t{1} << 20));
+      if (bucketed) {
+        lp->raw.resize(n_buckets);
+        lp->runs.resize(n_buckets);
+      } else {
+        lp->table.Reserve(std::min<uint64_t>(total, uint64_t{1} << 20));
+      }
     }
     Local& local = *lp;
-    Pose X_AB = Pose::Identity();
+    constexpr int kChunk = 64;
+    Pose X_AB[kChunk];
+    bool ok[kChunk];
     for (uint64_t b = range.begin(); b != range.end(); ++b) {
       Rng rng = Rng::ForStream(seed, b);
       const uint64_t n = std::min(kBuildBlock, total - b * kBuildBlock);
-      // Keys are computed in small batches and their slots prefetched before counting: the table
-      // is far larger than the caches, so this hides most of the memory latency.
+      if (!bucketed) local.table.Reserve(local.table.size() + n);  // no rehash between a prefetch and its Add
+      // Hash tables: keys are computed in small batches and their slots prefetched before
+      // counting (the table is far larger than the caches).
       constexpr int kBatch = 16;
       uint64_t keys[kBatch];
       int pending = 0;
       auto flush = [&] {
         for (int k = 0; k < pending; ++k) local.table.Add(keys[k]);
-        local.accepted += pending;
         pending = 0;
       };
-      local.table.Reserve(local.table.size() + n);  // no rehash between a prefetch and its Add
-      for (uint64_t i = 0; i < n; ++i) {
-        if (!local.sampler(rng, &X_AB)) {
-          ++local.rejected;
-          continue;
+      for (uint64_t first = 0; first < n; first += kChunk) {
+        const int m = static_cast<int>(std::min<uint64_t>(kChunk, n - first));
+        local.sampler(rng, m, X_AB, ok);
+        for (int i = 0; i < m; ++i) {
+          if (!ok[i]) {
+            ++local.rejected;
+            continue;
+          }
+          const uint64_t key = result.CellKey(X_AB[i]);
+          if (key == kOutside) {
+            ++local.out_of_bounds;
+            continue;
+          }
+          ++local.accepted;
+          if (bucketed) {
+            local.raw[key >> shift].push_back(static_cast<uint32_t>(key));
+            ++local.raw_keys;
+          } else {
+            local.table.Prefetch(key);
+            keys[pending++] = key;
+            if (pending == kBatch) flush();
+          }
         }
-        const uint64_t key = result.CellKey(X_AB);
-        if (key == kOutside) {
-          ++local.out_of_bounds;
-          continue;
-        }
-        local.table.Prefetch(key);
-        keys[pending++] = key;
-        if (pending == kBatch) flush();
       }
       flush();
+      if (local.raw_keys >= kRawKeysPerWorker) local.FlushRaw(shift);
       const uint64_t now_done = done.fetch_add(n) + n;
       if (options.progress && progress_mutex.try_lock()) {
         std::lock_guard<std::mutex> guard(progress_mutex, std::adopt_lock);
@@ -360,22 +474,59 @@ ReachMap ReachMap::Build(const ReachGrid& grid, ReachMapInfo info,
   std::vector<Local*> parts;
   for (auto& lp : locals)
     if (lp) parts.push_back(lp.get());
-  std::sort(parts.begin(), parts.end(),
-            [](const Local* a, const Local* b) { return a->table.size() > b->table.size(); });
   ReachMapInfo& out = result.info_;
   out.seed = seed;
   out.samples = total;
   out.accepted = out.rejected = out.out_of_bounds = 0;
-  for (size_t i = 0; i < parts.size(); ++i) {
-    if (i == 0) {
-      result.table_ = std::move(parts[0]->table);
-    } else {
-      result.table_.Merge(parts[i]->table);
-      parts[i]->table = CountTable();
+  for (const Local* part : parts) {
+    out.accepted += part->accepted;
+    out.rejected += part->rejected;
+    out.out_of_bounds += part->out_of_bounds;
+  }
+  if (bucketed) {
+    // Per bucket (in parallel): every worker's raw keys counted, merged with the workers' runs.
+    std::vector<CellRun> cells(n_buckets);
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, n_buckets, 16), [&](const tbb::blocked_range<size_t>& r) {
+        std::vector<uint32_t> keys;
+        for (size_t bk = r.begin(); bk != r.end(); ++bk) {
+          keys.clear();
+          for (Local* part : parts) {
+            keys.insert(keys.end(), part->raw[bk].begin(), part->raw[bk].end());
+            std::vector<uint32_t>().swap(part->raw[bk]);
+          }
+          CellRun merged;
+          CountSortedKeys(&keys, shift, &merged);
+          for (Local* part : parts) {
+            if (part->runs[bk].empty()) continue;
+            merged = MergeRuns(merged, part->runs[bk]);
+            CellRun().swap(part->runs[bk]);
+          }
+          cells[bk] = std::move(merged);
+        }
+      });
+    });
+    size_t n_cells = 0;
+    for (const CellRun& c : cells) n_cells += c.size();
+    std::vector<uint64_t> packed = HugePageVector<uint64_t>(n_cells);
+    for (CellRun& c : cells) {
+      for (const auto& [key, count] : c) packed.push_back(uint64_t{key} << 32 | count);
+      CellRun().swap(c);
     }
-    out.accepted += parts[i]->accepted;
-    out.rejected += parts[i]->rejected;
-    out.out_of_bounds += parts[i]->out_of_bounds;
+    result.cells_ = CompactCountTable::FromPackedCells(std::move(packed));
+    result.table_ = CountTable();
+    result.compact_ = true;
+  } else {
+    std::sort(parts.begin(), parts.end(),
+              [](const Local* a, const Local* b) { return a->table.size() > b->table.size(); });
+    for (size_t i = 0; i < parts.size(); ++i) {
+      if (i == 0) {
+        result.table_ = std::move(parts[0]->table);
+      } else {
+        result.table_.Merge(parts[i]->table);
+        parts[i]->table = CountTable();
+      }
+    }
   }
   result.Finish();
   if (options.progress) options.progress(total, total);
@@ -394,3 +545,4 @@ std::vector<int> ReachableCandidates(const ReachMap& arms_map, const Pose& X_OL,
 }
 
 }  // namespace bigrasp
+

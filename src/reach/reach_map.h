@@ -66,6 +66,10 @@ struct ReachMapInfo {
 using PoseSampler = std::function<bool(Rng& rng, Pose* X_AB)>;
 /// Creates one sampler per worker thread (so samplers may own scratch space). Called concurrently.
 using PoseSamplerFactory = std::function<PoseSampler()>;
+/// Draws n samples in order: the same random numbers in the same order as n calls of a
+/// PoseSampler, with ok[i] its result and X_AB[i] its pose (batched samplers vectorise the FK).
+using PoseBatchSampler = std::function<void(Rng& rng, int n, Pose* X_AB, bool* ok)>;
+using PoseBatchSamplerFactory = std::function<PoseBatchSampler()>;
 
 struct ReachBuildOptions {
   uint64_t samples = 1000000;  ///< Total samples to draw.
@@ -74,6 +78,13 @@ struct ReachBuildOptions {
   /// Optional progress report (samples done, total); called from one worker at a time, at most
   /// every ~0.5 s, and once at the end.
   std::function<void(uint64_t done, uint64_t total)> progress;
+  /// How samples are counted into cells. false (default, for grids whose keys fit 32 bits): each
+  /// worker appends the 32-bit cell keys to one of ~2048 key-range buckets, and the buckets are
+  /// sorted and run-length counted at the end (in parallel), then put into the compact table; no
+  /// 1-GiB hash table per worker, no merge of tables. true: the per-worker CountTables merged at
+  /// the end (the plain reference the tests compare against; also what grids of 2^32 - 1 or more
+  /// cells use). Both give the same cells.
+  bool hash_tables = false;
 };
 
 /// How a pose is judged reachable (Algorithm 1 line 3: recall matters more than precision).
@@ -105,6 +116,10 @@ class ReachMap {
   /// info.seed / samples / accepted / rejected / out_of_bounds are filled in.
   static ReachMap Build(const ReachGrid& grid, ReachMapInfo info,
                         const PoseSamplerFactory& sampler_factory,
+                        const ReachBuildOptions& options);
+  /// The same with batched samplers (the same map as the PoseSampler they batch).
+  static ReachMap Build(const ReachGrid& grid, ReachMapInfo info,
+                        const PoseBatchSamplerFactory& sampler_factory,
                         const ReachBuildOptions& options);
 
   const ReachGrid& grid() const { return grid_; }

@@ -62,6 +62,41 @@ PoseSamplerFactory ChainPoseSampler(const Chain& chain, ChainConfigFilter filter
   };
 }
 
+PoseBatchSamplerFactory ChainPoseBatchSampler(const Chain& chain, ChainConfigFilter filter) {
+  auto fk = std::make_shared<const kernels::FkChainFast>(kernels::CompileChainFk(ChainFkSpec(chain)));
+  const VecX lower = chain.lower(), range = chain.upper() - chain.lower();
+  return [fk, lower, range, filter]() -> PoseBatchSampler {
+    struct Scratch {
+      VecX q;
+      std::vector<double> lanes;  // q[var * kFkLanes + lane] of one group of kFkLanes samples
+    };
+    auto scratch = std::make_shared<Scratch>();
+    scratch->q.resize(lower.size());
+    scratch->lanes.assign(std::max<Eigen::Index>(lower.size(), 1) * kernels::kFkLanes, 0.0);
+    return [fk, lower, range, filter, scratch](Rng& rng, int n, Pose* X_AB, bool* ok) {
+      VecX& q = scratch->q;
+      double* lanes = scratch->lanes.data();
+      const Eigen::Index dof = q.size();
+      for (int first = 0; first < n; first += kernels::kFkLanes) {
+        const int m = std::min(kernels::kFkLanes, n - first);
+        for (int lane = 0; lane < m; ++lane) {
+          for (Eigen::Index i = 0; i < dof; ++i) q[i] = lower[i] + range[i] * rng.Uniform();
+          ok[first + lane] = !filter || filter(q);
+          for (Eigen::Index i = 0; i < dof; ++i) lanes[i * kernels::kFkLanes + lane] = q[i];
+        }
+        if (m == kernels::kFkLanes) {
+          kernels::ChainFkBatch(*fk, lanes, X_AB + first);
+        } else {
+          for (int lane = 0; lane < m; ++lane) {
+            for (Eigen::Index i = 0; i < dof; ++i) q[i] = lanes[i * kernels::kFkLanes + lane];
+            kernels::ChainFkFast(*fk, q.data(), X_AB + first + lane);
+          }
+        }
+      }
+    };
+  };
+}
+
 ReachGrid ReachGridForChain(const Chain& chain, double cell_size, int orientation_divisions) {
   constexpr int kBoundSamples = 200000;
   constexpr uint64_t kBoundSeed = 0xB0B0;
@@ -101,7 +136,7 @@ ReachMap BuildRobotReachMap(const RobotProfile& profile, ReachChainKind kind,
   info.frame_a = kind == ReachChainKind::kArms ? "L" : "B";
   info.frame_b = kind == ReachChainKind::kArms ? "R" : "C";
   info.software = "bigrasp " + Version() + " (" + GitSha() + ")";
-  return ReachMap::Build(grid, info, ChainPoseSampler(chain, options.filter), options.build);
+  return ReachMap::Build(grid, info, ChainPoseBatchSampler(chain, options.filter), options.build);
 }
 
 ReachMap LoadRobotReachMap(const std::string& path, const RobotProfile& profile, ReachChainKind kind) {

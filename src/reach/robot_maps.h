@@ -53,6 +53,10 @@ using ChainConfigFilter = std::function<bool(const VecX& q_chain)>;
 /// chain variable order), X_AB by the fast FK kernel; rejects q for which `filter` (if set)
 /// returns false.
 PoseSamplerFactory ChainPoseSampler(const Chain& chain, ChainConfigFilter filter = nullptr);
+/// The same samples, batched: q drawn per sample in the same order, the FK four configurations at a
+/// time (kernels::ChainFkBatch, bit-identical poses), so a map built from it equals one built
+/// from ChainPoseSampler. What BuildRobotReachMap uses.
+PoseBatchSamplerFactory ChainPoseBatchSampler(const Chain& chain, ChainConfigFilter filter = nullptr);
 /// The fast FK kernel's description of `chain` (kernels/chain_fk.h), as the samplers compile it.
 kernels::FkChainSpec ChainFkSpec(const Chain& chain);
 

@@ -20,13 +20,18 @@ So3Grid::So3Grid(int divisions) : n_(divisions) {
 }
 
 int So3Grid::Bin(double t) const {
-  // First bin whose upper edge is above t.
-  int lo = 0, hi = n_ - 1;
-  while (lo < hi) {
-    const int mid = (lo + hi) / 2;
-    if (t < upper_t_[mid]) hi = mid; else lo = mid + 1;
+  // First bin whose upper edge is above t (the last edge is +inf), i.e. the number of edges <= t:
+  // a binary search whose steps are conditional moves, not branches (t is random per pose, so a
+  // branch mispredicts half the time; the reach map build looks up three bins per sample).
+  if (!(t == t)) return n_ - 1;  // NaN: the last bin, as the search with branches gave
+  const double* base = upper_t_.data();
+  int len = n_;
+  while (len > 1) {
+    const int half = len / 2;
+    base = base[half - 1] <= t ? base + half : base;
+    len -= half;
   }
-  return lo;
+  return static_cast<int>(base - upper_t_.data()) + (*base <= t ? 1 : 0);
 }
 
 int So3Grid::CellOf(const Quat& q) const {

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <memory>
+
 #include "core/rng.h"
 #include "kinematics/chain.h"
 #include "kinematics/ik.h"
@@ -58,6 +61,73 @@ TEST(ChainFk, FastMatchesReferenceOnRandomChains) {
       Pose X_fast;
       kernels::ChainFkFast(fast, q, &X_fast);
       EXPECT_LT(PoseDiff(X_fast, kernels::ChainFkReference(spec, q)), kTol) << "trial " << trial;
+    }
+  }
+}
+
+TEST(ChainFk, BatchIsBitIdenticalToFastOnRandomChains) {
+  // Lane-wise the same IEEE operations: equal bits, not only close, so maps built either way are
+  // the same map. Includes frozen and prismatic joints, large and negative angles (every quadrant
+  // of the sin/cos reduction) and +-z axes.
+  Rng rng(33);
+  for (int trial = 0; trial < 60; ++trial) {
+    kernels::FkChainSpec spec;
+    const int n = 1 + static_cast<int>(rng.UniformInt(16));
+    for (int i = 0; i < n; ++i) {
+      kernels::FkJointSpec j;
+      j.X_fixed.rotate(rng.UniformRotation());
+      j.X_fixed.translation() = Vec3(rng.Uniform(-0.3, 0.3), rng.Uniform(-0.3, 0.3), rng.Uniform(-0.3, 0.3));
+      j.prismatic = rng.Uniform() < 0.2;
+      j.axis = rng.Uniform() < 0.2 ? Vec3::UnitZ() : rng.UnitVector();
+      j.var = rng.Uniform() < 0.1 ? -1 : i;
+      j.scale = rng.Uniform() < 0.3 ? -1.0 : 1.0;
+      j.offset = rng.Uniform(-0.5, 0.5);
+      spec.joints.push_back(j);
+    }
+    const kernels::FkChainFast fast = kernels::CompileChainFk(spec);
+    for (int k = 0; k < 20; ++k) {
+      double lanes[16 * kernels::kFkLanes];
+      for (double& v : lanes) v = rng.Uniform() < 0.1 ? rng.Uniform(-1e4, 1e4) : rng.Uniform(-7, 7);
+      Pose batch[kernels::kFkLanes];
+      kernels::ChainFkBatch(fast, lanes, batch);
+      for (int lane = 0; lane < kernels::kFkLanes; ++lane) {
+        double q[16];
+        for (int i = 0; i < 16; ++i) q[i] = lanes[i * kernels::kFkLanes + lane];
+        Pose one;
+        kernels::ChainFkFast(fast, q, &one);
+        ASSERT_EQ(0, std::memcmp(batch[lane].data(), one.data(), sizeof(double) * 16))
+            << "trial " << trial << " lane " << lane << "\n" << batch[lane].matrix() << "\n" << one.matrix();
+      }
+    }
+  }
+}
+
+TEST(ChainFk, BatchSamplerDrawsTheSamplesOfTheSampler) {
+  // Same random draws, same filter decisions, bit-identical poses, for batch sizes that are not a
+  // multiple of the lane count (the scalar tail).
+  const RobotProfile profile = RobotProfile::Load(std::string(BIGRASP_SOURCE_DIR) + "/data/robots/armar3/armar3.json");
+  const Chain chain = ReachChain(profile, ReachChainKind::kArms);
+  const ChainConfigFilter filter = [](const VecX& q) { return q[0] + q[3] < 0.2; };
+  const PoseSampler one = ChainPoseSampler(chain, filter)();
+  const PoseBatchSampler batch = ChainPoseBatchSampler(chain, filter)();
+  for (const int n : {1, 3, 4, 7, 64}) {
+    Rng rng_a = Rng::ForStream(8, n), rng_b = Rng::ForStream(8, n);
+    std::vector<Pose> X(n);
+    std::unique_ptr<bool[]> ok(new bool[n]);
+    batch(rng_a, n, X.data(), ok.get());
+    int rejected = 0;
+    for (int i = 0; i < n; ++i) {
+      Pose Y = Pose::Identity();
+      const bool ok_one = one(rng_b, &Y);
+      ASSERT_EQ(ok[i], ok_one) << i;
+      rejected += !ok_one;
+      if (ok_one) {
+        ASSERT_EQ(0, std::memcmp(X[i].data(), Y.data(), sizeof(double) * 16)) << i;
+      }
+    }
+    EXPECT_EQ(rng_a.NextU64(), rng_b.NextU64());
+    if (n == 64) {
+      EXPECT_GT(rejected, 0);
     }
   }
 }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <map>
 
+#include "core/error.h"
 #include "core/rng.h"
 #include "reach/count_table.h"
 
@@ -48,6 +49,32 @@ TEST(CompactCountTable, MatchesCountTableOnRandomKeysWithGrowthAndLargeCounts) {
   }
   EXPECT_EQ(compact.Get(CompactCountTable::kMaxKey), 0u);
   EXPECT_EQ(compact.Get(~uint64_t{0}), 0u);
+}
+
+TEST(CompactCountTable, FromPackedCellsMatchesAddsAndRejectsRepeatedKeys) {
+  // The bulk construction (radix sort by home slot, one placement pass) against one Add per cell:
+  // same content, same answers for present and absent keys, large counts in the side table.
+  Rng rng(11);
+  for (const size_t n : {size_t{0}, size_t{1}, size_t{37}, size_t{5000}, size_t{400000}}) {
+    CountTable reference;
+    while (reference.size() < n) {
+      const uint64_t key = rng.UniformInt(CompactCountTable::kMaxKey);
+      const uint32_t c = rng.Uniform() < 0.01 ? 70000u + static_cast<uint32_t>(rng.UniformInt(1000))
+                                              : 1u + static_cast<uint32_t>(rng.UniformInt(5));
+      if (reference.Get(key) == 0) reference.Add(key, c);
+    }
+    std::vector<uint64_t> packed;
+    reference.ForEach([&](uint64_t key, uint32_t count) { packed.push_back(key << 32 | count); });
+    const CompactCountTable bulk = CompactCountTable::FromPackedCells(packed);
+    ExpectSameContent(bulk, reference);
+    const CompactCountTable added(reference);
+    for (int i = 0; i < 100000; ++i) {
+      const uint64_t key = rng.UniformInt(CompactCountTable::kMaxKey);
+      ASSERT_EQ(bulk.Get(key), added.Get(key)) << key;
+    }
+    for (const uint64_t x : packed) ASSERT_EQ(bulk.Get(x >> 32), static_cast<uint32_t>(x));
+  }
+  EXPECT_THROW(CompactCountTable::FromPackedCells({uint64_t{9} << 32 | 1, uint64_t{9} << 32 | 2}), InternalError);
 }
 
 TEST(CompactCountTable, MapShapedKeysInAnyOrderAndFromACountTable) {

@@ -45,6 +45,45 @@ TEST(ReachMap, BuildIsDeterministicAcrossThreadCounts) {
   EXPECT_NE(one.SortedCells(), other_seed.SortedCells());
 }
 
+TEST(ReachMap, BucketedCountingGivesTheCellsOfTheHashTablesWithRejectsAndLargeCounts) {
+  // The default counting (bucketed keys, sorted and run-length counted, FromPackedCells) against
+  // its plain twin (per-thread CountTables merged), 1 and 2 threads, with rejected samples, a short
+  // last block, and a coarse grid so that some cells get counts past 65535 (the compact table's
+  // side table).
+  ReachGrid coarse = ToyGrid();
+  coarse.cell_size = 4.0;  // one or a few position cells
+  coarse.orientation_divisions = 1;
+  for (const ReachGrid& grid : {ToyGrid(), coarse}) {
+    std::vector<std::pair<uint64_t, uint32_t>> reference;
+    uint64_t accepted = 0;
+    for (bool hash : {true, false}) {
+      for (int threads : {1, 2}) {
+        ReachBuildOptions opt;
+        opt.samples = 90 * ReachMap::kBuildBlock + 77;
+        opt.seed = 5;
+        opt.threads = threads;
+        opt.hash_tables = hash;
+        const ReachMap map = ReachMap::Build(grid, {}, ToyChainSampler(0.8), opt);
+        EXPECT_TRUE(map.compact());
+        EXPECT_GT(map.info().rejected, 0u);
+        if (reference.empty()) {
+          reference = map.SortedCells();
+          accepted = map.info().accepted;
+          continue;
+        }
+        EXPECT_EQ(map.SortedCells(), reference) << "hash " << hash << " threads " << threads;
+        EXPECT_EQ(map.info().accepted, accepted);
+      }
+    }
+    ASSERT_FALSE(reference.empty());
+    if (grid.cell_size == coarse.cell_size) {
+      EXPECT_GT(std::max_element(reference.begin(), reference.end(),
+                                 [](const auto& a, const auto& b) { return a.second < b.second; })->second,
+                65535u);
+    }
+  }
+}
+
 TEST(ReachMap, CompactCellsAnswerLikeTheCountTable) {
   // Build and Load give the compact table; the CountTable it replaced is the reference twin.
   ReachMap map = BuildToy(200000, 5, 2);

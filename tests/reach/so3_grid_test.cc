@@ -39,6 +39,49 @@ TEST(So3Grid, AntipodalQuaternionsShareACell) {
   }
 }
 
+// CellOf with the bins found by a linear scan over the same edges (the reference for the
+// branch-free binary search), including t exactly on an edge and at +-1.
+int LinearScanCell(const Quat& q, int n) {
+  const double a[4] = {q.w(), q.x(), q.y(), q.z()};
+  int m = 0;
+  double best = std::abs(a[0]);
+  for (int i = 1; i < 4; ++i) {
+    if (std::abs(a[i]) > best) {
+      best = std::abs(a[i]);
+      m = i;
+    }
+  }
+  const double inv = (a[m] > 0.0 ? 1.0 : -1.0) / best;
+  int cell = m;
+  for (int i = 0; i < 4; ++i) {
+    if (i == m) continue;
+    const double t = a[i] * inv;
+    int b = 0;
+    while (b < n - 1 && !(t < std::tan((-1.0 + 2.0 * (b + 1) / n) * M_PI / 4.0))) ++b;
+    cell = cell * n + b;
+  }
+  return cell;
+}
+
+TEST(So3Grid, BinarySearchOfBinsMatchesALinearScan) {
+  Rng rng(17);
+  for (int n : {1, 2, 3, 7, 8, 12, 33, 256}) {
+    const So3Grid grid(n);
+    for (int i = 0; i < 20000; ++i) {
+      const Quat q = rng.UniformRotation();
+      ASSERT_EQ(grid.CellOf(q), LinearScanCell(q, n)) << "n=" << n;
+    }
+    // Components exactly on bin edges (t = edge value) and on the cube's edges (t = +-1).
+    for (int b = 0; b + 1 < n; ++b) {
+      const double edge = std::tan((-1.0 + 2.0 * (b + 1) / n) * M_PI / 4.0);
+      for (const double t : {edge, -edge, 1.0, -1.0, 0.0}) {
+        const Quat q(1.0, t, 0.5 * t, -t);  // not normalised: CellOf only uses ratios
+        ASSERT_EQ(grid.CellOf(q), LinearScanCell(q, n)) << "n=" << n << " t=" << t;
+      }
+    }
+  }
+}
+
 // The unwarped gnomonic cube for comparison: t = q_i / q_m binned directly.
 int GnomonicCell(const Quat& q, int n) {
   const double a[4] = {q.w(), q.x(), q.y(), q.z()};
