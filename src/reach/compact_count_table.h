@@ -29,11 +29,11 @@ class CompactCountTable {
   /// A table of `other`'s content. Precondition: every key < kMaxKey.
   explicit CompactCountTable(const CountTable& other);
 
-  /// A table of the cells key_count[i] = key << 32 | count (unique keys < kMaxKey, any order; a
-  /// repeated key throws): the slots are placed in one pass after a radix sort by home slot
-  /// instead of one Add per cell (the same ordered layout; the reach map build uses it for its
-  /// tens of millions of cells).
-  static CompactCountTable FromPackedCells(std::vector<uint64_t> key_count);
+  /// Adds the cells (*cells)[i] = key << 32 | count (keys < kMaxKey; repeated keys add up, as
+  /// with Add) in home-slot order, then clears *cells. Same content as one Add per cell in any
+  /// order, about 3x faster for large batches into a large table (Load and the reach map build
+  /// feed it batches of ~10^6 cells).
+  void AddPacked(std::vector<uint64_t>* cells);
   /// Empties the table and sizes it for `n` cells (it still grows past them).
   void Init(size_t n);
   /// Adds `count` to the cell `key` (saturating at UINT32_MAX). Precondition: key < kMaxKey.

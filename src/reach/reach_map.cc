@@ -12,7 +12,6 @@
 #include <mutex>
 
 #include "core/error.h"
-#include "core/huge_pages.h"
 
 namespace bigrasp {
 
@@ -508,12 +507,18 @@ ReachMap ReachMap::Build(const ReachGrid& grid, ReachMapInfo info,
     });
     size_t n_cells = 0;
     for (const CellRun& c : cells) n_cells += c.size();
-    std::vector<uint64_t> packed = HugePageVector<uint64_t>(n_cells);
+    result.cells_.Init(n_cells);
+    constexpr size_t kBatch = size_t{1} << 20;
+    std::vector<uint64_t> packed;
+    packed.reserve(kBatch);
     for (CellRun& c : cells) {
-      for (const auto& [key, count] : c) packed.push_back(uint64_t{key} << 32 | count);
+      for (const auto& [key, count] : c) {
+        packed.push_back(uint64_t{key} << 32 | count);
+        if (packed.size() == kBatch) result.cells_.AddPacked(&packed);
+      }
       CellRun().swap(c);
     }
-    result.cells_ = CompactCountTable::FromPackedCells(std::move(packed));
+    result.cells_.AddPacked(&packed);
     result.table_ = CountTable();
     result.compact_ = true;
   } else {

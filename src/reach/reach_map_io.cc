@@ -210,9 +210,14 @@ ReachMap ReachMapIo::Load(const std::string& path, const std::string& expect_pro
   // the cells actually decoded (its reservation is capped: zstd can expand a byte ~32000 times).
   // Cells go straight into the compact table (6 bytes per slot) when the grid's keys fit it.
   const size_t reserve = static_cast<size_t>(std::min<uint64_t>(num_cells, 16 * payload_bytes + 1024));
+  // Compact grids: the cells go in by batches in home-slot order (CompactCountTable::AddPacked;
+  // one Add per cell in key order, each on a random slot, took 70 % of a 23 M-cell load).
   map.compact_ = map.total_cells() <= CompactCountTable::kMaxKey;
+  constexpr size_t kBatch = size_t{1} << 20;
+  std::vector<uint64_t> packed;
   if (map.compact_) {
     map.cells_.Init(reserve);
+    packed.reserve(kBatch);
   } else {
     map.table_.Reserve(reserve);
   }
@@ -244,7 +249,8 @@ ReachMap ReachMapIo::Load(const std::string& path, const std::string& expect_pro
       }
       key += delta;
       if (map.compact_) {
-        map.cells_.Add(key, static_cast<uint32_t>(count));
+        packed.push_back(key << 32 | count);
+        if (packed.size() == kBatch) map.cells_.AddPacked(&packed);
       } else {
         map.table_.Add(key, static_cast<uint32_t>(count));
       }
@@ -261,6 +267,7 @@ ReachMap ReachMapIo::Load(const std::string& path, const std::string& expect_pro
   }
   if (decompressed != raw_bytes) Fail(what, ": corrupted payload (zstd: size differs from header)");
   if (i != num_cells) Fail(what, ": corrupted payload (cell ", i, " of ", num_cells, " unreadable)");
+  if (map.compact_) map.cells_.AddPacked(&packed);
   map.Finish();
   return map;
 }

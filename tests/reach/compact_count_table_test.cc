@@ -51,30 +51,36 @@ TEST(CompactCountTable, MatchesCountTableOnRandomKeysWithGrowthAndLargeCounts) {
   EXPECT_EQ(compact.Get(~uint64_t{0}), 0u);
 }
 
-TEST(CompactCountTable, FromPackedCellsMatchesAddsAndRejectsRepeatedKeys) {
-  // The bulk construction (radix sort by home slot, one placement pass) against one Add per cell:
-  // same content, same answers for present and absent keys, large counts in the side table.
+TEST(CompactCountTable, AddPackedMatchesOneAddPerCell) {
+  // Batches in home-slot order (AddPacked) against one Add per cell: same content, same answers
+  // for present and absent keys, repeated keys (within and across batches) added up, large counts
+  // in the side table, a table sized too small (regrowth in the middle of a batch).
   Rng rng(11);
   for (const size_t n : {size_t{0}, size_t{1}, size_t{37}, size_t{5000}, size_t{400000}}) {
-    CountTable reference;
-    while (reference.size() < n) {
-      const uint64_t key = rng.UniformInt(CompactCountTable::kMaxKey);
-      const uint32_t c = rng.Uniform() < 0.01 ? 70000u + static_cast<uint32_t>(rng.UniformInt(1000))
-                                              : 1u + static_cast<uint32_t>(rng.UniformInt(5));
-      if (reference.Get(key) == 0) reference.Add(key, c);
+    for (const size_t init : {n, n / 10}) {
+      CountTable reference;
+      CompactCountTable packed_table, added;
+      packed_table.Init(init);
+      std::vector<uint64_t> batch;
+      for (size_t i = 0; i < n; ++i) {
+        const uint64_t key = i % 50 == 7 ? rng.UniformInt(100) : rng.UniformInt(CompactCountTable::kMaxKey);
+        const uint32_t c = rng.Uniform() < 0.01 ? 70000u + static_cast<uint32_t>(rng.UniformInt(1000))
+                                                : 1u + static_cast<uint32_t>(rng.UniformInt(5));
+        reference.Add(key, c);
+        added.Add(key, c);
+        batch.push_back(key << 32 | c);
+        if (batch.size() == 30011) packed_table.AddPacked(&batch);
+        ASSERT_LT(batch.size(), 30011u);
+      }
+      packed_table.AddPacked(&batch);
+      EXPECT_TRUE(batch.empty());
+      ExpectSameContent(packed_table, reference);
+      for (int i = 0; i < 100000; ++i) {
+        const uint64_t key = i % 2 ? rng.UniformInt(CompactCountTable::kMaxKey) : rng.UniformInt(200);
+        ASSERT_EQ(packed_table.Get(key), added.Get(key)) << key;
+      }
     }
-    std::vector<uint64_t> packed;
-    reference.ForEach([&](uint64_t key, uint32_t count) { packed.push_back(key << 32 | count); });
-    const CompactCountTable bulk = CompactCountTable::FromPackedCells(packed);
-    ExpectSameContent(bulk, reference);
-    const CompactCountTable added(reference);
-    for (int i = 0; i < 100000; ++i) {
-      const uint64_t key = rng.UniformInt(CompactCountTable::kMaxKey);
-      ASSERT_EQ(bulk.Get(key), added.Get(key)) << key;
-    }
-    for (const uint64_t x : packed) ASSERT_EQ(bulk.Get(x >> 32), static_cast<uint32_t>(x));
   }
-  EXPECT_THROW(CompactCountTable::FromPackedCells({uint64_t{9} << 32 | 1, uint64_t{9} << 32 | 2}), InternalError);
 }
 
 TEST(CompactCountTable, MapShapedKeysInAnyOrderAndFromACountTable) {

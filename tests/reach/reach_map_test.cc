@@ -46,7 +46,7 @@ TEST(ReachMap, BuildIsDeterministicAcrossThreadCounts) {
 }
 
 TEST(ReachMap, BucketedCountingGivesTheCellsOfTheHashTablesWithRejectsAndLargeCounts) {
-  // The default counting (bucketed keys, sorted and run-length counted, FromPackedCells) against
+  // The default counting (bucketed keys, sorted and run-length counted, AddPacked) against
   // its plain twin (per-thread CountTables merged), 1 and 2 threads, with rejected samples, a short
   // last block, and a coarse grid so that some cells get counts past 65535 (the compact table's
   // side table).
