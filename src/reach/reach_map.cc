@@ -170,6 +170,28 @@ uint32_t ReachMap::CountNear(const Pose& X_AB) const { return NearImpl(X_AB, 0xF
 
 uint32_t ReachMap::NearImpl(const Pose& X_AB, uint32_t stop_at) const {
   if (!X_AB.translation().allFinite()) return 0;
+  // The reached ones among the 3x3x3 position cells around p first (one bit each): most probes of
+  // the planner's filter find none, and then need neither the seven orientation cells (seven
+  // rotations and quaternions) nor a table lookup.
+  const Vec3 p = X_AB.translation();
+  int c[3];
+  for (int k = 0; k < 3; ++k) c[k] = static_cast<int>(std::floor((p[k] - grid_.lower[k]) / grid_.cell_size));
+  uint64_t positions[27];
+  int n_pos = 0;
+  for (int dx = -1; dx <= 1; ++dx) {
+    const int ix = c[0] + dx;
+    if (ix < 0 || ix >= dims_[0]) continue;
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int iy = c[1] + dy;
+      if (iy < 0 || iy >= dims_[1]) continue;
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int iz = c[2] + dz;
+        if (iz < 0 || iz >= dims_[2]) continue;
+        if (PositionBit(ix, iy, iz)) positions[n_pos++] = KeyOf(ix, iy, iz, 0);
+      }
+    }
+  }
+  if (n_pos == 0) return 0;
   // Orientation cells of R_AB and of R_AB rotated by +-one bin about each axis of B.
   int ori[7];
   int n_ori = 0;
@@ -184,25 +206,11 @@ uint32_t ReachMap::NearImpl(const Pose& X_AB, uint32_t stop_at) const {
     const int o = so3_.CellOf(Quat(R));
     if (std::find(ori, ori + n_ori, o) == ori + n_ori) ori[n_ori++] = o;
   }
-  const Vec3 p = X_AB.translation();
-  if (!p.allFinite()) return 0;
-  int c[3];
-  for (int k = 0; k < 3; ++k) c[k] = static_cast<int>(std::floor((p[k] - grid_.lower[k]) / grid_.cell_size));
   uint32_t best = 0;
-  for (int dx = -1; dx <= 1; ++dx) {
-    const int ix = c[0] + dx;
-    if (ix < 0 || ix >= dims_[0]) continue;
-    for (int dy = -1; dy <= 1; ++dy) {
-      const int iy = c[1] + dy;
-      if (iy < 0 || iy >= dims_[1]) continue;
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int iz = c[2] + dz;
-        if (iz < 0 || iz >= dims_[2]) continue;
-        for (int i = 0; i < n_ori; ++i) {
-          best = std::max(best, CellCount(KeyOf(ix, iy, iz, ori[i])));
-          if (best >= stop_at) return best;
-        }
-      }
+  for (int i = 0; i < n_pos; ++i) {
+    for (int j = 0; j < n_ori; ++j) {
+      best = std::max(best, CellCount(positions[i] + ori[j]));
+      if (best >= stop_at) return best;
     }
   }
   return best;
