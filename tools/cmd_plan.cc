@@ -69,6 +69,7 @@ struct PlanArgs {
   int debug_kill_after = 0;  // test hook: SIGKILL itself after this many grasps were handed to the sink
   int debug_interrupt_after = 0;  // test hook: SIGINT itself after this many grasps were handed to the sink
   double debug_checkpoint_interval = 1.0;  // test hook: seconds between checkpoints of the counters
+  size_t debug_commit_batch = 0;           // test hook: grasps per database transaction at most (0: default)
   int rest = 0, rest_pose = -1;           // plan --rest K / --rest-pose I (docs/planner.md, "Resting poses")
   std::string rest_height = "0.6:0.9", base_map;
 };
@@ -206,7 +207,9 @@ int Plan(const PlanArgs& a) {
   }
   const pipeline::PlanSetup setup = pipeline::MakePlanSetup(spec, log);
   PrintWarnings(setup.profile->warnings());
-  pipeline::DbSink sink(a.db);
+  db::GraspWriterOptions writer_options;
+  if (a.debug_commit_batch > 0) writer_options.max_batch = a.debug_commit_batch;
+  pipeline::DbSink sink(a.db, writer_options);
   if (a.objects.empty()) {
     if (g_interrupted) {
       std::printf("plan: interrupted before planning %s\n", a.object.c_str());
@@ -324,6 +327,9 @@ void RegisterPlanCommands(CLI::App& app) {
                    "Testing: with --mpi, the worker rank the --debug-* hooks apply to")->group("");
   plan->add_option("--debug-checkpoint-interval", args->debug_checkpoint_interval,
                    "Testing: seconds between checkpoints of the counters (0 = after every attempt)")->group("");
+  plan->add_option("--debug-commit-batch", args->debug_commit_batch,
+                   "Testing: at most this many grasps per database transaction (the writer's group commit "
+                   "otherwise batches by the planner's speed)")->group("")->check(CLI::PositiveNumber);
   plan->callback([args] { SetAction([args] { return Plan(*args); }); });
 
   auto rargs = std::make_shared<RenderArgs>();

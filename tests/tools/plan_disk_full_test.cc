@@ -49,7 +49,11 @@ std::string Scratch(const std::string& name) {
 
 std::vector<std::string> PlanArgs(const std::string& db) {
   return {"plan", "--robot", kRobot, "--object", kObject, "--grasps", std::to_string(kGrasps), "--db", db,
-          "--threads", "2", "--seed", "4", "--no-reach", "--medial-samples", "6000", "--quiet"};
+          "--threads", "2", "--seed", "4", "--no-reach", "--medial-samples", "6000", "--quiet",
+          // Small transactions whatever the machine's speed: the writer's group commit batches by
+          // how fast the planner is, and on an idle fast machine all 60 grasps went into one or
+          // two commits, so the 600 KiB limit landed after the last grasp (session 9).
+          "--debug-commit-batch", "4"};
 }
 
 std::vector<db::GraspRecord> Rows(const std::string& path, const std::string& object = "box") {
@@ -156,10 +160,10 @@ void FailThenResume(long long limit, bool ignore_sigxfsz, const std::string& nam
 // Where the limits land follows the page size (schema 4: 16 KiB pages, docs/database.md "Page
 // size"; the limits were 100 KiB and 250 KiB with the 4 KiB pages before). The database file after
 // creation is 256 KiB (16 schema pages, checkpointed when the creating connection closes) and the
-// writer's WAL starts empty; each commit of the writer appends a few 16 KiB pages (grasp rows,
-// indexes, R*Tree), so 300 KiB hits within the first commits (by hand, 270 to 320 KiB: 4 to 32 of
-// the 60 grasps committed in 7 runs), 600 KiB later (5 to 48 in 5 runs, most often 48). Both hit the growing WAL, below SQLite's automatic
-// checkpoint (4 MiB, GraspDb::Open).
+// writer's WAL starts empty; each commit of the writer (at most 4 grasps: --debug-commit-batch)
+// appends a few 16 KiB pages (grasp rows, indexes, R*Tree), so 300 KiB hits within the first
+// commits (8 of the 60 grasps committed in 3 runs, session 9), 600 KiB later (18 to 20). Both hit
+// the growing WAL, below SQLite's automatic checkpoint (4 MiB, GraspDb::Open).
 TEST(PlanDiskFull, LimitAtTheFirstGraspsThenResume) { FailThenResume(300 * 1024, true, "first_grasps"); }
 TEST(PlanDiskFull, LimitWhileTheWalGrowsThenResume) { FailThenResume(600 * 1024, true, "wal_grows"); }
 // Without SIGXFSZ ignored by the parent: bigrasp ignores it itself, so `ulimit -f` gives the error
