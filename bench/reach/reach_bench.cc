@@ -129,6 +129,40 @@ int Lookup(const std::string& map_path) {
     return 1;
   }
   std::printf("\nBoth tables gave the same counts for every pose.\n");
+
+  // The planner's filter (Algorithm 1, line 3) on poses it mostly rejects: uniform positions in the
+  // grid box, uniform rotations; IsReachable with the neighbour tolerance, with and without the
+  // position bits and orientation groups (same answers, checked).
+  map.UseCompactCells(true);
+  const ReachGrid& g = map.grid();
+  std::vector<Pose> uniform(200000);
+  Rng urng(78);
+  for (Pose& X : uniform) {
+    X = Pose::Identity();
+    X.linear() = urng.UniformRotation().toRotationMatrix();
+    for (int k = 0; k < 3; ++k) X.translation()[k] = urng.Uniform(g.lower[k], g.upper[k]);
+  }
+  std::printf("\n| probes (IsReachable, neighbours on) | position bits + orientation groups | reachable | CPU ns/pose |\n"
+              "|---|---|---|---|\n");
+  std::vector<size_t> answers;
+  for (bool filters : {false, true}) {
+    map.UsePositionBits(filters);
+    for (const bool fk : {false, true}) {
+      const std::vector<Pose>& set = fk ? poses : uniform;
+      const double t0 = CpuNow();
+      size_t reachable = 0;
+      for (const Pose& X : set) reachable += map.IsReachable(X);
+      const double ns = (CpuNow() - t0) / set.size() * 1e9;
+      answers.push_back(reachable);
+      std::printf("| %s | %s | %.1f %% | %.0f |\n", fk ? "FK poses (reachable by construction)" : "uniform in the grid box",
+                  filters ? "on" : "off", 100.0 * reachable / set.size(), ns);
+    }
+  }
+  if (answers[0] != answers[2] || answers[1] != answers[3]) {
+    std::fprintf(stderr, "reach_bench lookup: the filters changed an answer\n");
+    return 1;
+  }
+  std::printf("\nThe filters changed no answer.\n");
   return 0;
 }
 

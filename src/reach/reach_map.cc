@@ -76,13 +76,16 @@ void ReachMap::MarkPosition(uint64_t key) {
   if (reached_positions_.empty()) return;
   const uint64_t i = key / n_ori_;
   reached_positions_[i >> 6] |= uint64_t{1} << (i & 63);
+  if (!orientation_groups_.empty()) orientation_groups_[i] |= uint64_t{1} << OrientationGroup(key % n_ori_);
 }
 
 void ReachMap::BuildPositionBits() {
   const uint64_t positions = total_cells_ / n_ori_;
   reached_positions_.clear();
+  orientation_groups_.clear();
   if (positions > kMaxPositionBits) return;
   reached_positions_.assign((positions + 63) / 64, 0);
+  if (positions <= kMaxGroupPositions) orientation_groups_.assign(positions, 0);
   ForEachCell([&](uint64_t key, uint32_t) { MarkPosition(key); });
 }
 
@@ -92,6 +95,8 @@ void ReachMap::UsePositionBits(bool on) {
   } else {
     reached_positions_.clear();
     reached_positions_.shrink_to_fit();
+    orientation_groups_.clear();
+    orientation_groups_.shrink_to_fit();
   }
 }
 
@@ -163,7 +168,12 @@ void ReachMap::Finish() {
 uint32_t ReachMap::Count(const Pose& X_AB) const {
   int ix, iy, iz;
   if (!PositionCell(X_AB.translation(), &ix, &iy, &iz) || !PositionBit(ix, iy, iz)) return 0;
-  return CellCount(KeyOf(ix, iy, iz, so3_.CellOf(Quat(X_AB.linear()))));
+  const int o = so3_.CellOf(Quat(X_AB.linear()));
+  if (!orientation_groups_.empty()) {
+    const uint64_t i = (static_cast<uint64_t>(ix) * dims_[1] + iy) * dims_[2] + iz;
+    if (!((orientation_groups_[i] >> OrientationGroup(o)) & 1u)) return 0;
+  }
+  return CellCount(KeyOf(ix, iy, iz, o));
 }
 
 uint32_t ReachMap::CountNear(const Pose& X_AB) const { return NearImpl(X_AB, 0xFFFFFFFFu); }
@@ -187,7 +197,7 @@ uint32_t ReachMap::NearImpl(const Pose& X_AB, uint32_t stop_at) const {
       for (int dz = -1; dz <= 1; ++dz) {
         const int iz = c[2] + dz;
         if (iz < 0 || iz >= dims_[2]) continue;
-        if (PositionBit(ix, iy, iz)) positions[n_pos++] = KeyOf(ix, iy, iz, 0);
+        if (PositionBit(ix, iy, iz)) positions[n_pos++] = (static_cast<uint64_t>(ix) * dims_[1] + iy) * dims_[2] + iz;
       }
     }
   }
@@ -206,10 +216,16 @@ uint32_t ReachMap::NearImpl(const Pose& X_AB, uint32_t stop_at) const {
     const int o = so3_.CellOf(Quat(R));
     if (std::find(ori, ori + n_ori, o) == ori + n_ori) ori[n_ori++] = o;
   }
+  // Per position, the orientation groups with a reached cell (a 64-bit mask per position cell,
+  // small enough to stay in cache): most (position, orientation) pairs need no table lookup.
+  uint64_t group_bit[7];
+  for (int j = 0; j < n_ori; ++j) group_bit[j] = uint64_t{1} << OrientationGroup(ori[j]);
   uint32_t best = 0;
   for (int i = 0; i < n_pos; ++i) {
+    const uint64_t groups = orientation_groups_.empty() ? ~uint64_t{0} : orientation_groups_[positions[i]];
     for (int j = 0; j < n_ori; ++j) {
-      best = std::max(best, CellCount(positions[i] + ori[j]));
+      if (!(groups & group_bit[j])) continue;  // no reached cell in the group: count 0
+      best = std::max(best, CellCount(positions[i] * n_ori_ + ori[j]));
       if (best >= stop_at) return best;
     }
   }

@@ -135,7 +135,7 @@ class ReachMap {
   /// Bytes of memory used by the cell tables.
   size_t memory_bytes() const {
     return (compact_ ? cells_.memory_bytes() : table_.memory_bytes()) + free_xy_.memory_bytes() +
-           reached_positions_.capacity() * sizeof(uint64_t);
+           (reached_positions_.capacity() + orientation_groups_.capacity()) * sizeof(uint64_t);
   }
   /// True once the cells are in the 6-byte-slot CompactCountTable (after Build, Load or Merge,
   /// for grids of fewer than 2^32 - 1 cells); AddPose turns it back into a CountTable.
@@ -163,11 +163,17 @@ class ReachMap {
     if (!PositionCell(p_AB, &ix, &iy, &iz)) return false;
     return PositionBit(ix, iy, iz);
   }
-  /// Drops the position bits (off: PositionReached is true inside the grid, Count looks every
-  /// pose up) or rebuilds them from the cells (on): same answers, for the benchmarks that compare.
+  /// Drops the position bits and orientation groups (off: PositionReached is true inside the grid,
+  /// Count looks every pose up) or rebuilds them from the cells (on): same answers, for the tests
+  /// and benchmarks that compare.
   void UsePositionBits(bool on);
   /// Grids with more position cells than this keep no position bits (32 MiB of bits).
   static constexpr uint64_t kMaxPositionBits = uint64_t{1} << 28;
+  /// With the position bits, grids of up to this many position cells also keep, per position cell,
+  /// a 64-bit mask of the orientation groups (64 runs of consecutive orientation cells) that hold
+  /// a reached cell (32 MiB at most; the default arms map: 2.4 MiB), so Count and CountNear skip
+  /// the table lookup of most unreached (position, orientation) cells. Same answers.
+  static constexpr uint64_t kMaxGroupPositions = uint64_t{1} << 22;
   /// Max count over the cell of X_AB and its neighbours: the 3x3x3 position cells around it times
   /// the orientation cells of R_AB rotated by +-bin_angle() about each axis of B (7 orientations,
   /// which reaches the adjacent orientation cells also across cube faces).
@@ -227,6 +233,7 @@ class ReachMap {
     const uint64_t i = (static_cast<uint64_t>(ix) * dims_[1] + iy) * dims_[2] + iz;
     return (reached_positions_[i >> 6] >> (i & 63)) & 1u;
   }
+  int OrientationGroup(uint64_t o) const { return static_cast<int>(o * 64 / n_ori_); }  // 0..63
   void MarkPosition(uint64_t key);  // sets the bit of key's position cell (if the bits are kept)
   void BuildPositionBits();         // the bits from the cells (none for grids beyond kMaxPositionBits)
 
@@ -243,6 +250,9 @@ class ReachMap {
   // Bit (ix * dims_y + iy) * dims_z + iz: some orientation cell at that position has a count
   // (empty when the grid has more than kMaxPositionBits position cells).
   std::vector<uint64_t> reached_positions_;
+  // Per position cell, bit g: a cell of orientation group g (OrientationGroup) has a count (empty
+  // beyond kMaxGroupPositions position cells, or without the position bits).
+  std::vector<uint64_t> orientation_groups_;
   uint32_t max_count_ = 0;
 
   friend class ReachMapIo;

@@ -122,11 +122,15 @@ TEST(ReachMap, CompactCellsAnswerLikeTheCountTable) {
 }
 
 TEST(ReachMap, PositionBitsMarkExactlyTheReachedPositionsAndCountAgreesWithTheSortedCells) {
+  // Also: CountNear and IsReachable with the position bits and orientation groups equal them without.
   // Reference twin of the position filter: the position indices (key / orientation cells) of the
   // sorted cells, and Count as a binary search in them by CellKey.
   ReachMap map = BuildToy(100000, 6, 2);
   const uint64_t n_ori = static_cast<uint64_t>(map.so3().num_cells());
   auto check = [&](const ReachMap& m, uint64_t seed) {
+    // The same map without position bits and orientation groups: every probe looks the table up.
+    ReachMap unfiltered = m;
+    unfiltered.UsePositionBits(false);
     const auto cells = m.SortedCells();
     std::set<uint64_t> positions;
     for (const auto& [key, c] : cells) positions.insert(key / n_ori);
@@ -145,6 +149,12 @@ TEST(ReachMap, PositionBitsMarkExactlyTheReachedPositionsAndCountAgreesWithTheSo
       auto it = std::lower_bound(cells.begin(), cells.end(), std::make_pair(key, uint32_t{0}));
       const uint32_t ref = key != ReachMap::kOutside && it != cells.end() && it->first == key ? it->second : 0;
       ASSERT_EQ(m.Count(X), ref);
+      ASSERT_EQ(m.CountNear(X), unfiltered.CountNear(X));
+      for (uint32_t need : {1u, 2u, 5u}) {
+        ReachQuery q;
+        q.min_count = need;
+        ASSERT_EQ(m.IsReachable(X, q), unfiltered.IsReachable(X, q)) << need;
+      }
     }
     EXPECT_GT(reached, 1000);      // both answers occur
     EXPECT_LT(reached, 19000);
