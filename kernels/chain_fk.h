@@ -65,29 +65,42 @@ struct FkChainFast {
   double R_last[9], p_last[3];
 };
 
+namespace detail {
+// FastSinCos's argument reduction: k = nearbyint(v * 2/pi), r = v - k pi/2 in two parts (Cody-Waite).
+constexpr double kTwoOverPi = 0.63661977236758134308;
+constexpr double kPiOver2Hi = 1.57079632673412561417;      // first 33 bits of pi/2
+constexpr double kPiOver2Lo = 6.07710050650619224932e-11;  // pi/2 - kPiOver2Hi
+// Adding 1.5 * 2^52 rounds to an integer (round to nearest even, exact for |x| < 2^51), and the
+// sum's low mantissa bits hold that integer mod 4: nearbyint without the libm call.
+constexpr double kRoundToInteger = 6755399441055744.0;
+
+/// sin r and cos r on [-pi/4, pi/4] (Taylor polynomials to degree 17/18), for T = double and for
+/// the SIMD lanes of ChainFkBatch: one definition, so both evaluate the same operations.
+template <typename T>
+inline void SinCosPolynomials(const T& r, T* sin_r, T* cos_r) {
+  const T r2 = r * r;
+  // sin r = r (1 - r2/3! + r2^2/5! - ...), cos r = 1 - r2/2! + ...
+  const T sp = 1.0 + r2 * (-1.0 / 6 + r2 * (1.0 / 120 + r2 * (-1.0 / 5040 + r2 * (1.0 / 362880 +
+               r2 * (-1.0 / 39916800 + r2 * (1.0 / 6227020800 + r2 * (-1.0 / 1307674368000 +
+               r2 * (1.0 / 355687428096000.0))))))));
+  *cos_r = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24 + r2 * (-1.0 / 720 + r2 * (1.0 / 40320 +
+           r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600 + r2 * (-1.0 / 87178291200.0 +
+           r2 * (1.0 / 20922789888000.0 + r2 * (-1.0 / 6402373705728000.0)))))))));
+  *sin_r = r * sp;
+}
+}  // namespace detail
+
 /// sin and cos of v together, accurate to a few ulp for |v| < 1e5 (Cody-Waite reduction by pi/2,
 /// Taylor polynomials to degree 17/18 on [-pi/4, pi/4]); inlinable, unlike libm's sincos.
 inline void FastSinCos(double v, double* s, double* c) {
-  constexpr double kTwoOverPi = 0.63661977236758134308;
-  constexpr double kPiOver2Hi = 1.57079632673412561417;   // first 33 bits of pi/2
-  constexpr double kPiOver2Lo = 6.07710050650619224932e-11;  // pi/2 - kPiOver2Hi
-  // k = nearbyint(v * 2/pi) without the libm call: adding 1.5 * 2^52 rounds to an integer (round
-  // to nearest even, exact for |v * 2/pi| < 2^51), and the sum's low mantissa bits hold k mod 4.
-  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52
-  const double kr = v * kTwoOverPi + kRound;
-  const double k = kr - kRound;
+  using namespace detail;
+  const double kr = v * kTwoOverPi + kRoundToInteger;
+  const double k = kr - kRoundToInteger;
   uint64_t k_bits;
   std::memcpy(&k_bits, &kr, sizeof k_bits);
   const double r = (v - k * kPiOver2Hi) - k * kPiOver2Lo;
-  const double r2 = r * r;
-  // sin r = r (1 - r2/3! + r2^2/5! - ...), cos r = 1 - r2/2! + ...
-  const double sp = 1.0 + r2 * (-1.0 / 6 + r2 * (1.0 / 120 + r2 * (-1.0 / 5040 + r2 * (1.0 / 362880 +
-                    r2 * (-1.0 / 39916800 + r2 * (1.0 / 6227020800 + r2 * (-1.0 / 1307674368000 +
-                    r2 * (1.0 / 355687428096000.0))))))));
-  const double cp = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24 + r2 * (-1.0 / 720 + r2 * (1.0 / 40320 +
-                    r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600 + r2 * (-1.0 / 87178291200.0 +
-                    r2 * (1.0 / 20922789888000.0 + r2 * (-1.0 / 6402373705728000.0)))))))));
-  const double sr = r * sp;
+  double sr, cp;
+  detail::SinCosPolynomials(r, &sr, &cp);
   switch (k_bits & 3) {
     case 0: *s = sr; *c = cp; break;
     case 1: *s = cp; *c = -sr; break;

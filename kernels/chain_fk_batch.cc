@@ -23,23 +23,14 @@ inline V4 Splat(double x) { return V4{x, x, x, x}; }
 
 // FastSinCos lane-wise: the same reduction, polynomials and quadrant selection.
 inline void SinCos4(V4 v, V4* s, V4* c) {
-  constexpr double kTwoOverPi = 0.63661977236758134308;
-  constexpr double kPiOver2Hi = 1.57079632673412561417;
-  constexpr double kPiOver2Lo = 6.07710050650619224932e-11;
-  constexpr double kRound = 6755399441055744.0;
-  const V4 kr = v * kTwoOverPi + kRound;
-  const V4 k = kr - kRound;
+  using namespace detail;
+  const V4 kr = v * kTwoOverPi + kRoundToInteger;
+  const V4 k = kr - kRoundToInteger;
   I4 k_bits;
   std::memcpy(&k_bits, &kr, sizeof k_bits);
   const V4 r = (v - k * kPiOver2Hi) - k * kPiOver2Lo;
-  const V4 r2 = r * r;
-  const V4 sp = 1.0 + r2 * (-1.0 / 6 + r2 * (1.0 / 120 + r2 * (-1.0 / 5040 + r2 * (1.0 / 362880 +
-                r2 * (-1.0 / 39916800 + r2 * (1.0 / 6227020800 + r2 * (-1.0 / 1307674368000 +
-                r2 * (1.0 / 355687428096000.0))))))));
-  const V4 cp = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24 + r2 * (-1.0 / 720 + r2 * (1.0 / 40320 +
-                r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600 + r2 * (-1.0 / 87178291200.0 +
-                r2 * (1.0 / 20922789888000.0 + r2 * (-1.0 / 6402373705728000.0)))))))));
-  const V4 sr = r * sp;
+  V4 sr, cp;
+  detail::SinCosPolynomials(r, &sr, &cp);
   // Quadrant k & 3: odd swaps sin and cos; sin is negated in quadrants 2, 3, cos in 1, 2.
   const I4 swap = (k_bits & 1) != 0;
   const I4 neg_s = (k_bits & 2) != 0;
