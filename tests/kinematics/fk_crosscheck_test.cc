@@ -9,6 +9,7 @@
 
 #include "shared_data.h"
 
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "kernels/chain_fk.h"
 #include "kinematics/chain.h"
 #include "kinematics/test_util.h"
+#include "reach/reach_map.h"
 #include "reach/robot_maps.h"
 
 namespace bigrasp {
@@ -63,6 +65,41 @@ TEST(FkCrossCheck, ChainFkFastMatchesTreeFkOnEveryProfileChain) {
         kernels::ChainFkFast(fast, q_chain.data(), &X_fast);
         EXPECT_LT(PoseDiff(X_fast, expected), kTol) << "sample " << s;
       }
+    }
+  }
+}
+
+TEST(FkCrossCheck, BatchedMapBuildEqualsThePlainBuildOnEveryProfileChain) {
+  // The reach map build's fast path (FK four samples at a time, bucketed counting) against its
+  // plain twin (per-sample FK, hash tables) on the real robots' chains (PR2, YuMi: mimic-coupled
+  // grippers, prismatic torso) as well as ARMAR-III: bit-identical poses, the same cells.
+  BIGRASP_NEEDS_SHARED_DATA();
+  for (const RobotProfile* p : {&testing::Armar3(), &testing::Pr2(), &testing::Yumi()}) {
+    for (const NamedChain& nc : ProfileChains(*p)) {
+      SCOPED_TRACE(nc.name);
+      const PoseSampler one = ChainPoseSampler(nc.chain)();
+      const PoseBatchSampler batch = ChainPoseBatchSampler(nc.chain)();
+      Rng rng_a = Rng::ForStream(43, 1), rng_b = Rng::ForStream(43, 1);
+      Pose X[13];
+      bool ok[13];
+      batch(rng_a, 13, X, ok);
+      for (int i = 0; i < 13; ++i) {
+        Pose Y;
+        ASSERT_TRUE(one(rng_b, &Y));
+        ASSERT_TRUE(ok[i]);
+        ASSERT_EQ(0, std::memcmp(X[i].data(), Y.data(), sizeof(double) * 16)) << "sample " << i;
+      }
+      const ReachGrid grid = ReachGridForChain(nc.chain, 0.1, 4);
+      ReachBuildOptions opt;
+      opt.samples = 3 * ReachMap::kBuildBlock + 5;
+      opt.threads = 2;
+      opt.hash_tables = true;
+      const ReachMap plain = ReachMap::Build(grid, {}, ChainPoseSampler(nc.chain), opt);
+      opt.hash_tables = false;
+      const ReachMap fast = ReachMap::Build(grid, {}, ChainPoseBatchSampler(nc.chain), opt);
+      // A fixed or one-joint base chain (YuMi, PR2's torso lift) reaches a cell or a few.
+      EXPECT_GT(fast.num_cells(), nc.chain.dof() >= 6 ? 100u : 0u);
+      EXPECT_EQ(fast.SortedCells(), plain.SortedCells());
     }
   }
 }
