@@ -323,11 +323,10 @@ ReachMap ReachMap::Build(const ReachGrid& grid, ReachMapInfo info,
 namespace {
 
 // Bucketed counting (ReachBuildOptions::hash_tables == false): cell keys < 2^32 - 1, bucket
-// key >> shift. A worker appends raw keys to its buckets; past kRawKeysPerWorker raw keys it
+// key >> shift. A worker appends raw keys to its buckets; past raw_keys_per_worker raw keys it
 // sorts and run-length counts them into its sorted (key, count) runs, so memory stays bounded
 // for any number of samples.
 constexpr size_t kTargetBuckets = 2048;
-constexpr size_t kRawKeysPerWorker = size_t{16} << 20;  // 64 MiB of 32-bit keys
 
 using CellRun = std::vector<std::pair<uint32_t, uint32_t>>;  // sorted by key, keys unique
 
@@ -477,7 +476,7 @@ ReachMap ReachMap::Build(const ReachGrid& grid, ReachMapInfo info,
         }
       }
       flush();
-      if (local.raw_keys >= kRawKeysPerWorker) local.FlushRaw(shift);
+      if (local.raw_keys >= options.raw_keys_per_worker) local.FlushRaw(shift);
       const uint64_t now_done = done.fetch_add(n) + n;
       if (options.progress && progress_mutex.try_lock()) {
         std::lock_guard<std::mutex> guard(progress_mutex, std::adopt_lock);

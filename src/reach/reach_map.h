@@ -85,6 +85,9 @@ struct ReachBuildOptions {
   /// the end (the plain reference the tests compare against; also what grids of 2^32 - 1 or more
   /// cells use). Both give the same cells.
   bool hash_tables = false;
+  /// Bucketed counting: raw keys a worker keeps before it counts its buckets (memory bound: 4 bytes
+  /// per key). The default is 16 Mi (64 MiB); tests set a small value to exercise the early counts.
+  size_t raw_keys_per_worker = size_t{16} << 20;
 };
 
 /// How a pose is judged reachable (Algorithm 1 line 3: recall matters more than precision).

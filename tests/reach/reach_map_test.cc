@@ -56,13 +56,17 @@ TEST(ReachMap, BucketedCountingGivesTheCellsOfTheHashTablesWithRejectsAndLargeCo
   for (const ReachGrid& grid : {ToyGrid(), coarse}) {
     std::vector<std::pair<uint64_t, uint32_t>> reference;
     uint64_t accepted = 0;
-    for (bool hash : {true, false}) {
+    // Bucketed with the early counts of a worker's raw keys after every block or every few
+    // (raw_keys_per_worker: 1, 5000; the default 16 Mi is never reached here) and without them.
+    for (const size_t raw_keys : {size_t{0}, size_t{1}, size_t{5000}, size_t{16} << 20}) {
+      const bool hash = raw_keys == 0;
       for (int threads : {1, 2}) {
         ReachBuildOptions opt;
         opt.samples = 90 * ReachMap::kBuildBlock + 77;
         opt.seed = 5;
         opt.threads = threads;
         opt.hash_tables = hash;
+        if (!hash) opt.raw_keys_per_worker = raw_keys;
         const ReachMap map = ReachMap::Build(grid, {}, ToyChainSampler(0.8), opt);
         EXPECT_TRUE(map.compact());
         EXPECT_GT(map.info().rejected, 0u);
@@ -71,7 +75,7 @@ TEST(ReachMap, BucketedCountingGivesTheCellsOfTheHashTablesWithRejectsAndLargeCo
           accepted = map.info().accepted;
           continue;
         }
-        EXPECT_EQ(map.SortedCells(), reference) << "hash " << hash << " threads " << threads;
+        EXPECT_EQ(map.SortedCells(), reference) << "raw keys " << raw_keys << " threads " << threads;
         EXPECT_EQ(map.info().accepted, accepted);
       }
     }
