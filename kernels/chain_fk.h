@@ -120,17 +120,36 @@ inline void StoreRowMajor(const Pose& X, double* R, double* p) {
     p[r] = X.translation()[r];
   }
 }
+// One joint's steps, templates for T = double (ChainFkFast) and for the SIMD lanes of
+// ChainFkBatch: one definition, so both evaluate the same operations in the same order.
 /// (R, p) <- (R, p) * (Rf, pf); R, Rf row-major 3x3.
-inline void ComposeInPlace(double* R, double* p, const double* Rf, const double* pf) {
-  double Rn[9];
+template <typename T>
+inline void ComposeInPlace(T* R, T* p, const double* Rf, const double* pf) {
+  T Rn[9];
   for (int r = 0; r < 3; ++r) {
-    const double a0 = R[3 * r], a1 = R[3 * r + 1], a2 = R[3 * r + 2];
+    const T a0 = R[3 * r], a1 = R[3 * r + 1], a2 = R[3 * r + 2];
     p[r] += a0 * pf[0] + a1 * pf[1] + a2 * pf[2];
     Rn[3 * r] = a0 * Rf[0] + a1 * Rf[3] + a2 * Rf[6];
     Rn[3 * r + 1] = a0 * Rf[1] + a1 * Rf[4] + a2 * Rf[7];
     Rn[3 * r + 2] = a0 * Rf[2] + a1 * Rf[5] + a2 * Rf[8];
   }
   for (int i = 0; i < 9; ++i) R[i] = Rn[i];
+}
+/// p <- p + v R z (a prismatic joint along the folded z axis).
+template <typename T>
+inline void TranslateAlongZ(const T* R, T* p, const T& v) {
+  p[0] += v * R[2];
+  p[1] += v * R[5];
+  p[2] += v * R[8];
+}
+/// R <- R Rz(v) given s = sin v, c = cos v (a revolute joint about the folded z axis).
+template <typename T>
+inline void RotateAboutZ(T* R, const T& s, const T& c) {
+  for (int r = 0; r < 3; ++r) {
+    const T x = R[3 * r], y = R[3 * r + 1];
+    R[3 * r] = c * x + s * y;
+    R[3 * r + 1] = -s * x + c * y;
+  }
 }
 }  // namespace detail
 
@@ -167,17 +186,11 @@ inline void ChainFkFast(const FkChainFast& chain, const double* q, Pose* X_AB) {
     detail::ComposeInPlace(R, p, j.R, j.p);
     const double v = (j.var >= 0 ? j.scale * q[j.var] : 0.0) + j.offset;
     if (j.prismatic) {
-      p[0] += v * R[2];
-      p[1] += v * R[5];
-      p[2] += v * R[8];
+      detail::TranslateAlongZ(R, p, v);
     } else {
       double s, c;
       FastSinCos(v, &s, &c);
-      for (int r = 0; r < 3; ++r) {
-        const double x = R[3 * r], y = R[3 * r + 1];
-        R[3 * r] = c * x + s * y;
-        R[3 * r + 1] = -s * x + c * y;
-      }
+      detail::RotateAboutZ(R, s, c);
     }
   }
   detail::ComposeInPlace(R, p, chain.R_last, chain.p_last);

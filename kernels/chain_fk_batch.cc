@@ -1,4 +1,5 @@
-// ChainFkBatch: kernels/chain_fk.h's ChainFkFast on four configurations per call. GCC vector
+// ChainFkBatch: kernels/chain_fk.h's ChainFkFast on four configurations per call (the same joint
+// steps, detail::ComposeInPlace / TranslateAlongZ / RotateAboutZ, on vectors). GCC vector
 // extensions (four doubles per value): one AVX2 register where the CPU has AVX2, two SSE2
 // registers otherwise. Each lane runs ChainFkFast's exact sequence of IEEE operations (no FMA: the
 // clones target "avx2", which does not enable FMA contraction), so the poses are bit-identical to
@@ -50,19 +51,8 @@ inline void SinCos4(V4 v, V4* s, V4* c) {
 BIGRASP_FK_CLONES void Batch(const FkChainFast& chain, const double* q, Pose* X_AB) {
   V4 R[9] = {Splat(1), Splat(0), Splat(0), Splat(0), Splat(1), Splat(0), Splat(0), Splat(0), Splat(1)};
   V4 p[3] = {Splat(0), Splat(0), Splat(0)};
-  const auto compose = [&](const double* Rf, const double* pf) {
-    V4 Rn[9];
-    for (int r = 0; r < 3; ++r) {
-      const V4 a0 = R[3 * r], a1 = R[3 * r + 1], a2 = R[3 * r + 2];
-      p[r] += a0 * pf[0] + a1 * pf[1] + a2 * pf[2];
-      Rn[3 * r] = a0 * Rf[0] + a1 * Rf[3] + a2 * Rf[6];
-      Rn[3 * r + 1] = a0 * Rf[1] + a1 * Rf[4] + a2 * Rf[7];
-      Rn[3 * r + 2] = a0 * Rf[2] + a1 * Rf[5] + a2 * Rf[8];
-    }
-    for (int i = 0; i < 9; ++i) R[i] = Rn[i];
-  };
   for (const FkChainFast::Joint& j : chain.joints) {
-    compose(j.R, j.p);
+    detail::ComposeInPlace(R, p, j.R, j.p);
     V4 qv = Splat(0.0);
     if (j.var >= 0) {
       std::memcpy(&qv, q + j.var * kFkLanes, sizeof qv);
@@ -70,20 +60,14 @@ BIGRASP_FK_CLONES void Batch(const FkChainFast& chain, const double* q, Pose* X_
     }
     const V4 v = qv + j.offset;
     if (j.prismatic) {
-      p[0] += v * R[2];
-      p[1] += v * R[5];
-      p[2] += v * R[8];
+      detail::TranslateAlongZ(R, p, v);
     } else {
       V4 s, c;
       SinCos4(v, &s, &c);
-      for (int r = 0; r < 3; ++r) {
-        const V4 x = R[3 * r], y = R[3 * r + 1];
-        R[3 * r] = c * x + s * y;
-        R[3 * r + 1] = -s * x + c * y;
-      }
+      detail::RotateAboutZ(R, s, c);
     }
   }
-  compose(chain.R_last, chain.p_last);
+  detail::ComposeInPlace(R, p, chain.R_last, chain.p_last);
   for (int lane = 0; lane < kFkLanes; ++lane) {
     auto& M = X_AB[lane].matrix();
     for (int r = 0; r < 3; ++r) {
