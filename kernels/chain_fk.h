@@ -74,6 +74,17 @@ constexpr double kPiOver2Lo = 6.07710050650619224932e-11;  // pi/2 - kPiOver2Hi
 // sum's low mantissa bits hold that integer mod 4: nearbyint without the libm call.
 constexpr double kRoundToInteger = 6755399441055744.0;
 
+/// v = k pi/2 + r with |r| <= pi/4: writes r and the bits of k + 1.5 * 2^52 (k mod 4 = k_bits & 3).
+/// Bits is uint64_t for T = double, the matching integer vector for SIMD lanes.
+template <typename T, typename Bits>
+inline void ReduceByQuarterTurns(const T& v, T* r, Bits* k_bits) {
+  const T kr = v * kTwoOverPi + kRoundToInteger;
+  const T k = kr - kRoundToInteger;
+  static_assert(sizeof(Bits) == sizeof(T), "k_bits holds the bits of kr");
+  std::memcpy(k_bits, &kr, sizeof kr);
+  *r = (v - k * kPiOver2Hi) - k * kPiOver2Lo;
+}
+
 /// sin r and cos r on [-pi/4, pi/4] (Taylor polynomials to degree 17/18), for T = double and for
 /// the SIMD lanes of ChainFkBatch: one definition, so both evaluate the same operations.
 template <typename T>
@@ -93,12 +104,9 @@ inline void SinCosPolynomials(const T& r, T* sin_r, T* cos_r) {
 /// sin and cos of v together, accurate to a few ulp for |v| < 1e5 (Cody-Waite reduction by pi/2,
 /// Taylor polynomials to degree 17/18 on [-pi/4, pi/4]); inlinable, unlike libm's sincos.
 inline void FastSinCos(double v, double* s, double* c) {
-  using namespace detail;
-  const double kr = v * kTwoOverPi + kRoundToInteger;
-  const double k = kr - kRoundToInteger;
+  double r;
   uint64_t k_bits;
-  std::memcpy(&k_bits, &kr, sizeof k_bits);
-  const double r = (v - k * kPiOver2Hi) - k * kPiOver2Lo;
+  detail::ReduceByQuarterTurns(v, &r, &k_bits);
   double sr, cp;
   detail::SinCosPolynomials(r, &sr, &cp);
   switch (k_bits & 3) {

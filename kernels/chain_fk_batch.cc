@@ -24,12 +24,9 @@ inline V4 Splat(double x) { return V4{x, x, x, x}; }
 
 // FastSinCos lane-wise: the same reduction, polynomials and quadrant selection.
 inline void SinCos4(V4 v, V4* s, V4* c) {
-  using namespace detail;
-  const V4 kr = v * kTwoOverPi + kRoundToInteger;
-  const V4 k = kr - kRoundToInteger;
+  V4 r;
   I4 k_bits;
-  std::memcpy(&k_bits, &kr, sizeof k_bits);
-  const V4 r = (v - k * kPiOver2Hi) - k * kPiOver2Lo;
+  detail::ReduceByQuarterTurns(v, &r, &k_bits);
   V4 sr, cp;
   detail::SinCosPolynomials(r, &sr, &cp);
   // Quadrant k & 3: odd swaps sin and cos; sin is negated in quadrants 2, 3, cos in 1, 2.
