@@ -5,6 +5,7 @@
 
 #include "core/huge_pages.h"
 #include "reach/count_table.h"
+#include "reach/radix_sort.h"
 
 namespace bigrasp {
 namespace {
@@ -84,37 +85,6 @@ size_t CompactCountTable::memory_bytes() const {
          overflow_.bucket_count() * sizeof(void*);
 }
 
-namespace {
-// LSD radix sort of v by sort_key(x) < 2^bits (11-bit digits: a 2048-entry histogram per pass
-// stays in L1); stable, so ties keep their order. sort_key is evaluated twice per pass instead of
-// stored: the sort moves 8-byte values only.
-template <typename SortKey>
-void RadixSort(std::vector<uint64_t>* v, int bits, SortKey sort_key) {
-  constexpr int kDigit = 11;
-  constexpr size_t kRadix = size_t{1} << kDigit;
-  std::vector<uint64_t> tmp = HugePageVector<uint64_t>(v->size());
-  tmp.resize(v->size());
-  std::vector<size_t> offset(kRadix);
-  for (int shift = 0; shift < bits; shift += kDigit) {
-    std::fill(offset.begin(), offset.end(), 0);
-    for (const uint64_t x : *v) ++offset[(sort_key(x) >> shift) & (kRadix - 1)];
-    size_t sum = 0;
-    for (size_t& o : offset) {
-      const size_t c = o;
-      o = sum;
-      sum += c;
-    }
-    for (const uint64_t x : *v) tmp[offset[(sort_key(x) >> shift) & (kRadix - 1)]++] = x;
-    v->swap(tmp);
-  }
-}
-
-int BitWidth(uint64_t x) {
-  int bits = 0;
-  while (bits < 64 && (x >> bits) != 0) ++bits;
-  return bits;
-}
-}  // namespace
 
 std::vector<std::pair<uint64_t, uint32_t>> CompactCountTable::Sorted() const {
   // Keys and counts are 32-bit: sort (key << 32 | count) by its high half (keys are unique).
@@ -124,7 +94,7 @@ std::vector<std::pair<uint64_t, uint32_t>> CompactCountTable::Sorted() const {
     packed.push_back(key << 32 | count);
     max_key = std::max(max_key, key);
   });
-  RadixSort(&packed, BitWidth(max_key), [](uint64_t x) { return x >> 32; });
+  RadixSortBy(&packed, BitWidth(max_key), [](uint64_t x) { return x >> 32; });
   std::vector<std::pair<uint64_t, uint32_t>> out;
   out.reserve(packed.size());
   for (const uint64_t x : packed) out.emplace_back(x >> 32, static_cast<uint32_t>(x));
@@ -135,7 +105,7 @@ void CompactCountTable::AddPacked(std::vector<uint64_t>* cells) {
   // In home-slot order, the Adds sweep the slots from low to high addresses (the hardware
   // prefetcher follows) instead of landing on a random slot each: 3x faster on a table of 10^7
   // cells, for the cost of a radix sort of the batch.
-  RadixSort(cells, BitWidth(home_slots_ - 1), [this](uint64_t x) { return Home(static_cast<uint32_t>(x >> 32)); });
+  RadixSortBy(cells, BitWidth(home_slots_ - 1), [this](uint64_t x) { return Home(static_cast<uint32_t>(x >> 32)); });
   for (const uint64_t x : *cells) Add(x >> 32, static_cast<uint32_t>(x));
   cells->clear();
 }

@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "core/error.h"
+#include "reach/radix_sort.h"
 
 namespace bigrasp {
 
@@ -170,8 +171,7 @@ uint32_t ReachMap::Count(const Pose& X_AB) const {
   if (!PositionCell(X_AB.translation(), &ix, &iy, &iz) || !PositionBit(ix, iy, iz)) return 0;
   const int o = so3_.CellOf(Quat(X_AB.linear()));
   if (!orientation_groups_.empty()) {
-    const uint64_t i = (static_cast<uint64_t>(ix) * dims_[1] + iy) * dims_[2] + iz;
-    if (!((orientation_groups_[i] >> OrientationGroup(o)) & 1u)) return 0;
+    if (!((orientation_groups_[PositionIndex(ix, iy, iz)] >> OrientationGroup(o)) & 1u)) return 0;
   }
   return CellCount(KeyOf(ix, iy, iz, o));
 }
@@ -197,7 +197,7 @@ uint32_t ReachMap::NearImpl(const Pose& X_AB, uint32_t stop_at) const {
       for (int dz = -1; dz <= 1; ++dz) {
         const int iz = c[2] + dz;
         if (iz < 0 || iz >= dims_[2]) continue;
-        if (PositionBit(ix, iy, iz)) positions[n_pos++] = (static_cast<uint64_t>(ix) * dims_[1] + iy) * dims_[2] + iz;
+        if (PositionBit(ix, iy, iz)) positions[n_pos++] = PositionIndex(ix, iy, iz);
       }
     }
   }
@@ -336,27 +336,12 @@ uint32_t SaturatingSum(uint64_t a, uint64_t b) {
 }
 
 // Sorts `keys` (which differ only in their low `bits` bits: one bucket's) and appends their
-// (key, multiplicity) runs to `out` (keys ascending). LSD radix sort, 11-bit digits.
+// (key, multiplicity) runs to `out` (keys ascending).
 void CountSortedKeys(std::vector<uint32_t>* keys, int bits, CellRun* out) {
   if (keys->size() < 256) {
     std::sort(keys->begin(), keys->end());
   } else {
-    constexpr int kDigit = 11;
-    constexpr uint32_t kRadix = uint32_t{1} << kDigit;
-    std::vector<uint32_t> tmp(keys->size());
-    size_t offset[kRadix];
-    for (int shift = 0; shift < bits; shift += kDigit) {
-      std::fill(offset, offset + kRadix, size_t{0});
-      for (const uint32_t k : *keys) ++offset[(k >> shift) & (kRadix - 1)];
-      size_t sum = 0;
-      for (size_t& o : offset) {
-        const size_t c = o;
-        o = sum;
-        sum += c;
-      }
-      for (const uint32_t k : *keys) tmp[offset[(k >> shift) & (kRadix - 1)]++] = k;
-      keys->swap(tmp);
-    }
+    RadixSortBy(keys, bits, [](uint32_t k) { return k; });
   }
   for (size_t i = 0; i < keys->size();) {
     size_t j = i + 1;
@@ -573,4 +558,3 @@ std::vector<int> ReachableCandidates(const ReachMap& arms_map, const Pose& X_OL,
 }
 
 }  // namespace bigrasp
-

@@ -226,14 +226,17 @@ class ReachMap {
       table_.ForEach(f);
     }
   }
-  uint64_t KeyOf(int ix, int iy, int iz, int o) const {
-    return ((static_cast<uint64_t>(ix) * dims_[1] + iy) * dims_[2] + iz) * n_ori_ + o;
+  // The position cell's index (ix * dims_y + iy) * dims_z + iz; a cell key is that times
+  // n_ori_ plus the orientation cell.
+  uint64_t PositionIndex(int ix, int iy, int iz) const {
+    return (static_cast<uint64_t>(ix) * dims_[1] + iy) * dims_[2] + iz;
   }
+  uint64_t KeyOf(int ix, int iy, int iz, int o) const { return PositionIndex(ix, iy, iz) * n_ori_ + o; }
   uint32_t NearImpl(const Pose& X_AB, uint32_t stop_at) const;  // CountNear, stops at >= stop_at
   bool PositionCell(const Vec3& p, int* ix, int* iy, int* iz) const;
   bool PositionBit(int ix, int iy, int iz) const {
     if (reached_positions_.empty()) return true;  // grid too large for the bits: no filter
-    const uint64_t i = (static_cast<uint64_t>(ix) * dims_[1] + iy) * dims_[2] + iz;
+    const uint64_t i = PositionIndex(ix, iy, iz);
     return (reached_positions_[i >> 6] >> (i & 63)) & 1u;
   }
   int OrientationGroup(uint64_t o) const { return static_cast<int>(o * 64 / n_ori_); }  // 0..63
