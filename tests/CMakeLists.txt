@@ -42,3 +42,9 @@ foreach(layer core kinematics geometry raycast collision robot_setup medial rend
     add_subdirectory(${layer})
   endif()
 endforeach()
+
+# The generated robot zoo as files (tests/data/robot_zoo.h), for the robots benchmark page.
+add_executable(bigrasp_write_zoo data/write_zoo.cc)
+target_include_directories(bigrasp_write_zoo PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(bigrasp_write_zoo PRIVATE bigrasp_warnings)
+set_target_properties(bigrasp_write_zoo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -62,11 +62,13 @@ int RobotInfo(const std::string& profile_path) {
   for (Side side : {Side::kLeft, Side::kRight}) {
     const HandSpec& h = profile.hand(side);
     os << "  " << SideName(side) << ": grasp frame on '" << h.grasp_link << "', "
-       << h.fingers.size() << " fingers, " << h.links.size() << " links, max grasp radius "
-       << h.max_grasp_radius << " m\n";
+       << (h.palm_only() ? std::string("palm-only (no fingers)") : std::to_string(h.fingers.size()) + " fingers")
+       << ", " << h.links.size() << " links, max grasp radius " << h.max_grasp_radius << " m\n";
     for (const auto& f : h.fingers) os << "    " << f.name << ": " << Join(f.joints) << "\n";
+    for (const auto& [jn, v] : h.held) os << "    held: " << jn << " = " << v << "\n";
   }
   os << "ignored collision pairs: " << profile.ignored_pairs().size() << "\n";
+  for (const std::string& sk : profile.skipped()) os << "lenient: " << sk << "\n";
   const auto problems = profile.Check();
   if (!problems.empty()) {
     Fail("robot info '", profile_path, "': ", problems.size(), " check(s) failed: ",
@@ -89,8 +91,9 @@ int RobotInit(const RobotInitOptions& options) {
      << c.Count(DisableReason::kDefault) << ", Always " << c.Count(DisableReason::kAlways) << ", Never "
      << c.Count(DisableReason::kNever) << (options.collision.never_colliding ? "" : " (--never-colliding off)")
      << ", kept from the SRDF " << c.Count(DisableReason::kKept) << "\n";
-  os << "collision: " << c.num_samples << " random configurations (seed " << options.collision.seed
-     << "), Always = colliding in >= " << 100.0 * options.collision.always_share << "%; self-collision free: "
+  os << "collision: " << c.num_samples << " random configurations (seed " << options.collision.seed << ") of the "
+     << c.num_sampled_joints << " joints the planner moves (arms, hands, robot-pose chain; the others at zero), "
+     << "Always = colliding in >= " << 100.0 * options.collision.always_share << "%; self-collision free: "
      << 100.0 * c.free_share_parent_child << "% with parent/child pairs skipped only, " << 100.0 * c.free_share_after
      << "% with the disabled pairs (same samples; " << 100.0 * c.free_share_after_hands_open
      << "% with the hands open)\n";
@@ -98,6 +101,11 @@ int RobotInit(const RobotInitOptions& options) {
     if (p.reason != DisableReason::kDefault && p.reason != DisableReason::kAlways) continue;
     os << "  " << DisableReasonName(p.reason) << ": " << r.link_names[p.link_a] << " - " << r.link_names[p.link_b]
        << " (in collision in " << 100.0 * p.collision_share << "% of the samples)\n";
+  }
+  for (const DisabledLinkPair& p : c.posed_default) {
+    os << "  not disabled (a collision of the default pose): " << r.link_names[p.link_a] << " - "
+       << r.link_names[p.link_b] << " collide in the default configuration but in only " << 100.0 * p.collision_share
+       << "% of the samples\n";
   }
   for (const DisabledLinkPair& p : c.cross_arm_default) {
     os << "  not disabled (across the arms): " << r.link_names[p.link_a] << " - " << r.link_names[p.link_b]
@@ -139,6 +147,9 @@ void RegisterRobotCommands(CLI::App& app) {
                                     "candidates");
   init->add_flag("--accept-guesses", opt->accept_guesses,
                  "Write the draft although some guesses are uncertain (marked CHECK in the JSON)");
+  init->add_flag("--lenient", opt->lenient,
+                 "Skip upstream defects with a warning, as MoveIt does (a <mimic> naming a missing joint, SRDF "
+                 "elements naming missing links or joints); the profile records what was skipped");
   init->add_option("--samples", opt->collision.num_samples, "Random configurations for Always/Never pairs")
       ->capture_default_str();
   init->add_option("--always-share", opt->collision.always_share,

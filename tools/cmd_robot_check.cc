@@ -68,6 +68,15 @@ int RunCheck(const CheckArgs& a) {
   for (int h = 0; h < 2; ++h) {
     const HandCheck& hc = rep.hands[h];
     const HandModel& hand = hands[h];
+    if (hc.palm_only) {
+      std::printf("%s hand: palm-only (no finger joint): pressed by its palm on test cubes (the planner's palm "
+                  "placement)\n", SideName(hc.side));
+      for (const HandTrial& t : hc.trials) {
+        std::printf("  %-34s %s: %zu patch contacts\n", t.object.c_str(), t.usable ? "pressed" : "NOT pressed",
+                    t.closing.contacts.size());
+      }
+      continue;
+    }
     std::printf("%s hand: %d finger group(s), %d hand joints (%d mimic), %d finger(s) with geometry; max grasp "
                 "radius %.1f mm; finger surfaces converge at z = %.1f mm in the grasp frame, %.1f mm from its y axis\n",
                 SideName(hc.side), hand.num_fingers(), hand.num_hand_joints(),
@@ -89,14 +98,14 @@ int RunCheck(const CheckArgs& a) {
     }
   }
   if (rep.bar_usable) {
-    std::printf("both hands on a test bar: %zu + %zu contacts, force closure %s, epsilon %.4f\n",
-                rep.bar_closing[0].contacts.size(), rep.bar_closing[1].contacts.size(),
-                rep.bar_force_closure ? "yes" : "no", rep.bar_epsilon);
+    std::printf("both hands on a test %s: %zu + %zu contacts, force closure %s, epsilon %.4f\n",
+                rep.bar_is_box ? "box (palms pressing opposite faces)" : "bar", rep.bar_closing[0].contacts.size(),
+                rep.bar_closing[1].contacts.size(), rep.bar_force_closure ? "yes" : "no", rep.bar_epsilon);
   }
   std::printf("self-collision: default pose %s", rep.default_pose_pairs.empty() ? "free" : "COLLIDES");
   if (rep.samples > 0) {
-    std::printf("; %d of %d random configurations (%.1f %%) collide", rep.samples_colliding, rep.samples,
-                100.0 * rep.samples_colliding / rep.samples);
+    std::printf("; %d of %d random configurations of the %d joints the planner moves (%.1f %%) collide",
+                rep.samples_colliding, rep.samples, rep.sampled_joints, 100.0 * rep.samples_colliding / rep.samples);
     for (size_t i = 0; i < rep.worst_pairs.size() && i < 5; ++i)
       std::printf("%s %s / %s %.1f %%", i ? "," : "; most often", rep.worst_pairs[i].first.first.c_str(),
                   rep.worst_pairs[i].first.second.c_str(), 100.0 * rep.worst_pairs[i].second / rep.samples);
@@ -123,7 +132,8 @@ int RunCheck(const CheckArgs& a) {
     }
     if (rep.bar_usable) {
       panels.push_back(Panel(rep.bar_O, {&hands[0], &hands[1]}, {rep.X_OL, rep.X_OR},
-                             {&rep.bar_closing[0], &rep.bar_closing[1]}, "both hands: test bar",
+                             {&rep.bar_closing[0], &rep.bar_closing[1]},
+                             rep.bar_is_box ? "both hands: test box" : "both hands: test bar",
                              std::string("force closure ") + (rep.bar_force_closure ? "yes" : "no")));
     }
     if (panels.empty()) Fail("robot check: nothing to draw (every open hand collides)");

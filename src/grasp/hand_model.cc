@@ -282,6 +282,7 @@ HandModel HandModel::Build(const RobotProfile& profile, Side side, const HandMod
   }
 
   const VecX q0 = profile.OpenHandsQ();
+  const std::set<int> held_q(hand.held_q_indices.begin(), hand.held_q_indices.end());
   const std::vector<Pose> X_BK = model.ForwardKinematics(q0);
   const Pose X_GB = (X_BK[grasp] * hand.X_KG).inverse();
 
@@ -302,7 +303,9 @@ HandModel HandModel::Build(const RobotProfile& profile, Side side, const HandMod
     }
     const Joint* joint = lk.parent_joint >= 0 ? &model.joint(lk.parent_joint) : nullptr;
     const bool parent_moving = parent_hand >= 0 && hm.links_[parent_hand].parent >= 0;
-    const bool joint_moves = !up && joint && joint->moves();
+    // A held joint (profile held_joints) and its mimic followers stay at their OpenHandsQ value.
+    const bool held = joint && joint->moves() && held_q.count(joint->q_index) > 0;
+    const bool joint_moves = !up && joint && joint->moves() && !held;
     if (joint_moves) {
       auto it = finger_joint_of_q.find(joint->q_index);
       if (it == finger_joint_of_q.end()) {
@@ -330,6 +333,7 @@ HandModel HandModel::Build(const RobotProfile& profile, Side side, const HandMod
     if (joint_moves || parent_moving) {
       hl.parent = parent_hand;
       hl.X_PJ = joint->X_PJ;
+      if (held) hl.X_PJ = joint->X_PJ * JointMotion(joint->type, joint->axis_J, joint->multiplier * q0[joint->q_index] + joint->offset);
       hl.axis_J = joint->axis_J;
       hl.prismatic = joint->type == JointType::kPrismatic;
       hl.moved_by = hm.links_[parent_hand].moved_by;

@@ -104,12 +104,12 @@ std::vector<GraspCandidate> ComputePalmCandidates(const TriangleMesh& mesh, cons
     ++st.points;
     const SurfacePoint& sp = pts[i];
     // Flat and filled over the palm's disc.
-    int in_disc = 0;
+    std::vector<int> disc;
     bool flat = true;
     const CellKey c0 = CellOf(sp.p, o.flat_radius);
-    for (int dx = -1; dx <= 1 && flat; ++dx)
-      for (int dy = -1; dy <= 1 && flat; ++dy)
-        for (int dz = -1; dz <= 1 && flat; ++dz) {
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
           const CellKey c{std::get<0>(c0) + dx, std::get<1>(c0) + dy, std::get<2>(c0) + dz};
           const auto it = grid.find(c);
           if (it == grid.end()) continue;
@@ -117,14 +117,33 @@ std::vector<GraspCandidate> ComputePalmCandidates(const TriangleMesh& mesh, cons
             const Vec3 d = pts[j].p - sp.p;
             if (d.squaredNorm() > o.flat_radius * o.flat_radius) continue;
             if (std::abs(d.dot(sp.n)) > 0.5 * o.flat_radius) continue;  // another wall nearby, not this face
-            ++in_disc;
-            if (pts[j].n.dot(sp.n) < cos_flat) {
-              flat = false;
-              break;
-            }
+            disc.push_back(j);
+            if (pts[j].n.dot(sp.n) < cos_flat) flat = false;
           }
         }
-    if (!flat || in_disc < 0.7 * full_disc) continue;
+    const int in_disc = static_cast<int>(disc.size());
+    if (in_disc < 0.7 * full_disc) continue;
+    if (!flat && o.line_contacts) {
+      // Curved across, straight along (a bottle's side): the direction v in which the normals turn
+      // most; along t = n x v the surface must be flat and filled over the disc's diameter.
+      Mat3 cov = Mat3::Zero();
+      for (int j : disc) cov += (pts[j].n - sp.n) * (pts[j].n - sp.n).transpose();
+      const Eigen::SelfAdjointEigenSolver<Mat3> es(cov);
+      const Vec3 v = es.eigenvectors().col(2);
+      const Vec3 t = sp.n.cross(v).normalized();
+      const double strip = 2.0 * fine;
+      int in_strip = 0;
+      bool straight = true;
+      for (int j : disc) {
+        const Vec3 d = pts[j].p - sp.p;
+        if (std::abs(d.dot(sp.n.cross(t))) > strip) continue;
+        ++in_strip;
+        straight = straight && pts[j].n.dot(sp.n) >= cos_flat;
+      }
+      const double full_strip = 2.0 * o.flat_radius * 2.0 * strip / area_per_point;
+      flat = straight && in_strip >= 0.7 * full_strip;
+    }
+    if (!flat) continue;
     ++st.flat;
     // The opposing wall: where the ray into the object leaves it.
     const auto hit = scene.Intersect(sp.p - eps * sp.n, -sp.n, o.max_width + eps);

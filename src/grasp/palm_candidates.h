@@ -48,6 +48,11 @@ struct PalmCandidateOptions {
   double mu = 0.5;              ///< friction for the opposing-wall cone (the run's mu)
   int directions = 4;           ///< hand rolls about n per point
   int max_candidates = 600;     ///< the most even subset (cell order) if there are more points
+  /// Also accept points where the surface is curved across but straight along one direction over
+  /// the disc's diameter (a bottle's or a vase's side): a flat palm presses them along a line
+  /// (PlacePalm keeps only placements with a line patch of at least min_patch). Set by the planner
+  /// for palm-only hands, which have no other way to grasp.
+  bool line_contacts = false;
 };
 
 struct PalmCandidateStats {

@@ -153,8 +153,9 @@ void CheckUrdfJointGraph(const std::string& xml, const std::string& display) {
 /// Builds a RobotModel from a parsed urdfdom model (friend of RobotModel).
 class RobotModelBuilder {
  public:
-  RobotModelBuilder(const std::string& urdf_path, const std::vector<std::string>& package_paths)
-      : urdf_path_(urdf_path), package_paths_(package_paths) {
+  RobotModelBuilder(const std::string& urdf_path, const std::vector<std::string>& package_paths,
+                    const RobotModel::LoadOptions& options)
+      : urdf_path_(urdf_path), package_paths_(package_paths), options_(options) {
     if (const char* env = std::getenv("ROS_PACKAGE_PATH")) {
       for (const auto& p : SplitPath(env)) package_paths_.push_back(p);
     }
@@ -215,6 +216,7 @@ class RobotModelBuilder {
       }
     }
 
+    if (options_.lenient) DropBadMimics(*urdf, display);
     model_.name_ = urdf->getName();
     model_.urdf_path_ = fs::absolute(urdf_path_).lexically_normal().string();
     base_dir_ = fs::path(model_.urdf_path_).parent_path();
@@ -259,6 +261,38 @@ class RobotModelBuilder {
   }
 
  private:
+  // LoadOptions::lenient: drops every <mimic> whose master does not exist, is fixed, or lies on a
+  // mimic cycle (the joint then moves on its own), with one line each in options_.skipped.
+  void DropBadMimics(urdf::ModelInterface& urdf, const std::string& display) {
+    for (auto& [name, uj] : urdf.joints_) {
+      if (!uj || !uj->mimic) continue;
+      std::string why;
+      std::set<std::string> seen{name};
+      std::string master = uj->mimic->joint_name;
+      while (why.empty()) {
+        auto it = urdf.joints_.find(master);
+        if (it == urdf.joints_.end() || !it->second) {
+          why = "names a joint that does not exist";
+        } else if (it->second->type == urdf::Joint::FIXED) {
+          why = "names a fixed joint";
+        } else if (!it->second->mimic) {
+          break;
+        } else if (!seen.insert(master).second) {
+          why = "is part of a mimic cycle";
+        } else {
+          master = it->second->mimic->joint_name;
+        }
+      }
+      if (why.empty()) continue;
+      if (options_.skipped) {
+        options_.skipped->push_back("urdf '" + display + "': joint '" + name + "': <mimic joint='" +
+                                    uj->mimic->joint_name + "'> " + why + ": mimic dropped (the joint moves on its own)");
+      }
+      dropped_.push_back(name);
+    }
+    for (const std::string& name : dropped_) urdf.joints_[name]->mimic.reset();
+  }
+
   std::string ResolveMesh(const std::string& filename, const std::string& link_name) {
     fs::path resolved;
     std::error_code ec;
@@ -459,6 +493,8 @@ class RobotModelBuilder {
 
   std::string urdf_path_;
   std::vector<std::string> package_paths_;
+  RobotModel::LoadOptions options_;
+  std::vector<std::string> dropped_;
   fs::path base_dir_;
   RobotModel model_;
   std::unordered_map<int, std::string> mimic_master_;
@@ -466,7 +502,12 @@ class RobotModelBuilder {
 
 RobotModel RobotModel::LoadUrdf(const std::string& urdf_path,
                                 const std::vector<std::string>& package_paths) {
-  RobotModelBuilder builder(urdf_path, package_paths);
+  return LoadUrdf(urdf_path, package_paths, LoadOptions{});
+}
+
+RobotModel RobotModel::LoadUrdf(const std::string& urdf_path, const std::vector<std::string>& package_paths,
+                                const LoadOptions& options) {
+  RobotModelBuilder builder(urdf_path, package_paths, options);
   return builder.Build();
 }
 

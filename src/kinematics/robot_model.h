@@ -100,6 +100,18 @@ class RobotModel {
   static RobotModel LoadUrdf(const std::string& urdf_path,
                              const std::vector<std::string>& package_paths = {});
 
+  /// Upstream defects that MoveIt tolerates with a warning. With `lenient`, a <mimic> whose master
+  /// joint does not exist, is fixed or is part of a mimic cycle is dropped (the joint becomes an
+  /// actuated joint of its own) and one line per dropped element is appended to *skipped, e.g.
+  /// "urdf 'r.urdf': joint 'j2': <mimic joint='ghost'> names a joint that does not exist: mimic
+  /// dropped". Without it such a URDF is an error, as for LoadUrdf.
+  struct LoadOptions {
+    bool lenient = false;
+    std::vector<std::string>* skipped = nullptr;
+  };
+  static RobotModel LoadUrdf(const std::string& urdf_path, const std::vector<std::string>& package_paths,
+                             const LoadOptions& options);
+
   const std::string& name() const { return name_; }
   /// The absolute path of the URDF file this model was loaded from.
   const std::string& urdf_path() const { return urdf_path_; }

@@ -141,7 +141,7 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
   }
   if (!j.is_object()) p.Bad("top level must be a JSON object");
   p.OnlyKeys(j, {"name", "urdf", "package_paths", "srdf", "base_link", "center_of_arms_link", "arms", "hands",
-                 "collision"}, "");
+                 "collision", "lenient", "lenient_skipped"}, "");
 
   RobotProfile prof;
   prof.profile_path_ = fs::absolute(profile_path).lexically_normal().string();
@@ -159,8 +159,15 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
       package_paths.push_back((dir / s).lexically_normal().string());
     }
   }
-  prof.model_ = std::make_shared<const RobotModel>(
-      RobotModel::LoadUrdf(urdf_path.string(), package_paths));
+  if (j.contains("lenient")) {
+    if (!j["lenient"].is_boolean()) p.Bad("field 'lenient' must be a boolean");
+    prof.lenient_ = j["lenient"].get<bool>();
+  }
+  if (j.contains("lenient_skipped")) p.StrList(j["lenient_skipped"], "lenient_skipped");  // informational
+  RobotModel::LoadOptions load;
+  load.lenient = prof.lenient_;
+  load.skipped = &prof.skipped_;
+  prof.model_ = std::make_shared<const RobotModel>(RobotModel::LoadUrdf(urdf_path.string(), package_paths, load));
   prof.urdf_sha256_ = Sha256File(urdf_path.string());
   const RobotModel& model = *prof.model_;
   const std::string urdf_name = urdf_path.filename().string();
@@ -194,7 +201,7 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
     const json& hand = p.Get(hands, s.c_str(), "hands");
     HandSpec& hs = prof.hands_[static_cast<int>(side)];
     const std::string where = "hands." + s;
-    p.OnlyKeys(hand, {"grasp_frame", "fingers", "links", "max_grasp_radius"}, where);
+    p.OnlyKeys(hand, {"grasp_frame", "fingers", "links", "max_grasp_radius", "held_joints"}, where);
     const json& gf = p.Get(hand, "grasp_frame", where);
     p.OnlyKeys(gf, {"link", "xyz", "rpy"}, where + ".grasp_frame");
     hs.grasp_link = p.Str(gf, "link", where + ".grasp_frame");
@@ -202,7 +209,7 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
     hs.X_KG = PoseFromXyzRpy(p.Vec(gf, "xyz", where + ".grasp_frame"),
                              p.Vec(gf, "rpy", where + ".grasp_frame"));
     const json& fingers = p.Get(hand, "fingers", where);
-    if (!fingers.is_array() || fingers.empty()) p.Bad("field '" + where + ".fingers' must be a non-empty array");
+    if (!fingers.is_array()) p.Bad("field '" + where + ".fingers' must be an array (empty for a palm-only hand)");
     for (const auto& f : fingers) {
       FingerSpec fs_;
       fs_.name = p.Str(f, "name", where + ".fingers[]");
@@ -240,6 +247,25 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
       }
       hs.fingers.push_back(std::move(fs_));
     }
+    if (hand.contains("held_joints")) {
+      const json& held = hand["held_joints"];
+      if (!held.is_object()) p.Bad("field '" + where + ".held_joints' must be an object {joint: value}");
+      std::set<int> finger_q;
+      for (const FingerSpec& f : hs.fingers) finger_q.insert(f.q_indices.begin(), f.q_indices.end());
+      for (const auto& [jn, v] : held.items()) {
+        const int ji = model.FindJoint(jn);
+        if (ji < 0 || !model.joint(ji).actuated()) {
+          p.Bad("hand '" + s + "' held_joints names joint '" + jn + "' which is " +
+                (ji < 0 ? "not in '" + urdf_name + "'" : "not actuated (fixed or mimic) in '" + urdf_name + "'"));
+        }
+        if (!v.is_number()) p.Bad("field '" + where + ".held_joints." + jn + "' must be a number");
+        if (finger_q.count(model.joint(ji).q_index)) {
+          p.Bad("hand '" + s + "' held joint '" + jn + "' is also a finger joint");
+        }
+        hs.held.emplace_back(jn, v.get<double>());
+        hs.held_q_indices.push_back(model.joint(ji).q_index);
+      }
+    }
     for (const auto& ln : p.StrList(p.Get(hand, "links", where), where + ".links")) {
       hs.links.push_back(ln);
       hs.link_indices.push_back(need_link("hand '" + s + "'", ln));
@@ -274,7 +300,15 @@ RobotProfile RobotProfile::Load(const std::string& profile_path) {
       p.Bad("srdf '" + srdf_field + "' not found (looked for '" + srdf.string() + "')");
     }
     prof.srdf_path_ = srdf.string();
-    for (auto& pr : ReadSrdfPairs(srdf.string(), profile_path)) pairs.push_back(pr);
+    for (auto& pr : ReadSrdfPairs(srdf.string(), profile_path)) {
+      // lenient: an SRDF pair naming a link the URDF lacks is skipped, as MoveIt does.
+      if (prof.lenient_ && (model.FindLink(pr.first) < 0 || model.FindLink(pr.second) < 0)) {
+        prof.skipped_.push_back("srdf '" + srdf_field + "': <disable_collisions link1='" + pr.first + "' link2='" +
+                                pr.second + "'> names a link that is not in the URDF: skipped");
+        continue;
+      }
+      pairs.push_back(pr);
+    }
   }
   if (ignore_adjacent) {
     for (int k = 1; k < model.num_links(); ++k) {
@@ -372,11 +406,13 @@ VecX RobotProfile::ConfigurationFromJoints(const std::map<std::string, double>& 
 }
 
 void RobotProfile::SetHandClosure(Side side, double t, VecX* q) const {
-  for (const auto& f : hand(side).fingers) {
+  const HandSpec& h = hand(side);
+  for (const auto& f : h.fingers) {
     for (size_t i = 0; i < f.joints.size(); ++i) {
       (*q)[f.q_indices[i]] = f.open[i] + t * (f.closed[i] - f.open[i]);
     }
   }
+  for (size_t i = 0; i < h.held.size(); ++i) (*q)[h.held_q_indices[i]] = h.held[i].second;
 }
 
 std::vector<std::string> RobotProfile::Check() const {
@@ -399,7 +435,15 @@ std::vector<std::string> RobotProfile::Check() const {
     if (ArmChain(side).dof() < 6) {
       problems.push_back(std::string(SideName(side)) + " arm chain has fewer than 6 DoF");
     }
-    for (const auto& f : hand(side).fingers) {
+    const HandSpec& h = hand(side);
+    for (size_t i = 0; i < h.held.size(); ++i) {
+      const double v = h.held[i].second;
+      if (v < m.q_lower()[h.held_q_indices[i]] - 1e-9 || v > m.q_upper()[h.held_q_indices[i]] + 1e-9) {
+        problems.push_back(std::string(SideName(side)) + " held joint '" + h.held[i].first +
+                           "': value outside the joint limits");
+      }
+    }
+    for (const auto& f : h.fingers) {
       for (size_t i = 0; i < f.joints.size(); ++i) {
         const double lo = m.q_lower()[f.q_indices[i]] - 1e-9, hi = m.q_upper()[f.q_indices[i]] + 1e-9;
         if (f.open[i] < lo || f.open[i] > hi || f.closed[i] < lo || f.closed[i] > hi) {

@@ -49,6 +49,13 @@ struct HandSpec {
   std::vector<FingerSpec> fingers;
   std::vector<std::string> links;   ///< The hand's links (palm + fingers).
   std::vector<int> link_indices;
+  /// Hand joints held at a fixed value whatever the fingers do (profile "held_joints": abduction /
+  /// spread joints whose motion does not close the hand): actuated joints, with their q indices.
+  /// Their <mimic> followers follow them. Set by OpenHandsQ and SetHandClosure.
+  std::vector<std::pair<std::string, double>> held;
+  std::vector<int> held_q_indices;
+  /// No finger group: a palm-only (rigid) hand; it grasps by pressing its palm (palm candidates).
+  bool palm_only() const { return fingers.empty(); }
   /// m: medial spheres with a larger radius cannot be grasped by this hand.
   double max_grasp_radius = 0.0;
 };
@@ -115,8 +122,14 @@ class RobotProfile {
   /// '<robot>'" (the first such name in map order; `source` names the record, e.g. its database).
   VecX ConfigurationFromJoints(const std::map<std::string, double>& joints, const std::string& source,
                                JointOverrides* overrides) const;
-  /// Sets the fingers of `side` to open + t * (closed - open), t in [0, 1], in q_robot.
+  /// Sets the fingers of `side` to open + t * (closed - open), t in [0, 1], in q_robot, and its
+  /// held joints to their values.
   void SetHandClosure(Side side, double t, VecX* q_robot) const;
+
+  /// The profile's "lenient": upstream URDF defects were skipped when loading (RobotModel::
+  /// LoadOptions); what was skipped, one line each (empty if nothing or not lenient).
+  bool lenient() const { return lenient_; }
+  const std::vector<std::string>& skipped() const { return skipped_; }
 
   /// Link pairs (i < j, link indices) that collision checking ignores: adjacent links (parent /
   /// child through one joint) if collision.ignore_adjacent, plus profile ignore_pairs, plus the
@@ -137,6 +150,8 @@ class RobotProfile {
   ArmSpec arms_[2];
   HandSpec hands_[2];
   std::set<std::pair<int, int>> ignored_pairs_;
+  bool lenient_ = false;
+  std::vector<std::string> skipped_;
 };
 
 }  // namespace bigrasp

@@ -29,13 +29,17 @@ PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& p
   po.mesh = LoadMesh(mesh_path, lo);
   po.mesh_sha256 = Sha256File(mesh_path);
   po.medial = ComputeMedialAxis(po.mesh, options.medial, options.seed);
+  // Medial candidates are closed on by the hands with fingers (a palm-only hand only presses).
+  const bool palm_only[2] = {profile.hand(Side::kLeft).palm_only(), profile.hand(Side::kRight).palm_only()};
   CandidateOptions co = options.candidates;
   co.max_radius = std::min(profile.hand(Side::kLeft).max_grasp_radius,
                            profile.hand(Side::kRight).max_grasp_radius);
-  po.candidates = ComputeCandidates(po.medial, co, &po.candidate_stats);
+  if (palm_only[0] != palm_only[1]) co.max_radius = profile.hand(palm_only[0] ? Side::kRight : Side::kLeft).max_grasp_radius;
+  if (!(palm_only[0] && palm_only[1])) po.candidates = ComputeCandidates(po.medial, co, &po.candidate_stats);
   if (options.palm.enabled) {
     PalmCandidateOptions pc = options.palm;
     if (!(pc.min_width > 0)) pc.min_width = 2.0 * co.max_radius;
+    pc.line_contacts = pc.line_contacts || palm_only[0] || palm_only[1];
     const RayScene scene(po.mesh);
     const auto palms = ComputePalmCandidates(po.mesh, scene, pc, &po.palm_stats);
     po.candidates.insert(po.candidates.end(), palms.begin(), palms.end());

@@ -78,6 +78,56 @@ TriangleMesh CylinderAlongY(double r, double len) {
   return out;
 }
 
+// The open hand pressed by its palm (the planner's PlacePalm) on the face of mesh_O whose outward
+// normal is -approach_O at p_O: the patch contacts as a closing result (fingers open).
+bool PressPalm(const HandModel& hand, const TriangleMesh& mesh_O, const Vec3& p_O, const Vec3& approach_O,
+               const Vec3& orientation_O, Pose* X_OG, ClosingResult* closing, std::string* why) {
+  const MeshCollider collider(mesh_O);
+  const ClosingObject object(mesh_O);
+  GraspCandidate c;
+  c.type = GraspCandidate::kPalm;
+  c.p_OG = p_O;
+  c.approach_O = approach_O;
+  c.orientation_O = orientation_O;
+  const PalmSurface palm = PalmSurface::Of(hand, PlannerOptions{}.palm.point_spacing);
+  const PalmPlacement pp = PlacePalm(hand, palm, object.rays(), collider, c, 0.0, PlannerOptions{}.palm);
+  *why = pp.why;
+  *X_OG = pp.X_OG;
+  const VecX q = hand.JointValues(hand.open());
+  closing->hand_joint_values.assign(q.data(), q.data() + q.size());
+  closing->finger_joint_values.assign(hand.open().data(), hand.open().data() + hand.open().size());
+  closing->contacts = pp.contacts;
+  closing->contact_hand_link = pp.contact_hand_link;
+  return pp.ok;
+}
+
+// A palm-only hand (no finger): presses on the top face of test cubes (half-sizes kPalmCubes).
+constexpr double kPalmCubes[] = {0.04, 0.08, 0.15};
+
+void CheckPalmOnlyHand(const HandModel& hand, const std::string& name, HandCheck* hc,
+                       std::vector<std::string>* warnings) {
+  std::string last_why;
+  for (double h : kPalmCubes) {
+    HandTrial t;
+    t.mesh_O = MakeBox(Vec3::Constant(2 * h));
+    t.object = "palm on cube half-size " + Mm(h);
+    std::string why;
+    t.usable = PressPalm(hand, t.mesh_O, Vec3(0, 0, h), -Vec3::UnitZ(), Vec3::UnitX(), &t.X_OG, &t.closing, &why);
+    if (!t.usable) {
+      t.closing.contacts.clear();
+      t.closing.contact_hand_link.clear();
+      last_why = why;
+    }
+    if (!t.closing.contacts.empty()) t.fingers.push_back("palm");
+    hc->best_contacts = std::max(hc->best_contacts, static_cast<int>(t.closing.contacts.size()));
+    hc->trials.push_back(std::move(t));
+  }
+  if (hc->best_contacts < 2) {
+    warnings->push_back(Words("the palm of the ", name, " hand (palm-only) presses none of the test cubes with a "
+                              "patch (", last_why, "): its grasp frame's z must be the palm's outward normal"));
+  }
+}
+
 HandCheck CheckHand(const RobotProfile& profile, Side side, const RobotCheckOptions& options,
                     std::vector<std::string>* warnings) {
   const HandModel hand = HandModel::Build(profile, side);
@@ -85,6 +135,11 @@ HandCheck CheckHand(const RobotProfile& profile, Side side, const RobotCheckOpti
   HandCheck hc;
   hc.side = side;
   hc.max_grasp_radius = profile.hand(side).max_grasp_radius;
+  if (profile.hand(side).palm_only()) {
+    hc.palm_only = true;
+    CheckPalmOnlyHand(hand, name, &hc, warnings);
+    return hc;
+  }
   const std::vector<int> branch = BranchOfLinks(hand);
   std::set<int> branches;
   for (int li : hand.collision_links())
@@ -236,8 +291,45 @@ RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions
   for (Side side : {Side::kLeft, Side::kRight})
     rep.hands[static_cast<int>(side)] = CheckHand(profile, side, options, &rep.warnings);
 
+  const bool palm_only = profile.hand(Side::kLeft).palm_only() || profile.hand(Side::kRight).palm_only();
+  if (palm_only) {
+    // A palm-only hand: both palms squeeze a test box on opposite faces (left from -x, right from +x).
+    constexpr double kHalf = 0.1;
+    rep.bar_O = MakeBox(Vec3::Constant(2 * kHalf));
+    rep.bar_is_box = true;
+    const HandModel left = HandModel::Build(profile, Side::kLeft), right = HandModel::Build(profile, Side::kRight);
+    std::string why_l, why_r;
+    const bool ok_l = PressPalm(left, rep.bar_O, Vec3(-kHalf, 0, 0), Vec3::UnitX(), Vec3::UnitZ(), &rep.X_OL,
+                                &rep.bar_closing[0], &why_l);
+    const bool ok_r = PressPalm(right, rep.bar_O, Vec3(kHalf, 0, 0), -Vec3::UnitX(), Vec3::UnitZ(), &rep.X_OR,
+                                &rep.bar_closing[1], &why_r);
+    rep.bar_usable = ok_l && ok_r;
+    if (rep.bar_usable) {
+      std::vector<Contact> contacts;
+      for (int h = 0; h < 2; ++h) {
+        for (Contact c : rep.bar_closing[h].contacts) {
+          c.hand = h;
+          contacts.push_back(c);
+        }
+      }
+      WrenchSpaceOptions wo;
+      wo.compute_volume = false;
+      double rho = 0;
+      for (const Vec3& v : rep.bar_O.vertices) rho = std::max(rho, v.norm());
+      const WrenchSpaceResult w = EvaluateGraspWrenchSpace(contacts, Vec3::Zero(), rho, wo, nullptr);
+      rep.bar_force_closure = w.force_closure;
+      rep.bar_epsilon = w.epsilon;
+      if (!w.force_closure)
+        rep.warnings.push_back(Words("the two palms pressing a ", Cm(2 * kHalf), " test box on opposite faces do not "
+                                     "reach force closure (", rep.bar_closing[0].contacts.size(), " + ",
+                                     rep.bar_closing[1].contacts.size(), " contacts)"));
+    } else {
+      rep.warnings.push_back(Words("the palms cannot press a ", Cm(2 * kHalf), " test box on opposite faces (left: ",
+                                   ok_l ? "ok" : why_l, ", right: ", ok_r ? "ok" : why_r, ")"));
+    }
+  }
   // Both hands on a bar along O's x, approaching from above (left) and below (right).
-  {
+  if (!palm_only) {
     const double r = 0.6 * std::min(profile.hand(Side::kLeft).max_grasp_radius,
                                     profile.hand(Side::kRight).max_grasp_radius);
     Pose X = Pose::Identity();
@@ -303,6 +395,12 @@ RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions
       rep.default_pose_pairs.assign(pairs.begin(), pairs.end());
     }
     rep.samples = std::max(0, options.self_collision_samples);
+    // Only the joints the planner moves are drawn (the arms chain, the robot-pose chain; the hands
+    // open): legs and head stay at the default pose, as in `robot init`'s sampling.
+    std::set<int> moved_set;
+    for (const Chain& c : {profile.ArmsChain(), profile.BaseChain()}) moved_set.insert(c.q_indices().begin(), c.q_indices().end());
+    const std::vector<int> moved(moved_set.begin(), moved_set.end());
+    rep.sampled_joints = static_cast<int>(moved.size());
     if (rep.samples > 0) {
       const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
       tbb::task_arena arena(std::max(1, threads));
@@ -313,8 +411,8 @@ RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions
           auto& st = states.local();
           if (!st) st = std::make_unique<RobotCollisionState>(robot);
           Rng rng = Rng::ForStream(options.seed, static_cast<uint64_t>(i));
-          VecX q(model.num_q());
-          for (int k = 0; k < q.size(); ++k) q[k] = rng.Uniform(model.q_lower()[k], model.q_upper()[k]);
+          VecX q = profile.OpenHandsQ();
+          for (int k : moved) q[k] = rng.Uniform(model.q_lower()[k], model.q_upper()[k]);
           for (Side s : {Side::kLeft, Side::kRight}) profile.SetHandClosure(s, 0.0, &q);
           st->SetConfiguration(q);
           std::set<std::pair<std::string, std::string>> pairs;

@@ -22,8 +22,8 @@ struct RobotCheckOptions {
   /// Test object sizes as fractions of the hand's max_grasp_radius: cylinders of that radius
   /// (axis along G's y) and cubes of that half-size, centred on G's origin.
   std::vector<double> sizes = {0.3, 0.5, 0.7, 1.0};
-  /// Random configurations (all joints uniform in their limits, hands open) checked for
-  /// self-collision; 0 = skip.
+  /// Random configurations (the joints the planner moves uniform in their limits: arms chain and
+  /// robot-pose chain; hands open; the rest at zero) checked for self-collision; 0 = skip.
   int self_collision_samples = 2000;
   uint64_t seed = 1;
   int threads = 0;  ///< 0 = all cores
@@ -42,6 +42,8 @@ struct HandTrial {
 
 struct HandCheck {
   Side side = Side::kLeft;
+  /// A palm-only hand (no finger): its trials press the palm on test cubes (no closing).
+  bool palm_only = false;
   double max_grasp_radius = 0.0;
   int fingers = 0;  ///< kinematic branches from the palm with collision geometry
   std::vector<HandTrial> trials;
@@ -58,6 +60,9 @@ struct RobotCheckReport {
   /// Both hands on a test bar (cylinder along O's x, radius 0.6 max_grasp_radius, hands 0.3 m apart,
   /// approaching from opposite sides): contacts, force closure and epsilon about the bar's centre.
   TriangleMesh bar_O;
+  /// With a palm-only hand the two-hand test is a box squeezed between the palms (PlacePalm on
+  /// opposite faces), not a bar closed on.
+  bool bar_is_box = false;
   Pose X_OL = Pose::Identity(), X_OR = Pose::Identity();
   bool bar_usable = false;
   ClosingResult bar_closing[2];
@@ -66,6 +71,7 @@ struct RobotCheckReport {
   /// Self-collision at the default pose (zero, hands open) and over random samples.
   std::vector<std::pair<std::string, std::string>> default_pose_pairs;
   int samples = 0, samples_colliding = 0;
+  int sampled_joints = 0;  ///< joints drawn per sample: the arms chain and the robot-pose chain
   std::vector<std::pair<std::pair<std::string, std::string>, int>> worst_pairs;  ///< most frequent first
   std::vector<std::string> warnings;  ///< plain words, one line each
   bool ok = false;                    ///< every pass criterion met (docs/robot_setup.md)

@@ -1,7 +1,9 @@
 #include "robot_setup/arm_finder.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace bigrasp {
@@ -81,7 +83,7 @@ std::string ArmCandidate::Describe(const RobotModel& model) const {
   return os.str();
 }
 
-ArmSearch FindArmCandidates(const RobotModel& model, int min_dof, int max_dof) {
+ArmSearch FindArmCandidates(const RobotModel& model, int min_dof, int max_dof, const LinkGeometry* geometry) {
   const std::vector<bool> carries = CarriesMotion(model);
   ArmSearch search;
   // Walks the serial chain that leaves link b through child joint j0. Returns false (with the
@@ -113,13 +115,19 @@ ArmSearch FindArmCandidates(const RobotModel& model, int min_dof, int max_dof) {
     const int dof = static_cast<int>(c->joints.size());
     std::ostringstream os;
     os << "'" << model.link(b).name << "' -> '" << model.link(cur).name << "': " << dof << " DoF";
-    if (leaf) {
-      os << ", ends at a leaf without a hand (no branching moving joints after it)";
-    } else if (dof < min_dof || dof > max_dof) {
-      os << " (an arm needs " << min_dof << "-" << max_dof << ")";
-    }
+    if (dof < min_dof || dof > max_dof) os << " (an arm needs " << min_dof << "-" << max_dof << ")";
     *why = os.str();
-    if (leaf || dof < min_dof || dof > max_dof) return false;
+    if (dof < min_dof || dof > max_dof) return false;
+    if (leaf) {
+      // No moving joint below: a palm-only hand. Tip: down the fixed links from the last moving
+      // joint's child to the first link with several child joints, or to the leaf.
+      c->palm_only = true;
+      c->hand_link = cur;
+      int k = c->last_joint_link < 0 ? cur : c->last_joint_link;
+      while (model.link(k).child_joints.size() == 1) k = model.joint(model.link(k).child_joints[0]).child_link;
+      c->tip_link = k;
+      return true;
+    }
     // Tip: first link with several child joints on the fixed segment to the hand link.
     c->tip_link = c->hand_link;
     for (int k = c->last_joint_link; k != c->hand_link;) {
@@ -164,6 +172,11 @@ ArmSearch FindArmCandidates(const RobotModel& model, int min_dof, int max_dof) {
       search.arms.push_back(c);
     }
   }
+  if (geometry) {
+    for (ArmCandidate& c : search.arms) {
+      c.foot = FootCue(model, *geometry, model.LinkPath(c.root_link, c.hand_link), c.hand_link, c.palm_only);
+    }
+  }
   // A single arm does not branch off anything: say so for the error message.
   const std::vector<int> from_root = MotionChildren(model, carries, model.root_link());
   if (from_root.size() == 1) {
@@ -181,6 +194,58 @@ ArmSearch FindArmCandidates(const RobotModel& model, int min_dof, int max_dof) {
     if (!in_hand) search.rejected.push_back(why);
   }
   return search;
+}
+
+std::string FootCue(const RobotModel& model, const LinkGeometry& geometry, const std::vector<int>& chain_links,
+                    int end_link, bool no_moving_below, const std::vector<std::string>& extra_names) {
+  static const char* const kFootWords[] = {"sole", "foot", "feet", "ankle", "toe", "toes", "heel", "leg", "legs", "knee"};
+  auto foot_word = [&](const std::string& name) -> std::string {
+    for (const std::string& t : Tokens(name)) {
+      for (const char* w : kFootWords) {
+        if (t == w) return t;
+      }
+    }
+    return "";
+  };
+  std::vector<int> below;  // end_link and its subtree (tree order: descendants follow their parent)
+  for (int k = end_link; k < model.num_links(); ++k) {
+    if (k == end_link || (model.link(k).parent_link >= 0 &&
+                          std::find(below.begin(), below.end(), model.link(k).parent_link) != below.end())) {
+      below.push_back(k);
+    }
+  }
+  for (const std::string& n : extra_names) {
+    if (!foot_word(n).empty()) return "its name '" + n + "' says '" + foot_word(n) + "'";
+  }
+  std::vector<int> named = chain_links;
+  named.insert(named.end(), below.begin(), below.end());
+  for (int k : named) {
+    const std::string w = foot_word(model.link(k).name);
+    if (!w.empty()) return "link '" + model.link(k).name + "' says '" + w + "'";
+  }
+  if (!no_moving_below) return "";
+  // Ground plane: the lowest point of the robot's geometry at zero (bounds corners in B).
+  const std::vector<Pose> X_BK = model.ForwardKinematics(model.ZeroQ());
+  auto lowest = [&](int k) {
+    double z = std::numeric_limits<double>::infinity();
+    if (!geometry.has_geometry(k)) return z;
+    const Eigen::AlignedBox3d& b = geometry.bounds_K(k);
+    for (int c = 0; c < 8; ++c) {
+      z = std::min(z, (X_BK[k] * b.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c))).z());
+    }
+    return z;
+  };
+  double ground = std::numeric_limits<double>::infinity(), end_z = ground;
+  for (int k = 0; k < model.num_links(); ++k) ground = std::min(ground, lowest(k));
+  for (int k : below) end_z = std::min(end_z, lowest(k));
+  if (std::isfinite(end_z) && end_z <= ground + kGroundTouch) {
+    std::ostringstream os;
+    os.precision(3);
+    os << std::fixed << "no moving joint below it and its geometry touches the ground plane of the zero pose (z "
+       << end_z << " m in '" << model.link(0).name << "', the robot's lowest point)";
+    return os.str();
+  }
+  return "";
 }
 
 SideDecision DecideSides(const RobotModel& model, const ArmCandidate& a, const ArmCandidate& b) {

@@ -140,6 +140,7 @@ CollisionSetupResult ComputeDisabledPairs(const RobotModel& model, const LinkGeo
     parent_child.emplace(std::min(k, p), std::max(k, p));
   }
   const CollisionWorld world = MakeWorld(geometry, parent_child);
+  std::vector<std::pair<int, int>> default_pairs;  // decided after the samples
   {
     CollisionWorldState state(world);
     state.SetPoses(model.ForwardKinematics(robot.q_default));
@@ -148,11 +149,16 @@ CollisionSetupResult ComputeDisabledPairs(const RobotModel& model, const LinkGeo
       if (cross_arm(pr)) {
         result.cross_arm_default.push_back({pr.first, pr.second, DisableReason::kDefault, 0.0});
       } else {
-        decided[pr] = {pr.first, pr.second, DisableReason::kDefault, 0.0};
+        default_pairs.push_back(pr);
       }
     }
   }
   result.seconds_adjacent_default = Seconds(t0);
+  std::vector<int> sampled = robot.sampled_q;
+  if (sampled.empty()) {
+    for (int e = 0; e < model.num_q(); ++e) sampled.push_back(e);
+  }
+  result.num_sampled_joints = static_cast<int>(sampled.size());
 
   // Samples: the colliding pairs of each (stored per sample to score the final set).
   const Clock::time_point t1 = Clock::now();
@@ -161,10 +167,11 @@ CollisionSetupResult ComputeDisabledPairs(const RobotModel& model, const LinkGeo
   tbb::parallel_for(tbb::blocked_range<int>(0, N, 16), [&](const tbb::blocked_range<int>& r) {
     CollisionWorldState state(world);  // cheap (shape bounds); one per chunk
     std::vector<Pose> X_BK;
-    VecX q(model.num_q());
+    VecX q = robot.q_default;
     for (int i = r.begin(); i != r.end(); ++i) {
       Rng rng = Rng::ForStream(options.seed, static_cast<uint64_t>(i));
-      for (int e = 0; e < model.num_q(); ++e) q[e] = rng.Uniform(model.q_lower()[e], model.q_upper()[e]);
+      q = robot.q_default;
+      for (int e : sampled) q[e] = rng.Uniform(model.q_lower()[e], model.q_upper()[e]);
       model.ForwardKinematics(q, &X_BK);
       state.SetPoses(X_BK);
       hits[i] = CollidingPairs(state);
@@ -180,6 +187,14 @@ CollisionSetupResult ComputeDisabledPairs(const RobotModel& model, const LinkGeo
   for (const auto& h : hits) {
     free_parent_child += h.empty();
     for (const auto& pr : h) ++count[pr];
+  }
+  for (const auto& pr : default_pairs) {
+    const double share = N > 0 ? double(count[pr]) / N : 1.0;
+    if (N == 0 || share >= options.default_min_share) {
+      decided[pr] = {pr.first, pr.second, DisableReason::kDefault, share};
+    } else {
+      result.posed_default.push_back({pr.first, pr.second, DisableReason::kDefault, share});
+    }
   }
   if (N > 0) {
     for (const auto& [pr, c] : count) {

@@ -2,9 +2,14 @@
 // does (docs/robot_setup.md):
 //  - Adjacent: links of one rigid body (connected by fixed joints only), or of two rigid bodies
 //    joined by a moving joint, directly or through rigid bodies without collision geometry;
-//  - Default: in collision in the default configuration (ZeroQ with open hands);
+//  - Default: in collision in the default configuration (ZeroQ with open hands) and, when there are
+//    samples, in at least `default_min_share` of them; a pair that collides at the default pose
+//    but rarely elsewhere (an arm hanging against a thigh) is a collision of that pose, not of the
+//    design: it stays checked and is listed in CollisionSetupResult::posed_default;
 //  - Always: in collision in at least `always_share` of `num_samples` configurations drawn
-//    uniformly within the joint limits (deterministic: sample i draws from Rng::ForStream(seed, i));
+//    uniformly within the joint limits (deterministic: sample i draws from Rng::ForStream(seed, i)).
+//    Only the joints the planner moves are drawn (CollisionSetupRobot::sampled_q: arms, hands,
+//    robot-pose chain); the others (legs, head) stay at the default configuration;
 //  - Never (only with `never_colliding`): in collision in none of the samples. A heuristic: a pair
 //    that collides rarely may have been missed by the samples.
 // Only links with collision geometry take part. Pairs kept from an input SRDF are not re-tested.
@@ -39,6 +44,7 @@ struct DisabledLinkPair {
 struct CollisionSetupOptions {
   int num_samples = 5000;
   double always_share = 0.95;
+  double default_min_share = 0.5;
   bool never_colliding = false;
   uint64_t seed = 1;
 };
@@ -57,6 +63,10 @@ struct CollisionSetupResult {
   double free_share_after_hands_open = 0.0;
   /// Pairs across the two arms in collision in the default configuration (left enabled).
   std::vector<DisabledLinkPair> cross_arm_default;
+  /// Other pairs in collision in the default configuration but in fewer than default_min_share of
+  /// the samples (left enabled).
+  std::vector<DisabledLinkPair> posed_default;
+  int num_sampled_joints = 0;  ///< q entries drawn per sample
   double seconds_adjacent_default = 0.0, seconds_sampling = 0.0;
   int Count(DisableReason reason) const;
 };
@@ -70,6 +80,9 @@ struct CollisionSetupRobot {
   std::vector<int> arm_of_link;
   /// (q index, open value) of every finger joint, for free_share_after_hands_open.
   std::vector<std::pair<int, double>> open_hands;
+  /// q indices drawn uniformly in each sample (the joints the planner moves); the others keep
+  /// their q_default value. Empty: all joints.
+  std::vector<int> sampled_q;
 };
 
 /// Computes the disabled pairs. Uses TBB; the result does not depend on the thread count.

@@ -1,8 +1,11 @@
 #include "robot_setup/hand_analysis.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <sstream>
 
 namespace bigrasp {
@@ -13,6 +16,9 @@ namespace {
 // by less than this share of the fingertip's displacement between them (the motion is then mostly
 // around the references, e.g. a spread joint, rather than toward or away from them).
 constexpr double kMinApproachShare = 0.2;
+// The aperture rule keeps a pair of links whose distance changes by at least this share of the
+// moving link's displacement (surfaces the link moves toward or away from, not beside).
+constexpr double kAperturePairShare = 0.25;
 // A fingertip that moves less than this between the limits does not tell the direction (m).
 constexpr double kMinTipMotion = 1e-4;
 // Another branch's fingertip moving more than this when a joint moves follows that joint (m).
@@ -34,16 +40,77 @@ std::string Vec(const Vec3& v) {
   return os.str();
 }
 
+std::string Num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+// The hand's structure below T: which links are in the hand, the palm (T and its fixed
+// descendants), the finger branch of every other hand link, and the moving joint starting each.
+struct HandTree {
+  std::vector<bool> in_hand, palm;
+  std::vector<int> branch_of;  // -1: palm or outside the hand
+  std::vector<int> roots;      // joint index of each branch's first moving joint
+  std::vector<bool> geom_below, geom_strictly_below;
+};
+
+HandTree BuildTree(const RobotModel& model, const LinkGeometry& geometry, int tip_link) {
+  const int n = model.num_links();
+  HandTree t;
+  t.in_hand.assign(n, false);
+  t.palm.assign(n, false);
+  t.branch_of.assign(n, -1);
+  for (int k = 0; k < n; ++k) {
+    const Link& l = model.link(k);
+    if (k == tip_link) {
+      t.in_hand[k] = t.palm[k] = true;
+      continue;
+    }
+    if (l.parent_link < 0 || !t.in_hand[l.parent_link]) continue;
+    t.in_hand[k] = true;
+    const Joint& pj = model.joint(l.parent_joint);
+    if (t.palm[l.parent_link] && !pj.moves()) {
+      t.palm[k] = true;
+    } else if (t.palm[l.parent_link]) {
+      t.branch_of[k] = static_cast<int>(t.roots.size());
+      t.roots.push_back(l.parent_joint);
+    } else {
+      t.branch_of[k] = t.branch_of[l.parent_link];
+    }
+  }
+  t.geom_below.assign(n, false);
+  t.geom_strictly_below.assign(n, false);
+  for (int k = n - 1; k >= 0; --k) {
+    if (geometry.has_geometry(k)) t.geom_below[k] = true;
+    const int p = model.link(k).parent_link;
+    if (p >= 0 && t.geom_below[k]) t.geom_below[p] = t.geom_strictly_below[p] = true;
+  }
+  return t;
+}
+
 struct HandContext {
   const RobotModel& model;
   const LinkGeometry& geometry;
   int tip;
   std::vector<int> tips;  // fingertip links
   Vec3 p_TP = Vec3::Zero();
+  std::vector<int> clamped_mimics;  // hand mimic joints kept inside their limits (as the hand model does)
 
+  // Link poses at q with the clamped mimic joints inside their limits.
+  std::vector<Pose> Fk(const VecX& q) const {
+    JointOverrides ov;
+    for (int j : clamped_mimics) {
+      const Joint& joint = model.joint(j);
+      const double v = model.JointValue(j, q);
+      const double c = std::clamp(v, joint.lower, joint.upper);
+      if (c != v) ov.push_back({j, c});
+    }
+    return model.ForwardKinematics(q, ov);
+  }
   // Fingertip points in T at robot configuration q.
   std::vector<Vec3> Tips(const VecX& q) const {
-    const std::vector<Pose> X_BK = model.ForwardKinematics(q);
+    const std::vector<Pose> X_BK = Fk(q);
     const Pose X_TB = X_BK[tip].inverse();
     std::vector<Vec3> out;
     for (int k : tips) out.push_back(X_TB * (X_BK[k] * geometry.center_K(k)));
@@ -51,55 +118,164 @@ struct HandContext {
   }
 };
 
+// A joint's usable range: its limits, narrowed to the values at which its clamped mimic followers
+// move when it moves no geometry itself (a drive joint) or spans more than 2 pi.
+struct JointRange {
+  double lo = 0, hi = 0;
+  std::string note;  // why it differs from the limits, "" if it does not
+};
+
+JointRange UsableRange(const HandContext& ctx, const Joint& joint, bool moves_own_geometry) {
+  const RobotModel& model = ctx.model;
+  JointRange r;
+  r.lo = model.q_lower()[joint.q_index];
+  r.hi = model.q_upper()[joint.q_index];
+  double f_lo = std::numeric_limits<double>::infinity(), f_hi = -f_lo;
+  for (int j : ctx.clamped_mimics) {
+    const Joint& m = model.joint(j);
+    if (m.q_index != joint.q_index || m.multiplier == 0.0) continue;
+    double a = (m.lower - m.offset) / m.multiplier, b = (m.upper - m.offset) / m.multiplier;
+    if (a > b) std::swap(a, b);
+    f_lo = std::min(f_lo, a);
+    f_hi = std::max(f_hi, b);
+  }
+  const bool wide = joint.type != JointType::kPrismatic && r.hi - r.lo > 2 * M_PI + 1e-9;
+  const bool has_followers = f_lo <= f_hi;
+  if (!moves_own_geometry && has_followers) {
+    if (f_lo > r.lo || f_hi < r.hi) {
+      r.note = "it moves no geometry itself (a drive joint); its mimic followers move for values in [" + Num(f_lo) +
+               ", " + Num(f_hi) + "] only";
+    }
+    r.lo = std::max(r.lo, f_lo);
+    r.hi = std::min(r.hi, f_hi);
+  } else if (wide) {
+    const double a = has_followers ? f_lo : -M_PI, b = has_followers ? f_hi : M_PI;
+    r.note = "its limits [" + Num(r.lo) + ", " + Num(r.hi) + "] span more than 2 pi; used within [" + Num(a) + ", " +
+             Num(b) + "]" + (has_followers ? " (where its mimic followers move)" : "");
+    r.lo = std::max(r.lo, a);
+    r.hi = std::min(r.hi, b);
+  }
+  return r;
+}
+
+// Principal axes (columns, by increasing spread) and the centre of a point cloud.
+void PrincipalAxes(const std::vector<Vec3>& pts, Vec3* centre, Mat3* axes, Vec3* spread) {
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& p : pts) c += p;
+  c /= static_cast<double>(std::max<size_t>(1, pts.size()));
+  Mat3 cov = Mat3::Zero();
+  for (const Vec3& p : pts) cov += (p - c) * (p - c).transpose();
+  const Eigen::SelfAdjointEigenSolver<Mat3> es(cov);
+  *centre = c;
+  *axes = es.eigenvectors();
+  *spread = es.eigenvalues();
+}
+
+// A palm-only hand (no moving joint below T): the palm face it presses with.
+void AnalysePalmOnly(const RobotModel& model, const LinkGeometry& geometry, const VecX& q_rest,
+                     const Vec3& facing_B, HandGuess* hand) {
+  const int tip = hand->tip_link;
+  const std::string tip_name = model.link(tip).name;
+  hand->palm_only = true;
+  const std::vector<Pose> X_BK = model.ForwardKinematics(q_rest);
+  const Pose X_TB = X_BK[tip].inverse();
+  std::vector<Vec3> cloud;
+  for (int k : hand->links) {
+    for (const Vec3& p : geometry.BoundsCorners_K(k)) cloud.push_back(X_TB * X_BK[k] * p);
+  }
+  if (cloud.empty()) {
+    hand->problems.push_back("hand at '" + tip_name + "' has no movable joint and no collision geometry (nothing to "
+                             "grasp with)");
+    return;
+  }
+  Vec3 c;
+  Mat3 axes;
+  Vec3 spread;
+  PrincipalAxes(cloud, &c, &axes, &spread);
+  Vec3 z = axes.col(0), y = axes.col(2);
+  const Vec3 facing_T = X_TB * facing_B;
+  if (z.dot(facing_T - c) < 0) z = -z;
+  // Extents along the axes.
+  auto extent = [&](const Vec3& a) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Vec3& p : cloud) {
+      lo = std::min(lo, (p - c).dot(a));
+      hi = std::max(hi, (p - c).dot(a));
+    }
+    return hi - lo;
+  };
+  const double thick = extent(z), width = extent(axes.col(1)), length = extent(y);
+  if (spread[1] < 1.5 * spread[0]) {
+    hand->notes.push_back("palm: no clearly thinnest direction (extents " + Mm(thick) + " x " + Mm(width) + " x " +
+                          Mm(length) + "): the face toward the other hand at zero was taken");
+  }
+  // The palm surface along z through the centre: distance from a far point, twice.
+  double t = 0.5 * (thick + width + length);
+  for (int it = 0; it < 3; ++it) {
+    double d = std::numeric_limits<double>::infinity();
+    const Vec3 p_B = X_BK[tip] * (c + t * z);
+    for (int k : hand->links) {
+      if (geometry.has_geometry(k)) d = std::min(d, geometry.DistanceToPoint(k, X_BK[k], p_B));
+    }
+    if (!std::isfinite(d)) break;
+    t -= d;
+  }
+  const Vec3 origin = c + t * z;
+  y = (y - y.dot(z) * z).normalized();
+  const Vec3 x = y.cross(z);
+  hand->X_TG = Pose::Identity();
+  hand->X_TG.linear().col(0) = x;
+  hand->X_TG.linear().col(1) = y;
+  hand->X_TG.linear().col(2) = z;
+  hand->X_TG.translation() = origin;
+  hand->p_TP = c;
+  hand->max_grasp_radius = kPalmOnlyRadiusShare * width;
+  hand->aperture_radius = 0.0;
+  hand->notes.push_back("palm-only hand (no movable joint below '" + tip_name + "'): it grasps by pressing its palm "
+                        "(palm candidates only)");
+  hand->notes.push_back("palm face: the hand geometry's thinnest principal axis " + Vec(z) + " in '" + tip_name +
+                        "', signed toward the other hand at zero, is the grasp frame's z (outward normal); origin " +
+                        Vec(origin) + " where it leaves the palm surface; y " + Vec(y) + " = the longest axis (" +
+                        Mm(length) + "); palm " + Mm(width) + " wide, " + Mm(thick) + " thick");
+  hand->notes.push_back("max grasp radius " + Mm(hand->max_grasp_radius) + ": " + Num(kPalmOnlyRadiusShare) +
+                        " x the palm face's width (the palms squeeze objects at least twice that thick)");
+}
+
 }  // namespace
 
-HandGuess AnalyseHand(const RobotModel& model, const LinkGeometry& geometry, int tip_link, const VecX& q_rest) {
+HandGuess AnalyseHand(const RobotModel& model, const LinkGeometry& geometry, int tip_link, const VecX& q_rest,
+                      const Vec3& facing_B) {
   HandGuess hand;
   hand.tip_link = tip_link;
   const int n = model.num_links();
   const std::string tip_name = model.link(tip_link).name;
-
-  // Hand subtree, palm region, finger branches.
-  std::vector<bool> in_hand(n, false), palm(n, false);
-  std::vector<int> branch_of(n, -1);
-  std::vector<int> roots;  // joint index of each branch's first moving joint
+  const HandTree tree = BuildTree(model, geometry, tip_link);
   for (int k = 0; k < n; ++k) {
-    const Link& l = model.link(k);
-    if (k == tip_link) {
-      in_hand[k] = palm[k] = true;
-      continue;
-    }
-    if (l.parent_link < 0 || !in_hand[l.parent_link]) continue;
-    in_hand[k] = true;
-    const Joint& pj = model.joint(l.parent_joint);
-    if (palm[l.parent_link] && !pj.moves()) {
-      palm[k] = true;
-    } else if (palm[l.parent_link]) {
-      branch_of[k] = static_cast<int>(roots.size());
-      roots.push_back(l.parent_joint);
-    } else {
-      branch_of[k] = branch_of[l.parent_link];
-    }
-  }
-  // Geometry below each link (itself included).
-  std::vector<bool> geom_below(n, false), geom_strictly_below(n, false);
-  for (int k = n - 1; k >= 0; --k) {
-    if (geometry.has_geometry(k)) geom_below[k] = true;
-    const int p = model.link(k).parent_link;
-    if (p >= 0 && geom_below[k]) geom_below[p] = geom_strictly_below[p] = true;
-  }
-  for (int k = 0; k < n; ++k) {
-    if (k == tip_link || (in_hand[k] && geom_below[k])) hand.links.push_back(k);
+    if (k == tip_link || (tree.in_hand[k] && tree.geom_below[k])) hand.links.push_back(k);
   }
 
-  HandContext ctx{model, geometry, tip_link, {}, Vec3::Zero()};
+  HandContext ctx{model, geometry, tip_link, {}, Vec3::Zero(), {}};
+  for (int j = 0; j < model.num_joints(); ++j) {
+    const Joint& joint = model.joint(j);
+    if (!joint.moves() || !joint.is_mimic || !tree.in_hand[joint.child_link]) continue;
+    hand.mimic_joints.push_back(j);
+    // Clamped as the hand model clamps: a follower whose value at rest lies inside its limits.
+    const double v = model.JointValue(j, q_rest);
+    if (joint.type != JointType::kContinuous && v >= joint.lower - 1e-9 && v <= joint.upper + 1e-9) {
+      ctx.clamped_mimics.push_back(j);
+    }
+  }
+  if (tree.roots.empty()) {
+    AnalysePalmOnly(model, geometry, q_rest, facing_B, &hand);
+    return hand;
+  }
   // Palm point: centre of the palm links' geometry in T.
   {
-    const std::vector<Pose> X_BK = model.ForwardKinematics(q_rest);
+    const std::vector<Pose> X_BK = ctx.Fk(q_rest);
     const Pose X_TB = X_BK[tip_link].inverse();
     Eigen::AlignedBox3d box;
     for (int k = 0; k < n; ++k) {
-      if (!palm[k] || !geometry.has_geometry(k)) continue;
+      if (!tree.palm[k] || !geometry.has_geometry(k)) continue;
       const Eigen::AlignedBox3d& b = geometry.bounds_K(k);
       for (int c = 0; c < 8; ++c) box.extend(X_TB * X_BK[k] * b.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
     }
@@ -110,30 +286,26 @@ HandGuess AnalyseHand(const RobotModel& model, const LinkGeometry& geometry, int
                          (box.isEmpty() ? " (no palm geometry: the link origin)" : ""));
   }
 
-  for (int j = 0; j < model.num_joints(); ++j) {
-    const Joint& joint = model.joint(j);
-    if (joint.moves() && joint.is_mimic && in_hand[joint.child_link]) hand.mimic_joints.push_back(j);
-  }
-  if (roots.empty()) {
-    hand.problems.push_back("hand at '" + tip_name + "' has no movable joint (no finger to close)");
-    return hand;
-  }
   std::vector<int> finger_branch, tip_branch;
-  for (size_t b = 0; b < roots.size(); ++b) {
+  std::vector<bool> finger_has_tips;
+  for (size_t b = 0; b < tree.roots.size(); ++b) {
     FingerGuess f;
     for (int j = 0; j < model.num_joints(); ++j) {
       const Joint& joint = model.joint(j);
-      if (joint.actuated() && branch_of[joint.child_link] == static_cast<int>(b)) f.joints.push_back(j);
+      if (joint.actuated() && tree.branch_of[joint.child_link] == static_cast<int>(b)) f.joints.push_back(j);
     }
+    bool tips = false;
     for (int k = 0; k < n; ++k) {
-      if (branch_of[k] == static_cast<int>(b) && geometry.has_geometry(k) && !geom_strictly_below[k]) {
+      if (tree.branch_of[k] == static_cast<int>(b) && geometry.has_geometry(k) && !tree.geom_strictly_below[k]) {
         ctx.tips.push_back(k);
         tip_branch.push_back(static_cast<int>(b));
+        tips = true;
       }
     }
     if (f.joints.empty()) continue;  // mimic-only branch: follows its master
     f.name = model.joint(f.joints.front()).name;
     finger_branch.push_back(static_cast<int>(b));
+    finger_has_tips.push_back(tips);
     hand.fingers.push_back(std::move(f));
   }
   hand.fingertip_links = ctx.tips;
@@ -146,33 +318,89 @@ HandGuess AnalyseHand(const RobotModel& model, const LinkGeometry& geometry, int
     return hand;
   }
 
-  // Open / closed, per actuated joint: the limit at which the finger's own fingertips are nearer
-  // (mean distance) to the references: the palm point and the fingertips of other branches that
-  // this joint moves too (mimic followers, e.g. the opposite jaw). Two passes: the other finger
-  // joints at q_rest, then at the first pass's open values.
+  // Approach direction at rest: palm point -> fingertip centroid (for the abduction rule).
+  Vec3 approach = Vec3::Zero();
+  {
+    for (const Vec3& p : ctx.Tips(q_rest)) approach += p;
+    approach = approach / static_cast<double>(ctx.tips.size()) - ctx.p_TP;
+    if (approach.norm() > 1e-3) approach.normalize();
+    else approach.setZero();
+  }
+
+  // Open / closed, per actuated joint (see the header). Two passes: the other finger joints at
+  // q_rest, then at the first pass's open values. Held joints stay at their value in both.
+  std::vector<std::vector<JointRange>> ranges(hand.fingers.size());
+  std::vector<std::vector<bool>> held(hand.fingers.size());
   VecX q_base = q_rest;
   for (int pass = 0; pass < 2; ++pass) {
     const bool last = pass == 1;
     for (size_t fi = 0; fi < hand.fingers.size(); ++fi) {
       FingerGuess& f = hand.fingers[fi];
-      f.open.assign(f.joints.size(), 0.0);
-      f.closed.assign(f.joints.size(), 0.0);
+      f.open.resize(f.joints.size(), 0.0);
+      f.closed.resize(f.joints.size(), 0.0);
+      ranges[fi].resize(f.joints.size());
+      held[fi].resize(f.joints.size(), false);
       for (size_t i = 0; i < f.joints.size(); ++i) {
         const Joint& joint = model.joint(f.joints[i]);
-        const double lo = model.q_lower()[joint.q_index], hi = model.q_upper()[joint.q_index];
+        if (held[fi][i]) continue;
+        const bool own_geometry = finger_has_tips[fi];
+        const JointRange range = UsableRange(ctx, joint, own_geometry);
+        ranges[fi][i] = range;
+        const double lo = range.lo, hi = range.hi;
+        std::string prefix = "finger '" + f.name + "' joint '" + joint.name + "': ";
+        if (!range.note.empty() && last) hand.notes.push_back(prefix + range.note);
+        if (!(lo < hi)) {
+          f.open[i] = f.closed[i] = std::clamp(0.0, std::min(lo, hi), std::max(lo, hi));
+          if (last) {
+            f.certain = false;
+            hand.problems.push_back(prefix + "moves nothing within its limits; cannot tell open from closed");
+          }
+          continue;
+        }
+        // Abduction: turns its own geometry about an axis along the approach.
+        if (pass == 0 && own_geometry && joint.type == JointType::kRevolute && approach.norm() > 0) {
+          const std::vector<Pose> X_BK = ctx.Fk(q_base);
+          const Vec3 a_T = (X_BK[tip_link].inverse() * X_BK[joint.parent_link]).linear() * joint.X_PJ.linear() *
+                           joint.axis_J;
+          const double c = std::abs(a_T.normalized().dot(approach));
+          if (c >= std::cos(kAbductionAxisDeg * M_PI / 180.0)) {
+            const double neutral = std::clamp(0.0, lo, hi);
+            held[fi][i] = true;
+            f.open[i] = f.closed[i] = neutral;
+            q_base[joint.q_index] = neutral;
+            std::ostringstream os;
+            os << "joint '" << joint.name << "' is an abduction (spread) joint: its axis is "
+               << std::lround(std::acos(std::min(1.0, c)) * 180.0 / M_PI)
+               << " deg from the approach direction (palm point -> fingertips), so it turns the finger sideways "
+                  "instead of closing it: held at " << neutral << " (its zero, clamped into its range)";
+            hand.notes.push_back(os.str());
+            continue;
+          }
+        }
         VecX q_lo = q_base, q_hi = q_base;
         q_lo[joint.q_index] = lo;
         q_hi[joint.q_index] = hi;
         const std::vector<Vec3> t_lo = ctx.Tips(q_lo), t_hi = ctx.Tips(q_hi);
-        std::vector<Vec3> ref_lo{ctx.p_TP}, ref_hi{ctx.p_TP};
-        std::vector<size_t> own;
+        std::vector<size_t> own, follow;
         for (size_t t = 0; t < ctx.tips.size(); ++t) {
           if (tip_branch[t] == finger_branch[fi]) {
             own.push_back(t);
           } else if ((t_lo[t] - t_hi[t]).norm() > kFollowMotion) {
-            ref_lo.push_back(t_lo[t]);
-            ref_hi.push_back(t_hi[t]);
+            follow.push_back(t);
           }
+        }
+        // A drive joint (no geometry of its own) closes its followers' links against the palm.
+        const bool drive = own.empty() && !follow.empty();
+        if (drive) own.swap(follow);
+        std::vector<Vec3> ref_lo, ref_hi;
+        const bool jaws = joint.type == JointType::kPrismatic && !follow.empty();
+        if (!jaws) {
+          ref_lo.push_back(ctx.p_TP);
+          ref_hi.push_back(ctx.p_TP);
+        }
+        for (size_t t : follow) {
+          ref_lo.push_back(t_lo[t]);
+          ref_hi.push_back(t_hi[t]);
         }
         double d_lo = 0, d_hi = 0, motion = 0;
         for (size_t t : own) {
@@ -185,35 +413,104 @@ HandGuess AnalyseHand(const RobotModel& model, const LinkGeometry& geometry, int
         const double m = own.empty() ? 1.0 : double(own.size() * ref_lo.size());
         d_lo /= m;
         d_hi /= m;
-        const bool lo_closed = d_lo < d_hi;
+        bool lo_closed = d_lo < d_hi;
+        bool certain = !own.empty() && motion > kMinTipMotion && std::abs(d_lo - d_hi) >= kMinApproachShare * motion;
+        std::ostringstream os;
+        os << prefix << (drive ? "the fingertips it drives" : own.size() == 1 ? "fingertip" : "fingertips") << " "
+           << Mm(std::min(d_lo, d_hi)) << " from "
+           << (jaws ? "the opposite jaw" : ref_lo.size() > 1 ? "the palm point and following tips" : "the palm point")
+           << " at " << (lo_closed ? "lower" : "upper") << " end " << (lo_closed ? lo : hi) << " (closed), "
+           << Mm(std::max(d_lo, d_hi)) << " at " << (lo_closed ? "upper" : "lower") << " end " << (lo_closed ? hi : lo)
+           << " (open)";
+        std::string why_not = own.empty() ? "the finger has no fingertip geometry"
+                                          : "the distance changes by " + Mm(std::abs(d_lo - d_hi)) +
+                                                " while the fingertip moves " + Mm(motion);
+        if (!certain) {
+          // Aperture rule: the geometry the joint moves against the hand geometry it moves toward
+          // or away from.
+          const std::vector<Pose> X_lo = ctx.Fk(q_lo), X_hi = ctx.Fk(q_hi);
+          const Pose X_TB_lo = X_lo[tip_link].inverse(), X_TB_hi = X_hi[tip_link].inverse();
+          double s_lo = 0, s_hi = 0, a_motion = 0;
+          int pairs = 0;
+          for (int a : hand.links) {
+            if (!geometry.has_geometry(a)) continue;
+            const Vec3 ca_lo = X_TB_lo * X_lo[a] * geometry.center_K(a), ca_hi = X_TB_hi * X_hi[a] * geometry.center_K(a);
+            const double ma = (ca_lo - ca_hi).norm();
+            if (ma <= kMinTipMotion) continue;
+            a_motion = std::max(a_motion, ma);
+            for (int b : hand.links) {
+              if (b == a || !geometry.has_geometry(b) || model.AreAdjacent(a, b)) continue;
+              const double da = geometry.DistanceBetween(a, X_lo[a], b, X_lo[b]);
+              const double db = geometry.DistanceBetween(a, X_hi[a], b, X_hi[b]);
+              if (std::abs(da - db) < kAperturePairShare * ma) continue;
+              s_lo += da;
+              s_hi += db;
+              ++pairs;
+            }
+          }
+          if (pairs > 0 && std::abs(s_lo - s_hi) / pairs >= kMinApproachShare * a_motion) {
+            certain = true;
+            lo_closed = s_lo < s_hi;
+            std::ostringstream ap;
+            ap << prefix << "aperture between the surfaces it moves and those they face (" << pairs
+               << " link pairs): " << Mm(std::min(s_lo, s_hi) / pairs) << " mean at " << (lo_closed ? "lower" : "upper")
+               << " end " << (lo_closed ? lo : hi) << " (closed), " << Mm(std::max(s_lo, s_hi) / pairs) << " at "
+               << (lo_closed ? "upper" : "lower") << " end " << (lo_closed ? hi : lo)
+               << " (open); the fingertip distances did not decide (" << why_not << ")";
+            os.str(ap.str());
+          } else if (pairs == 0) {
+            why_not += "; no surface of the hand comes nearer or goes farther as it moves (aperture rule)";
+          } else {
+            why_not += "; the aperture between the surfaces it moves and those they face changes by " +
+                       Mm(std::abs(s_lo - s_hi) / pairs);
+          }
+        }
         f.open[i] = lo_closed ? hi : lo;
         f.closed[i] = lo_closed ? lo : hi;
         if (!last) continue;
-        std::ostringstream os;
-        os << "finger '" << f.name << "' joint '" << joint.name << "': fingertip" << (own.size() == 1 ? "" : "s")
-           << " " << Mm(std::min(d_lo, d_hi)) << " from the palm point" << (ref_lo.size() > 1 ? " and following tips" : "")
-           << " at " << (lo_closed ? "lower" : "upper") << " limit " << (lo_closed ? lo : hi) << " (closed), "
-           << Mm(std::max(d_lo, d_hi)) << " at " << (lo_closed ? "upper" : "lower") << " limit " << (lo_closed ? hi : lo)
-           << " (open)";
-        const bool certain = !own.empty() && motion > kMinTipMotion && std::abs(d_lo - d_hi) >= kMinApproachShare * motion;
         if (certain) {
           hand.notes.push_back(os.str());
         } else {
           f.certain = false;
-          os << "; cannot tell open from closed: " << (own.empty() ? "the finger has no fingertip geometry" :
-                                                         "the distance changes by " + Mm(std::abs(d_lo - d_hi)) +
-                                                         " while the fingertip moves " + Mm(motion));
-          hand.problems.push_back(os.str());
+          hand.problems.push_back(os.str() + "; cannot tell open from closed: " + why_not);
         }
       }
     }
-    for (const FingerGuess& f : hand.fingers) {
+    for (size_t fi = 0; fi < hand.fingers.size(); ++fi) {
+      const FingerGuess& f = hand.fingers[fi];
       for (size_t i = 0; i < f.joints.size(); ++i) q_base[model.joint(f.joints[i]).q_index] = f.open[i];
     }
   }
-  // Robot configuration at closure t (0 open, 1 closed) of every finger.
+  // Held joints leave their fingers (a finger of held joints only disappears).
+  {
+    std::vector<FingerGuess> kept;
+    for (size_t fi = 0; fi < hand.fingers.size(); ++fi) {
+      FingerGuess f = hand.fingers[fi], g;
+      g.name = f.name;
+      g.certain = f.certain;
+      for (size_t i = 0; i < f.joints.size(); ++i) {
+        if (held[fi][i]) {
+          hand.held.emplace_back(f.joints[i], f.open[i]);
+        } else {
+          g.joints.push_back(f.joints[i]);
+          g.open.push_back(f.open[i]);
+          g.closed.push_back(f.closed[i]);
+        }
+      }
+      if (g.joints.empty()) continue;
+      g.name = model.joint(g.joints.front()).name;
+      kept.push_back(std::move(g));
+    }
+    hand.fingers = std::move(kept);
+  }
+  if (hand.fingers.empty()) {
+    hand.problems.push_back("hand at '" + tip_name + "': every finger joint is an abduction joint (nothing closes)");
+    return hand;
+  }
+  // Robot configuration at closure t (0 open, 1 closed) of every finger, held joints at their value.
   auto closure_q = [&](double t) {
     VecX q = q_rest;
+    for (const auto& [j, v] : hand.held) q[model.joint(j).q_index] = v;
     for (const FingerGuess& f : hand.fingers) {
       for (size_t i = 0; i < f.joints.size(); ++i) {
         q[model.joint(f.joints[i]).q_index] = f.open[i] + t * (f.closed[i] - f.open[i]);
@@ -247,20 +544,39 @@ HandGuess AnalyseHand(const RobotModel& model, const LinkGeometry& geometry, int
 
   // y: the actuated finger joints' axes at the open hand, oriented so that closing is a negative
   // rotation about y (the convention of the ARMAR-III GCP and the PR2 test profile), or z x the
-  // closing motion of a prismatic jaw; summed and made orthogonal to z.
+  // closing motion of a prismatic jaw; summed and made orthogonal to z. A drive joint (no geometry
+  // of its own) contributes its followers in its first driven branch.
   const VecX q_open = closure_q(0.0);
-  const std::vector<Pose> X_BK_open = model.ForwardKinematics(q_open);
+  const std::vector<Pose> X_BK_open = ctx.Fk(q_open);
   const Pose X_TB = X_BK_open[tip_link].inverse();
   Vec3 y_sum = Vec3::Zero();
+  auto add_axis = [&](const Joint& joint, double sense) {
+    const Vec3 a_T = (X_TB * X_BK_open[joint.parent_link]).linear() * joint.X_PJ.linear() * joint.axis_J;
+    if (joint.type == JointType::kPrismatic) {
+      y_sum += z.cross(sense * a_T);  // x = the jaw's closing motion
+    } else {
+      y_sum -= sense * a_T;  // fingers close by a negative rotation about y
+    }
+  };
   for (const FingerGuess& f : hand.fingers) {
     for (size_t i = 0; i < f.joints.size(); ++i) {
       const Joint& joint = model.joint(f.joints[i]);
-      const Vec3 a_T = (X_TB * X_BK_open[joint.parent_link]).linear() * joint.X_PJ.linear() * joint.axis_J;
       const double sense = f.closed[i] > f.open[i] ? 1.0 : -1.0;
-      if (joint.type == JointType::kPrismatic) {
-        y_sum += z.cross(sense * a_T);  // x = the jaw's closing motion
-      } else {
-        y_sum -= sense * a_T;  // fingers close by a negative rotation about y
+      bool own = false;
+      for (int k : ctx.tips) {
+        for (int a = k; a >= 0 && !own; a = model.link(a).parent_link) own = a == joint.child_link;
+      }
+      if (own) {
+        add_axis(joint, sense);
+        continue;
+      }
+      int first_branch = -1;
+      for (int j : ctx.clamped_mimics) {
+        const Joint& m = model.joint(j);
+        if (m.q_index != joint.q_index) continue;
+        const int b = tree.branch_of[m.child_link];
+        if (first_branch < 0) first_branch = b;
+        if (b == first_branch) add_axis(m, m.multiplier > 0 ? sense : -sense);
       }
     }
   }

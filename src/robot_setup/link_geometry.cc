@@ -35,4 +35,23 @@ double LinkGeometry::DistanceToPoint(int link, const Pose& X_BK, const Vec3& p_B
   return best;
 }
 
+double LinkGeometry::DistanceBetween(int link_a, const Pose& X_BA, int link_b, const Pose& X_BB) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Shape& a : shapes_.at(link_a)) {
+    for (const Shape& b : shapes_.at(link_b)) {
+      best = std::min(best, Distance(a.geometry, X_BA * a.X_KS, b.geometry, X_BB * b.X_KS));
+    }
+  }
+  return best;
+}
+
+std::vector<Vec3> LinkGeometry::BoundsCorners_K(int link) const {
+  std::vector<Vec3> out;
+  for (const Shape& s : shapes_.at(link)) {
+    const Eigen::AlignedBox3d local = s.geometry.local_bounds();
+    for (int c = 0; c < 8; ++c) out.push_back(s.X_KS * local.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
+  }
+  return out;
+}
+
 }  // namespace bigrasp

@@ -33,6 +33,11 @@ class LinkGeometry {
   /// Distance [m] from point p_B (in the frame of X_BK) to the link's geometry posed at X_BK
   /// (unsigned; 0 if touching). +inf for a link without geometry.
   double DistanceToPoint(int link, const Pose& X_BK, const Vec3& p_B) const;
+  /// Distance [m] between two links' geometry posed at X_BA and X_BB (0 if they touch or overlap);
+  /// +inf if either has none.
+  double DistanceBetween(int link_a, const Pose& X_BA, int link_b, const Pose& X_BB) const;
+  /// The corners of each shape's local bounds, in K (8 per shape): a cloud for principal axes.
+  std::vector<Vec3> BoundsCorners_K(int link) const;
 
  private:
   std::vector<std::vector<Shape>> shapes_;

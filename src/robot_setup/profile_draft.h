@@ -21,13 +21,17 @@ struct RobotInitOptions {
   std::vector<std::string> arm_links;
   /// Write the draft although some guesses are uncertain (they are marked in the JSON and warned).
   bool accept_guesses = false;
+  /// Skip upstream defects with a warning, as MoveIt does: a URDF <mimic> naming a joint that does
+  /// not exist (RobotModel::LoadOptions), SRDF end effectors, groups and disable_collisions naming
+  /// links or joints that do not exist. The profile records `lenient` and what was skipped.
+  bool lenient = false;
   int min_arm_dof = 6, max_arm_dof = 7;
   CollisionSetupOptions collision;
 };
 
 struct RobotInitResult {
   std::vector<std::string> report;    ///< What was guessed and why (one line each).
-  std::vector<std::string> warnings;  ///< Accepted uncertain guesses.
+  std::vector<std::string> warnings;  ///< Accepted uncertain guesses, skipped defects (--lenient).
   CollisionSetupResult collision;
   std::vector<std::string> link_names;  ///< Link names by index (to print collision pairs).
   std::string profile_json;           ///< The text written to profile_path.

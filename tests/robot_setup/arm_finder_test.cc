@@ -135,12 +135,19 @@ TEST(ArmFinderTest, CountsCandidatesAndExplainsRejections) {
   EXPECT_EQ(short_arms.arms.size(), 0u);
   ASSERT_GE(short_arms.rejected.size(), 2u);
   EXPECT_EQ(short_arms.rejected[0], "'torso' -> 'l_palm': 5 DoF (an arm needs 6-7)");
-  // A gripper without moving joints: the chain ends at a leaf, it has no hand.
+  // A gripper without moving joints: the chain ends where no moving joint follows, a palm-only
+  // hand (issue 25: rigid hands are arms too); its tip is the palm, where the fixed jaws branch.
   const ArmSearch fixed = FindArmCandidates(LoadToy("fixedjaws", {{"l_", 0, 0.2, 1, 7, "none"},
                                                                   {"r_", 0, -0.2, 1, 7}}));
-  EXPECT_EQ(fixed.arms.size(), 1u);
-  ASSERT_EQ(fixed.rejected.size(), 1u);
-  EXPECT_NE(fixed.rejected[0].find("ends at a leaf without a hand"), std::string::npos) << fixed.rejected[0];
+  ASSERT_EQ(fixed.arms.size(), 2u);
+  EXPECT_TRUE(fixed.rejected.empty());
+  int palm_only = 0;
+  for (const ArmCandidate& c : fixed.arms) {
+    if (!c.palm_only) continue;
+    ++palm_only;
+    EXPECT_EQ(c.joints.size(), 7u);
+  }
+  EXPECT_EQ(palm_only, 1);
 }
 
 }  // namespace

@@ -62,7 +62,7 @@ TEST(CollisionSetupTest, Armar3DraftCoversTheHandWrittenSrdf) {
   const LinkGeometry g(m);
   CollisionSetupOptions o;
   o.num_samples = testing::kTestSamples;
-  const CollisionSetupResult r = ComputeDisabledPairs(m, g, {m.ZeroQ(), {}, {}, {}}, o);
+  const CollisionSetupResult r = ComputeDisabledPairs(m, g, {m.ZeroQ(), {}, {}, {}, {}}, o);
   std::set<NamePair> ours;
   for (const DisabledLinkPair& p : r.pairs) ours.insert(Sorted(m.link(p.link_a).name, m.link(p.link_b).name));
   const Srdf srdf = ReadSrdf(testing::Armar3Srdf());
@@ -82,7 +82,7 @@ TEST(CollisionSetupTest, DeterministicForAnyThreadCount) {
   o.seed = 7;
   auto run = [&](int threads) {
     tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
-    return ComputeDisabledPairs(m, g, {m.ZeroQ(), {}, {}, {{m.QIndex("gripper_l_joint"), 0.025}}}, o);
+    return ComputeDisabledPairs(m, g, {m.ZeroQ(), {}, {}, {{m.QIndex("gripper_l_joint"), 0.025}}, {}}, o);
   };
   const CollisionSetupResult a = run(1), b = run(2);
   ASSERT_EQ(a.pairs.size(), b.pairs.size());

@@ -187,10 +187,17 @@ TEST(HandAnalysisTest, UnclassifiableAndMissingFingers) {
   ASSERT_EQ(r.fingers.size(), 1u);
   EXPECT_EQ(r.fingers[0].open[0], 0.03);
   EXPECT_EQ(r.fingers[0].closed[0], 0.0);
-  // A "hand" without moving joints.
-  const HandGuess none = AnalyseHand(m, g, m.LinkIndex("l_jaw_a"), m.ZeroQ());
-  ASSERT_EQ(none.problems.size(), 1u);
-  EXPECT_NE(none.problems[0].find("has no movable joint"), std::string::npos) << none.problems[0];
+  // A "hand" without moving joints is palm-only: its grasp frame sits on the thinnest face of its
+  // geometry (the 0.04 x 0.01 x 0.02 jaw box: its y face), facing the point given.
+  const int jaw = m.LinkIndex("l_jaw_a");
+  const Vec3 facing_B = m.ForwardKinematics(m.ZeroQ())[jaw] * Vec3(0.02, -1.0, 0.0);
+  const HandGuess none = AnalyseHand(m, g, jaw, m.ZeroQ(), facing_B);
+  EXPECT_TRUE(none.problems.empty()) << none.problems.front();
+  EXPECT_TRUE(none.palm_only);
+  EXPECT_TRUE(none.fingers.empty());
+  EXPECT_NEAR(none.X_TG.linear().col(2).y(), -1.0, 1e-9);  // z: the -y face (toward facing_B)
+  EXPECT_NEAR(none.X_TG.translation().y(), -0.005, 5e-5);  // on its surface (FCL distances: ~20 um)
+  EXPECT_NEAR(std::abs(none.X_TG.linear().col(1).x()), 1.0, 1e-9);  // y: the box's long (x) axis
 }
 
 }  // namespace

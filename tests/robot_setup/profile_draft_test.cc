@@ -111,7 +111,7 @@ TEST(ProfileDraftTest, Armar3DraftMatchesTheHandWrittenProfile) {
     if (with_srdf) {
       // The bundled SRDF has no groups: the arms come from the URDF tree, and the report says so.
       bool said = false;
-      for (const std::string& line : d.result.report) said = said || line.find("names no arm") != std::string::npos;
+      for (const std::string& line : d.result.report) said = said || line.find("names no two arms") != std::string::npos;
       EXPECT_TRUE(said);
       EXPECT_EQ(p.srdf_path(), ref.srdf_path());  // the input SRDF is referenced, its pairs kept
       EXPECT_EQ(d.result.collision.Count(DisableReason::kKept), 12);
@@ -188,9 +188,11 @@ TEST(ProfileDraftTest, AmbiguitiesNameTheChoices) {
   const std::string e1 = draft("one", {{"a_", 0, 0}});
   EXPECT_NE(e1.find("found 0 arm candidates"), std::string::npos) << e1;
   EXPECT_NE(e1.find("no other arm leaves a common link"), std::string::npos) << e1;
-  // A hand without movable joint.
-  const std::string e0 = draft("fixed", {{"l_", 0, 0.2, 1, 7, "none"}, {"r_", 0, -0.2}});
-  EXPECT_NE(e0.find("ends at a leaf without a hand"), std::string::npos) << e0;
+  // A hand without movable joint is a palm-only hand (its fingers empty), beside a gripper.
+  EXPECT_EQ(draft("fixed", {{"l_", 0, 0.2, 1, 7, "none"}, {"r_", 0, -0.2}}), "");
+  const RobotProfile mixed = RobotProfile::Load((dir / "fixed.json").string());
+  EXPECT_TRUE(mixed.hand(Side::kLeft).palm_only());
+  EXPECT_FALSE(mixed.hand(Side::kRight).palm_only());
   // Unclassifiable finger: refused, or written marked CHECK with --accept-guesses.
   const std::vector<testing::ToyArm> roll{{"l_", 0, 0.2, 1, 7, "continuous"}, {"r_", 0, -0.2}};
   const std::string eu = draft("roll", roll);
