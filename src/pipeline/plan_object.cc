@@ -82,6 +82,7 @@ db::RunObjectStats StatsAfter(const db::RunObjectStats& prev, const RunSummary& 
   addd("force_closure", st.force_closure);
   addd("zero_volume_clusters", st.zero_volume);
   addd("coa_rejected", st.coa_rejected);
+  addd("contact_off_surface", st.contact_off_surface);
   if (sum.attempts > 0) extra["closing_first"] = st.closing_first;
   addd("wall_time_s", sum.wall_seconds);
   addd("collision_checks_all", st.collision_checks);  // incl. Algorithm 2 and cluster steps

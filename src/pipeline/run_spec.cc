@@ -45,6 +45,7 @@ json CanonicalParams(const RunSpec& spec, const json& arms_map) {
   j["backoff_step"] = p.backoff_step;
   j["open_hand_clearance"] = p.open_hand_clearance;
   j["closing_first_max_candidates"] = p.closing_first_max_candidates;
+  j["stored_contact_tolerance"] = p.stored_contact_tolerance;
   j["max_backoffs"] = p.max_backoffs;
   j["roll"] = p.roll;
   j["max_first_draws"] = p.max_first_draws;

@@ -26,8 +26,11 @@ namespace bigrasp::pipeline {
 /// Bumped whenever the same inputs give different grasps (an algorithm change), so that such a
 /// build never resumes or merges into an older run. Kept with the version in every run's params.
 /// History: 1 = per-object seeds (ObjectSeed), closing and hand-model options in the identity;
-/// 2 = palm candidates (grasp/palm_candidates.h) join the medial ones.
-inline constexpr int kPlannerRevision = 2;
+/// 2 = palm candidates (grasp/palm_candidates.h) join the medial ones; 3 = grasps whose stored
+/// contacts lie off the object or their link are dropped (stored_contact_tolerance), palm-only hands
+/// use palm candidates only, with line contacts (and the changes of 7c17b91 and 6224109, which
+/// came after revision 2 without a bump).
+inline constexpr int kPlannerRevision = 3;
 
 /// `plan --rest`: grasps planned for the object resting on a table (docs/planner.md, "Resting
 /// poses"). Off unless poses > 0 or pose >= 0.

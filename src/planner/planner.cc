@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -71,6 +72,7 @@ void AttemptStats::Add(const AttemptStats& o) {
   force_closure += o.force_closure;
   clusters += o.clusters;
   zero_volume += o.zero_volume;
+  contact_off_surface += o.contact_off_surface;
   t_total += o.t_total;
   t_ik += o.t_ik;
   t_collision += o.t_collision;
@@ -106,6 +108,9 @@ struct PlannerContext::Impl {
   // Collision geometry of each hand link with a mesh (index: HandModel link), for the closed
   // hands' overlap test.
   std::vector<std::unique_ptr<CollisionGeometry>> hand_geometry[2];
+  // The object for point distances (stored contacts on the object, stored_contact_tolerance).
+  CollisionGeometry object_geometry;
+  CollisionGeometry point = CollisionGeometry::Sphere(1e-6);
 
   // Palm candidates (GraspCandidate::kPalm): the palm's patch contacts at X_OG[h][k] (empty for
   // medial candidates); the closing adds them to the fingers' (grasp/palm_candidates.h).
@@ -145,7 +150,8 @@ struct PlannerContext::Impl {
         object(obj),
         closing(obj, opt.closing_object),
         hand_collider(obj),
-        scene(*profile, obj) {
+        scene(*profile, obj),
+        object_geometry(CollisionGeometry::FromMesh(obj)) {
     const int n = static_cast<int>(candidates.size());
     for (int h = 0; h < 2; ++h) {
       const OpenHandClearance clearance(hands[h], closing, obj);
@@ -163,6 +169,7 @@ struct PlannerContext::Impl {
           usable[h][k] = palm[h][k].ok;
           return;
         }
+        if (hands[h].num_fingers() == 0) return;  // a palm-only hand cannot close on a medial candidate
         usable[h][k] = PlaceOpenHand(hands[h], hand_collider, closing.rays(), clearance, opt,
                                      [&](double s) { return CandidateGraspFrame(candidates[k], s, opt.roll); },
                                      &X_OG[h][k]);
@@ -234,6 +241,29 @@ Pose BaseInObject(const PlannerContext::Impl& c, const Pose& X_OL, const VecX& q
   c.base_chain.FromRobotQ(q_robot, &w.q_base);
   const Pose X_BC = ChainForward(c.base_chain, w.q_base, w.ws_base);
   return X_OC * X_BC.inverse();
+}
+
+// The largest distance of a contact from the object surface or from the surface of its link posed
+// by FK of q_robot (with the closed hands' overrides), m: what the independent re-check measures
+// for a stored row (query/recheck.h). Both use the links' collision meshes (LinkCollisionMesh).
+double WorstContactOffset(const PlannerContext::Impl& c, const std::vector<Contact>& contacts, const Pose& X_OL,
+                          const VecX& q_robot, const JointOverrides& overrides, PlannerWorkspace::Impl& w) {
+  const std::vector<Pose> X_BK = c.profile->model().ForwardKinematics(q_robot, overrides);
+  const Pose X_OB = BaseInObject(c, X_OL, q_robot, w);
+  double worst = 0.0;
+  Pose X_p = Pose::Identity();
+  for (const Contact& ct : contacts) {
+    X_p.translation() = ct.p_O;
+    worst = std::max(worst, Distance(c.point, X_p, c.object_geometry, Pose::Identity()) + 1e-6);
+    const int h = ct.hand;
+    const CollisionGeometry* geometry = nullptr;
+    for (int li = 0; li < c.hands[h].num_links() && !geometry; ++li) {
+      if (c.hands[h].links()[li].link == ct.link) geometry = c.hand_geometry[h][li].get();
+    }
+    if (!geometry) return std::numeric_limits<double>::infinity();  // a contact on no hand link
+    worst = std::max(worst, Distance(c.point, X_p, *geometry, X_OB * X_BK[ct.link]) + 1e-6);
+  }
+  return worst;
 }
 
 // Lines 10-11: the left hand closed at candidate k_left, the right at k_right (cached per
@@ -480,6 +510,13 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
     st.t_cluster += Seconds(t1, t0);
     if (!(cluster.volume > 0)) {  // line 15
       ++st.zero_volume;
+      continue;
+    }
+
+    // What is stored is what the re-check accepts: every contact on the object and on its link
+    // as FK of the stored joints poses it (a patch centre on a curved link can lie off it).
+    if (WorstContactOffset(c, contacts, X_OL, q_robot, closed, w) > opt.stored_contact_tolerance) {
+      ++st.contact_off_surface;
       continue;
     }
 

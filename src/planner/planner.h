@@ -58,6 +58,10 @@ struct PlannerOptions {
   /// usable candidates than this (docs/planner.md, "Order of the checks"): the same grasps, fewer IK
   /// solves. Above it the paper's order (IK, collision, closing) is kept.
   int closing_first_max_candidates = 500;
+  /// m: a stored contact lies at most this far from the object surface and from the surface of its
+  /// link posed by FK of the stored joints, or the grasp is dropped (AttemptStats::
+  /// contact_off_surface); the independent re-check (query/recheck.h) allows 1 mm.
+  double stored_contact_tolerance = 0.9e-3;
   int max_backoffs = 12;
   double roll = 0.0;      ///< rad, about the approach axis.
   int max_first_draws = 200;  ///< Line 1: draws of gc1 before the attempt gives up.
@@ -123,6 +127,9 @@ struct AttemptStats {
   int force_closure = 0;
   int clusters = 0;            ///< Algorithm 2 + cluster computed
   int zero_volume = 0;         ///< clusters discarded
+  /// Grasps dropped at the end because a contact lies more than stored_contact_tolerance off the
+  /// object or off its link posed by FK of the final joints.
+  int contact_off_surface = 0;
   double t_total = 0, t_ik = 0, t_collision = 0, t_close = 0, t_wrench = 0, t_optimize = 0,
          t_cluster = 0;
   int collision_checks = 0;

@@ -25,6 +25,9 @@ constexpr double kMinTipMotion = 1e-4;
 constexpr double kFollowMotion = 1e-6;
 // Samples of the ball centre along the grasp z axis for the aperture.
 constexpr int kApertureSteps = 40;
+// The grasp point moves off the fingertips' centroid only to a point holding a ball this much
+// larger (the centroid of a symmetric hand stays).
+constexpr double kCentringGain = 1.25;
 
 std::string Mm(double metres) {
   std::ostringstream os;
@@ -156,6 +159,49 @@ JointRange UsableRange(const HandContext& ctx, const Joint& joint, bool moves_ow
     r.hi = std::min(r.hi, b);
   }
   return r;
+}
+
+// Convex hull of 2D points, counter-clockwise (Andrew's monotone chain); fewer than 3 points or
+// collinear ones give their extreme points.
+std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (p.size() < 3) return p;
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+// Inside (or within tol of) a counter-clockwise hull; a hull of 1-2 points is a point / segment.
+bool InsideHull2d(const std::vector<Eigen::Vector2d>& h, const Eigen::Vector2d& q, double tol) {
+  auto seg_dist = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& x) {
+    const Eigen::Vector2d d = b - a;
+    const double t = d.squaredNorm() > 0 ? std::clamp((x - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    return (a + t * d - x).norm();
+  };
+  if (h.empty()) return false;
+  if (h.size() == 1) return (h[0] - q).norm() <= tol;
+  if (h.size() == 2) return seg_dist(h[0], h[1], q) <= tol;
+  for (size_t i = 0; i < h.size(); ++i) {
+    const Eigen::Vector2d& a = h[i];
+    const Eigen::Vector2d& b = h[(i + 1) % h.size()];
+    const double c = (b - a).x() * (q - a).y() - (b - a).y() * (q - a).x();
+    if (c < 0 && seg_dist(a, b, q) > tol) return false;
+  }
+  return true;
 }
 
 // Principal axes (columns, by increasing spread) and the centre of a point cloud.
@@ -532,6 +578,56 @@ HandGuess AnalyseHand(const RobotModel& model, const LinkGeometry& geometry, int
   hand.notes.push_back("grasp point " + Vec(g) + " in '" + tip_name + "': centroid of the " +
                        std::to_string(mid.size()) + (ctx.tips.size() == 1 ? " fingertip and palm" : " fingertip") +
                        " points at mid closure (rms spread " + Mm(rms) + ")");
+
+  // Centring: where more fingers close from one side (two fingers against a thumb) the centroid
+  // leans toward them, and a ball there touches the others first. In the plane through g normal
+  // to the approach, the point farthest from every link of the open hand (within the fingertips'
+  // lateral spread) is taken when it holds a ball kCentringGain larger.
+  {
+    const VecX q_open = closure_q(0.0);
+    const std::vector<Pose> X_BK_open = ctx.Fk(q_open);
+    const Pose X_BT = X_BK_open[tip_link];
+    auto clearance = [&](const Vec3& p_T) {
+      double r = std::numeric_limits<double>::infinity();
+      for (int k : hand.links) {
+        if (geometry.has_geometry(k)) r = std::min(r, geometry.DistanceToPoint(k, X_BK_open[k], X_BT * p_T));
+      }
+      return r;
+    };
+    Vec3 a = g - ctx.p_TP;
+    if (a.norm() > 1e-3) {
+      a.normalize();
+      const Vec3 e1 = a.unitOrthogonal(), e2 = a.cross(e1);
+      double spread = 0;
+      std::vector<Eigen::Vector2d> tips2;
+      for (const Vec3& p : ctx.Tips(q_open)) {
+        spread = std::max(spread, ((p - g) - (p - g).dot(a) * a).norm());
+        tips2.emplace_back((p - g).dot(e1), (p - g).dot(e2));
+      }
+      const std::vector<Eigen::Vector2d> hull = ConvexHull2d(tips2);
+      const double r0 = clearance(g);
+      Vec3 best = g;
+      double best_r = r0;
+      constexpr int kGrid = 12;
+      for (int i = -kGrid; i <= kGrid; ++i) {
+        for (int j = -kGrid; j <= kGrid; ++j) {
+          const Eigen::Vector2d uv = spread * Eigen::Vector2d(double(i) / kGrid, double(j) / kGrid);
+          if (!InsideHull2d(hull, uv, 1e-3)) continue;  // enclosed by the open fingertips
+          const Vec3 c = g + uv.x() * e1 + uv.y() * e2;
+          const double r = clearance(c);
+          if (r > best_r + 1e-9) {
+            best_r = r;
+            best = c;
+          }
+        }
+      }
+      if (best_r > kCentringGain * r0) {
+        hand.notes.push_back("grasp point centred to " + Vec(best) + ": the open hand holds a ball of radius " +
+                             Mm(best_r) + " there, " + Mm(r0) + " at the centroid");
+        g = best;
+      }
+    }
+  }
 
   // z: palm point -> grasp point.
   Vec3 z = g - ctx.p_TP;

@@ -143,21 +143,21 @@ inline std::string RigidHand(const std::string& p) {
   return Link(p + "palm", Box("0.09 0.04 0.16", V(0, 0.015 * s, 0.08)));
 }
 
-// Three-finger underactuated hand (Barrett style). Fingers f1 (+x, +y) and f2 (+x, -y) sit on
+// Three-finger underactuated hand (Barrett style, 6 + 4.5 cm phalanges). Fingers f1 (+x, +y) and f2 (+x, -y) sit on
 // spread joints about the palm's z (f1's actuated, limits [0, 1.2]; f2's its mimic x -1), the thumb
 // f3 (-x) on the palm. Each finger's proximal and distal joints follow its own drive joint (a
 // geometry-less leaf of the palm, limits +-6.5 rad) at 0.25 and 0.2; the phalanx limits [0, 1.6]
 // and [0, 1.3] clamp them, so only drive values in [0, 6.5] move the finger.
 inline std::string UnderactuatedHand(const std::string& p) {
-  std::string o = Link(p + "palm", Box("0.12 0.1 0.03", "0 0 0.015"));
+  std::string o = Link(p + "palm", Box("0.09 0.09 0.03", "0 0 0.015"));
   struct Fg {
     const char* n;
     double x, y;
     bool spread;
     const char* axis;  // closing axis: curls toward the palm's centre
   };
-  const Fg fingers[3] = {{"f1", 0.045, 0.025, true, "0 -1 0"}, {"f2", 0.045, -0.025, true, "0 -1 0"},
-                         {"f3", -0.045, 0.0, false, "0 1 0"}};
+  const Fg fingers[3] = {{"f1", 0.03, 0.025, true, "0 -1 0"}, {"f2", 0.03, -0.025, true, "0 -1 0"},
+                         {"f3", -0.03, 0.0, false, "0 1 0"}};
   for (const Fg& f : fingers) {
     const std::string n = p + f.n;
     std::string base = p + "palm";
@@ -176,10 +176,10 @@ inline std::string UnderactuatedHand(const std::string& p) {
     o += Link(n + "_drive_link");
     o += Joint({n + "_prox_joint", "revolute", base, n + "_prox_link", prox_xyz, "0 0 0", f.axis, 0.0, 1.6,
                 n + "_drive_joint", 0.25});
-    o += Link(n + "_prox_link", Box("0.014 0.014 0.05", "0 0 0.025"));
-    o += Joint({n + "_dist_joint", "revolute", n + "_prox_link", n + "_dist_link", "0 0 0.05", "0 0 0", f.axis, 0.0, 1.3,
+    o += Link(n + "_prox_link", Box("0.014 0.014 0.06", "0 0 0.03"));
+    o += Joint({n + "_dist_joint", "revolute", n + "_prox_link", n + "_dist_link", "0 0 0.06", "0 0 0", f.axis, 0.0, 1.3,
                 n + "_drive_joint", 0.2});
-    o += Link(n + "_dist_link", Box("0.012 0.012 0.04", "0 0 0.02"));
+    o += Link(n + "_dist_link", Box("0.012 0.012 0.045", "0 0 0.0225"));
   }
   return o;
 }

@@ -23,6 +23,7 @@ TEST(RunSpec, EveryOptionChangesTheParams) {
       {"standoff", [](RunSpec& s) { s.planner.standoff = 0.01; }},
       {"clearance", [](RunSpec& s) { s.planner.open_hand_clearance = 0.002; }},
       {"closing_first", [](RunSpec& s) { s.planner.closing_first_max_candidates = 10; }},
+      {"stored contact tolerance", [](RunSpec& s) { s.planner.stored_contact_tolerance = 2e-4; }},
       {"ik tol", [](RunSpec& s) { s.planner.ik.tol_position = 2e-4; }},
       {"manip optimizer", [](RunSpec& s) { s.planner.manip.optimizer = ManipOptimizer::kPaper; }},
       {"cluster step", [](RunSpec& s) { s.planner.cluster.step_translation = 0.03; }},

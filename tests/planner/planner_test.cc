@@ -48,9 +48,12 @@ struct Fixture {
     RobotReachOptions ro;
     ro.build.samples = 2000000;
     ro.build.seed = 3;
-    auto map = std::make_shared<const ReachMap>(BuildRobotReachMap(*profile, ReachChainKind::kArms, ro));
+    map = std::make_shared<const ReachMap>(BuildRobotReachMap(*profile, ReachChainKind::kArms, ro));
+    candidates = cands;
     context = std::make_unique<PlannerContext>(profile, object, std::move(cands), map, PlannerOptions{});
   }
+  std::shared_ptr<const ReachMap> map;
+  std::vector<GraspCandidate> candidates;
 };
 
 Fixture& Shared() {
@@ -134,6 +137,34 @@ TEST(Planner, EveryGraspPassesAnIndependentRecheck) {
     EXPECT_GT(g.cluster.volume, 0.0);
     EXPECT_TRUE(CheckGraspConfiguration(*f.context, g).empty());
   }
+}
+
+// A grasp is stored only with every contact on the object and on its link as FK of the final joints
+// poses it (PlannerOptions::stored_contact_tolerance, what the re-check asks): with a tolerance no
+// patch centre meets, every grasp that reached the end is dropped and counted.
+TEST(Planner, GraspsWhoseContactsLieOffTheirLinksAreDropped) {
+  const Fixture& f = Shared();
+  PlannerOptions strict;
+  strict.stored_contact_tolerance = 1e-9;
+  const PlannerContext context(f.profile, f.object, f.candidates, f.map, strict);
+  RunOptions ro;
+  ro.seed = 17;
+  ro.target_grasps = 3;
+  ro.threads = 1;
+  ro.max_attempts = 6;
+  int stored = 0;
+  ro.on_attempt = [&](const AttemptResult& r) {
+    stored += r.grasp.has_value();
+    return true;
+  };
+  const RunSummary strict_run = RunPlanner(context, ro);
+  EXPECT_EQ(stored, 0);
+  EXPECT_GT(strict_run.stats.contact_off_surface, 0);
+  // With the default the same attempts store grasps and drop none for their contacts.
+  stored = 0;
+  const RunSummary run = RunPlanner(*f.context, ro);
+  EXPECT_GT(stored, 0);
+  EXPECT_EQ(run.stats.contact_off_surface, 0);
 }
 
 TEST(Planner, SameSeedSameGraspsWithOneOrTwoThreads) {
