@@ -86,8 +86,40 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
                   g.epsilon, g.manip_left, g.manip_right);
     render::DrawText(&img, 8, 8, title, Vec3(0, 0, 0), 2);
     panels.push_back(std::move(img));
+    // Each hand close up: its links, the object around them, its contacts and normals, seen along
+    // the grasp frame's wrap axis (y; the fingers curl in the picture) from slightly behind the palm.
+    for (Side s : {Side::kLeft, Side::kRight}) {
+      const char hand_char = s == Side::kLeft ? 'L' : 'R';
+      const Pose X_OG = X_OB * profile.X_BG(s, X_BK);
+      render::Scene near;
+      near.AddMesh(mesh, Pose::Identity(), object_rgb, 0.5);
+      Eigen::AlignedBox3d box;
+      for (int k : profile.hand(s).link_indices) {
+        if (link_mesh[k].triangles.empty()) continue;
+        near.AddMesh(link_mesh[k], X_OB * X_BK[k], rgb);
+        for (const Vec3& v : link_mesh[k].vertices) box.extend(X_OB * X_BK[k] * v);
+      }
+      int n_contacts = 0;
+      for (const auto& c : g.contacts) {
+        if (c.hand != hand_char) continue;
+        near.AddSphere(c.p_OQ_O, 0.0035, Vec3(0.9, 0.1, 0.1));
+        near.AddArrow(c.p_OQ_O, c.n_O, 0.02, 0.0008, Vec3(0.1, 0.6, 0.15));
+        box.extend(c.p_OQ_O);
+        ++n_contacts;
+      }
+      if (box.isEmpty()) box.extend(X_OG.translation());
+      box.min().array() -= 0.01;
+      box.max().array() += 0.01;
+      const Vec3 close_dir = (X_OG.linear().col(1) + 0.2 * X_OG.linear().col(0)).normalized();
+      const render::Camera close = render::Camera::Fit(box, close_dir, -X_OG.linear().col(2), 360, height / 2 + 60);
+      render::Image ci = render::RenderScene(near, close);
+      char sub[96];
+      std::snprintf(sub, sizeof(sub), "%s hand: %d contacts", SideName(s), n_contacts);
+      render::DrawText(&ci, 8, 8, sub, Vec3(0, 0, 0), 2);
+      panels.push_back(std::move(ci));
+    }
   }
-  render::Image left = render::Tile(panels, 2, 4);
+  render::Image left = render::Tile(panels, 3, 4);
   render::DrawText(&left, 8, left.height - 24, object_name + ": best " + std::to_string(n) + " grasps by epsilon", Vec3(0, 0, 0), 2);
 
   // Right panel: clusters of all grasps as ellipsoids at the Center of Arms.

@@ -646,13 +646,12 @@ HandGuess AnalyseHand(const RobotModel& model, const LinkGeometry& geometry, int
   const std::vector<Pose> X_BK_open = ctx.Fk(q_open);
   const Pose X_TB = X_BK_open[tip_link].inverse();
   Vec3 y_sum = Vec3::Zero();
+  std::vector<Vec3> y_parts;  // each joint's contribution, in order
   auto add_axis = [&](const Joint& joint, double sense) {
     const Vec3 a_T = (X_TB * X_BK_open[joint.parent_link]).linear() * joint.X_PJ.linear() * joint.axis_J;
-    if (joint.type == JointType::kPrismatic) {
-      y_sum += z.cross(sense * a_T);  // x = the jaw's closing motion
-    } else {
-      y_sum -= sense * a_T;  // fingers close by a negative rotation about y
-    }
+    // fingers close by a negative rotation about y; a prismatic jaw's closing motion is x
+    y_parts.push_back(joint.type == JointType::kPrismatic ? Vec3(z.cross(sense * a_T)) : Vec3(-sense * a_T));
+    y_sum += y_parts.back();
   };
   for (const FingerGuess& f : hand.fingers) {
     for (size_t i = 0; i < f.joints.size(); ++i) {
@@ -677,6 +676,18 @@ HandGuess AnalyseHand(const RobotModel& model, const LinkGeometry& geometry, int
     }
   }
   Vec3 y = y_sum - y_sum.dot(z) * z;
+  if (y.norm() < 1e-6 * std::max(1.0, y_sum.norm()) || y.norm() < 1e-9) {
+    // Opposite fingers that each close on their own (mirrored axes) cancel: the first one's axis.
+    for (const Vec3& part : y_parts) {
+      const Vec3 yp = part - part.dot(z) * z;
+      if (yp.norm() > 1e-6 * std::max(1.0, part.norm())) {
+        y = yp;
+        hand.notes.push_back("grasp frame: the fingers' wrap axes cancel (opposite fingers closing on their own); y "
+                             "from the first finger's axis");
+        break;
+      }
+    }
+  }
   if (y.norm() < 1e-6 * std::max(1.0, y_sum.norm()) || y.norm() < 1e-9) {
     hand.problems.push_back("hand at '" + tip_name + "': the finger joint axes give no wrap axis orthogonal to z");
     y = z.unitOrthogonal();

@@ -132,7 +132,10 @@ TEST(RobotClasses, LegsAreNotArmsByNameOrByTouchingTheGround) {
   // The same robot with neutral leg names: the ground contact of the zero pose decides.
   std::string urdf = ReadAll(f.urdf);
   urdf = std::regex_replace(urdf, std::regex("_leg_"), "_limb_");
-  urdf = std::regex_replace(urdf, std::regex("(foot|sole|knee|ankle)"), "part");
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"foot", "pad"}, {"sole", "end"}, {"knee", "mid"}, {"ankle", "low"}}) {
+    urdf = std::regex_replace(urdf, std::regex(from), to);
+  }
   const std::string neutral = (fs::path(f.urdf).parent_path() / "neutral.urdf").string();
   std::ofstream(neutral) << urdf;
   const Drafted n = Draft("rigid_neutral", neutral);
