@@ -109,6 +109,7 @@ struct QhullOutcome {
   double min_distance = 0.0;  // smallest signed distance origin -> facet plane (positive = inside)
   int facets = 0;
   double volume = 0.0;
+  bool joggled = false;  // the plain run failed on precision; this is the QJ run
 };
 
 QhullOutcome RunQhull(const std::vector<Vec6>& wrenches, bool volume, bool messages_to_stderr,
@@ -125,8 +126,24 @@ QhullOutcome RunQhull(const std::vector<Vec6>& wrenches, bool volume, bool messa
   qh_zero(qh, err);
   char command_volume[] = "qhull FA";  // FA: compute the total volume
   char command_plain[] = "qhull";
+  char command_volume_joggle[] = "qhull FA QJ";
+  char command_plain_joggle[] = "qhull QJ";
   char* command = volume ? command_volume : command_plain;
-  const int exitcode = qh_new_qhull(qh, 6, n, ws->points.data(), False, command, nullptr, err);
+  int exitcode = qh_new_qhull(qh, 6, n, ws->points.data(), False, command, nullptr, err);
+  if (exitcode != 0) {
+    // A precision error of qhull's facet merging (e.g. QH6347 "wide merge" on contacts lying in two
+    // parallel planes, a palm pressed on each face of a wheel) is not a property of the hull:
+    // again with the input joggled (QJ: random perturbations of ~1e-11 relative, simplicial
+    // facets, no merging), as qhull's manual advises.
+    qh_freeqhull(qh, !qh_ALL);
+    int curlong = 0, totlong = 0;
+    qh_memfreeshort(qh, &curlong, &totlong);
+    if (err == ws->message_stream && err) std::fseek(err, 0, SEEK_SET);
+    qh_zero(qh, err);
+    command = volume ? command_volume_joggle : command_plain_joggle;
+    exitcode = qh_new_qhull(qh, 6, n, ws->points.data(), False, command, nullptr, err);
+    out.joggled = true;
+  }
   if (exitcode == 0) {
     double min_distance = std::numeric_limits<double>::infinity();
     int facets = 0;

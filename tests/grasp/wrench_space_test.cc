@@ -556,6 +556,64 @@ TEST_P(WrenchSpaceMethodTest, SupportFunctionBoundsOnLargeSets) {
   std::printf("large sets: %d / 30 with a positive subset lower bound\n", bounded);
 }
 
+// Two palms pressed on the two flat faces of a wheel (a grasp the planner stored on the shared
+// car_wheel for the zoo's sliding-jaw robot): the contacts lie in two parallel planes, and qhull's
+// facet merging failed on them (QH6347 "wide merge"), which the re-check then reported as "not in
+// force closure". qhull now retries with the input joggled (QJ); both methods give the epsilon an
+// independent projected-subgradient search of min_u max_i u.w_i finds (0.01358).
+TEST_P(WrenchSpaceMethodTest, TwoPalmsOnParallelFacesAreForceClosureWithEitherMethod) {
+  const double d[8][7] = {
+      {0, -0.10820117592811584, 0.06089956685900688, 5.376526246436697e-07, 2.687054063699179e-07, 2.173637270175277e-08, -1.0},
+      {0, -0.12020117044448853, 0.09089956432580948, 5.350802894099616e-07, 2.687054063699179e-07, 2.173637270175277e-08, -1.0},
+      {0, -0.12020117789506912, 0.06089956685900688, 5.344281817087904e-07, 2.687054063699179e-07, 2.173637270175277e-08, -1.0},
+      {0, -0.10820117592811584, 0.09089956432580948, 5.234035711509932e-07, 1.426034970108958e-07, -1.426030138418355e-07, -1.0},
+      {1, -0.07138192653656006, 0.02938194014132023, 0.16115841269493103, 0, 0, 1},
+      {1, 0.042618073523044586, -0.0006180574418976903, 0.16115841269493103, 0, 0, 1},
+      {1, 0.042618073523044586, 0.029381942003965378, 0.16115841269493103, 0, 0, 1},
+      {1, -0.07138192653656006, -0.0006180604686960578, 0.16115841269493103, 0, 0, 1}};
+  std::vector<Contact> contacts;
+  for (const auto& r : d) {
+    Contact c;
+    c.hand = static_cast<int>(r[0]);
+    c.p_O = Vec3(r[1], r[2], r[3]);
+    c.n_O = Vec3(r[4], r[5], r[6]).normalized();
+    contacts.push_back(c);
+  }
+  const Vec3 com(-5.3465840501544615e-09, -4.760134921296538e-09, 0.08057948342438959);
+  const double rho = 0.22902878545123312;
+  WrenchSpaceWorkspace ws;
+  const WrenchSpaceResult r = EvaluateGraspWrenchSpace(contacts, com, rho, Opt(), &ws);
+  EXPECT_TRUE(r.force_closure);
+  EXPECT_NEAR(r.epsilon, 0.0135784, 1e-6);
+  // Independently: no sampled direction has a smaller support value, and descent from many
+  // directions reaches epsilon from above.
+  std::vector<Vec6> w;
+  BuildContactWrenches(contacts, com, rho, {}, &w);
+  Rng rng = Rng::ForStream(7, 0);
+  double min_h = std::numeric_limits<double>::infinity();
+  for (int start = 0; start < 3000; ++start) {
+    Vec6 u;
+    for (int j = 0; j < 6; ++j) u[j] = rng.Normal();
+    u.normalize();
+    double step = 0.05;
+    for (int it = 0; it < 300; ++it) {
+      size_t arg = 0;
+      double h = -std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < w.size(); ++i) {
+        if (u.dot(w[i]) > h) {
+          h = u.dot(w[i]);
+          arg = i;
+        }
+      }
+      min_h = std::min(min_h, h);
+      u = (u - step * w[arg]).normalized();
+      step *= 0.985;
+    }
+  }
+  EXPECT_GE(min_h, r.epsilon - 1e-12);
+  EXPECT_LT(min_h, r.epsilon + 5e-5);  // descent from 3000 directions comes within this of the facet
+}
+
 TEST_P(WrenchSpaceMethodTest, ConcurrentEvaluationMatchesSerial) {
   std::vector<std::vector<Contact>> sets;
   for (int i = 0; i < 40; ++i) {
