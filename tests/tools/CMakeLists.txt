@@ -45,3 +45,7 @@ if(BIGRASP_SANITIZE OR BIGRASP_TSAN)
   set_source_files_properties(grasp_try_test.cc db_report_test.cc db_readers_test.cc
                               PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 endif()
+# The planner revision tripwire (issue 26): three fixed small plans whose db digests are pinned next
+# to kPlannerRevision.
+bigrasp_add_test(test_tools_tripwire SOURCES planner_tripwire_test.cc LIBS bigrasp_pipeline bigrasp_core)
+add_dependencies(test_tools_tripwire bigrasp)
