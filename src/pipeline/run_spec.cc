@@ -5,15 +5,17 @@
 #include "core/version.h"
 
 namespace bigrasp::pipeline {
-namespace {
 
 using nlohmann::json;
+
+namespace canonical {
 
 json Ik(const IkOptions& o) {
   return {{"tol_position", o.tol_position},       {"tol_rotation", o.tol_rotation},
           {"max_iterations", o.max_iterations},   {"iterations_per_attempt", o.iterations_per_attempt},
-          {"rotation_weight", o.rotation_weight}, {"damping_min", o.damping_min},
-          {"damping_max", o.damping_max},         {"use_start", o.use_start}};
+          {"max_attempts", o.max_attempts},       {"rotation_weight", o.rotation_weight},
+          {"damping_min", o.damping_min},         {"damping_max", o.damping_max},
+          {"use_start", o.use_start}};
 }
 
 json Wrench(const WrenchSpaceOptions& o) {
@@ -24,7 +26,132 @@ json Wrench(const WrenchSpaceOptions& o) {
           {"gws_volume", o.compute_volume}};
 }
 
-}  // namespace
+json Reach(const ReachQuery& o) { return {{"min_count", o.min_count}, {"neighbours", o.neighbours}}; }
+
+json Manip(const ManipOptOptions& o) {
+  return {{"optimizer", ManipOptimizerName(o.optimizer)},
+          {"delta", o.delta},
+          {"max_iterations", o.max_iterations},
+          {"step", o.step},
+          {"min_step", o.min_step},
+          {"fd_step", o.fd_step},
+          {"resolve_ik", Ik(o.resolve.ik)}};
+}
+
+json Cluster(const ClusterOptions& o) {
+  return {{"step_translation", o.step_translation},
+          {"max_translation", o.max_translation},
+          {"step_rotation", o.step_rotation},
+          {"max_rotation", o.max_rotation},
+          {"bisections", o.bisections},
+          {"resolve_ik", Ik(o.resolve.ik)}};
+}
+
+json HandModel(const HandModelOptions& o) {
+  return {{"sample_spacing", o.sample_spacing},
+          {"sample_group_cell", o.sample_group_cell},
+          {"sample_cluster_cell", o.sample_cluster_cell},
+          {"cylinder_segments", o.cylinder_segments},
+          {"sphere_subdivisions", o.sphere_subdivisions},
+          {"seed", o.seed}};
+}
+
+json Closing(const HandClosingOptions& o) {
+  return {{"fast_step_rad", o.fast_step_rad}, {"fast_step_m", o.fast_step_m},
+          {"fine_step_rad", o.fine_step_rad}, {"fine_step_m", o.fine_step_m},
+          {"backoff", o.backoff},             {"contact_depth", o.contact_depth}};
+}
+
+json Distance(const DistanceBoundOptions& o) {
+  return {{"fine_cell", o.fine_cell},
+          {"fine_band", o.fine_band},
+          {"coarse_cell", o.coarse_cell},
+          {"coarse_band", o.coarse_band},
+          {"max_bytes", o.max_bytes}};
+}
+
+json ClosingObject(const ClosingObjectOptions& o) {
+  return {{"sharp_angle", o.sharp_angle},
+          {"feature_spacing", o.feature_spacing},
+          {"distance_bound", o.distance_bound},
+          {"distance", Distance(o.distance)}};
+}
+
+json Medial(const MedialOptions& o) {
+  return {{"num_samples", o.num_samples},
+          {"inside_threshold", o.inside_threshold},
+          {"buried_threshold", o.buried_threshold},
+          {"min_radius_factor", o.min_radius_factor},
+          {"grid_cell", o.grid_cell}};
+}
+
+json Candidates(const CandidateOptions& o) {
+  return {{"min_object_angle_deg", o.min_object_angle_deg},
+          {"search_radius", o.search_radius},
+          {"rho_axis", o.rho_axis},
+          {"rho_plane", o.rho_plane},
+          {"axis_directions", o.axis_directions},
+          {"flipped", o.flipped},
+          {"spacing", o.spacing},
+          {"min_neighbors", o.min_neighbors}};
+}
+
+json PalmCandidates(const PalmCandidateOptions& o) {
+  return {{"enabled", o.enabled},         {"spacing", o.spacing},
+          {"min_width", o.min_width},     {"max_width", o.max_width},
+          {"flat_radius", o.flat_radius}, {"flat_angle_deg", o.flat_angle_deg},
+          {"mu", o.mu},                   {"directions", o.directions},
+          {"max_candidates", o.max_candidates}};
+}
+
+json PalmPlacement(const PalmPlacementOptions& o) {
+  return {{"gap", o.gap}, {"patch_depth", o.patch_depth}, {"min_patch", o.min_patch},
+          {"point_spacing", o.point_spacing}};
+}
+
+json Planner(const PlannerOptions& p) {
+  return {{"reach_query", Reach(p.reach_query)},
+          {"standoff", p.standoff},
+          {"backoff_step", p.backoff_step},
+          {"open_hand_clearance", p.open_hand_clearance},
+          {"closing_first_max_candidates", p.closing_first_max_candidates},
+          {"stored_contact_tolerance", p.stored_contact_tolerance},
+          {"max_backoffs", p.max_backoffs},
+          {"roll", p.roll},
+          {"max_first_draws", p.max_first_draws},
+          {"max_pairs", p.max_pairs},
+          {"ik", Ik(p.ik)},
+          {"wrench", Wrench(p.wrench)},
+          {"manip", Manip(p.manip)},
+          {"cluster", Cluster(p.cluster)},
+          {"hand_model", HandModel(p.hand_model)},
+          {"closing", Closing(p.closing)},
+          {"closing_object", ClosingObject(p.closing_object)},
+          {"palm_placement", PalmPlacement(p.palm)}};
+}
+
+json ObjectSetup(const ObjectSetupOptions& o) {
+  json medial = Medial(o.medial);
+  medial["seed"] = o.seed;
+  return {{"medial", medial}, {"candidates", Candidates(o.candidates)}, {"palm_candidates", PalmCandidates(o.palm)}};
+}
+
+json Rest(const RestSpec& r) {
+  return {{"poses", r.poses},
+          {"pose", r.pose},
+          {"h_min", r.h_min},
+          {"h_max", r.h_max},
+          {"split", "probability"},
+          {"base_map", {{"file_sha256", r.base_map_sha256}}},
+          {"projection", {{"sphere_divisions", r.projection.sphere_divisions},
+                          {"yaw_steps", r.projection.yaw_steps},
+                          {"min_count", r.projection.min_count}}},
+          {"stable", {{"num_directions", r.stable.num_directions},
+                      {"edge_margin", r.stable.edge_margin},
+                      {"merge_distance", r.stable.merge_distance}}}};
+}
+
+}  // namespace canonical
 
 json ArmsMapIdentity(const RunSpec& spec, const std::string& map_file_sha256) {
   if (!spec.use_reach_map) return "none";
@@ -33,98 +160,15 @@ json ArmsMapIdentity(const RunSpec& spec, const std::string& map_file_sha256) {
 }
 
 json CanonicalParams(const RunSpec& spec, const json& arms_map) {
-  const PlannerOptions& p = spec.planner;
-  const ObjectSetupOptions& os = spec.object;
-  json j;
+  // The planner's and the object setup's keys at the top level (their key names since revision 1).
+  json j = canonical::Planner(spec.planner);
+  j.update(canonical::ObjectSetup(spec.object));
   j["bigrasp_version"] = Version();
   j["planner_revision"] = kPlannerRevision;
   j["arms_map"] = arms_map;
   j["use_reach_map"] = spec.use_reach_map;
-  j["reach_query"] = {{"min_count", p.reach_query.min_count}, {"neighbours", p.reach_query.neighbours}};
-  j["standoff"] = p.standoff;
-  j["backoff_step"] = p.backoff_step;
-  j["open_hand_clearance"] = p.open_hand_clearance;
-  j["closing_first_max_candidates"] = p.closing_first_max_candidates;
-  j["stored_contact_tolerance"] = p.stored_contact_tolerance;
-  j["max_backoffs"] = p.max_backoffs;
-  j["roll"] = p.roll;
-  j["max_first_draws"] = p.max_first_draws;
-  j["max_pairs"] = p.max_pairs;
-  j["ik"] = Ik(p.ik);
-  j["wrench"] = Wrench(p.wrench);
-  j["manip"] = {{"optimizer", ManipOptimizerName(p.manip.optimizer)},
-                {"delta", p.manip.delta},
-                {"max_iterations", p.manip.max_iterations},
-                {"step", p.manip.step},
-                {"min_step", p.manip.min_step},
-                {"fd_step", p.manip.fd_step},
-                {"resolve_ik", Ik(p.manip.resolve.ik)}};
-  j["cluster"] = {{"step_translation", p.cluster.step_translation},
-                  {"max_translation", p.cluster.max_translation},
-                  {"step_rotation", p.cluster.step_rotation},
-                  {"max_rotation", p.cluster.max_rotation},
-                  {"bisections", p.cluster.bisections},
-                  {"resolve_ik", Ik(p.cluster.resolve.ik)}};
-  j["hand_model"] = {{"sample_spacing", p.hand_model.sample_spacing},
-                     {"sample_group_cell", p.hand_model.sample_group_cell},
-                     {"sample_cluster_cell", p.hand_model.sample_cluster_cell},
-                     {"cylinder_segments", p.hand_model.cylinder_segments},
-                     {"sphere_subdivisions", p.hand_model.sphere_subdivisions},
-                     {"seed", p.hand_model.seed}};
-  j["closing"] = {{"fast_step_rad", p.closing.fast_step_rad}, {"fast_step_m", p.closing.fast_step_m},
-                  {"fine_step_rad", p.closing.fine_step_rad}, {"fine_step_m", p.closing.fine_step_m},
-                  {"backoff", p.closing.backoff},             {"contact_depth", p.closing.contact_depth}};
-  const ClosingObjectOptions& co = p.closing_object;
-  j["closing_object"] = {{"sharp_angle", co.sharp_angle},
-                         {"feature_spacing", co.feature_spacing},
-                         {"distance_bound", co.distance_bound},
-                         {"distance", {{"fine_cell", co.distance.fine_cell},
-                                       {"fine_band", co.distance.fine_band},
-                                       {"coarse_cell", co.distance.coarse_cell},
-                                       {"coarse_band", co.distance.coarse_band},
-                                       {"max_bytes", co.distance.max_bytes}}}};
-  j["medial"] = {{"num_samples", os.medial.num_samples},
-                 {"inside_threshold", os.medial.inside_threshold},
-                 {"buried_threshold", os.medial.buried_threshold},
-                 {"min_radius_factor", os.medial.min_radius_factor},
-                 {"grid_cell", os.medial.grid_cell},
-                 {"seed", os.seed}};
-  // max_radius is not listed: PrepareObject replaces it by the hands' limit (from the robot).
-  j["candidates"] = {{"min_object_angle_deg", os.candidates.min_object_angle_deg},
-                     {"search_radius", os.candidates.search_radius},
-                     {"rho_axis", os.candidates.rho_axis},
-                     {"rho_plane", os.candidates.rho_plane},
-                     {"axis_directions", os.candidates.axis_directions},
-                     {"flipped", os.candidates.flipped},
-                     {"spacing", os.candidates.spacing},
-                     {"min_neighbors", os.candidates.min_neighbors}};
-  const PalmCandidateOptions& pc = os.palm;
-  j["palm_candidates"] = {{"enabled", pc.enabled},       {"spacing", pc.spacing},
-                          {"min_width", pc.min_width},   {"max_width", pc.max_width},
-                          {"flat_radius", pc.flat_radius}, {"flat_angle_deg", pc.flat_angle_deg},
-                          {"mu", pc.mu},                 {"directions", pc.directions},
-                          {"max_candidates", pc.max_candidates}};
-  const PalmPlacementOptions& pp = p.palm;
-  j["palm_placement"] = {{"gap", pp.gap},
-                         {"patch_depth", pp.patch_depth},
-                         {"min_patch", pp.min_patch},
-                         {"point_spacing", pp.point_spacing}};
   // Only with --rest, so that the identity of every run without it stays what it was.
-  if (spec.rest.enabled()) {
-    const RestSpec& r = spec.rest;
-    j["rest"] = {{"poses", r.poses},
-                 {"pose", r.pose},
-                 {"h_min", r.h_min},
-                 {"h_max", r.h_max},
-                 {"split", "probability"},
-                 {"base_map", {{"file_sha256", r.base_map_sha256}}},
-                 {"projection", {{"sphere_divisions", r.projection.sphere_divisions},
-                                 {"yaw_steps", r.projection.yaw_steps},
-                                 {"min_count", r.projection.min_count}}},
-                 {"stable", {{"num_directions", r.stable.num_directions},
-                             {"edge_margin", r.stable.edge_margin},
-                             {"merge_distance", r.stable.merge_distance}}}};
-  }
+  if (spec.rest.enabled()) j["rest"] = canonical::Rest(spec.rest);
   return j;
 }
 

@@ -73,8 +73,35 @@ struct RunSpec {
 nlohmann::json ArmsMapIdentity(const RunSpec& spec, const std::string& map_file_sha256);
 
 /// Every result-shaping option of `spec` plus `arms_map` (ArmsMapIdentity), the version and
-/// kPlannerRevision, as one JSON object with a fixed key order (nlohmann sorts keys).
+/// kPlannerRevision, as one JSON object with a fixed key order (nlohmann sorts keys). Built from the
+/// per-struct serialisations below; tests/pipeline/run_spec_fields_test.cc counts each struct's
+/// fields (by aggregate initialisation) against its keys and its listed exclusions, so a field
+/// added without a canonical key fails it.
 nlohmann::json CanonicalParams(const RunSpec& spec, const nlohmann::json& arms_map);
+
+/// One serialisation per options struct of a run's identity (keys as in CanonicalParams).
+namespace canonical {
+nlohmann::json Ik(const IkOptions& o);
+nlohmann::json Wrench(const WrenchSpaceOptions& o);  ///< not qhull_messages_to_stderr (diagnostics)
+nlohmann::json Reach(const ReachQuery& o);
+nlohmann::json Manip(const ManipOptOptions& o);
+nlohmann::json Cluster(const ClusterOptions& o);
+nlohmann::json HandModel(const HandModelOptions& o);
+nlohmann::json Closing(const HandClosingOptions& o);
+nlohmann::json Distance(const DistanceBoundOptions& o);  ///< not num_threads (results do not depend on it)
+nlohmann::json ClosingObject(const ClosingObjectOptions& o);
+nlohmann::json Medial(const MedialOptions& o);
+nlohmann::json Candidates(const CandidateOptions& o);  ///< not max_radius (the robot's hands set it)
+nlohmann::json PalmCandidates(const PalmCandidateOptions& o);  ///< not line_contacts (the robot's hands set it)
+nlohmann::json PalmPlacement(const PalmPlacementOptions& o);
+/// Not use_reach_map (RunSpec's, a top-level key) nor accept_coa (plan --rest sets it: the "rest" key).
+nlohmann::json Planner(const PlannerOptions& o);
+/// medial, candidates, palm_candidates (the seed inside medial); not scale (stored per object) nor
+/// max_triangles (a refusal limit: a mesh over it is refused, not planned differently).
+nlohmann::json ObjectSetup(const ObjectSetupOptions& o);
+/// Not base_map (a path; its file_sha256 is the identity).
+nlohmann::json Rest(const RestSpec& r);
+}  // namespace canonical
 
 /// Hex SHA-256 of CanonicalParams(...).dump(): a short name for a run's identity.
 std::string ParamsSha256(const nlohmann::json& params);

@@ -44,14 +44,18 @@ Pose CenterOfArmsInObject(const BimanualChains& chains, const Pose& X_OL, const 
                           BimanualWorkspace& ws);
 
 /// Options of the local arm re-solve ("MoveJointToPose" of Algorithm 2).
+/// The local re-solve's IK: 40 iterations in one attempt.
+inline IkOptions ArmResolveIkDefaults() {
+  IkOptions o;
+  o.max_iterations = 40;
+  o.iterations_per_attempt = 40;
+  return o;
+}
+
 struct ArmResolveOptions {
   /// use_start is forced true and max_attempts 1 (local solve: no random restart, so a step that
   /// stalls fails instead of jumping to another posture of the arm).
-  IkOptions ik;
-  ArmResolveOptions() {
-    ik.max_iterations = 40;
-    ik.iterations_per_attempt = 40;
-  }
+  IkOptions ik = ArmResolveIkDefaults();
 };
 
 /// Moves the Center of Arms to X_OC_new while both hands stay at X_OL, X_OR: solves each arm chain

@@ -48,6 +48,22 @@
 
 namespace bigrasp {
 
+/// The planner's arms IK: 300 iterations, random starts (the paper's restarts); and its wrench
+/// test: epsilon without the hull volume.
+inline IkOptions PlannerIkDefaults() {
+  IkOptions o;
+  o.max_iterations = 300;
+  o.iterations_per_attempt = 60;
+  o.use_start = false;  // every IK starts from random joint values (the paper's restarts)
+  return o;
+}
+inline WrenchSpaceOptions PlannerWrenchDefaults() {
+  WrenchSpaceOptions o;
+  o.compute_volume = false;
+  return o;
+}
+
+/// An aggregate (no constructor): the identity test counts its fields (pipeline/run_spec.h).
 struct PlannerOptions {
   double standoff = 0.0;  ///< m, first back-off of the grasp frame from the approach point.
   double backoff_step = 0.005;  ///< m, further back-off while the open hand collides
@@ -68,11 +84,11 @@ struct PlannerOptions {
   int max_pairs = 2000;       ///< Lines 4-20: pairs tried per attempt before it gives up.
   bool use_reach_map = true;  ///< Line 3; without a map every candidate is kept.
   ReachQuery reach_query;
-  IkOptions ik;               ///< 14-DoF arms chain IK (random restarts).
+  IkOptions ik = PlannerIkDefaults();  ///< 14-DoF arms chain IK (random restarts).
   /// mu = 0.5, 8 cone edges by default. Line 12's force-closure test per hypothesis uses the
   /// expanding-polytope epsilon without the hull volume; compute_volume (false here) adds the
   /// qhull volume of each STORED grasp (7-50 ms each; the paper's quality is epsilon alone).
-  WrenchSpaceOptions wrench;
+  WrenchSpaceOptions wrench = PlannerWrenchDefaults();
   ManipOptOptions manip;
   ClusterOptions cluster;
   /// The hands' surface sampling, the fast closing's sweeps and the object's closing scene (part of
@@ -87,12 +103,6 @@ struct PlannerOptions {
   /// sets it to "the robot pose chain reaches X_OC with the object resting in pose k" (the paper's
   /// robot-pose reachability at planning time). Must be thread-safe and deterministic.
   std::function<bool(const Pose& X_OC)> accept_coa;
-  PlannerOptions() {
-    ik.max_iterations = 300;
-    ik.iterations_per_attempt = 60;
-    ik.use_start = false;  // every IK starts from random joint values (the paper's restarts)
-    wrench.compute_volume = false;
-  }
 };
 
 /// The planner's open-hand placement (ComputeEEFPose's back-off ladder): frame(s) is the grasp

@@ -25,6 +25,7 @@ TEST(RunSpec, EveryOptionChangesTheParams) {
       {"closing_first", [](RunSpec& s) { s.planner.closing_first_max_candidates = 10; }},
       {"stored contact tolerance", [](RunSpec& s) { s.planner.stored_contact_tolerance = 2e-4; }},
       {"ik tol", [](RunSpec& s) { s.planner.ik.tol_position = 2e-4; }},
+      {"ik max attempts", [](RunSpec& s) { s.planner.ik.max_attempts = 3; }},
       {"manip optimizer", [](RunSpec& s) { s.planner.manip.optimizer = ManipOptimizer::kPaper; }},
       {"cluster step", [](RunSpec& s) { s.planner.cluster.step_translation = 0.03; }},
       {"cluster resolve", [](RunSpec& s) { s.planner.cluster.resolve.ik.max_iterations = 41; }},

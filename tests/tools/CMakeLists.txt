@@ -47,5 +47,5 @@ if(BIGRASP_SANITIZE OR BIGRASP_TSAN)
 endif()
 # The planner revision tripwire (issue 26): three fixed small plans whose db digests are pinned next
 # to kPlannerRevision.
-bigrasp_add_test(test_tools_tripwire SOURCES planner_tripwire_test.cc LIBS bigrasp_pipeline bigrasp_core)
+bigrasp_add_test(test_tools_tripwire SOURCES planner_tripwire_test.cc LIBS bigrasp_pipeline bigrasp_db bigrasp_core)
 add_dependencies(test_tools_tripwire bigrasp)

@@ -4,7 +4,10 @@
 // stale; this test plans three fixed small cases through the CLI and compares `db digest` with the
 // values pinned below, next to the revision they were pinned at. A change of results fails it with
 // the message to bump the revision and re-pin; a bumped revision fails it until the values are
-// re-pinned (the digest covers the run parameters, which name the revision).
+// re-pinned. The pinned digest covers the results only: every grasp's content (db::GraspContent:
+// poses, joints, qualities, cluster, candidates, contacts) in attempt order and the object's status
+// and integer counters, not the run parameters, so a new canonical key (which changes the run's
+// identity but no grasp) does not trip it, and a changed grasp always does.
 //
 // The cases: the bundled ARMAR-III on the bundled vase with the paper's medial candidates only
 // (--no-palm); ARMAR-III on the bundled box with palm candidates (the default); the generated
@@ -13,11 +16,15 @@
 // same seed gives the same database whatever the thread count).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "core/hash.h"
 #include "data/test_robots.h"
+#include "db/digest.h"
+#include "db/grasp_db.h"
 #include "pipeline/run_spec.h"
 #include "tools/run_bigrasp.h"
 
@@ -28,14 +35,41 @@ namespace fs = std::filesystem;
 
 // ---- pinned: re-pin with the values the failure message prints, after bumping kPlannerRevision --
 constexpr int kPinnedRevision = 3;
-constexpr const char* kPinnedMedial = "total 1 4 113994f054880486f1d69f5bff6a7b00139e7f0033f3160a1fc4e1bbd4799ee5";
-constexpr const char* kPinnedPalm = "total 1 4 b5b740415bb201943e00a5716eca33755683684b9b2ad1f89c86b62defe4abb0";
-constexpr const char* kPinnedCoupled = "total 1 4 6cbecb087dc863049ce7b992f24bd1943b745fb56afd4c77d2f2192253909d85";
+constexpr const char* kPinnedMedial = "4 c6911fdd784aa348c6949f8c85df631bc5dd85e95c485335fe713e70b89f8ee0";
+constexpr const char* kPinnedPalm = "4 c1c9590ef497eb902cc62a30dc57aa3ff3da4d939035ac89149214bf037dc311";
+constexpr const char* kPinnedCoupled = "4 11c4c797ac857c68e534a58130a6cfe9c5091fb6a9cdb0b893b33ffe76e0ffaf";
 // -----------------------------------------------------------------------------------------------------
 
 bool Ok(int status) { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
 
-// `db digest`'s last line ("total <objects> <grasps> <sha256>") of a fresh plan.
+// The results of a plan: SHA-256 over each object's name, status and integer counters and its grasps'
+// content in attempt order.
+std::string ResultsDigest(const std::string& db_path) {
+  const db::GraspDb gdb = db::GraspDb::Open(db_path, db::OpenMode::kReadOnly);
+  std::string bytes;
+  std::vector<db::RunObjectStats> stats;
+  for (const db::RunRecord& r : gdb.ListRuns()) {
+    const std::vector<db::RunObjectStats> s = gdb.ReadRunStats(r.id);
+    stats.insert(stats.end(), s.begin(), s.end());
+  }
+  int64_t grasps = 0;
+  for (const db::ObjectRecord& o : gdb.ListObjects()) {
+    bytes += o.name + ";" + db::ObjectStatusName(o.status) + ";";
+    for (const db::RunObjectStats& st : stats) {
+      if (st.object_id != o.id) continue;
+      for (int64_t v : {st.attempts, st.valid_grasps, st.bimanual_candidates, st.bimanual_hypotheses,
+                        st.cluster_count, st.wrench_count, st.collision_count})
+        bytes += std::to_string(v) + ";";
+    }
+    std::vector<db::GraspRecord> rows = gdb.ReadGrasps(o.id);
+    std::sort(rows.begin(), rows.end(), [](const db::GraspRecord& a, const db::GraspRecord& b) { return a.attempt < b.attempt; });
+    for (const db::GraspRecord& g : rows) bytes += db::GraspContent(g);
+    grasps += static_cast<int64_t>(rows.size());
+  }
+  return std::to_string(grasps) + " " + Sha256Hex(bytes);
+}
+
+// The results digest of a fresh plan (and `db digest` must work on it).
 std::string PlanDigest(const std::string& name, const std::vector<std::string>& plan_args, int threads) {
   const std::string dir = ::testing::TempDir() + "/tripwire_" + name + "_" + std::to_string(threads);
   fs::remove_all(dir);
@@ -48,9 +82,7 @@ std::string PlanDigest(const std::string& name, const std::vector<std::string>& 
   if (!Ok(plan)) return "plan failed: " + test::Slurp(dir + "/plan.out") + test::Slurp(dir + "/plan.err");
   const int digest = test::RunBigrasp({"db", "digest", db}, dir + "/digest.out", dir + "/digest.err");
   if (!Ok(digest)) return "digest failed: " + test::Slurp(dir + "/digest.err");
-  const std::string out = test::Slurp(dir + "/digest.out");
-  const size_t at = out.rfind("total ");
-  return at == std::string::npos ? "no total line: " + out : out.substr(at, out.find('\n', at) - at);
+  return ResultsDigest(db);
 }
 
 void ExpectPinned(const char* what, const std::vector<std::string>& plan_args, const char* pinned) {
@@ -60,7 +92,7 @@ void ExpectPinned(const char* what, const std::vector<std::string>& plan_args, c
   const std::string one = PlanDigest(what, plan_args, 1);
   const std::string two = PlanDigest(what, plan_args, 2);
   EXPECT_EQ(one, two) << what << ": one and two planner threads gave different databases";
-  EXPECT_EQ(one, pinned) << what << ": the planner's results changed (db digest '" << one << "', pinned '" << pinned
+  EXPECT_EQ(one, pinned) << what << ": the planner's results changed (results digest '" << one << "', pinned '" << pinned
                          << "'). If the change is intended, bump kPlannerRevision (src/pipeline/run_spec.h, with a "
                             "line in its history) and re-pin every digest of this test; if not, it is a regression.";
 }
