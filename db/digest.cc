@@ -76,6 +76,12 @@ std::string CanonicalParams(const std::string& params_json) {
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
+bool SameParams(const std::string& params_a, const std::string& params_b) {
+  return params_a == params_b || CanonicalParams(params_a) == CanonicalParams(params_b);
+}
+
+std::string ParamsSha256(const std::string& params_json) { return Sha256Hex(CanonicalParams(params_json)); }
+
 std::string RunIdentity(const RobotRecord& robot, const RunRecord& run) {
   Canon c;
   c.Tag("robot").Str(robot.name).Str(robot.profile_sha256).Str(robot.urdf_sha256);

@@ -29,6 +29,12 @@ struct ObjectDigest {
 std::string RunIdentity(const RobotRecord& robot, const RunRecord& run);
 /// The run parameters as canonical JSON text; throws Error if params_json is not JSON.
 std::string CanonicalParams(const std::string& params_json);
+/// The one run-identity test of the parameters, used by resume (pipeline::FindRun), merge and
+/// digest: equal canonical JSON (key order and spacing of the stored text do not matter).
+bool SameParams(const std::string& params_a, const std::string& params_b);
+/// SHA-256 (hex) of CanonicalParams(params_json): the short name of a run's parameters
+/// (pipeline::ParamsSha256, `db merge`'s report).
+std::string ParamsSha256(const std::string& params_json);
 
 /// Canonical bytes of one grasp: every field except its ids (run_id, object_id, id): attempt,
 /// poses, joints, qualities, cluster volume and extents, candidates, contacts in stored order.

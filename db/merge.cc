@@ -378,7 +378,7 @@ MergeStats WriteMerge(GraspDb& db, const std::vector<Source>& sources, const std
     GraspFilter of_run;
     of_run.run_id = r.id;
     stats.runs.push_back(
-        MergedRun{robots.at(r.robot_id).name, r.seed, Sha256Hex(CanonicalParams(r.params_json)), db.CountGrasps(of_run)});
+        MergedRun{robots.at(r.robot_id).name, r.seed, ParamsSha256(r.params_json), db.CountGrasps(of_run)});
   }
   return stats;
 }

@@ -5,13 +5,14 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "db/digest.h"
 
 namespace bigrasp::pipeline {
 
 int64_t FindRun(const db::GraspDb& gdb, int64_t robot_id, uint64_t seed, const std::string& params_json) {
   int64_t run_id = 0;
   for (const db::RunRecord& r : gdb.ListRuns())
-    if (r.robot_id == robot_id && r.seed == seed && r.params_json == params_json) run_id = r.id;
+    if (r.robot_id == robot_id && r.seed == seed && db::SameParams(r.params_json, params_json)) run_id = r.id;
   return run_id;
 }
 

@@ -3,6 +3,7 @@
 #include "core/hash.h"
 #include "core/rng.h"
 #include "core/version.h"
+#include "db/digest.h"
 
 namespace bigrasp::pipeline {
 
@@ -172,7 +173,7 @@ json CanonicalParams(const RunSpec& spec, const json& arms_map) {
   return j;
 }
 
-std::string ParamsSha256(const json& params) { return Sha256Hex(params.dump()); }
+std::string ParamsSha256(const json& params) { return db::ParamsSha256(params.dump()); }
 
 uint64_t ObjectSeed(uint64_t run_seed, const std::string& object_name) {
   // FNV-1a over the name's bytes, then mixed with the run seed (core/rng.h's SplitMix64).

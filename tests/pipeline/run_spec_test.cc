@@ -8,6 +8,11 @@
 #include <vector>
 
 #include "core/version.h"
+#include "db/digest.h"
+#include "db/grasp_db.h"
+#include "pipeline/grasp_sink.h"
+
+#include <filesystem>
 
 namespace bigrasp::pipeline {
 namespace {
@@ -103,6 +108,38 @@ TEST(RunSpec, ObjectSeedsDependOnSeedAndName) {
   std::set<uint64_t> seeds;
   for (int i = 0; i < 1000; ++i) seeds.insert(ObjectSeed(1, "object_" + std::to_string(i)));
   EXPECT_EQ(seeds.size(), 1000u);
+}
+
+}  // namespace
+}  // namespace bigrasp::pipeline
+
+namespace bigrasp::pipeline {
+namespace {
+
+// One run-identity test for resume, merge and digest (issue 26): FindRun compared the stored
+// params text byte for byte, merge and digest their canonical JSON, so a params text with other
+// key order or spacing (written by another tool, or by a migration) was the same run for merge
+// and a new run for resume.
+TEST(RunIdentity, FindRunMatchesTheCanonicalParamsNotTheirText) {
+  const std::string path = ::testing::TempDir() + "/run_identity.db";
+  std::filesystem::remove(path);
+  db::GraspDb gdb = db::GraspDb::Open(path, db::OpenMode::kCreate);
+  db::RobotRecord robot;
+  robot.name = "r";
+  robot.profile_sha256 = "p";
+  robot.urdf_sha256 = "u";
+  const int64_t robot_id = gdb.UpsertRobot(robot);
+  db::RunRecord run;
+  run.robot_id = robot_id;
+  run.seed = 5;
+  run.params_json = "{\"b\": 2,   \"a\": [1, 2]}";
+  const int64_t run_id = gdb.BeginRun(run);
+  EXPECT_EQ(FindRun(gdb, robot_id, 5, "{\"a\":[1,2],\"b\":2}"), run_id);
+  EXPECT_EQ(FindRun(gdb, robot_id, 5, "{\"a\":[1,2],\"b\":3}"), 0);
+  EXPECT_EQ(FindRun(gdb, robot_id, 6, "{\"a\":[1,2],\"b\":2}"), 0);
+  // The one hash: pipeline's of the params object and db's of the stored text agree.
+  EXPECT_EQ(ParamsSha256(nlohmann::json::parse(run.params_json)), db::ParamsSha256(run.params_json));
+  EXPECT_TRUE(db::SameParams(run.params_json, "{\"a\":[1,2],\"b\":2}"));
 }
 
 }  // namespace
