@@ -23,6 +23,41 @@ int64_t FindRobot(const db::GraspDb& gdb, const db::RobotRecord& robot) {
   return 0;
 }
 
+nlohmann::json ParseStatsExtra(const db::RunObjectStats& stats) {
+  const std::string where = "stats of run " + std::to_string(stats.run_id) + ", object " + std::to_string(stats.object_id);
+  if (stats.extra_json.empty()) return nlohmann::json::object();
+  nlohmann::json j = nlohmann::json::parse(stats.extra_json, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) {
+    Fail(where, ": damaged extra JSON (not a JSON object): '", stats.extra_json.substr(0, 60), "'");
+  }
+  return j;
+}
+
+StoredResume ParseStoredResume(const db::RunObjectStats& stats) {
+  const std::string where = "stats of run " + std::to_string(stats.run_id) + ", object " + std::to_string(stats.object_id);
+  const nlohmann::json extra = ParseStatsExtra(stats);
+  auto count = [&](const char* key) -> uint64_t {
+    const nlohmann::json& v = extra.at(key);
+    if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<int64_t>() >= 0)) {
+      Fail(where, ": damaged resume state: '", key, "' is ", v.dump(), ", not a non-negative integer");
+    }
+    return v.get<uint64_t>();
+  };
+  StoredResume r;
+  const bool has_next = extra.contains("next_attempt"), has_streak = extra.contains("streak");
+  if (has_next != has_streak) {
+    Fail(where, ": damaged resume state: '", has_next ? "next_attempt" : "streak", "' without '",
+         has_next ? "streak" : "next_attempt", "'");
+  }
+  if (has_next) {
+    r.positioned = true;
+    r.next_attempt = count("next_attempt");
+    r.streak = count("streak");
+  }
+  if (extra.contains("rest_grasps_before")) r.rest_grasps_before = static_cast<int64_t>(count("rest_grasps_before"));
+  return r;
+}
+
 ResumeState ReadResumeState(db::GraspDb& gdb, int64_t run_id, int64_t object_id) {
   ResumeState r;
   r.run_id = run_id;
@@ -36,13 +71,14 @@ ResumeState ReadResumeState(db::GraspDb& gdb, int64_t run_id, int64_t object_id)
       found = true;
     }
   if (!found) return r;
-  const nlohmann::json extra = nlohmann::json::parse(r.prev.extra_json.empty() ? "{}" : r.prev.extra_json);
-  if (extra.contains("next_attempt") && extra.contains("streak")) {
+  const StoredResume stored = ParseStoredResume(r.prev);
+  r.rest_grasps_before = stored.rest_grasps_before;
+  if (stored.positioned) {
     // The counters cover attempts [0, next_attempt) exactly (a checkpoint is written only after
     // the grasps before it); grasps a killed session stored beyond it are found again and skipped
     // by the database, so the counters stay exact.
-    r.first_attempt = extra["next_attempt"].get<uint64_t>();
-    r.streak = extra["streak"].get<uint64_t>();
+    r.first_attempt = stored.next_attempt;
+    r.streak = stored.streak;
   } else {  // counters from before schema 2 (no streak): continue after the last grasp
     const int64_t last = gdb.MaxAttempt(run_id, object_id);
     r.first_attempt = last >= 0 ? static_cast<uint64_t>(last) + 1 : 0;

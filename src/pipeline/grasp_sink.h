@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "db/grasp_writer.h"
 #include "db/records.h"
 
@@ -30,6 +32,23 @@ struct ObjectBegin {
   std::vector<db::RestPoseRecord> rest_poses;
 };
 
+/// The resume state a (run, object) stats row keeps in its `extra` JSON (written by
+/// pipeline's StatsAfter): one typed record, one parser (ParseStoredResume).
+struct StoredResume {
+  bool positioned = false;          ///< next_attempt and streak stored (rows since schema 2)
+  uint64_t next_attempt = 0;        ///< the counters cover attempts [0, next_attempt)
+  uint64_t streak = 0;              ///< attempts without a grasp right before next_attempt
+  int64_t rest_grasps_before = 0;   ///< plan --rest: grasps of the resting-pose slots before it
+};
+
+/// The stats row's `extra` as a JSON object ("" is a new row: {}). Throws Error "stats of run R,
+/// object O: damaged extra JSON (...)" when it is not a JSON object.
+nlohmann::json ParseStatsExtra(const db::RunObjectStats& stats);
+/// Its resume fields. Throws Error naming the field when one is not a non-negative integer, or when
+/// only one of next_attempt and streak is stored (a damaged row: resuming from it could repeat or
+/// skip attempts).
+StoredResume ParseStoredResume(const db::RunObjectStats& stats);
+
 /// Where the object's plan starts: its ids and, for a resumed run, the stored counters.
 struct ResumeState {
   int64_t run_id = 0, object_id = 0;
@@ -37,6 +56,7 @@ struct ResumeState {
   uint64_t first_attempt = 0;   ///< the counters cover attempts [0, first_attempt)
   uint64_t streak = 0;          ///< attempts without a grasp right before first_attempt
   int64_t have = 0;             ///< grasps stored below first_attempt
+  int64_t rest_grasps_before = 0;  ///< plan --rest: StoredResume::rest_grasps_before
 };
 
 /// How an object's plan ended.

@@ -24,7 +24,7 @@ namespace {
 
 // The object's funnel so far, from its stored counters (run_object_stats columns and extra).
 FunnelTotals StoredTotals(const db::RunObjectStats& s) {
-  const nlohmann::json extra = nlohmann::json::parse(s.extra_json.empty() ? "{}" : s.extra_json);
+  const nlohmann::json extra = ParseStatsExtra(s);
   FunnelTotals t;
   auto u = [&](const char* k) { return static_cast<uint64_t>(extra.value(k, 0.0)); };
   t.attempts = static_cast<uint64_t>(s.attempts);
@@ -67,7 +67,7 @@ db::RunObjectStats StatsAfter(const db::RunObjectStats& prev, const RunSummary& 
   stats.wrench_time_s += st.t_wrench;
   stats.collision_count += st.ik_solved;  // line-9 checks: the ones t_collision times
   stats.collision_time_s += st.t_collision;
-  nlohmann::json extra = nlohmann::json::parse(prev.extra_json.empty() ? "{}" : prev.extra_json);
+  nlohmann::json extra = ParseStatsExtra(prev);
   auto addd = [&](const char* k, double v) { extra[k] = extra.value(k, 0.0) + v; };
   addd("ik_time_s", st.t_ik);
   addd("close_time_s", st.t_close);
@@ -327,17 +327,15 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
       // from s * kRestAttemptStride), planned in slot order. A resumed run finds its slot from the
       // stored next_attempt; the grasps of the slots before it are in extra.rest_grasps_before.
       const int slots = rest_on ? static_cast<int>(rest_slots.size()) : 1;
-      const nlohmann::json prev_extra =
-          nlohmann::json::parse(rs.prev.extra_json.empty() ? "{}" : rs.prev.extra_json);
       int slot = rest_on ? static_cast<int>(rs.first_attempt / kRestAttemptStride) : 0;
-      int64_t before = rest_on && slot > 0 ? prev_extra.value("rest_grasps_before", int64_t{0}) : 0;
+      int64_t before = rest_on && slot > 0 ? rs.rest_grasps_before : 0;
       uint64_t first = rs.first_attempt, streak = rs.streak;
       const int resume_slot = slot;
       std::vector<std::string> exhausted;
       res.outcome = ObjectOutcome::kDone;
       auto with_rest = [&](db::RunObjectStats st, int s, int64_t g_before) {
         if (!rest_on) return st;
-        nlohmann::json extra = nlohmann::json::parse(st.extra_json.empty() ? "{}" : st.extra_json);
+        nlohmann::json extra = ParseStatsExtra(st);
         extra["rest_slot"] = s;
         extra["rest_pose"] = rest_slots[s];
         extra["rest_grasps_before"] = g_before;

@@ -144,3 +144,49 @@ TEST(RunIdentity, FindRunMatchesTheCanonicalParamsNotTheirText) {
 
 }  // namespace
 }  // namespace bigrasp::pipeline
+
+namespace bigrasp::pipeline {
+namespace {
+
+// The resume state is one typed record with one parser (issue 26): a damaged row is an error
+// naming the field, not a silent restart from attempt 0 or from the last grasp.
+TEST(ResumeState, DamagedResumeFieldsAreAnErrorNamingThem) {
+  const std::string path = ::testing::TempDir() + "/resume_state.db";
+  std::filesystem::remove(path);
+  db::GraspDb gdb = db::GraspDb::Open(path, db::OpenMode::kCreate);
+  db::RobotRecord robot;
+  robot.name = "r";
+  const int64_t robot_id = gdb.UpsertRobot(robot);
+  db::RunRecord run;
+  run.robot_id = robot_id;
+  const int64_t run_id = gdb.BeginRun(run);
+  db::ObjectRecord obj;
+  obj.name = "o";
+  obj.mesh_sha256 = "m";
+  const int64_t object_id = gdb.UpsertObject(obj);
+  auto state_with = [&](const std::string& extra) {
+    db::RunObjectStats st;
+    st.run_id = run_id;
+    st.object_id = object_id;
+    st.attempts = 7;
+    st.extra_json = extra;
+    gdb.UpsertRunStats(st);
+    try {
+      const ResumeState rs = ReadResumeState(gdb, run_id, object_id);
+      return "first " + std::to_string(rs.first_attempt) + " streak " + std::to_string(rs.streak) + " before " +
+             std::to_string(rs.rest_grasps_before);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+  };
+  EXPECT_EQ(state_with("{\"next_attempt\": 7, \"streak\": 3, \"rest_grasps_before\": 2}"), "first 7 streak 3 before 2");
+  EXPECT_NE(state_with("{\"next_attempt\": 7}").find("damaged resume state: 'next_attempt' without 'streak'"),
+            std::string::npos);
+  EXPECT_NE(state_with("{\"next_attempt\": -3, \"streak\": 0}").find("'next_attempt' is -3"), std::string::npos);
+  EXPECT_NE(state_with("{\"next_attempt\": 7, \"streak\": \"x\"}").find("'streak' is \"x\""), std::string::npos);
+  EXPECT_NE(state_with("{\"next_attempt\": 7, \"streak\": 1, \"rest_grasps_before\": 1.5}").find("rest_grasps_before"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace bigrasp::pipeline
