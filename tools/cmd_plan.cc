@@ -227,6 +227,7 @@ int Plan(const PlanArgs& a) {
     switch (r.outcome) {
       case ObjectOutcome::kDone: return 0;
       case ObjectOutcome::kExhausted: return kExitExhausted;
+      case ObjectOutcome::kFailed: return 1;
       case ObjectOutcome::kInterrupted:
       case ObjectOutcome::kNotStarted: return 130;
     }

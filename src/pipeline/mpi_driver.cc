@@ -101,7 +101,8 @@ class MpiWorkerSink final : public GraspSink {
 };
 
 int RunWorker(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, const MpiPlanOptions& options,
-              const PlanLog& log, const std::atomic<bool>* stop, int rank, bool threaded_heartbeat) {
+              const PlanLog& log, const std::atomic<bool>* stop, int rank, bool threaded_heartbeat,
+              bool* peer_died_out) {
   PlanLog wlog;  // info lines prefixed with the rank; no progress lines (rank 0 reports progress)
   if (log.info) wlog.info = [&log, rank](const std::string& line) { log.info(StrPrintf("rank %d: %s", rank, line.c_str())); };
   std::atomic<bool> alive{true};
@@ -138,7 +139,7 @@ int RunWorker(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, cons
     const double t0 = Now();
     try {
       const ObjectResult r = PlanObject(setup, entry, sink, wlog, stop, hooks);
-      rep.outcome = ObjectOutcomeName(r.outcome);
+      rep.outcome = r.outcome;
       rep.reason = r.reason;
       rep.grasps = r.grasps;
       rep.thread_seconds = r.session.stats.t_total;
@@ -150,7 +151,7 @@ int RunWorker(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, cons
         o.scale = entry.scale;
         sink.Failed(o, e.what());
       }
-      rep.outcome = "failed";
+      rep.outcome = ObjectOutcome::kFailed;
       rep.reason = e.what();
     }
     rep.seconds = Now() - t0;
@@ -158,7 +159,8 @@ int RunWorker(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, cons
   }
   alive = false;
   if (heartbeat.joinable()) heartbeat.join();
-  return peer_died ? 100 : 0;  // RunMpiPlan ends without MPI_Finalize (it would wait for the dead rank)
+  *peer_died_out = peer_died;  // RunMpiPlan ends without MPI_Finalize (it would wait for the dead rank)
+  return 0;
 }
 
 // ---- rank 0 ------------------------------------------------------------------------------------
@@ -187,7 +189,7 @@ std::map<std::string, bool> CompleteObjects(const std::string& db_path, const Pl
 }
 
 int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, const MpiPlanOptions& options,
-                const PlanLog& log, const std::atomic<bool>* stop, int size) {
+                const PlanLog& log, const std::atomic<bool>* stop, int size, bool* peer_died) {
   const auto complete = CompleteObjects(options.db, setup);
   DbSink sink(options.db);
   std::deque<size_t> queue;
@@ -319,15 +321,21 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
       }
       case kReport: {
         const wire::ObjectReport r = wire::DecodeReport(msg);
+        const int64_t reported = s.object;
         s.object = -1;
-        if (r.outcome == "done") ++done;
-        else if (r.outcome == "exhausted") ++exhausted;
-        else if (r.outcome == "failed") ++failed;
-        else ++interrupted;
+        switch (r.outcome) {
+          case ObjectOutcome::kDone: ++done; break;
+          case ObjectOutcome::kExhausted: ++exhausted; break;
+          case ObjectOutcome::kFailed: ++failed; break;
+          case ObjectOutcome::kInterrupted: ++interrupted; break;
+          case ObjectOutcome::kNotStarted:  // stopped before it began: back in the queue, counted as not started
+            if (reported >= 0) queue.push_front(static_cast<size_t>(reported));
+            break;
+        }
         grasps += r.grasps;
         std::printf("planned %lld grasps for %s into %s (rank %d) in %.1f s; %s%s%s\n",
                     static_cast<long long>(r.grasps), r.name.c_str(), options.db.c_str(), w, r.seconds,
-                    r.outcome.c_str(), r.reason.empty() ? "" : ": ", r.reason.c_str());
+                    ObjectOutcomeName(r.outcome), r.reason.empty() ? "" : ": ", r.reason.c_str());
         std::fflush(stdout);
         break;
       }
@@ -346,8 +354,10 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
   std::fflush(stdout);
   int dead = 0;
   for (int w = 1; w < size; ++w) dead += ws[w].dead ? 1 : 0;
-  if (dead > 0) return 100 + dead;  // RunMpiPlan ends the job without MPI_Finalize
-  return (stop != nullptr && stop->load()) || not_started > 0 ? 130 : 0;
+  *peer_died = dead > 0;  // RunMpiPlan then ends the job without MPI_Finalize
+  // The library's status, whether a worker died or not: 130 when an object was not planned to its
+  // end (interrupted, or still queued when no worker was left), 0 otherwise.
+  return (stop != nullptr && stop->load()) || not_started > 0 || interrupted > 0 ? 130 : 0;
 }
 
 }  // namespace
@@ -393,25 +403,31 @@ int RunMpiPlan(const RunSpec& spec_in, const std::vector<LibraryEntry>& lib, con
       setup = MakePlanSetup(spec, PlanLog{}, prebuilt);
     }
     int status = 0;
+    bool peer_died = false;
     if (rank == 0) {
-      status = RunRankZero(setup, lib, options, log, stop, size);
+      status = RunRankZero(setup, lib, options, log, stop, size, &peer_died);
     } else {
-      status = RunWorker(setup, lib, options, log, stop, rank, provided >= MPI_THREAD_MULTIPLE);
+      status = RunWorker(setup, lib, options, log, stop, rank, provided >= MPI_THREAD_MULTIPLE, &peer_died);
     }
-    if (status >= 100) {
-      // A worker died: MPI_Finalize would wait for it. The database is closed and complete.
+    if (peer_died) {
+      // A worker died: MPI_Finalize would wait for it. The database is closed; the exit status is
+      // the library's (rank 0: 130 if an object was left unplanned; workers: 0).
       std::fflush(stdout);
       std::fflush(stderr);
-      std::_Exit(0);
+      std::_Exit(status);
     }
     MPI_Finalize();
     return status;
   } catch (const Error& e) {
     std::fprintf(stderr, "bigrasp: rank %d: %s\n", rank, e.what());
-    std::fflush(stderr);
-    MPI_Abort(MPI_COMM_WORLD, 1);
-    return 1;
+  } catch (const std::exception& e) {  // an InternalError, a JSON or allocation error: not std::terminate
+    std::fprintf(stderr, "bigrasp: rank %d: internal error: %s\n", rank, e.what());
+  } catch (...) {
+    std::fprintf(stderr, "bigrasp: rank %d: internal error: unknown exception\n", rank);
   }
+  std::fflush(stderr);
+  MPI_Abort(MPI_COMM_WORLD, 1);
+  return 1;
 }
 
 }  // namespace bigrasp::pipeline

@@ -112,16 +112,6 @@ const char* StopKey(RunStop s) {
 
 }  // namespace
 
-const char* ObjectOutcomeName(ObjectOutcome o) {
-  switch (o) {
-    case ObjectOutcome::kDone: return "done";
-    case ObjectOutcome::kExhausted: return "exhausted";
-    case ObjectOutcome::kInterrupted: return "interrupted";
-    case ObjectOutcome::kNotStarted: return "not started";
-  }
-  return "interrupted";
-}
-
 PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log, std::shared_ptr<const ReachMap> prebuilt) {
   PlanSetup setup;
   setup.spec = spec_in;
@@ -458,8 +448,10 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
     switch (res.outcome) {
       case ObjectOutcome::kDone: fin.status = db::ObjectStatus::kDone; break;
       case ObjectOutcome::kExhausted: fin.status = db::ObjectStatus::kExhausted; break;
-      case ObjectOutcome::kInterrupted:
-      case ObjectOutcome::kNotStarted: fin.status = db::ObjectStatus::kInterrupted; break;
+      case ObjectOutcome::kInterrupted: fin.status = db::ObjectStatus::kInterrupted; break;
+      case ObjectOutcome::kFailed:
+      case ObjectOutcome::kNotStarted:  // a registered object is never "not started"; failures throw
+        BIGRASP_CHECK(false, "object ", res.name, " finished as '", ObjectOutcomeName(res.outcome), "'");
     }
     fin.reason = res.reason;
     sink.Finish(fin);
@@ -510,6 +502,7 @@ LibrarySummary PlanLibrary(const PlanSetup& setup, const std::vector<LibraryEntr
         case ObjectOutcome::kExhausted: ++out.exhausted; break;
         case ObjectOutcome::kInterrupted: ++out.interrupted; break;
         case ObjectOutcome::kNotStarted: ++out.not_started; break;
+        case ObjectOutcome::kFailed: ++out.failed; break;
       }
       out.grasps += r.grasps;
       if (on_result) on_result(r);

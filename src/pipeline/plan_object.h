@@ -16,6 +16,7 @@
 #include "db/records.h"
 #include "kinematics/robot_profile.h"
 #include "pipeline/grasp_sink.h"
+#include "pipeline/outcome.h"
 #include "pipeline/library.h"
 #include "pipeline/run_spec.h"
 #include "planner/progress.h"
@@ -54,13 +55,6 @@ struct PlanSetup {
 PlanSetup MakePlanSetup(const RunSpec& spec, const PlanLog& log = {},
                         std::shared_ptr<const ReachMap> prebuilt = nullptr);
 
-enum class ObjectOutcome {
-  kDone,         ///< the grasps asked for are stored
-  kExhausted,    ///< budget ran out or fewer than 2 candidates (reason)
-  kInterrupted,  ///< `stop` was set; resumable
-  kNotStarted,   ///< `stop` was set before the object was registered (nothing written)
-};
-const char* ObjectOutcomeName(ObjectOutcome o);  ///< "done", "exhausted", "interrupted", "not started"
 
 struct ObjectResult {
   ObjectOutcome outcome = ObjectOutcome::kDone;

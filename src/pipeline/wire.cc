@@ -202,7 +202,8 @@ Bytes EncodeBeginReply(const BeginReply& r) {
                   {"prev", StatsJson(r.state.prev)},
                   {"first", r.state.first_attempt},
                   {"streak", r.state.streak},
-                  {"have", r.state.have}});
+                  {"have", r.state.have},
+                  {"rest_before", r.state.rest_grasps_before}});
 }
 BeginReply DecodeBeginReply(const Bytes& bytes) {
   return FromBytes(bytes, "begin reply", [](const json& j) {
@@ -215,6 +216,7 @@ BeginReply DecodeBeginReply(const Bytes& bytes) {
     r.state.first_attempt = j.at("first");
     r.state.streak = j.at("streak");
     r.state.have = j.at("have");
+    r.state.rest_grasps_before = j.at("rest_before");
     return r;
   });
 }
@@ -243,7 +245,7 @@ Failure DecodeFailure(const Bytes& bytes) {
 
 Bytes EncodeReport(const ObjectReport& r) {
   return ToBytes({{"name", r.name},
-                  {"outcome", r.outcome},
+                  {"outcome", ObjectOutcomeName(r.outcome)},
                   {"reason", r.reason},
                   {"grasps", r.grasps},
                   {"seconds", r.seconds},
@@ -253,7 +255,7 @@ ObjectReport DecodeReport(const Bytes& bytes) {
   return FromBytes(bytes, "report", [](const json& j) {
     ObjectReport r;
     r.name = j.at("name");
-    r.outcome = j.at("outcome");
+    r.outcome = ObjectOutcomeFromName(j.at("outcome").get<std::string>());
     r.reason = j.at("reason");
     r.grasps = j.at("grasps");
     r.seconds = j.at("seconds");

@@ -9,6 +9,7 @@
 
 #include "db/records.h"
 #include "pipeline/grasp_sink.h"
+#include "pipeline/outcome.h"
 
 namespace bigrasp::pipeline::wire {
 
@@ -45,7 +46,7 @@ Failure DecodeFailure(const Bytes& bytes);
 /// What a worker reports when an object is over (for rank 0's log and summary).
 struct ObjectReport {
   std::string name;
-  std::string outcome;  ///< ObjectOutcomeName, or "failed"
+  ObjectOutcome outcome = ObjectOutcome::kDone;  ///< on the wire by ObjectOutcomeName
   std::string reason;   ///< exhausted reason or error
   int64_t grasps = 0;
   double seconds = 0;

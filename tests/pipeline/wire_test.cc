@@ -96,6 +96,75 @@ TEST(Wire, ControlMessagesRoundTrip) {
   EXPECT_EQ(f2.stats->attempts, 77);
 }
 
+// Every field of the begin reply (the resume state), the failure and the report survives, each
+// outcome by name (issue 26: these three were never round-tripped; the reply lost the resting-pose
+// grasps of a resumed plan --rest on the way).
+TEST(Wire, BeginReplyFailureAndReportRoundTripFieldByField) {
+  wire::BeginReply r;
+  r.ok = false;
+  r.error = "mesh taken by another object";
+  r.state.run_id = 3;
+  r.state.object_id = 4;
+  r.state.prev.run_id = 3;
+  r.state.prev.object_id = 4;
+  r.state.prev.attempts = 91;
+  r.state.prev.valid_grasps = 6;
+  r.state.prev.bimanual_candidates = 1234;
+  r.state.prev.planning_time_s = 1.0 / 7.0;
+  r.state.prev.extra_json = R"({"next_attempt":91,"streak":2})";
+  r.state.first_attempt = (uint64_t{1} << 32) + 5;
+  r.state.streak = 2;
+  r.state.have = 6;
+  r.state.rest_grasps_before = 11;
+  const wire::BeginReply r2 = wire::DecodeBeginReply(wire::EncodeBeginReply(r));
+  EXPECT_EQ(r2.ok, r.ok);
+  EXPECT_EQ(r2.error, r.error);
+  EXPECT_EQ(r2.state.run_id, 3);
+  EXPECT_EQ(r2.state.object_id, 4);
+  EXPECT_EQ(r2.state.prev.run_id, 3);
+  EXPECT_EQ(r2.state.prev.object_id, 4);
+  EXPECT_EQ(r2.state.prev.attempts, 91);
+  EXPECT_EQ(r2.state.prev.valid_grasps, 6);
+  EXPECT_EQ(r2.state.prev.bimanual_candidates, 1234);
+  EXPECT_EQ(r2.state.prev.planning_time_s, r.state.prev.planning_time_s);
+  EXPECT_EQ(r2.state.prev.extra_json, r.state.prev.extra_json);
+  EXPECT_EQ(r2.state.first_attempt, r.state.first_attempt);
+  EXPECT_EQ(r2.state.streak, 2u);
+  EXPECT_EQ(r2.state.have, 6);
+  EXPECT_EQ(r2.state.rest_grasps_before, 11);
+
+  wire::Failure f;
+  f.object.name = "broken";
+  f.object.mesh_path = "/m/broken.obj";
+  f.object.scale = 0.001;
+  f.error = "load mesh '/m/broken.obj': no triangles";
+  const wire::Failure f2 = wire::DecodeFailure(wire::EncodeFailure(f));
+  EXPECT_EQ(f2.object.name, f.object.name);
+  EXPECT_EQ(f2.object.mesh_path, f.object.mesh_path);
+  EXPECT_EQ(f2.object.scale, f.object.scale);
+  EXPECT_EQ(f2.error, f.error);
+
+  for (ObjectOutcome o : {ObjectOutcome::kDone, ObjectOutcome::kExhausted, ObjectOutcome::kFailed,
+                          ObjectOutcome::kInterrupted, ObjectOutcome::kNotStarted}) {
+    wire::ObjectReport rep;
+    rep.name = "mug";
+    rep.outcome = o;
+    rep.reason = "why";
+    rep.grasps = 9;
+    rep.seconds = 1.0 / 3.0;
+    rep.thread_seconds = 2.0 / 3.0;
+    const wire::ObjectReport rep2 = wire::DecodeReport(wire::EncodeReport(rep));
+    EXPECT_EQ(rep2.name, "mug");
+    EXPECT_EQ(rep2.outcome, o) << ObjectOutcomeName(o);
+    EXPECT_EQ(rep2.reason, "why");
+    EXPECT_EQ(rep2.grasps, 9);
+    EXPECT_EQ(rep2.seconds, rep.seconds);
+    EXPECT_EQ(rep2.thread_seconds, rep.thread_seconds);
+  }
+  // An outcome name the enum does not know is an error, not a silent 'interrupted'.
+  EXPECT_THROW(ObjectOutcomeFromName("finished"), Error);
+}
+
 TEST(Wire, GarbageIsAnError) {
   const wire::Bytes junk = {0xff, 0x00, 0x13};
   EXPECT_THROW(wire::DecodeGrasps(junk), Error);

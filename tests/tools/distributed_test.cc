@@ -90,6 +90,19 @@ std::vector<std::string> Mpirun(int ranks, std::vector<std::string> extra_mpirun
   return a;
 }
 
+// mpirun --enable-recovery exits 0 whatever its ranks exit with (Open MPI 4.1): the ranks run under
+// a wrapper that writes each one's exit status to <dir>/rank<R>.rc.
+std::vector<std::string> RecordingRankStatus(std::vector<std::string> cmd, const Dir& d) {
+  const std::string wrapper = d / "rank.sh";
+  {
+    std::ofstream w(wrapper);
+    w << "#!/bin/sh\n\"$@\"\nrc=$?\necho \"$rc\" > \"" << (d / "rank") << "$OMPI_COMM_WORLD_RANK.rc\"\nexit $rc\n";
+  }
+  fs::permissions(wrapper, fs::perms::owner_all);
+  cmd.insert(std::find(cmd.begin(), cmd.end(), BigraspBinary()), wrapper);
+  return cmd;
+}
+
 std::string Digest(const std::string& db, const Dir& d) {
   const std::string out = d / "digest.out", err = d / "digest.err";
   const int st = RunBigrasp({"db", "digest", db}, out, err);
@@ -164,11 +177,31 @@ TEST_F(Distributed, KilledWorkersObjectIsRequeuedWithRecovery) {
   args.insert(args.end(), {"--mpi", "--threads", "1", "--mpi-timeout", "3", "--debug-kill-after", "1",
                            "--debug-hooks-rank", "1"});
   args.erase(std::find(args.begin(), args.end(), "--quiet"));  // the re-queue is logged
-  const int st = RunProgram(Mpirun(3, {"--enable-recovery"}, args), d / "out", d / "err");
-  EXPECT_EQ(ExitCode(st), 0) << Slurp(d / "err");
+  RunProgram(RecordingRankStatus(Mpirun(3, {"--enable-recovery"}, args), d), d / "out", d / "err");
+  EXPECT_EQ(Slurp(d / "rank0.rc"), "0\n") << Slurp(d / "err");  // every object done after the re-queue
   EXPECT_NE(Slurp(d / "err").find("re-queued"), std::string::npos) << Slurp(d / "err");
   EXPECT_NE(Slurp(d / "out").find("3 done"), std::string::npos) << Slurp(d / "out");
   EXPECT_EQ(Digest(d / "r.db", d), single_);
+}
+
+// The exit status says what happened (issue 26: rank 0 exited 0 whenever a worker had died). With
+// one worker, killed on its first object, that object is re-queued but no worker is left: the
+// library is incomplete, and rank 0 exits 130 (docs/distributed.md), naming the objects not
+// started; a rerun completes it. mpirun --enable-recovery itself reports 0 whatever its ranks exit
+// with (Open MPI 4.1, checked by hand), so each rank runs under a wrapper that records its status.
+TEST_F(Distributed, LibraryLeftIncompleteByADeadWorkerExits130) {
+  const Dir d("lastworker");
+  std::vector<std::string> args = PlanArgs(lib_, d / "l.db");
+  args.insert(args.end(), {"--mpi", "--threads", "1", "--mpi-timeout", "3", "--debug-kill-after", "1",
+                           "--debug-hooks-rank", "1"});
+  RunProgram(RecordingRankStatus(Mpirun(2, {"--enable-recovery"}, args), d), d / "out", d / "err");
+  EXPECT_EQ(Slurp(d / "rank0.rc"), "130\n") << Slurp(d / "err") << Slurp(d / "out");
+  EXPECT_NE(Slurp(d / "out").find("not started"), std::string::npos) << Slurp(d / "out");
+  EXPECT_NE(Digest(d / "l.db", d), single_);
+  std::vector<std::string> again = PlanArgs(lib_, d / "l.db");
+  again.insert(again.end(), {"--mpi", "--threads", "1"});
+  ASSERT_EQ(ExitCode(RunProgram(Mpirun(2, {}, again), d / "out2", d / "err2")), 0) << Slurp(d / "err2");
+  EXPECT_EQ(Digest(d / "l.db", d), single_);
 }
 
 TEST_F(Distributed, MpiNeedsTwoRanks) {
