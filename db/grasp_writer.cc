@@ -33,7 +33,7 @@ void GraspWriter::Push(std::vector<GraspRecord> grasps) {
   ThrowIfFailed();
   if (closed_) Fail("grasp writer '", db_.path(), "': push after Close()");
   queued_grasps_ += grasps.size();
-  queue_.push_back(Item{std::move(grasps), nullptr});
+  queue_.push_back(Item{std::move(grasps), nullptr, nullptr});
   ++pushed_items_;
   work_cv_.notify_one();
 }
@@ -48,9 +48,26 @@ void GraspWriter::PushOp(std::function<void(GraspDb&)> op) {
   std::unique_lock<std::mutex> lock(mu_);
   ThrowIfFailed();
   if (closed_) Fail("grasp writer '", db_.path(), "': push after Close()");
-  queue_.push_back(Item{{}, std::move(op)});
+  queue_.push_back(Item{{}, std::move(op), nullptr});
   ++pushed_items_;
   work_cv_.notify_one();
+}
+
+void GraspWriter::RunOp(std::function<void(GraspDb&)> op) {
+  auto op_error = std::make_shared<std::exception_ptr>();
+  int64_t target = 0;
+  {
+    std::unique_lock<std::mutex> lock(mu_);
+    ThrowIfFailed();
+    if (closed_) Fail("grasp writer '", db_.path(), "': push after Close()");
+    queue_.push_back(Item{{}, std::move(op), op_error});
+    target = ++pushed_items_;
+    work_cv_.notify_one();
+  }
+  std::unique_lock<std::mutex> lock(mu_);
+  done_cv_.wait(lock, [&] { return error_ || done_items_ >= target; });
+  ThrowIfFailed();
+  if (*op_error) std::rethrow_exception(*op_error);
 }
 
 void GraspWriter::Flush() {
@@ -84,6 +101,7 @@ void GraspWriter::Run() {
   for (;;) {
     std::vector<GraspRecord> batch;
     std::function<void(GraspDb&)> op;
+    std::shared_ptr<std::exception_ptr> op_error;
     int64_t taken = 0;
     {
       std::unique_lock<std::mutex> lock(mu_);
@@ -91,6 +109,7 @@ void GraspWriter::Run() {
       if (queue_.empty()) return;  // stop_ and drained
       if (queue_.front().op) {
         op = std::move(queue_.front().op);
+        op_error = std::move(queue_.front().op_error);
         queue_.pop_front();
         taken = 1;
       } else {
@@ -110,7 +129,15 @@ void GraspWriter::Run() {
     }
     done_cv_.notify_all();  // queue space freed
     try {
-      if (op) {
+      if (op && op_error) {
+        try {
+          op(db_);
+        } catch (const StorageError&) {
+          throw;  // the storage failed: the writer stops
+        } catch (const Error&) {
+          *op_error = std::current_exception();  // refused: RunOp's caller sees it, the writer goes on
+        }
+      } else if (op) {
         op(db_);
       } else {
         std::stable_sort(batch.begin(), batch.end(), [](const GraspRecord& a, const GraspRecord& b) {

@@ -11,7 +11,8 @@
 // GraspWriterStats::out_of_order. Attempts already stored are skipped (GraspDb::InsertGrasps).
 //
 // Errors: if a write fails (bad record, disk full), the writer stops; the next Push/Flush/Close
-// rethrows that bigrasp::Error. Grasps committed before stay committed.
+// rethrows that bigrasp::Error. Grasps committed before stay committed. RunOp's request/response
+// operations (registering or failing an object) report a refusal to their caller only.
 #pragma once
 
 #include <condition_variable>
@@ -20,6 +21,7 @@
 #include <exception>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -63,6 +65,10 @@ class GraspWriter {
   /// Thread-safe. Runs `op` on the writer's connection after everything pushed before it is
   /// committed, e.g. [id](GraspDb& db) { db.SetObjectStatus(id, ObjectStatus::kDone); }.
   void PushOp(std::function<void(GraspDb&)> op);
+  /// Thread-safe. Runs `op` like PushOp and waits for it. An Error the op throws that is not a
+  /// StorageError (a refused record: an object name taken by another mesh) is rethrown to this
+  /// caller only and the writer goes on; a StorageError stops the writer as for any write.
+  void RunOp(std::function<void(GraspDb&)> op);
   /// Blocks until everything pushed before the call is committed; rethrows a writer error.
   void Flush();
   /// Flushes, stops the thread and closes the connection; rethrows a writer error. Idempotent.
@@ -74,6 +80,7 @@ class GraspWriter {
   struct Item {
     std::vector<GraspRecord> grasps;
     std::function<void(GraspDb&)> op;
+    std::shared_ptr<std::exception_ptr> op_error;  ///< RunOp: where a non-storage error of op goes
   };
   void Run();
   void ThrowIfFailed();  // with mu_ held

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "core/hash.h"
 #include "db/digest.h"
 
 namespace bigrasp::pipeline {
@@ -100,7 +101,7 @@ DbSink::~DbSink() = default;
 
 ResumeState DbSink::Begin(const ObjectBegin& b) {
   ResumeState out;
-  writer_->PushOp([&b, &out](db::GraspDb& gdb) {
+  writer_->RunOp([&b, &out](db::GraspDb& gdb) {  // a refused object throws here, the writer goes on
     const int64_t robot_id = gdb.UpsertRobot(b.robot);
     const int64_t object_id = gdb.UpsertObject(b.object);
     if (!b.rest_poses.empty()) gdb.SetRestPoses(object_id, b.rest_poses);
@@ -121,7 +122,6 @@ ResumeState DbSink::Begin(const ObjectBegin& b) {
     }
     gdb.SetObjectStatus(object_id, db::ObjectStatus::kRunning);
   });
-  writer_->Flush();  // runs the op (or rethrows its error)
   return out;
 }
 
@@ -144,28 +144,35 @@ void DbSink::Finish(const ObjectFinish& f) {
   writer_->Flush();
 }
 
-void DbSink::Failed(const db::ObjectRecord& object, const std::string& error) noexcept {
-  try {
+std::string DbSink::Failed(const db::ObjectRecord& object, const std::string& error) {
+  db::ObjectRecord o = object;
+  std::error_code ec;
+  if (!o.mesh_path.empty()) o.mesh_path = std::filesystem::absolute(o.mesh_path).lexically_normal().string();
+  if (o.mesh_sha256.empty() && std::filesystem::is_regular_file(o.mesh_path, ec)) {
     try {
-      writer_->Flush();  // what was pushed before stays
-    } catch (...) {
+      o.mesh_sha256 = Sha256File(o.mesh_path);
+    } catch (const Error&) {
+      // unreadable: identified by its path below
     }
-    db::GraspDb gdb = db::GraspDb::Open(path_, db::OpenMode::kCreate);
-    const auto existing = gdb.FindObject(object.name);
-    int64_t id = 0;
-    if (existing) {
-      id = existing->id;
-    } else {
-      db::ObjectRecord o = object;
-      if (!o.mesh_path.empty()) o.mesh_path = std::filesystem::absolute(o.mesh_path).string();
+  }
+  std::string note;
+  writer_->RunOp([&o, &error, &note](db::GraspDb& gdb) {  // the writer's connection, in call order
+    const std::optional<db::ObjectRecord> existing = gdb.FindObject(o.name);
+    if (!existing) {
       o.status = db::ObjectStatus::kFailed;
       o.error = error;
-      id = gdb.UpsertObject(o);
+      gdb.SetObjectStatus(gdb.UpsertObject(o), db::ObjectStatus::kFailed, error);
+      return;
     }
-    gdb.SetObjectStatus(id, db::ObjectStatus::kFailed, error);
-  } catch (...) {
-    // Best effort: the original error is the one to report.
-  }
+    const bool same = o.mesh_sha256.empty() ? existing->mesh_path == o.mesh_path : existing->mesh_sha256 == o.mesh_sha256;
+    if (!same) {
+      note = "object '" + o.name + "' (" + o.mesh_path + ") not recorded as failed: its name belongs to another mesh ('" +
+             existing->mesh_path + "'), whose row is left as it is";
+      return;
+    }
+    gdb.SetObjectStatus(existing->id, db::ObjectStatus::kFailed, error);
+  });
+  return note;
 }
 
 db::GraspWriterStats DbSink::Close() { return writer_->Close(); }

@@ -80,9 +80,13 @@ class GraspSink {
   virtual void Checkpoint(const db::RunObjectStats& stats) = 0;
   /// Final counters and status after everything pushed before; durable when it returns.
   virtual void Finish(const ObjectFinish& finish) = 0;
-  /// Records `object` (by name; registered or not) as 'failed' with the one-line error. Best effort:
-  /// never throws (the original error is the one to report).
-  virtual void Failed(const db::ObjectRecord& object, const std::string& error) noexcept = 0;
+  /// Records `object` as 'failed' with the one-line error: its own row (found by name, with the same
+  /// mesh: the file's content hash, or its path when the file cannot be read) or a new one. A row
+  /// of that name that belongs to another mesh (Begin refused the object for it) is never touched:
+  /// nothing is written and the returned line says why. Returns "" when recorded. Throws
+  /// db::StorageError when the database cannot be written (the caller reports the original error
+  /// first).
+  virtual std::string Failed(const db::ObjectRecord& object, const std::string& error) = 0;
 };
 
 /// The SQLite grasp database (created if missing). All writes go through one GraspWriter
@@ -95,7 +99,7 @@ class DbSink final : public GraspSink {
   void Push(db::GraspRecord grasp) override;
   void Checkpoint(const db::RunObjectStats& stats) override;
   void Finish(const ObjectFinish& finish) override;
-  void Failed(const db::ObjectRecord& object, const std::string& error) noexcept override;
+  std::string Failed(const db::ObjectRecord& object, const std::string& error) override;
   /// Flushes and closes the writer (rethrows a writer error); the sink is unusable afterwards.
   db::GraspWriterStats Close();
   db::GraspWriterStats Stats() const;

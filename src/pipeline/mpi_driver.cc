@@ -83,10 +83,11 @@ class MpiWorkerSink final : public GraspSink {
     Send(wire::EncodeFinish(finish), 0, kFinish);
     Recv(0, kAck);
   }
-  void Failed(const db::ObjectRecord& object, const std::string& error) noexcept override {
+  std::string Failed(const db::ObjectRecord& object, const std::string& error) override {
     SendBatch();
     Send(wire::EncodeFailure({object, error}), 0, kFailed);
     failed_sent_ = true;
+    return "";  // rank 0 records it and logs what it could not record
   }
   bool failed_sent() const { return failed_sent_; }
 
@@ -316,7 +317,8 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
         break;
       case kFailed: {
         const wire::Failure f = wire::DecodeFailure(msg);
-        sink.Failed(f.object, f.error);
+        const std::string note = sink.Failed(f.object, f.error);
+        if (!note.empty()) log.Info("mpi: " + note);
         break;
       }
       case kReport: {

@@ -517,7 +517,8 @@ LibrarySummary PlanLibrary(const PlanSetup& setup, const std::vector<LibraryEntr
       o.name = entries[i].name;
       o.mesh_path = entries[i].path;
       o.scale = entries[i].scale;
-      sink.Failed(o, e.what());
+      const std::string note = sink.Failed(o, e.what());
+      if (!note.empty()) log.Info("bigrasp: " + note);
     }
   }
   out.not_started += static_cast<int>(entries.size() - i);

@@ -10,6 +10,9 @@
 #include <cmath>
 #include <utility>
 #include <filesystem>
+#include <fstream>
+#include <optional>
+#include <vector>
 #include <string>
 
 #include "db/digest.h"
@@ -169,6 +172,55 @@ TEST(PlanObject, RecordConvertersRoundTrip) {
     EXPECT_TRUE(back == r) << "attempt " << r.attempt;
     EXPECT_EQ(g.contacts.size(), r.contacts.size());
   }
+}
+
+}  // namespace
+}  // namespace bigrasp::pipeline
+
+namespace bigrasp::pipeline {
+namespace {
+
+// Issue 26: an object whose name belongs to another mesh with grasps is refused at Begin; the
+// failure must not be recorded on that other object's row (DbSink::Failed found rows by name and
+// marked the healthy 'box' failed).
+TEST(PlanLibraryFailed, AnObjectRefusedForItsNameNeverTouchesTheOtherMeshsRow) {
+  const std::string db_path = FreshDb("name_taken");
+  DbSink sink(db_path);
+  const std::vector<LibraryEntry> first{{kBox, "thing", 1.0}};
+  const LibrarySummary a = PlanLibrary(SharedSetup(1), first, sink, {}, nullptr);
+  ASSERT_EQ(a.done, 1);
+  // The same name for another mesh: refused, counted failed; 'thing' (the box) stays done.
+  std::vector<std::string> lines;
+  PlanLog log;
+  log.info = [&](const std::string& l) { lines.push_back(l); };
+  // The refusal does not stop the writer: the next object of the library is planned.
+  const std::vector<LibraryEntry> second{{kBowl, "thing", 1.0}, {kBowl, "bowl", 1.0}};
+  const LibrarySummary b = PlanLibrary(SharedSetup(1), second, sink, log, nullptr);
+  sink.Close();
+  EXPECT_EQ(b.failed, 1);
+  EXPECT_EQ(b.done, 1);
+  const db::GraspDb gdb = db::GraspDb::Open(db_path, db::OpenMode::kReadOnly);
+  const std::optional<db::ObjectRecord> thing = gdb.FindObject("thing");
+  ASSERT_TRUE(thing.has_value());
+  EXPECT_EQ(thing->status, db::ObjectStatus::kDone) << thing->error;
+  EXPECT_EQ(thing->error, "");
+  EXPECT_EQ(fs::path(thing->mesh_path).filename(), "box.obj");
+  bool said = false;
+  for (const std::string& l : lines) said = said || l.find("whose row is left as it is") != std::string::npos;
+  EXPECT_TRUE(said);
+  // A broken object of its own name is recorded failed, with its error.
+  const std::string broken = (fs::path(db_path).parent_path() / ("broken_" + std::to_string(::getpid()) + ".obj")).string();
+  std::ofstream(broken) << "v 0 0 0\n";
+  DbSink sink2(db_path);
+  const LibrarySummary c = PlanLibrary(SharedSetup(1), {{broken, "broken", 1.0}}, sink2, {}, nullptr);
+  sink2.Close();
+  EXPECT_EQ(c.failed, 1);
+  const db::GraspDb gdb2 = db::GraspDb::Open(db_path, db::OpenMode::kReadOnly);
+  const std::optional<db::ObjectRecord> b2 = gdb2.FindObject("broken");
+  ASSERT_TRUE(b2.has_value());
+  EXPECT_EQ(b2->status, db::ObjectStatus::kFailed);
+  EXPECT_FALSE(b2->error.empty());
+  fs::remove(broken);
 }
 
 }  // namespace
