@@ -24,6 +24,25 @@ int64_t FindRobot(const db::GraspDb& gdb, const db::RobotRecord& robot) {
   return 0;
 }
 
+std::optional<int64_t> ObjectComplete(const db::GraspDb& gdb, const CompleteQuery& q) {
+  const int64_t run_id = FindRun(gdb, FindRobot(gdb, q.robot), q.seed, q.params_json);
+  if (run_id == 0) return std::nullopt;
+  const std::optional<db::ObjectRecord> o = gdb.FindObject(q.name);
+  if (!o || o->status != db::ObjectStatus::kDone || o->mesh_sha256 != q.mesh_sha256 || o->scale != q.scale) {
+    return std::nullopt;
+  }
+  for (const db::RunObjectStats& s : gdb.ReadRunStats(run_id)) {
+    if (s.object_id == o->id && s.valid_grasps >= q.grasps) return s.valid_grasps;
+  }
+  return std::nullopt;
+}
+
+std::optional<int64_t> DbSink::Complete(const CompleteQuery& query) {
+  std::optional<int64_t> out;
+  writer_->RunOp([&](db::GraspDb& gdb) { out = ObjectComplete(gdb, query); });
+  return out;
+}
+
 nlohmann::json ParseStatsExtra(const db::RunObjectStats& stats) {
   const std::string where = "stats of run " + std::to_string(stats.run_id) + ", object " + std::to_string(stats.object_id);
   if (stats.extra_json.empty()) return nlohmann::json::object();

@@ -67,9 +67,26 @@ struct ObjectFinish {
   std::string reason;  ///< the reason of kExhausted
 };
 
+/// Is an object already complete for a run? The one decision (single process before any setup
+/// cost, MPI rank 0 before handing it out): the run exists (FindRun), the object row of that name
+/// has the same mesh (content hash) and scale, status 'done', and at least `grasps` grasps counted.
+struct CompleteQuery {
+  db::RobotRecord robot;
+  std::string params_json;
+  uint64_t seed = 0;
+  std::string name, mesh_sha256;
+  double scale = 1.0;
+  int64_t grasps = 0;  ///< the run's target per object
+};
+/// The stored grasp count of a complete object, or nullopt.
+std::optional<int64_t> ObjectComplete(const db::GraspDb& gdb, const CompleteQuery& q);
+
 class GraspSink {
  public:
   virtual ~GraspSink() = default;
+  /// ObjectComplete on the sink's database; nullopt where the sink cannot tell (MPI workers: rank 0
+  /// decided before handing the object out).
+  virtual std::optional<int64_t> Complete(const CompleteQuery& query) = 0;
   /// Registers robot, object and run (an identical earlier run is found and resumed) and marks the
   /// object 'running'. Throws Error if the object row conflicts (another mesh under the name).
   virtual ResumeState Begin(const ObjectBegin& begin) = 0;
@@ -95,6 +112,7 @@ class DbSink final : public GraspSink {
  public:
   explicit DbSink(const std::string& db_path, db::GraspWriterOptions options = {});
   ~DbSink() override;
+  std::optional<int64_t> Complete(const CompleteQuery& query) override;
   ResumeState Begin(const ObjectBegin& begin) override;
   void Push(db::GraspRecord grasp) override;
   void Checkpoint(const db::RunObjectStats& stats) override;

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/hash.h"
 #include "core/strings.h"
 #include "db/grasp_db.h"
 #include "pipeline/grasp_sink.h"
@@ -83,6 +84,7 @@ class MpiWorkerSink final : public GraspSink {
     Send(wire::EncodeFinish(finish), 0, kFinish);
     Recv(0, kAck);
   }
+  std::optional<int64_t> Complete(const CompleteQuery&) override { return std::nullopt; }  // rank 0 decided
   std::string Failed(const db::ObjectRecord& object, const std::string& error) override {
     SendBatch();
     Send(wire::EncodeFailure({object, error}), 0, kFailed);
@@ -173,25 +175,27 @@ struct WorkerState {
   bool dead = false;     // silent for too long: its object was re-queued, its messages are dropped
 };
 
-// Objects already complete in the database for this run (status 'done', enough grasps): not
-// handed out again, so a resumed job does not recompute their medial axes.
-std::map<std::string, bool> CompleteObjects(const std::string& db_path, const PlanSetup& setup) {
+// Objects already complete in the database for this run (ObjectComplete: the single process's
+// decision too): not handed out again, so a resumed job does not recompute their medial axes.
+std::map<std::string, bool> CompleteObjects(const std::string& db_path, const PlanSetup& setup,
+                                            const std::vector<LibraryEntry>& lib) {
   std::map<std::string, bool> done;
   if (!std::filesystem::exists(db_path)) return done;
   const db::GraspDb gdb = db::GraspDb::Open(db_path, db::OpenMode::kReadOnly);
-  const int64_t run_id = FindRun(gdb, FindRobot(gdb, setup.robot), setup.spec.seed, setup.params_json);
-  if (run_id == 0) return done;
-  std::map<int64_t, int64_t> grasps;
-  for (const auto& s : gdb.ReadRunStats(run_id)) grasps[s.object_id] = s.valid_grasps;
-  for (const auto& o : gdb.ListObjects())
-    if (o.status == db::ObjectStatus::kDone && grasps.count(o.id) && grasps[o.id] >= setup.spec.grasps)
-      done[o.name] = true;
+  for (const LibraryEntry& e : lib) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(e.path, ec)) continue;  // the worker reports it
+    CompleteQuery q{setup.robot, setup.params_json, setup.spec.seed, e.name.empty() ? FileStem(e.path) : e.name,
+                    Sha256File(e.path), e.scale,
+                    setup.spec.grasps};
+    if (ObjectComplete(gdb, q)) done[e.name] = true;
+  }
   return done;
 }
 
 int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, const MpiPlanOptions& options,
                 const PlanLog& log, const std::atomic<bool>* stop, int size, bool* peer_died) {
-  const auto complete = CompleteObjects(options.db, setup);
+  const auto complete = CompleteObjects(options.db, setup, lib);
   DbSink sink(options.db);
   std::deque<size_t> queue;
   int skipped = 0;

@@ -194,6 +194,16 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   ObjectResult res;
   res.name = entry.name.empty() ? FileStem(entry.path) : entry.name;
   if (!std::filesystem::is_regular_file(entry.path)) Fail("load mesh '", entry.path, "': no such file");
+  // Complete already (the same decision as MPI rank 0's): nothing to set up, nothing written.
+  if (const std::optional<int64_t> stored = sink.Complete({setup.robot, setup.params_json, spec.seed, res.name,
+                                                           Sha256File(entry.path), entry.scale, spec.grasps})) {
+    log.Info(StrPrintf("object %s: complete (%lld grasps stored for this run): nothing to plan", res.name.c_str(),
+                       static_cast<long long>(*stored)));
+    res.outcome = ObjectOutcome::kDone;
+    res.grasps = *stored;
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  }
   PreparedObject obj = PrepareObject(entry.path, *profile, oopt, res.name);
   res.name = obj.name;
   log.Info(StrPrintf("object %s: %zu triangles, %zu medial spheres, %zu candidates (%d axis, %d rim, %d palm), %.2f s",

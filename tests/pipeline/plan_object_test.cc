@@ -225,3 +225,48 @@ TEST(PlanLibraryFailed, AnObjectRefusedForItsNameNeverTouchesTheOtherMeshsRow) {
 
 }  // namespace
 }  // namespace bigrasp::pipeline
+
+namespace bigrasp::pipeline {
+namespace {
+
+// "Already complete" is decided once, before any setup cost (issue 26): a rerun of a finished
+// library computes no medial axis for its complete objects (the single process used to prepare
+// the object and only then find nothing to plan; MPI rank 0 decided by name alone).
+TEST(PlanLibraryComplete, ACompleteObjectIsDecidedBeforeItsSetup) {
+  const std::string db_path = FreshDb("complete");
+  {
+    DbSink sink(db_path);
+    ASSERT_EQ(PlanLibrary(SharedSetup(1), {{kBox, "box", 1.0}}, sink, {}, nullptr).done, 1);
+    sink.Close();
+  }
+  std::vector<std::string> lines;
+  PlanLog log;
+  log.info = [&](const std::string& l) { lines.push_back(l); };
+  DbSink sink(db_path);
+  const LibrarySummary again = PlanLibrary(SharedSetup(1), {{kBox, "box", 1.0}}, sink, log, nullptr);
+  sink.Close();
+  EXPECT_EQ(again.done, 1);
+  ASSERT_EQ(again.results.size(), 1u);
+  EXPECT_EQ(again.results[0].grasps, 3);
+  bool prepared = false, complete = false;
+  for (const std::string& l : lines) {
+    prepared = prepared || l.find("medial spheres") != std::string::npos;
+    complete = complete || l.find("complete (3 grasps stored for this run)") != std::string::npos;
+  }
+  EXPECT_FALSE(prepared) << "the complete object was set up again";
+  EXPECT_TRUE(complete);
+  // The same name with another scale is another object: not complete (Begin then refuses it: its
+  // grasps belong to the stored mesh and scale).
+  const db::GraspDb gdb = db::GraspDb::Open(db_path, db::OpenMode::kReadOnly);
+  CompleteQuery q{SharedSetup(1).robot, SharedSetup(1).params_json, SharedSetup(1).spec.seed, "box", "", 1.0, 3};
+  q.mesh_sha256 = gdb.FindObject("box")->mesh_sha256;
+  EXPECT_EQ(ObjectComplete(gdb, q), std::optional<int64_t>(3));
+  q.scale = 2.0;
+  EXPECT_FALSE(ObjectComplete(gdb, q).has_value());
+  q.scale = 1.0;
+  q.grasps = 4;
+  EXPECT_FALSE(ObjectComplete(gdb, q).has_value());
+}
+
+}  // namespace
+}  // namespace bigrasp::pipeline
