@@ -21,10 +21,10 @@ std::vector<LibraryEntry> ListLibrary(const std::string& where, double default_s
 
 /// The planner's expected cost of an object before it is loaded, in "bytes": a fixed 1 MiB per
 /// object plus its mesh file size (an unreadable file counts the fixed part only; its load then
-/// fails and records the error). A proxy: the per-object setup (medial axis, candidates, hand
-/// placements) costs about the same for every object (0.9 s measured, docs/bench/distributed.md)
-/// and grows with the triangles; the file size alone split a library of small generated meshes and
-/// large scans 2.8 : 1 between two shards.
+/// fails and records the error). A proxy: every object has a setup (medial axis, candidates, hand
+/// placements) that grows with its triangles: 1.07-2.24 s per object for the meshes of
+/// docs/bench/distributed.md's library, 11.06 s for the bicycle; the file size alone split a
+/// library of small generated meshes and large scans 2.8 : 1 between two shards.
 uint64_t ExpectedCost(const LibraryEntry& entry);
 
 /// Indices into `lib`, largest expected cost first (ties: library order). The MPI queue hands

@@ -35,6 +35,13 @@ constexpr double kContactTol = 0.002;  // m, from the task statement
 // depth-weighted centre of the patch the link would penetrate by contact_depth, over the link's
 // surface samples and the object's feature points); the reference finds its stop by exact
 // triangle-triangle stepping and the entry points by exact segment-triangle tests (no Embree).
+// The floors are the requirement, not fitted to the results. Measured (session 10, Release; the
+// counts are deterministic): fingers 97.8 / 97.4 / 96.8 % on the vase / box / cracker box with
+// ARMAR-III's hands, 96.1 % for the underactuated hand on the mustard bottle, 99.2-100 % for the
+// other coupled cases; contacts 98.6-99.7 % and 95.1 % (underactuated hand, mustard bottle: its
+// line contacts along a phalanx are ill-conditioned along the line). The margin is thus 1.1
+// (fingers) and 0.1 (contacts) percentage points in the tightest case: a closing change that moves
+// a handful of contacts there fails the test, which is the intent.
 constexpr double kFingerAgreement = 0.95;
 constexpr double kContactAgreement = 0.95;
 

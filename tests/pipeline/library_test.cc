@@ -62,6 +62,37 @@ TEST(Library, ShardsPartitionTheLibraryAndBalanceTheCost) {
   }
 }
 
+// Cost balancing, not count balancing (issue 26: the meshes above differ by at most 1 KB against the
+// 1 MiB per object, so any split with equal counts passed): two 10 MiB meshes (cost 11 MiB) and ten
+// empty ones (1 MiB) in library order; a split by count or by position puts both large ones in one
+// shard (22 + 5 against 5 MiB), the cost-balancing split puts one in each and evens out the rest.
+TEST(Library, ShardsBalanceCostsThatDifferTenfold) {
+  const fs::path dir = TempDir("tenfold");
+  std::vector<LibraryEntry> lib;
+  for (int i = 0; i < 12; ++i) {
+    const fs::path p = dir / ("m" + std::to_string(i) + ".obj");
+    std::ofstream(p).close();
+    if (i == 0 || i == 2) fs::resize_file(p, uintmax_t{10} << 20);  // sparse: cost without the disk
+    lib.push_back({p.string(), "m" + std::to_string(i), 1.0});
+  }
+  EXPECT_GE(ExpectedCost(lib[0]), 10 * ExpectedCost(lib[1]));
+  uint64_t cost[2] = {0, 0};
+  int large[2] = {0, 0};
+  for (int k = 1; k <= 2; ++k) {
+    for (const LibraryEntry& e : ShardOf(lib, Shard{k, 2})) {
+      cost[k - 1] += ExpectedCost(e);
+      large[k - 1] += e.name == "m0" || e.name == "m2";
+    }
+  }
+  EXPECT_EQ(large[0], 1);
+  EXPECT_EQ(large[1], 1);
+  EXPECT_EQ(cost[0], cost[1]);  // 11 + 5 x 1 MiB each
+  // The MPI queue hands the large ones out first.
+  const auto order = CostOrder(lib);
+  EXPECT_EQ(order[0], 0u);
+  EXPECT_EQ(order[1], 2u);
+}
+
 TEST(Library, CostOrderIsLargestFirst) {
   const auto lib = MakeLibrary(TempDir("cost"), 12);
   const auto order = CostOrder(lib);
