@@ -21,4 +21,5 @@ endforeach()
 # written by scripts/bench.sh from a generator bench/*/P.page.sh and names the 12-hex SHA it ran.
 if(BIGRASP_BUILD_TESTS)
   add_test(NAME bench_pages COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/bench_pages_check.sh ${CMAKE_SOURCE_DIR})
+  add_test(NAME bench_pages_seal COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/bench_pages_seal_test.sh ${CMAKE_SOURCE_DIR})
 endif()
