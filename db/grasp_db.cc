@@ -18,7 +18,6 @@
 
 namespace bigrasp::db {
 
-using detail::Cat;
 using detail::Conn;
 using detail::kApplicationId;
 using detail::MigrateToCurrent;
@@ -81,7 +80,7 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
   if (mode == OpenMode::kCreate && app_id == 0 && version == 0 && table_count() == 0) {
     try {
       // Before WAL mode, which fixes the page size of the file (docs/database.md, "Page size").
-      c.Exec(Cat("PRAGMA page_size = ", kPageSize).c_str());
+      c.Exec(StrCat("PRAGMA page_size = ", kPageSize).c_str());
       c.Exec("PRAGMA journal_mode = WAL");
       c.Exec("BEGIN IMMEDIATE");
       try {
@@ -105,7 +104,7 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
     version = pragma_int("PRAGMA user_version");
   }
   if (app_id != kApplicationId) {
-    c.Throw(Cat("not a bigrasp database (user_version ", version, ", expected ",
+    c.Throw(StrCat("not a bigrasp database (user_version ", version, ", expected ",
                            kGraspDbSchemaVersion, ")"));
   }
   static_assert(kGraspDbSchemaVersion == 4, "add the migration from the previous schema version");
@@ -115,7 +114,7 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
     version = pragma_int("PRAGMA user_version");
   }
   if (version >= 1 && version < kGraspDbSchemaVersion) {
-    c.Throw(Cat("schema version ", version, " is older than this bigrasp's ", kGraspDbSchemaVersion,
+    c.Throw(StrCat("schema version ", version, " is older than this bigrasp's ", kGraspDbSchemaVersion,
                 "; migrate it in place with 'bigrasp db migrate ", path,
                 "' (any plan into it does the same)"));
   }
@@ -124,7 +123,7 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
          "; use a newer bigrasp");
   }
   if (version != kGraspDbSchemaVersion) {
-    c.Throw(Cat("schema version ", version, " is not supported (expected ",
+    c.Throw(StrCat("schema version ", version, " is not supported (expected ",
                            kGraspDbSchemaVersion, "); written by another bigrasp version"));
   }
   {
@@ -134,7 +133,7 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
                               "rest_poses"}) {
       Stmt t(c, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?");
       t.Bind(1, table);
-      if (!t.Step()) c.Throw(Cat("not a bigrasp database (missing table '", table, "')"));
+      if (!t.Step()) c.Throw(StrCat("not a bigrasp database (missing table '", table, "')"));
     }
   }
   if (mode != OpenMode::kReadOnly) {
@@ -148,7 +147,7 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
     // SQLite checkpoints the WAL after 1000 pages by default: 4 MiB of 4 KiB pages, 16 MiB of the
     // 16 KiB pages new files have since schema 4. Keep it at 4 MiB whatever the page size.
     const int64_t page = pragma_int("PRAGMA page_size");
-    c.Exec(Cat("PRAGMA wal_autocheckpoint = ", std::max<int64_t>(1, (int64_t{4} << 20) / std::max<int64_t>(page, 512)))
+    c.Exec(StrCat("PRAGMA wal_autocheckpoint = ", std::max<int64_t>(1, (int64_t{4} << 20) / std::max<int64_t>(page, 512)))
                .c_str());
   }
   c.Exec("PRAGMA synchronous = NORMAL");

@@ -15,7 +15,6 @@
 namespace bigrasp::db {
 
 using detail::BindPose;
-using detail::Cat;
 using detail::Conn;
 using detail::OpScope;
 using detail::ReadPose;
@@ -98,7 +97,7 @@ int64_t GraspDb::UpsertObject(const ObjectRecord& o) {
   OpScope op(c, "upsert object into");
   impl_->RequireWritable();
   if (!(o.scale > 0) || !(o.torque_scale > 0) || !o.p_OM_O.allFinite()) {
-    c.Throw(Cat("object '", o.name, "': scale and torque_scale must be > 0, com finite"));
+    c.Throw(StrCat("object '", o.name, "': scale and torque_scale must be > 0, com finite"));
   }
   int64_t id = 0;
   Transaction([&] {
@@ -112,7 +111,7 @@ int64_t GraspDb::UpsertObject(const ObjectRecord& o) {
         n.Bind(1, id);
         n.Step();
         if (n.Int(0) > 0) {
-          c.Throw(Cat("object '", o.name, "': mesh sha256/scale differ from the stored ",
+          c.Throw(StrCat("object '", o.name, "': mesh sha256/scale differ from the stored ",
                                  "ones and ", n.Int(0), " grasps refer to the stored mesh"));
         }
       }
@@ -179,7 +178,7 @@ void GraspDb::SetObjectStatus(int64_t object_id, ObjectStatus status, const std:
   Stmt s(c, "UPDATE objects SET status = ?, error = ?, updated_at = ? WHERE id = ?");
   s.Bind(1, ObjectStatusName(status)).Bind(2, error).Bind(3, UtcNowIso8601()).Bind(4, object_id);
   s.Run();
-  if (sqlite3_changes(c.db) != 1) c.Throw(Cat("no object with id ", object_id));
+  if (sqlite3_changes(c.db) != 1) c.Throw(StrCat("no object with id ", object_id));
 }
 
 int64_t GraspDb::BeginRun(RunRecord r) {
@@ -207,7 +206,7 @@ void GraspDb::FinishRun(int64_t run_id, const std::string& stats_json) {
   Stmt s(c, "UPDATE runs SET finished_at = ?, stats = ? WHERE id = ?");
   s.Bind(1, UtcNowIso8601()).Bind(2, stats_json).Bind(3, run_id);
   s.Run();
-  if (sqlite3_changes(c.db) != 1) c.Throw(Cat("no run with id ", run_id));
+  if (sqlite3_changes(c.db) != 1) c.Throw(StrCat("no run with id ", run_id));
 }
 
 std::optional<RunRecord> GraspDb::ReadRun(int64_t run_id) const {
@@ -274,11 +273,11 @@ void GraspDb::SetRestPoses(int64_t object_id, const std::vector<RestPoseRecord>&
   Conn& c = impl_->c;
   for (const auto& p : poses) {
     if (!(p.probability >= 0 && p.probability <= 1))
-      c.Throw(Cat("rest pose ", p.pose, " of object ", object_id, ": probability ", p.probability, " not in [0, 1]"));
+      c.Throw(StrCat("rest pose ", p.pose, " of object ", object_id, ": probability ", p.probability, " not in [0, 1]"));
     if (!UnitLength(p.X_SO.qw, p.X_SO.qx, p.X_SO.qy, p.X_SO.qz))
-      c.Throw(Cat("rest pose ", p.pose, " of object ", object_id, ": quaternion is not unit"));
+      c.Throw(StrCat("rest pose ", p.pose, " of object ", object_id, ": quaternion is not unit"));
     for (double v : {p.X_SO.x, p.X_SO.y, p.X_SO.z})
-      if (!std::isfinite(v)) c.Throw(Cat("rest pose ", p.pose, " of object ", object_id, ": non-finite position"));
+      if (!std::isfinite(v)) c.Throw(StrCat("rest pose ", p.pose, " of object ", object_id, ": non-finite position"));
   }
   Transaction([&] {
     {
@@ -321,7 +320,7 @@ void GraspDb::SetRunSpan(int64_t run_id, const std::string& started_at,
   Stmt s(c, "UPDATE runs SET started_at = ?, finished_at = ?, stats = ? WHERE id = ?");
   s.Bind(1, started_at).Bind(2, finished_at).Bind(3, stats_json).Bind(4, run_id);
   s.Run();
-  if (sqlite3_changes(c.db) != 1) c.Throw(Cat("no run with id ", run_id));
+  if (sqlite3_changes(c.db) != 1) c.Throw(StrCat("no run with id ", run_id));
 }
 
 }  // namespace bigrasp::db

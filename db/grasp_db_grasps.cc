@@ -22,7 +22,6 @@
 namespace bigrasp::db {
 
 using detail::BindPose;
-using detail::Cat;
 using detail::Conn;
 using detail::DumpJson;
 using detail::FiniteColumn;
@@ -46,7 +45,7 @@ namespace {
 
 void ValidateGrasp(const Conn& c, const GraspRecord& g) {
   auto bad = [&](const auto&... what) {
-    c.Throw(Cat("grasp (run ", g.run_id, ", object ", g.object_id, ", attempt ", g.attempt,
+    c.Throw(StrCat("grasp (run ", g.run_id, ", object ", g.object_id, ", attempt ", g.attempt,
                            "): ", what...));
   };
   if (g.attempt < 0) bad("attempt ", g.attempt, " is negative");
@@ -96,7 +95,7 @@ void ValidateGrasp(const Conn& c, const GraspRecord& g) {
 const char* const kContactValueNames[] = {"contact px", "contact py", "contact pz",
                                           "contact nx", "contact ny", "contact nz"};
 
-std::string FloatText(double v) { return Cat(v); }
+std::string FloatText(double v) { return StrCat(v); }
 
 }  // namespace
 
@@ -110,7 +109,7 @@ bool LoadRobotNames(const Conn& c, int64_t robot_id, RobotNames* out) {
     const Json j = Json::parse(s.Text(col), nullptr, false);
     bool ok = j.is_array();
     for (const auto& v : j) ok = ok && v.is_string();
-    if (!ok) c.Throw(Cat("robot ", robot_id, ": ", column, " is not a JSON array of names"));
+    if (!ok) c.Throw(StrCat("robot ", robot_id, ": ", column, " is not a JSON array of names"));
     return j.get<std::vector<std::string>>();
   };
   RobotNames n;
@@ -138,7 +137,7 @@ RobotNames& GraspDb::Impl::Names(int64_t robot_id, bool reload) const {
   auto it = robot_names.find(robot_id);
   if (it != robot_names.end() && !reload) return it->second;
   RobotNames n;
-  if (!detail::LoadRobotNames(c, robot_id, &n)) c.Throw(Cat("robot ", robot_id, " does not exist"));
+  if (!detail::LoadRobotNames(c, robot_id, &n)) c.Throw(StrCat("robot ", robot_id, " does not exist"));
   return robot_names[robot_id] = std::move(n);
 }
 
@@ -147,9 +146,9 @@ namespace {
 // The first difference between a grasp's joint names and its robot's joint order, in words.
 std::string JointMismatch(const std::map<std::string, double>& joints, const std::vector<std::string>& order) {
   for (const std::string& name : order)
-    if (!joints.count(name)) return Cat("it has no joint '", name, "'");
+    if (!joints.count(name)) return StrCat("it has no joint '", name, "'");
   for (const auto& [name, v] : joints)
-    if (std::find(order.begin(), order.end(), name) == order.end()) return Cat("joint '", name, "' is not in it");
+    if (std::find(order.begin(), order.end(), name) == order.end()) return StrCat("joint '", name, "' is not in it");
   return "the order differs";
 }
 
@@ -171,7 +170,7 @@ GraspRecord GraspDb::Impl::ReadGraspRow(const Stmt& s) const {
     *poses[p] = PoseRecord{v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
   }
   auto damaged = [&](const auto&... what) {
-    c.Throw(Cat("grasp ", g.id, ": ", what..., " (run 'bigrasp db verify ", c.path, "')"));
+    c.Throw(StrCat("grasp ", g.id, ": ", what..., " (run 'bigrasp db verify ", c.path, "')"));
   };
   const int64_t robot = RobotOfRun(g.run_id);
   if (robot == 0) damaged("run ", g.run_id, " does not exist");
@@ -280,7 +279,7 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
     eb.resize(kExtentsBytes);
     for (const auto& g : grasps) {
       auto bad = [&](const auto&... what) {
-        c.Throw(Cat("grasp (run ", g.run_id, ", object ", g.object_id, ", attempt ", g.attempt, "): ", what...));
+        c.Throw(StrCat("grasp (run ", g.run_id, ", object ", g.object_id, ", attempt ", g.attempt, "): ", what...));
       };
       const int64_t robot = impl_->RobotOfRun(g.run_id);
       if (robot == 0) bad("run ", g.run_id, " does not exist (FOREIGN KEY constraint failed)");

@@ -26,11 +26,6 @@ namespace bigrasp::db::detail {
 
 using Json = nlohmann::json;
 
-template <typename... Args>
-std::string Cat(const Args&... args) {
-  return bigrasp::detail::Concat(args...);
-}
-
 inline constexpr int64_t kApplicationId = 0x42475250;  // "BGRP", schemas/grasp_db.sql
 // |q| may differ from 1 by this much: quaternions come from normalised Eigen rotations (error ~1e-16);
 // 1e-6 flags real damage (a field overwritten, a non-rotation) without tripping on rounding.
@@ -121,14 +116,14 @@ inline double FiniteColumn(const Conn& c, const Stmt& s, int col, int64_t id, co
   if (s.IsNumber(col)) {
     const double v = s.Double(col);
     if (std::isfinite(v)) return v;
-    value = Cat(v);
+    value = StrCat(v);
   } else if (s.IsNull(col)) {
     value = "NULL";
   } else {
     const std::string text = s.Text(col);
     value = "'" + text.substr(0, 32) + (text.size() > 32 ? "...'" : "'");
   }
-  c.Throw(Cat("grasp ", id, ": ", column, " is ", value, ", not a finite number (run 'bigrasp db verify ", c.path,
+  c.Throw(StrCat("grasp ", id, ": ", column, " is ", value, ", not a finite number (run 'bigrasp db verify ", c.path,
               "')"));
 }
 

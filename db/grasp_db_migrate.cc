@@ -36,7 +36,7 @@ std::string CurrentObjectsTableSql() {
 // The CREATE TABLE statement of `table` in the embedded schema.
 std::string CurrentTableSql(const char* table) {
   const std::string schema = kGraspDbSchemaSql;
-  const std::string head = Cat("CREATE TABLE ", table, " (");
+  const std::string head = StrCat("CREATE TABLE ", table, " (");
   const size_t a = schema.find(head);
   const size_t b = a == std::string::npos ? a : schema.find("\n);", a);
   BIGRASP_CHECK(b != std::string::npos, "the embedded schema defines no such table");
@@ -71,7 +71,7 @@ void Migrate1To2(Conn& c) {
   std::string create = CurrentObjectsTableSql();
   create.replace(0, std::strlen("CREATE TABLE objects"), "CREATE TABLE objects_v2");
   c.Exec(create.c_str());
-  c.Exec(Cat("INSERT INTO objects_v2 (", kColumns, ") SELECT ", kColumns, " FROM objects").c_str());
+  c.Exec(StrCat("INSERT INTO objects_v2 (", kColumns, ") SELECT ", kColumns, " FROM objects").c_str());
   if (CountOf(c, "SELECT count(*) FROM objects_v2") != CountOf(c, "SELECT count(*) FROM objects"))
     c.Throw("migrate schema 1 -> 2: the objects table did not copy completely");
   c.Exec("DROP TABLE objects");
@@ -79,7 +79,7 @@ void Migrate1To2(Conn& c) {
   {
     Stmt fk(c, "PRAGMA foreign_key_check");
     if (fk.Step())
-      c.Throw(Cat("migrate schema 1 -> 2: ", fk.Text(0), " row ", fk.Int(1), " refers to a missing ", fk.Text(2),
+      c.Throw(StrCat("migrate schema 1 -> 2: ", fk.Text(0), " row ", fk.Int(1), " refers to a missing ", fk.Text(2),
                   " row; the file was not changed"));
   }
 }
@@ -113,7 +113,7 @@ void Migrate3To4(Conn& c) {
   c.Exec(create.c_str());
 
   auto fail = [&](const auto&... what) {
-    c.Throw(Cat("migrate schema 3 -> 4: ", what..., "; the file was not changed"));
+    c.Throw(StrCat("migrate schema 3 -> 4: ", what..., "; the file was not changed"));
   };
   struct Robot {
     bool have_order = false;
@@ -136,9 +136,9 @@ void Migrate3To4(Conn& c) {
       "joints, epsilon, gws_volume, manip_left, manip_right, cluster_volume, cluster_extents, "
       "left_candidate, right_candidate, left_kind, right_kind, rest_pose";
   constexpr int kColumns = 37;
-  Stmt old(c, Cat("SELECT ", kCopied, " FROM grasps ORDER BY id").c_str());
+  Stmt old(c, StrCat("SELECT ", kCopied, " FROM grasps ORDER BY id").c_str());
   Stmt contacts(c, "SELECT hand, link, px, py, pz, nx, ny, nz FROM contacts WHERE grasp_id = ? ORDER BY rowid");
-  Stmt ins(c, Cat("INSERT INTO grasps_v4 (", kCopied, ", contacts) VALUES (",
+  Stmt ins(c, StrCat("INSERT INTO grasps_v4 (", kCopied, ", contacts) VALUES (",
                   "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ",
                   "?, ?, ?, ?)")
                   .c_str());
@@ -255,7 +255,7 @@ void MigrateToCurrent(Conn& c) {
       if (from <= 1) Migrate1To2(c);
       if (from <= 2) Migrate2To3(c);
       if (from <= 3) Migrate3To4(c);
-      c.Exec(Cat("PRAGMA user_version = ", kGraspDbSchemaVersion).c_str());
+      c.Exec(StrCat("PRAGMA user_version = ", kGraspDbSchemaVersion).c_str());
     }
     c.Exec("COMMIT");
   } catch (...) {

@@ -17,7 +17,6 @@
 
 namespace bigrasp::db {
 
-using detail::Cat;
 using detail::Conn;
 using detail::FiniteColumn;
 using detail::kPoseColumnNames;
@@ -31,11 +30,11 @@ constexpr const char* kQueryOp = "query";
 // Decodes the stored cluster_extents blob (float64[12], little-endian; schema 4) in place.
 void ParseExtents(const Conn& c, const Stmt& s, int col, int64_t id, std::array<double, kClusterExtents>* out) {
   if (!s.IsBlob(col) || s.BlobSize(col) != static_cast<size_t>(detail::kExtentsBytes))
-    c.Throw(Cat("grasp ", id, ": cluster_extents is not a blob of 12 float64"));
+    c.Throw(StrCat("grasp ", id, ": cluster_extents is not a blob of 12 float64"));
   const unsigned char* p = s.BlobData(col);
   for (int k = 0; k < kClusterExtents; ++k) {
     (*out)[k] = detail::GetF64(p + 8 * k);
-    if (!std::isfinite((*out)[k])) c.Throw(Cat("grasp ", id, ": cluster_extents entry ", k, " is not a finite number"));
+    if (!std::isfinite((*out)[k])) c.Throw(StrCat("grasp ", id, ": cluster_extents entry ", k, " is not a finite number"));
   }
 }
 

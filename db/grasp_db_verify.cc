@@ -19,7 +19,6 @@
 
 namespace bigrasp::db {
 
-using detail::Cat;
 using detail::Conn;
 using detail::Json;
 using detail::kApplicationId;
@@ -71,7 +70,7 @@ std::vector<std::string> GraspDb::Verify() const {
     Stmt v(c, "PRAGMA user_version");
     v.Step();
     if (a.Int(0) != kApplicationId || v.Int(0) != kGraspDbSchemaVersion) {
-      problems.push_back(Cat("schema: application_id ", a.Int(0), ", user_version ",
+      problems.push_back(StrCat("schema: application_id ", a.Int(0), ", user_version ",
                                         v.Int(0), "; expected ", kApplicationId, ", ",
                                         kGraspDbSchemaVersion));
     }
@@ -84,16 +83,16 @@ std::vector<std::string> GraspDb::Verify() const {
       try {
         const ObjectStatus st = ObjectStatusFromName(status);
         if ((st == ObjectStatus::kFailed || st == ObjectStatus::kExhausted) && s.Text(2).empty())
-          problems.push_back(Cat("object ", s.Int(0), ": status '", status, "' without a reason"));
+          problems.push_back(StrCat("object ", s.Int(0), ": status '", status, "' without a reason"));
       } catch (const Error&) {
-        problems.push_back(Cat("object ", s.Int(0), ": unknown status '", status, "'"));
+        problems.push_back(StrCat("object ", s.Int(0), ": unknown status '", status, "'"));
       }
     }
   });
   check("foreign_key_check", [&] {
     Stmt s(c, "PRAGMA foreign_key_check");
     while (s.Step()) {
-      problems.push_back(Cat("foreign_key_check: ", s.Text(0), " row ", s.Int(1),
+      problems.push_back(StrCat("foreign_key_check: ", s.Text(0), " row ", s.Int(1),
                                         " refers to a missing ", s.Text(2), " row"));
     }
   });
@@ -120,7 +119,7 @@ std::vector<std::string> GraspDb::Verify() const {
     }
     Stmt s(c, (std::string("SELECT ") + kGraspColumns + " FROM grasps ORDER BY id").c_str());
     auto bad = [&](int64_t id, const auto&... what) {
-      if (limited(start)) problems.push_back(Cat("grasp ", id, ": ", what...));
+      if (limited(start)) problems.push_back(StrCat("grasp ", id, ": ", what...));
     };
     while (s.Step()) {
       const int64_t id = s.Int(0);
@@ -202,7 +201,7 @@ std::vector<std::string> GraspDb::Verify() const {
       } else {
         const unsigned char* p = s.BlobData(kContactsColumn);
         for (size_t i = 0; i < cbytes / kContactBytes; ++i, p += kContactBytes) {
-          const std::string where = Cat("contact ", i, ": ");
+          const std::string where = StrCat("contact ", i, ": ");
           if (p[0] != 'L' && p[0] != 'R') bad(id, where, "hand byte ", int{p[0]}, " is not 'L' or 'R'");
           double v[6];
           const unsigned link = detail::DecodeContact(p, v);
@@ -227,14 +226,14 @@ std::vector<std::string> GraspDb::Verify() const {
            "r.min_y <= g.coa_y AND g.coa_y <= r.max_y AND r.min_z <= g.coa_z AND g.coa_z <= r.max_z) "
            "ORDER BY g.id");
     while (s.Step() && limited(start)) {
-      problems.push_back(Cat("grasp ", s.Int(0), ": ",
+      problems.push_back(StrCat("grasp ", s.Int(0), ": ",
                                         s.Int(1) ? "no R*Tree row" : "R*Tree box does not contain p_OC"));
     }
     Stmt o(c,
            "SELECT r.id FROM grasps_coa_rtree AS r LEFT JOIN grasps AS g ON g.id = r.id "
            "WHERE g.id IS NULL ORDER BY r.id");
     while (o.Step() && limited(start)) {
-      problems.push_back(Cat("R*Tree row ", o.Int(0), ": no such grasp"));
+      problems.push_back(StrCat("R*Tree row ", o.Int(0), ": no such grasp"));
     }
   });
   return problems;

@@ -50,8 +50,8 @@ struct Conn {
     const int primary = ext & 0xff;
     const int sys = db ? sqlite3_system_errno(db) : 0;
     std::string sqlite = "SQLite: " + msg;
-    if (sys != 0 && primary == SQLITE_IOERR) sqlite += Concat("; ", std::strerror(sys));
-    const std::string where = Concat(op, " '", path, "': ");
+    if (sys != 0 && primary == SQLITE_IOERR) sqlite += StrCat("; ", std::strerror(sys));
+    const std::string where = StrCat(op, " '", path, "': ");
     const bool write_failed = ext == SQLITE_IOERR_WRITE || ext == SQLITE_IOERR_SHMSIZE ||
                               ext == SQLITE_IOERR_TRUNCATE || ext == SQLITE_IOERR_SHMMAP;
     if (primary == SQLITE_FULL || (primary == SQLITE_IOERR && (sys == ENOSPC || sys == EFBIG || sys == EDQUOT)))
@@ -64,11 +64,7 @@ struct Conn {
     if (primary == SQLITE_IOERR) throw StorageError(where + "I/O error (" + sqlite + ")");
     Throw(msg);
   }
-  template <typename... Args>
-  static std::string Concat(const Args&... args) {
-    return bigrasp::detail::Concat(args...);
-  }
-  // After a failed write: "disk full or file size limit reached; <which>" if the process's file
+    // After a failed write: "disk full or file size limit reached; <which>" if the process's file
   // size limit is within 64 KiB of the database's, its -wal's or its -shm's size, or the file
   // system holds less than 64 KiB for this user; "" otherwise.
   static std::string StorageFull(const std::string& db_path) {
@@ -81,14 +77,14 @@ struct Conn {
         if (::stat((db_path + ext).c_str(), &st) == 0) biggest = std::max<int64_t>(biggest, st.st_size);
       }
       if (biggest + kSlack >= static_cast<int64_t>(lim.rlim_cur))
-        return Concat("disk full or file size limit reached; the file size limit (ulimit -f) is ", lim.rlim_cur,
+        return StrCat("disk full or file size limit reached; the file size limit (ulimit -f) is ", lim.rlim_cur,
                       " bytes");
     }
     std::string dir = db_path.substr(0, db_path.find_last_of('/') + 1);
     if (dir.empty()) dir = ".";
     struct statvfs fs {};
     if (::statvfs(dir.c_str(), &fs) == 0 && static_cast<int64_t>(fs.f_bavail) * fs.f_frsize < kSlack)
-      return Concat("disk full or file size limit reached; ", static_cast<int64_t>(fs.f_bavail) * fs.f_frsize,
+      return StrCat("disk full or file size limit reached; ", static_cast<int64_t>(fs.f_bavail) * fs.f_frsize,
                     " bytes free");
     return "";
   }

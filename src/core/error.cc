@@ -3,7 +3,7 @@
 namespace bigrasp::detail {
 
 void ThrowInternal(const char* file, int line, const char* cond, const std::string& msg) {
-  throw InternalError(Concat("internal error at ", file, ":", line, ": check '", cond, "' failed",
+  throw InternalError(StrCat("internal error at ", file, ":", line, ": check '", cond, "' failed",
                              msg.empty() ? "" : ": ", msg));
 }
 

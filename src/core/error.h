@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/strings.h"
+
 namespace bigrasp {
 
 /// Bad input from the user: one line, names the file/argument and the problem.
@@ -26,20 +28,13 @@ class InternalError : public std::logic_error {
 };
 
 namespace detail {
-template <typename... Args>
-std::string Concat(const Args&... args) {
-  std::ostringstream os;
-  os.precision(17);
-  (os << ... << args);
-  return os.str();
-}
 [[noreturn]] void ThrowInternal(const char* file, int line, const char* cond, const std::string& msg);
 }  // namespace detail
 
 /// Throws bigrasp::Error with the concatenation of args.
 template <typename... Args>
 [[noreturn]] void Fail(const Args&... args) {
-  throw Error(detail::Concat(args...));
+  throw Error(StrCat(args...));
 }
 
 }  // namespace bigrasp
@@ -47,7 +42,7 @@ template <typename... Args>
 #define BIGRASP_CHECK(cond, ...)                                                           \
   do {                                                                                      \
     if (!(cond)) ::bigrasp::detail::ThrowInternal(__FILE__, __LINE__, #cond,                \
-                                                  ::bigrasp::detail::Concat("", __VA_ARGS__)); \
+                                                  ::bigrasp::StrCat("", __VA_ARGS__)); \
   } while (0)
 
 #define BIGRASP_DASSERT(cond) assert(cond)

@@ -18,4 +18,13 @@ std::string StrPrintf(const char* fmt, ...) {
   return s;
 }
 
+std::string Mm(double metres) { return StrPrintf("%.1f mm", 1e3 * metres); }
+
+std::string FileStem(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+  const size_t dot = base.find_last_of('.');
+  return dot == std::string::npos || dot == 0 ? base : base.substr(0, dot);
+}
+
 }  // namespace bigrasp

@@ -10,7 +10,7 @@
 
 #include "core/error.h"
 #include "core/hash.h"
-#include "planner/object_setup.h"
+#include "core/strings.h"
 
 namespace bigrasp::pipeline {
 namespace {

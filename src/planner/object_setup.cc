@@ -4,17 +4,11 @@
 #include <chrono>
 
 #include "core/hash.h"
+#include "core/strings.h"
 #include "geometry/mesh_io.h"
 #include "raycast/ray_scene.h"
 
 namespace bigrasp {
-
-std::string FileStem(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
-  const size_t dot = base.find_last_of('.');
-  return dot == std::string::npos || dot == 0 ? base : base.substr(0, dot);
-}
 
 PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& profile,
                              const ObjectSetupOptions& options, const std::string& name) {

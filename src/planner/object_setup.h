@@ -2,6 +2,8 @@
 // medial spheres and the single-hand grasp candidates for a robot's hands.
 #pragma once
 
+#include "core/strings.h"  // FileStem
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -46,8 +48,5 @@ struct PreparedObject {
 /// Throws Error naming the file for a bad mesh.
 PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& profile,
                              const ObjectSetupOptions& options, const std::string& name = "");
-
-/// "vase" for "/a/b/vase.obj".
-std::string FileStem(const std::string& path);
 
 }  // namespace bigrasp

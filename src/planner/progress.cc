@@ -56,13 +56,8 @@ void AddStats(FunnelTotals* t, const AttemptStats& st) {
   t->coa_rejected += static_cast<uint64_t>(st.coa_rejected);
 }
 
-template <typename... Args>
-std::string Cat(const Args&... args) {
-  return detail::Concat(args...);
-}
-
 std::string Plural(uint64_t n, const char* one, const char* many) {
-  return Cat(n, " ", n == 1 ? one : many);
+  return StrCat(n, " ", n == 1 ? one : many);
 }
 
 }  // namespace
@@ -95,16 +90,16 @@ std::string FormatProgressLine(const std::string& object, const FunnelTotals& t,
                                const RunProgress& p, int target_grasps, uint64_t patience) {
   char rate[32];
   std::snprintf(rate, sizeof(rate), "%.1f", p.elapsed_s > 0 ? p.finished / p.elapsed_s : 0.0);
-  std::string line = Cat("plan ", object, ": ", t.attempts, " attempts (", rate, "/s, ", p.running,
+  std::string line = StrCat("plan ", object, ": ", t.attempts, " attempts (", rate, "/s, ", p.running,
                          " running), ", t.grasps, " / ", target_grasps, " grasps, ", p.streak,
                          " in a row without a grasp");
-  line += patience > 0 ? Cat(" (patience ", patience, ")") : std::string(" (no patience limit)");
+  line += patience > 0 ? StrCat(" (patience ", patience, ")") : std::string(" (no patience limit)");
   if (t.closing_first) {
-    line += Cat("; funnel: reachable ", t.reachable, " -> tried ", t.pairs, " -> both hands ", t.both_hands,
+    line += StrCat("; funnel: reachable ", t.reachable, " -> tried ", t.pairs, " -> both hands ", t.both_hands,
                 " -> IK ", t.ik_solved, " -> collision-free ", t.collision_free, " -> force closure ",
                 t.force_closure, " -> cluster ", t.clusters - t.zero_volume);
   } else {
-    line += Cat("; funnel: reachable ", t.reachable, " -> tried ", t.pairs, " -> IK ", t.ik_solved,
+    line += StrCat("; funnel: reachable ", t.reachable, " -> tried ", t.pairs, " -> IK ", t.ik_solved,
                 " -> collision-free ", t.collision_free, " -> both hands ", t.both_hands, " -> force closure ",
                 t.force_closure, " -> cluster ", t.clusters - t.zero_volume);
   }
@@ -125,34 +120,34 @@ StageText DescribeStage(FunnelStage s, const FunnelTotals& t, const CandidateUse
     case FunnelStage::kPair:
       if (use.usable_left == 0)
         return {"found a pair to try", "found no pair to try",
-                Cat("the open left hand collides with the object at every back-off of all ",
+                StrCat("the open left hand collides with the object at every back-off of all ",
                     Plural(static_cast<uint64_t>(use.candidates), "candidate", "candidates"))};
       if (use.usable_right == 0)
         return {"found a pair to try", "found no pair to try",
-                Cat("the open right hand collides with the object at every back-off of all ",
+                StrCat("the open right hand collides with the object at every back-off of all ",
                     Plural(static_cast<uint64_t>(use.candidates), "candidate", "candidates"))};
       return {"found a pair to try", "found no pair to try",
               use.reach_map
-                  ? Cat(t.reachable, " right-hand candidates in total were reachable from the drawn "
+                  ? StrCat(t.reachable, " right-hand candidates in total were reachable from the drawn "
                                      "left-hand ones (arms reachability map; ",
                         use.usable_left, " of ", use.candidates, " candidates usable by the left hand, ",
                         use.usable_right, " by the right)")
-                  : Cat(use.usable_left, " of ", use.candidates, " candidates usable by the left hand, ",
+                  : StrCat(use.usable_left, " of ", use.candidates, " candidates usable by the left hand, ",
                         use.usable_right, " by the right")};
     case FunnelStage::kIk:
       if (t.closing_first)
         return {"got an IK solution", "got no IK solution",
-                Cat("the arms IK solved ", t.ik_solved, " of ", t.both_hands,
+                StrCat("the arms IK solved ", t.ik_solved, " of ", t.both_hands,
                     " pairs whose hands both closed on the object (of ", t.pairs, " pairs tried)")};
       return {"got an IK solution", "got no IK solution",
-              Cat("the arms IK solved ", t.ik_solved, " of ", t.pairs, " pairs tried")};
+              StrCat("the arms IK solved ", t.ik_solved, " of ", t.pairs, " pairs tried")};
     case FunnelStage::kCollision: {
       // closing first: the open-hand check and then the closed-hand one; else the open-hand one.
       const uint64_t failed = t.ik_solved - std::min(t.ik_solved, t.collision_free);
       const uint64_t closed = t.closing_first ? std::min(failed, t.closed_body_collide) : 0;
-      std::string detail = Cat(failed - closed, " of ", t.ik_solved, " IK solutions (of ", t.pairs,
+      std::string detail = StrCat(failed - closed, " of ", t.ik_solved, " IK solutions (of ", t.pairs,
                                " pairs tried) collide with open hands: the robot against the object or itself");
-      if (closed > 0) detail += Cat(", ", closed, " with the closed hands against the body");
+      if (closed > 0) detail += StrCat(", ", closed, " with the closed hands against the body");
       return {"found a collision-free configuration", "found no collision-free configuration", detail};
     }
     case FunnelStage::kClosing: {
@@ -162,26 +157,26 @@ StageText DescribeStage(FunnelStage s, const FunnelTotals& t, const CandidateUse
       const uint64_t failed = base - std::min(base, t.both_hands);
       const uint64_t overlap = std::min(failed, t.closed_hands_collide);
       const uint64_t body = t.closing_first ? 0 : std::min(failed - overlap, t.closed_body_collide);
-      std::string detail = Cat(failed - overlap - body, " of ", base,
+      std::string detail = StrCat(failed - overlap - body, " of ", base,
                                t.closing_first ? " pairs tried" : " collision-free hypotheses",
                                " closed with contacts on one hand or none");
-      if (overlap > 0) detail += Cat(", ", overlap, " with contacts on both but the closed hands touching each other");
-      if (body > 0) detail += Cat(", ", body, " with the closed hands hitting the body");
+      if (overlap > 0) detail += StrCat(", ", overlap, " with contacts on both but the closed hands touching each other");
+      if (body > 0) detail += StrCat(", ", body, " with the closed hands hitting the body");
       return {"closed both hands on the object", "did not close both hands on the object", detail};
     }
     case FunnelStage::kForceClosure: {
       const uint64_t base = t.closing_first ? t.collision_free : t.both_hands;
       return {"reached force closure", "reached no force closure",
-              Cat(base - std::min(base, t.force_closure), " of ", base,
+              StrCat(base - std::min(base, t.force_closure), " of ", base,
                   t.closing_first ? " collision-free hypotheses" : " hypotheses closed with contacts on both hands",
                   " are not force closure")};
     }
     case FunnelStage::kCluster:
       return {"got a manipulability cluster of non-zero volume", "got only zero-volume manipulability clusters",
-              Cat(t.zero_volume, " of ", t.clusters, " force-closure grasps had a cluster of zero volume")};
+              StrCat(t.zero_volume, " of ", t.clusters, " force-closure grasps had a cluster of zero volume")};
     case FunnelStage::kRestReach:
       return {"held the resting object where the robot reaches it", "held the resting object only where the robot does not reach it",
-              Cat(t.coa_rejected, " force-closure grasps put the Center of Arms where the robot pose chain does not "
+              StrCat(t.coa_rejected, " force-closure grasps put the Center of Arms where the robot pose chain does not "
                                   "reach it for the object resting on its support (--rest, base map)")};
   }
   return {"", "", ""};
@@ -193,11 +188,11 @@ std::string ExhaustedReason(const FunnelTotals& t, RunStop stop, uint64_t streak
                             uint64_t max_attempts, int target_grasps, const CandidateUse& use) {
   std::string out;
   if (stop == RunStop::kPatience) {
-    out = Cat(Plural(streak, "attempt", "attempts"), " in a row without a grasp (patience ", patience, ")");
+    out = StrCat(Plural(streak, "attempt", "attempts"), " in a row without a grasp (patience ", patience, ")");
   } else {
-    out = Cat("the hard cap of ", max_attempts, " attempts was reached (--max-attempts)");
+    out = StrCat("the hard cap of ", max_attempts, " attempts was reached (--max-attempts)");
   }
-  out += Cat("; ", t.grasps, " of ", target_grasps, " grasps in ", Plural(t.attempts, "attempt", "attempts"));
+  out += StrCat("; ", t.grasps, " of ", target_grasps, " grasps in ", Plural(t.attempts, "attempt", "attempts"));
   const uint64_t failed = t.attempts - std::min(t.attempts, t.grasps);
   if (failed == 0) return out;
   int worst = 0;  // the stage that stopped most attempts; the earliest one on a tie
@@ -206,11 +201,11 @@ std::string ExhaustedReason(const FunnelTotals& t, RunStop stop, uint64_t streak
   const uint64_t n = t.stopped_at[worst];
   const StageText st = DescribeStage(static_cast<FunnelStage>(worst), t, use);
   if (n == t.attempts) {
-    out += Cat("; no attempt ", st.did, ": ", st.detail);
+    out += StrCat("; no attempt ", st.did, ": ", st.detail);
   } else if (n == failed) {
-    out += Cat("; every attempt without a grasp ", st.did_not, ": ", st.detail);
+    out += StrCat("; every attempt without a grasp ", st.did_not, ": ", st.detail);
   } else {
-    out += Cat("; most attempts without a grasp (", n, " of ", failed, ") ", st.did_not, ": ", st.detail);
+    out += StrCat("; most attempts without a grasp (", n, " of ", failed, ") ", st.did_not, ": ", st.detail);
   }
   return out;
 }
@@ -220,14 +215,14 @@ std::string NoCandidatesReason(size_t candidates, const CandidateStats& s, doubl
   char angle[32], radius[32];
   std::snprintf(angle, sizeof(angle), "%g", min_object_angle_deg);
   std::snprintf(radius, sizeof(radius), "%g", max_radius);
-  std::string out = Cat(Plural(candidates, "grasp candidate", "grasp candidates"), " (2 needed): ");
+  std::string out = StrCat(Plural(candidates, "grasp candidate", "grasp candidates"), " (2 needed): ");
   if (s.spheres == 0) return out + "the medial axis has no spheres";
   if (s.angle_ok == 0)
-    return out + Cat("none of the ", s.spheres, " medial spheres has an object angle >= ", angle, " deg");
+    return out + StrCat("none of the ", s.spheres, " medial spheres has an object angle >= ", angle, " deg");
   if (s.too_thick == s.angle_ok)
-    return out + Cat("all ", s.angle_ok, " medial spheres with an object angle >= ", angle,
+    return out + StrCat("all ", s.angle_ok, " medial spheres with an object angle >= ", angle,
                      " deg are thicker than the hands' max grasp radius ", radius, " m");
-  out += Cat("of ", s.spheres, " medial spheres, ", s.angle_ok, " have an object angle >= ", angle,
+  out += StrCat("of ", s.spheres, " medial spheres, ", s.angle_ok, " have an object angle >= ", angle,
              " deg, ", s.too_thick, " of those are thicker than the hands' max grasp radius ", radius,
              " m; of the thinned rest ", s.few_neighbors, " have fewer than ", min_neighbors,
              " neighbours and ", s.plane_spheres, " lie inside a symmetry plane (no candidate)");

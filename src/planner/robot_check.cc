@@ -15,6 +15,7 @@
 #include "collision/robot_collision.h"
 #include "core/error.h"
 #include "core/rng.h"
+#include "core/strings.h"
 #include "geometry/primitives.h"
 #include "grasp/hand_collision.h"
 #include "grasp/hand_model.h"
@@ -25,19 +26,6 @@
 namespace bigrasp {
 namespace {
 
-template <typename... Args>
-std::string Words(const Args&... args) {
-  std::ostringstream os;
-  os.precision(3);
-  (os << ... << args);
-  return os.str();
-}
-
-std::string Mm(double m) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.1f mm", 1e3 * m);
-  return buf;
-}
 std::string Cm(double m) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.1f cm", 1e2 * m);
@@ -123,7 +111,7 @@ void CheckPalmOnlyHand(const HandModel& hand, const std::string& name, HandCheck
     hc->trials.push_back(std::move(t));
   }
   if (hc->best_contacts < 2) {
-    warnings->push_back(Words("the palm of the ", name, " hand (palm-only) presses none of the test cubes with a "
+    warnings->push_back(StrCat<3>("the palm of the ", name, " hand (palm-only) presses none of the test cubes with a "
                               "patch (", last_why, "): its grasp frame's z must be the palm's outward normal"));
   }
 }
@@ -192,7 +180,7 @@ HandCheck CheckHand(const RobotProfile& profile, Side side, const RobotCheckOpti
     }
     if (n > 0 && mean[1] > mean[0] + 1e-3) {
       hc.swapped_groups.push_back(hand.finger_name(f));
-      warnings->push_back(Words("open and closed look swapped for finger group '", hand.finger_name(f), "' of the ",
+      warnings->push_back(StrCat<3>("open and closed look swapped for finger group '", hand.finger_name(f), "' of the ",
                                 name, " hand: the first tenth of its closing motion moves its finger surfaces ",
                                 Mm(mean[1] - mean[0]),
                                 " away from the grasp frame's y axis (swap its 'open' and 'closed' values)"));
@@ -240,7 +228,7 @@ HandCheck CheckHand(const RobotProfile& profile, Side side, const RobotCheckOpti
     }
   }
   if (!any_usable) {
-    warnings->push_back(Words("the open ", name, " hand collides with every test object at every back-off up to 6 cm: "
+    warnings->push_back(StrCat<3>("the open ", name, " hand collides with every test object at every back-off up to 6 cm: "
                               "its fingers or palm reach the grasp frame's origin when open (is 'open' the open "
                               "hand? is the grasp frame inside the palm?)"));
   }
@@ -249,9 +237,9 @@ HandCheck CheckHand(const RobotProfile& profile, Side side, const RobotCheckOpti
   if (!swapped && small_cylinder_tried && !small_cylinder_touched) {
     reach_warned = true;
     const double beyond = -hc.converge_z;
-    std::string where = beyond > 0 ? Words("the grasp frame is ", Cm(beyond), " beyond the fingertips")
-                                   : Words("the fingertips converge ", Cm(-beyond), " beyond the grasp frame");
-    warnings->push_back(Words("no finger of the ", name, " hand reaches a cylinder of radius ", Mm(smallest_untouched),
+    std::string where = beyond > 0 ? StrCat<3>("the grasp frame is ", Cm(beyond), " beyond the fingertips")
+                                   : StrCat<3>("the fingertips converge ", Cm(-beyond), " beyond the grasp frame");
+    warnings->push_back(StrCat<3>("no finger of the ", name, " hand reaches a cylinder of radius ", Mm(smallest_untouched),
                               ": ", where, " (the finger surfaces come no nearer than ", Mm(hc.nearest_axis_distance),
                               " to the grasp frame's y axis, at z = ", Cm(hc.converge_z),
                               " in the grasp frame); move the grasp frame to where the fingertips converge"));
@@ -259,7 +247,7 @@ HandCheck CheckHand(const RobotProfile& profile, Side side, const RobotCheckOpti
   if (swapped || reach_warned) {
     // (the warnings above explain the missing contacts)
   } else if (any_usable && hc.best_contacts == 0) {
-    warnings->push_back(Words("the ", name, " hand touches none of the test objects"));
+    warnings->push_back(StrCat<3>("the ", name, " hand touches none of the test objects"));
   } else if (any_usable && hc.best_contacts == 1) {
     std::string why;
     for (int f = 0; f < hand.num_fingers(); ++f) {
@@ -269,16 +257,16 @@ HandCheck CheckHand(const RobotProfile& profile, Side side, const RobotCheckOpti
         if (l.parent >= 0 && hand.finger_joints()[__builtin_ctzll(l.moved_by)].finger == f) group_branches.insert(branch[li]);
       }
       if (hand.coupling(f) == FingerCoupling::kRigid && group_branches.size() > 1)
-        why += Words("; finger group '", hand.finger_name(f), "' is \"coupling\": \"rigid\" and moves ",
+        why += StrCat<3>("; finger group '", hand.finger_name(f), "' is \"coupling\": \"rigid\" and moves ",
                      group_branches.size(), " fingers: with the default adaptive coupling each closes until it touches");
     }
-    warnings->push_back(Words("the ", name, " hand stops after its first contact: at most ", hc.best_contacts,
+    warnings->push_back(StrCat<3>("the ", name, " hand stops after its first contact: at most ", hc.best_contacts,
                               " contact on every test object", why));
   } else if (any_usable && hc.fingers >= 2 && hc.best_fingers < 2) {
-    warnings->push_back(Words("only one finger of the ", name, " hand touches any test object: no opposing contact"));
+    warnings->push_back(StrCat<3>("only one finger of the ", name, " hand touches any test object: no opposing contact"));
   }
   if (hc.fingers < 2) {
-    warnings->push_back(Words("the ", name, " hand has ", hc.fingers,
+    warnings->push_back(StrCat<3>("the ", name, " hand has ", hc.fingers,
                               " finger(s) with collision geometry; a grasp needs opposing contacts"));
   }
   return hc;
@@ -320,11 +308,11 @@ RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions
       rep.bar_force_closure = w.force_closure;
       rep.bar_epsilon = w.epsilon;
       if (!w.force_closure)
-        rep.warnings.push_back(Words("the two palms pressing a ", Cm(2 * kHalf), " test box on opposite faces do not "
+        rep.warnings.push_back(StrCat<3>("the two palms pressing a ", Cm(2 * kHalf), " test box on opposite faces do not "
                                      "reach force closure (", rep.bar_closing[0].contacts.size(), " + ",
                                      rep.bar_closing[1].contacts.size(), " contacts)"));
     } else {
-      rep.warnings.push_back(Words("the palms cannot press a ", Cm(2 * kHalf), " test box on opposite faces (left: ",
+      rep.warnings.push_back(StrCat<3>("the palms cannot press a ", Cm(2 * kHalf), " test box on opposite faces (left: ",
                                    ok_l ? "ok" : why_l, ", right: ", ok_r ? "ok" : why_r, ")"));
     }
   }
@@ -370,11 +358,11 @@ RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions
       rep.bar_force_closure = w.force_closure;
       rep.bar_epsilon = w.epsilon;
       if (!w.force_closure)
-        rep.warnings.push_back(Words("the two hands do not reach force closure on a test bar of radius ", Mm(r), " (",
+        rep.warnings.push_back(StrCat<3>("the two hands do not reach force closure on a test bar of radius ", Mm(r), " (",
                                      rep.bar_closing[0].contacts.size(), " + ", rep.bar_closing[1].contacts.size(),
                                      " contacts)"));
     } else {
-      rep.warnings.push_back(Words("the open hands collide with a test bar of radius ", Mm(r),
+      rep.warnings.push_back(StrCat<3>("the open hands collide with a test bar of radius ", Mm(r),
                                    " at every back-off up to 6 cm"));
     }
   }
@@ -432,9 +420,9 @@ RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions
       if (share > 0.5) {
         std::string list;
         for (size_t i = 0; i < rep.worst_pairs.size() && i < 3; ++i)
-          list += Words(i ? ", " : "", rep.worst_pairs[i].first.first, " / ", rep.worst_pairs[i].first.second, " (",
+          list += StrCat<3>(i ? ", " : "", rep.worst_pairs[i].first.first, " / ", rep.worst_pairs[i].first.second, " (",
                         std::lround(100.0 * rep.worst_pairs[i].second / rep.samples), " %)");
-        rep.warnings.push_back(Words(std::lround(100 * share), " % of ", rep.samples,
+        rep.warnings.push_back(StrCat<3>(std::lround(100 * share), " % of ", rep.samples,
                                      " random configurations are in self-collision; most often ", list,
                                      share > 0.9 ? ": pairs that always touch are missing from the ignored pairs "
                                                    "(`bigrasp robot init` computes them)"
@@ -457,20 +445,20 @@ RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions
       std::string& list = overlap ? overlaps : posed;
       int& n = overlap ? n_overlaps : n_posed;
       if (n < 5)
-        list += Words(n ? ", " : "", pr.first, " / ", pr.second,
-                      rep.samples ? Words(" (", std::lround(100.0 * c / rep.samples), " % of the samples)") : "");
+        list += StrCat<3>(n ? ", " : "", pr.first, " / ", pr.second,
+                      rep.samples ? StrCat<3>(" (", std::lround(100.0 * c / rep.samples), " % of the samples)") : "");
       ++n;
     }
     if (n_overlaps > 0) {
       default_pose_fails = true;
-      rep.warnings.push_back(Words("the default pose (zero joints, open hands) is in self-collision: ", overlaps,
-                                   n_overlaps > 5 ? Words(" and ", n_overlaps - 5, " more") : "",
+      rep.warnings.push_back(StrCat<3>("the default pose (zero joints, open hands) is in self-collision: ", overlaps,
+                                   n_overlaps > 5 ? StrCat<3>(" and ", n_overlaps - 5, " more") : "",
                                    "; pairs that collide in most configurations overlap by construction: ignore them "
                                    "in collision.ignore_pairs or an SRDF (`bigrasp robot init` computes them)"));
     }
     if (n_posed > 0) {
-      rep.warnings.push_back(Words("note: the default pose (zero joints, open hands) is itself a colliding pose: ",
-                                   posed, n_posed > 5 ? Words(" and ", n_posed - 5, " more") : "",
+      rep.warnings.push_back(StrCat<3>("note: the default pose (zero joints, open hands) is itself a colliding pose: ",
+                                   posed, n_posed > 5 ? StrCat<3>(" and ", n_posed - 5, " more") : "",
                                    "; these pairs rarely collide elsewhere, so they stay checked"));
     }
   }

@@ -11,6 +11,7 @@
 #include "collision/collision.h"
 #include "core/error.h"
 #include "core/pose.h"
+#include "core/strings.h"
 #include "grasp/hand_model.h"
 #include "grasp/wrench_space.h"
 #include "collision/robot_collision.h"
@@ -18,14 +19,6 @@
 namespace bigrasp {
 namespace {
 
-// One problem line (numbers with 4 significant digits).
-template <typename... Args>
-std::string Line(const Args&... args) {
-  std::ostringstream os;
-  os.precision(4);
-  (os << ... << args);
-  return os.str();
-}
 
 }  // namespace
 
@@ -92,7 +85,7 @@ std::vector<std::string> GraspRecheck::Check(const db::GraspRecord& g) const {
   const RobotModel& model = profile.model();
   const RecheckOptions& o = m.options;
   std::vector<std::string> problems;
-  auto problem = [&](auto&&... parts) { problems.push_back(Line(parts...)); };
+  auto problem = [&](auto&&... parts) { problems.push_back(StrCat<4>(parts...)); };
 
   // Joints: names, limits, mimic values as overrides.
   VecX q = profile.OpenHandsQ();

@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include "core/strings.h"
+
 namespace bigrasp {
 
 namespace {
@@ -29,12 +31,6 @@ constexpr int kApertureSteps = 40;
 // larger (the centroid of a symmetric hand stays).
 constexpr double kCentringGain = 1.25;
 
-std::string Mm(double metres) {
-  std::ostringstream os;
-  os.precision(1);
-  os << std::fixed << metres * 1000.0 << " mm";
-  return os.str();
-}
 
 std::string Vec(const Vec3& v) {
   std::ostringstream os;
