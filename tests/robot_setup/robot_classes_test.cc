@@ -9,7 +9,7 @@
 
 #include <algorithm>
 #include <fstream>
-#include <regex>
+#include <sstream>
 
 #include "data/robot_zoo.h"
 #include "grasp/hand_model.h"
@@ -59,6 +59,26 @@ testing::ZooFiles Zoo(testing::ZooRobot r) {
   return testing::WriteZooRobot(testing::TempDir(std::string("zoo_") + testing::ZooRobotName(r)).string(), r);
 }
 
+// Every occurrence of `from` replaced (plain text; no std::regex: GCC 12's <regex> trips
+// -Wmaybe-uninitialized in the sanitizer build).
+std::string ReplaceAll(std::string s, const std::string& from, const std::string& to, bool first_only = false) {
+  for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) {
+    s.replace(at, from.size(), to);
+    if (first_only) break;
+  }
+  return s;
+}
+
+// The text without its lines that contain `needle`.
+std::string DropLines(const std::string& text, const std::string& needle) {
+  std::istringstream in(text);
+  std::string out, line;
+  while (std::getline(in, line)) {
+    if (line.find(needle) == std::string::npos) out += line + "\n";
+  }
+  return out;
+}
+
 std::string ReadAll(const std::string& path) {
   std::ifstream f(path);
   std::stringstream ss;
@@ -79,7 +99,7 @@ TEST(RobotClasses, SrdfEndEffectorsChooseTheArmsAndTheFeetAreLeftOut) {
   EXPECT_TRUE(Said(d.result, "end effector 'l_foot' at 'l_leg_sole' is a foot")) << d.result.report[1];
   EXPECT_TRUE(Said(d.result, "arm from the SRDF's end effector 'l_hand'"));
   // Without the end effectors the joint-list groups name the arms (the legs' groups are feet).
-  const std::string srdf = std::regex_replace(ReadAll(f.srdf), std::regex("  <end_effector[^\n]*\n"), "");
+  const std::string srdf = DropLines(ReadAll(f.srdf), "<end_effector");
   const std::string groups_only = (fs::path(f.srdf).parent_path() / "groups_only.srdf").string();
   std::ofstream(groups_only) << srdf;
   const Drafted g = Draft("humanoid_groups", f.urdf, groups_only);
@@ -131,10 +151,10 @@ TEST(RobotClasses, LegsAreNotArmsByNameOrByTouchingTheGround) {
   EXPECT_TRUE(Said(d.result, "not an arm: l_leg_hip_yaw_link -> l_leg_sole"));
   // The same robot with neutral leg names: the ground contact of the zero pose decides.
   std::string urdf = ReadAll(f.urdf);
-  urdf = std::regex_replace(urdf, std::regex("_leg_"), "_limb_");
+  urdf = ReplaceAll(urdf, "_leg_", "_limb_");
   for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
            {"foot", "pad"}, {"sole", "end"}, {"knee", "mid"}, {"ankle", "low"}}) {
-    urdf = std::regex_replace(urdf, std::regex(from), to);
+    urdf = ReplaceAll(urdf, from, to);
   }
   const std::string neutral = (fs::path(f.urdf).parent_path() / "neutral.urdf").string();
   std::ofstream(neutral) << urdf;
@@ -224,7 +244,7 @@ TEST(RobotClasses, HeldJointsAreCheckedWhenTheProfileLoads) {
   ASSERT_EQ(d.error, "");
   const std::string text = ReadAll(d.profile_path);
   auto load_with = [&](const std::string& from, const std::string& to) {
-    const std::string bad = std::regex_replace(text, std::regex(from), to, std::regex_constants::format_first_only);
+    const std::string bad = ReplaceAll(text, from, to, /*first_only=*/true);
     const std::string path = d.profile_path + ".bad.json";
     std::ofstream(path) << bad;
     return testing::ErrorOf([&] { RobotProfile::Load(path); });
@@ -241,7 +261,7 @@ TEST(RobotClasses, HeldJointsAreCheckedWhenTheProfileLoads) {
 
 TEST(RobotClasses, LenientSkipsAMimicOfAMissingJointAndRecordsIt) {
   const testing::ZooFiles f = Zoo(testing::ZooRobot::kGeometrylessLinks);
-  const std::string urdf = std::regex_replace(ReadAll(f.urdf), std::regex("<mimic joint=\"left_finger_a_joint\""),
+  const std::string urdf = ReplaceAll(ReadAll(f.urdf), "<mimic joint=\"left_finger_a_joint\"",
                                               "<mimic joint=\"left_finger_ghost_joint\"");
   const std::string path = (fs::path(f.urdf).parent_path() / "defect.urdf").string();
   std::ofstream(path) << urdf;
@@ -266,7 +286,7 @@ TEST(RobotClasses, LenientSkipsAMimicOfAMissingJointAndRecordsIt) {
 TEST(RobotClasses, LenientSkipsSrdfElementsNamingMissingLinks) {
   const testing::ZooFiles f = Zoo(testing::ZooRobot::kHumanoidSrdf);
   std::string srdf = ReadAll(f.srdf);
-  srdf = std::regex_replace(srdf, std::regex("</robot>"),
+  srdf = ReplaceAll(srdf, "</robot>",
                             "  <end_effector name=\"ghost_hand\" parent_link=\"ghost_palm\" group=\"l_gripper\"/>\n"
                             "  <disable_collisions link1=\"ghost_palm\" link2=\"chest\" reason=\"Never\"/>\n</robot>");
   const std::string path = (fs::path(f.srdf).parent_path() / "defect.srdf").string();
