@@ -20,7 +20,7 @@ endfunction()
 bigrasp_cli_family(ROBOT cmd_robot.cc bigrasp_kinematics bigrasp_robot_setup)
 bigrasp_cli_family(OBJECT cmd_object.cc bigrasp_medial bigrasp_render bigrasp_planner)  # planner: ObjectCenterOfMass
 bigrasp_cli_family(REACH cmd_reach.cc bigrasp_reach bigrasp_render)
-bigrasp_cli_family(ROBOT_CHECK cmd_robot_check.cc bigrasp_planner bigrasp_grasp bigrasp_render)
+bigrasp_cli_family(ROBOT_CHECK cmd_robot_check.cc bigrasp_robot_setup bigrasp_planner bigrasp_grasp bigrasp_render)
 bigrasp_cli_family(GRASP cmd_grasp.cc bigrasp_planner bigrasp_grasp bigrasp_medial bigrasp_render)
 bigrasp_cli_family(PLAN cmd_plan.cc bigrasp_pipeline bigrasp_planner bigrasp_db bigrasp_render)
 bigrasp_cli_family(DB cmd_db.cc bigrasp_db)

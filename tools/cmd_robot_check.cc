@@ -1,6 +1,6 @@
 // bigrasp robot check PROFILE [--png P]: closes each hand on test cylinders and boxes at its grasp
 // frame, both hands on a test bar, samples self-collision; prints what it found and plain-word
-// warnings about profiles that cannot work (planner/robot_check.h, docs/robot_setup.md).
+// warnings about profiles that cannot work (robot_setup/robot_check.h, docs/robot_setup.md).
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -8,7 +8,7 @@
 
 #include "core/error.h"
 #include "grasp/hand_model.h"
-#include "planner/robot_check.h"
+#include "robot_setup/robot_check.h"
 #include "render/camera.h"
 #include "render/draw2d.h"
 #include "render/image.h"

@@ -6,7 +6,6 @@ add_library(bigrasp_planner
   manipulability_cluster.cc
   object_setup.cc
   planner.cc
-  robot_check.cc
   progress.cc
   run_planner.cc
 )

@@ -1,6 +1,6 @@
-// `robot check` (planner/robot_check.h): working profiles pass; each kind of broken profile gets its
+// `robot check` (robot_setup/robot_check.h): working profiles pass; each kind of broken profile gets its
 // plain-word warning and fails.
-#include "planner/robot_check.h"
+#include "robot_setup/robot_check.h"
 
 #include <gtest/gtest.h>
 

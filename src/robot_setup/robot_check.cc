@@ -1,4 +1,4 @@
-#include "planner/robot_check.h"
+#include "robot_setup/robot_check.h"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
