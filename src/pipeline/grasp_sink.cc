@@ -195,6 +195,4 @@ std::string DbSink::Failed(const db::ObjectRecord& object, const std::string& er
 }
 
 db::GraspWriterStats DbSink::Close() { return writer_->Close(); }
-db::GraspWriterStats DbSink::Stats() const { return writer_->Stats(); }
-
 }  // namespace bigrasp::pipeline

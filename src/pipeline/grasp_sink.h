@@ -120,7 +120,6 @@ class DbSink final : public GraspSink {
   std::string Failed(const db::ObjectRecord& object, const std::string& error) override;
   /// Flushes and closes the writer (rethrows a writer error); the sink is unusable afterwards.
   db::GraspWriterStats Close();
-  db::GraspWriterStats Stats() const;
   const std::string& path() const { return path_; }
 
  private:

@@ -214,6 +214,7 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
   int active = size - 1;
   int done = skipped, exhausted = 0, failed = 0, interrupted = 0, requeued = 0;
   int64_t grasps = 0;
+  double thread_seconds = 0;  // the workers' planning thread time (their reports)
   double last_status = t_start;
   // Idle workers wait while others are busy: a busy worker may die and its object come back.
   std::vector<int> idle;
@@ -339,6 +340,7 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
             break;
         }
         grasps += r.grasps;
+        thread_seconds += r.thread_seconds;
         std::printf("planned %lld grasps for %s into %s (rank %d) in %.1f s; %s%s%s\n",
                     static_cast<long long>(r.grasps), r.name.c_str(), options.db.c_str(), w, r.seconds,
                     ObjectOutcomeName(r.outcome), r.reason.empty() ? "" : ": ", r.reason.c_str());
@@ -354,9 +356,9 @@ int RunRankZero(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, co
   const int not_started = static_cast<int>(queue.size());
   std::printf("library (mpi, %d ranks): %zu objects: %d done, %d exhausted, %d failed, %d interrupted, %d not "
               "started; %lld grasps written in %.1f s (rank 0 busy writing %.2f s, %.0f grasps/s while writing; "
-              "%d objects re-queued)\n",
+              "%d objects re-queued; workers' planning threads busy %.1f s)\n",
               size, lib.size(), done, exhausted, failed, interrupted, not_started,
-              static_cast<long long>(wst.inserted), wall, wst.busy_s, wst.InsertsPerSecond(), requeued);
+              static_cast<long long>(wst.inserted), wall, wst.busy_s, wst.InsertsPerSecond(), requeued, thread_seconds);
   std::fflush(stdout);
   int dead = 0;
   for (int w = 1; w < size; ++w) dead += ws[w].dead ? 1 : 0;
