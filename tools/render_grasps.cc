@@ -66,7 +66,7 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
     const VecX q = profile.ConfigurationFromJoints(
         g.joints, "render: database '" + gdb.path() + "', grasp " + std::to_string(g.id), &overrides);
     const auto X_BK = model.ForwardKinematics(q, overrides);
-    const Pose X_OB = g.X_OL.ToPose() * profile.X_BG(Side::kLeft, X_BK).inverse();
+    const Pose X_OB = profile.BaseInObject(g.X_OL.ToPose(), X_BK);
     const Vec3 rgb = render::CategoryColor(i);
     for (int k = 0; k < model.num_links(); ++k)
       if (drawn[k] && !link_mesh[k].triangles.empty()) posed.AddMesh(link_mesh[k], X_OB * X_BK[k], rgb);

@@ -385,6 +385,10 @@ Pose RobotProfile::X_BG(Side side, const std::vector<Pose>& X_BK) const {
   return X_BK.at(h.grasp_link_index) * h.X_KG;
 }
 
+Pose RobotProfile::BaseInObject(const Pose& X_OL, const std::vector<Pose>& X_BK) const {
+  return X_OL * X_BG(Side::kLeft, X_BK).inverse();
+}
+
 Pose RobotProfile::X_BG(Side side, const VecX& q) const {
   return X_BG(side, model_->ForwardKinematics(q));
 }

@@ -109,6 +109,10 @@ class RobotProfile {
   Pose X_BG(Side side, const std::vector<Pose>& X_BK) const;
   /// Grasp frame pose in the base frame at robot configuration q (allocates).
   Pose X_BG(Side side, const VecX& q) const;
+  /// Where a grasp places the robot: its base B in the object frame O from the stored left grasp
+  /// frame X_OL and the link poses X_BK of the stored joints, X_OB = X_OL X_BL^-1. The one
+  /// derivation, used by the planner's check, the re-check and the grasp pictures.
+  Pose BaseInObject(const Pose& X_OL, const std::vector<Pose>& X_BK) const;
 
   /// Robot configuration with every finger of both hands open and all other joints at ZeroQ().
   VecX OpenHandsQ() const;

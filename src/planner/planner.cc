@@ -573,7 +573,7 @@ std::vector<std::string> CheckGraspConfiguration(const PlannerContext& context,
   // Collisions: open hands vs object and the whole robot vs itself.
   VecX q_open = g.q_robot;
   for (int h = 0; h < 2; ++h) c.hands[h].SetRobotOpen(&q_open);
-  const Pose X_OB = g.X_OL * X_BL.inverse();
+  const Pose X_OB = c.profile->BaseInObject(g.X_OL, X_BK);
   if (c.scene.InCollision(q_open, X_OB, SceneCollision::kAll, w.scene))
     problems.push_back("the robot (open hands) collides with the object or itself");
   return problems;

@@ -115,9 +115,9 @@ std::vector<std::string> GraspRecheck::Check(const db::GraspRecord& g) const {
 
   // Tree FK of the stored joints against the stored frames.
   const std::vector<Pose> X_BK = model.ForwardKinematics(q, overrides);
-  const Pose X_BL = profile.X_BG(Side::kLeft, X_BK), X_BR = profile.X_BG(Side::kRight, X_BK);
+  const Pose X_BR = profile.X_BG(Side::kRight, X_BK);
   const Pose X_OL = g.X_OL.ToPose(), X_OR = g.X_OR.ToPose(), X_OC = g.X_OC.ToPose();
-  const Pose X_OB = X_OL * X_BL.inverse();
+  const Pose X_OB = profile.BaseInObject(X_OL, X_BK);
   const Pose X_OR_fk = X_OB * X_BR;
   if (TranslationDistance(X_OR_fk, X_OR) > o.tol_position || RotationAngle(X_OR_fk, X_OR) > o.tol_rotation)
     problem("FK of the stored joints puts the right grasp frame ", 1e3 * TranslationDistance(X_OR_fk, X_OR),
