@@ -327,110 +327,97 @@ std::vector<int> PathQ(const RobotModel& model, int from, int to) {
   return out;
 }
 
-}  // namespace
+// The two arms, left and right, and the Center of Arms (docs/robot_setup.md, "Arms").
+struct DraftArms {
+  ArmCandidate side[2];  // left, right
+  int center = 0;
+  SideDecision sides;
+};
 
-RobotInitResult DraftRobotProfile(const RobotInitOptions& opt_in) {
-  const std::string what = "robot init '" + opt_in.urdf_path + "'";
-  RobotInitOptions opt = opt_in;
-  // A relative --package-path is taken from the current directory, as a shell user expects.
-  for (std::string& p : opt.package_paths) p = fs::absolute(p).lexically_normal().string();
-  CheckOptions(opt, what);
-  const fs::path out_dir = fs::absolute(opt.profile_path).parent_path();
-
-  RobotInitResult result;
-  std::vector<std::string>& report = result.report;
-  std::vector<std::string> uncertain;  // guesses that need --accept-guesses
-  std::vector<std::string> skipped;    // upstream defects skipped (--lenient)
-
-  RobotModel::LoadOptions load;
-  load.lenient = opt.lenient;
-  load.skipped = &skipped;
-  const RobotModel model = RobotModel::LoadUrdf(opt.urdf_path, opt.package_paths, load);
-  Srdf srdf;
-  if (!opt.srdf_path.empty()) srdf = ReadSrdf(opt.srdf_path);
-  const LinkGeometry geometry(model);
-  report.push_back("robot '" + model.name() + "': " + std::to_string(model.num_links()) + " links, " +
-                   std::to_string(model.num_q()) + " actuated joints; base_link = URDF root '" +
-                   model.link(0).name + "'");
-
-  // ---- arms ----------------------------------------------------------------------------------
+DraftArms ChooseArms(const RobotModel& model, const LinkGeometry& geometry, const Srdf& srdf,
+                     const RobotInitOptions& opt, const std::string& what, std::vector<std::string>* report,
+                     std::vector<std::string>* uncertain, std::vector<std::string>* skipped) {
   std::vector<ArmCandidate> arms;
   if (!opt.srdf_path.empty() && !opt.arm_links.empty()) {
-    report.push_back("--arms given: arms chosen among the URDF tree's candidates, not from the SRDF");
+    report->push_back("--arms given: arms chosen among the URDF tree's candidates, not from the SRDF");
   } else if (!opt.srdf_path.empty()) {
-    arms = ArmsFromSrdf(model, geometry, srdf, opt.min_arm_dof, opt.max_arm_dof, opt.lenient, &report, &skipped);
+    arms = ArmsFromSrdf(model, geometry, srdf, opt.min_arm_dof, opt.max_arm_dof, opt.lenient, report, skipped);
     if (arms.empty()) {
-      report.push_back("SRDF '" + opt.srdf_path + "' names no two arms (end effectors or single-chain / serial "
-                       "joint-list groups of arm DoF that are not feet): arms found from the URDF tree");
+      report->push_back("SRDF '" + opt.srdf_path + "' names no two arms (end effectors or single-chain / serial "
+                        "joint-list groups of arm DoF that are not feet): arms found from the URDF tree");
     }
   }
-  if (arms.empty()) arms = ArmsFromTree(model, geometry, opt, what, &report);
-  int center = arms[0].branch_link;
+  if (arms.empty()) arms = ArmsFromTree(model, geometry, opt, what, report);
+  DraftArms out;
+  out.center = arms[0].branch_link;
   if (arms[0].branch_link != arms[1].branch_link) {
-    center = Lca(model, arms[0].root_link, arms[1].root_link);
-    const std::string msg = "the two arms leave different links ('" + model.link(arms[0].branch_link).name + "', '" +
-                            model.link(arms[1].branch_link).name + "'); Center of Arms = their common ancestor '" +
-                            model.link(center).name + "'";
-    uncertain.push_back(msg);
+    out.center = Lca(model, arms[0].root_link, arms[1].root_link);
+    uncertain->push_back("the two arms leave different links ('" + model.link(arms[0].branch_link).name + "', '" +
+                         model.link(arms[1].branch_link).name + "'); Center of Arms = their common ancestor '" +
+                         model.link(out.center).name + "'");
   }
-  report.push_back("center_of_arms_link = '" + model.link(center).name + "' (where the arm chains meet)");
-  const SideDecision sides = DecideSides(model, arms[0], arms[1]);
-  report.push_back("left/right: " + sides.decision + "; " + sides.names_cue + "; " + sides.geometry_cue);
-  if (!sides.certain) uncertain.push_back("left/right: " + sides.decision);
-  const ArmCandidate* arm_of[2] = {&arms[sides.left], &arms[sides.right]};
+  report->push_back("center_of_arms_link = '" + model.link(out.center).name + "' (where the arm chains meet)");
+  out.sides = DecideSides(model, arms[0], arms[1]);
+  report->push_back("left/right: " + out.sides.decision + "; " + out.sides.names_cue + "; " + out.sides.geometry_cue);
+  if (!out.sides.certain) uncertain->push_back("left/right: " + out.sides.decision);
+  out.side[0] = arms[out.sides.left];
+  out.side[1] = arms[out.sides.right];
+  return out;
+}
 
-  // ---- hands ---------------------------------------------------------------------------------
+// Each hand analysed and reported (docs/robot_setup.md, "Hands"); a structural problem fails.
+void AnalyseHands(const RobotModel& model, const LinkGeometry& geometry, const DraftArms& arms,
+                  const std::string& what, std::vector<std::string>* report, std::vector<std::string>* uncertain,
+                  HandGuess hands[2]) {
   const VecX q_zero = model.ZeroQ();
   const std::vector<Pose> X_BK_zero = model.ForwardKinematics(q_zero);
-  HandGuess hands[2];
   for (int s = 0; s < 2; ++s) {
     const char* side = s == 0 ? "left" : "right";
-    const ArmCandidate& arm = *arm_of[s];
-    report.push_back(std::string(side) + " arm: root_link '" + model.link(arm.root_link).name + "', tip_link '" +
-                     model.link(arm.tip_link).name + "' (" + std::to_string(arm.joints.size()) + " DoF)");
-    const Vec3 other_B = X_BK_zero[arm_of[1 - s]->tip_link].translation();
+    const ArmCandidate& arm = arms.side[s];
+    report->push_back(std::string(side) + " arm: root_link '" + model.link(arm.root_link).name + "', tip_link '" +
+                      model.link(arm.tip_link).name + "' (" + std::to_string(arm.joints.size()) + " DoF)");
+    const Vec3 other_B = X_BK_zero[arms.side[1 - s].tip_link].translation();
     hands[s] = AnalyseHand(model, geometry, arm.tip_link, q_zero, other_B);
     const HandGuess& h = hands[s];
-    for (const std::string& n : h.notes) report.push_back(std::string(side) + " hand: " + n);
+    for (const std::string& n : h.notes) report->push_back(std::string(side) + " hand: " + n);
     for (const FingerGuess& f : h.fingers) {
       std::ostringstream os;
       os << side << " hand: finger '" << f.name << "': joints";
       for (size_t i = 0; i < f.joints.size(); ++i) {
         os << " " << model.joint(f.joints[i]).name << " [open " << f.open[i] << ", closed " << f.closed[i] << "]";
       }
-      report.push_back(os.str());
+      report->push_back(os.str());
     }
     for (const auto& [j, v] : h.held) {
-      report.push_back(std::string(side) + " hand: held joint '" + model.joint(j).name + "' = " + std::to_string(v));
+      report->push_back(std::string(side) + " hand: held joint '" + model.joint(j).name + "' = " + std::to_string(v));
     }
     if (!h.mimic_joints.empty()) {
       std::vector<std::string> m;
       for (int j : h.mimic_joints) m.push_back(model.joint(j).name);
-      report.push_back(std::string(side) + " hand: mimic joints (follow their masters, not listed): " + Join(m));
+      report->push_back(std::string(side) + " hand: mimic joints (follow their masters, not listed): " + Join(m));
     }
     // Structural problems cannot be accepted; unclassifiable joints can.
     const bool structural = h.palm_only ? h.max_grasp_radius <= 0.0 : (h.fingers.empty() || h.fingertip_links.empty());
     if (structural) Fail(what, ": ", side, " ", h.problems.empty() ? "hand has no finger" : h.problems.front());
-    for (const std::string& p : h.problems) uncertain.push_back(std::string(side) + " hand: " + p);
+    for (const std::string& p : h.problems) uncertain->push_back(std::string(side) + " hand: " + p);
   }
-  if (!uncertain.empty() && !opt.accept_guesses) {
-    Fail(what, ": ", uncertain.size(), " uncertain guess(es): ", Join(uncertain, "; "),
-         "; pass --accept-guesses to write the draft with them marked 'CHECK'");
-  }
-  for (const std::string& u : uncertain) result.warnings.push_back("accepted guess, marked CHECK: " + u);
-  for (const std::string& u : skipped) result.warnings.push_back("--lenient: " + u);
+}
 
-  // ---- collision pairs -----------------------------------------------------------------------
-  // The planner moves the arms (Center of Arms to each tip), the robot-pose chain (root to the
-  // Center of Arms) and the fingers; the samples draw those, the rest stays at zero.
+// The disabled pairs (docs/robot_setup.md, "Disabled collision pairs"). The planner moves the arms
+// (Center of Arms to each tip), the robot-pose chain (root to the Center of Arms) and the fingers;
+// the samples draw those, the rest stays at zero.
+CollisionSetupResult CollisionPairs(const RobotModel& model, const LinkGeometry& geometry, const Srdf& srdf,
+                                    const RobotInitOptions& opt, const DraftArms& arms, const HandGuess hands[2],
+                                    std::vector<std::string>* skipped, std::vector<std::string>* warnings) {
   CollisionSetupRobot setup;
-  setup.q_default = q_zero;
+  setup.q_default = model.ZeroQ();
   std::set<int> sampled;
-  for (int q : PathQ(model, 0, center)) sampled.insert(q);
+  for (int q : PathQ(model, 0, arms.center)) sampled.insert(q);
   for (int s = 0; s < 2; ++s) {
-    for (int q : PathQ(model, center, arm_of[s]->tip_link)) sampled.insert(q);
+    for (int q : PathQ(model, arms.center, arms.side[s].tip_link)) sampled.insert(q);
   }
-  for (const HandGuess& h : hands) {
+  for (int s = 0; s < 2; ++s) {
+    const HandGuess& h = hands[s];
     for (const auto& [j, v] : h.held) setup.q_default[model.joint(j).q_index] = v;
     for (const FingerGuess& f : h.fingers) {
       for (size_t i = 0; i < f.joints.size(); ++i) {
@@ -448,8 +435,8 @@ RobotInitResult DraftRobotProfile(const RobotInitOptions& opt_in) {
       const std::string msg = "read srdf '" + opt.srdf_path + "': <disable_collisions> names link '" +
                               (a < 0 ? p.link1 : p.link2) + "' which is not in the URDF";
       if (!opt.lenient) Fail(msg, " (--lenient skips it)");
-      skipped.push_back(msg + ": skipped");
-      result.warnings.push_back("--lenient: " + skipped.back());
+      skipped->push_back(msg + ": skipped");
+      warnings->push_back("--lenient: " + skipped->back());
       continue;
     }
     setup.kept.emplace_back(a, b);
@@ -458,21 +445,59 @@ RobotInitResult DraftRobotProfile(const RobotInitOptions& opt_in) {
   for (int s = 0; s < 2; ++s) {
     for (int k = 0; k < model.num_links(); ++k) {
       for (int a = k; a >= 0; a = model.link(a).parent_link) {
-        if (a == arm_of[s]->root_link) setup.arm_of_link[k] = s;
+        if (a == arms.side[s].root_link) setup.arm_of_link[k] = s;
       }
     }
   }
-  result.collision = ComputeDisabledPairs(model, geometry, setup, opt.collision);
-  if (!result.collision.cross_arm_default.empty()) {
-    result.warnings.push_back("the default configuration (zero, hands open) has the arms in collision (" +
-                              std::to_string(result.collision.cross_arm_default.size()) +
-                              " pairs across the arms); these pairs stay checked");
+  CollisionSetupResult r = ComputeDisabledPairs(model, geometry, setup, opt.collision);
+  if (!r.cross_arm_default.empty()) {
+    warnings->push_back("the default configuration (zero, hands open) has the arms in collision (" +
+                        std::to_string(r.cross_arm_default.size()) + " pairs across the arms); these pairs stay checked");
   }
-  for (const Link& l : model.links()) result.link_names.push_back(l.name);
+  return r;
+}
 
-  // ---- the profile ---------------------------------------------------------------------------
+ojson HandJson(const RobotModel& model, const HandGuess& h) {
+  const Vec3 xyz = h.X_TG.translation();
+  const Vec3 rpy = RpyFromRotation(h.X_TG.linear());
+  ojson hand;
+  hand["grasp_frame"] = {{"link", model.link(h.tip_link).name},
+                         {"xyz", {Rounded(xyz.x()), Rounded(xyz.y()), Rounded(xyz.z())}},
+                         {"rpy", {Rounded(rpy.x()), Rounded(rpy.y()), Rounded(rpy.z())}}};
+  ojson fingers = ojson::array();
+  for (const FingerGuess& f : h.fingers) {
+    ojson fj;
+    fj["name"] = f.certain ? f.name : f.name + " (CHECK open/closed)";
+    ojson joints = ojson::array(), open = ojson::array(), closed = ojson::array();
+    for (size_t i = 0; i < f.joints.size(); ++i) {
+      joints.push_back(model.joint(f.joints[i]).name);
+      open.push_back(f.open[i]);  // joint limits, exactly (rounding could leave the limits)
+      closed.push_back(f.closed[i]);
+    }
+    fj["joints"] = joints;
+    fj["open"] = open;
+    fj["closed"] = closed;
+    fingers.push_back(fj);
+  }
+  hand["fingers"] = fingers;
+  if (!h.held.empty()) {
+    ojson held = ojson::object();
+    for (const auto& [jn, v] : h.held) held[model.joint(jn).name] = v;
+    hand["held_joints"] = held;
+  }
+  ojson links = ojson::array();
+  for (int k : h.links) links.push_back(model.link(k).name);
+  hand["links"] = links;
+  hand["max_grasp_radius"] = std::max(1.0 / kRadiusRound, std::floor(h.max_grasp_radius * kRadiusRound) / kRadiusRound);
+  return hand;
+}
+
+// The profile (schemas/robot_profile.schema.json); with --srdf-out the new pairs go to *srdf_pairs.
+ojson ProfileJson(const RobotModel& model, const RobotInitOptions& opt, const fs::path& out_dir,
+                  const DraftArms& arms, const HandGuess hands[2], const CollisionSetupResult& collision,
+                  const std::vector<std::string>& skipped, std::vector<SrdfDisabledPair>* srdf_pairs) {
   ojson j;
-  j["name"] = model.name() + (sides.certain ? "" : " (CHECK left/right)");
+  j["name"] = model.name() + (arms.sides.certain ? "" : " (CHECK left/right)");
   j["urdf"] = Rel(opt.urdf_path, out_dir);
   if (!opt.package_paths.empty()) {
     ojson pp = ojson::array();
@@ -489,63 +514,65 @@ RobotInitResult DraftRobotProfile(const RobotInitOptions& opt_in) {
     j["lenient_skipped"] = skipped;
   }
   j["base_link"] = model.link(0).name;
-  j["center_of_arms_link"] = model.link(center).name;
+  j["center_of_arms_link"] = model.link(arms.center).name;
   for (int s = 0; s < 2; ++s) {
-    const char* side = s == 0 ? "left" : "right";
-    j["arms"][side] = {{"root_link", model.link(arm_of[s]->root_link).name},
-                       {"tip_link", model.link(arm_of[s]->tip_link).name}};
+    j["arms"][s == 0 ? "left" : "right"] = {{"root_link", model.link(arms.side[s].root_link).name},
+                                            {"tip_link", model.link(arms.side[s].tip_link).name}};
   }
-  for (int s = 0; s < 2; ++s) {
-    const char* side = s == 0 ? "left" : "right";
-    const HandGuess& h = hands[s];
-    const Vec3 xyz = h.X_TG.translation();
-    const Vec3 rpy = RpyFromRotation(h.X_TG.linear());
-    ojson hand;
-    hand["grasp_frame"] = {{"link", model.link(h.tip_link).name},
-                           {"xyz", {Rounded(xyz.x()), Rounded(xyz.y()), Rounded(xyz.z())}},
-                           {"rpy", {Rounded(rpy.x()), Rounded(rpy.y()), Rounded(rpy.z())}}};
-    ojson fingers = ojson::array();
-    for (const FingerGuess& f : h.fingers) {
-      ojson fj;
-      fj["name"] = f.certain ? f.name : f.name + " (CHECK open/closed)";
-      ojson joints = ojson::array(), open = ojson::array(), closed = ojson::array();
-      for (size_t i = 0; i < f.joints.size(); ++i) {
-        joints.push_back(model.joint(f.joints[i]).name);
-        open.push_back(f.open[i]);  // joint limits, exactly (rounding could leave the limits)
-        closed.push_back(f.closed[i]);
-      }
-      fj["joints"] = joints;
-      fj["open"] = open;
-      fj["closed"] = closed;
-      fingers.push_back(fj);
-    }
-    hand["fingers"] = fingers;
-    if (!h.held.empty()) {
-      ojson held = ojson::object();
-      for (const auto& [jn, v] : h.held) held[model.joint(jn).name] = v;
-      hand["held_joints"] = held;
-    }
-    ojson links = ojson::array();
-    for (int k : h.links) links.push_back(model.link(k).name);
-    hand["links"] = links;
-    hand["max_grasp_radius"] = std::max(1.0 / kRadiusRound, std::floor(h.max_grasp_radius * kRadiusRound) / kRadiusRound);
-    j["hands"][side] = hand;
-  }
+  for (int s = 0; s < 2; ++s) j["hands"][s == 0 ? "left" : "right"] = HandJson(model, hands[s]);
   // Pairs: parent/child pairs are covered by ignore_adjacent, the input SRDF's pairs by "srdf".
   ojson ignore = ojson::array();
-  std::vector<SrdfDisabledPair> srdf_pairs;
-  for (const DisabledLinkPair& p : result.collision.pairs) {
+  for (const DisabledLinkPair& p : collision.pairs) {
     if (p.reason == DisableReason::kKept) continue;
     const std::string a = model.link(p.link_a).name, b = model.link(p.link_b).name;
     if (!opt.srdf_out.empty()) {
-      srdf_pairs.push_back({a, b, DisableReasonName(p.reason)});
+      srdf_pairs->push_back({a, b, DisableReasonName(p.reason)});
     } else if (!model.AreAdjacent(p.link_a, p.link_b)) {
       ignore.push_back({a, b});
     }
   }
   j["collision"] = {{"ignore_adjacent", true}, {"ignore_pairs", ignore}};
+  return j;
+}
 
-  // ---- write ---------------------------------------------------------------------------------
+}  // namespace
+
+RobotInitResult DraftRobotProfile(const RobotInitOptions& opt_in) {
+  const std::string what = "robot init '" + opt_in.urdf_path + "'";
+  RobotInitOptions opt = opt_in;
+  // A relative --package-path is taken from the current directory, as a shell user expects.
+  for (std::string& p : opt.package_paths) p = fs::absolute(p).lexically_normal().string();
+  CheckOptions(opt, what);
+  const fs::path out_dir = fs::absolute(opt.profile_path).parent_path();
+
+  RobotInitResult result;
+  std::vector<std::string> uncertain;  // guesses that need --accept-guesses
+  std::vector<std::string> skipped;    // upstream defects skipped (--lenient)
+  RobotModel::LoadOptions load;
+  load.lenient = opt.lenient;
+  load.skipped = &skipped;
+  const RobotModel model = RobotModel::LoadUrdf(opt.urdf_path, opt.package_paths, load);
+  Srdf srdf;
+  if (!opt.srdf_path.empty()) srdf = ReadSrdf(opt.srdf_path);
+  const LinkGeometry geometry(model);
+  result.report.push_back("robot '" + model.name() + "': " + std::to_string(model.num_links()) + " links, " +
+                          std::to_string(model.num_q()) + " actuated joints; base_link = URDF root '" +
+                          model.link(0).name + "'");
+
+  const DraftArms arms = ChooseArms(model, geometry, srdf, opt, what, &result.report, &uncertain, &skipped);
+  HandGuess hands[2];
+  AnalyseHands(model, geometry, arms, what, &result.report, &uncertain, hands);
+  if (!uncertain.empty() && !opt.accept_guesses) {
+    Fail(what, ": ", uncertain.size(), " uncertain guess(es): ", Join(uncertain, "; "),
+         "; pass --accept-guesses to write the draft with them marked 'CHECK'");
+  }
+  for (const std::string& u : uncertain) result.warnings.push_back("accepted guess, marked CHECK: " + u);
+  for (const std::string& u : skipped) result.warnings.push_back("--lenient: " + u);
+  result.collision = CollisionPairs(model, geometry, srdf, opt, arms, hands, &skipped, &result.warnings);
+  for (const Link& l : model.links()) result.link_names.push_back(l.name);
+
+  std::vector<SrdfDisabledPair> srdf_pairs;
+  const ojson j = ProfileJson(model, opt, out_dir, arms, hands, result.collision, skipped, &srdf_pairs);
   if (!opt.srdf_out.empty()) WriteSrdf(opt.srdf_out, model.name(), srdf_pairs, opt.srdf_path);
   result.profile_json = j.dump(2) + "\n";
   std::ofstream out(opt.profile_path, std::ios::binary);
