@@ -8,8 +8,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "collision/collision.h"
@@ -334,6 +336,122 @@ PairEvaluation EvaluateCandidatePair(const PlannerContext& context, int k_left, 
   return e;
 }
 
+// Line 1: a random candidate whose open hand does not collide with the object (-1: none in
+// max_first_draws draws).
+int DrawFirstCandidate(const PlannerContext::Impl& c, Rng& rng, AttemptStats* st) {
+  const int n = static_cast<int>(c.candidates.size());
+  for (int d = 0; d < c.options.max_first_draws; ++d) {
+    ++st->first_draws;
+    const int k = static_cast<int>(rng.UniformInt(n));
+    if (c.usable[0][k]) return k;  // open-hand collision check, precomputed with the back-off
+  }
+  return -1;
+}
+
+// Line 3: the candidates for the right hand that the arms map marks reachable from gc1's frame
+// (all without a map), usable by the right hand, into w->gc2.
+void RightCandidates(const PlannerContext::Impl& c, int gc1, const Pose& X_OL, PlannerWorkspace::Impl* w) {
+  const PlannerOptions& opt = c.options;
+  w->gc2.clear();
+  if (opt.use_reach_map && c.arms_map) {
+    w->gc2 = ReachableCandidates(*c.arms_map, X_OL, c.X_OG[1], opt.reach_query);
+  } else {
+    for (int k = 0; k < static_cast<int>(c.candidates.size()); ++k) w->gc2.push_back(k);
+  }
+  w->gc2.erase(std::remove_if(w->gc2.begin(), w->gc2.end(), [&](int k) { return k == gc1 || !c.usable[1][k]; }),
+               w->gc2.end());
+}
+
+// Lines 12-16 for a collision-free hypothesis whose hands both closed: force closure of the union
+// of contacts, Algorithm 2, plan --rest's robot-pose check, the manipulability cluster, the stored
+// contacts' distances; the grasp, or nullopt when one of them rejects it (counted in *st).
+std::optional<BimanualGrasp> FinishHypothesis(const PlannerContext::Impl& c, PlannerWorkspace::Impl& w,
+                                              uint64_t attempt, int gc1, int gc2, const Pose& X_OL, const Pose& X_OR,
+                                              const ClosingResult* const closed_hands[2],
+                                              std::vector<Contact> contacts, VecX q_robot,
+                                              const JointOverrides& closed,
+                                              const std::function<bool(const VecX&)>& collision_free_body,
+                                              AttemptStats* st_out) {
+  const PlannerOptions& opt = c.options;
+  AttemptStats& st = *st_out;
+  auto t1 = Clock::now();
+  auto t0 = t1;
+
+  // Line 12: force closure of the union of contacts.
+  const WrenchSpaceResult gws = ForceClosure(c, contacts, w);
+  t0 = Clock::now();
+  st.t_wrench += Seconds(t1, t0);
+  if (!gws.force_closure) return std::nullopt;
+  ++st.force_closure;
+
+  // Line 13: Algorithm 2. Moves keep the hands on the object; the body must stay free.
+  const ArmManipulability before = ComputeArmManipulability(c.chains, q_robot, w.bi);
+  const VecX q_unoptimised = q_robot;
+  OptimizeManipulability(c.chains, X_OL, X_OR, opt.manip, collision_free_body, w.bi, &q_robot);
+  if (q_robot != q_unoptimised) {
+    // The robot opens its hands at the grasp before and after holding: the optimised arms must
+    // keep the open hands free of the body and each other too (checked once here; the moves
+    // were checked with the hands closed). Otherwise the IK solution of line 8 stays.
+    VecX q_open_here = q_robot;
+    for (int h = 0; h < 2; ++h) c.hands[h].SetRobotOpen(&q_open_here);
+    ++st.collision_checks;
+    if (c.scene.InCollision(q_open_here, BaseInObject(c, X_OL, q_open_here, w), SceneCollision::kAll, w.scene)) {
+      q_robot = q_unoptimised;
+      ++st.optimise_reverted;
+    }
+  }
+  t1 = Clock::now();
+  st.t_optimize += Seconds(t0, t1);
+
+  // plan --rest: the Center of Arms pose must be one the robot reaches (PlannerOptions::accept_coa).
+  if (opt.accept_coa && !opt.accept_coa(CenterOfArmsInObject(c.chains, X_OL, q_robot, w.bi))) {
+    ++st.coa_rejected;
+    return std::nullopt;
+  }
+
+  // Line 14: the manipulability cluster.
+  ++st.clusters;
+  const ManipulabilityCluster cluster = ComputeManipulabilityCluster(
+      c.chains, X_OL, X_OR, q_robot, opt.cluster, collision_free_body, w.bi);
+  t0 = Clock::now();
+  st.t_cluster += Seconds(t1, t0);
+  if (!(cluster.volume > 0)) {  // line 15
+    ++st.zero_volume;
+    return std::nullopt;
+  }
+
+  // What is stored is what the re-check accepts: every contact on the object and on its link
+  // as FK of the stored joints poses it (a patch centre on a curved link can lie off it).
+  if (WorstContactOffset(c, contacts, X_OL, q_robot, closed, w) > opt.stored_contact_tolerance) {
+    ++st.contact_off_surface;
+    return std::nullopt;
+  }
+
+  // Line 16: the result. Fingers as closed on the object.
+  BimanualGrasp g;
+  g.attempt = attempt;
+  g.candidate_left = gc1;
+  g.candidate_right = gc2;
+  g.palm_left = c.candidates[gc1].type == GraspCandidate::kPalm;
+  g.palm_right = c.candidates[gc2].type == GraspCandidate::kPalm;
+  g.X_OL = X_OL;
+  g.X_OR = X_OR;
+  g.X_OC = CenterOfArmsInObject(c.chains, X_OL, q_robot, w.bi);
+  g.q_robot = q_robot;  // the fingers as closed
+  g.joint_overrides = closed;
+  for (int h = 0; h < 2; ++h) {
+    const std::vector<double>& qh = closed_hands[h]->hand_joint_values;
+    for (size_t j = 0; j < qh.size(); ++j) g.hand_joints.emplace_back(c.hands[h].hand_joints()[j].name, qh[j]);
+  }
+  // The same verdict and epsilon; with compute_volume also the hull volume (qhull).
+  g.wrench = opt.wrench.compute_volume ? EvaluateGraspWrenchSpace(contacts, c.com, c.rho, opt.wrench, &w.wrench) : gws;
+  g.contacts = std::move(contacts);
+  g.manip_before = before;
+  g.manip = ComputeArmManipulability(c.chains, q_robot, w.bi);
+  g.cluster = cluster;
+  return g;
+}
+
 AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t attempt,
                          PlannerWorkspace& workspace) {
   const PlannerContext::Impl& c = context.impl();
@@ -348,16 +466,7 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
   const int n = static_cast<int>(c.candidates.size());
   if (n < 2) return out;
 
-  // Line 1: a random candidate whose open hand does not collide with the object.
-  int gc1 = -1;
-  for (int d = 0; d < opt.max_first_draws; ++d) {
-    ++st.first_draws;
-    const int k = static_cast<int>(rng.UniformInt(n));
-    if (c.usable[0][k]) {  // open-hand collision check, precomputed with the back-off
-      gc1 = k;
-      break;
-    }
-  }
+  const int gc1 = DrawFirstCandidate(c, rng, &st);  // line 1
   if (gc1 < 0) {
     st.t_total = Seconds(t_start, Clock::now());
     return out;
@@ -365,16 +474,7 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
   const Pose X_OL = c.X_OG[0][gc1];  // line 2
   const Pose X_LO = X_OL.inverse();
 
-  // Line 3: candidates for the right hand that the arms map marks reachable.
-  w.gc2.clear();
-  if (opt.use_reach_map && c.arms_map) {
-    w.gc2 = ReachableCandidates(*c.arms_map, X_OL, c.X_OG[1], opt.reach_query);
-  } else {
-    for (int k = 0; k < n; ++k) w.gc2.push_back(k);
-  }
-  w.gc2.erase(std::remove_if(w.gc2.begin(), w.gc2.end(),
-                             [&](int k) { return k == gc1 || !c.usable[1][k]; }),
-              w.gc2.end());
+  RightCandidates(c, gc1, X_OL, &w);  // line 3
   st.reachable = static_cast<int>(w.gc2.size());
 
   VecX q_robot = c.profile->OpenHandsQ();
@@ -467,82 +567,10 @@ AttemptResult RunAttempt(const PlannerContext& context, uint64_t seed, uint64_t 
       if (!close_hands() || !closed_hands_free()) continue;
       ++st.both_hands_contact;
     }
-    auto t1 = Clock::now();
-    auto t0 = t1;
-
-    // Line 12: force closure of the union of contacts.
-    const WrenchSpaceResult gws = ForceClosure(c, contacts, w);
-    t0 = Clock::now();
-    st.t_wrench += Seconds(t1, t0);
-    if (!gws.force_closure) continue;
-    ++st.force_closure;
-
-    // Line 13: Algorithm 2. Moves keep the hands on the object; the body must stay free.
-    const ArmManipulability before = ComputeArmManipulability(c.chains, q_robot, w.bi);
-    const VecX q_unoptimised = q_robot;
-    OptimizeManipulability(c.chains, X_OL, X_OR, opt.manip, collision_free_body, w.bi, &q_robot);
-    if (q_robot != q_unoptimised) {
-      // The robot opens its hands at the grasp before and after holding: the optimised arms must
-      // keep the open hands free of the body and each other too (checked once here; the moves
-      // were checked with the hands closed). Otherwise the IK solution of line 8 stays.
-      VecX q_open_here = q_robot;
-      for (int h = 0; h < 2; ++h) c.hands[h].SetRobotOpen(&q_open_here);
-      ++st.collision_checks;
-      if (c.scene.InCollision(q_open_here, BaseInObject(c, X_OL, q_open_here, w), SceneCollision::kAll, w.scene)) {
-        q_robot = q_unoptimised;
-        ++st.optimise_reverted;
-      }
-    }
-    t1 = Clock::now();
-    st.t_optimize += Seconds(t0, t1);
-
-    // plan --rest: the Center of Arms pose must be one the robot reaches (PlannerOptions::accept_coa).
-    if (opt.accept_coa && !opt.accept_coa(CenterOfArmsInObject(c.chains, X_OL, q_robot, w.bi))) {
-      ++st.coa_rejected;
-      continue;
-    }
-
-    // Line 14: the manipulability cluster.
-    ++st.clusters;
-    const ManipulabilityCluster cluster = ComputeManipulabilityCluster(
-        c.chains, X_OL, X_OR, q_robot, opt.cluster, collision_free_body, w.bi);
-    t0 = Clock::now();
-    st.t_cluster += Seconds(t1, t0);
-    if (!(cluster.volume > 0)) {  // line 15
-      ++st.zero_volume;
-      continue;
-    }
-
-    // What is stored is what the re-check accepts: every contact on the object and on its link
-    // as FK of the stored joints poses it (a patch centre on a curved link can lie off it).
-    if (WorstContactOffset(c, contacts, X_OL, q_robot, closed, w) > opt.stored_contact_tolerance) {
-      ++st.contact_off_surface;
-      continue;
-    }
-
-    // Line 16: the result. Fingers as closed on the object.
-    BimanualGrasp g;
-    g.attempt = attempt;
-    g.candidate_left = gc1;
-    g.candidate_right = gc2;
-    g.palm_left = c.candidates[gc1].type == GraspCandidate::kPalm;
-    g.palm_right = c.candidates[gc2].type == GraspCandidate::kPalm;
-    g.X_OL = X_OL;
-    g.X_OR = X_OR;
-    g.X_OC = CenterOfArmsInObject(c.chains, X_OL, q_robot, w.bi);
-    g.q_robot = q_robot;  // the fingers as closed
-    g.joint_overrides = closed;
-    for (int h = 0; h < 2; ++h) {
-      const std::vector<double>& qh = closed_hands[h]->hand_joint_values;
-      for (size_t j = 0; j < qh.size(); ++j) g.hand_joints.emplace_back(c.hands[h].hand_joints()[j].name, qh[j]);
-    }
-    // The same verdict and epsilon; with compute_volume also the hull volume (qhull).
-    g.wrench = opt.wrench.compute_volume ? EvaluateGraspWrenchSpace(contacts, c.com, c.rho, opt.wrench, &w.wrench) : gws;
-    g.contacts = std::move(contacts);
-    g.manip_before = before;
-    g.manip = ComputeArmManipulability(c.chains, q_robot, w.bi);
-    g.cluster = cluster;
-    out.grasp = std::move(g);
+    std::optional<BimanualGrasp> g = FinishHypothesis(c, w, attempt, gc1, gc2, X_OL, X_OR, closed_hands,
+                                                      std::move(contacts), q_robot, closed, collision_free_body, &st);
+    if (!g) continue;
+    out.grasp = std::move(*g);
     break;
   }
   st.t_total = Seconds(t_start, Clock::now());
