@@ -183,6 +183,73 @@ PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log, std::shared_
   return setup;
 }
 
+// plan --rest: the object's stable poses (on the planner's centre of mass), the poses planned
+// (slots) and their grasp shares; popt->accept_coa tests the slot being planned (RunPlanner runs one
+// slot at a time, so the slot switches between its calls, never during one). Empty without --rest.
+struct RestPlan {
+  std::vector<StablePose> stable;
+  std::vector<int> slots, targets;
+  std::shared_ptr<std::atomic<int>> slot = std::make_shared<std::atomic<int>>(0);
+};
+
+RestPlan PlanRestSlots(const PlanSetup& setup, const PreparedObject& obj, const PlanLog& log, PlannerOptions* popt) {
+  const RunSpec& spec = setup.spec;
+  RestPlan r;
+  if (!spec.rest.enabled()) return r;
+  if (!setup.rest_reach) Fail("plan: --rest: the base map was not projected (MakePlanSetup)");
+  r.stable = ComputeStablePoses(obj.mesh, ObjectCenterOfMass(obj.mesh), spec.rest.stable);
+  if (spec.rest.pose >= 0) {
+    if (spec.rest.pose >= static_cast<int>(r.stable.size()))
+      Fail("plan: --rest-pose ", spec.rest.pose, ": object '", obj.name, "' has ", r.stable.size(),
+           " stable poses (0..", r.stable.size() - 1, ")");
+    r.slots = {spec.rest.pose};
+  } else {
+    for (int k = 0; k < std::min<int>(spec.rest.poses, static_cast<int>(r.stable.size())); ++k) r.slots.push_back(k);
+  }
+  std::vector<double> p;
+  for (const int k : r.slots) p.push_back(r.stable[k].probability);
+  r.targets = SplitRestGrasps(spec.grasps, p);
+  std::string line = StrPrintf("rest %s: %zu stable poses; planning", obj.name.c_str(), r.stable.size());
+  for (size_t s = 0; s < r.slots.size(); ++s)
+    line += StrPrintf("%s pose %d (%.1f %%, normal_O %+.2f %+.2f %+.2f): %d grasps", s ? ";" : "", r.slots[s],
+                      100 * r.stable[r.slots[s]].probability, r.stable[r.slots[s]].n_O.x(),
+                      r.stable[r.slots[s]].n_O.y(), r.stable[r.slots[s]].n_O.z(), r.targets[s]);
+  log.Info(line);
+  std::vector<Pose> X_SO;
+  for (const int k : r.slots) X_SO.push_back(r.stable[k].X_SO);
+  popt->accept_coa = [map = setup.rest_reach, X_SO, slot = r.slot, h_min = spec.rest.h_min,
+                     h_max = spec.rest.h_max](const Pose& X_OC) {
+    return map->Reachable(X_SO[slot->load(std::memory_order_relaxed)] * X_OC, h_min, h_max);
+  };
+  return r;
+}
+
+// The object's row, the run and its resting poses as Begin registers them.
+ObjectBegin MakeBegin(const PlanSetup& setup, const LibraryEntry& entry, const PreparedObject& obj,
+                      const PlannerContext& context, const std::vector<StablePose>& stable) {
+  const RunSpec& spec = setup.spec;
+  ObjectBegin begin;
+  begin.robot = setup.robot;
+  begin.object.name = obj.name;
+  begin.object.mesh_path = std::filesystem::absolute(entry.path).string();
+  begin.object.mesh_sha256 = obj.mesh_sha256;
+  begin.object.scale = entry.scale;
+  begin.object.p_OM_O = context.center_of_mass();
+  begin.object.torque_scale = context.torque_scale();
+  begin.object.status = db::ObjectStatus::kRunning;
+  begin.params_json = setup.params_json;
+  begin.seed = spec.seed;
+  begin.threads = spec.threads;
+  for (size_t k = 0; k < stable.size(); ++k) {
+    db::RestPoseRecord r;
+    r.pose = static_cast<int64_t>(k);
+    r.probability = std::clamp(stable[k].probability, 0.0, 1.0);
+    r.X_SO = db::PoseRecord::FromPose(stable[k].X_SO);
+    begin.rest_poses.push_back(r);
+  }
+  return begin;
+}
+
 ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, GraspSink& sink,
                         const PlanLog& log, const std::atomic<bool>* stop, const PlanHooks& hooks) {
   const RunSpec& spec = setup.spec;
@@ -222,62 +289,16 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
         std::min(profile->hand(Side::kLeft).max_grasp_radius, profile->hand(Side::kRight).max_grasp_radius),
         oopt.candidates.min_neighbors);
   }
-  // plan --rest: the object's stable poses (on the planner's centre of mass), the poses planned
-  // (slots) and their grasp shares; accept_coa tests the slot being planned (RunPlanner runs one
-  // slot at a time, so the slot switches between its calls, never during one).
-  const bool rest_on = spec.rest.enabled();
-  std::vector<StablePose> stable;
-  std::vector<int> rest_slots, rest_targets;
-  auto rest_slot = std::make_shared<std::atomic<int>>(0);
   PlannerOptions popt = spec.planner;
-  if (rest_on) {
-    if (!setup.rest_reach) Fail("plan: --rest: the base map was not projected (MakePlanSetup)");
-    stable = ComputeStablePoses(obj.mesh, ObjectCenterOfMass(obj.mesh), spec.rest.stable);
-    if (spec.rest.pose >= 0) {
-      if (spec.rest.pose >= static_cast<int>(stable.size()))
-        Fail("plan: --rest-pose ", spec.rest.pose, ": object '", obj.name, "' has ", stable.size(),
-             " stable poses (0..", stable.size() - 1, ")");
-      rest_slots = {spec.rest.pose};
-    } else {
-      for (int k = 0; k < std::min<int>(spec.rest.poses, static_cast<int>(stable.size())); ++k) rest_slots.push_back(k);
-    }
-    std::vector<double> p;
-    for (const int k : rest_slots) p.push_back(stable[k].probability);
-    rest_targets = SplitRestGrasps(spec.grasps, p);
-    std::string line = StrPrintf("rest %s: %zu stable poses; planning", obj.name.c_str(), stable.size());
-    for (size_t s = 0; s < rest_slots.size(); ++s)
-      line += StrPrintf("%s pose %d (%.1f %%, normal_O %+.2f %+.2f %+.2f): %d grasps", s ? ";" : "", rest_slots[s],
-                        100 * stable[rest_slots[s]].probability, stable[rest_slots[s]].n_O.x(),
-                        stable[rest_slots[s]].n_O.y(), stable[rest_slots[s]].n_O.z(), rest_targets[s]);
-    log.Info(line);
-    std::vector<Pose> X_SO;
-    for (const int k : rest_slots) X_SO.push_back(stable[k].X_SO);
-    popt.accept_coa = [map = setup.rest_reach, X_SO, slot = rest_slot, h_min = spec.rest.h_min,
-                       h_max = spec.rest.h_max](const Pose& X_OC) {
-      return map->Reachable(X_SO[slot->load(std::memory_order_relaxed)] * X_OC, h_min, h_max);
-    };
-  }
+  const RestPlan rest = PlanRestSlots(setup, obj, log, &popt);
+  const bool rest_on = spec.rest.enabled();
+  const std::vector<StablePose>& stable = rest.stable;
+  const std::vector<int>& rest_slots = rest.slots;
+  const std::vector<int>& rest_targets = rest.targets;
+  const std::shared_ptr<std::atomic<int>>& rest_slot = rest.slot;
   PlannerContext context(profile, obj.mesh, obj.candidates, setup.arms_map, popt);
 
-  ObjectBegin begin;
-  begin.robot = setup.robot;
-  begin.object.name = obj.name;
-  begin.object.mesh_path = std::filesystem::absolute(entry.path).string();
-  begin.object.mesh_sha256 = obj.mesh_sha256;
-  begin.object.scale = entry.scale;
-  begin.object.p_OM_O = context.center_of_mass();
-  begin.object.torque_scale = context.torque_scale();
-  begin.object.status = db::ObjectStatus::kRunning;
-  begin.params_json = setup.params_json;
-  begin.seed = spec.seed;
-  begin.threads = spec.threads;
-  for (size_t k = 0; k < stable.size(); ++k) {
-    db::RestPoseRecord r;
-    r.pose = static_cast<int64_t>(k);
-    r.probability = std::clamp(stable[k].probability, 0.0, 1.0);
-    r.X_SO = db::PoseRecord::FromPose(stable[k].X_SO);
-    begin.rest_poses.push_back(r);
-  }
+  const ObjectBegin begin = MakeBegin(setup, entry, obj, context, stable);
   // The storage under the database failed (disk full, file size limit): not this object's fault
   // and fatal for the run; the object stays 'running' (what was committed is kept, the same
   // command resumes it) and the error says so.
