@@ -183,10 +183,13 @@ PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log, std::shared_
   return setup;
 }
 
+namespace {
+
 // plan --rest: the object's stable poses (on the planner's centre of mass), the poses planned
 // (slots) and their grasp shares; popt->accept_coa tests the slot being planned (RunPlanner runs one
 // slot at a time, so the slot switches between its calls, never during one). Empty without --rest.
 struct RestPlan {
+  bool on = false;  // spec.rest.enabled()
   std::vector<StablePose> stable;
   std::vector<int> slots, targets;
   std::shared_ptr<std::atomic<int>> slot = std::make_shared<std::atomic<int>>(0);
@@ -196,6 +199,7 @@ RestPlan PlanRestSlots(const PlanSetup& setup, const PreparedObject& obj, const 
   const RunSpec& spec = setup.spec;
   RestPlan r;
   if (!spec.rest.enabled()) return r;
+  r.on = true;
   if (!setup.rest_reach) Fail("plan: --rest: the base map was not projected (MakePlanSetup)");
   r.stable = ComputeStablePoses(obj.mesh, ObjectCenterOfMass(obj.mesh), spec.rest.stable);
   if (spec.rest.pose >= 0) {
@@ -250,6 +254,184 @@ ObjectBegin MakeBegin(const PlanSetup& setup, const LibraryEntry& entry, const P
   return begin;
 }
 
+// The stored status of an object that planned to its end.
+db::ObjectStatus FinalStatus(const ObjectResult& res) {
+  switch (res.outcome) {
+    case ObjectOutcome::kDone: return db::ObjectStatus::kDone;
+    case ObjectOutcome::kExhausted: return db::ObjectStatus::kExhausted;
+    case ObjectOutcome::kInterrupted: return db::ObjectStatus::kInterrupted;
+    case ObjectOutcome::kFailed:
+    case ObjectOutcome::kNotStarted:  // a registered object is never "not started"; failures throw
+      break;
+  }
+  BIGRASP_CHECK(false, "object ", res.name, " finished as '", ObjectOutcomeName(res.outcome), "'");
+  return db::ObjectStatus::kFailed;
+}
+
+// The counters with the slot a --rest run is in (its resume point); unchanged without --rest.
+db::RunObjectStats WithRestSlot(db::RunObjectStats st, const RestPlan& rest, int slot, int64_t grasps_before) {
+  if (!rest.on) return st;
+  nlohmann::json extra = ParseStatsExtra(st);
+  extra["rest_slot"] = slot;
+  extra["rest_pose"] = rest.slots[slot];
+  extra["rest_grasps_before"] = grasps_before;
+  st.extra_json = extra.dump();
+  return st;
+}
+
+// One planner call's summary added to the session's.
+void AddPart(const RunSummary& part, RunSummary* sum) {
+  sum->grasps += part.grasps;
+  sum->attempts += part.attempts;
+  sum->next_attempt = part.next_attempt;
+  sum->streak = part.streak;
+  sum->stats.Add(part.stats);
+  for (int k = 0; k < kFunnelStages; ++k) sum->stopped_at[k] += part.stopped_at[k];
+  sum->wall_seconds += part.wall_seconds;
+  sum->stopped = part.stopped;
+  sum->stop = part.stop;
+}
+
+void LogAttempts(const PlanLog& log, const RunSummary& part) {
+  const AttemptStats& st = part.stats;
+  log.Info(StrPrintf("attempts %llu: first draws %d, reachable %d, pairs %d, both hands closed %d (closed hands "
+                     "touching %d), ik solved %d, collision-free hypotheses %d (closed hands hitting the body %d), "
+                     "force closure %d, robot pose unreachable at rest %d, clusters %d (zero volume %d); time ik "
+                     "%.2f s, collision %.2f s, close %.2f s, wrench %.2f s, optimise %.2f s, cluster %.2f s, "
+                     "total %.2f s",
+                     static_cast<unsigned long long>(part.attempts), st.first_draws, st.reachable, st.pairs,
+                     st.both_hands_contact, st.closed_hands_collide, st.ik_solved, st.hypotheses,
+                     st.closed_body_collide, st.force_closure, st.coa_rejected, st.clusters, st.zero_volume,
+                     st.t_ik, st.t_collision, st.t_close, st.t_wrench, st.t_optimize, st.t_cluster, st.t_total));
+}
+
+// What planning one registered object needs: its setup, where its grasps go, where it resumes.
+struct ObjectPlan {
+  const PlanSetup& setup;
+  const PreparedObject& obj;
+  const RestPlan& rest;
+  const PlannerContext& context;
+  GraspSink& sink;
+  const PlanLog& log;
+  const std::atomic<bool>* stop;
+  const PlanHooks& hooks;
+  const ResumeState& rs;
+};
+
+// The attempt streams of a registered object with grasps left to plan: one without --rest; with it
+// one per planned resting pose (slot s: attempts from s * kRestAttemptStride), planned in slot
+// order. A resumed run finds its slot from the stored next_attempt; the grasps of the slots before
+// it are in extra.rest_grasps_before. Sets res->outcome (kDone, kExhausted with its reason,
+// kInterrupted) and res->session; *stats and fin->stats follow every planner call.
+void PlanSlots(const ObjectPlan& p, ObjectResult* res, db::RunObjectStats* stats, ObjectFinish* fin) {
+  const RunSpec& spec = p.setup.spec;
+  const auto& profile = p.setup.profile;
+  const ResumeState& rs = p.rs;
+  const bool rest_on = p.rest.on;
+  const Chain arms_chain = profile->ArmsChain();
+  FunnelTotals totals = StoredTotals(rs.prev);
+  int queued = 0;
+  const int slots = rest_on ? static_cast<int>(p.rest.slots.size()) : 1;
+  int slot = rest_on ? static_cast<int>(rs.first_attempt / kRestAttemptStride) : 0;
+  int64_t before = rest_on && slot > 0 ? rs.rest_grasps_before : 0;
+  uint64_t first = rs.first_attempt, streak = rs.streak;
+  const int resume_slot = slot;
+  std::vector<std::string> exhausted;
+  res->outcome = ObjectOutcome::kDone;
+  for (; slot < slots; ++slot) {
+    const uint64_t base = rest_on ? static_cast<uint64_t>(slot) * kRestAttemptStride : 0;
+    if (first < base) {  // a slot not begun yet: its own stream from its first attempt
+      first = base;
+      streak = 0;
+    }
+    // This slot's grasps stored before `first`: only the slot a resumed run stopped in has any
+    // (later slots start fresh; grasps a killed session stored beyond its checkpoint are found
+    // again and skipped by the database).
+    const int64_t have = slot == resume_slot ? rs.have - before : 0;
+    const int target = rest_on ? p.rest.targets[slot] : spec.grasps;
+    if (have >= target) {
+      before += have;
+      continue;
+    }
+    std::string label = p.obj.name;
+    if (rest_on) {
+      label += StrPrintf(" rest pose %d", p.rest.slots[slot]);
+      p.rest.slot->store(slot);
+    }
+    RunOptions ro;
+    ro.seed = ObjectSeed(spec.seed, p.obj.name);
+    ro.first_attempt = first;
+    ro.streak = streak;
+    ro.patience = spec.patience;
+    ro.max_attempts = base + spec.max_attempts;
+    ro.target_grasps = target - static_cast<int>(have);
+    ro.threads = spec.threads;
+    ro.stop = p.stop;
+    ro.checkpoint_interval_s = spec.checkpoint_interval_s;
+    const std::optional<int64_t> rest_pose = rest_on ? std::optional<int64_t>(p.rest.slots[slot]) : std::nullopt;
+    ro.on_attempt = [&](const AttemptResult& r) {
+      if (r.grasp) {
+        db::GraspRecord rec = ToRecord(*r.grasp, *profile, arms_chain, rs.run_id, rs.object_id);
+        rec.rest_pose = rest_pose;
+        p.sink.Push(std::move(rec));
+        ++queued;
+        if (p.hooks.on_grasp) p.hooks.on_grasp(queued);
+      }
+      return !(p.stop != nullptr && p.stop->load());
+    };
+    // The counters up to here, stored after the grasps pushed before them: what a resume after
+    // a kill starts from.
+    const db::RunObjectStats stats_before = *stats;
+    ro.on_checkpoint = [&](const RunSummary& s) {
+      p.sink.Checkpoint(WithRestSlot(StatsAfter(stats_before, s, spec, "checkpoint"), p.rest, slot, before));
+    };
+    if (p.log.progress || p.hooks.on_tick) {
+      ro.on_progress = [&](const RunProgress& pr) {
+        if (p.hooks.on_tick) p.hooks.on_tick();
+        if (!p.log.progress) return;
+        FunnelTotals t = totals;
+        t.Add(pr);
+        // The funnel's order from the context: before any attempt has ended (a slow first
+        // attempt, or a sanitizer build) the totals do not know it yet.
+        t.closing_first = p.context.closing_first();
+        p.log.progress(FormatProgressLine(label, t, pr, spec.grasps, spec.patience));
+      };
+    }
+    p.log.Info(StrPrintf("planning %s%s: from attempt %llu, patience %llu, at most %llu attempts, %d threads",
+                         label.c_str(), rest_on ? StrPrintf(" (%d grasps)", target).c_str() : "",
+                         static_cast<unsigned long long>(first), static_cast<unsigned long long>(spec.patience),
+                         static_cast<unsigned long long>(spec.max_attempts),
+                         spec.threads > 0 ? spec.threads : static_cast<int>(std::thread::hardware_concurrency())));
+    const RunSummary part = RunPlanner(p.context, ro);
+    LogAttempts(p.log, part);
+    *stats = WithRestSlot(StatsAfter(*stats, part, spec, StopKey(part.stop)), p.rest, slot, before);
+    fin->stats = *stats;
+    totals.Add(part);
+    AddPart(part, &res->session);
+    first = part.next_attempt;
+    streak = part.streak;
+    before += have + part.grasps;
+    if (part.stop == RunStop::kStopped) {
+      res->outcome = ObjectOutcome::kInterrupted;
+      break;
+    }
+    if (part.stop == RunStop::kPatience || part.stop == RunStop::kMaxAttempts) {
+      // A pose whose budget ran out keeps its share unfilled; the next pose goes on.
+      FunnelTotals pt;
+      pt.Add(part);
+      std::string why = ExhaustedReason(rest_on ? pt : totals, part.stop, part.streak, spec.patience,
+                                        ro.max_attempts, target, CandidateUse::Of(p.context));
+      exhausted.push_back(rest_on ? StrPrintf("rest pose %d: ", p.rest.slots[slot]) + why : why);
+    }
+  }
+  if (res->outcome != ObjectOutcome::kInterrupted && !exhausted.empty()) {
+    res->outcome = ObjectOutcome::kExhausted;
+    for (const std::string& e : exhausted) res->reason += (res->reason.empty() ? "" : "; ") + e;
+  }
+}
+
+}  // namespace
+
 ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, GraspSink& sink,
                         const PlanLog& log, const std::atomic<bool>* stop, const PlanHooks& hooks) {
   const RunSpec& spec = setup.spec;
@@ -291,14 +473,9 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   }
   PlannerOptions popt = spec.planner;
   const RestPlan rest = PlanRestSlots(setup, obj, log, &popt);
-  const bool rest_on = spec.rest.enabled();
-  const std::vector<StablePose>& stable = rest.stable;
-  const std::vector<int>& rest_slots = rest.slots;
-  const std::vector<int>& rest_targets = rest.targets;
-  const std::shared_ptr<std::atomic<int>>& rest_slot = rest.slot;
   PlannerContext context(profile, obj.mesh, obj.candidates, setup.arms_map, popt);
 
-  const ObjectBegin begin = MakeBegin(setup, entry, obj, context, stable);
+  const ObjectBegin begin = MakeBegin(setup, entry, obj, context, rest.stable);
   // The storage under the database failed (disk full, file size limit): not this object's fault
   // and fatal for the run; the object stays 'running' (what was committed is kept, the same
   // command resumes it) and the error says so.
@@ -323,7 +500,6 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
 
   // From here on the object is 'running': every way out sets its final status.
   try {
-    FunnelTotals totals = StoredTotals(rs.prev);
     db::RunObjectStats stats = rs.prev;
     stats.run_id = rs.run_id;
     stats.object_id = rs.object_id;
@@ -342,148 +518,9 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
       log.Info(StrPrintf("nothing to plan: %lld grasps stored", static_cast<long long>(rs.have)));
     } else {
       res.planned = true;
-      const Chain arms_chain = profile->ArmsChain();
-      int queued = 0;
-      // One attempt stream without --rest; with it one per planned resting pose (slot s: attempts
-      // from s * kRestAttemptStride), planned in slot order. A resumed run finds its slot from the
-      // stored next_attempt; the grasps of the slots before it are in extra.rest_grasps_before.
-      const int slots = rest_on ? static_cast<int>(rest_slots.size()) : 1;
-      int slot = rest_on ? static_cast<int>(rs.first_attempt / kRestAttemptStride) : 0;
-      int64_t before = rest_on && slot > 0 ? rs.rest_grasps_before : 0;
-      uint64_t first = rs.first_attempt, streak = rs.streak;
-      const int resume_slot = slot;
-      std::vector<std::string> exhausted;
-      res.outcome = ObjectOutcome::kDone;
-      auto with_rest = [&](db::RunObjectStats st, int s, int64_t g_before) {
-        if (!rest_on) return st;
-        nlohmann::json extra = ParseStatsExtra(st);
-        extra["rest_slot"] = s;
-        extra["rest_pose"] = rest_slots[s];
-        extra["rest_grasps_before"] = g_before;
-        st.extra_json = extra.dump();
-        return st;
-      };
-      for (; slot < slots; ++slot) {
-        const uint64_t base = rest_on ? static_cast<uint64_t>(slot) * kRestAttemptStride : 0;
-        if (first < base) {  // a slot not begun yet: its own stream from its first attempt
-          first = base;
-          streak = 0;
-        }
-        // This slot's grasps stored before `first`: only the slot a resumed run stopped in has any
-        // (later slots start fresh; grasps a killed session stored beyond its checkpoint are found
-        // again and skipped by the database).
-        const int64_t have = slot == resume_slot ? rs.have - before : 0;
-        const int target = rest_on ? rest_targets[slot] : spec.grasps;
-        if (have >= target) {
-          before += have;
-          continue;
-        }
-        std::string label = obj.name;
-        if (rest_on) {
-          label += StrPrintf(" rest pose %d", rest_slots[slot]);
-          rest_slot->store(slot);
-        }
-        RunOptions ro;
-        ro.seed = ObjectSeed(spec.seed, obj.name);
-        ro.first_attempt = first;
-        ro.streak = streak;
-        ro.patience = spec.patience;
-        ro.max_attempts = base + spec.max_attempts;
-        ro.target_grasps = target - static_cast<int>(have);
-        ro.threads = spec.threads;
-        ro.stop = stop;
-        ro.checkpoint_interval_s = spec.checkpoint_interval_s;
-        const std::optional<int64_t> rest_pose =
-            rest_on ? std::optional<int64_t>(rest_slots[slot]) : std::nullopt;
-        ro.on_attempt = [&](const AttemptResult& r) {
-          if (r.grasp) {
-            db::GraspRecord rec = ToRecord(*r.grasp, *profile, arms_chain, rs.run_id, rs.object_id);
-            rec.rest_pose = rest_pose;
-            sink.Push(std::move(rec));
-            ++queued;
-            if (hooks.on_grasp) hooks.on_grasp(queued);
-          }
-          return !stopped();
-        };
-        // The counters up to here, stored after the grasps pushed before them: what a resume after
-        // a kill starts from.
-        const db::RunObjectStats stats_before = stats;
-        ro.on_checkpoint = [&](const RunSummary& s) {
-          sink.Checkpoint(with_rest(StatsAfter(stats_before, s, spec, "checkpoint"), slot, before));
-        };
-        if (log.progress || hooks.on_tick) {
-          ro.on_progress = [&](const RunProgress& p) {
-            if (hooks.on_tick) hooks.on_tick();
-            if (!log.progress) return;
-            FunnelTotals t = totals;
-            t.Add(p);
-            // The funnel's order from the context: before any attempt has ended (a slow first
-            // attempt, or a sanitizer build) the totals do not know it yet.
-            t.closing_first = context.closing_first();
-            log.progress(FormatProgressLine(label, t, p, spec.grasps, spec.patience));
-          };
-        }
-        log.Info(StrPrintf("planning %s%s: from attempt %llu, patience %llu, at most %llu attempts, %d threads",
-                        label.c_str(), rest_on ? StrPrintf(" (%d grasps)", target).c_str() : "",
-                        static_cast<unsigned long long>(first),
-                        static_cast<unsigned long long>(spec.patience),
-                        static_cast<unsigned long long>(spec.max_attempts),
-                        spec.threads > 0 ? spec.threads : static_cast<int>(std::thread::hardware_concurrency())));
-        const RunSummary part = RunPlanner(context, ro);
-        {
-          const AttemptStats& st = part.stats;
-          log.Info(StrPrintf("attempts %llu: first draws %d, reachable %d, pairs %d, both hands closed %d (closed hands "
-                          "touching %d), ik solved %d, collision-free hypotheses %d (closed hands hitting the body %d), "
-                          "force closure %d, robot pose unreachable at rest %d, clusters %d (zero volume %d); time ik "
-                          "%.2f s, collision %.2f s, close %.2f s, wrench %.2f s, optimise %.2f s, cluster %.2f s, "
-                          "total %.2f s",
-                          static_cast<unsigned long long>(part.attempts), st.first_draws, st.reachable, st.pairs,
-                          st.both_hands_contact, st.closed_hands_collide, st.ik_solved, st.hypotheses,
-                          st.closed_body_collide, st.force_closure, st.coa_rejected, st.clusters, st.zero_volume,
-                          st.t_ik, st.t_collision, st.t_close, st.t_wrench, st.t_optimize, st.t_cluster,
-                          st.t_total));
-        }
-        stats = with_rest(StatsAfter(stats, part, spec, StopKey(part.stop)), slot, before);
-        fin.stats = stats;
-        totals.Add(part);
-        sum.grasps += part.grasps;
-        sum.attempts += part.attempts;
-        sum.next_attempt = part.next_attempt;
-        sum.streak = part.streak;
-        sum.stats.Add(part.stats);
-        for (int k = 0; k < kFunnelStages; ++k) sum.stopped_at[k] += part.stopped_at[k];
-        sum.wall_seconds += part.wall_seconds;
-        sum.stopped = part.stopped;
-        sum.stop = part.stop;
-        first = part.next_attempt;
-        streak = part.streak;
-        before += have + part.grasps;
-        if (part.stop == RunStop::kStopped) {
-          res.outcome = ObjectOutcome::kInterrupted;
-          break;
-        }
-        if (part.stop == RunStop::kPatience || part.stop == RunStop::kMaxAttempts) {
-          // A pose whose budget ran out keeps its share unfilled; the next pose goes on.
-          FunnelTotals pt;
-          pt.Add(part);
-          std::string why = ExhaustedReason(rest_on ? pt : totals, part.stop, part.streak, spec.patience,
-                                            ro.max_attempts, target, CandidateUse::Of(context));
-          exhausted.push_back(rest_on ? StrPrintf("rest pose %d: ", rest_slots[slot]) + why : why);
-        }
-      }
-      if (res.outcome != ObjectOutcome::kInterrupted && !exhausted.empty()) {
-        res.outcome = ObjectOutcome::kExhausted;
-        for (const std::string& e : exhausted) res.reason += (res.reason.empty() ? "" : "; ") + e;
-      }
+      PlanSlots(ObjectPlan{setup, obj, rest, context, sink, log, stop, hooks, rs}, &res, &stats, &fin);
     }
-    switch (res.outcome) {
-      case ObjectOutcome::kDone: fin.status = db::ObjectStatus::kDone; break;
-      case ObjectOutcome::kExhausted: fin.status = db::ObjectStatus::kExhausted; break;
-      case ObjectOutcome::kInterrupted: fin.status = db::ObjectStatus::kInterrupted; break;
-      case ObjectOutcome::kFailed:
-      case ObjectOutcome::kNotStarted:  // a registered object is never "not started"; failures throw
-        BIGRASP_CHECK(false, "object ", res.name, " finished as '", ObjectOutcomeName(res.outcome), "'");
-    }
+    fin.status = FinalStatus(res);
     fin.reason = res.reason;
     sink.Finish(fin);
     res.stats = stats;
