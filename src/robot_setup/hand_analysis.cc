@@ -486,16 +486,16 @@ struct Analysis {
       double s_lo = 0, s_hi = 0, a_motion = 0;
       int pairs = 0;
       for (int a : hand.links) {
-        if (!geometry.has_geometry(a)) return;
+        if (!geometry.has_geometry(a)) continue;
         const Vec3 ca_lo = X_TB_lo * X_lo[a] * geometry.center_K(a), ca_hi = X_TB_hi * X_hi[a] * geometry.center_K(a);
         const double ma = (ca_lo - ca_hi).norm();
-        if (ma <= kMinTipMotion) return;
+        if (ma <= kMinTipMotion) continue;
         a_motion = std::max(a_motion, ma);
         for (int b : hand.links) {
-          if (b == a || !geometry.has_geometry(b) || model.AreAdjacent(a, b)) return;
+          if (b == a || !geometry.has_geometry(b) || model.AreAdjacent(a, b)) continue;
           const double da = geometry.DistanceBetween(a, X_lo[a], b, X_lo[b]);
           const double db = geometry.DistanceBetween(a, X_hi[a], b, X_hi[b]);
-          if (std::abs(da - db) < kAperturePairShare * ma) return;
+          if (std::abs(da - db) < kAperturePairShare * ma) continue;
           s_lo += da;
           s_hi += db;
           ++pairs;
