@@ -1,6 +1,8 @@
 // The independent re-check of stored grasps: what a database row claims, verified from the row
 // alone (its joints, frames, contacts and epsilon) with code paths other than the planner's.
-// Used by `bigrasp db verify --deep` and by the tests that plan real robots through the CLI.
+// Used by `bigrasp db recheck DB --robot PROFILE` (tools/cmd_db_recheck.cc) and by the tests that
+// re-check stored grasps: tests/query/recheck_test.cc, real_robots_test.cc (robots set up and
+// planned through the CLI) and palm_grasps_test.cc (palm candidates, planned through the pipeline).
 //
 // Frames: O object, B robot base, L / R grasp frames, C Center of Arms (docs/notation.md).
 #pragma once
