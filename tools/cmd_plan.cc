@@ -68,6 +68,7 @@ struct PlanArgs {
   int debug_hooks_rank = 1;  // test hook: with --mpi, the rank whose planning the debug hooks apply to
   int debug_kill_after = 0;  // test hook: SIGKILL itself after this many grasps were handed to the sink
   int debug_interrupt_after = 0;  // test hook: SIGINT itself after this many grasps were handed to the sink
+  int debug_internal_error_after = 0;  // test hook: throw an InternalError (a bug) after this many grasps
   double debug_checkpoint_interval = 1.0;  // test hook: seconds between checkpoints of the counters
   size_t debug_commit_batch = 0;           // test hook: grasps per database transaction at most (0: default)
   int rest = 0, rest_pose = -1;           // plan --rest K / --rest-pose I (docs/planner.md, "Resting poses")
@@ -143,10 +144,12 @@ pipeline::PlanLog MakeLog(bool quiet) {
 
 pipeline::PlanHooks DebugHooks(const PlanArgs& a) {
   pipeline::PlanHooks hooks;
-  if (a.debug_kill_after > 0 || a.debug_interrupt_after > 0) {
-    hooks.on_grasp = [kill = a.debug_kill_after, intr = a.debug_interrupt_after](int queued) {
+  if (a.debug_kill_after > 0 || a.debug_interrupt_after > 0 || a.debug_internal_error_after > 0) {
+    hooks.on_grasp = [kill = a.debug_kill_after, intr = a.debug_interrupt_after,
+                      bug = a.debug_internal_error_after](int queued) {
       if (kill > 0 && queued >= kill) std::raise(SIGKILL);
       if (intr > 0 && queued == intr) std::raise(SIGINT);
+      if (bug > 0 && queued == bug) throw InternalError(StrCat("--debug-internal-error-after ", bug));
     };
   }
   return hooks;
@@ -324,6 +327,9 @@ void RegisterPlanCommands(CLI::App& app) {
                    "Testing: kill the process (SIGKILL) after this many new grasps were queued")->group("");
   plan->add_option("--debug-interrupt-after", args->debug_interrupt_after,
                    "Testing: send the process SIGINT after this many new grasps were queued")->group("");
+  plan->add_option("--debug-internal-error-after", args->debug_internal_error_after,
+                   "Testing: throw an internal error (as a bug would) after this many new grasps were queued")
+      ->group("");
   plan->add_option("--debug-hooks-rank", args->debug_hooks_rank,
                    "Testing: with --mpi, the worker rank the --debug-* hooks apply to")->group("");
   plan->add_option("--debug-checkpoint-interval", args->debug_checkpoint_interval,

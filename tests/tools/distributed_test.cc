@@ -204,6 +204,22 @@ TEST_F(Distributed, LibraryLeftIncompleteByADeadWorkerExits130) {
   EXPECT_EQ(Digest(d / "l.db", d), single_);
 }
 
+// A bug on a rank (an InternalError, not a bigrasp::Error) ends the job through MPI_Abort with its
+// message (issue 26: only bigrasp::Error was caught, so std::terminate ended the rank with
+// "terminate called after throwing ..." and no bigrasp line).
+TEST_F(Distributed, InternalErrorOnAWorkerAbortsTheJobWithItsMessage) {
+  const Dir d("internal");
+  std::vector<std::string> args = PlanArgs(lib_, d / "i.db");
+  args.insert(args.end(), {"--mpi", "--threads", "1", "--debug-internal-error-after", "1", "--debug-hooks-rank", "1"});
+  const int st = RunProgram(Mpirun(3, {}, args), d / "out", d / "err");
+  const std::string err = Slurp(d / "err");
+  EXPECT_NE(ExitCode(st), 0) << err;
+  EXPECT_NE(err.find("bigrasp: rank 1: internal error: --debug-internal-error-after 1"), std::string::npos) << err;
+  EXPECT_NE(err.find("MPI_ABORT"), std::string::npos) << err;
+  EXPECT_EQ(err.find("terminate called"), std::string::npos) << err;
+  EXPECT_NE(Digest(d / "i.db", d), single_) << "the aborted job did not finish the library";
+}
+
 TEST_F(Distributed, MpiNeedsTwoRanks) {
   const Dir d("one");
   std::vector<std::string> args = PlanArgs(lib_, d / "o.db");
