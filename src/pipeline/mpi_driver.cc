@@ -103,21 +103,39 @@ class MpiWorkerSink final : public GraspSink {
   bool failed_sent_ = false;
 };
 
+// With MPI_THREAD_MULTIPLE, sends rank 0 a heartbeat every 2 s from its own thread until stopped
+// or destroyed (RAII: an exception that leaves RunWorker, such as an InternalError, joins the
+// thread on its way instead of destroying a joinable std::thread, which is std::terminate).
+class HeartbeatThread {
+ public:
+  explicit HeartbeatThread(bool enabled) {
+    if (!enabled) return;
+    thread_ = std::thread([this] {
+      while (alive_) {
+        SendEmpty(0, kHeartbeat);
+        for (int i = 0; i < 20 && alive_; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    });
+  }
+  ~HeartbeatThread() { Stop(); }
+  HeartbeatThread(const HeartbeatThread&) = delete;
+  HeartbeatThread& operator=(const HeartbeatThread&) = delete;
+  void Stop() {
+    alive_ = false;
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  std::atomic<bool> alive_{true};
+  std::thread thread_;
+};
+
 int RunWorker(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, const MpiPlanOptions& options,
               const PlanLog& log, const std::atomic<bool>* stop, int rank, bool threaded_heartbeat,
               bool* peer_died_out) {
   PlanLog wlog;  // info lines prefixed with the rank; no progress lines (rank 0 reports progress)
   if (log.info) wlog.info = [&log, rank](const std::string& line) { log.info(StrPrintf("rank %d: %s", rank, line.c_str())); };
-  std::atomic<bool> alive{true};
-  std::thread heartbeat;
-  if (threaded_heartbeat) {
-    heartbeat = std::thread([&alive] {
-      while (alive) {
-        SendEmpty(0, kHeartbeat);
-        for (int i = 0; i < 20 && alive; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      }
-    });
-  }
+  HeartbeatThread heartbeat(threaded_heartbeat);
   PlanHooks hooks = rank == options.hooks_rank ? options.hooks : PlanHooks{};
   bool peer_died = false;
   double last_tick = Now();
@@ -160,8 +178,7 @@ int RunWorker(const PlanSetup& setup, const std::vector<LibraryEntry>& lib, cons
     rep.seconds = Now() - t0;
     Send(wire::EncodeReport(rep), 0, kReport);
   }
-  alive = false;
-  if (heartbeat.joinable()) heartbeat.join();
+  heartbeat.Stop();
   *peer_died_out = peer_died;  // RunMpiPlan ends without MPI_Finalize (it would wait for the dead rank)
   return 0;
 }

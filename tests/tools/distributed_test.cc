@@ -213,9 +213,12 @@ TEST_F(Distributed, InternalErrorOnAWorkerAbortsTheJobWithItsMessage) {
   args.insert(args.end(), {"--mpi", "--threads", "1", "--debug-internal-error-after", "1", "--debug-hooks-rank", "1"});
   const int st = RunProgram(Mpirun(3, {}, args), d / "out", d / "err");
   const std::string err = Slurp(d / "err");
-  EXPECT_NE(ExitCode(st), 0) << err;
+  // mpirun exits with MPI_Abort's error code 1 (a rank killed by std::terminate's SIGABRT makes it
+  // exit otherwise). Open MPI's own "MPI_ABORT was invoked" banner is not asserted: it travels from
+  // the aborting rank to mpirun and is lost when the kill of the job outruns it (seen under load).
+  EXPECT_EQ(ExitCode(st), 1) << err;
   EXPECT_NE(err.find("bigrasp: rank 1: internal error: --debug-internal-error-after 1"), std::string::npos) << err;
-  EXPECT_NE(err.find("MPI_ABORT"), std::string::npos) << err;
+  EXPECT_EQ(err.find("signal 6"), std::string::npos) << err;
   EXPECT_EQ(err.find("terminate called"), std::string::npos) << err;
   EXPECT_NE(Digest(d / "i.db", d), single_) << "the aborted job did not finish the library";
 }
