@@ -5,6 +5,8 @@
 #include <fstream>
 #include <string>
 
+#include <gtest/gtest.h>
+
 #include "core/pose.h"
 #include "kinematics/chain.h"
 #include "kinematics/robot_profile.h"
@@ -33,9 +35,12 @@ inline const RobotProfile& Yumi() {
   return p;
 }
 
-/// A fresh scratch directory under the build tree.
+/// A fresh scratch directory under the build tree, one per test: ctest runs the tests of a binary
+/// in parallel processes, and two tests asking for the same name must not remove each other's files.
 inline std::filesystem::path TempDir(const std::string& name) {
-  const auto dir = std::filesystem::path(BIGRASP_BINARY_DIR) / "test_tmp" / "kinematics" / name;
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string owner = test != nullptr ? std::string(test->test_suite_name()) + "." + test->name() : "no_test";
+  const auto dir = std::filesystem::path(BIGRASP_BINARY_DIR) / "test_tmp" / "kinematics" / owner / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

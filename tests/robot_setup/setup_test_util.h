@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "core/error.h"
 #include "kinematics/robot_profile.h"
 #include "robot_setup/profile_draft.h"
@@ -24,9 +26,12 @@ inline std::string Armar3Profile() { return std::string(BIGRASP_SOURCE_DIR) + "/
 inline std::string Pr2TestProfile() { return std::string(BIGRASP_SOURCE_DIR) + "/tests/data/robots/pr2.json"; }
 inline std::string YumiTestProfile() { return std::string(BIGRASP_SOURCE_DIR) + "/tests/data/robots/yumi.json"; }
 
-/// A fresh scratch directory under the build tree.
+/// A fresh scratch directory under the build tree, one per test: ctest runs the tests of a binary
+/// in parallel processes, and two tests asking for the same name must not remove each other's files.
 inline std::filesystem::path TempDir(const std::string& name) {
-  const auto dir = std::filesystem::path(BIGRASP_BINARY_DIR) / "test_tmp" / "robot_setup" / name;
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string owner = test != nullptr ? std::string(test->test_suite_name()) + "." + test->name() : "no_test";
+  const auto dir = std::filesystem::path(BIGRASP_BINARY_DIR) / "test_tmp" / "robot_setup" / owner / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
