@@ -66,6 +66,26 @@ TriangleMesh CylinderAlongY(double r, double len) {
   return out;
 }
 
+// Both hands' contacts on the test bar (rep->bar_closing) in one wrench space about O, the bar's
+// farthest vertex as the torque reference: sets bar_force_closure and bar_epsilon, returns the former.
+bool EvaluateBarGrasp(RobotCheckReport* rep) {
+  std::vector<Contact> contacts;
+  for (int h = 0; h < 2; ++h) {
+    for (Contact c : rep->bar_closing[h].contacts) {
+      c.hand = h;
+      contacts.push_back(c);
+    }
+  }
+  WrenchSpaceOptions wo;
+  wo.compute_volume = false;
+  double rho = 0;
+  for (const Vec3& v : rep->bar_O.vertices) rho = std::max(rho, v.norm());
+  const WrenchSpaceResult w = EvaluateGraspWrenchSpace(contacts, Vec3::Zero(), rho, wo, nullptr);
+  rep->bar_force_closure = w.force_closure;
+  rep->bar_epsilon = w.epsilon;
+  return w.force_closure;
+}
+
 // The open hand pressed by its palm (the planner's PlacePalm) on the face of mesh_O whose outward
 // normal is -approach_O at p_O: the patch contacts as a closing result (fingers open).
 bool PressPalm(const HandModel& hand, const TriangleMesh& mesh_O, const Vec3& p_O, const Vec3& approach_O,
@@ -293,21 +313,7 @@ RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions
                                 &rep.bar_closing[1], &why_r);
     rep.bar_usable = ok_l && ok_r;
     if (rep.bar_usable) {
-      std::vector<Contact> contacts;
-      for (int h = 0; h < 2; ++h) {
-        for (Contact c : rep.bar_closing[h].contacts) {
-          c.hand = h;
-          contacts.push_back(c);
-        }
-      }
-      WrenchSpaceOptions wo;
-      wo.compute_volume = false;
-      double rho = 0;
-      for (const Vec3& v : rep.bar_O.vertices) rho = std::max(rho, v.norm());
-      const WrenchSpaceResult w = EvaluateGraspWrenchSpace(contacts, Vec3::Zero(), rho, wo, nullptr);
-      rep.bar_force_closure = w.force_closure;
-      rep.bar_epsilon = w.epsilon;
-      if (!w.force_closure)
+      if (!EvaluateBarGrasp(&rep))
         rep.warnings.push_back(StrCat<3>("the two palms pressing a ", Cm(2 * kHalf), " test box on opposite faces do not "
                                      "reach force closure (", rep.bar_closing[0].contacts.size(), " + ",
                                      rep.bar_closing[1].contacts.size(), " contacts)"));
@@ -343,21 +349,7 @@ RobotCheckReport CheckRobot(const RobotProfile& profile, const RobotCheckOptions
       HandClosingWorkspace ws;
       CloseHandFast(left, object, rep.X_OL, &ws, &rep.bar_closing[0]);
       CloseHandFast(right, object, rep.X_OR, &ws, &rep.bar_closing[1]);
-      std::vector<Contact> contacts;
-      for (int h = 0; h < 2; ++h) {
-        for (Contact c : rep.bar_closing[h].contacts) {
-          c.hand = h;
-          contacts.push_back(c);
-        }
-      }
-      WrenchSpaceOptions wo;
-      wo.compute_volume = false;
-      double rho = 0;
-      for (const Vec3& v : rep.bar_O.vertices) rho = std::max(rho, v.norm());
-      const WrenchSpaceResult w = EvaluateGraspWrenchSpace(contacts, Vec3::Zero(), rho, wo, nullptr);
-      rep.bar_force_closure = w.force_closure;
-      rep.bar_epsilon = w.epsilon;
-      if (!w.force_closure)
+      if (!EvaluateBarGrasp(&rep))
         rep.warnings.push_back(StrCat<3>("the two hands do not reach force closure on a test bar of radius ", Mm(r), " (",
                                      rep.bar_closing[0].contacts.size(), " + ", rep.bar_closing[1].contacts.size(),
                                      " contacts)"));
