@@ -230,13 +230,14 @@ RestPlan PlanRestSlots(const PlanSetup& setup, const PreparedObject& obj, const 
 
 // The object's row, the run and its resting poses as Begin registers them.
 ObjectBegin MakeBegin(const PlanSetup& setup, const LibraryEntry& entry, const PreparedObject& obj,
-                      const PlannerContext& context, const std::vector<StablePose>& stable) {
+                      const std::string& mesh_sha256, const PlannerContext& context,
+                      const std::vector<StablePose>& stable) {
   const RunSpec& spec = setup.spec;
   ObjectBegin begin;
   begin.robot = setup.robot;
   begin.object.name = obj.name;
   begin.object.mesh_path = std::filesystem::absolute(entry.path).string();
-  begin.object.mesh_sha256 = obj.mesh_sha256;
+  begin.object.mesh_sha256 = mesh_sha256;
   begin.object.scale = entry.scale;
   begin.object.p_OM_O = context.center_of_mass();
   begin.object.torque_scale = context.torque_scale();
@@ -444,8 +445,10 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   res.name = entry.name.empty() ? FileStem(entry.path) : entry.name;
   if (!std::filesystem::is_regular_file(entry.path)) Fail("load mesh '", entry.path, "': no such file");
   // Complete already (the same decision as MPI rank 0's): nothing to set up, nothing written.
+  // The file's hash, once: the completeness test here and the object's row (MakeBegin).
+  const std::string mesh_sha256 = Sha256File(entry.path);
   if (const std::optional<int64_t> stored = sink.Complete({setup.robot, setup.params_json, spec.seed, res.name,
-                                                           Sha256File(entry.path), entry.scale, spec.grasps})) {
+                                                           mesh_sha256, entry.scale, spec.grasps})) {
     log.Info(StrPrintf("object %s: complete (%lld grasps stored for this run): nothing to plan", res.name.c_str(),
                        static_cast<long long>(*stored)));
     res.outcome = ObjectOutcome::kDone;
@@ -475,7 +478,7 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   const RestPlan rest = PlanRestSlots(setup, obj, log, &popt);
   PlannerContext context(profile, obj.mesh, obj.candidates, setup.arms_map, popt);
 
-  const ObjectBegin begin = MakeBegin(setup, entry, obj, context, rest.stable);
+  const ObjectBegin begin = MakeBegin(setup, entry, obj, mesh_sha256, context, rest.stable);
   // The storage under the database failed (disk full, file size limit): not this object's fault
   // and fatal for the run; the object stays 'running' (what was committed is kept, the same
   // command resumes it) and the error says so.

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 
-#include "core/hash.h"
 #include "core/strings.h"
 #include "geometry/mesh_io.h"
 #include "raycast/ray_scene.h"
@@ -21,7 +20,6 @@ PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& p
   lo.scale = options.scale;
   lo.max_triangles = options.max_triangles;
   po.mesh = LoadMesh(mesh_path, lo);
-  po.mesh_sha256 = Sha256File(mesh_path);
   po.medial = ComputeMedialAxis(po.mesh, options.medial, options.seed);
   // Medial candidates are closed on by the hands with fingers (a palm-only hand only presses).
   const bool palm_only[2] = {profile.hand(Side::kLeft).palm_only(), profile.hand(Side::kRight).palm_only()};

@@ -33,7 +33,6 @@ struct ObjectSetupOptions {
 struct PreparedObject {
   std::string name;         ///< file stem unless given
   std::string mesh_path;    ///< as given
-  std::string mesh_sha256;  ///< of the file's bytes
   double scale = 1.0;
   TriangleMesh mesh;        ///< frame O, metres
   MedialAxis medial;
