@@ -111,7 +111,7 @@ std::string GraspContent(const GraspRecord& g) {
   return c.str();
 }
 
-std::vector<ObjectDigest> ContentDigest(const GraspDb& db, bool counters) {
+std::vector<ObjectDigest> ContentDigest(const GraspDb& db, bool counters, bool mesh_file) {
   std::map<int64_t, RobotRecord> robots;
   for (RobotRecord& r : db.ListRobots()) robots[r.id] = std::move(r);
   std::map<int64_t, std::string> identity;  // run id -> RunIdentity
@@ -133,7 +133,7 @@ std::vector<ObjectDigest> ContentDigest(const GraspDb& db, bool counters) {
   std::vector<ObjectDigest> out;
   for (const ObjectRecord& o : db.ListObjects()) {
     Canon c;
-    c.Tag("object").Str(o.name).Str(o.mesh_sha256).Dbl(o.scale);
+    c.Tag("object").Str(o.name).Str(mesh_file ? o.mesh_sha256 : std::string()).Dbl(o.scale);
     c.Dbl(o.p_OM_O.x()).Dbl(o.p_OM_O.y()).Dbl(o.p_OM_O.z()).Dbl(o.torque_scale);
     c.Str(ObjectStatusName(o.status)).Str(o.error);
     for (const RestPoseRecord& r : db.ReadRestPoses(o.id)) {

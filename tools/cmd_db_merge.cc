@@ -48,10 +48,14 @@ void RegisterDbMergeCommands(CLI::App& app) {
     cmd->add_option("DB", *path, "Grasp database file")->required();
     cmd->add_flag("--grasps-only", *grasps_only,
                   "Leave the run_object_stats counters out (objects and grasps only)");
-    cmd->callback([path, grasps_only] {
-      SetAction([path, grasps_only] {
+    auto no_mesh_file = std::make_shared<bool>(false);
+    cmd->add_flag("--no-mesh-file", *no_mesh_file,
+                  "Leave each object's mesh file hash out: plans of two files with the same geometry (an "
+                  "inward-wound copy, another format) give the same digest when their results are the same");
+    cmd->callback([path, grasps_only, no_mesh_file] {
+      SetAction([path, grasps_only, no_mesh_file] {
         const auto g = db::GraspDb::Open(*path, db::OpenMode::kReadOnly);
-        std::cout << db::FormatDigest(db::ContentDigest(g, !*grasps_only));
+        std::cout << db::FormatDigest(db::ContentDigest(g, !*grasps_only, !*no_mesh_file));
         return 0;
       });
     });

@@ -8,7 +8,8 @@
 
 #include "core/error.h"
 #include "db/grasp_db.h"
-#include "geometry/mesh_io.h"
+#include "core/strings.h"
+#include "geometry/mesh_repair.h"
 #include "query/recheck.h"
 #include "tools/commands.h"
 
@@ -34,12 +35,18 @@ int RunRecheck(const RecheckArgs& a) {
     if (grasps.empty()) continue;
     MeshLoadOptions lo;
     lo.scale = obj.scale;
-    TriangleMesh mesh;
-    try {
-      mesh = LoadMesh(obj.mesh_path, lo);
-    } catch (const Error& e) {
-      Fail("db recheck: object '", obj.name, "': ", e.what(), " (the mesh path stored in '", a.db, "')");
-    }
+    // The mesh as each run loaded it (its "mesh_repair"), once per distinct repair.
+    std::map<std::string, TriangleMesh> meshes;
+    auto mesh_for = [&](const MeshRepairOptions& r) -> const TriangleMesh& {
+      const std::string key = StrPrintf("%d %.17g %d", r.orient ? 1 : 0, r.max_hole_area_fraction, r.max_hole_edges);
+      auto it = meshes.find(key);
+      if (it != meshes.end()) return it->second;
+      try {
+        return meshes.emplace(key, LoadRepairedMesh(obj.mesh_path, lo, r)).first->second;
+      } catch (const Error& e) {
+        Fail("db recheck: object '", obj.name, "': ", e.what(), " (the mesh path stored in '", a.db, "')");
+      }
+    };
     std::map<int64_t, std::unique_ptr<GraspRecheck>> by_run;
     int64_t object_failed = 0;
     for (const db::GraspRecord& g : grasps) {
@@ -47,7 +54,7 @@ int RunRecheck(const RecheckArgs& a) {
       if (!rc) {
         RecheckOptions o = RecheckOptions::FromRunParams(run_params.count(g.run_id) ? run_params[g.run_id] : "{}");
         o.collisions = !a.no_collisions;
-        rc = std::make_unique<GraspRecheck>(profile, mesh, obj, o);
+        rc = std::make_unique<GraspRecheck>(profile, mesh_for(o.mesh_repair), obj, o);
       }
       const std::vector<std::string> problems = rc->Check(g);
       ++checked;

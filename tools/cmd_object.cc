@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "geometry/mesh_analysis.h"
 #include "geometry/mesh_io.h"
+#include "geometry/mesh_repair.h"
 #include "geometry/stable_poses.h"
 #include "grasp/palm_candidates.h"
 #include "medial/candidates.h"
@@ -30,6 +31,8 @@ struct MeshArgs {
   double scale = 1.0;
   double max_mb = 512;
   uint64_t max_triangles = MeshLoadOptions{}.max_triangles;
+  bool no_repair = false;
+  double max_hole_fraction = MeshRepairOptions{}.max_hole_area_fraction;
 };
 
 void AddMeshArgs(CLI::App* cmd, MeshArgs* a) {
@@ -39,20 +42,47 @@ void AddMeshArgs(CLI::App* cmd, MeshArgs* a) {
   cmd->add_option("--max-triangles", a->max_triangles,
                   "refuse meshes with more triangles (time and memory cap; decimate big scans)")
       ->capture_default_str();
+  cmd->add_flag("--no-mesh-repair", a->no_repair,
+                "the mesh as loaded: no outward orientation of inward-wound parts, no hole filling (plan's flag)");
+  cmd->add_option("--max-hole-fraction", a->max_hole_fraction,
+                  "fill a hole when its patch has at most this fraction of the mesh's area (plan's flag)")
+      ->capture_default_str();
 }
 
-TriangleMesh Load(const MeshArgs& a, MeshLoadStats* stats) {
+MeshRepairOptions RepairOptions(const MeshArgs& a) {
+  if (!(a.max_hole_fraction >= 0 && a.max_hole_fraction <= 1))
+    Fail("object: --max-hole-fraction must be in [0, 1] (got ", a.max_hole_fraction, ")");
+  MeshRepairOptions r;
+  r.orient = !a.no_repair;
+  r.max_hole_area_fraction = a.no_repair ? 0.0 : a.max_hole_fraction;
+  return r;
+}
+
+// The mesh as the planner sees it: loaded, then repaired (geometry/mesh_repair.h) unless
+// --no-mesh-repair. `before` (may be null) receives the mesh as loaded.
+TriangleMesh Load(const MeshArgs& a, MeshLoadStats* stats, MeshRepairReport* repair = nullptr,
+                  TriangleMesh* before = nullptr) {
   MeshLoadOptions o;
   o.scale = a.scale;
   o.max_bytes = static_cast<uint64_t>(a.max_mb * 1024.0 * 1024.0);
   o.max_triangles = a.max_triangles;
-  return LoadMesh(a.path, o, stats);
+  TriangleMesh mesh = LoadMesh(a.path, o, stats);
+  if (before != nullptr) *before = mesh;
+  const MeshRepairReport r = RepairObjectMesh(&mesh, RepairOptions(a));
+  if (repair != nullptr) *repair = r;
+  return mesh;
+}
+
+void PrintClosed(const char* label, const MeshReport& r) {
+  std::printf("%s%s%s\n", label, r.closed ? "yes" : "no", r.closed && !r.outward ? " (some part inward)" : "");
 }
 
 int RunInfo(const MeshArgs& a) {
   MeshLoadStats ls;
-  const TriangleMesh mesh = Load(a, &ls);
-  const MeshReport r = AnalyzeMesh(mesh);
+  MeshRepairReport repair;
+  TriangleMesh loaded;
+  const TriangleMesh mesh = Load(a, &ls, &repair, &loaded);
+  const MeshReport r = AnalyzeMesh(loaded);
   const Vec3 lo = r.bounds.min(), hi = r.bounds.max(), size = r.bounds.sizes();
   std::printf("mesh:        %s (scale %g)\n", a.path.c_str(), a.scale);
   std::printf("triangles:   %zu (%d degenerate dropped), vertices %zu\n", r.num_triangles, ls.dropped_degenerate,
@@ -62,9 +92,21 @@ int RunInfo(const MeshArgs& a) {
               lo.z(), hi.x(), hi.y(), hi.z(), size.x(), size.y(), size.z());
   std::printf("edges:       %d open, %d non-manifold, %d inconsistently oriented\n", r.open_edges,
               r.non_manifold_edges, r.inconsistent_edges);
-  std::printf("closed:      %s%s\n", r.closed ? "yes" : "no", r.closed && !r.outward ? " (some part inward)" : "");
-  if (r.closed) {
-    std::printf("volume:      %.6g m^3%s\n", r.volume, r.parts > 1 ? " (sum over parts; overlaps count twice)" : "");
+  PrintClosed("closed:      ", r);
+  // After the repair: what the planner, the candidates and the re-check see.
+  const MeshReport f = AnalyzeMesh(mesh);
+  if (a.no_repair) {
+    std::printf("repair:      none (--no-mesh-repair)\n");
+  } else {
+    for (const std::string& line : repair.Lines()) std::printf("repair:      %s\n", line.c_str());
+    if (f.num_triangles != r.num_triangles || f.closed != r.closed || f.outward != r.outward) {
+      std::printf("repaired:    %zu triangles, %d open edges, %d non-manifold, %d inconsistently oriented; closed: %s%s\n",
+                  f.num_triangles, f.open_edges, f.non_manifold_edges, f.inconsistent_edges, f.closed ? "yes" : "no",
+                  f.closed && !f.outward ? " (some part inward)" : "");
+    }
+  }
+  if (f.closed) {
+    std::printf("volume:      %.6g m^3%s\n", f.volume, f.parts > 1 ? " (sum over parts; overlaps count twice)" : "");
   } else {
     std::printf("volume:      undefined (mesh not closed)\n");
   }
@@ -137,13 +179,17 @@ render::Image Picture(const TriangleMesh& mesh, const render::Scene& scene, cons
 
 int RunCandidates(const CandidateArgs& a) {
   MeshLoadStats ls;
-  const TriangleMesh mesh = Load(a.mesh, &ls);
+  MeshRepairReport repair;
+  const TriangleMesh mesh = Load(a.mesh, &ls, &repair);
   const MeshReport report = AnalyzeMesh(mesh);
   const MedialAxis axis = ComputeMedialAxis(mesh, a.medial, a.seed);
   CandidateOptions co = a.cand;
   co.flipped = !a.no_flip;
   CandidateStats st;
   std::vector<GraspCandidate> cands = ComputeCandidates(axis, co, &st);
+  // A thin shell's open rims, as the planner adds them (PrepareObject).
+  const std::vector<GraspCandidate> rims = ComputeShellRimCandidates(mesh, repair.open_loops, co, &st);
+  cands.insert(cands.end(), rims.begin(), rims.end());
   // Palm candidates (grasp/palm_candidates.h) where the object is thicker than a hand can wrap, as
   // the planner adds them (PrepareObject): min width = twice the radius limit.
   PalmCandidateStats pst;
@@ -165,8 +211,8 @@ int RunCandidates(const CandidateArgs& a) {
   std::printf("search:      r_s = %.4f m, thinning cell %.4f m: %d axis, %d plane-rim, %d inside-plane, %d too few "
               "neighbours\n",
               st.search_radius, st.spacing, st.axis_spheres, st.rim_spheres, st.plane_spheres, st.few_neighbors);
-  std::printf("candidates:  %zu total: %d axis, %d plane-rim, %d palm", cands.size(), st.axis_candidates,
-              st.rim_candidates, pst.candidates);
+  std::printf("candidates:  %zu total: %d axis, %d plane-rim, %d shell-rim (%d open rims), %d palm", cands.size(),
+              st.axis_candidates, st.rim_candidates, st.shell_rim_candidates, st.shell_rims, pst.candidates);
   if (a.no_palm) {
     std::printf(" (--no-palm)\n");
   } else {

@@ -64,6 +64,8 @@ struct PlanArgs {
   uint64_t max_triangles = MeshLoadOptions{}.max_triangles;
   uint64_t seed = 1, map_samples = 0, max_attempts = kDefaultMaxAttempts, patience = kDefaultPatience;
   bool no_reach = false, quiet = false, gws_volume = false, mpi = false, no_palm = false;
+  bool no_mesh_repair = false;
+  double max_hole_fraction = MeshRepairOptions{}.max_hole_area_fraction;
   double mpi_timeout = 60.0;
   int debug_hooks_rank = 1;  // test hook: with --mpi, the rank whose planning the debug hooks apply to
   int debug_kill_after = 0;  // test hook: SIGKILL itself after this many grasps were handed to the sink
@@ -111,6 +113,10 @@ pipeline::RunSpec SpecOf(const PlanArgs& a) {
   if (a.medial_samples > 0) spec.object.medial.num_samples = a.medial_samples;
   spec.object.max_triangles = a.max_triangles;
   spec.object.palm.enabled = !a.no_palm;
+  if (!(a.max_hole_fraction >= 0 && a.max_hole_fraction <= 1))
+    Fail("plan: --max-hole-fraction must be in [0, 1] (got ", a.max_hole_fraction, ")");
+  spec.object.repair.orient = !a.no_mesh_repair;
+  spec.object.repair.max_hole_area_fraction = a.no_mesh_repair ? 0.0 : a.max_hole_fraction;
   spec.rest.poses = a.rest;
   spec.rest.pose = a.rest_pose;
   spec.rest.base_map = a.base_map;
@@ -283,6 +289,11 @@ void RegisterPlanCommands(CLI::App& app) {
   plan->add_flag("--no-reach", args->no_reach, "Do not filter candidates by the arms map (line 3)");
   plan->add_flag("--no-palm", args->no_palm,
                  "Only the paper's medial candidates: no palm candidates for parts too big for one hand");
+  plan->add_flag("--no-mesh-repair", args->no_mesh_repair,
+                 "Plan on the mesh as loaded: no outward orientation of inward-wound parts, no hole filling");
+  plan->add_option("--max-hole-fraction", args->max_hole_fraction,
+                   "Fill a mesh hole when its patch has at most this fraction of the mesh's area (0 = never)")
+      ->capture_default_str();
   plan->add_option("--optimizer", args->optimizer, "Manipulability optimiser: nullspace (default) or paper (Algorithm 2 as written)");
   plan->add_option("--standoff", args->standoff, "First back-off of the grasp frame along the approach (m); then 5 mm steps while the open hand collides");
   plan->add_option("--mu", args->mu, "Friction coefficient");

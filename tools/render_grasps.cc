@@ -7,7 +7,8 @@
 
 #include "core/error.h"
 #include "core/pose.h"
-#include "geometry/mesh_io.h"
+#include "geometry/mesh_repair.h"
+#include "query/recheck.h"
 #include "grasp/hand_model.h"
 #include "render/camera.h"
 #include "render/colormap.h"
@@ -30,7 +31,12 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
   if (grasps.empty()) Fail("render: object '", object_name, "' has no grasps in '", gdb.path(), "'");
   MeshLoadOptions lo;
   lo.scale = obj->scale;
-  const TriangleMesh mesh = LoadMesh(obj->mesh_path, lo);
+  // The mesh as the first grasp's run loaded it (its mesh repair).
+  std::string params = "{}";
+  for (const db::RunRecord& r : gdb.ListRuns()) {
+    if (r.id == grasps.front().run_id) params = r.params_json;
+  }
+  const TriangleMesh mesh = LoadRepairedMesh(obj->mesh_path, lo, MeshRepairFromRunParams(params));
   const RobotModel& model = profile.model();
   std::vector<TriangleMesh> link_mesh(model.num_links());
   for (int k = 0; k < model.num_links(); ++k) link_mesh[k] = LinkCollisionMesh(model.link(k));

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <unordered_map>
 
@@ -150,6 +151,73 @@ std::vector<GraspCandidate> ComputeCandidates(const MedialAxis& axis, const Cand
     (c.type == 0 ? st.axis_candidates : st.rim_candidates) += n;
   }
   if (stats_out != nullptr) *stats_out = st;
+  return out;
+}
+
+std::vector<GraspCandidate> ComputeShellRimCandidates(const TriangleMesh& mesh,
+                                                      const std::vector<std::vector<int>>& loops,
+                                                      const CandidateOptions& opts, CandidateStats* stats) {
+  std::vector<GraspCandidate> out;
+  if (!(opts.shell_rim_spacing > 0) || loops.empty()) return out;
+  // The one triangle of each open edge.
+  std::map<std::pair<int, int>, int> edge_tri;
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const auto& t = mesh.triangles[i];
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+      auto it = edge_tri.find(key);
+      if (it == edge_tri.end()) {
+        edge_tri.emplace(key, static_cast<int>(i));
+      } else {
+        it->second = -1;  // used twice: not an open edge
+      }
+    }
+  }
+  for (const std::vector<int>& loop : loops) {
+    if (stats != nullptr) ++stats->shell_rims;
+    double next = 0.5 * opts.shell_rim_spacing, walked = 0.0;
+    for (size_t k = 0; k < loop.size(); ++k) {
+      const int a = loop[k], b = loop[(k + 1) % loop.size()];
+      const Vec3 pa = mesh.vertices[a], pb = mesh.vertices[b];
+      const double len = (pb - pa).norm();
+      const auto it = edge_tri.find(std::make_pair(std::min(a, b), std::max(a, b)));
+      if (len <= 0 || it == edge_tri.end() || it->second < 0) {
+        walked += len;
+        continue;
+      }
+      const Eigen::Vector3i& t = mesh.triangles[it->second];
+      int c = t[0];
+      for (int j = 0; j < 3; ++j) {
+        if (t[j] != a && t[j] != b) c = t[j];
+      }
+      const Vec3 e = (pb - pa) / len;
+      const Vec3 n = mesh.FaceNormalScaled(it->second);
+      if (!(n.norm() > 0)) {
+        walked += len;
+        continue;
+      }
+      Vec3 out_dir = e.cross(n).normalized();  // in the tangent plane, perpendicular to the rim
+      if ((mesh.vertices[c] - pa).dot(out_dir) > 0) out_dir = -out_dir;
+      while (next <= walked + len) {
+        GraspCandidate g;
+        g.type = GraspCandidate::kPlaneRim;
+        g.sphere = -1;
+        g.radius = 0.0;
+        g.approach_O = -out_dir;
+        g.p_OG = pa + (next - walked) * e + opts.shell_rim_depth * g.approach_O;
+        g.orientation_O = e;
+        out.push_back(g);
+        if (opts.flipped) {
+          g.orientation_O = -e;
+          out.push_back(g);
+        }
+        next += opts.shell_rim_spacing;
+      }
+      walked += len;
+    }
+  }
+  if (stats != nullptr) stats->shell_rim_candidates += static_cast<int>(out.size());
   return out;
 }
 

@@ -53,6 +53,10 @@ struct CandidateOptions {
   double spacing = 0.0;
   /// Spheres with fewer accepted neighbours (itself included) give no candidate (PCA undefined).
   int min_neighbors = 8;
+  /// Thin-shell rims (ComputeShellRimCandidates): one candidate pair every shell_rim_spacing metres
+  /// along each open rim, its grasp point shell_rim_depth metres in from the rim; spacing 0 = none.
+  double shell_rim_spacing = 0.02;
+  double shell_rim_depth = 0.01;
 };
 
 struct CandidateStats {
@@ -64,12 +68,25 @@ struct CandidateStats {
   int few_neighbors = 0;     // thinned spheres with < min_neighbors neighbours
   int axis_spheres = 0, rim_spheres = 0, plane_spheres = 0;  // classification of the thinned spheres
   int axis_candidates = 0, rim_candidates = 0;
+  int shell_rims = 0, shell_rim_candidates = 0;  // ComputeShellRimCandidates: open rims, their candidates
 };
 
 /// Grasp candidates of a medial axis; deterministic order (by sphere index, then direction).
 /// Throws bigrasp::Error for invalid options (rho_axis > rho_plane, axis_directions < 1, ...).
 std::vector<GraspCandidate> ComputeCandidates(const MedialAxis& axis, const CandidateOptions& opts,
                                               CandidateStats* stats = nullptr);
+
+/// Candidates on the open rims of a thin shell (a glass, a bowl, a scan with a large hole left
+/// open; MeshRepairReport::open_loops): where the mesh is a single sheet, the medial axis has no
+/// sphere at the rim. Along each loop (vertex indices into mesh), every opts.shell_rim_spacing
+/// metres (the first at half a spacing), a kPlaneRim candidate (sphere -1, radius 0) whose
+/// approach lies in the sheet's tangent plane, perpendicular to the rim and pointing from beyond
+/// the rim into the sheet, whose orientation is the rim's direction (and its reverse when
+/// opts.flipped), so the fingers close across the sheet; its point is opts.shell_rim_depth in
+/// from the rim. Counts in stats (added to, not reset). Deterministic order (loop, then arc length).
+std::vector<GraspCandidate> ComputeShellRimCandidates(const TriangleMesh& mesh,
+                                                      const std::vector<std::vector<int>>& loops,
+                                                      const CandidateOptions& opts, CandidateStats* stats = nullptr);
 
 /// The hand frame of a candidate: X_OG with z = approach_O (into the object), y = orientation_O,
 /// x = y cross z, origin p_OG - standoff * approach_O (standoff in metres, >= 0 backs the hand out of

@@ -458,10 +458,14 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   }
   PreparedObject obj = PrepareObject(entry.path, *profile, oopt, res.name);
   res.name = obj.name;
-  log.Info(StrPrintf("object %s: %zu triangles, %zu medial spheres, %zu candidates (%d axis, %d rim, %d palm), %.2f s",
-                  obj.name.c_str(), obj.mesh.NumTriangles(), obj.medial.spheres.size(), obj.candidates.size(),
-                  obj.candidate_stats.axis_candidates, obj.candidate_stats.rim_candidates,
-                  obj.palm_stats.candidates, obj.seconds));
+  log.Info(StrPrintf("object %s: %zu triangles, %zu medial spheres, %zu candidates (%d axis, %d rim, %d shell rim, %d "
+                     "palm), %.2f s",
+                     obj.name.c_str(), obj.mesh.NumTriangles(), obj.medial.spheres.size(), obj.candidates.size(),
+                     obj.candidate_stats.axis_candidates, obj.candidate_stats.rim_candidates,
+                     obj.candidate_stats.shell_rim_candidates, obj.palm_stats.candidates, obj.seconds));
+  if (obj.repair.triangles_reversed > 0 || obj.repair.holes > 0) {
+    for (const std::string& line : obj.repair.Lines()) log.Info(StrPrintf("object %s: mesh %s", obj.name.c_str(), line.c_str()));
+  }
   if (stopped()) {
     res.outcome = ObjectOutcome::kNotStarted;  // before anything is written
     return res;
@@ -523,6 +527,9 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
       res.planned = true;
       PlanSlots(ObjectPlan{setup, obj, rest, context, sink, log, stop, hooks, rs}, &res, &stats, &fin);
     }
+    // An object left open by the repair that ends exhausted says so: its holes may be why.
+    if (res.outcome == ObjectOutcome::kExhausted && !obj.repair.open_reason.empty())
+      res.reason += "; mesh " + obj.repair.open_reason;
     fin.status = FinalStatus(res);
     fin.reason = res.reason;
     sink.Finish(fin);

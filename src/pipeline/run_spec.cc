@@ -94,7 +94,9 @@ json Candidates(const CandidateOptions& o) {
           {"axis_directions", o.axis_directions},
           {"flipped", o.flipped},
           {"spacing", o.spacing},
-          {"min_neighbors", o.min_neighbors}};
+          {"min_neighbors", o.min_neighbors},
+          {"shell_rim_spacing", o.shell_rim_spacing},
+          {"shell_rim_depth", o.shell_rim_depth}};
 }
 
 json PalmCandidates(const PalmCandidateOptions& o) {
@@ -103,6 +105,11 @@ json PalmCandidates(const PalmCandidateOptions& o) {
           {"flat_radius", o.flat_radius}, {"flat_angle_deg", o.flat_angle_deg},
           {"mu", o.mu},                   {"directions", o.directions},
           {"max_candidates", o.max_candidates}};
+}
+
+json MeshRepair(const MeshRepairOptions& o) {
+  return {{"orient", o.orient}, {"max_hole_area_fraction", o.max_hole_area_fraction},
+          {"max_hole_edges", o.max_hole_edges}};
 }
 
 json PalmPlacement(const PalmPlacementOptions& o) {
@@ -134,7 +141,10 @@ json Planner(const PlannerOptions& p) {
 json ObjectSetup(const ObjectSetupOptions& o) {
   json medial = Medial(o.medial);
   medial["seed"] = o.seed;
-  return {{"medial", medial}, {"candidates", Candidates(o.candidates)}, {"palm_candidates", PalmCandidates(o.palm)}};
+  return {{"medial", medial},
+          {"candidates", Candidates(o.candidates)},
+          {"palm_candidates", PalmCandidates(o.palm)},
+          {"mesh_repair", MeshRepair(o.repair)}};
 }
 
 json Rest(const RestSpec& r) {

@@ -94,9 +94,10 @@ nlohmann::json Medial(const MedialOptions& o);
 nlohmann::json Candidates(const CandidateOptions& o);  ///< not max_radius (the robot's hands set it)
 nlohmann::json PalmCandidates(const PalmCandidateOptions& o);  ///< not line_contacts (the robot's hands set it)
 nlohmann::json PalmPlacement(const PalmPlacementOptions& o);
+nlohmann::json MeshRepair(const MeshRepairOptions& o);
 /// Not use_reach_map (RunSpec's, a top-level key) nor accept_coa (plan --rest sets it: the "rest" key).
 nlohmann::json Planner(const PlannerOptions& o);
-/// medial, candidates, palm_candidates (the seed inside medial); not scale (stored per object) nor
+/// medial, candidates, palm_candidates (the seed inside medial), mesh_repair; not scale (stored per object) nor
 /// max_triangles (a refusal limit: a mesh over it is refused, not planned differently).
 nlohmann::json ObjectSetup(const ObjectSetupOptions& o);
 /// Not base_map (a path; its file_sha256 is the identity).

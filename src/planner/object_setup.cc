@@ -19,7 +19,7 @@ PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& p
   MeshLoadOptions lo;
   lo.scale = options.scale;
   lo.max_triangles = options.max_triangles;
-  po.mesh = LoadMesh(mesh_path, lo);
+  po.mesh = LoadRepairedMesh(mesh_path, lo, options.repair, &po.repair);
   po.medial = ComputeMedialAxis(po.mesh, options.medial, options.seed);
   // Medial candidates are closed on by the hands with fingers (a palm-only hand only presses).
   const bool palm_only[2] = {profile.hand(Side::kLeft).palm_only(), profile.hand(Side::kRight).palm_only()};
@@ -27,7 +27,12 @@ PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& p
   co.max_radius = std::min(profile.hand(Side::kLeft).max_grasp_radius,
                            profile.hand(Side::kRight).max_grasp_radius);
   if (palm_only[0] != palm_only[1]) co.max_radius = profile.hand(palm_only[0] ? Side::kRight : Side::kLeft).max_grasp_radius;
-  if (!(palm_only[0] && palm_only[1])) po.candidates = ComputeCandidates(po.medial, co, &po.candidate_stats);
+  if (!(palm_only[0] && palm_only[1])) {
+    po.candidates = ComputeCandidates(po.medial, co, &po.candidate_stats);
+    // A thin shell's open rims (holes the repair left open): the medial axis has no sphere there.
+    const auto rims = ComputeShellRimCandidates(po.mesh, po.repair.open_loops, co, &po.candidate_stats);
+    po.candidates.insert(po.candidates.end(), rims.begin(), rims.end());
+  }
   if (options.palm.enabled) {
     PalmCandidateOptions pc = options.palm;
     if (!(pc.min_width > 0)) pc.min_width = 2.0 * co.max_radius;

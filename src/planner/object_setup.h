@@ -10,6 +10,7 @@
 
 #include "geometry/mesh.h"
 #include "geometry/mesh_io.h"
+#include "geometry/mesh_repair.h"
 #include "grasp/palm_candidates.h"
 #include "kinematics/robot_profile.h"
 #include "medial/candidates.h"
@@ -19,6 +20,9 @@ namespace bigrasp {
 
 struct ObjectSetupOptions {
   double scale = 1.0;       ///< mesh units -> metres (applied after the file's own unit)
+  /// Windings turned outward and small holes filled at load (geometry/mesh_repair.h), before the
+  /// medial axis, the candidates and everything after them see the mesh.
+  MeshRepairOptions repair;
   MedialOptions medial;
   CandidateOptions candidates;  ///< max_radius is replaced by the hands' limit (see below)
   /// Palm candidates for parts too big for one hand (grasp/palm_candidates.h); min_width 0 = twice
@@ -34,7 +38,8 @@ struct PreparedObject {
   std::string name;         ///< file stem unless given
   std::string mesh_path;    ///< as given
   double scale = 1.0;
-  TriangleMesh mesh;        ///< frame O, metres
+  TriangleMesh mesh;        ///< frame O, metres, repaired
+  MeshRepairReport repair;  ///< what the repair did (object info prints it)
   MedialAxis medial;
   std::vector<GraspCandidate> candidates;  ///< medial candidates first, then palm candidates
   CandidateStats candidate_stats;
@@ -42,7 +47,7 @@ struct PreparedObject {
   double seconds = 0.0;     ///< load + medial axis + candidates
 };
 
-/// Loads `mesh_path` and computes its candidates. The candidates' radius limit is the smaller of
+/// Loads `mesh_path` (LoadRepairedMesh with options.repair) and computes its candidates. The candidates' radius limit is the smaller of
 /// the two hands' max_grasp_radius (both hands draw from the same candidate set).
 /// Throws Error naming the file for a bad mesh.
 PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& profile,

@@ -37,6 +37,25 @@ RecheckOptions RecheckOptions::FromRunParams(const std::string& params_json) {
     if (ik.contains("tol_rotation") && ik["tol_rotation"].is_number())
       o.tol_rotation = 1.5 * ik["tol_rotation"].get<double>();
   }
+  o.mesh_repair = MeshRepairFromRunParams(params_json);
+  return o;
+}
+
+MeshRepairOptions MeshRepairFromRunParams(const std::string& params_json) {
+  const nlohmann::json j = nlohmann::json::parse(params_json, nullptr, false);
+  if (!j.is_object()) Fail("re-check: run parameters are not a JSON object");
+  MeshRepairOptions o;
+  if (!j.contains("mesh_repair") || !j["mesh_repair"].is_object()) {
+    o.orient = false;  // planned before the repair existed: the mesh as loaded
+    o.max_hole_area_fraction = 0.0;
+    return o;
+  }
+  const nlohmann::json& m = j["mesh_repair"];
+  if (m.contains("orient") && m["orient"].is_boolean()) o.orient = m["orient"].get<bool>();
+  if (m.contains("max_hole_area_fraction") && m["max_hole_area_fraction"].is_number())
+    o.max_hole_area_fraction = m["max_hole_area_fraction"].get<double>();
+  if (m.contains("max_hole_edges") && m["max_hole_edges"].is_number_integer())
+    o.max_hole_edges = m["max_hole_edges"].get<int>();
   return o;
 }
 

@@ -13,6 +13,7 @@
 
 #include "db/records.h"
 #include "geometry/mesh.h"
+#include "geometry/mesh_repair.h"
 #include "kinematics/robot_profile.h"
 
 namespace bigrasp {
@@ -35,6 +36,10 @@ struct RecheckOptions {
   /// and itself (Algorithm 1, line 9), and with the stored closed hands the body (all links but the
   /// hands) against the object and the whole robot against itself.
   bool collisions = true;
+  /// How the run repaired the object mesh at load (runs.params "mesh_repair"): the re-check loads
+  /// the mesh the same way (LoadRepairedMesh). Runs planned before the repair existed have no key:
+  /// no repair (orient false, no hole filling).
+  MeshRepairOptions mesh_repair;
 
   /// The tolerances and friction model a run used (runs.params JSON, pipeline/run_spec.cc:
   /// "wrench": {"mu", "cone_edges"} (older runs: top-level "mu", "cone_edges"), "ik":
@@ -42,6 +47,10 @@ struct RecheckOptions {
   /// Throws Error if params_json is not a JSON object.
   static RecheckOptions FromRunParams(const std::string& params_json);
 };
+
+/// The mesh repair a run's params name (see RecheckOptions::mesh_repair). Throws Error if
+/// params_json is not a JSON object.
+MeshRepairOptions MeshRepairFromRunParams(const std::string& params_json);
 
 /// Checks stored grasps of one object for one robot. Built once (collision models of the robot,
 /// the object and every link); Check is const and thread-safe.

@@ -12,7 +12,7 @@
 #include "core/error.h"
 #include "core/pose.h"
 #include "core/rng.h"
-#include "geometry/mesh_io.h"
+#include "geometry/mesh_repair.h"
 #include "kinematics/ik.h"
 #include "planner/bimanual_kinematics.h"
 #include "query/query.h"
@@ -36,7 +36,9 @@ TriangleMesh LoadObjectMesh(const db::ObjectRecord& object, const std::string& o
   MeshLoadOptions lo;
   lo.scale = object.scale > 0 ? object.scale : 1.0;
   try {
-    return LoadMesh(path, lo);
+    // Only the collision check reads it (unsigned, winding-blind): the default repair's filled
+    // holes are what a new run plans against.
+    return LoadRepairedMesh(path, lo, MeshRepairOptions{});
   } catch (const Error& e) {
     Fail("query --solve: object '", object.name, "': ", e.what(),
          override_path.empty() ? " (mesh path from the database; pass --object-mesh PATH or --no-collision-check)"

@@ -77,10 +77,11 @@ TEST(RunSpecFields, EveryOptionsFieldHasACanonicalKeyOrAListedReason) {
   ExpectCovered<PalmCandidateOptions>("PalmCandidateOptions", canonical::PalmCandidates({}).size(),
                                       {"line_contacts: PrepareObject sets it from the robot's hands"});
   ExpectCovered<PalmPlacementOptions>("PalmPlacementOptions", canonical::PalmPlacement({}).size(), {});
+  ExpectCovered<MeshRepairOptions>("MeshRepairOptions", canonical::MeshRepair({}).size(), {});
   ExpectCovered<PlannerOptions>("PlannerOptions", canonical::Planner({}).size(),
                                 {"use_reach_map: RunSpec::use_reach_map, a top-level key",
                                  "accept_coa: plan --rest sets it; the 'rest' key is its identity"});
-  // The seed sits inside "medial"; ObjectSetup's keys are medial, candidates, palm_candidates.
+  // The seed sits inside "medial"; ObjectSetup's keys are medial, candidates, palm_candidates, mesh_repair.
   ExpectCovered<ObjectSetupOptions>("ObjectSetupOptions", canonical::ObjectSetup({}).size() + 1,
                                     {"scale: stored per object", "max_triangles: a refusal limit, not a result"});
   ExpectCovered<RestReachOptions>("RestReachOptions", canonical::Rest({}).at("projection").size(), {});
@@ -108,6 +109,8 @@ TEST(RunSpecFields, ChangedFieldsChangeTheParams) {
   EXPECT_TRUE(changed([](RunSpec& s) { s.planner.closing_object.distance.max_bytes = 1 << 20; }));
   EXPECT_TRUE(changed([](RunSpec& s) { s.object.medial.grid_cell = 0.01; }));
   EXPECT_TRUE(changed([](RunSpec& s) { s.object.palm.max_candidates = 10; }));
+  EXPECT_TRUE(changed([](RunSpec& s) { s.object.repair.orient = false; }));
+  EXPECT_TRUE(changed([](RunSpec& s) { s.object.repair.max_hole_area_fraction = 0.05; }));
   EXPECT_FALSE(changed([](RunSpec& s) { s.threads = 7; }));
   EXPECT_FALSE(changed([](RunSpec& s) { s.planner.closing_object.distance.num_threads = 3; }));
 }
