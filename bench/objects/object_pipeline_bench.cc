@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "geometry/mesh_io.h"
+#include "geometry/mesh_repair.h"
 #include "medial/candidates.h"
 #include "medial/medial_axis.h"
 
@@ -41,8 +42,8 @@ int main(int argc, char** argv) {
     meshes = {src + "/data/objects/vase.obj", src + "/data/objects/bicycle.obj", shared + "/objects/vase_aws.dae",
               shared + "/objects/bicycle_pybullet.stl:0.62", shared + "/objects/ycb_003_cracker_box.obj"};
   }
-  std::printf("| mesh | triangles | spheres | candidates (axis/rim) | load s | medial s | candidates s | total s |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+  std::printf("| mesh | triangles | spheres | candidates (axis/rim) | load s | repair s | medial s | candidates s | total s |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   int under_1s = 0;
   for (const auto& spec : meshes) {
     std::string path = spec;
@@ -52,18 +53,21 @@ int main(int argc, char** argv) {
       path = spec.substr(0, colon);
       lopts.scale = std::atof(spec.c_str() + colon + 1);
     }
-    std::vector<double> tl, tm, tc, tt;
+    std::vector<double> tl, tr, tm, tc, tt;
     size_t tris = 0, spheres = 0;
     CandidateStats st;
     for (int r = 0; r < repeat; ++r) {
       const double t0 = Now();
-      const TriangleMesh mesh = LoadMesh(path, lopts);
+      TriangleMesh mesh = LoadMesh(path, lopts);
+      const double t0r = Now();
+      RepairObjectMesh(&mesh);  // as PrepareObject does (geometry/mesh_repair.h)
       const double t1 = Now();
       const MedialAxis axis = ComputeMedialAxis(mesh, mopts, 1);
       const double t2 = Now();
       const auto cands = ComputeCandidates(axis, CandidateOptions{}, &st);
       const double t3 = Now();
-      tl.push_back(t1 - t0);
+      tl.push_back(t0r - t0);
+      tr.push_back(t1 - t0r);
       tm.push_back(t2 - t1);
       tc.push_back(t3 - t2);
       tt.push_back(t3 - t0);
@@ -75,9 +79,9 @@ int main(int argc, char** argv) {
       return v[v.size() / 2];
     };
     const std::string name = spec.substr(spec.find_last_of('/') + 1);
-    std::printf("| %s | %zu | %zu | %d (%d/%d) | %.3f | %.3f | %.3f | %.3f |\n", name.c_str(), tris, spheres,
-                st.axis_candidates + st.rim_candidates, st.axis_candidates, st.rim_candidates, med(tl), med(tm), med(tc),
-                med(tt));
+    std::printf("| %s | %zu | %zu | %d (%d/%d) | %.3f | %.3f | %.3f | %.3f | %.3f |\n", name.c_str(), tris, spheres,
+                st.axis_candidates + st.rim_candidates, st.axis_candidates, st.rim_candidates, med(tl), med(tr), med(tm),
+                med(tc), med(tt));
     std::fflush(stdout);
     if (med(tt) < 1.0) ++under_1s;
   }

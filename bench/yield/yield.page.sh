@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# title: Library yield: palm candidates vs the paper's medial candidates (issue 13, item 4)
+# title: Library yield: palm candidates vs the paper's medial candidates (issue 13, item 4); scans as they come (issue 27)
 # Page generator for docs/bench/yield.md (protocol: scripts/bench.sh). Runs bench/yield/yield.sh into
 # WORK_DIR and prints the library's meshes (native sizes and scales), the load the script recorded
-# and its tables (OUT/results.txt).
+# and its tables (OUT/results.txt); then bench/yield/scans.sh (the YCB scans and their inward-wound
+# and punched copies, with and without the mesh repair) and its tables (OUT/scans/scans.txt).
 set -euo pipefail
 . "$SOURCE_DIR/scripts/bench_lib.sh"
 out=$WORK_DIR/yield
@@ -13,6 +14,7 @@ if [ "${QUICK:-0}" = 1 ]; then
 else
   bench_run bench/yield/yield.sh --out "$out" >&2
 fi
+bench_run bench/yield/scans.sh --out "$out/scans" --arms-map "$out/arms.reach" >&2
 echo "## Library"
 echo
 echo "| mesh | native size (m) | triangles | scales (for 10, 14, 18, 22, 26, 30, 36, 42, 50, 60 cm) |"
@@ -38,3 +40,13 @@ echo
 echo "## Results"
 echo
 cat "$out/results.txt"
+echo
+echo "## Scans as they come: inward-wound and punched copies (issue 27)"
+echo
+echo "The meshes (\`bigrasp object info\` of each, the \`repair:\` lines say what the load-time repair did):"
+echo
+echo '```'
+cat "$out/scans/info.txt"
+echo '```'
+echo
+cat "$out/scans/scans.txt"

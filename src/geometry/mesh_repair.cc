@@ -103,6 +103,28 @@ WalkResult MakeConsistent(TriangleMesh* mesh) {
   return w;
 }
 
+// Vertices numbered by their first use in triangle-corner order (t0.a, t0.b, t0.c, t1.a, ...);
+// vertices no triangle uses keep their order after them.
+void RenumberVertices(TriangleMesh* mesh) {
+  std::vector<int> map(mesh->vertices.size(), -1);
+  std::vector<Vec3> out;
+  out.reserve(mesh->vertices.size());
+  for (auto& t : mesh->triangles) {
+    for (int k = 0; k < 3; ++k) {
+      int& m = map[t[k]];
+      if (m < 0) {
+        m = static_cast<int>(out.size());
+        out.push_back(mesh->vertices[t[k]]);
+      }
+      t[k] = m;
+    }
+  }
+  for (size_t v = 0; v < map.size(); ++v) {
+    if (map[v] < 0) out.push_back(mesh->vertices[v]);
+  }
+  mesh->vertices = std::move(out);
+}
+
 double TriangleArea(const TriangleMesh& m, size_t i) { return 0.5 * m.FaceNormalScaled(i).norm(); }
 
 // Turns every patch outward by the sign of its signed volume about its area centroid.
@@ -237,7 +259,7 @@ void FillHoles(TriangleMesh* mesh, const MeshRepairOptions& opt, MeshRepairRepor
           tris.push_back(t);
         }
         if (!patch.empty()) hole_area = patch_area;
-        if (!patch.empty() && patch_area <= max_area) {
+        if (!patch.empty() && max_area > 0 && patch_area <= max_area) {
           filled = true;
           ++r->holes_filled;
           r->fill_triangles += static_cast<int>(tris.size());
@@ -263,20 +285,38 @@ std::string Percent(double part, double whole) {
 
 MeshRepairReport RepairObjectMesh(TriangleMesh* mesh, const MeshRepairOptions& options) {
   MeshRepairReport r;
+  const bool fill = options.max_hole_area_fraction > 0;
   const std::vector<Eigen::Vector3i> input = mesh->triangles;
+  const std::vector<Vec3> input_vertices = mesh->vertices;
   for (size_t i = 0; i < mesh->triangles.size(); ++i) r.mesh_area += TriangleArea(*mesh, i);
   if (options.orient) {
     const WalkResult first = MakeConsistent(mesh);
     r.reversed_to_agree = first.reversed;
+    TurnOutward(mesh, first, &r);
   }
-  if (options.max_hole_area_fraction > 0) FillHoles(mesh, options, &r);
+  // Canonical vertex numbering (first use in triangle-corner order): the same mesh whatever order a
+  // file listed its vertices in, so that the holes below are traced alike.
+  // The holes are traced (and reported, and kept as rims) also when none may be filled.
+  if (options.orient || fill) {
+    RenumberVertices(mesh);
+    FillHoles(mesh, options, &r);
+  }
   if (options.orient) {
+    // Again with the fill triangles (made to agree with their patch); a patch the first pass left
+    // open may now be closed and decide differently.
     const WalkResult w = MakeConsistent(mesh);
+    MeshRepairReport second;
+    TurnOutward(mesh, w, &second);
     r.patches = w.patches;
     r.conflicting_edges = w.conflicts;
-    TurnOutward(mesh, w, &r);
+    r.patches_turned_outward += second.patches_turned_outward;
+    r.undecided_patches = second.undecided_patches;
   }
-  for (size_t i = 0; i < input.size(); ++i) r.triangles_reversed += mesh->triangles[i] != input[i];
+  for (size_t i = 0; i < input.size(); ++i) {
+    bool same = true;
+    for (int k = 0; k < 3; ++k) same = same && mesh->vertices[mesh->triangles[i][k]] == input_vertices[input[i][k]];
+    r.triangles_reversed += !same;
+  }
   const MeshReport after = AnalyzeMesh(*mesh);
   r.open_edges_after = after.open_edges;
   r.closed_after = after.closed;

@@ -15,6 +15,12 @@
 // coordinate. Reversing a triangle swaps its second and third corners, so an inward-wound copy
 // of a mesh (every triangle (a, b, c) written (a, c, b)) becomes the original mesh exactly, bit for bit.
 //
+// Vertex numbering: after the orientation, vertices are renumbered by their first use in
+// triangle-corner order (unused vertices last, in their order): a file that lists the same
+// vertices in another order (or whose loader numbers them by first use in the file's winding)
+// gives the same mesh. Meshes loaded from OBJ and STL are numbered that way already (so the repair
+// leaves an outward, closed one bit for bit as loaded), COLLADA ones usually (`vase_aws.dae` is not).
+//
 // Holes: every loop of open edges (edges used by one triangle) is a hole. A loop is filled by
 // CGAL::Polygon_mesh_processing::triangulate_hole_polyline (no new vertices; the triangles beside the
 // loop guide it) when the patch it gives has at most max_hole_area_fraction of the mesh's area and
@@ -55,8 +61,8 @@ struct MeshRepairReport {
   double mesh_area = 0.0;          ///< m^2, before filling
   int holes_open = 0;              ///< holes left open (too large, too long, or the filler found no patch)
   double largest_open_hole_area = 0.0;  ///< m^2 (the filler's patch, else the loop's vector area)
-  /// The simple holes left open, each as its loop of vertex indices (mesh vertices are never moved
-  /// or renumbered): the rims of a thin shell (ComputeShellRimCandidates).
+  /// The simple holes left open, each as its loop of vertex indices into the repaired mesh: the
+  /// rims of a thin shell (ComputeShellRimCandidates).
   std::vector<std::vector<int>> open_loops;
   int open_edges_after = 0;        ///< open edges left (holes left open and open edges on no loop)
   bool closed_after = false;       ///< no open, non-manifold or inconsistent edge after the repair
@@ -69,8 +75,8 @@ struct MeshRepairReport {
   std::string open_reason;
 };
 
-/// Repairs mesh in place as described above (vertices are never moved or added; triangles are
-/// reversed and appended). Deterministic. O(T log T) plus the hole filler's time per hole.
+/// Repairs mesh in place as described above (vertices are renumbered, never moved or added;
+/// triangles are reversed and appended). Deterministic. O(T log T) plus the hole filler's time per hole.
 MeshRepairReport RepairObjectMesh(TriangleMesh* mesh, const MeshRepairOptions& options = {});
 
 /// LoadMesh, then RepairObjectMesh: how every object mesh is read (plan, `object info | candidates |

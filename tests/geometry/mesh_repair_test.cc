@@ -19,6 +19,17 @@
 namespace bigrasp {
 namespace {
 
+// The same triangles, corner by corner, by position (whatever the vertex numbering).
+bool SameGeometry(const TriangleMesh& a, const TriangleMesh& b) {
+  if (a.triangles.size() != b.triangles.size()) return false;
+  for (size_t i = 0; i < a.triangles.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      if (a.Corner(i, k) != b.Corner(i, k)) return false;
+    }
+  }
+  return true;
+}
+
 TriangleMesh Repaired(TriangleMesh m, MeshRepairReport* r = nullptr, const MeshRepairOptions& o = {}) {
   const MeshRepairReport rep = RepairObjectMesh(&m, o);
   if (r != nullptr) *r = rep;
@@ -45,12 +56,38 @@ void ExpectInwardCopyRepairsToTheOriginal(const TriangleMesh& original, const st
 TEST(MeshRepair, OutwardClosedMeshesAreLeftAsTheyAre) {
   for (const TriangleMesh& m : {MakeBox(Vec3(0.3, 0.2, 0.1)), MakeSphere(0.1, 3), MakeTorus(0.2, 0.05)}) {
     MeshRepairReport r;
-    EXPECT_TRUE(Repaired(m, &r).triangles == m.triangles);
+    EXPECT_TRUE(SameGeometry(Repaired(m, &r), m));
     EXPECT_EQ(r.triangles_reversed, 0);
     EXPECT_EQ(r.holes, 0);
     EXPECT_TRUE(r.closed_after);
     EXPECT_EQ(r.Lines().front(), "orientation: outward as loaded (1 patch, nothing reversed)");
   }
+}
+
+// Loaded files are numbered by first use already: the repair leaves an outward mesh as loaded bit
+// for bit (vertices and indices), so results planned before the repair existed stay the same.
+TEST(MeshRepair, OutwardLoadedMeshesKeepTheirNumbering) {
+  for (const char* f : {"vase.obj", "box.obj", "bowl.obj", "bicycle.obj"}) {
+    const TriangleMesh m = LoadMesh(std::string(BIGRASP_SOURCE_DIR) + "/data/objects/" + f);
+    const TriangleMesh r = Repaired(m);
+    EXPECT_EQ(r.vertices, m.vertices) << f;
+    EXPECT_TRUE(r.triangles == m.triangles) << f;
+  }
+}
+
+TEST(MeshRepair, AnyVertexOrderGivesTheSameMesh) {
+  const TriangleMesh m = Repaired(MakeSphere(0.1, 3));
+  TriangleMesh shuffled = m;
+  std::vector<int> perm(m.vertices.size());
+  for (size_t i = 0; i < perm.size(); ++i) perm[i] = static_cast<int>(i);
+  Rng rng(9);
+  for (size_t i = perm.size() - 1; i > 0; --i) std::swap(perm[i], perm[static_cast<size_t>(rng.Uniform() * (i + 1))]);
+  for (size_t v = 0; v < perm.size(); ++v) shuffled.vertices[perm[v]] = m.vertices[v];
+  for (auto& t : shuffled.triangles) t = Eigen::Vector3i(perm[t[0]], perm[t[1]], perm[t[2]]);
+  ASSERT_NE(shuffled.vertices, m.vertices);
+  const TriangleMesh back = Repaired(ReverseWinding(shuffled));
+  EXPECT_EQ(back.vertices, m.vertices);
+  EXPECT_TRUE(back.triangles == m.triangles);
 }
 
 TEST(MeshRepair, InwardCopiesOfPrimitivesAndBundledObjectsRepairToTheOriginal) {
@@ -77,6 +114,14 @@ TEST(MeshRepair, InwardCopiesOfTheSharedScansRepairToTheOriginal) {
   for (const char* f : {"ycb_003_cracker_box.obj", "ycb_006_mustard_bottle.obj", "vase_aws_collision.dae",
                         "vase_aws.dae", "bicycle_pybullet.stl", "saucepan.dae"}) {
     const TriangleMesh m = LoadMesh(dir + f);
+    const TriangleMesh rm = Repaired(m);
+    int moved = 0;
+    for (size_t v = 0; v < std::min(rm.vertices.size(), m.vertices.size()); ++v) moved += rm.vertices[v] != m.vertices[v];
+    // vase_aws.dae's COLLADA meshes are not numbered by first use (it is renumbered; its results
+    // change anyway: its two seams are filled). The others keep their numbering, so their results do.
+    if (std::string(f) != "vase_aws.dae") {
+      EXPECT_EQ(moved, 0) << f << ": loaded numbering is not first use (" << m.vertices.size() << " vertices)";
+    }
     ExpectInwardCopyRepairsToTheOriginal(m, {}, f);
     int parts = 0;
     TrianglePartIds(m, &parts);
@@ -97,13 +142,13 @@ TEST(MeshRepair, SingleReversedFacesAgreeWithTheirNeighbours) {
   EXPECT_GT(AnalyzeMesh(m).inconsistent_edges, 0);
   MeshRepairReport r;
   const TriangleMesh fixed = Repaired(m, &r);
-  EXPECT_TRUE(fixed.triangles == sphere.triangles);
+  EXPECT_TRUE(SameGeometry(fixed, sphere));
   EXPECT_EQ(r.reversed_to_agree, reversed);  // triangle 0 (the walk's start) was outward
   EXPECT_EQ(r.triangles_reversed, reversed);
   EXPECT_EQ(r.patches_turned_outward, 0);
   // The same faces on the inward copy: the walk reverses the others, then the patch turns outward.
   const TriangleMesh fixed2 = Repaired(ReverseWinding(m));
-  EXPECT_TRUE(fixed2.triangles == sphere.triangles);
+  EXPECT_TRUE(SameGeometry(fixed2, sphere));
 }
 
 // Removes the triangles of `remove` (indices) from m.
@@ -172,7 +217,7 @@ TEST(MeshRepair, LargeHolesStayOpenAsAThinShellWithTheReason) {
   EXPECT_NE(r.open_reason.find("the fill limit is 1 %"), std::string::npos) << r.open_reason;
   // An open patch still turns outward (capped volume), inward glass included.
   EXPECT_TRUE(Repaired(ReverseWinding(glass)).triangles == out.triangles);
-  EXPECT_TRUE(out.triangles == glass.triangles);
+  EXPECT_TRUE(SameGeometry(out, glass));
   // A limit above the mouth's share fills it.
   MeshRepairOptions wide;
   wide.max_hole_area_fraction = 0.5;

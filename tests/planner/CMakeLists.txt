@@ -1,6 +1,7 @@
 bigrasp_add_test(test_planner
   THREADED "Planner.SameSeedSameGraspsWithOneOrTwoThreads"  # the thread pool; its fixture samples the reach map in threads
   SOURCES manipulability_opt_test.cc manipulability_cluster_test.cc planner_test.cc reference_scene.cc
+    inward_copy_test.cc
   LIBS bigrasp_planner bigrasp_geometry)
 # reference_scene.cc re-checks planned grasps with FCL used directly (not through collision/). fcl.pc
 # adds -std=c++11 to the compile flags: use only its include directories and libraries.

@@ -49,3 +49,7 @@ endif()
 # to kPlannerRevision.
 bigrasp_add_test(test_tools_tripwire SOURCES planner_tripwire_test.cc LIBS bigrasp_pipeline bigrasp_db bigrasp_core)
 add_dependencies(test_tools_tripwire bigrasp)
+# Scan meshes as they come (issue 27): inward-wound copies plan the outward mesh's grasps (db digest),
+# punched meshes are repaired, a mesh left open says why and its object ends exhausted with that reason.
+bigrasp_add_test(test_tools_scans SOURCES scan_repair_cli_test.cc LIBS bigrasp_geometry bigrasp_core)
+add_dependencies(test_tools_scans bigrasp)
