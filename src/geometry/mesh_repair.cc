@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <exception>
 #include <map>
 #include <tuple>
 #include <utility>
@@ -249,7 +250,11 @@ void FillHoles(TriangleMesh* mesh, const MeshRepairOptions& opt, MeshRepairRepor
           third.emplace_back(q.x(), q.y(), q.z());
         }
         std::vector<FillTriangle> patch;
-        CGAL::Polygon_mesh_processing::triangulate_hole_polyline(pts, third, std::back_inserter(patch));
+        try {
+          CGAL::Polygon_mesh_processing::triangulate_hole_polyline(pts, third, std::back_inserter(patch));
+        } catch (const std::exception&) {  // a CGAL precondition on a degenerate loop: left open
+          patch.clear();
+        }
         double patch_area = 0.0;
         std::vector<Eigen::Vector3i> tris;
         for (const FillTriangle& f : patch) {

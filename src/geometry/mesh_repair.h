@@ -44,7 +44,7 @@ struct MeshRepairOptions {
   /// rims open (a glass's mouth is ~10 % of its area, a bowl's ~30 %).
   double max_hole_area_fraction = 0.01;
   /// A hole with more boundary edges is left open (the hole filler is cubic in the worst case).
-  int max_hole_edges = 2000;
+  int max_hole_edges = 300;
 };
 
 struct MeshRepairReport {

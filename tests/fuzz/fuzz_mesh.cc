@@ -1,5 +1,6 @@
 // libFuzzer harness: mesh loading and validation, as `bigrasp object info` / `object poses` do it:
-// LoadMesh (assimp: OBJ, STL, PLY, OFF, COLLADA, glTF/GLB) -> AnalyzeMesh -> ComputeStablePoses.
+// LoadMesh (assimp: OBJ, STL, PLY, OFF, COLLADA, glTF/GLB) -> RepairObjectMesh (orientation, CGAL hole
+// filling) -> AnalyzeMesh -> ComputeStablePoses.
 // Input: byte 0 picks the file extension (kExtensions[byte % 7]), the rest is the file's content,
 // written to a per-process scratch folder. A bigrasp::Error is a clean rejection; anything else
 // (a crash, an ASan/UBSan report, another exception, a hang, a huge allocation) is a finding.
@@ -11,6 +12,7 @@
 #include "fuzz/fuzz_util.h"
 #include "geometry/mesh_analysis.h"
 #include "geometry/mesh_io.h"
+#include "geometry/mesh_repair.h"
 #include "geometry/stable_poses.h"
 
 namespace {
@@ -25,7 +27,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   bigrasp::fuzz::WriteFileOrDie(path, data + 1, size - 1);
   try {
     bigrasp::MeshLoadStats stats;
-    const bigrasp::TriangleMesh mesh = bigrasp::LoadMesh(path, {}, &stats);
+    bigrasp::TriangleMesh mesh = bigrasp::LoadMesh(path, {}, &stats);
+    (void)bigrasp::RepairObjectMesh(&mesh);  // as every object load does
     const bigrasp::MeshReport report = bigrasp::AnalyzeMesh(mesh);
     (void)report;
     // Resting poses about the vertex mean (strictly inside the hull whenever the hull is 3D), with
