@@ -165,7 +165,8 @@ def category(v):
     else:
         parts = e.split(";")
         k = parts[0] + (": " + parts[2].split(":")[0].strip() if len(parts) > 2 else "")
-    if "mesh open after repair" in e: k += " (mesh left open: thin shell)"
+    if "mesh open after repair" in e: k += " (mesh open after the repair: thin shell)"
+    if "mesh open, not repaired" in e: k += " (mesh open, not repaired)"
     return k
 print()
 print("Why objects have fewer than %d verified grasps (count of objects; full reasons: objects.error, OUT/*.out)" % G)

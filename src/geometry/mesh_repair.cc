@@ -325,7 +325,9 @@ MeshRepairReport RepairObjectMesh(TriangleMesh* mesh, const MeshRepairOptions& o
   const MeshReport after = AnalyzeMesh(*mesh);
   r.open_edges_after = after.open_edges;
   r.closed_after = after.closed;
-  if (after.open_edges > 0) {
+  if (after.open_edges > 0 && !options.orient && !fill) {
+    r.open_reason = StrPrintf("open, not repaired (--no-mesh-repair): %d open edges", after.open_edges);
+  } else if (after.open_edges > 0) {
     r.open_reason = StrPrintf("open after repair: %d open edges", after.open_edges);
     if (r.holes_open > 0) {
       r.open_reason += StrPrintf(

@@ -71,7 +71,8 @@ struct MeshRepairReport {
   /// `object info` and the planner's log; "unchanged" cases say so.
   std::vector<std::string> Lines() const;
   /// Nonempty when the mesh is still open after the repair: the thin-shell line naming the holes
-  /// left and why (area over the limit, too many edges, no patch found).
+  /// left and why (area over the limit, too many edges, no patch found); "open, not repaired
+  /// (--no-mesh-repair): ..." when no repair was asked for.
   std::string open_reason;
 };
 

@@ -230,7 +230,9 @@ TEST(MeshRepair, LargeHolesStayOpenAsAThinShellWithTheReason) {
   MeshRepairOptions none;
   none.orient = false;
   none.max_hole_area_fraction = 0;
-  EXPECT_TRUE(Repaired(ReverseWinding(glass), nullptr, none).triangles == ReverseWinding(glass).triangles);
+  MeshRepairReport rn;
+  EXPECT_TRUE(Repaired(ReverseWinding(glass), &rn, none).triangles == ReverseWinding(glass).triangles);
+  EXPECT_EQ(rn.open_reason.rfind("open, not repaired (--no-mesh-repair): 32 open edges", 0), 0u) << rn.open_reason;
 }
 
 TEST(MeshRepair, AFlatSheetHasNoOutsideAndGetsOneCanonicalWinding) {
