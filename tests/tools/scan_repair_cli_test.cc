@@ -11,6 +11,7 @@
 
 #include "geometry/mesh_io.h"
 #include "geometry/mesh_repair.h"
+#include "geometry/primitives.h"
 #include "shared_data.h"
 #include "tools/run_bigrasp.h"
 
@@ -142,6 +143,48 @@ TEST(ScanRepairCli, AMeshLeftOpenSaysWhyAndItsObjectEndsExhaustedWithThatReason)
   const std::string err = test::Slurp(dir + "/plan.err") + test::Slurp(dir + "/plan.out");
   EXPECT_NE(err.find("exhausted"), std::string::npos) << err;
   EXPECT_NE(err.find("; mesh open after repair: 4 open edges"), std::string::npos) << err;
+}
+
+// Thin shells (holes over the fill limit): an open glass grasped on its outer wall, an open bowl
+// (all its medial spheres thicker than a hand) only through the shell-rim candidates on its rim.
+TEST(ScanRepairCli, OpenGlassAndBowlPlanGraspsOnTheirWallsAndRims) {
+  const std::string dir = Dir("shells");
+  auto without = [](const TriangleMesh& m, auto drop) {
+    TriangleMesh out = m;
+    out.triangles.clear();
+    for (size_t i = 0; i < m.triangles.size(); ++i) {
+      if (!drop(m, i)) out.triangles.push_back(m.triangles[i]);
+    }
+    return out;
+  };
+  // A glass 20 cm wide, 32 cm high: a cylinder without its top cap.
+  const TriangleMesh glass = without(MakeCylinder(0.10, 0.32, 48), [](const TriangleMesh& m, size_t i) {
+    return m.Corner(i, 0).z() > 0.159 && m.Corner(i, 1).z() > 0.159 && m.Corner(i, 2).z() > 0.159;
+  });
+  // A bowl 36 cm wide: the lower half of a sphere (triangles with a corner above z = 0 dropped).
+  const TriangleMesh bowl = without(MakeSphere(0.18, 4), [](const TriangleMesh& m, size_t i) {
+    return m.Corner(i, 0).z() > 1e-9 || m.Corner(i, 1).z() > 1e-9 || m.Corner(i, 2).z() > 1e-9;
+  });
+  for (const auto& [name, mesh] : {std::pair<std::string, TriangleMesh>{"glass", glass}, {"bowl", bowl}}) {
+    SCOPED_TRACE(name);
+    const std::string path = dir + "/" + name + ".obj";
+    WriteObj(mesh, path);
+    const std::string info = RunOk({"object", "info", path}, dir, name + "_info");
+    EXPECT_NE(info.find("on 1 hole left open"), std::string::npos) << info;
+    const std::string cand = RunOk({"object", "candidates", path}, dir, name + "_cand");
+    const std::string line = Lines(cand, "candidates:");
+    EXPECT_NE(line.find("shell-rim (1 open rims)"), std::string::npos) << line;
+    EXPECT_EQ(line.find(" 0 shell-rim"), std::string::npos) << line;
+    if (name == "bowl") {
+      EXPECT_NE(line.find(" 0 axis, 0 plane-rim,"), std::string::npos) << line;
+    }
+    const std::string db = dir + "/" + name + ".db";
+    RunOk({"plan", "--robot", kArmar3, "--object", path, "--grasps", "5", "--seed", "3", "--threads", "2", "--quiet",
+           "--map-samples", "1000000", "--db", db},
+          dir, name + "_plan");
+    const std::string recheck = RunOk({"db", "recheck", db, "--robot", kArmar3}, dir, name + "_recheck");
+    EXPECT_NE(recheck.find("5 of 5 grasps pass the re-check"), std::string::npos) << recheck;
+  }
 }
 
 }  // namespace
