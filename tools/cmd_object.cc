@@ -73,10 +73,6 @@ TriangleMesh Load(const MeshArgs& a, MeshLoadStats* stats, MeshRepairReport* rep
   return mesh;
 }
 
-void PrintClosed(const char* label, const MeshReport& r) {
-  std::printf("%s%s%s\n", label, r.closed ? "yes" : "no", r.closed && !r.outward ? " (some part inward)" : "");
-}
-
 int RunInfo(const MeshArgs& a) {
   MeshLoadStats ls;
   MeshRepairReport repair;
@@ -92,7 +88,7 @@ int RunInfo(const MeshArgs& a) {
               lo.z(), hi.x(), hi.y(), hi.z(), size.x(), size.y(), size.z());
   std::printf("edges:       %d open, %d non-manifold, %d inconsistently oriented\n", r.open_edges,
               r.non_manifold_edges, r.inconsistent_edges);
-  PrintClosed("closed:      ", r);
+  std::printf("closed:      %s%s\n", r.closed ? "yes" : "no", r.closed && !r.outward ? " (some part inward)" : "");
   // After the repair: what the planner, the candidates and the re-check see.
   const MeshReport f = AnalyzeMesh(mesh);
   if (a.no_repair) {

@@ -32,11 +32,9 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
   MeshLoadOptions lo;
   lo.scale = obj->scale;
   // The mesh as the first grasp's run loaded it (its mesh repair).
-  std::string params = "{}";
-  for (const db::RunRecord& r : gdb.ListRuns()) {
-    if (r.id == grasps.front().run_id) params = r.params_json;
-  }
-  const TriangleMesh mesh = LoadRepairedMesh(obj->mesh_path, lo, MeshRepairFromRunParams(params));
+  const std::optional<db::RunRecord> run = gdb.ReadRun(grasps.front().run_id);
+  const TriangleMesh mesh =
+      LoadRepairedMesh(obj->mesh_path, lo, MeshRepairFromRunParams(run ? run->params_json : "{}"));
   const RobotModel& model = profile.model();
   std::vector<TriangleMesh> link_mesh(model.num_links());
   for (int k = 0; k < model.num_links(); ++k) link_mesh[k] = LinkCollisionMesh(model.link(k));
