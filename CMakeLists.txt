@@ -14,6 +14,18 @@ option(BIGRASP_TSAN "Build with ThreadSanitizer" OFF)
 option(BIGRASP_BUILD_TESTS "Build tests" ON)
 option(BIGRASP_BUILD_BENCH "Build benchmarks" ON)
 option(BIGRASP_MPI "Build 'plan --mpi' (Open MPI: libopenmpi-dev)" ON)
+# bigrasp validate / plan --validate (MuJoCo 2.2: libmujoco-dev; HACD: libbullet-extras-dev). Default:
+# on when both are installed (scripts/setup.sh installs them); a build without says so on 'validate'.
+find_package(mujoco QUIET)
+find_path(BULLET_HACD_INCLUDE_DIR HACD/hacdHACD.h PATH_SUFFIXES bullet)
+find_library(BULLET_HACD_LIBRARY HACD)
+if(mujoco_FOUND AND BULLET_HACD_INCLUDE_DIR AND BULLET_HACD_LIBRARY)
+  set(BIGRASP_MUJOCO_DEFAULT ON)
+else()
+  set(BIGRASP_MUJOCO_DEFAULT OFF)
+endif()
+option(BIGRASP_MUJOCO "Build 'bigrasp validate' (MuJoCo physics check: libmujoco-dev, libbullet-extras-dev)"
+       ${BIGRASP_MUJOCO_DEFAULT})
 option(BIGRASP_FUZZ "libFuzzer harnesses (tests/fuzz/, clang only): project code with fuzzer-no-link+ASan+UBSan" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
@@ -99,6 +111,13 @@ endforeach()
 add_subdirectory(kernels)
 if(EXISTS ${CMAKE_SOURCE_DIR}/db/CMakeLists.txt)
   add_subdirectory(db)
+endif()
+if(BIGRASP_MUJOCO)
+  if(NOT mujoco_FOUND OR NOT BULLET_HACD_INCLUDE_DIR OR NOT BULLET_HACD_LIBRARY)
+    message(FATAL_ERROR "BIGRASP_MUJOCO=ON but MuJoCo or HACD is missing: install libmujoco-dev and "
+                        "libbullet-extras-dev (scripts/setup.sh) or configure with -DBIGRASP_MUJOCO=OFF")
+  endif()
+  add_subdirectory(src/physics)  # above grasp and db
 endif()
 if(EXISTS ${CMAKE_SOURCE_DIR}/src/pipeline/CMakeLists.txt AND TARGET bigrasp_db)
   add_subdirectory(src/pipeline)  # above planner and db

@@ -28,6 +28,7 @@ add_library(bigrasp_db
   grasp_db_grasps.cc
   grasp_db_summaries.cc
   grasp_db_inspect.cc
+  grasp_db_physics.cc
   grasp_db_verify.cc
   grasp_db_export.cc
   grasp_writer.cc

@@ -146,13 +146,23 @@ std::vector<ObjectDigest> ContentDigest(const GraspDb& db, bool counters, bool m
     }
     // (run identity, attempt, content): the content breaks ties of two run rows with one identity.
     std::vector<std::tuple<std::string, int64_t, std::string>> grasps;
+    // Physics verdicts (schema 5) join their grasp's content; a grasp without any adds nothing, so
+    // the digest of a database never validated is what it was before verdicts existed.
+    std::map<int64_t, std::string> physics;
+    for (const PhysicsRecord& p : db.ReadPhysics(o.id)) {
+      Canon pc;
+      pc.Tag("physics").Str(p.protocol).Int(p.holds ? 1 : 0).Int(p.holds_strict ? 1 : 0).Dbl(p.slip_m).Dbl(p.slip_rad);
+      pc.Str(p.worst_direction).Dbl(p.sim_s).Str(p.reason).Str(CanonicalParams(p.params_json));
+      physics[p.grasp_id] += pc.str();
+    }
     GraspFilter of_object;
     of_object.object_id = o.id;
     db.ForEachGrasp(of_object, [&](const GraspRecord& g) {
       const auto run = identity.find(g.run_id);
       if (run == identity.end())
         Fail("digest grasp db '", db.path(), "': grasp ", g.id, " refers to a missing run ", g.run_id);
-      grasps.emplace_back(run->second, g.attempt, GraspContent(g));
+      const auto ph = physics.find(g.id);
+      grasps.emplace_back(run->second, g.attempt, ph == physics.end() ? GraspContent(g) : GraspContent(g) + ph->second);
     });
     std::sort(grasps.begin(), grasps.end());
     for (const auto& [run, attempt, content] : grasps) c.Tag("grasp").Str(run).Raw(content);

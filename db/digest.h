@@ -45,7 +45,8 @@ std::string GraspContent(const GraspRecord& g);
 /// mesh_sha256, scale, com, torque_scale, status and error, then (if `counters`) the integer
 /// counters of its run_object_stats rows (attempts, valid_grasps, bimanual_candidates,
 /// bimanual_hypotheses, cluster_count, wrench_count, collision_count; never the times) and its
-/// grasps, both sorted by (RunIdentity, attempt). Without `mesh_file` the mesh_sha256 is left out
+/// grasps, both sorted by (RunIdentity, attempt), each with its physics verdicts (schema 5; every
+/// field, params as canonical JSON) when it has any. Without `mesh_file` the mesh_sha256 is left out
 /// (hashed as empty): plans of two files with the same geometry (an inward-wound copy, another
 /// format) compare equal when their results are.
 std::vector<ObjectDigest> ContentDigest(const GraspDb& db, bool counters = true, bool mesh_file = true);

@@ -199,6 +199,21 @@ class GraspDb {
   void ForEachSummary(int64_t object_id, std::optional<double> min_epsilon, const std::optional<Box3>& box_O,
                       bool use_rtree, const std::function<void(const GraspSummary&)>& visit) const;
 
+  // ---- the physics check (schema 5; docs/physics.md) ------------------------------------------
+  /// Inserts or replaces verdicts (key: grasp_id, protocol) in ONE transaction. Throws Error for an
+  /// unknown grasp, a non-finite or negative slip, a bad direction or params that are not JSON.
+  void UpsertPhysics(const std::vector<PhysicsRecord>& verdicts);
+  /// Verdicts of the object's grasps (all objects if object_id is unset) under `protocol` (all
+  /// protocols if empty), ordered by (grasp_id, protocol).
+  std::vector<PhysicsRecord> ReadPhysics(std::optional<int64_t> object_id, const std::string& protocol = "") const;
+  /// Per object id: (grasps checked, grasps that hold) under `protocol`.
+  std::map<int64_t, std::pair<int64_t, int64_t>> PhysicsShares(const std::string& protocol) const;
+  /// Cached convex pieces (convex_pieces table) of a mesh: the blob, if stored.
+  std::optional<std::string> ReadConvexPieces(const std::string& mesh_sha256, double scale,
+                                              const std::string& mesh_repair, const std::string& method) const;
+  void StoreConvexPieces(const std::string& mesh_sha256, double scale, const std::string& mesh_repair,
+                         const std::string& method, const std::string& pieces, double seconds);
+
   // ---- merging (db/merge.h) --------------------------------------------------------------------
   /// Number of stored grasps per (run_id, object_id) that has any.
   std::map<std::pair<int64_t, int64_t>, int64_t> CountGraspsByRunObject() const;

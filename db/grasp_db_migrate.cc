@@ -1,11 +1,11 @@
 // GraspDb's in-place schema migrations, run by GraspDb::Open for kCreate / kReadWrite: version 1 -> 2
 // (the objects table rebuilt for its new status CHECK), 2 -> 3 (grasps gain left_kind, right_kind
-// and rest_pose; the rest_poses table) and 3 -> 4 (compact grasp rows: joints, cluster_extents and
+// and rest_pose; the rest_poses table), 3 -> 4 (compact grasp rows: joints, cluster_extents and
 // contacts as blobs, the robots' joint_names and contact_links; the grasps table rebuilt with the
-// same ids, the contacts table dropped). The steps from the file's version to the current one run in
-// ONE transaction, take their definitions from the embedded current schema so that a migrated file
-// reads like a new one, and re-read the version under the write lock (another process may migrate
-// the same file concurrently).
+// same ids, the contacts table dropped) and 4 -> 5 (the physics and convex_pieces tables). The
+// steps from the file's version to the current one run in ONE transaction, take their definitions
+// from the embedded current schema so that a migrated file reads like a new one, and re-read the
+// version under the write lock (another process may migrate the same file concurrently).
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -239,6 +239,12 @@ void Migrate3To4(Conn& c) {
   if (fk.Step()) fail(fk.Text(0), " row ", fk.Int(1), " refers to a missing ", fk.Text(2), " row");
 }
 
+// Schema version 4 -> 5: the physics check's tables (physics, convex_pieces), nothing else changes.
+void Migrate4To5(Conn& c) {
+  c.Exec(CurrentTableSql("physics").c_str());
+  c.Exec(CurrentTableSql("convex_pieces").c_str());
+}
+
 }  // namespace
 
 // From the file's version to the current one in ONE transaction: foreign keys off (set before the
@@ -246,7 +252,7 @@ void Migrate3To4(Conn& c) {
 // step, user_version = the current one. Any failure rolls everything back and leaves the file as it
 // was.
 void MigrateToCurrent(Conn& c) {
-  static_assert(kGraspDbSchemaVersion == 4, "add the step from the previous schema version");
+  static_assert(kGraspDbSchemaVersion == 5, "add the step from the previous schema version");
   c.Exec("PRAGMA foreign_keys = OFF");
   c.Exec("BEGIN IMMEDIATE");
   try {
@@ -255,6 +261,7 @@ void MigrateToCurrent(Conn& c) {
       if (from <= 1) Migrate1To2(c);
       if (from <= 2) Migrate2To3(c);
       if (from <= 3) Migrate3To4(c);
+      if (from <= 4) Migrate4To5(c);
       c.Exec(StrCat("PRAGMA user_version = ", kGraspDbSchemaVersion).c_str());
     }
     c.Exec("COMMIT");

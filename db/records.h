@@ -169,6 +169,24 @@ struct GraspSummary {
   std::optional<int64_t> rest_pose;  ///< grasps.rest_pose (plan --rest); none = planned free
 };
 
+/// A physics verdict of one grasp under one protocol (schema 5, physics table; docs/physics.md).
+struct PhysicsRecord {
+  int64_t grasp_id = 0;
+  std::string protocol;
+  bool holds = false;
+  bool holds_strict = false;
+  double slip_m = 0, slip_rad = 0;  // worst displacement (m) and rotation (rad) over the directions
+  std::string worst_direction;      // "+x" ... "-z", or "" when the push never ran
+  double sim_s = 0;                 // simulated seconds
+  std::string reason;               // why it does not hold ("" when it holds)
+  std::string params_json = "{}";   // protocol and model parameters (valid JSON)
+  bool operator==(const PhysicsRecord& o) const {
+    return grasp_id == o.grasp_id && protocol == o.protocol && holds == o.holds && holds_strict == o.holds_strict &&
+           slip_m == o.slip_m && slip_rad == o.slip_rad && worst_direction == o.worst_direction && sim_s == o.sim_s &&
+           reason == o.reason && params_json == o.params_json;
+  }
+};
+
 /// Axis-aligned box in O (m), closed: min <= p <= max.
 struct Box3 {
   Vec3 min = Vec3::Zero();

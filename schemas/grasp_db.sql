@@ -20,6 +20,9 @@
 --      layouts". Views robot_joints and robot_links list the names as rows. GraspDb::Open (write
 --      modes) migrates versions 1, 2 and 3 to 4 in ONE transaction (grasps table rebuilt, same ids).
 --      New files get 16 KiB pages (set by GraspDb::Open before this script; docs/database.md).
+--   5: the physics check (bigrasp validate, docs/physics.md): new tables physics (one verdict per
+--      grasp and protocol) and convex_pieces (the object meshes' convex pieces, cached per mesh).
+--      Migrated in place by creating the two tables (no other table changes).
 
 PRAGMA application_id = 1111970384;  -- 0x42475250, "BGRP"
 
@@ -154,6 +157,41 @@ CREATE TABLE rest_poses (
   PRIMARY KEY (object_id, pose)
 );
 
+-- schema 5: the physics check of a stored grasp (bigrasp validate / plan --validate; docs/physics.md).
+-- One verdict per (grasp, protocol). holds: in every one of the 6 push directions the object moved
+-- < hold_m and turned < hold_rad (params.protocol); holds_strict: the same under strict_m / strict_rad;
+-- slip_m / slip_rad: the worst displacement (m) and rotation (rad) over the directions (a direction
+-- stops once the object is drop_m away, so larger slips read as about drop_m); worst_direction:
+-- '+x', '-x', '+y', '-y', '+z', '-z' of O, '' when the simulation stopped before the push (reason
+-- says why: 'penetrating start: ...', a MuJoCo error); sim_s: simulated seconds; params: the
+-- protocol, the model's parameters, the convex pieces' method and the object's mass (JSON).
+CREATE TABLE physics (
+  grasp_id        INTEGER NOT NULL REFERENCES grasps(id),
+  protocol        TEXT NOT NULL,
+  holds           INTEGER NOT NULL CHECK (holds IN (0, 1)),
+  holds_strict    INTEGER NOT NULL CHECK (holds_strict IN (0, 1)),
+  slip_m          REAL NOT NULL CHECK (slip_m >= 0),
+  slip_rad        REAL NOT NULL CHECK (slip_rad >= 0),
+  worst_direction TEXT NOT NULL CHECK (worst_direction IN ('', '+x', '-x', '+y', '-y', '+z', '-z')),
+  sim_s           REAL NOT NULL CHECK (sim_s >= 0),
+  reason          TEXT NOT NULL DEFAULT '',  -- why it does not hold, in words ('' when it holds)
+  params          TEXT NOT NULL CHECK (json_valid(params)),
+  PRIMARY KEY (grasp_id, protocol)
+);
+
+-- schema 5: convex pieces of an object mesh for the physics check (physics/convex_pieces.h), cached
+-- per mesh file content, scale, load-time repair and method. pieces: uint32 piece count, per piece
+-- uint32 vertex count and float64[3] per vertex (little-endian), in O (m).
+CREATE TABLE convex_pieces (
+  mesh_sha256 TEXT NOT NULL,
+  scale       REAL NOT NULL,
+  mesh_repair TEXT NOT NULL,   -- the repair options' description (runs.params "mesh_repair")
+  method      TEXT NOT NULL,   -- the decomposition and its options
+  pieces      BLOB NOT NULL,
+  seconds     REAL NOT NULL,   -- computing time
+  PRIMARY KEY (mesh_sha256, scale, mesh_repair, method)
+);
+
 -- The robots' name lists as rows, for sqlite3 / pandas users (the blobs themselves need a decoder:
 -- plain SQL cannot turn bytes into a REAL; docs/database.md shows numpy's, and 'bigrasp db export'
 -- writes every grasp with its joints and contacts expanded).
@@ -180,4 +218,4 @@ CREATE TRIGGER grasps_coa_rtree_delete AFTER DELETE ON grasps BEGIN
   DELETE FROM grasps_coa_rtree WHERE id = OLD.id;
 END;
 
-PRAGMA user_version = 4;
+PRAGMA user_version = 5;

@@ -28,6 +28,12 @@ bigrasp_cli_family(DB_RECHECK cmd_db_recheck.cc bigrasp_query bigrasp_db bigrasp
 bigrasp_cli_family(DB_MERGE cmd_db_merge.cc bigrasp_db)
 bigrasp_cli_family(DB_REPORT cmd_db_report.cc bigrasp_db bigrasp_render bigrasp_planner nlohmann_json::nlohmann_json)
 bigrasp_cli_family(QUERY cmd_query.cc bigrasp_query bigrasp_db bigrasp_render)
+# validate: always compiled (a build without MuJoCo says so); the physics layer when BIGRASP_MUJOCO.
+if(TARGET bigrasp_physics)
+  bigrasp_cli_family(VALIDATE cmd_validate.cc bigrasp_query bigrasp_db bigrasp_physics)
+else()
+  bigrasp_cli_family(VALIDATE cmd_validate.cc bigrasp_query bigrasp_db)
+endif()
 
 if(BIGRASP_HAVE_PLAN_COMMANDS IN_LIST BIGRASP_CLI_DEFS)
   list(APPEND BIGRASP_CLI_SOURCES render_grasps.cc)  # pictures of planned grasps (plan, render)

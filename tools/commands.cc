@@ -48,6 +48,9 @@ void RegisterCommands(CLI::App& app) {
 #ifdef BIGRASP_HAVE_QUERY_COMMANDS
   RegisterQueryCommands(app);
 #endif
+#ifdef BIGRASP_HAVE_VALIDATE_COMMANDS
+  RegisterValidateCommand(app);
+#endif
 }
 
 }  // namespace bigrasp::tools

@@ -29,6 +29,7 @@ void RegisterDbRecheckCommand(CLI::App& app);
 void RegisterDbMergeCommands(CLI::App& app);   // db merge, db digest (tools/cmd_db_merge.cc)
 void RegisterDbReportCommand(CLI::App& app);   // db report (tools/cmd_db_report.cc)
 void RegisterQueryCommands(CLI::App& app);
+void RegisterValidateCommand(CLI::App& app);   // validate (tools/cmd_validate.cc)
 
 /// Prints each line on stderr as "bigrasp: warning: <line>" (e.g. RobotProfile::warnings()).
 inline void PrintWarnings(const std::vector<std::string>& lines) {

@@ -373,7 +373,7 @@ TEST(GraspDb, ForeignSqliteFileIsRejected) {
   RawExec(path, "CREATE TABLE grasps(a, b); INSERT INTO grasps VALUES (1, 2);");
   for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
-              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 4)");
+              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 5)");
   }
   // The foreign file was not modified.
   RawExec(path, "SELECT a FROM grasps");
@@ -428,16 +428,16 @@ TEST(GraspDb, OtherSchemaVersionIsRejected) {
   ScratchDir dir("version");
   const std::string path = dir.File("v.db");
   GraspDb::Open(path, OpenMode::kCreate);
-  RawExec(path, "PRAGMA user_version = 5");
+  RawExec(path, "PRAGMA user_version = 6");
   for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
-              "database '" + path + "' has schema version 5, newer than this bigrasp's 4; use a newer bigrasp");
+              "database '" + path + "' has schema version 6, newer than this bigrasp's 5; use a newer bigrasp");
   }
   RawExec(path, "PRAGMA user_version = 0");  // a bigrasp application id with no version
   for (OpenMode mode : {OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
               "open grasp db '" + path +
-                  "': schema version 0 is not supported (expected 4); written by another bigrasp version");
+                  "': schema version 0 is not supported (expected 5); written by another bigrasp version");
   }
 }
 
@@ -446,7 +446,7 @@ TEST(GraspDb, EmptyFileIsInitialisedByCreate) {
   const std::string path = dir.File("e.db");
   std::ofstream(path).close();
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, OpenMode::kReadWrite); }),
-            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 4)");
+            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 5)");
   GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
   EXPECT_TRUE(db.Verify().empty());
   // Reopening with kCreate keeps the content.
@@ -950,7 +950,7 @@ TEST(GraspDbMigration, Version1FileIsMigratedInPlaceKeepingIdsAndRows) {
     orphan.attempt = 100;
     EXPECT_NE(ErrorOf([&] { db.InsertGrasps({orphan}); }).find("FOREIGN KEY constraint failed"), std::string::npos);
   }
-  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 4);  // 1 -> 2 -> 3 -> 4 in one open
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 5);  // 1 -> 2 -> 3 -> 4 -> 5 in one open
   EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE name = 'objects_v2'"), 0);
   // The migrated tables are the ones a new file gets.
   const std::string fresh = dir.File("fresh.db");
@@ -962,7 +962,7 @@ TEST(GraspDbMigration, Version1FileIsMigratedInPlaceKeepingIdsAndRows) {
             RawInt(fresh, "SELECT count(*) FROM sqlite_master WHERE tbl_name = 'objects'"));
   EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master"), RawInt(fresh, "SELECT count(*) FROM sqlite_master"));
   // Opening again does nothing more.
-  EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadWrite).schema_version_at_open(), 4);
+  EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadWrite).schema_version_at_open(), 5);
   EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadOnly).ReadObject(f.bowl)->status, ObjectStatus::kExhausted);
 }
 
@@ -971,7 +971,7 @@ TEST(GraspDbMigration, Version2GainsCandidateKindsAndRestPoses) {
   ScratchDir dir("migrate_v2");
   const V1Fixture f = MakeVersion1File(dir, 2);
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
-            "open grasp db '" + f.v1 + "': schema version 2 is older than this bigrasp's 4; migrate it "
+            "open grasp db '" + f.v1 + "': schema version 2 is older than this bigrasp's 5; migrate it "
             "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
   {
     GraspDb db = GraspDb::Open(f.v1, OpenMode::kReadWrite);
@@ -991,7 +991,7 @@ TEST(GraspDbMigration, Version2GainsCandidateKindsAndRestPoses) {
     db.SetRestPoses(f.vase, {rp});
     EXPECT_EQ(db.ReadRestPoses(f.vase).size(), 1u);
   }
-  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 4);
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 5);
   const std::string fresh = dir.File("fresh.db");
   GraspDb::Open(fresh, OpenMode::kCreate);
   for (const char* table : {"robots", "objects", "grasps", "rest_poses"}) {
@@ -1006,7 +1006,7 @@ TEST(GraspDbMigration, Version3GetsCompactRowsKeepingEveryValue) {
   const V1Fixture f = MakeVersion1File(dir, 3);
   ASSERT_EQ(RawInt(f.v1, "SELECT count(*) FROM contacts"), 9 * 12);
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
-            "open grasp db '" + f.v1 + "': schema version 3 is older than this bigrasp's 4; migrate it "
+            "open grasp db '" + f.v1 + "': schema version 3 is older than this bigrasp's 5; migrate it "
             "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
   {
     GraspDb db = GraspDb::Open(f.v1, OpenMode::kReadWrite);
@@ -1033,7 +1033,7 @@ TEST(GraspDbMigration, Version3GetsCompactRowsKeepingEveryValue) {
     db.InsertGrasps({RandomGrasp(rng, f.grasps[0].run_id, f.vase, 1000)});
     EXPECT_TRUE(db.Verify().empty());
   }
-  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 4);
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 5);
   EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE name IN ('contacts', 'contacts_grasp', "
                          "'grasps_v4')"),
             0);
@@ -1069,7 +1069,7 @@ TEST(GraspDbMigration, ReadOnlyOpenOfVersion1AsksForMigrationAndChangesNothing) 
   ScratchDir dir("migrate_ro");
   const V1Fixture f = MakeVersion1File(dir);
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
-            "open grasp db '" + f.v1 + "': schema version 1 is older than this bigrasp's 4; migrate it "
+            "open grasp db '" + f.v1 + "': schema version 1 is older than this bigrasp's 5; migrate it "
             "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
   EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 1);
 }

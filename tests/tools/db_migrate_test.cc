@@ -35,7 +35,7 @@ TEST(DbCli, MigrateUpgradesAVersion1FileInPlace) {
   const int info = test::RunBigrasp({"db", "info", path}, dir + "/info.out", dir + "/info.err");
   EXPECT_TRUE(WIFEXITED(info) && WEXITSTATUS(info) == 1);
   EXPECT_EQ(Slurp(dir + "/info.err"), "bigrasp: error: open grasp db '" + path +
-                                          "': schema version 1 is older than this bigrasp's 4; migrate it in "
+                                          "': schema version 1 is older than this bigrasp's 5; migrate it in "
                                           "place with 'bigrasp db migrate " +
                                           path + "' (any plan into it does the same)\n");
   EXPECT_EQ(test::RunBigrasp({"db", "migrate", path}, dir + "/m1.out"), 0);

@@ -1,0 +1,140 @@
+// The physics check of a stored bimanual grasp in MuJoCo (docs/physics.md).
+//
+// Model (one per robot and object, built once; shared read-only by threads): both hands, each a
+// free body at its grasp frame G welded (equality, relpose set explicitly to the identity) to a
+// mocap body at the stored grasp frame, its links from the URDF with one geom per <collision>
+// shape (boxes, cylinders and spheres natively; meshes as their convex hull, MuJoCo 2.2's rule),
+// its hand joints as hinge/slide joints within their URDF limits, driven by position actuators
+// with a force limit (docs/physics.md, "Fingers"); the object as a free body of mass and inertia
+// from its mesh at `density`, colliding through its convex pieces (physics/convex_pieces.h). The
+// arms are NOT simulated: each hand is held by its weld alone. Gravity is off.
+//
+// Coupling (the hand model's, grasp/hand_model.h): an adaptive finger gets one actuator per hand
+// joint (mimic followers included), each tracking multiplier * v + offset of its driver's ramp, so
+// a branch that touches stops while the others close on; a rigid finger gets one actuator on the
+// first hand joint of each finger joint and joint equalities (MuJoCo polycoef) tie its followers.
+//
+// Protocol (PhysicsProtocol): the open hands at the stored frames (a start with the object
+// penetrating a hand by more than max_start_penetration fails with reason "penetrating start");
+// the object is held in place while the finger targets ramp from open to closed over close_s and
+// the fingers settle (stall) for up to settle_s; then, for each of the 6 directions +-x, +-y, +-z
+// of O (each from the same closed state), the object is released and pushed by mass * accel for
+// push_s. The grasp holds when in every direction the object's centre of mass moves less than
+// hold_m and it turns less than hold_rad (maximum over the push, relative to the closed state).
+// A direction stops early once the object is farther than drop_m (a drop).
+//
+// Frames: O (object, = MuJoCo's world frame at the start), G (grasp frame), K (link). SI units.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+#include "db/records.h"
+#include "geometry/mesh.h"
+#include "kinematics/robot_profile.h"
+#include "physics/convex_pieces.h"
+
+namespace bigrasp {
+
+/// What a check does (stored with every verdict as JSON, physics.params).
+struct PhysicsProtocol {
+  std::string name = "dexgraspbench";
+  double accel = 10.0;          ///< push = object mass * accel (N), m/s^2
+  double push_s = 2.0;          ///< push duration per direction (s)
+  double close_s = 0.4;         ///< finger target ramp from open to closed (s)
+  double settle_s = 0.4;        ///< at most this long after the ramp for the fingers to stall (s)
+  double stall_speed = 0.02;    ///< a finger stalls below this joint speed (rad/s or m/s)
+  double hold_m = 0.05;         ///< holds: moves less (m) ...
+  double hold_rad = 15.0 * M_PI / 180.0;  ///< ... and turns less (rad) in every direction
+  double strict_m = 0.01;       ///< the strict reading (reported, not the verdict)
+  double strict_rad = 5.0 * M_PI / 180.0;
+  double drop_m = 0.10;         ///< a direction stops once the object moved this far (m)
+  double max_start_penetration = 0.01;  ///< open hand into the object at the start (m)
+  /// Both hands moved this far away from the object before closing (m; 0 = at the stored frames),
+  /// back along their approach axis (-z of G; protocol "hands-off-5cm").
+  double hands_offset = 0.0;
+  /// A palm hand (grasps.*_kind 'palm') keeps its stored fingers and its weld target lies this far
+  /// past the stored frame along the approach axis (the arms' squeeze), m.
+  double palm_press = 0.005;
+  /// A direction ends early once the object is at rest under the push: after rest_after_s, its
+  /// speed below rest_speed (m/s; 0 = never end early: protocol "dexgraspbench-full") and its
+  /// angular speed below rest_angular_speed (rad/s) for rest_window_s. (Free-joint velocities:
+  /// the body origin's linear velocity and the angular velocity.)
+  double rest_after_s = 0.3;
+  double rest_speed = 0.001;
+  double rest_angular_speed = 0.01;
+  double rest_window_s = 0.2;
+
+  /// "dexgraspbench" (the defaults above), "dexgraspbench-full" (no early end at rest) or
+  /// "hands-off-5cm" (hands_offset 0.05: the negative control). Throws Error listing the names for another one.
+  static PhysicsProtocol Named(const std::string& name);
+  std::string Json() const;
+};
+
+/// The simulated world's parameters (stored in the verdicts' params too).
+struct PhysicsModelOptions {
+  /// Object density (kg/m^3): mass = density * enclosed volume. 200: the bulk density of a YCB
+  /// cracker box (0.411 kg in 2.0 L), a packaged object; solid wood is ~500, water 1000.
+  double density = 200.0;
+  double mu = 0.5;             ///< sliding friction (the run's wrench mu)
+  double torsional = 0.005;    ///< torsional friction (m), condim 4
+  double timestep = 0.002;     ///< s (integrator Euler: MuJoCo integrates joint damping implicitly)
+  double revolute_force = 2.0; ///< finger joint force limit, N m (revolute) ...
+  double prismatic_force = 100.0;  ///< ... N (prismatic)
+  double revolute_gain_span = 0.05;   ///< full force at this position error (rad) ...
+  double prismatic_gain_span = 0.005; ///< ... (m)
+  double drive_omega = 60.0;   ///< armature = kp / omega^2 (rad/s): the drive's natural frequency
+  double revolute_speed = 4.0; ///< damping = force / speed: free closing speed (rad/s) ...
+  double prismatic_speed = 0.2;    ///< ... (m/s)
+  double hand_mass = 0.5;      ///< kg of each hand's root body; every moving link 0.05 kg
+  double contact_timeconst = 0.004;  ///< solref of contacts and welds (s, damping ratio 1)
+  double weld_timeconst = 0.004;
+  std::string Json() const;
+};
+
+/// The verdict of one grasp under one protocol.
+struct PhysicsVerdict {
+  bool holds = false;
+  bool holds_strict = false;     ///< under strict_m / strict_rad
+  double slip_m = 0.0;           ///< worst centre-of-mass displacement over the directions (m)
+  double slip_rad = 0.0;         ///< worst rotation (rad)
+  std::string worst_direction;   ///< "+x", "-x", ..., or "" when the start failed
+  double sim_s = 0.0;            ///< simulated seconds
+  double wall_s = 0.0;           ///< wall-clock seconds (not stored)
+  std::string reason;            ///< why it does not hold, in words ("" when it holds)
+  /// Hand joint values after the closing (before the push), per hand (0 left, 1 right), in the
+  /// hand model's hand joint order; and the stored ones (from the grasp's joints).
+  std::array<std::vector<double>, 2> closed_q, stored_q;
+  std::array<std::vector<std::string>, 2> hand_joint_names;
+  double start_penetration = 0.0;  ///< deepest hand-object contact at the start (m, >= 0)
+  std::array<int, 2> contacts_closed{};  ///< hand-object contacts of each hand after the closing
+};
+
+class GraspPhysics {
+ public:
+  /// object_O: the repaired object mesh as the run loaded it; object: its row (centre of mass).
+  /// Throws Error naming the problem if the hands cannot be built or MuJoCo refuses the model.
+  GraspPhysics(const RobotProfile& profile, const TriangleMesh& object_O, const ConvexPieces& pieces,
+               const db::ObjectRecord& object, const PhysicsModelOptions& model, const PhysicsProtocol& protocol);
+  ~GraspPhysics();
+  GraspPhysics(GraspPhysics&&) noexcept;
+
+  /// One simulation; const and thread-safe (each call uses its own MuJoCo data).
+  PhysicsVerdict Check(const db::GraspRecord& grasp) const;
+
+  /// The MJCF text of the model (for debugging: `bigrasp validate --write-mjcf`).
+  const std::string& mjcf() const;
+  /// {"protocol": ..., "model": ..., "pieces": key, "object_mass": kg} (physics.params).
+  std::string ParamsJson() const;
+  double object_mass() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bigrasp

@@ -1,0 +1,170 @@
+// Schema 5: the physics table and the convex-pieces cache (db/grasp_db_physics.cc), the 4 -> 5
+// migration, and the verdicts' share of the digest.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "core/rng.h"
+#include "db/digest.h"
+#include "db/grasp_db.h"
+#include "db/db_test_util.h"
+
+namespace bigrasp::db {
+namespace {
+
+using testing::ErrorOf;
+using testing::RandomGrasp;
+using testing::Seed;
+
+std::string Path(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/physics_table";
+  std::filesystem::create_directories(d);
+  const std::string p = d + "/" + name;
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(p + suffix);
+  return p;
+}
+
+void Raw(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* err = nullptr;
+  EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
+  sqlite3_free(err);
+  sqlite3_close(db);
+}
+
+// The table definitions (sqlite_master.sql, sorted) of a file.
+std::string Tables(const std::string& path) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* s = nullptr;
+  sqlite3_prepare_v2(db, "SELECT name, sql FROM sqlite_master WHERE sql IS NOT NULL ORDER BY name", -1, &s, nullptr);
+  std::string out;
+  while (sqlite3_step(s) == SQLITE_ROW)
+    out += std::string(reinterpret_cast<const char*>(sqlite3_column_text(s, 0))) + ": " +
+           reinterpret_cast<const char*>(sqlite3_column_text(s, 1)) + "\n";
+  sqlite3_finalize(s);
+  sqlite3_close(db);
+  return out;
+}
+
+PhysicsRecord Verdict(int64_t grasp_id, const std::string& protocol, bool holds) {
+  PhysicsRecord p;
+  p.grasp_id = grasp_id;
+  p.protocol = protocol;
+  p.holds = holds;
+  p.holds_strict = false;
+  p.slip_m = holds ? 0.004 : 0.1021;
+  p.slip_rad = 0.03;
+  p.worst_direction = "-z";
+  p.sim_s = 3.25;
+  p.reason = holds ? "" : "slips when pushed along -z";
+  p.params_json = R"({"protocol": {"name": "dexgraspbench"}})";
+  return p;
+}
+
+TEST(PhysicsTable, VerdictsRoundTripReplaceAndCountPerObject) {
+  const std::string path = Path("roundtrip.db");
+  GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+  const auto s = Seed(db);
+  Rng rng(3);
+  std::vector<GraspRecord> g;
+  for (int a = 0; a < 4; ++a) g.push_back(RandomGrasp(rng, s.run_id, s.object_id, a));
+  db.InsertGrasps(&g);
+  db.UpsertPhysics({Verdict(g[0].id, "dexgraspbench", true), Verdict(g[1].id, "dexgraspbench", false),
+                    Verdict(g[2].id, "dexgraspbench", true), Verdict(g[0].id, "hands-off-5cm", false)});
+  const auto all = db.ReadPhysics(s.object_id);
+  ASSERT_EQ(all.size(), 4u);
+  EXPECT_EQ(all[0], Verdict(g[0].id, "dexgraspbench", true));
+  EXPECT_EQ(all[1], Verdict(g[0].id, "hands-off-5cm", false));
+  EXPECT_EQ(db.ReadPhysics(s.object_id, "hands-off-5cm").size(), 1u);
+  auto shares = db.PhysicsShares("dexgraspbench");
+  EXPECT_EQ(shares[s.object_id], std::make_pair(int64_t{3}, int64_t{2}));
+  // Replace: the key (grasp, protocol) keeps one row.
+  db.UpsertPhysics({Verdict(g[1].id, "dexgraspbench", true)});
+  shares = db.PhysicsShares("dexgraspbench");
+  EXPECT_EQ(shares[s.object_id], std::make_pair(int64_t{3}, int64_t{3}));
+  // Bad rows are refused with the grasp named, and nothing is stored.
+  PhysicsRecord bad = Verdict(g[3].id, "dexgraspbench", true);
+  bad.slip_m = -1;
+  EXPECT_NE(ErrorOf([&] { db.UpsertPhysics({bad}); }).find("grasp " + std::to_string(g[3].id)), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { db.UpsertPhysics({Verdict(999999, "dexgraspbench", true)}); }).find("no such grasp"),
+            std::string::npos);
+  bad = Verdict(g[3].id, "dexgraspbench", true);
+  bad.worst_direction = "up";
+  EXPECT_NE(ErrorOf([&] { db.UpsertPhysics({bad}); }).find("bad direction"), std::string::npos);
+  EXPECT_EQ(db.ReadPhysics(s.object_id).size(), 4u);
+}
+
+TEST(PhysicsTable, VerdictsJoinTheDigestOnlyWhenPresent) {
+  const std::string path = Path("digest.db");
+  GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+  const auto s = Seed(db);
+  Rng rng(5);
+  std::vector<GraspRecord> g = {RandomGrasp(rng, s.run_id, s.object_id, 0), RandomGrasp(rng, s.run_id, s.object_id, 1)};
+  db.InsertGrasps(&g);
+  const std::string before = FormatDigest(ContentDigest(db));
+  db.UpsertPhysics({Verdict(g[0].id, "dexgraspbench", true)});
+  const std::string with = FormatDigest(ContentDigest(db));
+  EXPECT_NE(before, with);
+  PhysicsRecord other = Verdict(g[0].id, "dexgraspbench", true);
+  other.slip_m = std::nextafter(other.slip_m, 1.0);  // one ulp
+  db.UpsertPhysics({other});
+  EXPECT_NE(FormatDigest(ContentDigest(db)), with);
+}
+
+TEST(PhysicsTable, Version4FileGainsThePhysicsTablesKeepingEveryRow) {
+  // A version-4 file: made by this code, then the two schema-5 tables dropped and the version set
+  // back; its table definitions must equal a file made from the version-4 schema itself.
+  const std::string v4 = Path("v4.db"), ref = Path("v4_reference.db");
+  std::string digest;
+  {
+    GraspDb db = GraspDb::Open(v4, OpenMode::kCreate);
+    const auto s = Seed(db);
+    Rng rng(9);
+    std::vector<GraspRecord> g;
+    for (int a = 0; a < 5; ++a) g.push_back(RandomGrasp(rng, s.run_id, s.object_id, a));
+    db.InsertGrasps(&g);
+    digest = FormatDigest(ContentDigest(db));
+  }
+  Raw(v4, "DROP TABLE physics; DROP TABLE convex_pieces; PRAGMA user_version = 4;");
+  std::ifstream f(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v4.sql");
+  std::stringstream sql;
+  sql << f.rdbuf();
+  Raw(ref, sql.str());
+  ASSERT_EQ(Tables(v4), Tables(ref));
+  EXPECT_NE(ErrorOf([&] { GraspDb::Open(v4, OpenMode::kReadOnly); }).find("schema version 4 is older"),
+            std::string::npos);
+  GraspDb db = GraspDb::Open(v4, OpenMode::kReadWrite);
+  EXPECT_EQ(db.schema_version_at_open(), 4);
+  EXPECT_EQ(FormatDigest(ContentDigest(db)), digest);
+  EXPECT_TRUE(db.Verify().empty());
+  EXPECT_TRUE(db.ReadPhysics(std::nullopt).empty());
+  const auto s = db.ListObjects().front();
+  const auto g = db.ReadGrasps(s.id);
+  db.UpsertPhysics({Verdict(g[0].id, "dexgraspbench", true)});
+  EXPECT_EQ(db.ReadPhysics(s.id).size(), 1u);
+  // The migrated file's tables are a new file's.
+  const std::string fresh = Path("fresh.db");
+  GraspDb::Open(fresh, OpenMode::kCreate);
+  EXPECT_EQ(Tables(v4), Tables(fresh));
+}
+
+TEST(PhysicsTable, ConvexPiecesCacheByMeshScaleRepairAndMethod) {
+  const std::string path = Path("pieces.db");
+  GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+  EXPECT_FALSE(db.ReadConvexPieces("abc", 1.0, "r", "m").has_value());
+  const std::string blob("\x01\x02\x00\x03", 4);
+  db.StoreConvexPieces("abc", 1.0, "r", "m", blob, 0.5);
+  EXPECT_EQ(db.ReadConvexPieces("abc", 1.0, "r", "m").value(), blob);
+  EXPECT_FALSE(db.ReadConvexPieces("abc", 0.5, "r", "m").has_value());
+  EXPECT_FALSE(db.ReadConvexPieces("abc", 1.0, "other", "m").has_value());
+  EXPECT_FALSE(db.ReadConvexPieces("abc", 1.0, "r", "other").has_value());
+}
+
+}  // namespace
+}  // namespace bigrasp::db
