@@ -23,6 +23,8 @@ PKGS=(
   libzstd-dev          # reachability map payload compression
   libssl-dev           # SHA-256 of profiles, meshes (provenance)
   libopenmpi-dev openmpi-bin  # plan --mpi (pipeline/mpi_driver.h) and its tests
+  libmujoco-dev        # bigrasp validate: the MuJoCo 2.2 physics check (src/physics/)
+  libbullet-extras-dev # HACD convex decomposition of objects for that check (physics/convex_pieces.h)
   ccache
   chromium             # screenshot test of db report (tests/tools/db_report_test.cc)
   python3 time         # scripts/bench.sh page generators (Google Benchmark JSON -> markdown, GNU time)

@@ -42,6 +42,9 @@ foreach(layer core kinematics geometry raycast collision robot_setup medial rend
     add_subdirectory(${layer})
   endif()
 endforeach()
+if(TARGET bigrasp_physics)
+  add_subdirectory(physics)
+endif()
 
 # The generated robot zoo as files (tests/data/robot_zoo.h), for the robots benchmark page.
 add_executable(bigrasp_write_zoo data/write_zoo.cc)

@@ -53,3 +53,8 @@ add_dependencies(test_tools_tripwire bigrasp)
 # punched meshes are repaired, a mesh left open says why and its object ends exhausted with that reason.
 bigrasp_add_test(test_tools_scans SOURCES scan_repair_cli_test.cc LIBS bigrasp_geometry bigrasp_core)
 add_dependencies(test_tools_scans bigrasp)
+# bigrasp validate (MuJoCo physics check, issue 28): built when the physics layer is.
+if(TARGET bigrasp_physics)
+  bigrasp_add_test(test_tools_physics SOURCES validate_cli_test.cc LIBS bigrasp_db bigrasp_core)
+  add_dependencies(test_tools_physics bigrasp)
+endif()

@@ -1,0 +1,136 @@
+// bigrasp validate (issue 28; physics/grasp_physics.h): grasps of the bundled robot planned on the
+// bundled box and vase, checked in MuJoCo with 1 and 2 threads (identical verdicts), rerun (nothing
+// changes), the hands-off negative control (the check can fail), bad arguments.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "db/digest.h"
+#include "db/grasp_db.h"
+#include "tools/run_bigrasp.h"
+
+namespace bigrasp {
+namespace {
+
+namespace fs = std::filesystem;
+using test::RunBigrasp;
+using test::Slurp;
+
+const std::string kRobot = std::string(BIGRASP_SOURCE_DIR) + "/data/robots/armar3/armar3.json";
+
+int ExitCode(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : -1000 - WTERMSIG(status); }
+
+std::string Dir() {
+  const std::string d = std::string(BIGRASP_BINARY_DIR) + "/test_validate/" +
+                        ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  static std::set<std::string> made;
+  if (made.insert(d).second) {
+    fs::remove_all(d);
+    fs::create_directories(d);
+  }
+  return d;
+}
+
+struct CliRun {
+  int code = 0;
+  std::string out, err;
+};
+CliRun Bigrasp(const std::vector<std::string>& args, const std::string& tag) {
+  const std::string out = Dir() + "/" + tag + ".out", err = Dir() + "/" + tag + ".err";
+  const int st = RunBigrasp(args, out, err);
+  return {ExitCode(st), Slurp(out), Slurp(err)};
+}
+
+// 12 grasps each on the bundled box and vase (no reachability map: the grasps' kinematics only).
+std::string PlanBoxAndVase() {
+  const std::string lib = Dir() + "/library", db = Dir() + "/plan.db";
+  fs::create_directories(lib);
+  for (const char* o : {"box.obj", "vase.obj"})
+    fs::copy_file(std::string(BIGRASP_SOURCE_DIR) + "/data/objects/" + o, lib + "/" + o,
+                  fs::copy_options::overwrite_existing);
+  const CliRun r = Bigrasp({"plan", "--robot", kRobot, "--objects", lib, "--grasps", "12", "--db", db, "--threads", "2",
+                         "--seed", "4", "--no-reach", "--quiet"},
+                        "plan");
+  EXPECT_EQ(r.code, 0) << r.err;
+  return db;
+}
+
+std::string Digest(const std::string& path) {
+  return db::FormatDigest(db::ContentDigest(db::GraspDb::Open(path, db::OpenMode::kReadOnly)));
+}
+
+// "<db>: H of N grasps hold under '<protocol>'" -> {H, N}.
+std::pair<int, int> Held(const std::string& out) {
+  std::smatch m;
+  const std::regex total(": (\\d+) of (\\d+) grasps hold under '");
+  for (auto it = std::sregex_iterator(out.begin(), out.end(), total); it != std::sregex_iterator(); ++it) m = *it;
+  if (m.empty()) return {-1, -1};
+  return {std::stoi(m[1]), std::stoi(m[2])};
+}
+
+TEST(ValidateCli, OneAndTwoThreadsGiveIdenticalVerdictsAndARerunChangesNothing) {
+  const std::string planned = PlanBoxAndVase();
+  const std::string a = Dir() + "/a.db", b = Dir() + "/b.db";
+  fs::copy_file(planned, a);
+  fs::copy_file(planned, b);
+  const CliRun one = Bigrasp({"validate", a, "--robot", kRobot, "--threads", "1"}, "one");
+  ASSERT_EQ(one.code, 0) << one.err;
+  const CliRun two = Bigrasp({"validate", b, "--robot", kRobot, "--threads", "2"}, "two");
+  ASSERT_EQ(two.code, 0) << two.err;
+  EXPECT_EQ(Held(one.out).second, 24) << one.out;
+  EXPECT_EQ(Digest(a), Digest(b));
+  EXPECT_NE(Digest(a), Digest(planned));  // the verdicts are in the digest
+  const std::string before = Digest(a);
+  const CliRun again = Bigrasp({"validate", a, "--robot", kRobot}, "again");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.out.find("0 of 0 grasps hold under 'dexgraspbench' (24 already validated, skipped)"),
+            std::string::npos)
+      << again.out;
+  EXPECT_EQ(Digest(a), before);
+  // Measured (this commit): 7 of 24 hold (box 4 of 12, vase 3 of 12) at the default density
+  // 200 kg/m^3 (the box weighs 14.4 kg, the vase 4.8 kg): far below the issue's 85 % target
+  // (docs/physics.md, "Results"). The floor guards against a regression to none.
+  const auto [held, total] = Held(one.out);
+  EXPECT_GE(held, 5) << one.out;
+  std::printf("bundled robot on the bundled box and vase: %d of %d grasps hold\n", held, total);
+}
+
+TEST(ValidateCli, HandsBackedOff5cmDoNotHold) {
+  const std::string db = PlanBoxAndVase();
+  const CliRun r = Bigrasp({"validate", db, "--robot", kRobot, "--protocol", "hands-off-5cm"}, "off");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto [held, total] = Held(r.out);
+  EXPECT_EQ(total, 24) << r.out;
+  EXPECT_LE(held, 1) << r.out;  // <= 5 %: measured 0 of 24
+  // Its verdicts are stored under their own protocol; the default protocol has none yet.
+  const db::GraspDb g = db::GraspDb::Open(db, db::OpenMode::kReadOnly);
+  EXPECT_EQ(g.ReadPhysics(std::nullopt, "hands-off-5cm").size(), 24u);
+  EXPECT_TRUE(g.ReadPhysics(std::nullopt, "dexgraspbench").empty());
+}
+
+TEST(ValidateCli, BadArgumentsGetOneErrorLine) {
+  const std::string notdb = Dir() + "/not.db";
+  std::ofstream(notdb) << "not a database";
+  CliRun r = Bigrasp({"validate", notdb, "--robot", kRobot}, "notdb");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("not.db"), std::string::npos) << r.err;
+  const std::string db = Dir() + "/empty.db";
+  db::GraspDb::Open(db, db::OpenMode::kCreate);
+  r = Bigrasp({"validate", db, "--robot", kRobot, "--protocol", "gentle"}, "protocol");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("unknown physics protocol 'gentle' (known: dexgraspbench, dexgraspbench-full, hands-off-5cm)"),
+            std::string::npos)
+      << r.err;
+  r = Bigrasp({"validate", db, "--robot", kRobot, "--object", "teapot"}, "object");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("has no object named 'teapot'"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace bigrasp
