@@ -72,6 +72,7 @@ struct Actuator {
   int hand_joint = -1; // HandModel hand joint driven
   int driver = -1;     // finger joint
   double multiplier = 1, offset = 0, lower = 0, upper = 0;
+  double span = 0;  // position error of the full force (rad or m)
   bool clamped = false;
 };
 
@@ -134,13 +135,11 @@ std::string PhysicsModelOptions::Json() const {
                               {"njmax", 1000},
                               {"nconmax", 300},
                               {"timestep", timestep},
-                              {"revolute_force", revolute_force},
-                              {"prismatic_force", prismatic_force},
+                              {"finger_force", finger_force},
                               {"revolute_gain_span", revolute_gain_span},
                               {"prismatic_gain_span", prismatic_gain_span},
                               {"drive_omega", drive_omega},
-                              {"revolute_speed", revolute_speed},
-                              {"prismatic_speed", prismatic_speed},
+                              {"drive_damping_ratio", drive_damping_ratio},
                               {"hand_mass", hand_mass},
                               {"contact_solref", {contact_timeconst, 1.0}},
                               {"contact_solimp", {0.95, 0.99, 0.001}},
@@ -236,6 +235,24 @@ void GraspPhysics::Impl::AddHand(const RobotProfile& profile, int h, std::ostrin
       }
     }
   };
+  // Per hand joint: the force limit (finger_force at the farthest collision vertex it moves).
+  std::vector<double> joint_force(hand.num_hand_joints(), options.finger_force);
+  {
+    std::vector<Pose> X_GK;
+    hand.LinkPoses(hand.JointValues(hand.open()), &X_GK);
+    for (int j = 0; j < hand.num_hand_joints(); ++j) {
+      const HandJoint& hj = hand.hand_joints()[j];
+      if (hj.prismatic) continue;
+      const Vec3 o = X_GK[hj.link].translation();
+      double reach = 0.0;
+      for (int k = 0; k < hand.num_links(); ++k) {
+        const HandLink& l = hand.links()[k];
+        if (!(l.path_joints >> j & 1)) continue;
+        for (const Vec3& v : l.mesh_K.vertices) reach = std::max(reach, (X_GK[k] * v - o).norm());
+      }
+      joint_force[j] = options.finger_force * std::max(reach, 0.01);
+    }
+  }
   const double hm = options.hand_mass;
   bodies << "<body name=\"" << pre << "mocap\" mocap=\"true\"/>\n";
   bodies << "<body name=\"" << pre << "hand\">\n<freejoint name=\"" << pre << "free\"/>\n";
@@ -248,13 +265,13 @@ void GraspPhysics::Impl::AddHand(const RobotProfile& profile, int h, std::ostrin
     if (l.hand_joint >= 0) {
       const HandJoint& hj = hand.hand_joints()[l.hand_joint];
       const bool prismatic = hj.prismatic;
-      const double force = prismatic ? options.prismatic_force : options.revolute_force;
+      const double force = joint_force[l.hand_joint];
       const double span = prismatic ? options.prismatic_gain_span : options.revolute_gain_span;
-      const double speed = prismatic ? options.prismatic_speed : options.revolute_speed;
       const double kp = force / span;
+      const double armature = kp / (options.drive_omega * options.drive_omega);
       bodies << "<joint name=\"" << pre << "j_" << hj.name << "\" type=\"" << (prismatic ? "slide" : "hinge")
-             << "\" axis=\"" << Vec(l.axis_J) << "\" armature=\"" << Num(kp / (options.drive_omega * options.drive_omega))
-             << "\" damping=\"" << Num(force / speed) << "\"";
+             << "\" axis=\"" << Vec(l.axis_J) << "\" armature=\"" << Num(armature)
+             << "\" damping=\"" << Num(options.drive_damping_ratio * 2.0 * std::sqrt(kp * armature)) << "\"";
       if (hj.clamped) bodies << " limited=\"true\" range=\"" << Num(hj.lower) << " " << Num(hj.upper) << "\"";
       bodies << "/>\n";
     }
@@ -298,7 +315,7 @@ void GraspPhysics::Impl::AddHand(const RobotProfile& profile, int h, std::ostrin
       }
       for (int j : with_actuator) {
         const HandJoint& hj = hand.hand_joints()[j];
-        const double force = hj.prismatic ? options.prismatic_force : options.revolute_force;
+        const double force = joint_force[j];
         const double span = hj.prismatic ? options.prismatic_gain_span : options.revolute_gain_span;
         act << "<position name=\"" << pre << "a_" << hj.name << "\" joint=\"" << pre << "j_" << hj.name << "\" kp=\""
             << Num(force / span) << "\" forcelimited=\"true\" forcerange=\"" << Num(-force) << " " << Num(force)
@@ -312,6 +329,7 @@ void GraspPhysics::Impl::AddHand(const RobotProfile& profile, int h, std::ostrin
         a.lower = hj.lower;
         a.upper = hj.upper;
         a.clamped = hj.clamped;
+        a.span = span;
         actuators.push_back(a);
       }
     }
@@ -461,12 +479,21 @@ PhysicsVerdict GraspPhysics::Check(const db::GraspRecord& grasp) const {
   for (int h = 0; h < 2; ++h) {
     if (palm[h]) X_OM[h].translation() += P.palm_press * X_OG[h].linear().col(2);
   }
+  // Finger targets: from the open hand toward the stored closed value plus the gain span (so that
+  // an actuator that stalls at the stored value pushes with its full force limit), within limits.
+  std::array<VecX, 2> q_open, q_full;
+  for (int h = 0; h < 2; ++h) {
+    q_open[h] = I.hands[h].model->JointValues(v_open[h]);
+    q_full[h] = I.hands[h].model->JointValues(v_closed[h]);
+  }
   auto target = [&](const Actuator& a, double s) {
-    if (palm[a.hand]) return v.stored_q[a.hand][a.hand_joint];
-    const double fv = v_open[a.hand][a.driver] + s * (v_closed[a.hand][a.driver] - v_open[a.hand][a.driver]);
-    double q = a.multiplier * fv + a.offset;
-    if (a.clamped) q = std::clamp(q, a.lower, a.upper);
-    return q;
+    const double stored = v.stored_q[a.hand][a.hand_joint];
+    if (palm[a.hand]) return stored;
+    const double open = q_open[a.hand][a.hand_joint], full = q_full[a.hand][a.hand_joint];
+    const double dir = full > open ? 1.0 : full < open ? -1.0 : 0.0;
+    double goal = stored + dir * a.span;
+    if (a.clamped) goal = std::clamp(goal, a.lower, a.upper);
+    return open + s * (goal - open);
   };
   // Initial state: open hands at the (offset) stored frames.
   mj_resetData(m, d.get());
@@ -485,9 +512,8 @@ PhysicsVerdict GraspPhysics::Check(const db::GraspRecord& grasp) const {
     mq[1] = qp[4] = q.x();
     mq[2] = qp[5] = q.y();
     mq[3] = qp[6] = q.z();
-    const VecX q_open = info.model->JointValues(v_open[h]);
     for (size_t j = 0; j < info.joint_ids.size(); ++j)
-      d->qpos[m->jnt_qposadr[info.joint_ids[j]]] = palm[h] ? v.stored_q[h][j] : q_open[j];
+      d->qpos[m->jnt_qposadr[info.joint_ids[j]]] = palm[h] ? v.stored_q[h][j] : q_open[h][j];
   }
   const int obj_q = m->jnt_qposadr[I.object_joint];
   const int obj_v = m->jnt_dofadr[I.object_joint];

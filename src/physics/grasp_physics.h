@@ -81,17 +81,19 @@ struct PhysicsModelOptions {
   double density = 200.0;
   double mu = 0.5;             ///< sliding friction (the run's wrench mu)
   double torsional = 0.005;    ///< torsional friction (m), condim 4
-  double timestep = 0.002;     ///< s (integrator Euler: MuJoCo integrates joint damping implicitly)
-  double revolute_force = 2.0; ///< finger joint force limit, N m (revolute) ...
-  double prismatic_force = 100.0;  ///< ... N (prismatic)
+  double timestep = 0.004;     ///< s (integrator Euler: MuJoCo integrates joint damping implicitly)
+  /// The squeeze: every finger joint pushes with at most finger_force (N) at the farthest point of
+  /// the links it moves: a revolute joint's torque limit is finger_force times that reach (so a
+  /// proximal joint is as strong at the fingertip as the distal one: the finger closes as a unit,
+  /// as the planner closes it, and does not kink), a prismatic joint's force limit is finger_force.
+  double finger_force = 20.0;
   double revolute_gain_span = 0.05;   ///< full force at this position error (rad) ...
   double prismatic_gain_span = 0.005; ///< ... (m)
   double drive_omega = 60.0;   ///< armature = kp / omega^2 (rad/s): the drive's natural frequency
-  double revolute_speed = 4.0; ///< damping = force / speed: free closing speed (rad/s) ...
-  double prismatic_speed = 0.2;    ///< ... (m/s)
+  double drive_damping_ratio = 1.0;  ///< joint damping = ratio * 2 sqrt(kp * armature)
   double hand_mass = 0.5;      ///< kg of each hand's root body; every moving link 0.05 kg
-  double contact_timeconst = 0.004;  ///< solref of contacts and welds (s, damping ratio 1)
-  double weld_timeconst = 0.004;
+  double contact_timeconst = 0.01;   ///< solref of contacts (s, damping ratio 1): 5 steps
+  double weld_timeconst = 0.008;
   std::string Json() const;
 };
 
