@@ -375,7 +375,7 @@ std::string GraspPhysics::Impl::BuildXml(const RobotProfile& profile, const Tria
   x << "<mujoco model=\"bigrasp-validate\">\n<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
     << "<option timestep=\"" << Num(options.timestep)
     << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"10\" noslip_iterations=\"2\" gravity=\"0 0 0\"/>\n"
-    << "<size njmax=\"1000\" nconmax=\"300\"/>\n"
+    << "<size njmax=\"1000\" nconmax=\"300\" nstack=\"1000000\"/>\n"
     << "<default><geom condim=\"4\" friction=\"" << Num(options.mu) << " " << Num(options.torsional)
     << " 0.0001\" solref=\"" << Num(options.contact_timeconst) << " 1\" solimp=\"0.95 0.99 0.001\"/></default>\n"
     << "<asset>\n" << assets.str() << "</asset>\n<worldbody>\n" << bodies.str() << "</worldbody>\n<equality>\n"

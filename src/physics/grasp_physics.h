@@ -44,7 +44,7 @@ struct PhysicsProtocol {
   std::string name = "dexgraspbench";
   double accel = 10.0;          ///< push = object mass * accel (N), m/s^2
   double push_s = 2.0;          ///< push duration per direction (s)
-  double close_s = 0.4;         ///< finger target ramp from open to closed (s)
+  double close_s = 0.2;         ///< finger target ramp from open to closed (s)
   double settle_s = 0.4;        ///< at most this long after the ramp for the fingers to stall (s)
   double stall_speed = 0.02;    ///< a finger stalls below this joint speed (rad/s or m/s)
   double hold_m = 0.05;         ///< holds: moves less (m) ...
@@ -63,10 +63,10 @@ struct PhysicsProtocol {
   /// speed below rest_speed (m/s; 0 = never end early: protocol "dexgraspbench-full") and its
   /// angular speed below rest_angular_speed (rad/s) for rest_window_s. (Free-joint velocities:
   /// the body origin's linear velocity and the angular velocity.)
-  double rest_after_s = 0.3;
+  double rest_after_s = 0.2;
   double rest_speed = 0.001;
   double rest_angular_speed = 0.01;
-  double rest_window_s = 0.2;
+  double rest_window_s = 0.1;
 
   /// "dexgraspbench" (the defaults above), "dexgraspbench-full" (no early end at rest) or
   /// "hands-off-5cm" (hands_offset 0.05: the negative control). Throws Error listing the names for another one.
