@@ -28,7 +28,7 @@ struct ValidateArgs {
   int threads = 0;
   int64_t limit = 0;
   bool force = false, verbose = false;
-  double density = 200.0;
+  double density = 200.0, mass = 0.0;
 };
 
 #ifdef BIGRASP_HAVE_MUJOCO
@@ -79,6 +79,7 @@ int RunValidate(const ValidateArgs& a) {
       PhysicsModelOptions mo;
       mo.mu = ro.mu;
       mo.density = a.density;
+      mo.mass = a.mass;
       const GraspPhysics physics(profile, mesh, pieces, obj, mo, protocol);
       if (!a.write_mjcf.empty()) {
         std::ofstream f(a.write_mjcf);
@@ -157,6 +158,8 @@ void RegisterValidateCommand(CLI::App& app) {
   cmd->add_option("--limit", a->limit, "At most this many grasps per object (the first by run and attempt)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--density", a->density, "Object density, kg/m^3 (default 200)");
+  cmd->add_option("--mass", a->mass, "Every object this mass, kg, whatever its volume (DexGraspBench: 0.1)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--verbose", a->verbose, "One line per grasp: verdict, contacts, simulated vs stored hand joints");
   cmd->add_flag("--force", a->force, "Re-check grasps that already have a verdict under the protocol");
   cmd->add_option("--write-mjcf", a->write_mjcf, "Also write the MuJoCo model (MJCF) of the last object here");

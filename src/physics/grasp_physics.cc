@@ -125,6 +125,7 @@ std::string PhysicsProtocol::Json() const {
 std::string PhysicsModelOptions::Json() const {
   nlohmann::ordered_json j = {{"engine", "mujoco " + std::string(mj_versionString())},
                               {"density", density},
+                              {"mass", mass},
                               {"mu", mu},
                               {"torsional", torsional},
                               {"condim", 4},
@@ -343,13 +344,14 @@ std::string GraspPhysics::Impl::BuildXml(const RobotProfile& profile, const Tria
   p_OM_O = object.p_OM_O;
   Eigen::Matrix3d I_M;  // inertia about the centre of mass, O axes
   if (mm.volume > 1e-9) {
-    mass = options.density * mm.volume;
-    const Eigen::Matrix3d C = options.density * mm.second - mass * p_OM_O * p_OM_O.transpose();
+    const double density = options.mass > 0 ? options.mass / mm.volume : options.density;
+    mass = density * mm.volume;
+    const Eigen::Matrix3d C = density * mm.second - mass * p_OM_O * p_OM_O.transpose();
     I_M = Eigen::Matrix3d::Identity() * C.trace() - C;
   } else {
     double area = 0;
     for (size_t t = 0; t < object_O.NumTriangles(); ++t) area += 0.5 * object_O.FaceNormalScaled(t).norm();
-    mass = options.density * area * 0.002;
+    mass = options.mass > 0 ? options.mass : options.density * area * 0.002;
     const Vec3 e = object_O.Bounds().sizes();
     I_M = (mass / 12.0 * Vec3(e.y() * e.y() + e.z() * e.z(), e.x() * e.x() + e.z() * e.z(), e.x() * e.x() + e.y() * e.y()))
               .asDiagonal();
@@ -374,7 +376,7 @@ std::string GraspPhysics::Impl::BuildXml(const RobotProfile& profile, const Tria
   std::ostringstream x;
   x << "<mujoco model=\"bigrasp-validate\">\n<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
     << "<option timestep=\"" << Num(options.timestep)
-    << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"10\" noslip_iterations=\"2\" gravity=\"0 0 0\"/>\n"
+    << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"10\" noslip_iterations=\"2\" gravity=\"0 0 0\"><flag multiccd=\"enable\"/></option>\n"
     << "<size njmax=\"1000\" nconmax=\"300\" nstack=\"1000000\"/>\n"
     << "<default><geom condim=\"4\" friction=\"" << Num(options.mu) << " " << Num(options.torsional)
     << " 0.0001\" solref=\"" << Num(options.contact_timeconst) << " 1\" solimp=\"0.95 0.99 0.001\"/></default>\n"

@@ -79,6 +79,9 @@ struct PhysicsModelOptions {
   /// Object density (kg/m^3): mass = density * enclosed volume. 200: the bulk density of a YCB
   /// cracker box (0.411 kg in 2.0 L), a packaged object; solid wood is ~500, water 1000.
   double density = 200.0;
+  /// If > 0: the object's mass (kg) whatever its volume (the density follows): DexGraspBench's
+  /// convention (0.1 kg for every object).
+  double mass = 0.0;
   double mu = 0.5;             ///< sliding friction (the run's wrench mu)
   double torsional = 0.005;    ///< torsional friction (m), condim 4
   double timestep = 0.004;     ///< s (integrator Euler: MuJoCo integrates joint damping implicitly)
@@ -89,9 +92,12 @@ struct PhysicsModelOptions {
   double finger_force = 20.0;
   double revolute_gain_span = 0.05;   ///< full force at this position error (rad) ...
   double prismatic_gain_span = 0.005; ///< ... (m)
-  double drive_omega = 60.0;   ///< armature = kp / omega^2 (rad/s): the drive's natural frequency
+  double drive_omega = 150.0;   ///< armature = kp / omega^2 (rad/s): the drive's natural frequency
   double drive_damping_ratio = 1.0;  ///< joint damping = ratio * 2 sqrt(kp * armature)
-  double hand_mass = 0.5;      ///< kg of each hand's root body; every moving link 0.05 kg
+  /// kg of each hand's root body (every moving link 0.05 kg): MuJoCo's weld is a soft constraint whose
+  /// stiffness scales with the welded mass, about hand_mass / weld_timeconst^2 (5 kg, 8 ms: ~8e4 N/m,
+  /// 1.3 mm under 100 N; an arm's end-effector stiffness is of that order).
+  double hand_mass = 5.0;
   double contact_timeconst = 0.01;   ///< solref of contacts (s, damping ratio 1): 5 steps
   double weld_timeconst = 0.008;
   std::string Json() const;
