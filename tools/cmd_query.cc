@@ -35,6 +35,8 @@ constexpr int kDefaultVerifyTop = 10;
 struct QueryArgs {
   std::string db, object, object_pose, base_pose, base_map, robot, format = "table", png, object_mesh;
   double min_epsilon = std::nan("");
+  bool holds = false;
+  std::string holds_protocol = "dexgraspbench";
   int top = 10, probes = 45, yaws = 4, verify_top = -1, verify_grasps = 3;  // verify_top -1: unset (10)
   uint32_t min_count = 1;
   int64_t grasp = 0;
@@ -357,6 +359,7 @@ int Query(const QueryArgs& a) {
   query::QueryOptions qo;
   qo.object = a.object;
   if (!std::isnan(a.min_epsilon)) qo.min_epsilon = a.min_epsilon;
+  if (a.holds) qo.holds_protocol = a.holds_protocol;
   qo.top = a.top;
   qo.probes = a.probes;
   qo.min_count = a.min_count;
@@ -415,6 +418,8 @@ void RegisterQueryCommands(CLI::App& app) {
   q->add_option("--base-map", a->base_map, "Base reachability map (bigrasp reach build --chain base)")->required();
   q->add_option("--robot", a->robot, "Robot profile (JSON)")->required();
   q->add_option("--min-epsilon", a->min_epsilon, "Only grasps with epsilon >= E");
+  q->add_flag("--holds", a->holds, "Only grasps that held in the physics check (bigrasp validate)");
+  q->add_option("--holds-protocol", a->holds_protocol, "The physics protocol --holds reads (default dexgraspbench)");
   q->add_option("--top", a->top, "Hits (or placements) printed; 0 = all");
   q->add_option("--format", a->format, "table, json or csv");
   q->add_option("--rest-tolerance", a->rest_tolerance_deg,

@@ -174,6 +174,15 @@ LibraryReport BuildLibraryReportInSnapshot(const db::GraspDb& gdb) {
         ob.wall_time_s = ob.wall_time_s.value_or(0.0) + extra["wall_time_s"].get<double>();
     }
   }
+  for (const db::PhysicsRecord& v : gdb.ReadPhysics(std::nullopt)) {
+    const std::optional<db::GraspRecord> g = gdb.ReadGrasp(v.grasp_id);
+    if (!g) continue;
+    const auto it = index.find(g->object_id);
+    if (it == index.end()) continue;
+    auto& share = r.objects[it->second].physics[v.protocol];
+    ++share.first;
+    share.second += v.holds ? 1 : 0;
+  }
   for (ObjectReport& ob : r.objects) {
     if (ob.grasps > 0) {
       db::GraspFilter f;
@@ -229,6 +238,11 @@ std::string FormatReportText(const LibraryReport& r) {
     if (!ob.reason.empty()) o << "  " << OneLine(ob.reason);
     o << "\n";
   }
+  for (const auto& ob : r.objects)
+    for (const auto& [protocol, share] : ob.physics)
+      o << Format("physics '%s': %s: %lld of %lld checked grasps hold (%s)\n", protocol.c_str(), OneLine(ob.name).c_str(),
+                  static_cast<long long>(share.second), static_cast<long long>(share.first),
+                  Percent(static_cast<double>(share.second) / static_cast<double>(share.first)).c_str());
   const Histogram& h = r.epsilon;
   o << "epsilon of all " << h.Total() << " grasps:\n";
   const int64_t peak = std::max<int64_t>(1, *std::max_element(h.counts.begin(), h.counts.end()));
@@ -302,6 +316,18 @@ std::string FormatReportHtml(const LibraryReport& r, const std::vector<ReportPic
   o << "<div class=\"summary\">" << EscapeHtml(SummaryLine(r)) << "</div>\n";
   if (!page_note.empty()) o << "<div class=\"note\">" << EscapeHtml(page_note) << "</div>\n";
   o << "<h2>Epsilon of all " << r.epsilon.Total() << " grasps</h2>\n" << HistogramSvg(r.epsilon, false) << "\n";
+  bool any_physics = false;
+  for (const auto& ob : r.objects) any_physics = any_physics || !ob.physics.empty();
+  if (any_physics) {
+    o << "<h2>Physics check (bigrasp validate)</h2>\n<table>\n<tr><th>object</th><th>protocol</th><th>checked</th>"
+         "<th>hold</th><th>share</th></tr>\n";
+    for (const auto& ob : r.objects)
+      for (const auto& [protocol, share] : ob.physics)
+        o << "<tr><td>" << EscapeHtml(ob.name) << "</td><td>" << EscapeHtml(protocol) << "</td><td class=\"num\">"
+          << share.first << "</td><td class=\"num\">" << share.second << "</td><td class=\"num\">"
+          << Percent(static_cast<double>(share.second) / static_cast<double>(share.first)) << "</td></tr>\n";
+    o << "</table>\n";
+  }
   o << "<h2>Objects</h2>\n<table>\n<tr><th>object</th><th>status</th><th>grasps</th><th>attempts</th><th>yield</th>"
        "<th>planning<br>thread-s</th><th>wall-s</th><th>s / grasp</th><th>epsilon</th><th>reason / picture</th></tr>\n";
   for (size_t i = 0; i < r.objects.size(); ++i) {

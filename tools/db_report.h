@@ -41,6 +41,8 @@ struct ObjectReport {
   double planning_time_s = 0;       // run_object_stats.planning_time_s summed (thread-seconds)
   std::optional<double> wall_time_s;  // extra "wall_time_s" summed over the runs that have it
   Histogram epsilon = EpsilonHistogram();
+  /// Physics verdicts (schema 5, `bigrasp validate`): per protocol, (grasps checked, grasps that hold).
+  std::map<std::string, std::pair<int64_t, int64_t>> physics;
 
   /// grasps / attempts (NaN without attempts).
   double Yield() const;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <utility>
 
 #include "core/error.h"
@@ -200,8 +201,18 @@ QueryResult RunQueryInSnapshot(const db::GraspDb& db, const RobotProfile& profil
     return !o.rest_poses || !g.rest_pose ||
            std::find(o.rest_poses->begin(), o.rest_poses->end(), *g.rest_pose) != o.rest_poses->end();
   };
+  std::set<int64_t> holding;
+  if (o.holds_protocol) {
+    const std::vector<db::PhysicsRecord> verdicts = db.ReadPhysics(obj.id, *o.holds_protocol);
+    if (verdicts.empty())
+      Fail("query '", db.path(), "': object '", obj.name, "' has no physics verdicts under '", *o.holds_protocol,
+           "' (run 'bigrasp validate' first)");
+    for (const db::PhysicsRecord& v : verdicts)
+      if (v.holds) holding.insert(v.grasp_id);
+  }
   auto visit = [&](const detail::GraspSummary& g) {
     if (!rest_ok(g)) return;  // planned for another resting pose
+    if (o.holds_protocol && !holding.count(g.id)) return;  // not shown to hold
     ++result.stats.candidates;
     QueryHit hit;
     hit.grasp_id = g.id;

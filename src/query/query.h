@@ -57,6 +57,9 @@ struct QueryOptions {
   /// Only grasps planned for one of these resting poses (grasps.rest_pose; plan --rest), plus the
   /// grasps planned without one. Unset: every grasp. MatchRestPoses picks them for an object pose.
   std::optional<std::vector<int64_t>> rest_poses;
+  /// Only grasps whose physics verdict under this protocol (physics table, `bigrasp validate`;
+  /// docs/physics.md) says they hold. Throws Error if the object has no verdict under it.
+  std::optional<std::string> holds_protocol;
 };
 
 /// A stored resting pose that matches an object pose: its support face is down.
