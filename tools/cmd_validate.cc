@@ -37,12 +37,13 @@ int RunValidate(const ValidateArgs& a) {
   if (!(a.density > 0)) Fail("validate: --density must be > 0");
   db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadWrite);
   const RobotProfile profile = RobotProfile::Load(a.robot);
+  const PhysicsHands hands = BuildPhysicsHands(profile);
   std::map<int64_t, std::string> run_params;
   for (const db::RunRecord& r : gdb.ListRuns()) run_params[r.id] = r.params_json;
   std::map<int64_t, bool> done;  // grasp ids with a verdict under the protocol
   for (const db::PhysicsRecord& p : gdb.ReadPhysics(std::nullopt, protocol.name)) done[p.grasp_id] = true;
   int64_t total_checked = 0, total_held = 0, total_skipped = 0;
-  double total_sim = 0, total_wall = 0;
+  double total_sim = 0, total_wall = 0, total_check = 0;
   bool any_object = false;
   for (const db::ObjectRecord& obj : gdb.ListObjects()) {
     if (!a.object.empty() && obj.name != a.object) continue;
@@ -80,7 +81,7 @@ int RunValidate(const ValidateArgs& a) {
       mo.mu = ro.mu;
       mo.density = a.density;
       mo.mass = a.mass;
-      const GraspPhysics physics(profile, mesh, pieces, obj, mo, protocol);
+      const GraspPhysics physics(profile, hands, mesh, pieces, obj, mo, protocol);
       if (!a.write_mjcf.empty()) {
         std::ofstream f(a.write_mjcf);
         f << physics.mjcf();
@@ -112,6 +113,7 @@ int RunValidate(const ValidateArgs& a) {
           strict += v.holds_strict ? 1 : 0;
           penetrating += v.reason.rfind("penetrating start", 0) == 0 ? 1 : 0;
           total_sim += v.sim_s;
+          total_check += v.wall_s;
         }
         gdb.UpsertPhysics(rows);
       }
@@ -130,10 +132,11 @@ int RunValidate(const ValidateArgs& a) {
   }
   if (!a.object.empty() && !any_object) Fail("validate: '", a.db, "' has no object named '", a.object, "'");
   std::printf("%s: %lld of %lld grasps hold under '%s' (%lld already validated, skipped); %.0f simulated s in %.1f s "
-              "(%.1f grasps/s)\n",
+              "(%.1f grasps/s; the simulations alone %.1f grasps per thread-second)\n",
               a.db.c_str(), static_cast<long long>(total_held), static_cast<long long>(total_checked),
               protocol.name.c_str(), static_cast<long long>(total_skipped), total_sim, total_wall,
-              total_wall > 0 ? static_cast<double>(total_checked) / total_wall : 0.0);
+              total_wall > 0 ? static_cast<double>(total_checked) / total_wall : 0.0,
+              total_check > 0 ? static_cast<double>(total_checked) / total_check : 0.0);
   return 0;
 }
 #else

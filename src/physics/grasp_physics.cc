@@ -77,7 +77,7 @@ struct Actuator {
 };
 
 struct HandInfo {
-  std::unique_ptr<HandModel> model;
+  std::shared_ptr<const HandModel> model;
   std::vector<int> joint_ids;  // MuJoCo joint id per hand joint
   int root_body = -1, mocap_body = -1, mocap_index = -1;
   int root_joint = -1;
@@ -190,7 +190,6 @@ std::string VertexList(const std::vector<Vec3>& v) {
 void GraspPhysics::Impl::AddHand(const RobotProfile& profile, int h, std::ostringstream& assets,
                                  std::ostringstream& bodies, std::ostringstream& equality, std::ostringstream& act) {
   HandInfo& info = hands[h];
-  info.model = std::make_unique<HandModel>(HandModel::Build(profile, h == 0 ? Side::kLeft : Side::kRight));
   const HandModel& hand = *info.model;
   const std::string pre = h == 0 ? "L_" : "R_";
   const RobotModel& robot = profile.model();
@@ -376,7 +375,7 @@ std::string GraspPhysics::Impl::BuildXml(const RobotProfile& profile, const Tria
   std::ostringstream x;
   x << "<mujoco model=\"bigrasp-validate\">\n<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
     << "<option timestep=\"" << Num(options.timestep)
-    << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"10\" noslip_iterations=\"2\" gravity=\"0 0 0\"><flag multiccd=\"enable\"/></option>\n"
+    << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"10\" noslip_iterations=\"2\" gravity=\"0 0 0\"/>\n"
     << "<size njmax=\"1000\" nconmax=\"300\" nstack=\"1000000\"/>\n"
     << "<default><geom condim=\"4\" friction=\"" << Num(options.mu) << " " << Num(options.torsional)
     << " 0.0001\" solref=\"" << Num(options.contact_timeconst) << " 1\" solimp=\"0.95 0.99 0.001\"/></default>\n"
@@ -385,12 +384,27 @@ std::string GraspPhysics::Impl::BuildXml(const RobotProfile& profile, const Tria
   return x.str();
 }
 
+PhysicsHands BuildPhysicsHands(const RobotProfile& profile) {
+  return {std::make_shared<const HandModel>(HandModel::Build(profile, Side::kLeft)),
+          std::make_shared<const HandModel>(HandModel::Build(profile, Side::kRight))};
+}
+
 GraspPhysics::GraspPhysics(const RobotProfile& profile, const TriangleMesh& object_O, const ConvexPieces& pieces,
                            const db::ObjectRecord& object, const PhysicsModelOptions& model,
                            const PhysicsProtocol& protocol)
+    : GraspPhysics(profile, BuildPhysicsHands(profile), object_O, pieces, object, model, protocol) {}
+
+GraspPhysics::GraspPhysics(const RobotProfile& profile, const PhysicsHands& hands, const TriangleMesh& object_O,
+                           const ConvexPieces& pieces, const db::ObjectRecord& object,
+                           const PhysicsModelOptions& model, const PhysicsProtocol& protocol)
     : impl_(std::make_unique<Impl>()) {
   InstallHandlers();
   Impl& I = *impl_;
+  for (int h = 0; h < 2; ++h) {
+    if (!hands[h] || hands[h]->side() != (h == 0 ? Side::kLeft : Side::kRight))
+      Fail("physics model: the ", h == 0 ? "left" : "right", " hand model is missing or of the other side");
+    I.hands[h].model = hands[h];
+  }
   I.options = model;
   I.protocol = protocol;
   I.pieces_key = pieces.key;

@@ -121,12 +121,22 @@ struct PhysicsVerdict {
   std::array<int, 2> contacts_closed{};  ///< hand-object contacts of each hand after the closing
 };
 
+class HandModel;
+/// Both hand models (left, right) of a robot: built once (HandModel::Build) and shared by the
+/// physics models of every object.
+using PhysicsHands = std::array<std::shared_ptr<const HandModel>, 2>;
+PhysicsHands BuildPhysicsHands(const RobotProfile& profile);
+
 class GraspPhysics {
  public:
   /// object_O: the repaired object mesh as the run loaded it; object: its row (centre of mass).
   /// Throws Error naming the problem if the hands cannot be built or MuJoCo refuses the model.
   GraspPhysics(const RobotProfile& profile, const TriangleMesh& object_O, const ConvexPieces& pieces,
                const db::ObjectRecord& object, const PhysicsModelOptions& model, const PhysicsProtocol& protocol);
+  /// The same with hand models built before (BuildPhysicsHands of the same profile).
+  GraspPhysics(const RobotProfile& profile, const PhysicsHands& hands, const TriangleMesh& object_O,
+               const ConvexPieces& pieces, const db::ObjectRecord& object, const PhysicsModelOptions& model,
+               const PhysicsProtocol& protocol);
   ~GraspPhysics();
   GraspPhysics(GraspPhysics&&) noexcept;
 
