@@ -39,9 +39,9 @@ TEST(DbCli, MigrateUpgradesAVersion1FileInPlace) {
                                           "place with 'bigrasp db migrate " +
                                           path + "' (any plan into it does the same)\n");
   EXPECT_EQ(test::RunBigrasp({"db", "migrate", path}, dir + "/m1.out"), 0);
-  EXPECT_EQ(Slurp(dir + "/m1.out"), path + ": migrated schema version 1 -> 4\n");
+  EXPECT_EQ(Slurp(dir + "/m1.out"), path + ": migrated schema version 1 -> 5\n");
   EXPECT_EQ(test::RunBigrasp({"db", "migrate", path}, dir + "/m2.out"), 0);
-  EXPECT_EQ(Slurp(dir + "/m2.out"), path + ": schema version 4, nothing to migrate\n");
+  EXPECT_EQ(Slurp(dir + "/m2.out"), path + ": schema version 5, nothing to migrate\n");
   const db::GraspDb gdb = db::GraspDb::Open(path, db::OpenMode::kReadOnly);
   EXPECT_TRUE(gdb.Verify().empty());
   ASSERT_TRUE(gdb.FindObject("vase").has_value());

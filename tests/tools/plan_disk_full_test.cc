@@ -158,20 +158,21 @@ void FailThenResume(long long limit, bool ignore_sigxfsz, const std::string& nam
 }
 
 // Where the limits land follows the page size (schema 4: 16 KiB pages, docs/database.md "Page
-// size"; the limits were 100 KiB and 250 KiB with the 4 KiB pages before). The database file after
-// creation is 256 KiB (16 schema pages, checkpointed when the creating connection closes) and the
-// writer's WAL starts empty; each commit of the writer (at most 4 grasps: --debug-commit-batch)
-// appends a few 16 KiB pages (grasp rows, indexes, R*Tree), so 300 KiB hits within the first
-// commits (8 of the 60 grasps committed in 3 runs, session 9), 600 KiB later (18 to 20). Both hit
-// the growing WAL, below SQLite's automatic checkpoint (4 MiB, GraspDb::Open).
-TEST(PlanDiskFull, LimitAtTheFirstGraspsThenResume) { FailThenResume(300 * 1024, true, "first_grasps"); }
-TEST(PlanDiskFull, LimitWhileTheWalGrowsThenResume) { FailThenResume(600 * 1024, true, "wal_grows"); }
+// size"; the limits were 100 KiB and 250 KiB with the 4 KiB pages before) and the schema's page
+// count: the database file after creation is 320 KiB at schema 5 (20 schema pages: the physics and
+// convex_pieces tables and their primary-key indexes added 4 to schema 4's 16; the limits were
+// 300 KiB and 600 KiB then), checkpointed when the creating connection closes, and the writer's WAL
+// starts empty; each commit of the writer (at most 4 grasps: --debug-commit-batch) appends a few
+// 16 KiB pages (grasp rows, indexes, R*Tree), so 350 KiB hits within the first commits, 650 KiB
+// later. Both hit the growing WAL, below SQLite's automatic checkpoint (4 MiB, GraspDb::Open).
+TEST(PlanDiskFull, LimitAtTheFirstGraspsThenResume) { FailThenResume(350 * 1024, true, "first_grasps"); }
+TEST(PlanDiskFull, LimitWhileTheWalGrowsThenResume) { FailThenResume(650 * 1024, true, "wal_grows"); }
 // Without SIGXFSZ ignored by the parent: bigrasp ignores it itself, so `ulimit -f` gives the error
 // line instead of "File size limit exceeded (core dumped)".
-TEST(PlanDiskFull, BigraspIgnoresSigxfszItself) { FailThenResume(600 * 1024, false, "sigxfsz_default"); }
+TEST(PlanDiskFull, BigraspIgnoresSigxfszItself) { FailThenResume(650 * 1024, false, "sigxfsz_default"); }
 
 // Limits below what creating the schema writes (0: nothing; 16 KiB: below the 32 KiB -shm; 64 KiB:
-// the schema's WAL frames, 256 KiB of 16 KiB pages): one line, exit 1, no half-created file left, and a rerun with space
+// the schema's WAL frames, 320 KiB of 16 KiB pages): one line, exit 1, no half-created file left, and a rerun with space
 // creates it and gives the reference rows.
 TEST(PlanDiskFull, LimitAtCreation) {
   const Reference& ref = Ref();
