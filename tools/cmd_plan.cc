@@ -63,7 +63,9 @@ struct PlanArgs {
   int grasps = 100, threads = 0, medial_samples = 0;
   uint64_t max_triangles = MeshLoadOptions{}.max_triangles;
   uint64_t seed = 1, map_samples = 0, max_attempts = kDefaultMaxAttempts, patience = kDefaultPatience;
-  bool no_reach = false, quiet = false, gws_volume = false, mpi = false, no_palm = false;
+  bool no_reach = false, quiet = false, gws_volume = false, mpi = false, no_palm = false, validate = false;
+  std::string validate_protocol = "dexgraspbench";
+  double validate_mass = 0.0, validate_density = 200.0;
   bool no_mesh_repair = false;
   double max_hole_fraction = MeshRepairOptions{}.max_hole_area_fraction;
   double mpi_timeout = 60.0;
@@ -117,6 +119,11 @@ pipeline::RunSpec SpecOf(const PlanArgs& a) {
     Fail("plan: --max-hole-fraction must be in [0, 1] (got ", a.max_hole_fraction, ")");
   spec.object.repair.orient = !a.no_mesh_repair;
   spec.object.repair.max_hole_area_fraction = a.no_mesh_repair ? 0.0 : a.max_hole_fraction;
+  spec.validate.enabled = a.validate;
+  spec.validate.protocol = a.validate_protocol;
+  spec.validate.mass = a.validate_mass;
+  spec.validate.density = a.validate_density;
+  if (a.validate && !(a.validate_density > 0)) Fail("plan: --validate-density must be > 0");
   spec.rest.poses = a.rest;
   spec.rest.pose = a.rest_pose;
   spec.rest.base_map = a.base_map;
@@ -313,6 +320,13 @@ void RegisterPlanCommands(CLI::App& app) {
                    "Hard cap per object: attempt indices from 0 up to this (ends 'exhausted')")
       ->capture_default_str()
       ->check(WholeNumber());
+  plan->add_flag("--validate", args->validate,
+                 "Store only grasps that hold in the physics check (MuJoCo, as 'bigrasp validate'; counted in the "
+                 "funnel as 'physics')");
+  plan->add_option("--validate-protocol", args->validate_protocol, "The check's protocol (default dexgraspbench)");
+  plan->add_option("--validate-mass", args->validate_mass, "The object's mass in the check, kg (default: from its density)")
+      ->check(CLI::PositiveNumber);
+  plan->add_option("--validate-density", args->validate_density, "The object's density in the check, kg/m^3 (default 200)");
   plan->add_option("--rest", args->rest,
                    "Plan for the object resting on a table in each of its K most probable stable poses (the "
                    "grasps split by probability, at least 1 each); keep grasps the robot pose chain reaches there "

@@ -19,3 +19,7 @@ if(BIGRASP_MPI)
   set_source_files_properties(mpi_driver.cc PROPERTIES COMPILE_DEFINITIONS "OMPI_SKIP_MPICXX=1;MPICH_SKIP_MPICXX=1")
   target_compile_definitions(bigrasp_pipeline PUBLIC BIGRASP_HAVE_MPI)
 endif()
+if(TARGET bigrasp_physics)
+  # plan --validate (the physics check of each grasp before it is stored); without it the CLI says so.
+  target_link_libraries(bigrasp_pipeline PRIVATE bigrasp_physics)
+endif()

@@ -18,6 +18,10 @@
 #include "planner/object_setup.h"
 #include "planner/planner.h"
 #include "reach/robot_maps.h"
+#ifdef BIGRASP_HAVE_MUJOCO
+#include "physics/convex_pieces.h"
+#include "physics/grasp_physics.h"
+#endif
 
 namespace bigrasp::pipeline {
 namespace {
@@ -41,6 +45,7 @@ FunnelTotals StoredTotals(const db::RunObjectStats& s) {
   t.clusters = static_cast<uint64_t>(s.cluster_count);
   t.zero_volume = u("zero_volume_clusters");
   t.coa_rejected = u("coa_rejected");
+  t.physics_dropped = u("physics_dropped");
   if (extra.contains("stopped_at") && extra["stopped_at"].is_object())
     for (int k = 0; k < kFunnelStages; ++k)
       t.stopped_at[k] = extra["stopped_at"].value(FunnelStageKey(static_cast<FunnelStage>(k)), uint64_t{0});
@@ -82,6 +87,7 @@ db::RunObjectStats StatsAfter(const db::RunObjectStats& prev, const RunSummary& 
   addd("force_closure", st.force_closure);
   addd("zero_volume_clusters", st.zero_volume);
   addd("coa_rejected", st.coa_rejected);
+  addd("physics_dropped", st.physics_dropped);
   addd("contact_off_surface", st.contact_off_surface);
   if (sum.attempts > 0) extra["closing_first"] = st.closing_first;
   addd("wall_time_s", sum.wall_seconds);
@@ -228,6 +234,39 @@ RestPlan PlanRestSlots(const PlanSetup& setup, const PreparedObject& obj, const 
   return r;
 }
 
+// plan --validate: popt->accept_grasp = "holds in the physics check" (physics/grasp_physics.h), one
+// MuJoCo model of this object (its convex pieces computed from the repaired mesh, as `validate`
+// computes them from the mesh the run loaded: the same verdicts).
+void SetPhysicsCheck(const PlanSetup& setup, const PreparedObject& obj, const PlanLog& log, PlannerOptions* popt) {
+#ifdef BIGRASP_HAVE_MUJOCO
+  const RunSpec& spec = setup.spec;
+  const ConvexPieces pieces = ComputeConvexPieces(obj.mesh);
+  db::ObjectRecord rec;
+  rec.name = obj.name;
+  rec.p_OM_O = ObjectCenterOfMass(obj.mesh);
+  PhysicsModelOptions mo;
+  mo.mu = spec.planner.wrench.mu;
+  mo.mass = spec.validate.mass;
+  mo.density = spec.validate.density;
+  auto physics = std::make_shared<const GraspPhysics>(*setup.profile, obj.mesh, pieces, rec, mo,
+                                                      PhysicsProtocol::Named(spec.validate.protocol));
+  log.Info(StrPrintf("validate %s: %zu convex pieces in %.2f s, object %.3f kg; grasps that do not hold in "
+                     "'%s' are dropped",
+                     obj.name.c_str(), pieces.hulls_O.size(), pieces.seconds, physics->object_mass(),
+                     spec.validate.protocol.c_str()));
+  popt->accept_grasp = [physics, profile = setup.profile, arms = setup.profile->ArmsChain()](const BimanualGrasp& g) {
+    return physics->Check(ToRecord(g, *profile, arms, 0, 0)).holds;
+  };
+#else
+  (void)setup;
+  (void)obj;
+  (void)log;
+  (void)popt;
+  Fail("plan --validate: this bigrasp was built without MuJoCo (BIGRASP_MUJOCO=OFF): install libmujoco-dev and "
+       "libbullet-extras-dev (scripts/setup.sh installs them) and rebuild");
+#endif
+}
+
 // The object's row, the run and its resting poses as Begin registers them.
 ObjectBegin MakeBegin(const PlanSetup& setup, const LibraryEntry& entry, const PreparedObject& obj,
                       const std::string& mesh_sha256, const PlannerContext& context,
@@ -303,7 +342,9 @@ void LogAttempts(const PlanLog& log, const RunSummary& part) {
                      static_cast<unsigned long long>(part.attempts), st.first_draws, st.reachable, st.pairs,
                      st.both_hands_contact, st.closed_hands_collide, st.ik_solved, st.hypotheses,
                      st.closed_body_collide, st.force_closure, st.coa_rejected, st.clusters, st.zero_volume,
-                     st.t_ik, st.t_collision, st.t_close, st.t_wrench, st.t_optimize, st.t_cluster, st.t_total));
+                     st.t_ik, st.t_collision, st.t_close, st.t_wrench, st.t_optimize, st.t_cluster, st.t_total) +
+           (st.physics_dropped > 0 ? StrPrintf("; %d finished grasps did not hold in physics (--validate)", st.physics_dropped)
+                                   : std::string()));
 }
 
 // What planning one registered object needs: its setup, where its grasps go, where it resumes.
@@ -480,6 +521,7 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   }
   PlannerOptions popt = spec.planner;
   const RestPlan rest = PlanRestSlots(setup, obj, log, &popt);
+  if (spec.validate.enabled) SetPhysicsCheck(setup, obj, log, &popt);
   PlannerContext context(profile, obj.mesh, obj.candidates, setup.arms_map, popt);
 
   const ObjectBegin begin = MakeBegin(setup, entry, obj, mesh_sha256, context, rest.stable);

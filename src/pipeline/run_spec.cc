@@ -147,6 +147,10 @@ json ObjectSetup(const ObjectSetupOptions& o) {
           {"mesh_repair", MeshRepair(o.repair)}};
 }
 
+json Validate(const ValidateSpec& v) {
+  return {{"protocol", v.protocol}, {"mass", v.mass}, {"density", v.density}, {"engine", "mujoco"}};
+}
+
 json Rest(const RestSpec& r) {
   return {{"poses", r.poses},
           {"pose", r.pose},
@@ -180,6 +184,7 @@ json CanonicalParams(const RunSpec& spec, const json& arms_map) {
   j["use_reach_map"] = spec.use_reach_map;
   // Only with --rest, so that the identity of every run without it stays what it was.
   if (spec.rest.enabled()) j["rest"] = canonical::Rest(spec.rest);
+  if (spec.validate.enabled) j["validate"] = canonical::Validate(spec.validate);
   return j;
 }
 

@@ -49,6 +49,15 @@ struct RestSpec {
 /// every pose has its own attempt stream within the object's one (run, object, attempt) key space.
 inline constexpr uint64_t kRestAttemptStride = uint64_t{1} << 32;
 
+/// `plan --validate`: only grasps that hold in the physics check are stored (physics/grasp_physics.h;
+/// docs/physics.md). Off by default; then not in the identity.
+struct ValidateSpec {
+  bool enabled = false;
+  std::string protocol = "dexgraspbench";  ///< PhysicsProtocol::Named
+  double mass = 0.0;       ///< > 0: the object's fixed mass (kg); else density
+  double density = 200.0;  ///< kg/m^3
+};
+
 struct RunSpec {
   std::string robot;          ///< robot profile (JSON) path
   uint64_t seed = 1;          ///< run seed; object k's attempts draw from ObjectSeed(seed, name)
@@ -66,6 +75,7 @@ struct RunSpec {
   PlannerOptions planner;     ///< use_reach_map is set from the field above
   ObjectSetupOptions object;  ///< object.scale is the default scale of library entries
   RestSpec rest;              ///< plan --rest (off by default; then not in the identity)
+  ValidateSpec validate;      ///< plan --validate (off by default; then not in the identity)
 };
 
 /// The content identity of the arms map a run uses, e.g. {"file_sha256": "..."} or
@@ -95,13 +105,16 @@ nlohmann::json Candidates(const CandidateOptions& o);  ///< not max_radius (the 
 nlohmann::json PalmCandidates(const PalmCandidateOptions& o);  ///< not line_contacts (the robot's hands set it)
 nlohmann::json PalmPlacement(const PalmPlacementOptions& o);
 nlohmann::json MeshRepair(const MeshRepairOptions& o);
-/// Not use_reach_map (RunSpec's, a top-level key) nor accept_coa (plan --rest sets it: the "rest" key).
+/// Not use_reach_map (RunSpec's, a top-level key) nor accept_coa (plan --rest sets it: the "rest" key)
+/// nor accept_grasp (plan --validate sets it: the "validate" key).
 nlohmann::json Planner(const PlannerOptions& o);
 /// medial, candidates, palm_candidates (the seed inside medial), mesh_repair; not scale (stored per object) nor
 /// max_triangles (a refusal limit: a mesh over it is refused, not planned differently).
 nlohmann::json ObjectSetup(const ObjectSetupOptions& o);
 /// Not base_map (a path; its file_sha256 is the identity).
 nlohmann::json Rest(const RestSpec& r);
+/// Not enabled (the key is present only when it is).
+nlohmann::json Validate(const ValidateSpec& v);
 }  // namespace canonical
 
 /// Hex SHA-256 of CanonicalParams(...).dump(): a short name for a run's identity.

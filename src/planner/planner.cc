@@ -71,6 +71,7 @@ void AttemptStats::Add(const AttemptStats& o) {
   closing_first = closing_first || o.closing_first;
   optimise_reverted += o.optimise_reverted;
   coa_rejected += o.coa_rejected;
+  physics_dropped += o.physics_dropped;
   force_closure += o.force_closure;
   clusters += o.clusters;
   zero_volume += o.zero_volume;
@@ -449,6 +450,11 @@ std::optional<BimanualGrasp> FinishHypothesis(const PlannerContext::Impl& c, Pla
   g.manip_before = before;
   g.manip = ComputeArmManipulability(c.chains, q_robot, w.bi);
   g.cluster = cluster;
+  // plan --validate: the physics check (PlannerOptions::accept_grasp).
+  if (opt.accept_grasp && !opt.accept_grasp(g)) {
+    ++st.physics_dropped;
+    return std::nullopt;
+  }
   return g;
 }
 

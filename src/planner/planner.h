@@ -64,6 +64,8 @@ inline WrenchSpaceOptions PlannerWrenchDefaults() {
 }
 
 /// An aggregate (no constructor): the identity test counts its fields (pipeline/run_spec.h).
+struct BimanualGrasp;
+
 struct PlannerOptions {
   double standoff = 0.0;  ///< m, first back-off of the grasp frame from the approach point.
   double backoff_step = 0.005;  ///< m, further back-off while the open hand collides
@@ -103,6 +105,11 @@ struct PlannerOptions {
   /// sets it to "the robot pose chain reaches X_OC with the object resting in pose k" (the paper's
   /// robot-pose reachability at planning time). Must be thread-safe and deterministic.
   std::function<bool(const Pose& X_OC)> accept_coa;
+  /// Optional last test of a finished grasp (after the cluster and the contact check): a grasp it
+  /// rejects is dropped (AttemptStats::physics_dropped) and the attempt tries its next pair.
+  /// `plan --validate` sets it to "the physics check says it holds" (physics/grasp_physics.h; the
+  /// run's "validate" key is its identity). Must be thread-safe and deterministic.
+  std::function<bool(const BimanualGrasp& grasp)> accept_grasp;
 };
 
 /// The planner's open-hand placement (ComputeEEFPose's back-off ladder): frame(s) is the grasp
@@ -134,6 +141,7 @@ struct AttemptStats {
   bool closing_first = false;
   int optimise_reverted = 0;     ///< Algorithm 2 results dropped: the open hands collide there
   int coa_rejected = 0;          ///< force-closure grasps whose X_OC PlannerOptions::accept_coa rejected
+  int physics_dropped = 0;       ///< finished grasps PlannerOptions::accept_grasp rejected (plan --validate)
   int force_closure = 0;
   int clusters = 0;            ///< Algorithm 2 + cluster computed
   int zero_volume = 0;         ///< clusters discarded
@@ -267,8 +275,9 @@ enum class FunnelStage {
   kForceClosure,  ///< line 12: no hypothesis was force closure
   kCluster,       ///< lines 13-15: every force-closure grasp got a zero-volume cluster
   kRestReach,     ///< PlannerOptions::accept_coa (plan --rest): no Center of Arms pose the robot reaches
+  kPhysics,       ///< PlannerOptions::accept_grasp (plan --validate): no finished grasp held in physics
 };
-inline constexpr int kFunnelStages = 7;
+inline constexpr int kFunnelStages = 8;
 
 /// The per-object budget's defaults (docs/planner.md, "Budget", has the measurement behind them).
 inline constexpr uint64_t kDefaultPatience = 100;

@@ -17,11 +17,13 @@ const char* FunnelStageKey(FunnelStage s) {
     case FunnelStage::kForceClosure: return "force_closure";
     case FunnelStage::kCluster: return "cluster";
     case FunnelStage::kRestReach: return "rest_reach";
+    case FunnelStage::kPhysics: return "physics";
   }
   return "pair";
 }
 
 FunnelStage AttemptStopStage(const AttemptStats& st) {
+  if (st.physics_dropped > 0) return FunnelStage::kPhysics;
   if (st.coa_rejected > 0 && st.clusters == 0) return FunnelStage::kRestReach;
   if (st.force_closure > 0) return FunnelStage::kCluster;
   if (st.closing_first) {  // closing, IK, collision, force closure, cluster
@@ -54,6 +56,7 @@ void AddStats(FunnelTotals* t, const AttemptStats& st) {
   t->clusters += static_cast<uint64_t>(st.clusters);
   t->zero_volume += static_cast<uint64_t>(st.zero_volume);
   t->coa_rejected += static_cast<uint64_t>(st.coa_rejected);
+  t->physics_dropped += static_cast<uint64_t>(st.physics_dropped);
 }
 
 std::string Plural(uint64_t n, const char* one, const char* many) {
@@ -103,6 +106,7 @@ std::string FormatProgressLine(const std::string& object, const FunnelTotals& t,
                 " -> collision-free ", t.collision_free, " -> both hands ", t.both_hands, " -> force closure ",
                 t.force_closure, " -> cluster ", t.clusters - t.zero_volume);
   }
+  if (t.physics_dropped > 0) line += StrCat("; ", t.physics_dropped, " did not hold in physics (--validate)");
   return line;
 }
 
@@ -178,6 +182,10 @@ StageText DescribeStage(FunnelStage s, const FunnelTotals& t, const CandidateUse
       return {"held the resting object where the robot reaches it", "held the resting object only where the robot does not reach it",
               StrCat(t.coa_rejected, " force-closure grasps put the Center of Arms where the robot pose chain does not "
                                   "reach it for the object resting on its support (--rest, base map)")};
+    case FunnelStage::kPhysics:
+      return {"held in the physics check", "did not hold in the physics check",
+              StrCat(t.physics_dropped, " finished grasps did not hold in MuJoCo (--validate: pushed by m x 10 m/s^2 "
+                                     "along +-x, +-y, +-z, the object moved 5 cm or turned 15 deg)")};
   }
   return {"", "", ""};
 }

@@ -33,7 +33,7 @@ FunnelStage AttemptStopStage(const AttemptStats& st);
 struct FunnelTotals {
   uint64_t attempts = 0, grasps = 0;
   uint64_t reachable = 0, pairs = 0, ik_solved = 0, collision_free = 0, both_hands = 0,
-           force_closure = 0, clusters = 0, zero_volume = 0, coa_rejected = 0;
+           force_closure = 0, clusters = 0, zero_volume = 0, coa_rejected = 0, physics_dropped = 0;
   /// Of the pairs tried that did not reach both_hands: those whose hands both touched but whose
   /// closed hands touch each other (AttemptStats::closed_hands_collide).
   uint64_t closed_hands_collide = 0;

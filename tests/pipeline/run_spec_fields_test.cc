@@ -80,7 +80,8 @@ TEST(RunSpecFields, EveryOptionsFieldHasACanonicalKeyOrAListedReason) {
   ExpectCovered<MeshRepairOptions>("MeshRepairOptions", canonical::MeshRepair({}).size(), {});
   ExpectCovered<PlannerOptions>("PlannerOptions", canonical::Planner({}).size(),
                                 {"use_reach_map: RunSpec::use_reach_map, a top-level key",
-                                 "accept_coa: plan --rest sets it; the 'rest' key is its identity"});
+                                 "accept_coa: plan --rest sets it; the 'rest' key is its identity",
+                                 "accept_grasp: plan --validate sets it; the 'validate' key is its identity"});
   // The seed sits inside "medial"; ObjectSetup's keys are medial, candidates, palm_candidates, mesh_repair.
   ExpectCovered<ObjectSetupOptions>("ObjectSetupOptions", canonical::ObjectSetup({}).size() + 1,
                                     {"scale: stored per object", "max_triangles: a refusal limit, not a result"});
@@ -88,8 +89,10 @@ TEST(RunSpecFields, EveryOptionsFieldHasACanonicalKeyOrAListedReason) {
   ExpectCovered<StablePoseOptions>("StablePoseOptions", canonical::Rest({}).at("stable").size(), {});
   // Rest: poses, pose, h_min, h_max, base_map (its sha256), projection, stable (+ "split", a constant).
   ExpectCovered<RestSpec>("RestSpec", canonical::Rest({}).size() - 1, {"base_map: a path (base_map_sha256 is the key)"});
-  // RunSpec: use_reach_map, arms_map and map_samples (the "arms_map" identity), planner, object, rest.
-  ExpectCovered<RunSpec>("RunSpec", 6,
+  ExpectCovered<ValidateSpec>("ValidateSpec", canonical::Validate({}).size() - 1,
+                              {"enabled: the key is there only when it is"});
+  // RunSpec: use_reach_map, arms_map and map_samples (the "arms_map" identity), planner, object, rest, validate.
+  ExpectCovered<RunSpec>("RunSpec", 7,
                          {"robot: the run's robot record (profile and URDF hashes)", "seed: the run's seed column",
                           "grasps: budget", "patience: budget", "max_attempts: budget", "threads: same rows for any",
                           "checkpoint_interval_s: commits", "save_arms_map: an output path"});

@@ -118,6 +118,35 @@ TEST(ValidateCli, HandsBackedOff5cmDoNotHold) {
   EXPECT_TRUE(g.ReadPhysics(std::nullopt, "dexgraspbench").empty());
 }
 
+TEST(ValidateCli, PlanValidateStoresOnlyGraspsThatHold) {
+  const std::string lib = Dir() + "/library", db = Dir() + "/validated.db";
+  fs::create_directories(lib);
+  for (const char* o : {"box.obj", "vase.obj"})
+    fs::copy_file(std::string(BIGRASP_SOURCE_DIR) + "/data/objects/" + o, lib + "/" + o,
+                  fs::copy_options::overwrite_existing);
+  const CliRun plan = Bigrasp({"plan", "--robot", kRobot, "--objects", lib, "--grasps", "12", "--db", db, "--threads",
+                               "2", "--seed", "4", "--no-reach", "--validate", "--validate-mass", "0.1"},
+                              "plan_validate");
+  ASSERT_EQ(plan.code, 0) << plan.err;
+  // The funnel counts the grasps the check dropped (measured: 3 of 27 finished grasps).
+  int64_t dropped = 0;
+  {
+    const db::GraspDb g = db::GraspDb::Open(db, db::OpenMode::kReadOnly);
+    for (const db::RunRecord& r : g.ListRuns())
+      for (const db::RunObjectStats& st : g.ReadRunStats(r.id)) {
+        const size_t at = st.extra_json.find("\"physics_dropped\":");
+        if (at != std::string::npos) dropped += std::stoll(st.extra_json.substr(at + 18));
+      }
+    EXPECT_EQ(g.CountGrasps(), 24);
+  }
+  EXPECT_GE(dropped, 1);
+  EXPECT_NE(plan.err.find("did not hold in physics (--validate)"), std::string::npos) << plan.err;
+  // Every stored grasp holds when `validate` checks it afterwards with the same settings.
+  const CliRun v = Bigrasp({"validate", db, "--robot", kRobot, "--mass", "0.1"}, "after");
+  ASSERT_EQ(v.code, 0) << v.err;
+  EXPECT_EQ(Held(v.out), std::make_pair(24, 24)) << v.out;
+}
+
 TEST(ValidateCli, BadArgumentsGetOneErrorLine) {
   const std::string notdb = Dir() + "/not.db";
   std::ofstream(notdb) << "not a database";
