@@ -147,6 +147,54 @@ TEST(ValidateCli, PlanValidateStoresOnlyGraspsThatHold) {
   EXPECT_EQ(Held(v.out), std::make_pair(24, 24)) << v.out;
 }
 
+// query --holds: the reachable grasps that held, exactly; db report: the share per object.
+TEST(ValidateCli, QueryHoldsAndReportReadTheVerdicts) {
+  const std::string planned = PlanBoxAndVase();
+  const std::string db = Dir() + "/q.db", map = Dir() + "/base.reach";
+  fs::copy_file(planned, db);
+  CliRun r = Bigrasp({"reach", "build", "--robot", kRobot, "--chain", "base", "--samples", "20000", "--cell-size", "0.1",
+                      "--orientation-divisions", "4", "--threads", "1", "--seed", "1", "-o", map, "--quiet"},
+                     "reach");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto query = [&](bool holds, const std::string& tag) {
+    std::vector<std::string> args = {"query", db, "--object", "vase", "--object-pose", "0.6 0 0.4 0 0 0",
+                                     "--base-map", map, "--robot", kRobot, "--free-xy", "--top", "0",
+                                     "--format", "json"};
+    if (holds) args.push_back("--holds");
+    return Bigrasp(args, tag);
+  };
+  // Before any verdict: one error line naming the object.
+  r = query(true, "holds_none");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("object 'vase' has no physics verdicts under 'dexgraspbench'"), std::string::npos) << r.err;
+  // The default density: few of the vase's grasps hold (measured 0 of 12), so the filter shows.
+  r = Bigrasp({"validate", db, "--robot", kRobot}, "validate");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::set<int64_t> holding;
+  for (const db::PhysicsRecord& p : db::GraspDb::Open(db, db::OpenMode::kReadOnly).ReadPhysics(std::nullopt))
+    if (p.holds) holding.insert(p.grasp_id);
+  const CliRun all = query(false, "all"), held = query(true, "held");
+  ASSERT_EQ(all.code, 0) << all.err;
+  ASSERT_EQ(held.code, 0) << held.err;
+  auto ids = [](const std::string& json_text) {
+    std::set<int64_t> out;
+    const std::regex id("\"grasp_id\":\\s*(\\d+)");
+    for (auto it = std::sregex_iterator(json_text.begin(), json_text.end(), id); it != std::sregex_iterator(); ++it)
+      out.insert(std::stoll((*it)[1]));
+    return out;
+  };
+  std::set<int64_t> expected;
+  for (int64_t g : ids(all.out))
+    if (holding.count(g)) expected.insert(g);
+  EXPECT_FALSE(ids(all.out).empty()) << all.out;
+  EXPECT_EQ(ids(held.out), expected);
+  EXPECT_NE(ids(held.out), ids(all.out));  // some reachable grasp did not hold
+  r = Bigrasp({"db", "report", db}, "report");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("physics 'dexgraspbench': vase: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("physics 'dexgraspbench': box: "), std::string::npos) << r.out;
+}
+
 TEST(ValidateCli, BadArgumentsGetOneErrorLine) {
   const std::string notdb = Dir() + "/not.db";
   std::ofstream(notdb) << "not a database";
