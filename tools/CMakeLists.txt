@@ -30,7 +30,7 @@ bigrasp_cli_family(DB_REPORT cmd_db_report.cc bigrasp_db bigrasp_render bigrasp_
 bigrasp_cli_family(QUERY cmd_query.cc bigrasp_query bigrasp_db bigrasp_render)
 # validate: always compiled (a build without MuJoCo says so); the physics layer when BIGRASP_MUJOCO.
 if(TARGET bigrasp_physics)
-  bigrasp_cli_family(VALIDATE cmd_validate.cc bigrasp_query bigrasp_db bigrasp_physics)
+  bigrasp_cli_family(VALIDATE cmd_validate.cc bigrasp_query bigrasp_db bigrasp_physics bigrasp_render bigrasp_grasp)
 else()
   bigrasp_cli_family(VALIDATE cmd_validate.cc bigrasp_query bigrasp_db)
 endif()

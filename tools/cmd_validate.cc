@@ -17,14 +17,21 @@
 #include "query/recheck.h"
 #include "tools/commands.h"
 #ifdef BIGRASP_HAVE_MUJOCO
+#include "grasp/hand_model.h"
 #include "physics/validate.h"
+#include "render/camera.h"
+#include "render/draw2d.h"
+#include "render/image.h"
+#include "render/renderer.h"
+#include "render/scene.h"
 #endif
 
 namespace bigrasp::tools {
 namespace {
 
 struct ValidateArgs {
-  std::string db, robot, object, protocol = "dexgraspbench", write_mjcf;
+  std::string db, robot, object, protocol = "dexgraspbench", write_mjcf, filmstrip;
+  int64_t grasp = 0;
   int threads = 0;
   int64_t limit = 0;
   bool force = false, verbose = false;
@@ -32,8 +39,50 @@ struct ValidateArgs {
 };
 
 #ifdef BIGRASP_HAVE_MUJOCO
+// One picture per recorded moment of grasp g's simulation (the open start, the closed hands, the push
+// along its worst direction), rendered by the project's ray tracer from one camera, side by side.
+void WriteFilmstrip(const GraspPhysics& physics, const TriangleMesh& mesh_O, const db::GraspRecord& g,
+                    const std::string& png) {
+  using render::Camera;
+  using render::Image;
+  using render::Scene;
+  std::vector<PhysicsFrame> frames;
+  const PhysicsVerdict v = physics.Check(g, &frames);
+  const Vec3 hand_rgb[2] = {Vec3(0.35, 0.5, 0.85), Vec3(0.9, 0.55, 0.25)};
+  auto scene_of = [&](const PhysicsFrame& f) {
+    Scene sc;
+    sc.AddMesh(mesh_O, f.X_O_object, Vec3(0.72, 0.72, 0.68));
+    for (int h = 0; h < 2; ++h) sc.AddMesh(physics.hands()[h]->MeshInG(f.q_hand[h]), f.X_O_hand[h], hand_rgb[h]);
+    return sc;
+  };
+  Eigen::AlignedBox3d bounds;
+  for (const PhysicsFrame& f : frames) bounds.extend(scene_of(f).Bounds());
+  const Camera cam = Camera::Fit(bounds, Vec3(-1.0, -0.7, -0.5), Vec3::UnitZ(), 360, 300);
+  std::vector<Image> images;
+  for (const PhysicsFrame& f : frames) {
+    Image im = render::RenderScene(scene_of(f), cam);
+    render::DrawText(&im, 6, 6, f.label, Vec3(0.1, 0.1, 0.1), 2);
+    images.push_back(std::move(im));
+  }
+  Image strip = render::Tile(images, static_cast<int>(images.size()), 4);
+  Image out(strip.width, strip.height + 54);
+  out.Paste(strip, 0, 54);
+  render::DrawText(&out, 6, 8,
+           StrPrintf("grasp %lld: %s (worst slip %.1f mm, %.1f deg, %s)%s%s", static_cast<long long>(g.id),
+                     v.holds ? "holds" : "does not hold", 1e3 * v.slip_m, v.slip_rad * 180.0 / M_PI,
+                     v.worst_direction.c_str(), v.reason.empty() ? "" : "\n", v.reason.c_str()),
+           Vec3(0.1, 0.1, 0.1), 2);
+  render::WritePng(out, png);
+  std::printf("filmstrip: grasp %lld %s; %zu frames written to %s\n", static_cast<long long>(g.id), v.holds ? "holds" : "does not hold", frames.size(), png.c_str());
+}
+
 int RunValidate(const ValidateArgs& a) {
   const PhysicsProtocol protocol = PhysicsProtocol::Named(a.protocol);
+  if (!a.filmstrip.empty()) {
+    if (a.grasp <= 0) Fail("validate: --filmstrip needs --grasp ID");
+    const db::GraspDb probe = db::GraspDb::Open(a.db, db::OpenMode::kReadOnly);
+    if (!probe.ReadGrasp(a.grasp)) Fail("validate: '", a.db, "' has no grasp ", a.grasp);
+  }
   if (!(a.density > 0)) Fail("validate: --density must be > 0");
   db::GraspDb gdb = db::GraspDb::Open(a.db, db::OpenMode::kReadWrite);
   const RobotProfile profile = RobotProfile::Load(a.robot);
@@ -49,10 +98,17 @@ int RunValidate(const ValidateArgs& a) {
     if (!a.object.empty() && obj.name != a.object) continue;
     any_object = true;
     std::vector<db::GraspRecord> grasps = gdb.ReadGrasps(obj.id);
+    if (!a.filmstrip.empty()) {  // only the grasp to film, whatever verdicts exist
+      std::vector<db::GraspRecord> one;
+      for (db::GraspRecord& g : grasps)
+        if (g.id == a.grasp) one.push_back(std::move(g));
+      grasps = std::move(one);
+      if (grasps.empty()) continue;
+    }
     if (a.limit > 0 && static_cast<int64_t>(grasps.size()) > a.limit) grasps.resize(static_cast<size_t>(a.limit));
     std::map<int64_t, std::vector<db::GraspRecord>> by_run;
     for (db::GraspRecord& g : grasps) {
-      if (!a.force && done.count(g.id)) {
+      if (!a.force && a.filmstrip.empty() && done.count(g.id)) {
         ++total_skipped;
         continue;
       }
@@ -86,6 +142,11 @@ int RunValidate(const ValidateArgs& a) {
         std::ofstream f(a.write_mjcf);
         f << physics.mjcf();
         if (!f) Fail("validate: cannot write '", a.write_mjcf, "'");
+      }
+      if (!a.filmstrip.empty()) {
+        for (const db::GraspRecord& g : todo)
+          if (g.id == a.grasp) WriteFilmstrip(physics, mesh, g, a.filmstrip);
+        continue;
       }
       const std::string pj = physics.ParamsJson();
       // Chunks of 64 grasps: each chunk's verdicts are committed together (a killed run keeps them).
@@ -166,6 +227,10 @@ void RegisterValidateCommand(CLI::App& app) {
   cmd->add_flag("--verbose", a->verbose, "One line per grasp: verdict, contacts, simulated vs stored hand joints");
   cmd->add_flag("--force", a->force, "Re-check grasps that already have a verdict under the protocol");
   cmd->add_option("--write-mjcf", a->write_mjcf, "Also write the MuJoCo model (MJCF) of the last object here");
+  cmd->add_option("--filmstrip", a->filmstrip,
+                  "Only simulate grasp --grasp and write its filmstrip PNG here (open, closed, the worst push); "
+                  "no verdict is stored");
+  cmd->add_option("--grasp", a->grasp, "The grasp id of --filmstrip");
   cmd->callback([a] { SetAction([a] { return RunValidate(*a); }); });
 }
 

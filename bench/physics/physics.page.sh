@@ -6,12 +6,20 @@ set -euo pipefail
 . "$SOURCE_DIR/scripts/bench_lib.sh"
 out=$WORK_DIR/physics
 bench_run bench/physics/physics.sh --out "$out" --grasps "$(bench_quick 4 20)" >&2
+# Filmstrips: ARMAR-III's first grasp of the bundled vase that holds at 0.1 kg, and its first one that
+# does not hold at the default density (rows.tsv, in grasp id order).
+held=$(awk -F'\t' '$1 == "armar3" && $2 == "mass0.1/dexgraspbench" && $3 == "vase (bundled)" && $8 == 1 { print $4; exit }' "$out/rows.tsv")
+dropped=$(awk -F'\t' '$1 == "armar3" && $2 == "density200/dexgraspbench" && $3 == "vase (bundled)" && $8 == 0 { print $4; exit }' "$out/rows.tsv")
+[ -n "$held" ] && bench_run "$BIGRASP" validate "$out/armar3.db" --robot data/robots/armar3/armar3.json --mass 0.1 \
+  --grasp "$held" --filmstrip "$PAGE_DIR/physics_held.png" >&2
+[ -n "$dropped" ] && bench_run "$BIGRASP" validate "$out/armar3.db" --robot data/robots/armar3/armar3.json \
+  --grasp "$dropped" --filmstrip "$PAGE_DIR/physics_dropped.png" >&2
 # Debian's python3 (matplotlib is a Debian package; a python3 earlier on PATH may lack it).
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3
-"$py" - "$out" "$PAGE_DIR" <<'PY'
+"$py" - "$out" "$PAGE_DIR" "${held:-}" "${dropped:-}" <<'PY'
 import collections, math, re, sys
-out, page_dir = sys.argv[1:3]
+out, page_dir, held, dropped = sys.argv[1:5]
 rows = []
 with open(out + "/rows.tsv") as f:
     head = f.readline().rstrip("\n").split("\t")
@@ -130,6 +138,21 @@ def auc(sel):
         for q in neg:
             wins += 1.0 if p > q else 0.5 if p == q else 0.0
     return wins / (len(pos) * len(neg))
+print("## Filmstrips")
+print()
+print("ARMAR-III on the bundled vase, rendered by the project's ray tracer from the simulated poses: the open")
+print("start, the closed hands (object held in place), then the push along the grasp's worst direction.")
+print()
+if held:
+    print("Grasp %s at 0.1 kg (holds):" % held)
+    print()
+    print("![a grasp that holds](physics_held.png)")
+    print()
+if dropped:
+    print("Grasp %s at 200 kg/m^3 (does not hold):" % dropped)
+    print()
+    print("![a grasp that does not hold](physics_dropped.png)")
+    print()
 print("## Does epsilon predict holding?")
 print()
 print("ROC AUC of epsilon (the stored Ferrari-Canny quality) as a predictor of `holds` (0.5 = no better")

@@ -149,6 +149,7 @@ std::string PhysicsModelOptions::Json() const {
 }
 
 struct GraspPhysics::Impl {
+  PhysicsHands hand_models;
   PhysicsModelOptions options;
   PhysicsProtocol protocol;
   std::string pieces_key;
@@ -405,6 +406,7 @@ GraspPhysics::GraspPhysics(const RobotProfile& profile, const PhysicsHands& hand
       Fail("physics model: the ", h == 0 ? "left" : "right", " hand model is missing or of the other side");
     I.hands[h].model = hands[h];
   }
+  I.hand_models = hands;
   I.options = model;
   I.protocol = protocol;
   I.pieces_key = pieces.key;
@@ -443,6 +445,7 @@ GraspPhysics::~GraspPhysics() = default;
 GraspPhysics::GraspPhysics(GraspPhysics&&) noexcept = default;
 
 const std::string& GraspPhysics::mjcf() const { return impl_->xml; }
+const PhysicsHands& GraspPhysics::hands() const { return impl_->hand_models; }
 double GraspPhysics::object_mass() const { return impl_->mass; }
 
 std::string GraspPhysics::ParamsJson() const {
@@ -453,7 +456,7 @@ std::string GraspPhysics::ParamsJson() const {
   return j.dump();
 }
 
-PhysicsVerdict GraspPhysics::Check(const db::GraspRecord& grasp) const {
+PhysicsVerdict GraspPhysics::Check(const db::GraspRecord& grasp, std::vector<PhysicsFrame>* frames) const {
   const auto t0 = std::chrono::steady_clock::now();
   const Impl& I = *impl_;
   const mjModel* m = I.model.get();
@@ -542,6 +545,27 @@ PhysicsVerdict GraspPhysics::Check(const db::GraspRecord& grasp) const {
     v.reason = e.what();
     return v;
   }
+  auto body_pose = [&](const mjData* dd, int b) {
+    Pose X = Pose::Identity();
+    X.linear() = Eigen::Quaterniond(dd->xquat[4 * b], dd->xquat[4 * b + 1], dd->xquat[4 * b + 2], dd->xquat[4 * b + 3])
+                     .normalized()
+                     .toRotationMatrix();
+    X.translation() = Vec3(dd->xpos[3 * b], dd->xpos[3 * b + 1], dd->xpos[3 * b + 2]);
+    return X;
+  };
+  auto frame = [&](const mjData* dd, const std::string& label) {
+    PhysicsFrame f;
+    f.label = label;
+    f.X_O_object = body_pose(dd, I.object_body);
+    for (int h = 0; h < 2; ++h) {
+      f.X_O_hand[h] = body_pose(dd, I.hands[h].root_body);
+      f.q_hand[h].resize(static_cast<Eigen::Index>(I.hands[h].joint_ids.size()));
+      for (size_t j = 0; j < I.hands[h].joint_ids.size(); ++j)
+        f.q_hand[h][static_cast<Eigen::Index>(j)] = dd->qpos[m->jnt_qposadr[I.hands[h].joint_ids[j]]];
+    }
+    return f;
+  };
+  if (frames) frames->push_back(frame(d.get(), "open"));
   auto is_hand_object = [&](const mjContact& c) {
     const int b1 = m->body_rootid[m->geom_bodyid[c.geom1]], b2 = m->body_rootid[m->geom_bodyid[c.geom2]];
     const int ob = m->body_rootid[I.object_body];
@@ -603,6 +627,7 @@ PhysicsVerdict GraspPhysics::Check(const db::GraspRecord& grasp) const {
     v.closed_q[h].clear();
     for (int id : I.hands[h].joint_ids) v.closed_q[h].push_back(d->qpos[m->jnt_qposadr[id]]);
   }
+  if (frames) frames->push_back(frame(d.get(), "closed"));
   DataPtr closed(mj_makeData(m));
   mj_copyData(closed.get(), m, d.get());
   const Vec3 c0(d->xipos[3 * I.object_body], d->xipos[3 * I.object_body + 1], d->xipos[3 * I.object_body + 2]);
@@ -612,6 +637,7 @@ PhysicsVerdict GraspPhysics::Check(const db::GraspRecord& grasp) const {
   v.holds = v.holds_strict = true;
   double worst_score = -1;
   std::string fail_dirs;
+  std::vector<PhysicsFrame> worst_frames;
   for (int dir = 0; dir < 6; ++dir) {
     mj_copyData(d.get(), m, closed.get());
     Vec3 f = Vec3::Zero();
@@ -620,6 +646,9 @@ PhysicsVerdict GraspPhysics::Check(const db::GraspRecord& grasp) const {
     for (int k = 0; k < 3; ++k) xf[k] = f[k];
     double max_m = 0, max_rad = 0;
     int at_rest = 0;
+    std::vector<PhysicsFrame> dir_frames;
+    const double record_at[4] = {0.25, 0.5, 1.0, 2.0};
+    size_t next_record = 0;
     try {
       for (int s = 0; s < push_steps; ++s) {
         mj_step(m, d.get());
@@ -629,6 +658,10 @@ PhysicsVerdict GraspPhysics::Check(const db::GraspRecord& grasp) const {
                                    d->xquat[4 * I.object_body + 2], d->xquat[4 * I.object_body + 3]);
         max_m = std::max(max_m, (c - c0).norm());
         max_rad = std::max(max_rad, q0.angularDistance(q));
+        if (frames && next_record < 4 && (s + 1) * dt >= record_at[next_record] - 1e-9) {
+          dir_frames.push_back(frame(d.get(), StrPrintf("push %s %.2f s", kDirections[dir], (s + 1) * dt)));
+          ++next_record;
+        }
         if (max_m > P.drop_m) break;
         // At rest under the constant push (and the hands still): equilibrium, the rest of push_s
         // would not move it.
@@ -659,13 +692,17 @@ PhysicsVerdict GraspPhysics::Check(const db::GraspRecord& grasp) const {
     if (!(max_m < P.strict_m && max_rad < P.strict_rad)) v.holds_strict = false;
     // Worst direction: by the larger of the two slips relative to their thresholds.
     const double score = std::max(max_m / P.hold_m, max_rad / P.hold_rad);
+    if (frames && next_record < 4)  // the push ended early (a drop or at rest): its last moment
+      dir_frames.push_back(frame(d.get(), StrPrintf("push %s %.2f s (end)", kDirections[dir], d->time - closed->time)));
     if (score > worst_score) {
       worst_score = score;
       v.worst_direction = kDirections[dir];
+      worst_frames = std::move(dir_frames);
     }
     v.slip_m = std::max(v.slip_m, max_m);
     v.slip_rad = std::max(v.slip_rad, max_rad);
   }
+  if (frames) frames->insert(frames->end(), worst_frames.begin(), worst_frames.end());
   if (v.reason.empty() && !v.holds)
     v.reason = StrPrintf("slips when pushed along %s (worst %.1f mm, %.1f deg)", fail_dirs.c_str(), 1e3 * v.slip_m,
                          v.slip_rad * 180.0 / M_PI);

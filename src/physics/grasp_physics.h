@@ -121,6 +121,15 @@ struct PhysicsVerdict {
   std::array<int, 2> contacts_closed{};  ///< hand-object contacts of each hand after the closing
 };
 
+/// A recorded moment of a simulation (GraspPhysics::Check with frames): the object's pose and each
+/// hand's root pose and hand joint values, in O (the world frame of the simulation).
+struct PhysicsFrame {
+  std::string label;  ///< e.g. "open", "closed", "push -z 0.50 s"
+  Pose X_O_object = Pose::Identity();  ///< the object frame now, in the start's O
+  std::array<Pose, 2> X_O_hand = {Pose::Identity(), Pose::Identity()};  ///< grasp frames G now
+  std::array<VecX, 2> q_hand;          ///< hand joint values (HandModel order)
+};
+
 class HandModel;
 /// Both hand models (left, right) of a robot: built once (HandModel::Build) and shared by the
 /// physics models of every object.
@@ -141,7 +150,11 @@ class GraspPhysics {
   GraspPhysics(GraspPhysics&&) noexcept;
 
   /// One simulation; const and thread-safe (each call uses its own MuJoCo data).
-  PhysicsVerdict Check(const db::GraspRecord& grasp) const;
+  /// With `frames`: also the open start, the closed hands and four moments of the push along the
+  /// worst direction (0.25, 0.5, 1 and 2 s, or where that push ended).
+  PhysicsVerdict Check(const db::GraspRecord& grasp, std::vector<PhysicsFrame>* frames = nullptr) const;
+  /// The hand models the physics model was built from (left, right).
+  const PhysicsHands& hands() const;
 
   /// The MJCF text of the model (for debugging: `bigrasp validate --write-mjcf`).
   const std::string& mjcf() const;
