@@ -10,9 +10,7 @@
 
 #include "core/error.h"
 
-extern "C" {
-#include <libqhull_r/qhull_ra.h>
-}
+#include "geometry/qhull_run.h"
 
 namespace bigrasp {
 
@@ -33,31 +31,7 @@ struct HullFace {
   int next = -1;                  // the face it rolls onto (itself when stable)
 };
 
-struct QhullRun {
-  qhT qh;
-  char* buffer = nullptr;
-  size_t size = 0;
-  FILE* messages = nullptr;  // qhull writes here instead of stderr
-  QhullRun() {
-    messages = open_memstream(&buffer, &size);
-    qh_zero(&qh, messages);
-  }
-  ~QhullRun() {
-    qh_freeqhull(&qh, !qh_ALL);
-    int curlong = 0, totlong = 0;
-    qh_memfreeshort(&qh, &curlong, &totlong);
-    if (messages) std::fclose(messages);
-    std::free(buffer);
-  }
-  std::string Message() {
-    if (!messages) return "";
-    std::fflush(messages);
-    std::string s = buffer ? std::string(buffer, size) : std::string();
-    // First line only: qhull's report continues with option dumps.
-    const size_t eol = s.find('\n');
-    return eol == std::string::npos ? s : s.substr(0, eol);
-  }
-};
+using detail::QhullRun;
 
 // Convex hull faces of `points` (merged facets) with their polygons ordered CCW about the normal.
 std::vector<HullFace> HullFaces(const std::vector<Vec3>& points, double merge_distance, const std::string& what) {

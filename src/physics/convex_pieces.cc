@@ -18,32 +18,13 @@
 #include "core/error.h"
 #include "core/rng.h"
 #include "core/strings.h"
+#include "geometry/convex_hull.h"
 #include "geometry/winding_number.h"
 
-extern "C" {
-#include <libqhull_r/qhull_ra.h>
-}
 
 namespace bigrasp {
 namespace {
 
-struct Qhull {
-  qhT qh;
-  char* buffer = nullptr;
-  size_t size = 0;
-  FILE* messages = nullptr;
-  Qhull() {
-    messages = open_memstream(&buffer, &size);
-    qh_zero(&qh, messages);
-  }
-  ~Qhull() {
-    qh_freeqhull(&qh, !qh_ALL);
-    int curlong = 0, totlong = 0;
-    qh_memfreeshort(&qh, &curlong, &totlong);
-    if (messages) std::fclose(messages);
-    std::free(buffer);
-  }
-};
 
 }  // namespace
 
@@ -123,46 +104,6 @@ struct Stats {
 std::string ConvexPieceOptions::Key() const {
   return StrPrintf("hacd-remap cells=%.6g concavity=%.6g hacd_vertices=%d max_vertices=%d min_thickness=%.6g",
                    decimate_cells, concavity, hacd_vertices_per_hull, max_vertices_per_piece, min_thickness);
-}
-
-TriangleMesh ConvexHullMesh(const std::vector<Vec3>& points, const std::string& what) {
-  if (points.size() < 4) Fail(what, ": ", points.size(), " points span no volume");
-  std::vector<coordT> coords(points.size() * 3);
-  for (size_t i = 0; i < points.size(); ++i)
-    for (int k = 0; k < 3; ++k) coords[3 * i + k] = points[i][k];
-  Qhull run;
-  char command[] = "qhull Qt";
-  if (qh_new_qhull(&run.qh, 3, static_cast<int>(points.size()), coords.data(), False, command, nullptr,
-                   run.messages) != 0) {
-    Fail(what, ": no 3D convex hull (flat or degenerate points)");
-  }
-  qhT* qh = &run.qh;
-  TriangleMesh m;
-  m.source = what;
-  std::map<int, int> index;
-  facetT* facet;
-  FORALLfacets {
-    std::array<int, 3> tri{};
-    int k = 0;
-    vertexT *vertex, **vertexp;
-    FOREACHvertex_(facet->vertices) {
-      if (k == 3) break;
-      const int id = qh_pointid(qh, vertex->point);
-      auto it = index.find(id);
-      if (it == index.end()) {
-        it = index.emplace(id, static_cast<int>(m.vertices.size())).first;
-        m.vertices.push_back(points[id]);
-      }
-      tri[k++] = it->second;
-    }
-    if (k < 3) continue;
-    Eigen::Vector3i t(tri[0], tri[1], tri[2]);
-    const Vec3 n(facet->normal[0], facet->normal[1], facet->normal[2]);
-    const Vec3 c = (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
-    if (c.dot(n) < 0) std::swap(t[1], t[2]);
-    m.triangles.push_back(t);
-  }
-  return m;
 }
 
 ConvexPieces ComputeConvexPieces(const TriangleMesh& mesh_O, const ConvexPieceOptions& options) {

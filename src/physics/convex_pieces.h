@@ -56,10 +56,6 @@ ConvexPieces ComputeConvexPieces(const TriangleMesh& mesh_O, const ConvexPieceOp
 std::string EncodeConvexPieces(const ConvexPieces& pieces);
 ConvexPieces DecodeConvexPieces(const std::string& blob, const std::string& key, const std::string& what);
 
-/// Triangulated convex hull (qhull "Qt") of points; outward windings. Throws Error naming `what`
-/// when the points span no volume.
-TriangleMesh ConvexHullMesh(const std::vector<Vec3>& points, const std::string& what);
-
 /// At most n of the points: the farthest-point subset starting from the lexicographically smallest
 /// (deterministic).
 std::vector<Vec3> FarthestPointSubset(const std::vector<Vec3>& points, int n);

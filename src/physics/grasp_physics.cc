@@ -18,6 +18,7 @@
 
 #include "core/error.h"
 #include "core/strings.h"
+#include "geometry/convex_hull.h"
 #include "geometry/mesh_io.h"
 #include "geometry/primitives.h"
 #include "grasp/hand_model.h"

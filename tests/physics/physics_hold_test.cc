@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "data/robot_zoo.h"
+#include "shared_data.h"
 #include "db/grasp_db.h"
 #include "geometry/mesh_repair.h"
 #include "kinematics/robot_profile.h"
@@ -156,6 +157,20 @@ TEST(PhysicsHold, CoupledHandsCloseToTheStoredJointValues) {
                 joint.c_str(), Holding(checked));
     EXPECT_LE(worst, c.tolerance) << c.name << ": " << joint;
   }
+}
+
+// PR2's own gripper (../shared/data, robot init with no flag): a revolute finger pair whose tips are
+// <mimic> followers with a small reach. Its tips are the weakest joints (20 N at a 3 cm reach), so
+// the contact pushes them back a little from the stored values: the tolerance states it.
+TEST(PhysicsHold, Pr2GripperClosesToTheStoredJointValues) {
+  BIGRASP_NEEDS_SHARED_DATA();
+  const Planned p = Plan("pr2", testing::SharedDataDir() + "/robots/pr2/pr2.urdf", true);
+  const Checked checked = Check(p, "dexgraspbench");
+  std::string joint;
+  const double worst = WorstClosing(checked, &joint);
+  std::printf("pr2: worst |simulated - stored| closed joint value %.4f (%s); %d of 8 hold\n", worst, joint.c_str(),
+              Holding(checked));
+  EXPECT_LE(worst, 0.1) << joint;  // measured 0.080 rad (a tip joint)
 }
 
 }  // namespace
