@@ -26,6 +26,23 @@ else()
 endif()
 option(BIGRASP_MUJOCO "Build 'bigrasp validate' (MuJoCo physics check: libmujoco-dev, libbullet-extras-dev)"
        ${BIGRASP_MUJOCO_DEFAULT})
+# The Python module (python/, docs/python.md; pybind11-dev, python3-dev, python3-numpy). Default: on
+# when pybind11 is installed (scripts/setup.sh installs it) and the build is not instrumented (an
+# ASan/TSan/fuzz extension would need the sanitizer runtime preloaded into python3).
+# The interpreter: Debian's /usr/bin/python3 when present (its headers come with python3-dev and its
+# numpy with python3-numpy), not whatever python3 is first on PATH (a pyenv or venv interpreter
+# without numpy); -DPython_EXECUTABLE=... chooses another.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the bigrasp module and its tests")
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.6 CONFIG QUIET)
+if(pybind11_FOUND AND NOT BIGRASP_SANITIZE AND NOT BIGRASP_TSAN AND NOT BIGRASP_FUZZ)
+  set(BIGRASP_PYTHON_DEFAULT ON)
+else()
+  set(BIGRASP_PYTHON_DEFAULT OFF)
+endif()
+option(BIGRASP_PYTHON "Build the Python module (pybind11-dev, python3-dev; build/python/bigrasp)" ${BIGRASP_PYTHON_DEFAULT})
 option(BIGRASP_FUZZ "libFuzzer harnesses (tests/fuzz/, clang only): project code with fuzzer-no-link+ASan+UBSan" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
@@ -124,6 +141,13 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/src/pipeline/CMakeLists.txt AND TARGET bigrasp_db)
 endif()
 add_subdirectory(data)
 add_subdirectory(tools)
+if(BIGRASP_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "BIGRASP_PYTHON=ON but pybind11 is missing: install pybind11-dev python3-dev "
+                        "(scripts/setup.sh) or configure with -DBIGRASP_PYTHON=OFF")
+  endif()
+  add_subdirectory(python)  # above pipeline, query and db
+endif()
 
 if(BIGRASP_BUILD_TESTS)
   enable_testing()

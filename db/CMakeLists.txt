@@ -31,6 +31,7 @@ add_library(bigrasp_db
   grasp_db_physics.cc
   grasp_db_verify.cc
   grasp_db_export.cc
+  grasp_db_columns.cc
   grasp_writer.cc
   digest.cc
   merge.cc

@@ -87,6 +87,47 @@ struct DbInfo {
 /// Human-readable multi-line rendering of Info() (what `bigrasp db info` prints).
 std::string FormatInfo(const DbInfo& info);
 
+/// Which grasps GraspDb::ReadColumns returns; every set field must match. Order: (run_id, object_id,
+/// attempt), as ForEachGrasp.
+struct ColumnFilter {
+  std::optional<int64_t> object_id;
+  std::optional<int64_t> run_id;
+  std::optional<double> min_epsilon;  // epsilon >= min_epsilon
+  /// The physics verdict under `protocol` (schema 5): true = only grasps that hold, false = only
+  /// grasps checked that do not hold; unset = every grasp.
+  std::optional<bool> holds;
+  std::string protocol = "dexgraspbench";  // the protocol of `holds` and of the verdict columns
+  bool contacts = true;                    // also read the contacts (else the contact arrays stay empty)
+};
+
+/// Grasps as columns: n rows in the filter's order, every array row-major (what numpy expects), read
+/// in one pass and one snapshot without a per-grasp record (the Python module's Database.grasps;
+/// docs/python.md). Values are as a GraspRecord read gives them: poses from PoseRecord::ToPose
+/// (quaternion normalised), contacts the stored float32.
+struct GraspColumns {
+  int64_t n = 0;
+  /// The joints' order: the robot's stored joint order (robots.joint_names). One order for all rows:
+  /// ReadColumns refuses a selection whose robots have different orders.
+  std::vector<std::string> joint_names;
+  std::vector<int64_t> id, run_id, object_id, attempt;   // n each
+  std::vector<double> X_OL, X_OR, X_OC;                   // n x 4 x 4 homogeneous transforms in O
+  std::vector<double> joints;                             // n x joint_names.size()
+  std::vector<double> epsilon, gws_volume, manip_left, manip_right, cluster_volume;  // n each
+  std::vector<double> cluster_extents;                    // n x 12 (GraspRecord::cluster_extents)
+  std::vector<int8_t> left_kind, right_kind;              // 0 = medial, 1 = palm
+  std::vector<int64_t> left_candidate, right_candidate, rest_pose;  // -1 = none (NULL)
+  /// The physics verdict under the filter's protocol: holds 1 / 0, -1 = no verdict; slips NaN then.
+  std::vector<int8_t> holds;
+  std::vector<double> slip_m, slip_rad;
+  // Contacts, flat (m rows in grasp order, then stored order): the row of their grasp (0..n-1), the
+  // hand ('L' = 76, 'R' = 82), the index of the link into contact_links, point and normal in O.
+  std::vector<int64_t> contact_grasp;
+  std::vector<uint8_t> contact_hand;
+  std::vector<int32_t> contact_link;
+  std::vector<std::string> contact_links;
+  std::vector<float> contact_p_O, contact_n_O;            // m x 3 each (float32, as stored)
+};
+
 class GraspDb {
  public:
   /// The schema version this library writes and reads (PRAGMA user_version).
@@ -176,6 +217,12 @@ class GraspDb {
   /// Streams matching grasps (with contacts) without holding them all in memory.
   void ForEachGrasp(const GraspFilter& filter,
                     const std::function<void(const GraspRecord&)>& visit) const;
+
+  /// The grasps matching `filter` as columns (GraspColumns), read in one snapshot. Throws Error
+  /// "read grasps from '<path>': ..." for a damaged row (as ForEachGrasp), when the selected grasps'
+  /// robots store different joint orders ("select one run"), and when filter.holds is set but none of
+  /// the selected object's (or the file's) grasps has a verdict under filter.protocol.
+  GraspColumns ReadColumns(const ColumnFilter& filter) const;
 
   /// Ids of the object's grasps whose Center of Arms position p_OC lies in the closed box (O frame,
   /// m), ascending. Uses the R*Tree, then filters exactly on the stored doubles.

@@ -28,7 +28,9 @@ PKGS=(
   ccache
   chromium             # screenshot test of db report (tests/tools/db_report_test.cc)
   python3 time         # scripts/bench.sh page generators (Google Benchmark JSON -> markdown, GNU time)
-  python3-matplotlib   # the physics page's plot (bench/physics/physics.page.sh)
+  python3-matplotlib   # the physics page's plot (bench/physics/physics.page.sh); docs/python.md's example
+  pybind11-dev python3-dev  # the Python module (python/, BIGRASP_PYTHON)
+  python3-numpy python3-pytest  # its arrays and its tests (tests/python/)
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer harnesses (tests/fuzz/), clang's ASan/UBSan runtime
   curl xz-utils        # scripts/tsan_tbb.sh: fetches and unpacks Debian's oneTBB source for the TSan build
 )

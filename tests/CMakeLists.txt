@@ -45,6 +45,9 @@ endforeach()
 if(TARGET bigrasp_physics)
   add_subdirectory(physics)
 endif()
+if(TARGET _bigrasp)
+  add_subdirectory(python)  # the Python module's pytest files (python/, docs/python.md)
+endif()
 
 # The generated robot zoo as files (tests/data/robot_zoo.h), for the robots benchmark page.
 add_executable(bigrasp_write_zoo data/write_zoo.cc)

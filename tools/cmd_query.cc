@@ -367,34 +367,8 @@ int Query(const QueryArgs& a) {
   qo.use_rtree = !a.no_rtree;
   // Grasps planned with plan --rest: only those of the resting pose(s) the object pose shows (support
   // face down), plus grasps planned without one. No match: a line on stderr, then every grasp.
-  if (const std::optional<db::ObjectRecord> obj = gdb.FindObject(a.object)) {
-    const std::vector<db::RestPoseRecord> rest = gdb.ReadRestPoses(obj->id);
-    if (!rest.empty()) {
-      query::RestPoseMatch nearest;
-      const std::vector<query::RestPoseMatch> m =
-          query::MatchRestPoses(rest, X_BO.linear(), a.rest_tolerance_deg * M_PI / 180, &nearest);
-      if (m.empty()) {
-        std::fprintf(stderr,
-                     "bigrasp: query: no resting pose of '%s' matches the object pose (nearest: pose %lld, support "
-                     "normal %.1f deg from gravity > %.1f deg); using all grasps\n",
-                     a.object.c_str(), static_cast<long long>(nearest.pose), nearest.angle * 180 / M_PI,
-                     a.rest_tolerance_deg);
-      } else {
-        qo.rest_poses = std::vector<int64_t>{};
-        std::string list;
-        for (const query::RestPoseMatch& r : m) {
-          qo.rest_poses->push_back(r.pose);
-          list += StrPrintf("%s%lld (%.1f deg)", list.empty() ? "" : ", ", static_cast<long long>(r.pose),
-                            r.angle * 180 / M_PI);
-        }
-        std::fprintf(stderr,
-                     "query: the object pose rests on pose %lld of '%s' (support normal %.1f deg from gravity); "
-                     "grasps of poses %s and grasps without a resting pose\n",
-                     static_cast<long long>(m.front().pose), a.object.c_str(), m.front().angle * 180 / M_PI,
-                     list.c_str());
-      }
-    }
-  }
+  const query::RestPoseSelection rest = query::SelectRestPoses(gdb, X_BO.linear(), a.rest_tolerance_deg * M_PI / 180, &qo);
+  if (!rest.line.empty()) std::fprintf(stderr, "%s%s\n", rest.matched ? "query: " : "bigrasp: query: ", rest.line.c_str());
   if (a.base_placement) return RunPlacement(a, gdb, profile, map, X_WO, qo, collision.get());
   if (!a.png.empty()) Fail("query: --png needs --base-placement");
   const query::QueryResult r = query::RunQuery(gdb, profile, map, X_BO, qo);

@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/pose.h"
 #include "core/rng.h"
+#include "core/strings.h"
 #include "query/grasp_summaries.h"
 #include "query/query_internal.h"
 #include "reach/robot_maps.h"
@@ -182,6 +183,37 @@ std::vector<RestPoseMatch> MatchRestPoses(const std::vector<db::RestPoseRecord>&
   std::sort(out.begin(), out.end(), [](const RestPoseMatch& a, const RestPoseMatch& b) {
     return a.angle != b.angle ? a.angle < b.angle : a.pose < b.pose;
   });
+  return out;
+}
+
+RestPoseSelection SelectRestPoses(const db::GraspDb& db, const Mat3& R_BO, double tolerance,
+                                  QueryOptions* options) {
+  RestPoseSelection out;
+  const std::optional<db::ObjectRecord> obj = db.FindObject(options->object);
+  if (!obj) return out;
+  const std::vector<db::RestPoseRecord> rest = db.ReadRestPoses(obj->id);
+  if (rest.empty()) return out;
+  RestPoseMatch nearest;
+  const std::vector<RestPoseMatch> m = MatchRestPoses(rest, R_BO, tolerance, &nearest);
+  constexpr double kDeg = 180 / M_PI;
+  if (m.empty()) {
+    out.line = StrPrintf(
+        "no resting pose of '%s' matches the object pose (nearest: pose %lld, support normal %.1f deg from "
+        "gravity > %.1f deg); using all grasps",
+        options->object.c_str(), static_cast<long long>(nearest.pose), nearest.angle * kDeg, tolerance * kDeg);
+    return out;
+  }
+  out.matched = true;
+  options->rest_poses = std::vector<int64_t>{};
+  std::string list;
+  for (const RestPoseMatch& r : m) {
+    options->rest_poses->push_back(r.pose);
+    list += StrPrintf("%s%lld (%.1f deg)", list.empty() ? "" : ", ", static_cast<long long>(r.pose), r.angle * kDeg);
+  }
+  out.line = StrPrintf(
+      "the object pose rests on pose %lld of '%s' (support normal %.1f deg from gravity); grasps of poses %s and "
+      "grasps without a resting pose",
+      static_cast<long long>(m.front().pose), options->object.c_str(), m.front().angle * kDeg, list.c_str());
   return out;
 }
 

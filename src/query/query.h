@@ -75,6 +75,19 @@ struct RestPoseMatch {
 std::vector<RestPoseMatch> MatchRestPoses(const std::vector<db::RestPoseRecord>& poses, const Mat3& R_BO,
                                           double tolerance, RestPoseMatch* nearest = nullptr);
 
+/// The resting-pose rule of `bigrasp query` (docs/query.md, "Resting poses"), shared by the CLI and
+/// the Python module: when the object has stored resting poses (plan --rest), options->rest_poses
+/// gets the poses whose support face is down at X_BO (within `tolerance` rad, MatchRestPoses), and
+/// `line` says which; when none matches, rest_poses stays unset (every grasp) and `line` says so
+/// (matched = false). An object without resting poses (or unknown: RunQuery reports it) leaves the
+/// options as they are and `line` empty.
+struct RestPoseSelection {
+  bool matched = false;
+  std::string line;
+};
+RestPoseSelection SelectRestPoses(const db::GraspDb& db, const Mat3& R_BO, double tolerance,
+                                  QueryOptions* options);
+
 /// Fixed unit probe offsets (see the file comment): result[k] = (u_x, u_y, u_z, u_roll, u_pitch,
 /// u_yaw), |u| <= 1. Deterministic in (n, seed).
 std::vector<Vec6> ProbeOffsets(int n, uint64_t seed);

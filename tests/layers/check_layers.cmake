@@ -27,11 +27,13 @@ set(ALLOWED_query       "core;geometry;kinematics;kernels;collision;grasp;reach;
 set(ALLOWED_physics     "core;geometry;kinematics;collision;grasp;db")
 set(ALLOWED_pipeline    "core;geometry;kinematics;kernels;collision;medial;grasp;reach;planner;db;physics")
 set(ALLOWED_tools       "core;geometry;kinematics;kernels;raycast;render;medial;collision;robot_setup;reach;grasp;db;planner;query;pipeline;physics")
+# python: the module's bindings (python/src), beside the CLI: every layer but the CLI's own files.
+set(ALLOWED_python      "core;geometry;kinematics;kernels;raycast;render;medial;collision;robot_setup;reach;grasp;db;planner;query;pipeline;physics")
 set(LAYERS core kinematics geometry kernels raycast render medial collision robot_setup reach grasp db planner
-           query physics pipeline tools)
+           query physics pipeline tools python)
 
 function(layer_dir layer out)
-  if(layer STREQUAL "db" OR layer STREQUAL "kernels" OR layer STREQUAL "tools")
+  if(layer STREQUAL "db" OR layer STREQUAL "kernels" OR layer STREQUAL "tools" OR layer STREQUAL "python")
     set(${out} "${SOURCE_DIR}/${layer}" PARENT_SCOPE)
   else()
     set(${out} "${SOURCE_DIR}/src/${layer}" PARENT_SCOPE)
