@@ -1,12 +1,18 @@
 #!/usr/bin/env bash
 # README command (1): install what is missing, build (Release), and run the main job on the bundled
 # robot (ARMAR-III-like) and the bundled vase: reachability maps, grasp candidates, 100 bimanual
-# grasps into a grasp database, pictures. Outputs go to out/ (OUT=dir to change).
+# grasps into a grasp database, pictures; then the Python module's worked example (docs/python.md)
+# on that database. Outputs go to out/ (OUT=dir to change).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j"$(nproc)" --target bigrasp
+# The CLI, and the Python module (build/python/bigrasp) when pybind11 is installed (setup.sh installs it).
+if grep -q '^BIGRASP_PYTHON:BOOL=ON' build/CMakeCache.txt; then
+  cmake --build build -j"$(nproc)" --target bigrasp bigrasp_python
+else
+  cmake --build build -j"$(nproc)" --target bigrasp
+fi
 OUT=${OUT:-out}
 mkdir -p "$OUT"
 ROBOT=data/robots/armar3/armar3.json
@@ -26,5 +32,11 @@ $B db recheck "$OUT/armar3_vase.db" --robot "$ROBOT"
 if $B query --help >/dev/null 2>&1; then
   $B query "$OUT/armar3_vase.db" --robot "$ROBOT" --object vase --object-pose "0 0.55 0.9 0 0 0" \
     --base-map "$OUT/armar3_base.reach" --top 5 --solve
+fi
+# The same database from Python: PYTHONPATH=build/python python3 (docs/python.md).
+if [ -d build/python/bigrasp ]; then
+  PY=$(sed -n 's/^Python_EXECUTABLE:FILEPATH=//p' build/CMakeCache.txt)
+  PYTHONPATH=build/python "${PY:-python3}" docs/examples/python_worked_example.py --db "$OUT/armar3_vase.db" \
+    --robot "$ROBOT" --base-map "$OUT/armar3_base.reach" --png "$OUT/epsilon_per_object.png"
 fi
 echo "main job done: database $OUT/armar3_vase.db, pictures $OUT/*.png"

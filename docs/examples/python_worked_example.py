@@ -42,7 +42,7 @@ for name, eps in zip(labels, per_object):
 fig, ax = plt.subplots(figsize=(1.5 + 1.2 * len(labels), 3.5))
 ax.boxplot(per_object, labels=labels)
 ax.set_ylabel("epsilon (Ferrari-Canny, stored)")
-ax.set_title(f"{len(g)} grasps of {len(labels)} objects")
+ax.set_title(f"{len(g)} grasps of {len(labels)} object{'' if len(labels) == 1 else 's'}")
 fig.tight_layout()
 fig.savefig(args.png, dpi=100)
 print(f"wrote {args.png}")
@@ -65,7 +65,6 @@ if not s.solved:
 for title, chain in (("base chain (B -> C)", robot.base_chain), ("arms chain (L -> C -> R)", robot.arms_chain)):
     print(f"  {title}:")
     print("    " + ", ".join(f"{n} {s.joints[n]:+.4f}" for n in chain.joint_names))
-fingers = sorted(set(robot.hand_links("left") + robot.hand_links("right")))
 hand_joints = [n for n in sorted(s.joints) if n not in robot.base_chain.joint_names + robot.arms_chain.joint_names]
 print(f"  hands ({len(hand_joints)} finger joints, closed as stored): " +
       ", ".join(f"{n} {s.joints[n]:+.3f}" for n in hand_joints[:6]) + (", ..." if len(hand_joints) > 6 else ""))
