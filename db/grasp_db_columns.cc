@@ -69,6 +69,7 @@ GraspColumns GraspDb::ReadColumns(const ColumnFilter& f) const {
                        f.object_id ? " no physics verdict" : " a physics verdict", " under protocol '", f.protocol,
                        "' (run 'bigrasp validate ", c.path, " --robot PROFILE' first)"));
     }
+    size_t reserve_rows = 0;
     std::string sql = std::string("SELECT ") + kGraspColumns +
                       ", p.holds, p.slip_m, p.slip_rad FROM grasps LEFT JOIN physics AS p "
                       "ON p.grasp_id = grasps.id AND p.protocol = ? WHERE 1";
@@ -77,6 +78,34 @@ GraspColumns GraspDb::ReadColumns(const ColumnFilter& f) const {
     if (f.min_epsilon) sql += " AND epsilon >= ?";
     if (f.holds) sql += *f.holds ? " AND p.holds = 1" : " AND p.holds = 0";
     sql += " ORDER BY run_id, object_id, attempt";
+    // Reserve the per-grasp columns (a count over the same filter, index only without holds): the
+    // arrays of 1 M grasps are ~1 GB, and growing them by doubling would copy and hold twice that.
+    {
+      std::string count_sql = "SELECT count(*) FROM grasps" + std::string(f.holds ? " LEFT JOIN physics AS p "
+                              "ON p.grasp_id = grasps.id AND p.protocol = ?" : "") + " WHERE 1";
+      if (f.object_id) count_sql += " AND object_id = ?";
+      if (f.run_id) count_sql += " AND run_id = ?";
+      if (f.min_epsilon) count_sql += " AND epsilon >= ?";
+      if (f.holds) count_sql += *f.holds ? " AND p.holds = 1" : " AND p.holds = 0";
+      Stmt n(c, count_sql.c_str());
+      int k = 1;
+      if (f.holds) n.Bind(k++, f.protocol);
+      if (f.object_id) n.Bind(k++, *f.object_id);
+      if (f.run_id) n.Bind(k++, *f.run_id);
+      if (f.min_epsilon) n.Bind(k++, *f.min_epsilon);
+      n.Step();
+      const size_t rows = static_cast<size_t>(n.Int(0));
+      for (auto* v : {&out.id, &out.run_id, &out.object_id, &out.attempt, &out.left_candidate, &out.right_candidate,
+                      &out.rest_pose})
+        v->reserve(rows);
+      for (auto* v : {&out.epsilon, &out.gws_volume, &out.manip_left, &out.manip_right, &out.cluster_volume,
+                      &out.slip_m, &out.slip_rad})
+        v->reserve(rows);
+      for (auto* v : {&out.X_OL, &out.X_OR, &out.X_OC}) v->reserve(16 * rows);
+      out.cluster_extents.reserve(kClusterExtents * rows);
+      for (auto* v : {&out.left_kind, &out.right_kind, &out.holds}) v->reserve(rows);
+      reserve_rows = rows;
+    }
     // The select list names the grasps columns unqualified: "id" is grasps.id (physics has none).
     Stmt s(c, sql.c_str());
     int i = 1;
@@ -107,6 +136,7 @@ GraspColumns GraspDb::ReadColumns(const ColumnFilter& f) const {
           order_robot = robot;
           out.joint_names = *names->joints;
           nj = out.joint_names.size();
+          out.joints.reserve(nj * reserve_rows);
         } else if (*names->joints != out.joint_names) {
           c.Throw(StrCat("the selected grasps are of robots ", order_robot, " and ", robot,
                          ", whose joints differ; select one run (run=) or one robot's object"));
