@@ -31,9 +31,17 @@ PKGS=(
   python3-matplotlib   # the physics page's plot (bench/physics/physics.page.sh); docs/python.md's example
   pybind11-dev python3-dev  # the Python module (python/, BIGRASP_PYTHON)
   python3-numpy python3-pytest  # its arrays and its tests (tests/python/)
+  libhdf5-dev          # db export --format acronym (src/interop/acronym_h5.cc)
+  libyaml-cpp-dev      # db export --format moveit (src/interop/moveit_yaml.cc)
+  libjs-three          # three.js for db report --html's 3D view (copied into the build, src/interop/CMakeLists.txt)
+  python3-h5py python3-yaml  # the export tests read the files back with the tools users read them with
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer harnesses (tests/fuzz/), clang's ASan/UBSan runtime
   curl xz-utils        # scripts/tsan_tbb.sh: fetches and unpacks Debian's oneTBB source for the TSan build
 )
+# Node.js and npm for the browser and glTF tests (tests/web/: playwright-core, gltf-validator from the
+# npm registry, installed by scripts/test.sh). Debian's packages unless a node with npm is present
+# (NodeSource's nodejs ships npm and conflicts with Debian's npm package).
+command -v npm >/dev/null 2>&1 || PKGS+=(nodejs npm)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -3,6 +3,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+# The browser and glTF test tools (tests/web/package-lock.json) from the npm registry, once.
+if [ ! -d tests/web/node_modules ] || [ tests/web/package-lock.json -nt tests/web/node_modules ]; then
+  (cd tests/web && npm ci --no-audit --no-fund --loglevel=error)
+fi
 BUILD=${BUILD_DIR:-build}
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DBIGRASP_WERROR=ON
 cmake --build "$BUILD" -j"$(nproc)"

@@ -45,28 +45,6 @@ struct QueryArgs {
   bool solve = false, base_placement = false, free_xy = false, no_rtree = false, no_collision_check = false;
 };
 
-std::vector<double> ParseNumbers(const std::string& text, size_t expected, const char* option,
-                                 const char* names) {
-  std::istringstream in(text);
-  std::vector<double> v;
-  std::string tok;
-  while (in >> tok) {
-    size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(tok, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != tok.size() || !std::isfinite(x))
-      Fail("query: ", option, " '", text, "': '", tok, "' is not a finite number; expected ", names);
-    v.push_back(x);
-  }
-  if (v.size() != expected)
-    Fail("query: ", option, " '", text, "': ", v.size(), " numbers; expected ", expected, " (", names, ")");
-  return v;
-}
-
 nlohmann::json PoseJson(const Pose& X) {
   const Vec3 p = X.translation(), rpy = RpyFromRotation(X.linear());
   return {{"xyz", {p.x(), p.y(), p.z()}}, {"rpy", {rpy.x(), rpy.y(), rpy.z()}}};
@@ -319,11 +297,11 @@ int RunSolve(const QueryArgs& a, const db::GraspDb& gdb, const RobotProfile& pro
 int Query(const QueryArgs& a) {
   if (a.format != "table" && a.format != "json" && a.format != "csv")
     Fail("query: --format '", a.format, "'; expected table, json or csv");
-  const std::vector<double> op = ParseNumbers(a.object_pose, 6, "--object-pose", "x y z roll pitch yaw");
+  const std::vector<double> op = ParseNumbers("query", a.object_pose, 6, "--object-pose", "x y z roll pitch yaw");
   const Pose X_WO = PoseFromXyzRpy(Vec3(op[0], op[1], op[2]), Vec3(op[3], op[4], op[5]));
   Pose X_WB = Pose::Identity();
   if (!a.base_pose.empty()) {
-    const std::vector<double> bp = ParseNumbers(a.base_pose, 3, "--base-pose", "x y yaw");
+    const std::vector<double> bp = ParseNumbers("query", a.base_pose, 3, "--base-pose", "x y yaw");
     X_WB = PoseFromXyzRpy(Vec3(bp[0], bp[1], 0), Vec3(0, 0, bp[2]));
   }
   const Pose X_BO = X_WB.inverse() * X_WO;

@@ -1,5 +1,11 @@
 #include "tools/commands.h"
 
+#include <cmath>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/pose.h"
+
 namespace bigrasp::tools {
 namespace {
 std::function<int()> g_action;
@@ -13,6 +19,33 @@ void RunSelected() {
 }
 
 int ExitCode() { return g_exit_code; }
+
+std::vector<double> ParseNumbers(const std::string& command, const std::string& text, size_t expected,
+                                 const char* option, const char* names) {
+  std::istringstream in(text);
+  std::vector<double> v;
+  std::string tok;
+  while (in >> tok) {
+    size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(tok, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != tok.size() || !std::isfinite(x))
+      Fail(command, ": ", option, " '", text, "': '", tok, "' is not a finite number; expected ", names);
+    v.push_back(x);
+  }
+  if (v.size() != expected)
+    Fail(command, ": ", option, " '", text, "': ", v.size(), " numbers; expected ", expected, " (", names, ")");
+  return v;
+}
+
+Pose ParsePoseText(const std::string& command, const std::string& text, const char* option) {
+  const std::vector<double> v = ParseNumbers(command, text, 6, option, "x y z roll pitch yaw");
+  return PoseFromXyzRpy(Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5]));
+}
 
 void RegisterCommands(CLI::App& app) {
 #ifdef BIGRASP_HAVE_ROBOT_COMMANDS

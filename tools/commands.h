@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "core/types.h"
+
 namespace bigrasp::tools {
 
 void RegisterCommands(CLI::App& app);
@@ -30,6 +32,13 @@ void RegisterDbMergeCommands(CLI::App& app);   // db merge, db digest (tools/cmd
 void RegisterDbReportCommand(CLI::App& app);   // db report (tools/cmd_db_report.cc)
 void RegisterQueryCommands(CLI::App& app);
 void RegisterValidateCommand(CLI::App& app);   // validate (tools/cmd_validate.cc)
+
+/// The numbers of an option's text ("0 0.55 0.9 0 0 0"): exactly `expected` finite numbers, else Error
+/// "<command>: <option> '<text>': ..." naming the bad token or the count, and `names` (what they are).
+std::vector<double> ParseNumbers(const std::string& command, const std::string& text, size_t expected,
+                                 const char* option, const char* names);
+/// A pose from "x y z roll pitch yaw" (m, rad) text: ParseNumbers, then PoseFromXyzRpy.
+Pose ParsePoseText(const std::string& command, const std::string& text, const char* option);
 
 /// Prints each line on stderr as "bigrasp: warning: <line>" (e.g. RobotProfile::warnings()).
 inline void PrintWarnings(const std::vector<std::string>& lines) {

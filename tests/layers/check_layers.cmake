@@ -24,13 +24,14 @@ set(ALLOWED_grasp       "core;geometry;kinematics;raycast;collision;medial")
 set(ALLOWED_db          "core")
 set(ALLOWED_planner     "core;geometry;kinematics;kernels;raycast;collision;medial;grasp;reach")
 set(ALLOWED_query       "core;geometry;kinematics;kernels;collision;grasp;reach;planner;db")
+set(ALLOWED_interop     "core;geometry;kinematics;db")
 set(ALLOWED_physics     "core;geometry;kinematics;collision;grasp;db")
 set(ALLOWED_pipeline    "core;geometry;kinematics;kernels;collision;medial;grasp;reach;planner;db;physics")
-set(ALLOWED_tools       "core;geometry;kinematics;kernels;raycast;render;medial;collision;robot_setup;reach;grasp;db;planner;query;pipeline;physics")
+set(ALLOWED_tools       "core;geometry;kinematics;kernels;raycast;render;medial;collision;robot_setup;reach;grasp;db;planner;query;pipeline;physics;interop")
 # python: the module's bindings (python/src), beside the CLI: every layer but the CLI's own files.
-set(ALLOWED_python      "core;geometry;kinematics;kernels;raycast;render;medial;collision;robot_setup;reach;grasp;db;planner;query;pipeline;physics")
+set(ALLOWED_python      "core;geometry;kinematics;kernels;raycast;render;medial;collision;robot_setup;reach;grasp;db;planner;query;pipeline;physics;interop")
 set(LAYERS core kinematics geometry kernels raycast render medial collision robot_setup reach grasp db planner
-           query physics pipeline tools python)
+           query physics pipeline interop tools python)
 
 function(layer_dir layer out)
   if(layer STREQUAL "db" OR layer STREQUAL "kernels" OR layer STREQUAL "tools" OR layer STREQUAL "python")
