@@ -36,7 +36,8 @@ else()
 endif()
 
 if(BIGRASP_HAVE_PLAN_COMMANDS IN_LIST BIGRASP_CLI_DEFS)
-  list(APPEND BIGRASP_CLI_SOURCES render_grasps.cc)  # pictures of planned grasps (plan, render)
+  list(APPEND BIGRASP_CLI_SOURCES render_grasps.cc grasp_gltf.cc)  # pictures and glTF scenes of planned grasps (plan, render, db report)
+  list(APPEND BIGRASP_CLI_LIBS bigrasp_interop)
 endif()
 if(BIGRASP_HAVE_QUERY_COMMANDS IN_LIST BIGRASP_CLI_DEFS)
   list(APPEND BIGRASP_CLI_SOURCES placement_png.cc)  # query --base-placement --png (the query library draws nothing)
@@ -44,7 +45,31 @@ endif()
 if(BIGRASP_HAVE_DB_REPORT_COMMANDS IN_LIST BIGRASP_CLI_DEFS)
   list(APPEND BIGRASP_CLI_SOURCES db_report.cc)  # db report: the numbers, text and HTML
   if(NOT render_grasps.cc IN_LIST BIGRASP_CLI_SOURCES)
-    list(APPEND BIGRASP_CLI_SOURCES render_grasps.cc)  # its pictures
+    list(APPEND BIGRASP_CLI_SOURCES render_grasps.cc grasp_gltf.cc)  # its pictures and 3D scenes
+    list(APPEND BIGRASP_CLI_LIBS bigrasp_interop)
+  endif()
+  # db report --html's 3D view: three.js r111 from Debian's libjs-three (three.min.js, the GLTFLoader
+  # and OrbitControls of its examples/js), copied into the binary at build time with the viewer's own
+  # script (tools/report_viewer.js), so the report folder needs no network and no installed package.
+  set(THREE_DIR /usr/share/javascript/three)
+  set(BIGRASP_VIEWER_FILES ${THREE_DIR}/build/three.min.js ${THREE_DIR}/examples/js/loaders/GLTFLoader.js
+                           ${THREE_DIR}/examples/js/controls/OrbitControls.js ${CMAKE_CURRENT_SOURCE_DIR}/report_viewer.js)
+  set(have_three TRUE)
+  foreach(f ${BIGRASP_VIEWER_FILES})
+    if(NOT EXISTS ${f})
+      set(have_three FALSE)
+    endif()
+  endforeach()
+  if(have_three)
+    set(gen ${CMAKE_BINARY_DIR}/generated/tools/report_viewer_js.h)
+    string(REPLACE ";" "|" files_arg "${BIGRASP_VIEWER_FILES}")
+    add_custom_command(OUTPUT ${gen}
+      COMMAND ${CMAKE_COMMAND} -DOUT=${gen} "-DFILES=${files_arg}" -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+      DEPENDS ${BIGRASP_VIEWER_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake VERBATIM)
+    list(APPEND BIGRASP_CLI_SOURCES ${gen})
+    list(APPEND BIGRASP_CLI_DEFS BIGRASP_HAVE_THREE_JS)
+  else()
+    message(STATUS "db report --html: no 3D view (install libjs-three: scripts/setup.sh)")
   endif()
 endif()
 if(BIGRASP_SANITIZE)
@@ -53,7 +78,7 @@ if(BIGRASP_SANITIZE)
   list(APPEND BIGRASP_CLI_SOURCES ${CMAKE_SOURCE_DIR}/tests/sanitizers/keep_modules_loaded.cc)
 endif()
 add_executable(bigrasp ${BIGRASP_CLI_SOURCES})
-target_include_directories(bigrasp PRIVATE ${CMAKE_SOURCE_DIR})
+target_include_directories(bigrasp PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(bigrasp PRIVATE ${BIGRASP_CLI_DEFS})
 target_link_libraries(bigrasp PRIVATE ${BIGRASP_CLI_LIBS} CLI11::CLI11 bigrasp_warnings)
 set_target_properties(bigrasp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

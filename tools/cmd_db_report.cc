@@ -1,9 +1,12 @@
 // bigrasp db report DB [--html DIR] [--robot PROFILE]: per object grasps, attempts, yield, times,
 // final status and reason, a library summary and an epsilon histogram (tools/db_report.h); with
-// --html also a static, self-contained DIR/index.html with a picture per object (docs/database.md,
-// "Report").
+// --html also a static, self-contained DIR/index.html with a picture per object and a 3D view of the
+// grasps (three.js; docs/database.md, "Report").
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -17,7 +20,11 @@
 #include "kinematics/robot_profile.h"
 #include "tools/commands.h"
 #include "tools/db_report.h"
+#include "tools/grasp_gltf.h"
 #include "tools/render_grasps.h"
+#ifdef BIGRASP_HAVE_THREE_JS
+#include "tools/report_viewer_js.h"  // generated: three.js, its GLTFLoader and OrbitControls, the viewer
+#endif
 
 namespace bigrasp::tools {
 namespace {
@@ -42,6 +49,82 @@ void PrepareDir(const std::string& dir) {
     if (!f) Fail("db report: cannot write into the HTML folder '", dir, "'");
   }
   fs::remove(probe, ec);
+}
+
+std::string Base64(const std::string& in) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((in.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < in.size(); i += 3) {
+    uint32_t v = static_cast<unsigned char>(in[i]) << 16;
+    if (i + 1 < in.size()) v |= static_cast<unsigned char>(in[i + 1]) << 8;
+    if (i + 2 < in.size()) v |= static_cast<unsigned char>(in[i + 2]);
+    out += k[(v >> 18) & 63];
+    out += k[(v >> 12) & 63];
+    out += i + 1 < in.size() ? k[(v >> 6) & 63] : '=';
+    out += i + 2 < in.size() ? k[v & 63] : '=';
+  }
+  return out;
+}
+
+// The 3D view (tools/report_viewer.js): three.js and the viewer beside index.html, and per object
+// with grasps <stem>.glb.js (its GLB as base64: the hands and contacts of its best kViewerGrasps
+// grasps by epsilon). Returns the page's section; "" (and a note) when this build has no three.js.
+constexpr int kViewerGrasps = 20;
+std::string WriteViewer(const db::GraspDb& gdb, const LibraryReport& report, const RobotProfile& profile,
+                        const std::string& dir, int64_t* scenes) {
+#ifndef BIGRASP_HAVE_THREE_JS
+  (void)gdb;
+  (void)report;
+  (void)profile;
+  (void)dir;
+  (void)scenes;
+  return "<div class=\"note\">No 3D view: this bigrasp was built without three.js (Debian's libjs-three; "
+         "scripts/setup.sh installs it).</div>\n";
+#else
+  for (int f = 0; embedded::kNames[f]; ++f) {
+    std::string text;
+    for (int p = 0; embedded::kFiles[f][p]; ++p) text += embedded::kFiles[f][p];
+    WriteFileAtomically((fs::path(dir) / embedded::kNames[f]).string(), text);
+  }
+  nlohmann::json objects = nlohmann::json::array();
+  std::vector<std::string> taken = {"index", "three.min", "gltfloader", "orbitcontrols", "report_viewer"};
+  for (const ObjectReport& ob : report.objects) {
+    if (ob.grasps == 0) continue;
+    const std::string stem = SafeFileStem(ob.name, ob.id, &taken) + "_3d";
+    try {
+      GraspGltfOptions go;
+      go.links = GltfLinks::kHands;
+      go.max_grasps = kViewerGrasps;
+      const GraspGltf g = BuildGraspGltf(gdb, ob.name, profile, go);
+      std::map<int64_t, bool> holds;
+      for (const db::PhysicsRecord& p : gdb.ReadPhysics(ob.id, "dexgraspbench")) holds[p.grasp_id] = p.holds;
+      nlohmann::json grasps = nlohmann::json::array();
+      for (size_t i = 0; i < g.grasp_ids.size(); ++i) {
+        const auto it = holds.find(g.grasp_ids[i]);
+        grasps.push_back({{"id", g.grasp_ids[i]}, {"epsilon", g.epsilon[i]},
+                          {"holds", it == holds.end() ? "-" : it->second ? "yes" : "no"}});
+      }
+      const nlohmann::json key = stem;
+      WriteFileAtomically((fs::path(dir) / (stem + ".glb.js")).string(),
+                          "window.BIGRASP_GLB = window.BIGRASP_GLB || {};\nwindow.BIGRASP_GLB[" + key.dump() + "] = \"" +
+                              Base64(g.scene.Glb()) + "\";\n");
+      objects.push_back({{"name", ob.name}, {"stem", stem}, {"grasps", grasps}});
+      ++*scenes;
+    } catch (const Error& e) {
+      std::fprintf(stderr, "db report: warning: object '%s': no 3D view: %s\n", ob.name.c_str(), e.what());
+    }
+  }
+  std::string list = objects.dump();
+  for (size_t at = 0; (at = list.find("</", at)) != std::string::npos; at += 3) list.replace(at, 2, "<\\/");
+  return "<h2>3D view</h2>\n<p><label>object <select id=\"bigrasp-object\"></select></label> "
+         "<span id=\"bigrasp-status\">loading three.js ...</span></p>\n"
+         "<div style=\"display:flex;gap:12px;align-items:flex-start\"><canvas id=\"bigrasp-canvas\" width=\"720\" "
+         "height=\"540\"></canvas>\n<div style=\"max-height:540px;overflow:auto\"><table id=\"bigrasp-grasps\"></table>"
+         "</div></div>\n<script>window.BIGRASP_OBJECTS = " + list + ";</script>\n"
+         "<script src=\"three.min.js\"></script>\n<script src=\"GLTFLoader.js\"></script>\n"
+         "<script src=\"OrbitControls.js\"></script>\n<script src=\"report_viewer.js\"></script>\n";
+#endif
 }
 
 int RunReport(const ReportArgs& a) {
@@ -90,9 +173,12 @@ int RunReport(const ReportArgs& a) {
       }
     }
   }
+  std::string viewer_html;
+  int64_t scenes = 0;
+  if (profile) viewer_html = WriteViewer(gdb, report, *profile, a.html, &scenes);
   const std::string index = (fs::path(a.html) / "index.html").string();
-  WriteFileAtomically(index, FormatReportHtml(report, pictures, page_note));
-  std::cout << "wrote " << index << " (" << drawn << " pictures)\n";
+  WriteFileAtomically(index, FormatReportHtml(report, pictures, page_note, viewer_html));
+  std::cout << "wrote " << index << " (" << drawn << " pictures, " << scenes << " 3D scenes)\n";
   return 0;
 }
 

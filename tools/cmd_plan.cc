@@ -23,6 +23,7 @@
 #include "pipeline/mpi_driver.h"
 #endif
 #include "tools/commands.h"
+#include "tools/grasp_gltf.h"
 #include "tools/render_grasps.h"
 
 namespace bigrasp::tools {
@@ -260,8 +261,8 @@ int Plan(const PlanArgs& a) {
 }
 
 struct RenderArgs {
-  std::string db, png, object, robot;
-  int grasps = 4;
+  std::string db, png, gltf, object, robot, links = "arms";
+  int grasps = 4, gltf_grasps = 0;
 };
 
 // A count option: digits only (CLI11 would wrap "-5" into a huge unsigned value).
@@ -367,7 +368,13 @@ void RegisterPlanCommands(CLI::App& app) {
   auto rargs = std::make_shared<RenderArgs>();
   CLI::App* render = app.add_subcommand("render", "Draw planned grasps and manipulability clusters from a grasp database");
   render->add_option("--db", rargs->db, "Grasp database")->required();
-  render->add_option("--png", rargs->png, "Output PNG")->required();
+  render->add_option("--png", rargs->png, "Output PNG");
+  render->add_option("--gltf", rargs->gltf,
+                     "Output glTF 2.0 binary (.glb): the object, and per grasp (group node 'grasp <id>') the posed "
+                     "links and the contacts, in the object frame (docs/exports.md)");
+  render->add_option("--links", rargs->links, "--gltf: hands, arms (arms and hands, default) or robot (every link)");
+  render->add_option("--gltf-grasps", rargs->gltf_grasps, "--gltf: the best grasps by epsilon (0 = all, default)")
+      ->check(CLI::NonNegativeNumber);
   render->add_option("--object", rargs->object, "Object name (default: the first object)");
   render->add_option("--robot", rargs->robot, "Robot profile (default: the one stored in the database)");
   render->add_option("--grasps", rargs->grasps, "Grasps drawn with hands posed");
@@ -381,9 +388,20 @@ void RegisterPlanCommands(CLI::App& app) {
         object = objects.front().name;
       }
       if (rargs->robot.empty()) Fail("render: --robot PROFILE is required (the profile file of the run)");
+      if (rargs->png.empty() && rargs->gltf.empty()) Fail("render: give --png FILE and/or --gltf FILE.glb");
+      GraspGltfOptions go;
+      go.links = GltfLinksFromName(rargs->links);
+      go.max_grasps = rargs->gltf_grasps;
       const RobotProfile profile = RobotProfile::Load(rargs->robot);
-      RenderGraspsPng(gdb, object, profile, rargs->png, rargs->grasps);
-      std::printf("wrote %s\n", rargs->png.c_str());
+      if (!rargs->png.empty()) {
+        RenderGraspsPng(gdb, object, profile, rargs->png, rargs->grasps);
+        std::printf("wrote %s\n", rargs->png.c_str());
+      }
+      if (!rargs->gltf.empty()) {
+        const GraspGltf g = BuildGraspGltf(gdb, object, profile, go);
+        g.scene.WriteGlb(rargs->gltf);
+        std::printf("wrote %s (%zu grasps, %d nodes)\n", rargs->gltf.c_str(), g.grasp_ids.size(), g.scene.num_nodes());
+      }
       return 0;
     });
   });

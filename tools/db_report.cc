@@ -295,7 +295,7 @@ std::string SafeFileStem(const std::string& name, int64_t id, std::vector<std::s
 }
 
 std::string FormatReportHtml(const LibraryReport& r, const std::vector<ReportPicture>& pictures,
-                             const std::string& page_note) {
+                             const std::string& page_note, const std::string& viewer_html) {
   std::ostringstream o;
   o << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
     << "<title>bigrasp report: " << EscapeHtml(r.db_path) << "</title>\n"
@@ -311,6 +311,8 @@ std::string FormatReportHtml(const LibraryReport& r, const std::vector<ReportPic
        "img.pic{width:420px;height:auto;border:1px solid #d0d4d8;display:block}\n"
        "svg text{font-family:sans-serif;font-size:11px;fill:#333}svg text.t,svg text.n{text-anchor:middle}\n"
        "svg text.a{text-anchor:end}\n"
+       "#bigrasp-canvas{border:1px solid #d0d4d8}#bigrasp-grasps tr[data-grasp]{cursor:pointer}\n"
+       "#bigrasp-grasps tr.picked td{background:#ffe9a8}\n"
        "</style>\n</head>\n<body>\n";
   o << "<h1>Grasp database report</h1>\n";
   o << "<div class=\"summary\">" << EscapeHtml(SummaryLine(r)) << "</div>\n";
@@ -328,6 +330,7 @@ std::string FormatReportHtml(const LibraryReport& r, const std::vector<ReportPic
           << Percent(static_cast<double>(share.second) / static_cast<double>(share.first)) << "</td></tr>\n";
     o << "</table>\n";
   }
+  o << viewer_html;
   o << "<h2>Objects</h2>\n<table>\n<tr><th>object</th><th>status</th><th>grasps</th><th>attempts</th><th>yield</th>"
        "<th>planning<br>thread-s</th><th>wall-s</th><th>s / grasp</th><th>epsilon</th><th>reason / picture</th></tr>\n";
   for (size_t i = 0; i < r.objects.size(); ++i) {

@@ -77,9 +77,10 @@ struct ReportPicture {
 
 /// The whole HTML page (UTF-8, inline CSS and SVG, no external resource). `pictures` is indexed
 /// like report.objects (missing entries: no picture); `page_note` (plain text, may be empty) is
-/// shown above the table, e.g. why there are no pictures.
+/// shown above the table, e.g. why there are no pictures. `viewer_html` (may be empty) is inserted
+/// before the objects table: the 3D view's section (tools/cmd_db_report.cc).
 std::string FormatReportHtml(const LibraryReport& report, const std::vector<ReportPicture>& pictures,
-                             const std::string& page_note);
+                             const std::string& page_note, const std::string& viewer_html = "");
 
 /// `text` with & < > " ' replaced by entities and control characters (other than tab) by U+FFFD,
 /// safe in HTML text and quoted attribute values.

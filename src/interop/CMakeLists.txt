@@ -5,12 +5,13 @@ add_library(bigrasp_interop
   npz.cc
   exports.cc
   acronym_h5.cc
+  gltf.cc
 )
 target_include_directories(bigrasp_interop PUBLIC ${CMAKE_SOURCE_DIR})
 find_package(yaml-cpp REQUIRED)
 target_link_libraries(bigrasp_interop
   PUBLIC bigrasp_db bigrasp_kinematics bigrasp_geometry bigrasp_core
-  PRIVATE yaml-cpp bigrasp_warnings)
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json bigrasp_warnings)
 find_package(HDF5 COMPONENTS C)
 if(HDF5_FOUND)
   target_include_directories(bigrasp_interop SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})

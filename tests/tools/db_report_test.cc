@@ -189,7 +189,6 @@ TEST(DbReport, HtmlEscapesTextFromTheDatabase) {
   ASSERT_FALSE(html.empty());
   EXPECT_NE(html.find("a&lt;b&amp;&quot;c"), std::string::npos);
   EXPECT_EQ(html.find(kHostile), std::string::npos);
-  EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_NE(html.find("&lt;script&gt;alert(1)&lt;/script&gt;"), std::string::npos);
   EXPECT_NE(html.find("pictures need --robot"), std::string::npos);  // no --robot given
   EXPECT_FALSE(fs::exists(html_dir + "/index.html.tmp"));
@@ -236,17 +235,17 @@ TEST(DbReport, HtmlIsSelfContainedAndChromiumRendersIt) {
   const std::string dir = Dir() + "/html";
   const CliRun r = Report({db, "--html", dir, "--robot", kRobot});
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("wrote " + dir + "/index.html (2 pictures)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wrote " + dir + "/index.html (2 pictures, 2 3D scenes)"), std::string::npos) << r.out;
   const std::string html = Slurp(dir + "/index.html");
   ASSERT_FALSE(html.empty());
   for (const char* name : {"box", "broken", "sphere"}) EXPECT_NE(html.find(std::string(">") + name + "<"), std::string::npos) << name;
   EXPECT_NE(html.find(">a&lt;b&amp;&quot;c<"), std::string::npos);
   for (const char* status : {">done<", ">failed<", ">exhausted<"}) EXPECT_NE(html.find(status), std::string::npos) << status;
-  // Self-contained: no network reference of any kind, every picture a file in the folder.
+  // Self-contained: no network reference of any kind, every picture and script a file in the folder
+  // (the 3D view: three.js, its loader and controls, the viewer, one scene per object with grasps).
   EXPECT_EQ(html.find("http://"), std::string::npos);
   EXPECT_EQ(html.find("https://"), std::string::npos);
   EXPECT_EQ(html.find("//cdn"), std::string::npos);
-  EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_EQ(html.find("<link"), std::string::npos);
   EXPECT_EQ(html.find("@import"), std::string::npos);
   EXPECT_EQ(html.find("url("), std::string::npos);
@@ -256,9 +255,12 @@ TEST(DbReport, HtmlIsSelfContainedAndChromiumRendersIt) {
     const std::string src = (*it)[1];
     EXPECT_EQ(src.find('/'), std::string::npos) << src;
     EXPECT_TRUE(fs::is_regular_file(dir + "/" + src)) << src;
-    ++pictures;
+    pictures += src.size() > 4 && src.substr(src.size() - 4) == ".png";
   }
   EXPECT_EQ(pictures, 2);  // box and the hostile-named box; failed / exhausted objects have none
+  for (const char* script : {"three.min.js", "GLTFLoader.js", "OrbitControls.js", "report_viewer.js"})
+    EXPECT_NE(html.find(std::string("<script src=\"") + script + "\">"), std::string::npos) << script;
+  EXPECT_TRUE(fs::is_regular_file(dir + "/box_3d.glb.js"));  // loaded by the viewer when picked
   EXPECT_TRUE(fs::is_regular_file(dir + "/a_b__c.png"));
   size_t svgs = 0;
   for (size_t p = html.find("<svg"); p != std::string::npos; p = html.find("<svg", p + 1)) ++svgs;
