@@ -33,6 +33,11 @@ if $B query --help >/dev/null 2>&1; then
   $B query "$OUT/armar3_vase.db" --robot "$ROBOT" --object vase --object-pose "0 0.55 0.9 0 0 0" \
     --base-map "$OUT/armar3_base.reach" --top 5 --solve
 fi
+# The formats other tools read (docs/exports.md): ACRONYM HDF5, BimanGrasp .npz, MoveIt YAML, a GLB.
+for fmt in acronym bimangrasp moveit; do
+  $B db export "$OUT/armar3_vase.db" --format "$fmt" --robot "$ROBOT" --out "$OUT/exports/$fmt"
+done
+$B render --db "$OUT/armar3_vase.db" --robot "$ROBOT" --gltf "$OUT/exports/vase.glb" --gltf-grasps 20
 # The same database from Python: PYTHONPATH=build/python python3 (docs/python.md).
 if [ -d build/python/bigrasp ]; then
   PY=$(sed -n 's/^Python_EXECUTABLE:FILEPATH=//p' build/CMakeCache.txt)
