@@ -4,10 +4,9 @@
 #include <optional>
 
 #include "core/error.h"
-#include "geometry/mesh_repair.h"
 #include "geometry/primitives.h"
 #include "grasp/hand_model.h"
-#include "query/recheck.h"
+#include "tools/render_grasps.h"
 
 namespace bigrasp::tools {
 
@@ -20,18 +19,10 @@ GltfLinks GltfLinksFromName(const std::string& name) {
 
 GraspGltf BuildGraspGltf(const db::GraspDb& gdb, const std::string& object_name, const RobotProfile& profile,
                          const GraspGltfOptions& options) {
-  std::optional<db::ObjectRecord> obj;
-  std::vector<db::GraspRecord> grasps;
-  gdb.ReadSnapshot([&] {
-    obj = gdb.FindObject(object_name);
-    if (obj) grasps = gdb.ReadGrasps(obj->id);
-  });
-  if (!obj) Fail("render: database '", gdb.path(), "' has no object named '", object_name, "'");
-  if (grasps.empty()) Fail("render: object '", object_name, "' has no grasps in '", gdb.path(), "'");
-  MeshLoadOptions lo;
-  lo.scale = obj->scale;
-  const std::optional<db::RunRecord> run = gdb.ReadRun(grasps.front().run_id);
-  const TriangleMesh mesh = LoadRepairedMesh(obj->mesh_path, lo, MeshRepairFromRunParams(run ? run->params_json : "{}"));
+  ObjectWithGrasps og = LoadObjectWithGrasps(gdb, object_name);
+  const db::ObjectRecord* obj = &og.object;
+  const TriangleMesh& mesh = og.mesh_O;
+  std::vector<db::GraspRecord>& grasps = og.grasps;
   std::stable_sort(grasps.begin(), grasps.end(),
                    [](const db::GraspRecord& a, const db::GraspRecord& b) { return a.epsilon > b.epsilon; });
   if (options.max_grasps > 0 && static_cast<int>(grasps.size()) > options.max_grasps) grasps.resize(options.max_grasps);

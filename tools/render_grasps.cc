@@ -19,8 +19,7 @@
 
 namespace bigrasp::tools {
 
-void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
-                     const RobotProfile& profile, const std::string& png_path, int num_posed) {
+ObjectWithGrasps LoadObjectWithGrasps(const db::GraspDb& gdb, const std::string& object_name) {
   std::optional<db::ObjectRecord> obj;
   std::vector<db::GraspRecord> grasps;
   gdb.ReadSnapshot([&] {  // one snapshot while a plan appends
@@ -33,8 +32,15 @@ void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
   lo.scale = obj->scale;
   // The mesh as the first grasp's run loaded it (its mesh repair).
   const std::optional<db::RunRecord> run = gdb.ReadRun(grasps.front().run_id);
-  const TriangleMesh mesh =
-      LoadRepairedMesh(obj->mesh_path, lo, MeshRepairFromRunParams(run ? run->params_json : "{}"));
+  TriangleMesh mesh = LoadRepairedMesh(obj->mesh_path, lo, MeshRepairFromRunParams(run ? run->params_json : "{}"));
+  return ObjectWithGrasps{*obj, std::move(grasps), std::move(mesh)};
+}
+
+void RenderGraspsPng(const db::GraspDb& gdb, const std::string& object_name,
+                     const RobotProfile& profile, const std::string& png_path, int num_posed) {
+  ObjectWithGrasps og = LoadObjectWithGrasps(gdb, object_name);
+  const TriangleMesh& mesh = og.mesh_O;
+  std::vector<db::GraspRecord>& grasps = og.grasps;
   const RobotModel& model = profile.model();
   std::vector<TriangleMesh> link_mesh(model.num_links());
   for (int k = 0; k < model.num_links(); ++k) link_mesh[k] = LinkCollisionMesh(model.link(k));

@@ -2,11 +2,23 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "db/grasp_db.h"
+#include "geometry/mesh.h"
 #include "kinematics/robot_profile.h"
 
 namespace bigrasp::tools {
+
+/// An object of a database with its grasps (one snapshot) and its mesh loaded as the first grasp's
+/// run loaded it (its scale and mesh repair): what the pictures and the glTF scenes draw. Throws Error
+/// "render: database '<db>' has no object named '<name>'" or "... has no grasps in ...".
+struct ObjectWithGrasps {
+  db::ObjectRecord object;
+  std::vector<db::GraspRecord> grasps;  ///< in (run, attempt) order
+  TriangleMesh mesh_O;
+};
+ObjectWithGrasps LoadObjectWithGrasps(const db::GraspDb& gdb, const std::string& object_name);
 
 /// Writes a PNG of object `object_name` with (left panel) up to `num_posed` grasps with both arms
 /// and hands posed (frame O; the best grasps by epsilon, each in its own colour, contact points as
