@@ -267,7 +267,10 @@ void RegisterDatabase(py::module_& m) {
              }
              return out;
            })
-      .def("verify", [](PyDatabase& self) { return Locked(self, [](db::GraspDb& g) { return g.Verify(); }); });
+      .def("verify", [](PyDatabase& self) { return Locked(self, [](db::GraspDb& g) { return g.Verify(); }); })
+      .def("__repr__", [](const PyDatabase& self) {
+        return "<bigrasp._Database '" + self.path() + "'" + (self.closed() ? " (closed)>" : ">");
+      });
 }
 
 }  // namespace bigrasp::python

@@ -145,12 +145,12 @@ void RegisterOnline(py::module_& m) {
              return PyReachMap{map, path, ReachChainName(kind), robot};
            }),
            py::arg("path"), py::arg("robot"), py::arg("chain") = "base")
-      .def_property_readonly("path", [](const PyReachMap& r) { return r.path; })
-      .def_property_readonly("chain", [](const PyReachMap& r) { return r.chain; })
+      .def_property_readonly("path", [](const PyReachMap& r) { return r.path; }, "The map file.")
+      .def_property_readonly("chain", [](const PyReachMap& r) { return r.chain; }, "'arms' or 'base'.")
       .def_property_readonly("cells", [](const PyReachMap& r) { return r.map->num_cells(); },
                              "Cells with a count (reached).")
-      .def_property_readonly("samples", [](const PyReachMap& r) { return r.map->info().samples; })
-      .def_property_readonly("max_count", [](const PyReachMap& r) { return r.map->max_count(); })
+      .def_property_readonly("samples", [](const PyReachMap& r) { return r.map->info().samples; }, "Samples drawn to build it.")
+      .def_property_readonly("max_count", [](const PyReachMap& r) { return r.map->max_count(); }, "The largest cell count.")
       .def(
           "count",
           [](const PyReachMap& r, const py::handle& X_AB) { return r.map->Count(PoseFromPython(X_AB, "ReachMap.count(X_AB)")); },

@@ -68,16 +68,16 @@ void RegisterRobot(py::module_& m) {
       "A serial chain of the robot from frame A to frame B (kinematics/chain.h): forward() gives X_AB, "
       "jacobian() the 6 x dof geometric Jacobian of B in A (rows: linear then angular velocity), ik() the "
       "damped-least-squares IK with seeded random restarts.")
-      .def_property_readonly("name", [](const PyChain& c) { return c.label; })
-      .def_property_readonly("dof", [](const PyChain& c) { return c.chain.dof(); })
+      .def_property_readonly("name", [](const PyChain& c) { return c.label; }, "Which chain: arms, base, left / right arm.")
+      .def_property_readonly("dof", [](const PyChain& c) { return c.chain.dof(); }, "Number of chain variables.")
       .def_property_readonly("joint_names", [](const PyChain& c) { return c.chain.joint_names(); },
                              "Actuated joints of the chain, in chain order (nearest to A first).")
       .def_property_readonly("q_indices", [](const PyChain& c) { return c.chain.q_indices(); },
                              "For each chain variable: its index into the robot configuration q.")
-      .def_property_readonly("lower", [](const PyChain& c) { return VecArray(c.chain.lower()); })
-      .def_property_readonly("upper", [](const PyChain& c) { return VecArray(c.chain.upper()); })
-      .def_property_readonly("from_link", [](const PyChain& c) { return c.chain.from_link(); })
-      .def_property_readonly("to_link", [](const PyChain& c) { return c.chain.to_link(); })
+      .def_property_readonly("lower", [](const PyChain& c) { return VecArray(c.chain.lower()); }, "Lower limits of the chain variables.")
+      .def_property_readonly("upper", [](const PyChain& c) { return VecArray(c.chain.upper()); }, "Upper limits of the chain variables.")
+      .def_property_readonly("from_link", [](const PyChain& c) { return c.chain.from_link(); }, "The link frame A is fixed to.")
+      .def_property_readonly("to_link", [](const PyChain& c) { return c.chain.to_link(); }, "The link frame B is fixed to.")
       .def(
           "forward",
           [](const PyChain& c, const py::handle& q) {
@@ -152,17 +152,22 @@ void RegisterRobot(py::module_& m) {
              return std::make_shared<RobotProfile>(RobotProfile::Load(path));
            }),
            py::arg("profile"))
-      .def_property_readonly("name", &RobotProfile::name)
-      .def_property_readonly("profile_path", &RobotProfile::profile_path)
-      .def_property_readonly("urdf_path", &RobotProfile::urdf_path)
-      .def_property_readonly("warnings", &RobotProfile::warnings)
-      .def_property_readonly("base_link", &RobotProfile::base_link)
-      .def_property_readonly("center_of_arms_link", &RobotProfile::center_of_arms_link)
-      .def_property_readonly("num_q", [](const RobotProfile& p) { return p.model().num_q(); })
+      .def_property_readonly("name", &RobotProfile::name, "The profile's robot name.")
+      .def_property_readonly("profile_path", &RobotProfile::profile_path, "The profile file (absolute).")
+      .def_property_readonly("urdf_path", &RobotProfile::urdf_path, "The URDF file (absolute).")
+      .def_property_readonly("warnings", &RobotProfile::warnings,
+                             "Files outside the profile's folder, one line each (the CLI prints them as warnings).")
+      .def_property_readonly("base_link", &RobotProfile::base_link, "The base frame B: the URDF's root link.")
+      .def_property_readonly("center_of_arms_link", &RobotProfile::center_of_arms_link,
+                             "The link of the Center of Arms C (the paper's frame between the arms).")
+      .def_property_readonly("num_q", [](const RobotProfile& p) { return p.model().num_q(); },
+                             "Number of actuated joints: the size of a robot configuration q.")
       .def_property_readonly("joint_names", [](const RobotProfile& p) { return p.model().q_names(); },
                              "The actuated joints in q order (URDF tree order; mimic joints are not in q).")
-      .def_property_readonly("lower", [](const RobotProfile& p) { return VecArray(p.model().q_lower()); })
-      .def_property_readonly("upper", [](const RobotProfile& p) { return VecArray(p.model().q_upper()); })
+      .def_property_readonly("lower", [](const RobotProfile& p) { return VecArray(p.model().q_lower()); },
+                             "Lower joint limits in q order (rad or m; continuous joints -pi).")
+      .def_property_readonly("upper", [](const RobotProfile& p) { return VecArray(p.model().q_upper()); },
+                             "Upper joint limits in q order (rad or m; continuous joints +pi).")
       .def_property_readonly(
           "link_names",
           [](const RobotProfile& p) {
