@@ -34,6 +34,18 @@ std::vector<std::string> HandJointNames(const RobotProfile& profile, Side side) 
   return out;
 }
 
+int HandRootLink(const RobotProfile& profile, Side side) {
+  const RobotModel& m = profile.model();
+  const std::vector<int>& links = profile.hand(side).link_indices;
+  const std::set<int> in(links.begin(), links.end());
+  int root = -1;
+  for (int k : links) {  // the hand link whose parent is not a hand link; the first in tree order
+    if (!in.count(m.link(k).parent_link) && (root < 0 || k < root)) root = k;
+  }
+  BIGRASP_CHECK(root >= 0, "hand ", SideName(side), " of '", profile.name(), "' has no links");
+  return root;
+}
+
 namespace detail {
 
 std::vector<ObjectColumns> ReadObjects(const db::GraspDb& db, const ExportOptions& o, const std::string& dir) {
@@ -106,21 +118,38 @@ std::vector<ExportedFile> ExportBimanGrasp(const db::GraspDb& db, const RobotPro
     };
     std::vector<NpyArray> arrays;
     const char* sides[2] = {"left", "right"};
+    // Each grasp's link poses (FK of its stored joints): the hands' root links in O.
+    const RobotModel& model = profile.model();
+    std::vector<std::vector<Pose>> X_BK(n);
+    for (int64_t i = 0; i < n; ++i) {
+      JointOverrides overrides;
+      const VecX q = profile.ConfigurationFromJoints(JointMap(c, i), "export grasp db '" + db.path() + "'", &overrides);
+      model.ForwardKinematics(q, overrides, &X_BK[i]);
+    }
     for (int s = 0; s < 2; ++s) {
+      const Side side = s == 0 ? Side::kLeft : Side::kRight;
       const std::vector<double>& X = s == 0 ? c.X_OL : c.X_OR;
+      const int root = HandRootLink(profile, side);
       std::vector<std::string> names = {"WRJTx", "WRJTy", "WRJTz", "WRJRx", "WRJRy", "WRJRz"};
       names.insert(names.end(), hand_names[s].begin(), hand_names[s].end());
-      std::vector<double> q;
+      std::vector<double> q, root_pose;
       q.reserve(n * names.size());
       for (int64_t i = 0; i < n; ++i) {
-        const Pose P = PoseAt(X, i);
-        const Vec3 t = P.translation(), rpy = RpyFromRotation(P.linear());
+        // The hand's root link in O: X_OK = X_OG X_BG^-1 X_BK (DexGraspNet's qpos places the hand's
+        // root; the grasp frame is hand_pose_*).
+        const Pose X_OK = PoseAt(X, i) * profile.X_BG(side, X_BK[i]).inverse() * X_BK[i][root];
+        const Vec3 t = X_OK.translation(), rpy = RpyFromRotation(X_OK.linear());
         q.insert(q.end(), {t.x(), t.y(), t.z(), rpy.x(), rpy.y(), rpy.z()});
         for (const std::string& j : hand_names[s]) q.push_back(value(i, j));
+        const Eigen::Matrix4d M = X_OK.matrix();
+        for (int r = 0; r < 4; ++r)
+          for (int k = 0; k < 4; ++k) root_pose.push_back(M(r, k));
       }
       arrays.push_back(NpyF64(std::string("qpos_") + sides[s], q, {n, static_cast<int64_t>(names.size())}));
       arrays.push_back(NpyStrings(std::string("qpos_") + sides[s] + "_names", names));
       arrays.push_back(NpyF64(std::string("hand_pose_") + sides[s], X, {n, 4, 4}));
+      arrays.push_back(NpyF64(std::string("root_pose_") + sides[s], root_pose, {n, 4, 4}));
+      arrays.push_back(NpyStrings(std::string("root_link_") + sides[s], {model.link(root).name}));
     }
     std::vector<double> arms;
     arms.reserve(n * arm_names.size());

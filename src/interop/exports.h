@@ -45,9 +45,10 @@ std::vector<ExportedFile> ExportAcronym(const db::GraspDb& db, const std::string
 
 /// BimanGrasp / DexGraspNet style, one .npz per object (numpy.load reads it without pickles):
 /// qpos_left / qpos_right (N x (6 + hand joints)) with qpos_left_names / qpos_right_names
-/// ("WRJTx", "WRJTy", "WRJTz", "WRJRx", "WRJRy", "WRJRz", then the hand's joints: the grasp frame's
-/// translation and its x-y-z Euler angles, R = Rz Ry Rx), hand_pose_left / hand_pose_right
-/// (N x 4 x 4), scale, arm_joints (N x 14) with arm_joint_names, epsilon, holds, grasp_id. The hand
+/// ("WRJTx", "WRJTy", "WRJTz", "WRJRx", "WRJRy", "WRJRz", then the hand's joints: the hand's root
+/// link's translation and x-y-z Euler angles in O, R = Rz Ry Rx, as DexGraspNet places its hand),
+/// root_pose_left / right and root_link_left / right (that pose as N x 4 x 4, the link's name),
+/// hand_pose_left / hand_pose_right (the grasp frames, N x 4 x 4), scale, arm_joints (N x 14) with arm_joint_names, epsilon, holds, grasp_id. The hand
 /// and arm joints are the profile's (which stored joints belong to which hand).
 std::vector<ExportedFile> ExportBimanGrasp(const db::GraspDb& db, const RobotProfile& profile, const std::string& dir,
                                            const ExportOptions& options);
@@ -61,6 +62,9 @@ std::vector<ExportedFile> ExportMoveit(const db::GraspDb& db, const RobotProfile
 
 /// The file name stem of an object name.
 std::string FileStem(const std::string& object_name);
+
+/// The root link of one hand: the hand link whose parent is not a hand link (first in tree order).
+int HandRootLink(const RobotProfile& profile, Side side);
 
 /// The moving joints of one hand (their child link is one of the hand's links), in joint order.
 std::vector<std::string> HandJointNames(const RobotProfile& profile, Side side);

@@ -91,10 +91,16 @@ def test_bimangrasp_npz(fixtures, ref, scratch):
             assert all(("_L_" in j) == (side == "left") for j in hand)
             assert q.shape == (n, len(names))
             np.testing.assert_array_equal(d[f"hand_pose_{side}"], X)
+            (root,) = list(d[f"root_link_{side}"])
+            assert root in robot.hand_links(side)
             for i in range(n):
-                np.testing.assert_allclose(q[i, :3], X[i, :3, 3], atol=0)
-                np.testing.assert_allclose(rpy_matrix(*q[i, 3:6]), X[i, :3, :3], atol=1e-12)
-                assert q[i, 6:].tolist() == [g.joint_map(i)[j] for j in hand]
+                # WRJ*: the hand's root link in O, X_OG X_BG^-1 X_Broot by FK of the stored joints.
+                joints = g.joint_map(i)
+                X_Oroot = X[i] @ np.linalg.inv(robot.grasp_frame(joints, side)) @ robot.fk(joints, link=root)
+                np.testing.assert_allclose(d[f"root_pose_{side}"][i], X_Oroot, atol=1e-12)
+                np.testing.assert_allclose(q[i, :3], X_Oroot[:3, 3], atol=1e-12)
+                np.testing.assert_allclose(rpy_matrix(*q[i, 3:6]), X_Oroot[:3, :3], atol=1e-12)
+                assert q[i, 6:].tolist() == [joints[j] for j in hand]
         assert list(d["arm_joint_names"]) == robot.arms_chain.joint_names
         for i in range(n):
             assert d["arm_joints"][i].tolist() == [g.joint_map(i)[j] for j in robot.arms_chain.joint_names]
