@@ -37,7 +37,7 @@ function(bigrasp_add_test name)
   endif()
 endfunction()
 
-foreach(layer core kinematics geometry raycast collision robot_setup medial render grasp reach planner db pipeline query tools layers)
+foreach(layer core kinematics geometry raycast collision robot_setup medial render grasp reach planner db interop pipeline query tools layers)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()
