@@ -222,7 +222,13 @@ int Plan(const PlanArgs& a) {
          "-DBIGRASP_MPI=ON; or run shards: plan --shard K/N, then db merge)");
 #endif
   }
-  const pipeline::PlanSetup setup = pipeline::MakePlanSetup(spec, log);
+  pipeline::PlanSetup setup;
+  try {
+    setup = pipeline::MakePlanSetup(spec, log, nullptr, &g_interrupted);
+  } catch (const pipeline::SetupInterrupted& e) {
+    std::printf("%s; nothing planned\n", e.what());
+    return 130;
+  }
   PrintWarnings(setup.profile->warnings());
   db::GraspWriterOptions writer_options;
   if (a.debug_commit_batch > 0) writer_options.max_batch = a.debug_commit_batch;

@@ -457,18 +457,19 @@ class PlanSummary:
 
 
 def plan(robot, objects, db, grasps=100, threads=0, seed=1, arms_map=None, reach=True, map_samples=0, palm=True,
-         name=None, scale=1.0, max_attempts=None, patience=None, validate=False, progress=None):
+         name=None, scale=1.0, max_attempts=None, patience=None, validate=False, save_arms_map=None, progress=None):
     """Plans bimanual grasps (Algorithm 1) into the database `db` (created if missing), as `bigrasp plan`.
 
     objects: one mesh file, a library (a folder of meshes or a JSON manifest), or a list of mesh
     files. The run's identity is the CLI's (robot, seed, options): the same call resumes an
     interrupted plan without duplicates, and the same seed gives the same grasps for any `threads`.
-    arms_map: the arms reachability map file (built from map_samples samples if None); reach=False
-    plans without it (--no-reach); palm=False: medial candidates only (--no-palm); validate: keep only
+    arms_map: the arms reachability map file (built from map_samples samples if None, and saved to
+    save_arms_map if given: pass that file as arms_map next time); reach=False plans without it (--no-reach); palm=False: medial candidates only (--no-palm); validate: keep only
     grasps that hold in the physics check. progress(event) is called in the caller's thread with a
     dict: kind ('info', 'progress', 'object'), line, and for 'object' the object's result. The GIL is
     released while planning; Ctrl-C stops the running attempts, stores them, marks the objects
-    'interrupted' and raises KeyboardInterrupt. A single mesh that cannot be planned raises (MeshError
+    'interrupted' and raises KeyboardInterrupt (during the arms map build: within about 0.5 s, nothing
+    written). A single mesh that cannot be planned raises (MeshError
     ...); in a library such an object is recorded 'failed' and the plan goes on. Returns a PlanSummary.
     """
     robot_path = robot.profile_path if isinstance(robot, Robot) else os.fspath(robot)
@@ -491,5 +492,6 @@ def plan(robot, objects, db, grasps=100, threads=0, seed=1, arms_map=None, reach
         kw["patience"] = int(patience)
     d = _plan(robot_path, files, library, _db_path(db), int(grasps), int(threads), int(seed),
               "" if arms_map is None else os.fspath(arms_map), bool(reach), int(map_samples), bool(palm),
-              "" if name is None else str(name), float(scale), validate=bool(validate), progress=progress, **kw)
+              "" if name is None else str(name), float(scale), validate=bool(validate),
+              save_arms_map="" if save_arms_map is None else os.fspath(save_arms_map), progress=progress, **kw)
     return PlanSummary(d)

@@ -4,7 +4,8 @@
 // plan's messages to the Python progress callback (so the callback runs in the caller's thread),
 // and checks for signals every 50 ms: Ctrl-C (KeyboardInterrupt) sets the plan's stop flag, the
 // running attempts finish and are stored, the objects end 'interrupted', and the KeyboardInterrupt
-// is raised once the worker has stopped. A rerun of the same call resumes (docs/planner.md).
+// is raised once the worker has stopped (also while the arms map is built: MakePlanSetup's stop). A
+// rerun of the same call resumes (docs/planner.md).
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -69,7 +70,8 @@ void RegisterPlan(py::module_& m) {
       [](const std::string& robot, const std::vector<std::string>& objects, const std::string& library,
          const std::string& db_path, int grasps, int threads, uint64_t seed, const std::string& arms_map,
          bool use_reach_map, uint64_t map_samples, bool palm, const std::string& name, double scale,
-         uint64_t max_attempts, uint64_t patience, bool validate, const py::object& progress) {
+         uint64_t max_attempts, uint64_t patience, bool validate, const std::string& save_arms_map,
+         const py::object& progress) {
         if (grasps < 1) ThrowArgument("plan: grasps must be >= 1");
         if (threads < 0) ThrowArgument("plan: threads must be >= 0 (0 = all cores)");
         if (!(scale > 0)) ThrowArgument("plan: scale must be > 0");
@@ -88,6 +90,7 @@ void RegisterPlan(py::module_& m) {
         spec.object.scale = scale;
         spec.object.palm.enabled = palm;
         spec.validate.enabled = validate;
+        spec.save_arms_map = save_arms_map;
         if (!arms_map.empty() && !std::filesystem::is_regular_file(arms_map))
           Fail("load reach map '", arms_map, "': no such file");
         std::vector<LibraryEntry> entries;
@@ -124,7 +127,17 @@ void RegisterPlan(py::module_& m) {
 
         std::thread worker([&] {
           try {
-            const pipeline::PlanSetup setup = pipeline::MakePlanSetup(spec, log);
+            pipeline::PlanSetup setup;
+            try {
+              setup = pipeline::MakePlanSetup(spec, log, nullptr, &stop);
+            } catch (const pipeline::SetupInterrupted& e) {
+              push({"info", e.what(), std::nullopt});
+              summary.not_started = static_cast<int>(entries.size());
+              std::lock_guard<std::mutex> lock(mu);
+              done = true;
+              cv.notify_one();
+              return;
+            }
             for (const std::string& w : setup.profile->warnings()) push({"info", "warning: " + w, std::nullopt});
             pipeline::DbSink sink(db_path);
             if (single) {
@@ -216,7 +229,7 @@ void RegisterPlan(py::module_& m) {
       py::arg("threads") = 0, py::arg("seed") = 1, py::arg("arms_map") = "", py::arg("use_reach_map") = true,
       py::arg("map_samples") = 0, py::arg("palm") = true, py::arg("name") = "", py::arg("scale") = 1.0,
       py::arg("max_attempts") = kDefaultMaxAttempts, py::arg("patience") = kDefaultPatience,
-      py::arg("validate") = false, py::arg("progress") = py::none());
+      py::arg("validate") = false, py::arg("save_arms_map") = "", py::arg("progress") = py::none());
 }
 
 }  // namespace bigrasp::python

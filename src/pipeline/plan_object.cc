@@ -118,7 +118,8 @@ const char* StopKey(RunStop s) {
 
 }  // namespace
 
-PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log, std::shared_ptr<const ReachMap> prebuilt) {
+PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log, std::shared_ptr<const ReachMap> prebuilt,
+                        const std::atomic<bool>* stop) {
   PlanSetup setup;
   setup.spec = spec_in;
   RunSpec& spec = setup.spec;
@@ -173,6 +174,13 @@ PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log, std::shared_
       ro.build.samples = spec.map_samples;
       ro.build.seed = spec.seed;
       ro.build.threads = spec.threads;
+      if (stop) {
+        // The build reports progress about every 0.5 s from one worker; an exception there cancels
+        // the TBB loop and reaches the caller.
+        ro.build.progress = [stop](uint64_t, uint64_t) {
+          if (stop->load()) throw SetupInterrupted("plan: interrupted while building the arms reachability map");
+        };
+      }
       log.Info(StrPrintf("building the arms reachability map (%llu samples)...",
                       static_cast<unsigned long long>(ro.build.samples)));
       setup.arms_map = std::make_shared<const ReachMap>(BuildRobotReachMap(profile, ReachChainKind::kArms, ro));

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -49,11 +50,18 @@ struct PlanSetup {
 
 /// Checks the spec's values, loads the robot, (with --rest) loads spec.rest.base_map and projects
 /// it (RestReachMap), loads spec.arms_map or builds the map (with
-/// spec.threads, logged) and saves it to spec.save_arms_map if given. `prebuilt`: the map the
+/// spec.threads, logged; `stop`: see SetupInterrupted) and saves it to spec.save_arms_map if given. `prebuilt`: the map the
 /// build would give, built elsewhere (an MPI worker reads rank 0's); the run's identity stays that
 /// of a built map. Throws Error.
 PlanSetup MakePlanSetup(const RunSpec& spec, const PlanLog& log = {},
-                        std::shared_ptr<const ReachMap> prebuilt = nullptr);
+                        std::shared_ptr<const ReachMap> prebuilt = nullptr, const std::atomic<bool>* stop = nullptr);
+
+/// MakePlanSetup stopped because *stop became true while it built the arms map (checked about
+/// every 0.5 s of the build): nothing was written. Not an Error: the input was fine.
+class SetupInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 
 struct ObjectResult {

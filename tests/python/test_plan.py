@@ -101,3 +101,51 @@ def test_ctrl_c_interrupts_and_a_rerun_resumes(scratch):
     bigrasp.plan(ROBOT, [VASE, BOX], ref, grasps=60, threads=1, seed=4, reach=False)
     assert digest(db) == digest(ref)
     assert bigrasp.Database(db).verify() == []
+
+
+MAP_SCRIPT = textwrap.dedent("""
+    import sys, bigrasp
+    robot, obj, db = sys.argv[1], sys.argv[2], sys.argv[3]
+    def progress(event):
+        print(event["kind"], event["line"], flush=True)
+    try:
+        bigrasp.plan(robot, obj, db, grasps=5, threads=2, map_samples=2000000000, progress=progress)
+        print("FINISHED", flush=True)
+    except KeyboardInterrupt:
+        print("INTERRUPTED", flush=True)
+        sys.exit(130)
+""")
+
+
+def test_ctrl_c_stops_the_arms_map_build(scratch):
+    db = os.path.join(scratch, "map.db")
+    script = os.path.join(scratch, "map_script.py")
+    with open(script, "w") as f:
+        f.write(MAP_SCRIPT)
+    p = subprocess.Popen([sys.executable, script, ROBOT, VASE, db], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True, env=os.environ)
+    for line in p.stdout:
+        if "building the arms reachability map" in line:
+            break
+    time.sleep(1.0)  # well into the build (2 G samples: minutes)
+    t0 = time.time()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    assert time.time() - t0 < 10, "the build did not stop promptly"
+    assert p.returncode == 130 and "INTERRUPTED" in out, out + err  # the worker joined: the build stopped
+    # Nothing was planned: no object row (the database may exist, empty of grasps).
+    if os.path.exists(db):
+        assert bigrasp.Database(db).info()["grasps"] == 0
+    # The CLI's plan stops the same way (exit 130, one line).
+    from conftest import CLI
+    p = subprocess.Popen([CLI, "plan", "--robot", ROBOT, "--object", VASE, "--grasps", "5", "--db", db, "--map-samples",
+                          "2000000000"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for line in p.stderr:
+        if "building the arms reachability map" in line:
+            break
+    time.sleep(1.0)
+    t0 = time.time()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    assert time.time() - t0 < 10 and p.returncode == 130, out + err
+    assert "plan: interrupted while building the arms reachability map; nothing planned" in out, out + err
