@@ -199,7 +199,8 @@ class GraspDb {
   /// a contact value beyond float32's range, cluster_volume <= 0, unknown run/object, or joint
   /// names other than its robot's joint order (schema 4: the robot of the grasp's run stores one
   /// order, the sorted joint names of its first stored grasp; the error names the grasp and the
-  /// first differing joint). Contacts are stored as float32 (AsStored() in db/records.h gives what
+  /// first differing joint). A record's `physics` verdict (plan --validate) is stored with it in the
+  /// same transaction (validated as UpsertPhysics does). Contacts are stored as float32 (AsStored() in db/records.h gives what
   /// a read returns); every other value bit-exactly. Sets each stored record's id in `grasps` if the
   /// non-const overload is used. One prepared statement serves every call on this connection.
   InsertResult InsertGrasps(const std::vector<GraspRecord>& grasps);

@@ -273,6 +273,7 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
     // module's node blob handle open (a grasps insert in between resets it).
     std::vector<std::pair<int64_t, const PoseRecord*>> stored;
     stored.reserve(grasps.size());
+    std::vector<PhysicsRecord> verdicts;  // of the stored grasps that carry one (plan --validate)
     std::vector<unsigned char>& jb = impl_->joints_buf;
     std::vector<unsigned char>& cb = impl_->contacts_buf;
     std::vector<unsigned char>& eb = impl_->extents_buf;
@@ -359,6 +360,10 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
       }
       ++result.inserted;
       stored.emplace_back(sqlite3_last_insert_rowid(c.db), &g.X_OC);
+      if (g.physics) {
+        verdicts.push_back(*g.physics);
+        verdicts.back().grasp_id = stored.back().first;
+      }
     }
     Stmt& rt = *impl_->insert_rtree;
     for (const auto& [id, X_OC] : stored) {
@@ -370,6 +375,7 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
         throw;
       }
     }
+    if (!verdicts.empty()) UpsertPhysics(verdicts);  // the same transaction (a savepoint)
   });
   return result;
 }

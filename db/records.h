@@ -126,6 +126,24 @@ struct ContactRecord {
   bool operator==(const ContactRecord& o) const;
 };
 
+/// A physics verdict of one grasp under one protocol (schema 5, physics table; docs/physics.md).
+struct PhysicsRecord {
+  int64_t grasp_id = 0;
+  std::string protocol;
+  bool holds = false;
+  bool holds_strict = false;
+  double slip_m = 0, slip_rad = 0;  // worst displacement (m) and rotation (rad) over the directions
+  std::string worst_direction;      // "+x" ... "-z", or "" when the push never ran
+  double sim_s = 0;                 // simulated seconds
+  std::string reason;               // why it does not hold ("" when it holds)
+  std::string params_json = "{}";   // protocol and model parameters (valid JSON)
+  bool operator==(const PhysicsRecord& o) const {
+    return grasp_id == o.grasp_id && protocol == o.protocol && holds == o.holds && holds_strict == o.holds_strict &&
+           slip_m == o.slip_m && slip_rad == o.slip_rad && worst_direction == o.worst_direction && sim_s == o.sim_s &&
+           reason == o.reason && params_json == o.params_json;
+  }
+};
+
 /// Number of entries of GraspRecord::cluster_extents.
 inline constexpr int kClusterExtents = 12;
 
@@ -151,7 +169,11 @@ struct GraspRecord {
   CandidateKind right_kind = CandidateKind::kMedial;
   std::optional<int64_t> rest_pose;     // the object's resting pose (rest_poses.pose); none = free
   std::vector<ContactRecord> contacts;  // both hands; at least one
-  /// Field-wise equality (doubles compared exactly); ids compared too.
+  /// plan --validate: the physics verdict computed before the grasp was stored. InsertGrasps writes
+  /// it into the physics table with the grasp (its grasp_id set to the new row's id). Not part of
+  /// the grasps row: reads leave it unset, and operator== ignores it.
+  std::optional<PhysicsRecord> physics;
+  /// Field-wise equality (doubles compared exactly); ids compared too; not `physics`.
   bool operator==(const GraspRecord& o) const;
 };
 
@@ -167,24 +189,6 @@ struct GraspSummary {
   double epsilon = 0, manip_left = 0, manip_right = 0, cluster_volume = 0;
   std::array<double, kClusterExtents> cluster_extents{};
   std::optional<int64_t> rest_pose;  ///< grasps.rest_pose (plan --rest); none = planned free
-};
-
-/// A physics verdict of one grasp under one protocol (schema 5, physics table; docs/physics.md).
-struct PhysicsRecord {
-  int64_t grasp_id = 0;
-  std::string protocol;
-  bool holds = false;
-  bool holds_strict = false;
-  double slip_m = 0, slip_rad = 0;  // worst displacement (m) and rotation (rad) over the directions
-  std::string worst_direction;      // "+x" ... "-z", or "" when the push never ran
-  double sim_s = 0;                 // simulated seconds
-  std::string reason;               // why it does not hold ("" when it holds)
-  std::string params_json = "{}";   // protocol and model parameters (valid JSON)
-  bool operator==(const PhysicsRecord& o) const {
-    return grasp_id == o.grasp_id && protocol == o.protocol && holds == o.holds && holds_strict == o.holds_strict &&
-           slip_m == o.slip_m && slip_rad == o.slip_rad && worst_direction == o.worst_direction && sim_s == o.sim_s &&
-           reason == o.reason && params_json == o.params_json;
-  }
 };
 
 /// Axis-aligned box in O (m), closed: min <= p <= max.

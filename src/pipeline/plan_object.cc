@@ -6,8 +6,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
 #include <optional>
 #include <thread>
+#include <unordered_map>
 
 #include "core/error.h"
 #include "core/strings.h"
@@ -21,6 +23,7 @@
 #ifdef BIGRASP_HAVE_MUJOCO
 #include "physics/convex_pieces.h"
 #include "physics/grasp_physics.h"
+#include "physics/validate.h"
 #endif
 
 namespace bigrasp::pipeline {
@@ -242,10 +245,33 @@ RestPlan PlanRestSlots(const PlanSetup& setup, const PreparedObject& obj, const 
   return r;
 }
 
+// plan --validate: the verdicts of accept_grasp by attempt (an attempt runs on one thread; attempts
+// run in parallel), taken by the attempt's stored grasp (GraspRecord::physics).
+class VerdictsByAttempt {
+ public:
+  void Put(uint64_t attempt, db::PhysicsRecord v) {
+    std::lock_guard<std::mutex> lock(mu_);
+    by_attempt_[attempt] = std::move(v);
+  }
+  std::optional<db::PhysicsRecord> Take(uint64_t attempt) {
+    std::lock_guard<std::mutex> lock(mu_);
+    const auto it = by_attempt_.find(attempt);
+    if (it == by_attempt_.end()) return std::nullopt;
+    db::PhysicsRecord v = std::move(it->second);
+    by_attempt_.erase(it);
+    return v;
+  }
+
+ private:
+  std::mutex mu_;
+  std::unordered_map<uint64_t, db::PhysicsRecord> by_attempt_;
+};
+
 // plan --validate: popt->accept_grasp = "holds in the physics check" (physics/grasp_physics.h), one
 // MuJoCo model of this object (its convex pieces computed from the repaired mesh, as `validate`
 // computes them from the mesh the run loaded: the same verdicts).
-void SetPhysicsCheck(const PlanSetup& setup, const PreparedObject& obj, const PlanLog& log, PlannerOptions* popt) {
+void SetPhysicsCheck(const PlanSetup& setup, const PreparedObject& obj, const PlanLog& log, PlannerOptions* popt,
+                     const std::shared_ptr<VerdictsByAttempt>& verdicts) {
 #ifdef BIGRASP_HAVE_MUJOCO
   const RunSpec& spec = setup.spec;
   const ConvexPieces pieces = ComputeConvexPieces(obj.mesh);
@@ -262,14 +288,20 @@ void SetPhysicsCheck(const PlanSetup& setup, const PreparedObject& obj, const Pl
                      "'%s' are dropped",
                      obj.name.c_str(), pieces.hulls_O.size(), pieces.seconds, physics->object_mass(),
                      spec.validate.protocol.c_str()));
-  popt->accept_grasp = [physics, profile = setup.profile, arms = setup.profile->ArmsChain()](const BimanualGrasp& g) {
-    return physics->Check(ToRecord(g, *profile, arms, 0, 0)).holds;
+  const std::string protocol = PhysicsProtocol::Named(spec.validate.protocol).name, params = physics->ParamsJson();
+  popt->accept_grasp = [physics, verdicts, protocol, params, profile = setup.profile,
+                        arms = setup.profile->ArmsChain()](const BimanualGrasp& g) {
+    const PhysicsVerdict v = physics->Check(ToRecord(g, *profile, arms, 0, 0));
+    // The attempt's last verdict is its stored grasp's: a grasp that does not hold ends no attempt.
+    verdicts->Put(g.attempt, ToPhysicsRecord(v, 0, protocol, params));
+    return v.holds;
   };
 #else
   (void)setup;
   (void)obj;
   (void)log;
   (void)popt;
+  (void)verdicts;
   Fail("plan --validate: this bigrasp was built without MuJoCo (BIGRASP_MUJOCO=OFF): install libmujoco-dev and "
        "libbullet-extras-dev (scripts/setup.sh installs them) and rebuild");
 #endif
@@ -366,6 +398,7 @@ struct ObjectPlan {
   const std::atomic<bool>* stop;
   const PlanHooks& hooks;
   const ResumeState& rs;
+  VerdictsByAttempt* verdicts;  ///< plan --validate: the physics verdicts by attempt (else null)
 };
 
 // The attempt streams of a registered object with grasps left to plan: one without --rest; with it
@@ -422,6 +455,7 @@ void PlanSlots(const ObjectPlan& p, ObjectResult* res, db::RunObjectStats* stats
     ro.on_attempt = [&](const AttemptResult& r) {
       if (r.grasp) {
         db::GraspRecord rec = ToRecord(*r.grasp, *profile, arms_chain, rs.run_id, rs.object_id);
+        if (p.verdicts) rec.physics = p.verdicts->Take(r.grasp->attempt);  // stored with the grasp
         rec.rest_pose = rest_pose;
         p.sink.Push(std::move(rec));
         ++queued;
@@ -529,7 +563,11 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   }
   PlannerOptions popt = spec.planner;
   const RestPlan rest = PlanRestSlots(setup, obj, log, &popt);
-  if (spec.validate.enabled) SetPhysicsCheck(setup, obj, log, &popt);
+  std::shared_ptr<VerdictsByAttempt> verdicts;
+  if (spec.validate.enabled) {
+    verdicts = std::make_shared<VerdictsByAttempt>();
+    SetPhysicsCheck(setup, obj, log, &popt, verdicts);
+  }
   PlannerContext context(profile, obj.mesh, obj.candidates, setup.arms_map, popt);
 
   const ObjectBegin begin = MakeBegin(setup, entry, obj, mesh_sha256, context, rest.stable);
@@ -575,7 +613,7 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
       log.Info(StrPrintf("nothing to plan: %lld grasps stored", static_cast<long long>(rs.have)));
     } else {
       res.planned = true;
-      PlanSlots(ObjectPlan{setup, obj, rest, context, sink, log, stop, hooks, rs}, &res, &stats, &fin);
+      PlanSlots(ObjectPlan{setup, obj, rest, context, sink, log, stop, hooks, rs, verdicts.get()}, &res, &stats, &fin);
     }
     // An object left open by the repair that ends exhausted says so: its holes may be why.
     if (res.outcome == ObjectOutcome::kExhausted && !obj.repair.open_reason.empty())

@@ -33,6 +33,11 @@ json GraspJson(const db::GraspRecord& g) {
   j["lk"] = db::CandidateKindName(g.left_kind);
   j["rk"] = db::CandidateKindName(g.right_kind);
   if (g.rest_pose) j["rp"] = *g.rest_pose;
+  if (g.physics) {
+    const db::PhysicsRecord& v = *g.physics;
+    j["ph"] = {{"pr", v.protocol}, {"h", v.holds}, {"hs", v.holds_strict}, {"sm", v.slip_m}, {"sr", v.slip_rad},
+               {"wd", v.worst_direction}, {"t", v.sim_s}, {"why", v.reason}, {"par", v.params_json}};
+  }
   return j;
 }
 
@@ -56,6 +61,20 @@ db::GraspRecord GraspOf(const json& j) {
   g.left_kind = db::CandidateKindFromName(j.at("lk"));
   g.right_kind = db::CandidateKindFromName(j.at("rk"));
   if (j.contains("rp")) g.rest_pose = j["rp"].get<int64_t>();
+  if (j.contains("ph")) {
+    const json& p = j["ph"];
+    db::PhysicsRecord v;
+    v.protocol = p.at("pr");
+    v.holds = p.at("h");
+    v.holds_strict = p.at("hs");
+    v.slip_m = p.at("sm");
+    v.slip_rad = p.at("sr");
+    v.worst_direction = p.at("wd");
+    v.sim_s = p.at("t");
+    v.reason = p.at("why");
+    v.params_json = p.at("par");
+    g.physics = v;
+  }
   for (const auto& c : j.at("c")) {
     db::ContactRecord r;
     r.hand = c.at("h").get<std::string>().at(0);

@@ -168,3 +168,30 @@ TEST(PhysicsTable, ConvexPiecesCacheByMeshScaleRepairAndMethod) {
 
 }  // namespace
 }  // namespace bigrasp::db
+
+namespace bigrasp::db {
+namespace {
+
+TEST(PhysicsTable, AGraspsVerdictIsStoredWithItAllOrNothing) {
+  const std::string path = Path("with_grasp.db");
+  GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
+  const auto s = Seed(db);
+  Rng rng(5);
+  std::vector<GraspRecord> g = {RandomGrasp(rng, s.run_id, s.object_id, 0), RandomGrasp(rng, s.run_id, s.object_id, 1)};
+  g[1].physics = Verdict(0, "dexgraspbench", true);  // grasp_id is set on insert
+  db.InsertGrasps(&g);
+  const auto v = db.ReadPhysics(s.object_id);
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0], Verdict(g[1].id, "dexgraspbench", true));
+  EXPECT_FALSE(db.ReadGrasp(g[1].id)->physics.has_value());  // not part of the row
+  // A bad verdict refuses the whole batch: neither grasp nor verdict is stored.
+  std::vector<GraspRecord> bad = {RandomGrasp(rng, s.run_id, s.object_id, 2)};
+  bad[0].physics = Verdict(0, "dexgraspbench", true);
+  bad[0].physics->worst_direction = "up";
+  EXPECT_NE(ErrorOf([&] { db.InsertGrasps(bad); }).find("bad direction"), std::string::npos);
+  EXPECT_EQ(db.CountGrasps(), 2);
+  EXPECT_EQ(db.ReadPhysics(s.object_id).size(), 1u);
+}
+
+}  // namespace
+}  // namespace bigrasp::db

@@ -48,6 +48,27 @@ TEST(Wire, GraspsRoundTripBitExactly) {
   EXPECT_EQ(std::signbit(out[0].X_OR.z), true) << "-0.0 keeps its sign";
 }
 
+TEST(Wire, APlanValidateVerdictTravelsWithItsGrasp) {
+  // plan --validate --mpi: the worker's verdict reaches rank 0, which stores it with the grasp.
+  std::vector<db::GraspRecord> in = {AwkwardGrasp(), AwkwardGrasp()};
+  db::PhysicsRecord v;
+  v.protocol = "dexgraspbench";
+  v.holds = true;
+  v.holds_strict = false;
+  v.slip_m = 1.0 / 3.0;
+  v.slip_rad = 5e-324;
+  v.worst_direction = "-z";
+  v.sim_s = 4.2;
+  v.reason = "";
+  v.params_json = R"({"protocol": {"name": "dexgraspbench"}})";
+  in[1].physics = v;
+  const auto out = wire::DecodeGrasps(wire::EncodeGrasps(in));
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_FALSE(out[0].physics.has_value());
+  ASSERT_TRUE(out[1].physics.has_value());
+  EXPECT_EQ(*out[1].physics, v);
+}
+
 TEST(Wire, ControlMessagesRoundTrip) {
   db::RunObjectStats s;
   s.run_id = 1;

@@ -141,10 +141,23 @@ TEST(ValidateCli, PlanValidateStoresOnlyGraspsThatHold) {
   }
   EXPECT_GE(dropped, 1);
   EXPECT_NE(plan.err.find("did not hold in physics (--validate)"), std::string::npos) << plan.err;
-  // Every stored grasp holds when `validate` checks it afterwards with the same settings.
-  const CliRun v = Bigrasp({"validate", db, "--robot", kRobot, "--mass", "0.1"}, "after");
+  // The verdicts are stored with the grasps: one per grasp, each holding.
+  std::vector<db::PhysicsRecord> stored;
+  {
+    const db::GraspDb g = db::GraspDb::Open(db, db::OpenMode::kReadOnly);
+    stored = g.ReadPhysics(std::nullopt, "dexgraspbench");
+  }
+  ASSERT_EQ(stored.size(), 24u);
+  for (const db::PhysicsRecord& r : stored) EXPECT_TRUE(r.holds) << r.grasp_id;
+  // So `validate` has nothing left to do, and with --force recomputes the same verdicts.
+  const CliRun again = Bigrasp({"validate", db, "--robot", kRobot, "--mass", "0.1"}, "again");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.out.find("(24 already validated, skipped)"), std::string::npos) << again.out;
+  const CliRun v = Bigrasp({"validate", db, "--robot", kRobot, "--mass", "0.1", "--force"}, "after");
   ASSERT_EQ(v.code, 0) << v.err;
   EXPECT_EQ(Held(v.out), std::make_pair(24, 24)) << v.out;
+  const db::GraspDb g = db::GraspDb::Open(db, db::OpenMode::kReadOnly);
+  EXPECT_EQ(g.ReadPhysics(std::nullopt, "dexgraspbench"), stored);  // plan --validate's verdicts are validate's
 }
 
 // query --holds: the reachable grasps that held, exactly; db report: the share per object.
