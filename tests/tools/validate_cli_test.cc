@@ -4,9 +4,9 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <string>
 #include <vector>
@@ -65,13 +65,16 @@ std::string Digest(const std::string& path) {
   return db::FormatDigest(db::ContentDigest(db::GraspDb::Open(path, db::OpenMode::kReadOnly)));
 }
 
-// "<db>: H of N grasps hold under '<protocol>'" -> {H, N}.
+// "<db>: H of N grasps hold under '<protocol>'" -> {H, N} of the last such line. (Plain parsing:
+// std::regex trips gcc 12's -Wmaybe-uninitialized in the ASan build, which -Werror makes fatal.)
 std::pair<int, int> Held(const std::string& out) {
-  std::smatch m;
-  const std::regex total(": (\\d+) of (\\d+) grasps hold under '");
-  for (auto it = std::sregex_iterator(out.begin(), out.end(), total); it != std::sregex_iterator(); ++it) m = *it;
-  if (m.empty()) return {-1, -1};
-  return {std::stoi(m[1]), std::stoi(m[2])};
+  const size_t tail = out.rfind(" grasps hold under '");
+  if (tail == std::string::npos) return {-1, -1};
+  const size_t colon = out.rfind(": ", tail);
+  if (colon == std::string::npos) return {-1, -1};
+  int held = -1, total = -1;
+  if (std::sscanf(out.c_str() + colon, ": %d of %d grasps hold under", &held, &total) != 2) return {-1, -1};
+  return {held, total};
 }
 
 TEST(ValidateCli, OneAndTwoThreadsGiveIdenticalVerdictsAndARerunChangesNothing) {
@@ -189,11 +192,11 @@ TEST(ValidateCli, QueryHoldsAndReportReadTheVerdicts) {
   const CliRun all = query(false, "all"), held = query(true, "held");
   ASSERT_EQ(all.code, 0) << all.err;
   ASSERT_EQ(held.code, 0) << held.err;
-  auto ids = [](const std::string& json_text) {
+  auto ids = [](const std::string& json_text) {  // every "grasp_id": N of the query's JSON
     std::set<int64_t> out;
-    const std::regex id("\"grasp_id\":\\s*(\\d+)");
-    for (auto it = std::sregex_iterator(json_text.begin(), json_text.end(), id); it != std::sregex_iterator(); ++it)
-      out.insert(std::stoll((*it)[1]));
+    const std::string key = "\"grasp_id\":";
+    for (size_t at = json_text.find(key); at != std::string::npos; at = json_text.find(key, at + 1))
+      out.insert(std::stoll(json_text.substr(at + key.size())));
     return out;
   };
   std::set<int64_t> expected;
