@@ -276,24 +276,6 @@ std::string EscapeHtml(const std::string& text) {
   return out;
 }
 
-std::string SafeFileStem(const std::string& name, int64_t id, std::vector<std::string>* taken) {
-  std::string s;
-  for (char c : name) {
-    if (s.size() >= 80) break;
-    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
-    s += ok && static_cast<unsigned char>(c) < 0x80 ? c : '_';
-  }
-  if (s.empty() || s[0] == '.') s = "object" + s;
-  auto lower = [](std::string v) {
-    for (char& c : v) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return v;
-  };
-  // Case-insensitive: the page may be copied to a case-insensitive file system.
-  if (std::find(taken->begin(), taken->end(), lower(s)) != taken->end()) s += "-" + std::to_string(id);
-  taken->push_back(lower(s));
-  return s;
-}
-
 std::string FormatReportHtml(const LibraryReport& r, const std::vector<ReportPicture>& pictures,
                              const std::string& page_note, const std::string& viewer_html) {
   std::ostringstream o;

@@ -3,7 +3,8 @@
 // self-contained HTML page (docs/database.md, "Report").
 //
 // The data (BuildLibraryReport) is kept apart from its formatting (FormatReportText,
-// FormatReportHtml) so that other tools and tests can use the numbers. Depends on bigrasp_db only;
+// FormatReportHtml) so that other tools and tests can use the numbers. Depends on bigrasp_db (and
+// interop for the file-name rule);
 // the pictures are made by the caller (tools/cmd_db_report.cc, with the renderer) and passed in.
 #pragma once
 
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "db/grasp_db.h"
+#include "interop/exports.h"
 
 namespace bigrasp::tools {
 
@@ -86,10 +88,8 @@ std::string FormatReportHtml(const LibraryReport& report, const std::vector<Repo
 /// safe in HTML text and quoted attribute values.
 std::string EscapeHtml(const std::string& text);
 
-/// A file name made from an object name: [A-Za-z0-9._-] kept, every other byte '_', at most 80
-/// characters, never empty, never starting with '.'. `taken` holds the names handed out so far
-/// (lower case); a clash gets "-<id>" appended. Adds the result to `taken`.
-std::string SafeFileStem(const std::string& name, int64_t id, std::vector<std::string>* taken);
+/// The file name of an object (interop/exports.h: the one rule of the report and the exports).
+using interop::SafeFileStem;
 
 /// Writes `contents` to `path` through `path`.tmp and a rename, so that a failed write leaves no
 /// half-written file. Throws Error "db report: ..." naming the file.

@@ -44,6 +44,7 @@ from ._bigrasp import (  # noqa: F401  (re-exported)
     __version__,
     _Database,
     _plan,
+    _pose_matrix,
     _query,
     _solve,
 )
@@ -215,13 +216,15 @@ class Database:
 
     @property
     def schema_version(self):
-        return self._db.info()["schema_version"]
+        """The file's schema version: always this bigrasp's (SCHEMA_VERSION): an older file is refused
+        read-only and migrated by writable=True."""
+        return SCHEMA_VERSION
 
     @property
     def objects(self):
         """The objects (Object records) in id order, with their grasp counts."""
-        counts = self._db.info()["grasps_per_object"]
-        return [Object(d, counts.get(d["name"], 0)) for d in self._db.objects()]
+        counts = self._db.grasp_counts()
+        return [Object(d, counts.get(d["id"], 0)) for d in self._db.objects()]
 
     @property
     def statuses(self):
@@ -316,22 +319,6 @@ def _base_map(base_map, robot):
     if isinstance(base_map, (str, os.PathLike)):
         return ReachMap(os.fspath(base_map), robot, "base")
     raise ArgumentError(f"base_map: expected a bigrasp.ReachMap or a path, not {type(base_map).__name__}")
-
-
-def _pose_matrix(value, what):
-    a = np.asarray(value, dtype=float)
-    if a.shape == (6,):
-        x, y, z, r, p, w = a
-        cr, sr, cp, sp, cw, sw = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(w), math.sin(w)
-        M = np.eye(4)
-        M[:3, :3] = [[cw * cp, cw * sp * sr - sw * cr, cw * sp * cr + sw * sr],
-                     [sw * cp, sw * sp * sr + cw * cr, sw * sp * cr - cw * sr],
-                     [-sp, cp * sr, cp * cr]]
-        M[:3, 3] = (x, y, z)
-        return M
-    if a.shape == (4, 4):
-        return a
-    raise ArgumentError(f"{what}: expected a 4 x 4 transform or 6 numbers (x y z roll pitch yaw), got shape {a.shape}")
 
 
 def _object_in_base(object_pose, base_pose):

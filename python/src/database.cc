@@ -4,6 +4,7 @@
 // each array handed to numpy without a copy. The GIL is released while SQLite reads; a mutex
 // keeps two Python threads from using the one connection at once.
 #include <cmath>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -163,6 +164,13 @@ void RegisterDatabase(py::module_& m) {
              for (const auto& o : i.object_list) per_object[py::str(o.object.name)] = o.grasps;
              d["grasps_per_object"] = per_object;
              return d;
+           })
+      .def("grasp_counts",
+           [](PyDatabase& self) {
+             const auto by_run = Locked(self, [](db::GraspDb& g) { return g.CountGraspsByRunObject(); });
+             std::map<int64_t, int64_t> by_object;  // {object id: grasps}, an index count (no row read)
+             for (const auto& [key, n] : by_run) by_object[key.second] += n;
+             return by_object;
            })
       .def("objects",
            [](PyDatabase& self) {

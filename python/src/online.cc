@@ -161,6 +161,12 @@ void RegisterOnline(py::module_& m) {
       });
 
   m.def(
+      "_pose_matrix",
+      [](const py::handle& value, const std::string& what) { return PoseArray(PoseFromPython(value, what.c_str())); },
+      py::arg("value"), py::arg("what") = "pose",
+      "X (4 x 4) from a 4 x 4 transform (checked rigid) or 6 numbers x y z roll pitch yaw (m, rad; "
+      "R = Rz(yaw) Ry(pitch) Rx(roll), as the CLI's --object-pose).");
+  m.def(
       "_query",
       [](const std::string& db_path, const std::shared_ptr<RobotProfile>& robot, const std::string& object,
          const py::handle& X_BO_in, const py::handle& base_map, std::optional<double> min_epsilon,

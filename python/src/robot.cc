@@ -60,6 +60,26 @@ py::dict IkResultDict(const IkResult& r, const VecX& q) {
   return d;
 }
 
+// The chain's 6 x dof geometric Jacobian at q (one workspace per call).
+Mat6X JacobianAt(const Chain& chain, const VecX& q) {
+  ChainWorkspace ws(chain);
+  Mat6X J(6, chain.dof());
+  ChainJacobian(chain, q, ws, &J);
+  return J;
+}
+
+// SolveIk from q (the start, overwritten), seeded restarts, the GIL released while it runs.
+py::dict SolveChainIk(const Chain& chain, const Pose& X_target, VecX q, uint64_t seed, const IkOptions& options) {
+  IkResult r;
+  {
+    py::gil_scoped_release release;
+    Rng rng(seed);
+    ChainWorkspace ws(chain);
+    r = SolveIk(chain, X_target, options, rng, ws, &q);
+  }
+  return IkResultDict(r, q);
+}
+
 }  // namespace
 
 void RegisterRobot(py::module_& m) {
@@ -89,10 +109,7 @@ void RegisterRobot(py::module_& m) {
       .def(
           "jacobian",
           [](const PyChain& c, const py::handle& q) {
-            const VecX v = VectorFromPython(q, c.chain.dof(), "Chain.jacobian(q)");
-            ChainWorkspace ws(c.chain);
-            Mat6X J(6, c.chain.dof());
-            ChainJacobian(c.chain, v, ws, &J);
+            const Mat6X J = JacobianAt(c.chain, VectorFromPython(q, c.chain.dof(), "Chain.jacobian(q)"));
             std::vector<double> d(6 * J.cols());
             for (int r = 0; r < 6; ++r)
               for (int k = 0; k < J.cols(); ++k) d[r * J.cols() + k] = J(r, k);
@@ -102,11 +119,8 @@ void RegisterRobot(py::module_& m) {
       .def(
           "manipulability",
           [](const PyChain& c, const py::handle& q) {
-            const VecX v = VectorFromPython(q, c.chain.dof(), "Chain.manipulability(q)");
-            ChainWorkspace ws(c.chain);
-            Mat6X J(6, c.chain.dof());
-            ChainJacobian(c.chain, v, ws, &J);
-            return YoshikawaManipulability(J);
+            return YoshikawaManipulability(
+                JacobianAt(c.chain, VectorFromPython(q, c.chain.dof(), "Chain.manipulability(q)")));
           },
           py::arg("q"), "Yoshikawa's manipulability sqrt(det(J J^T)) at q (paper eq. (1)).")
       .def(
@@ -122,14 +136,7 @@ void RegisterRobot(py::module_& m) {
             o.tol_rotation = tol_rotation;
             o.max_iterations = max_iterations;
             o.max_attempts = max_attempts;
-            IkResult r;
-            {
-              py::gil_scoped_release release;
-              Rng rng(seed);
-              ChainWorkspace ws(c.chain);
-              r = SolveIk(c.chain, X, o, rng, ws, &q);
-            }
-            return IkResultDict(r, q);
+            return SolveChainIk(c.chain, X, std::move(q), seed, o);
           },
           py::arg("X_target"), py::arg("q_start") = py::none(), py::arg("seed") = 1, py::arg("tol_position") = 1e-4,
           py::arg("tol_rotation") = 1e-3, py::arg("max_iterations") = 2000, py::arg("max_attempts") = 0,
@@ -249,14 +256,7 @@ void RegisterRobot(py::module_& m) {
             const Chain chain = p->ArmsChain();
             const Pose X = PoseFromPython(X_LR, "Robot.ik_arms(X_LR)");
             VecX q = q_start.is_none() ? chain.MidQ() : VectorFromPython(q_start, chain.dof(), "Robot.ik_arms(q_start)");
-            IkResult r;
-            {
-              py::gil_scoped_release release;
-              Rng rng(seed);
-              ChainWorkspace ws(chain);
-              r = SolveIk(chain, X, IkOptions{}, rng, ws, &q);
-            }
-            return IkResultDict(r, q);
+            return SolveChainIk(chain, X, std::move(q), seed, IkOptions{});
           },
           py::arg("X_LR"), py::arg("q_start") = py::none(), py::arg("seed") = 1,
           "IK of the arms chain: joint values (arms_chain.joint_names order) placing the right grasp frame at "
@@ -267,10 +267,7 @@ void RegisterRobot(py::module_& m) {
             JointOverrides overrides;
             const VecX v = RobotQ(p, q, &overrides, "manipulability(q)");
             const Chain chain = p.ArmChain(SideOf(side));
-            ChainWorkspace ws(chain);
-            Mat6X J(6, chain.dof());
-            ChainJacobian(chain, chain.FromRobotQ(v), ws, &J);
-            return YoshikawaManipulability(J);
+            return YoshikawaManipulability(JacobianAt(chain, chain.FromRobotQ(v)));
           },
           py::arg("q"), py::arg("side"),
           "Yoshikawa's manipulability of the 'left' or 'right' arm (C -> grasp frame) at robot configuration q: "

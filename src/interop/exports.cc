@@ -17,11 +17,22 @@
 
 namespace bigrasp::interop {
 
-std::string FileStem(const std::string& name) {
-  std::string out;
-  for (char c : name) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-') ? c : '_';
-  if (out.empty() || out[0] == '.') out = "_" + out;
-  return out;
+std::string SafeFileStem(const std::string& name, int64_t id, std::vector<std::string>* taken) {
+  std::string s;
+  for (char c : name) {
+    if (s.size() >= 80) break;
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
+    s += ok && static_cast<unsigned char>(c) < 0x80 ? c : '_';
+  }
+  if (s.empty() || s[0] == '.') s = "object" + s;
+  auto lower = [](std::string v) {
+    for (char& c : v) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return v;
+  };
+  // Case-insensitive: the page may be copied to a case-insensitive file system.
+  if (std::find(taken->begin(), taken->end(), lower(s)) != taken->end()) s += "-" + std::to_string(id);
+  taken->push_back(lower(s));
+  return s;
 }
 
 std::vector<std::string> HandJointNames(const RobotProfile& profile, Side side) {
@@ -61,16 +72,14 @@ std::vector<ObjectColumns> ReadObjects(const db::GraspDb& db, const ExportOption
   std::filesystem::create_directories(dir, ec);
   if (!std::filesystem::is_directory(dir)) Fail("export grasp db '", db.path(), "': cannot create the folder '", dir, "'");
   std::vector<ObjectColumns> out;
-  std::set<std::string> stems;
+  std::vector<std::string> stems;
   for (const db::ObjectRecord& obj : objects) {
     db::ColumnFilter f;
     f.object_id = obj.id;
     f.protocol = o.protocol;
     db::GraspColumns c = db.ReadColumns(f);
     if (c.n == 0) continue;
-    std::string stem = FileStem(obj.name);
-    while (!stems.insert(stem).second) stem += "_";  // two names with the same stem
-    out.push_back(ObjectColumns{obj, std::move(c), stem});
+    out.push_back(ObjectColumns{obj, std::move(c), SafeFileStem(obj.name, obj.id, &stems)});
   }
   return out;
 }

@@ -2,7 +2,7 @@
 // per object), BimanGrasp / DexGraspNet-style arrays (.npz per object) and MoveIt grasps (YAML,
 // moveit_msgs/Grasp per hand plus the arms' joint vector). Every export reads the grasps through
 // GraspDb::ReadColumns (one snapshot per object) and writes one file per object with grasps into
-// `dir` (created if missing), named after the object (characters outside [A-Za-z0-9._-] become '_').
+// `dir` (created if missing), named after the object (SafeFileStem).
 //
 // Frames (docs/notation.md): metres; every pose is X_O*: a frame in the object frame O (the mesh
 // file's frame scaled by the object's scale, z-up as the mesh is); L / R the grasp frames of the
@@ -60,8 +60,11 @@ std::vector<ExportedFile> ExportBimanGrasp(const db::GraspDb& db, const RobotPro
 std::vector<ExportedFile> ExportMoveit(const db::GraspDb& db, const RobotProfile& profile, const std::string& dir,
                                        const ExportOptions& options);
 
-/// The file name stem of an object name.
-std::string FileStem(const std::string& object_name);
+/// A file name made from an object name (the exports' and db report's files): [A-Za-z0-9._-] kept,
+/// every other byte '_', at most 80 characters, never empty, never starting with '.'. `taken` holds
+/// the names handed out so far (lower case: the folder may be copied to a case-insensitive file
+/// system); a clash gets "-<id>" appended. Adds the result to `taken`.
+std::string SafeFileStem(const std::string& name, int64_t id, std::vector<std::string>* taken);
 
 /// The root link of one hand: the hand link whose parent is not a hand link (first in tree order).
 int HandRootLink(const RobotProfile& profile, Side side);

@@ -10,15 +10,12 @@
 
 #include "geometry/primitives.h"
 #include "interop/gltf.h"
+#include "interop/le_bytes.h"
 
 namespace bigrasp::interop {
 namespace {
 
-uint32_t U32(const std::string& s, size_t at) {
-  uint32_t v = 0;
-  for (int k = 3; k >= 0; --k) v = (v << 8) | static_cast<unsigned char>(s[at + k]);
-  return v;
-}
+using testing::U32;
 
 TEST(Gltf, GlbContainerAccessorsNodesAndSharedMeshes) {
   GltfScene scene;

@@ -12,18 +12,13 @@
 
 #include "core/error.h"
 #include "interop/npz.h"
+#include "interop/le_bytes.h"
 
 namespace bigrasp::interop {
 namespace {
 
-uint32_t U32(const std::string& s, size_t at) {
-  uint32_t v = 0;
-  for (int k = 3; k >= 0; --k) v = (v << 8) | static_cast<unsigned char>(s[at + k]);
-  return v;
-}
-uint32_t U16(const std::string& s, size_t at) {
-  return static_cast<unsigned char>(s[at]) | (static_cast<unsigned char>(s[at + 1]) << 8);
-}
+using testing::U32;
+using testing::U16;
 
 TEST(Npz, Crc32CheckValue) {
   EXPECT_EQ(Crc32("123456789"), 0xCBF43926u);  // the standard check value of CRC-32/ISO-HDLC

@@ -29,6 +29,17 @@ def run_cli(*args, check=True):
     return r
 
 
+def rpy_of(R):
+    """Roll, pitch, yaw of a rotation (R = Rz(yaw) Ry(pitch) Rx(roll)): the CLI's pose text."""
+    import math
+    return (math.atan2(R[2, 1], R[2, 2]), math.asin(-R[2, 0]), math.atan2(R[1, 0], R[0, 0]))
+
+
+def pose_text(X):
+    """'x y z roll pitch yaw' of a 4 x 4 pose, round-trip exact: what --object-pose reads."""
+    return " ".join(f"{v:.17g}" for v in (*X[:3, 3], *rpy_of(X[:3, :3])))
+
+
 def cli_error(*args):
     """The one error line the CLI prints for a failing command, without its 'bigrasp: error: ' prefix."""
     r = run_cli(*args, check=False)

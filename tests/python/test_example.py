@@ -7,7 +7,7 @@ import sys
 import numpy as np
 
 import bigrasp
-from conftest import ROBOT, SOURCE_DIR
+from conftest import ROBOT, SOURCE_DIR, pose_text
 
 
 def test_worked_example_runs(fixtures, scratch):
@@ -15,9 +15,7 @@ def test_worked_example_runs(fixtures, scratch):
     g = bigrasp.Database(fixtures["db"]).grasps(object="vase")
     # An object pose the small map reaches: the body at zero holds grasp 0 there (test_online.py).
     X_BO = robot.fk(robot.zero_q(), link=robot.center_of_arms_link) @ np.linalg.inv(g.X_OC[0])
-    R = X_BO[:3, :3]
-    rpy = (np.arctan2(R[2, 1], R[2, 2]), np.arcsin(-R[2, 0]), np.arctan2(R[1, 0], R[0, 0]))
-    pose = " ".join(f"{v:.17g}" for v in (*X_BO[:3, 3], *rpy))
+    pose = pose_text(X_BO)
     png = os.path.join(scratch, "eps.png")
     r = subprocess.run([sys.executable, os.path.join(SOURCE_DIR, "docs", "examples", "python_worked_example.py"),
                         "--db", fixtures["db"], "--robot", ROBOT, "--base-map", fixtures["base_map"],

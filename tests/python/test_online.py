@@ -6,16 +6,7 @@ import numpy as np
 import pytest
 
 import bigrasp
-from conftest import ROBOT, cli_error, run_cli
-
-
-def rpy_of(R):
-    import math
-    return (math.atan2(R[2, 1], R[2, 2]), math.asin(-R[2, 0]), math.atan2(R[1, 0], R[0, 0]))
-
-
-def pose_text(X):
-    return " ".join(f"{v:.17g}" for v in (*X[:3, 3], *rpy_of(X[:3, :3])))
+from conftest import ROBOT, cli_error, pose_text, run_cli
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import bigrasp
-from conftest import ROBOT, cli_error
+from conftest import ROBOT, cli_error, rpy_of
 
 # tests/kinematics/robot_model_test.cc: kTablePositionTol, kTableAxisTol (the table's rounding).
 POS_TOL, AXIS_TOL = 6e-5, 1.5e-3
@@ -110,8 +110,7 @@ def test_ik_reaches_a_pose_and_is_deterministic(robot):
     chain = robot.arm_chain("left")
     q = rng.uniform(chain.lower, chain.upper)
     X = chain.forward(q)
-    R = X[:3, :3]
-    rpy = (math.atan2(R[2, 1], R[2, 2]), math.asin(-R[2, 0]), math.atan2(R[1, 0], R[0, 0]))
+    rpy = rpy_of(X[:3, :3])
     a = chain.ik(X, seed=2)
     b = chain.ik([*X[:3, 3], *rpy], seed=2)
     assert a["solved"] and b["solved"]

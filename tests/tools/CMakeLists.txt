@@ -17,7 +17,7 @@ add_dependencies(test_tools_merge bigrasp)
 # db report: the numbers against the database, HTML escaping, and a headless Chromium screenshot.
 if(TARGET bigrasp_render)
   bigrasp_add_test(test_tools_report SOURCES db_report_test.cc ${CMAKE_SOURCE_DIR}/tools/db_report.cc
-    LIBS bigrasp_db bigrasp_render bigrasp_geometry bigrasp_core nlohmann_json::nlohmann_json)
+    LIBS bigrasp_db bigrasp_interop bigrasp_render bigrasp_geometry bigrasp_core nlohmann_json::nlohmann_json)
   add_dependencies(test_tools_report bigrasp)
 endif()
 # Library runs across processes: mpirun (when built with MPI), shards + db merge, a killed worker.
