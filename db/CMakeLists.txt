@@ -25,6 +25,7 @@ add_library(bigrasp_db
   grasp_db.cc
   grasp_db_migrate.cc
   grasp_db_catalog.cc
+  grasp_db_coa.cc
   grasp_db_grasps.cc
   grasp_db_summaries.cc
   grasp_db_inspect.cc

@@ -237,13 +237,14 @@ class GraspDb {
   /// The same count restricted to grasps without a resting pose or with rest_pose in `rest_poses`.
   int64_t CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon,
                             const std::vector<int64_t>& rest_poses) const;
-  /// Entries of the R*Tree (grasps of ALL objects) whose p_OC box meets box_O, counted up to `limit`
-  /// (the count stops there, so deciding "fewer than the object's grasps?" costs at most `limit`).
-  int64_t CountCoaRtreeBox(const Box3& box_O, int64_t limit) const;
+  /// Grasp ids listed by the object's R*Tree groups whose box meets box_O (the grasps the R*Tree
+  /// path reads at most), counted up to `limit`.
+  int64_t CountCoaRtreeBox(int64_t object_id, const Box3& box_O, int64_t limit) const;
   /// Streams the object's grasps with epsilon >= min_epsilon (if set) and p_OC in box_O (closed; if
   /// set) in ascending id order, through one prepared statement and one reused GraspSummary.
-  /// use_rtree: the box goes through the R*Tree (cost ~ entries of all objects in the box); else the
-  /// object's rows are scanned and tested (cost ~ the object's grasps). Same rows either way.
+  /// use_rtree: the box goes through the R*Tree (cost ~ the grasps listed by the object's groups that
+  /// meet the box); else the object's rows are scanned and tested (cost ~ the object's
+  /// grasps). Same rows either way.
   void ForEachSummary(int64_t object_id, std::optional<double> min_epsilon, const std::optional<Box3>& box_O,
                       bool use_rtree, const std::function<void(const GraspSummary&)>& visit) const;
 

@@ -3,7 +3,7 @@
 // cluster_extents and contacts blobs encoded into reused buffers and bound without a copy), the
 // robots' joint order and contact link names the blobs refer to (schema 4), the attempts already
 // done (resume), counting and streaming grasps by GraspFilter with full decoding, reading one grasp,
-// the Center of Arms box query through the R*Tree, and the per-(run, object) grasp counts merging
+// the Center of Arms box query through the R*Tree's groups (grasp_db_coa.cc), and the per-(run, object) grasp counts merging
 // compares.
 #include <algorithm>
 #include <cmath>
@@ -263,15 +263,14 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
           Stmt::Persistent{});
     }
     if (!impl_->insert_rtree) {
-      impl_->insert_rtree = std::make_unique<Stmt>(
-          c, "INSERT INTO grasps_coa_rtree (id, min_x, max_x, min_y, max_y, min_z, max_z) VALUES (?1, ?2, ?2, ?3, ?3, ?4, ?4)",
-          Stmt::Persistent{});
+      impl_->insert_rtree = std::make_unique<Stmt>(c, detail::CoaGroupInsertSql(), Stmt::Persistent{});
     }
     Stmt& ins = *impl_->insert_grasp;
-    // The R*Tree rows of the stored grasps (id, p_OC), inserted after all rows of the batch: the
-    // connection's triggers are off (GraspDb::Open), and one R*Tree insert after another keeps the
-    // module's node blob handle open (a grasps insert in between resets it).
-    std::vector<std::pair<int64_t, const PoseRecord*>> stored;
+    // The R*Tree gets one box per group of up to 32 stored grasps of one object near each other
+    // (detail::InsertCoaGroups), written after all rows of the batch: the connection's triggers are
+    // off (GraspDb::Open), and one R*Tree insert after another keeps the module's node blob handle
+    // open. The rows keep the batch's order (the writer's attempt order: ids follow attempts).
+    std::vector<detail::CoaEntry> stored;
     stored.reserve(grasps.size());
     std::vector<PhysicsRecord> verdicts;  // of the stored grasps that carry one (plan --validate)
     std::vector<unsigned char>& jb = impl_->joints_buf;
@@ -359,22 +358,13 @@ InsertResult GraspDb::InsertGrasps(const std::vector<GraspRecord>& grasps) {
         continue;
       }
       ++result.inserted;
-      stored.emplace_back(sqlite3_last_insert_rowid(c.db), &g.X_OC);
+      stored.push_back({sqlite3_last_insert_rowid(c.db), g.object_id, g.X_OC.x, g.X_OC.y, g.X_OC.z});
       if (g.physics) {
         verdicts.push_back(*g.physics);
-        verdicts.back().grasp_id = stored.back().first;
+        verdicts.back().grasp_id = stored.back().id;
       }
     }
-    Stmt& rt = *impl_->insert_rtree;
-    for (const auto& [id, X_OC] : stored) {
-      rt.Bind(1, id).Bind(2, X_OC->x).Bind(3, X_OC->y).Bind(4, X_OC->z);
-      try {
-        rt.Run();
-      } catch (...) {
-        rt.Reset();
-        throw;
-      }
-    }
+    detail::InsertCoaGroups(*impl_->insert_rtree, stored);
     if (!verdicts.empty()) UpsertPhysics(verdicts);  // the same transaction (a savepoint)
   });
   return result;
@@ -467,17 +457,19 @@ std::optional<GraspRecord> GraspDb::ReadGrasp(int64_t grasp_id) const {
 
 std::vector<int64_t> GraspDb::QueryCoaBox(int64_t object_id, const Box3& b) const {
   OpScope op(impl_->c, "query coa box in");
-  // The R*Tree prunes (its float boxes contain the stored doubles); the exact test is on grasps.
+  // The R*Tree's groups prune (their float boxes contain the stored doubles); the exact test is on
+  // the grasps they list.
   Stmt s(impl_->c,
-         "SELECT g.id FROM grasps_coa_rtree AS r CROSS JOIN grasps AS g ON g.id = r.id "
-         "WHERE r.max_x >= ?1 AND r.min_x <= ?2 AND r.max_y >= ?3 AND r.min_y <= ?4 "
-         "AND r.max_z >= ?5 AND r.min_z <= ?6 AND g.object_id = ?7 "
-         "AND g.coa_x BETWEEN ?1 AND ?2 AND g.coa_y BETWEEN ?3 AND ?4 AND g.coa_z BETWEEN ?5 AND ?6 "
-         "ORDER BY g.id");
+         "SELECT id FROM grasps WHERE id BETWEEN ?8 AND ?9 AND +object_id = ?7 "
+         "AND coa_x BETWEEN ?1 AND ?2 AND coa_y BETWEEN ?3 AND ?4 AND coa_z BETWEEN ?5 AND ?6 ORDER BY id");
   s.Bind(1, b.min.x()).Bind(2, b.max.x()).Bind(3, b.min.y()).Bind(4, b.max.y());
   s.Bind(5, b.min.z()).Bind(6, b.max.z()).Bind(7, object_id);
   std::vector<int64_t> out;
-  while (s.Step()) out.push_back(s.Int(0));
+  for (const auto& [first, last] : detail::CoaRuns(impl_->c, object_id, b)) {
+    s.Bind(8, first).Bind(9, last);
+    while (s.Step()) out.push_back(s.Int(0));
+    s.ResetKeepBindings();
+  }
   return out;
 }
 

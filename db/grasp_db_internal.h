@@ -16,6 +16,7 @@
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -165,6 +166,25 @@ struct RobotNames {
 // Reads the names of robot `robot_id` from the robots row into *out; false if there is no such robot.
 // Throws Error naming the robot if a column is not a JSON array of strings.
 bool LoadRobotNames(const Conn& c, int64_t robot_id, RobotNames* out);
+
+// The Center of Arms R*Tree (schema 6, grasp_db_coa.cc): one box per group of up to kCoaGroupSize
+// grasps of one object; the group's ids as ascending decimal text, ',' between.
+inline constexpr int kCoaGroupSize = 32;
+struct CoaEntry {
+  int64_t id = 0, object_id = 0;
+  double x = 0, y = 0, z = 0;  // p_OC
+};
+// Writes the groups of `entries` (any order): per object, its grasps split at the median p_OC of
+// the longest side of their box until a part has at most kCoaGroupSize (16..32 per group; ties by
+// id). `insert` is CoaGroupInsertSql() prepared on the connection.
+void InsertCoaGroups(Stmt& insert, const std::vector<CoaEntry>& entries);
+const char* CoaGroupInsertSql();
+// Appends the ids of a group's `ids` text to *out; false if it is not a non-empty list of decimal
+// ids separated by ','.
+bool ParseCoaIds(const char* text, std::vector<int64_t>* out);
+// The ids in the groups of `object_id` whose box meets `box`, sorted, as runs [first, last] of
+// consecutive ids: every grasp of the object with p_OC in the box is in one.
+std::vector<std::pair<int64_t, int64_t>> CoaRuns(const Conn& c, int64_t object_id, const Box3& box);
 
 }  // namespace bigrasp::db::detail
 

@@ -2,7 +2,8 @@
 // (the objects table rebuilt for its new status CHECK), 2 -> 3 (grasps gain left_kind, right_kind
 // and rest_pose; the rest_poses table), 3 -> 4 (compact grasp rows: joints, cluster_extents and
 // contacts as blobs, the robots' joint_names and contact_links; the grasps table rebuilt with the
-// same ids, the contacts table dropped) and 4 -> 5 (the physics and convex_pieces tables). The
+// same ids, the contacts table dropped), 4 -> 5 (the physics and convex_pieces tables) and 5 -> 6
+// (the Center of Arms R*Tree boxes groups of grasps, rebuilt from the grasps). The
 // steps from the file's version to the current one run in ONE transaction, take their definitions
 // from the embedded current schema so that a migrated file reads like a new one, and re-read the
 // version under the write lock (another process may migrate the same file concurrently).
@@ -228,10 +229,8 @@ void Migrate3To4(Conn& c) {
   c.Exec("DROP TABLE grasps");    // and its index and triggers
   c.Exec("ALTER TABLE grasps_v4 RENAME TO grasps");
   c.Exec(CurrentStatementSql("CREATE INDEX grasps_object_epsilon", ";").c_str());
-  for (const char* trigger : {"CREATE TRIGGER grasps_coa_rtree_insert", "CREATE TRIGGER grasps_coa_rtree_update",
-                              "CREATE TRIGGER grasps_coa_rtree_delete"}) {
-    c.Exec(CurrentStatementSql(trigger, "END;").c_str());
-  }
+  // The R*Tree's triggers went with the old table; 5 -> 6 (which always follows) rebuilds the R*Tree
+  // and creates them.
   for (const char* view : {"CREATE VIEW robot_joints", "CREATE VIEW robot_links"}) {
     c.Exec(CurrentStatementSql(view, ";").c_str());
   }
@@ -245,6 +244,33 @@ void Migrate4To5(Conn& c) {
   c.Exec(CurrentTableSql("convex_pieces").c_str());
 }
 
+// Schema version 5 -> 6: the Center of Arms R*Tree boxes groups of grasps (up to kCoaGroupSize
+// of one object near each other) instead of single grasps. The old R*Tree and
+// its triggers are dropped; the new one is filled object by object, each object's grasps grouped as
+// InsertGrasps groups a batch (the ids stay); the triggers come from the embedded schema.
+void Migrate5To6(Conn& c) {
+  for (const char* trigger : {"grasps_coa_rtree_insert", "grasps_coa_rtree_update", "grasps_coa_rtree_delete"}) {
+    c.Exec(StrCat("DROP TRIGGER IF EXISTS ", trigger).c_str());
+  }
+  c.Exec("DROP TABLE IF EXISTS grasps_coa_rtree");
+  c.Exec(CurrentStatementSql("CREATE VIRTUAL TABLE grasps_coa_rtree", "+ids);").c_str());
+  Stmt insert(c, CoaGroupInsertSql());
+  std::vector<CoaEntry> entries;  // one object's grasps at a time
+  Stmt s(c, "SELECT id, object_id, coa_x, coa_y, coa_z FROM grasps ORDER BY object_id, id");
+  while (s.Step()) {
+    const CoaEntry e{s.Int(0), s.Int(1), s.Double(2), s.Double(3), s.Double(4)};
+    if (!entries.empty() && entries.back().object_id != e.object_id) {
+      InsertCoaGroups(insert, entries);
+      entries.clear();
+    }
+    entries.push_back(e);
+  }
+  InsertCoaGroups(insert, entries);
+  for (const char* trigger : {"CREATE TRIGGER grasps_coa_rtree_insert", "CREATE TRIGGER grasps_coa_rtree_update"}) {
+    c.Exec(CurrentStatementSql(trigger, "END;").c_str());
+  }
+}
+
 }  // namespace
 
 // From the file's version to the current one in ONE transaction: foreign keys off (set before the
@@ -252,7 +278,7 @@ void Migrate4To5(Conn& c) {
 // step, user_version = the current one. Any failure rolls everything back and leaves the file as it
 // was.
 void MigrateToCurrent(Conn& c) {
-  static_assert(kGraspDbSchemaVersion == 5, "add the step from the previous schema version");
+  static_assert(kGraspDbSchemaVersion == 6, "add the step from the previous schema version");
   c.Exec("PRAGMA foreign_keys = OFF");
   c.Exec("BEGIN IMMEDIATE");
   try {
@@ -262,6 +288,7 @@ void MigrateToCurrent(Conn& c) {
       if (from <= 2) Migrate2To3(c);
       if (from <= 3) Migrate3To4(c);
       if (from <= 4) Migrate4To5(c);
+      if (from <= 5) Migrate5To6(c);
       c.Exec(StrCat("PRAGMA user_version = ", kGraspDbSchemaVersion).c_str());
     }
     c.Exec("COMMIT");

@@ -1,7 +1,8 @@
 // GraspDb's lean read path for the online query (src/query/grasp_summaries.h, docs/query.md): the
 // 15 columns of a grasp the reachability predicate and the score need (GraspSummary; no contacts,
-// no joints), with the R*Tree box test and the exact p_OC filter in one statement, and the
-// index-only counts the query's cost-based choice between the R*Tree join and a scan needs. Fixed
+// no joints), through the R*Tree's groups (the ids listed by the object's groups whose box meets the
+// query box, grasp_db_coa.cc) or a scan of the object's rows, the exact p_OC filter in SQL either
+// way, and the counts the query's cost-based choice between the two needs. Fixed
 // SQL, every value bound; one prepared statement per call and one GraspSummary reused for every row
 // (cluster_extents is decoded in place from the column's blob, no per-row allocation): this is the
 // query's hot path. Error lines read "query '<path>': <problem>".
@@ -71,17 +72,14 @@ int64_t GraspDb::CountObjectGrasps(int64_t object_id, std::optional<double> min_
   return n;
 }
 
-int64_t GraspDb::CountCoaRtreeBox(const Box3& b, int64_t limit) const {
+int64_t GraspDb::CountCoaRtreeBox(int64_t object_id, const Box3& b, int64_t limit) const {
   OpScope op(impl_->c, kQueryOp);
-  Stmt s(impl_->c,
-         "SELECT count(*) FROM (SELECT 1 FROM grasps_coa_rtree WHERE max_x >= ?1 AND min_x <= ?2 "
-         "AND max_y >= ?3 AND min_y <= ?4 AND max_z >= ?5 AND min_z <= ?6 LIMIT ?7)");
-  s.Bind(7, limit);
-  for (int i = 0; i < 3; ++i) {
-    s.Bind(1 + 2 * i, b.min[i]);
-    s.Bind(2 + 2 * i, b.max[i]);
+  int64_t n = 0;
+  for (const auto& [first, last] : detail::CoaRuns(impl_->c, object_id, b)) {
+    n += last - first + 1;
+    if (n >= limit) return limit;
   }
-  return s.Step() ? s.Int(0) : 0;
+  return n;
 }
 
 void GraspDb::ForEachSummary(int64_t object_id, std::optional<double> min_epsilon, const std::optional<Box3>& b,
@@ -93,17 +91,13 @@ void GraspDb::ForEachSummary(int64_t object_id, std::optional<double> min_epsilo
   const std::string sql =
       !b ? std::string("SELECT ") + kSummaryColumns +
                " FROM grasps AS g WHERE g.object_id = ?7 AND g.epsilon >= ?8 ORDER BY g.id"
-      : !use_rtree
-          ? std::string("SELECT ") + kSummaryColumns +
-                " FROM grasps AS g WHERE g.object_id = ?7 AND g.epsilon >= ?8 "
-                "AND g.coa_x BETWEEN ?1 AND ?2 AND g.coa_y BETWEEN ?3 AND ?4 AND g.coa_z BETWEEN ?5 AND ?6 "
-                "ORDER BY g.id"
-          : std::string("SELECT ") + kSummaryColumns +
-              " FROM grasps_coa_rtree AS r CROSS JOIN grasps AS g ON g.id = r.id "
-              "WHERE r.max_x >= ?1 AND r.min_x <= ?2 AND r.max_y >= ?3 AND r.min_y <= ?4 "
-              "AND r.max_z >= ?5 AND r.min_z <= ?6 AND g.object_id = ?7 AND g.epsilon >= ?8 "
-              "AND g.coa_x BETWEEN ?1 AND ?2 AND g.coa_y BETWEEN ?3 AND ?4 AND g.coa_z BETWEEN ?5 AND ?6 "
-              "ORDER BY g.id";
+         : std::string("SELECT ") + kSummaryColumns + " FROM grasps AS g WHERE " +
+               // R*Tree: a rowid range per group run ('+' keeps SQLite from the (object, epsilon)
+               // index there); scan: the object's rows through that index.
+               (use_rtree ? "g.id BETWEEN ?9 AND ?10 AND +g.object_id = ?7 AND +g.epsilon >= ?8 "
+                          : "g.object_id = ?7 AND g.epsilon >= ?8 ") +
+               "AND g.coa_x BETWEEN ?1 AND ?2 AND g.coa_y BETWEEN ?3 AND ?4 AND g.coa_z BETWEEN ?5 AND ?6 "
+               "ORDER BY g.id";
   Stmt s(c, sql.c_str());
   if (b) {
     s.Bind(1, b->min.x());
@@ -115,20 +109,32 @@ void GraspDb::ForEachSummary(int64_t object_id, std::optional<double> min_epsilo
   }
   s.Bind(7, object_id);
   s.Bind(8, eps);
+  // The R*Tree path: the ids listed by the object's groups that meet the box, as sorted disjoint
+  // runs of consecutive ids (ascending id order overall); the scan: one pass, everything.
+  std::vector<std::pair<int64_t, int64_t>> ranges;
+  if (b && use_rtree) {
+    ranges = detail::CoaRuns(c, object_id, *b);
+  } else {
+    ranges.emplace_back(0, 0);
+  }
   GraspSummary g;
-  while (s.Step()) {
-    g.id = s.Int(0);
-    g.attempt = s.Int(1);
-    // Finite numbers only (FiniteColumn): a damaged row fails the query with one line naming it.
-    double* const coa[] = {&g.X_OC.x, &g.X_OC.y, &g.X_OC.z, &g.X_OC.qw, &g.X_OC.qx, &g.X_OC.qy, &g.X_OC.qz};
-    for (int k = 0; k < 7; ++k) *coa[k] = FiniteColumn(c, s, 2 + k, g.id, kPoseColumnNames[14 + k]);
-    g.epsilon = FiniteColumn(c, s, 9, g.id, "epsilon");
-    g.manip_left = FiniteColumn(c, s, 10, g.id, "manip_left");
-    g.manip_right = FiniteColumn(c, s, 11, g.id, "manip_right");
-    g.cluster_volume = FiniteColumn(c, s, 12, g.id, "cluster_volume");
-    ParseExtents(c, s, 13, g.id, &g.cluster_extents);
-    g.rest_pose = s.OptInt(14);
-    visit(g);
+  for (const auto& [first, last] : ranges) {
+    if (b && use_rtree) s.Bind(9, first).Bind(10, last);
+    while (s.Step()) {
+      g.id = s.Int(0);
+      g.attempt = s.Int(1);
+      // Finite numbers only (FiniteColumn): a damaged row fails the query with one line naming it.
+      double* const coa[] = {&g.X_OC.x, &g.X_OC.y, &g.X_OC.z, &g.X_OC.qw, &g.X_OC.qx, &g.X_OC.qy, &g.X_OC.qz};
+      for (int k = 0; k < 7; ++k) *coa[k] = FiniteColumn(c, s, 2 + k, g.id, kPoseColumnNames[14 + k]);
+      g.epsilon = FiniteColumn(c, s, 9, g.id, "epsilon");
+      g.manip_left = FiniteColumn(c, s, 10, g.id, "manip_left");
+      g.manip_right = FiniteColumn(c, s, 11, g.id, "manip_right");
+      g.cluster_volume = FiniteColumn(c, s, 12, g.id, "cluster_volume");
+      ParseExtents(c, s, 13, g.id, &g.cluster_extents);
+      g.rest_pose = s.OptInt(14);
+      visit(g);
+    }
+    s.ResetKeepBindings();
   }
 }
 

@@ -4,7 +4,9 @@
 // object statuses, foreign_key_check, rtreecheck, per grasp the stored values (finite numbers, unit
 // quaternions, the joints blob against its robot's joint order, the cluster_extents blob with
 // lo <= hi, cluster_volume > 0), its contacts blob (at least one contact, hand L/R, link index in the
-// robot's contact_links, finite values, unit normals), and the R*Tree rows against p_OC.
+// robot's contact_links, finite values, unit normals), and the R*Tree's groups against p_OC (every
+// grasp in a group of its object whose box contains it).
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -219,21 +221,50 @@ std::vector<std::string> GraspDb::Verify() const {
     }
   });
   check("rtree", [&] {
+    // Every grasp is covered: in a group of its object whose box holds its p_OC (the readers'
+    // guarantee, grasp_db_coa.cc); every group has a valid id list and an existing object. The
+    // (grasp id, group) pairs in memory, sorted by id (one pass over each table).
     const size_t start = problems.size();
-    Stmt s(c,
-           "SELECT g.id, r.id IS NULL FROM grasps AS g LEFT JOIN grasps_coa_rtree AS r ON r.id = g.id "
-           "WHERE r.id IS NULL OR NOT (r.min_x <= g.coa_x AND g.coa_x <= r.max_x AND "
-           "r.min_y <= g.coa_y AND g.coa_y <= r.max_y AND r.min_z <= g.coa_z AND g.coa_z <= r.max_z) "
-           "ORDER BY g.id");
-    while (s.Step() && limited(start)) {
-      problems.push_back(StrCat("grasp ", s.Int(0), ": ",
-                                        s.Int(1) ? "no R*Tree row" : "R*Tree box does not contain p_OC"));
+    struct Group {
+      int64_t object;
+      double lo[3], hi[3];
+    };
+    std::vector<Group> groups;
+    std::vector<std::pair<int64_t, size_t>> member;  // (grasp id, index into groups)
+    std::vector<int64_t> ids;
+    Stmt r(c,
+           "SELECT id, ids, object_id, min_x, max_x, min_y, max_y, min_z, max_z, typeof(object_id) = 'integer', "
+           "object_id IN (SELECT id FROM objects), typeof(ids) = 'text' FROM grasps_coa_rtree");
+    while (r.Step()) {
+      ids.clear();
+      if (!r.Int(9) || !r.Int(11) || !detail::ParseCoaIds(reinterpret_cast<const char*>(sqlite3_column_text(r.raw(), 1)), &ids)) {
+        if (limited(start)) problems.push_back(StrCat("R*Tree row ", r.Int(0), ": no valid object and id list"));
+        continue;
+      }
+      if (!r.Int(10) && limited(start)) {
+        problems.push_back(StrCat("R*Tree row ", r.Int(0), ": object ", r.Int(2), " does not exist"));
+      }
+      groups.push_back({r.Int(2), {r.Double(3), r.Double(5), r.Double(7)}, {r.Double(4), r.Double(6), r.Double(8)}});
+      for (const int64_t id : ids) member.emplace_back(id, groups.size() - 1);
     }
-    Stmt o(c,
-           "SELECT r.id FROM grasps_coa_rtree AS r LEFT JOIN grasps AS g ON g.id = r.id "
-           "WHERE g.id IS NULL ORDER BY r.id");
-    while (o.Step() && limited(start)) {
-      problems.push_back(StrCat("R*Tree row ", o.Int(0), ": no such grasp"));
+    std::sort(member.begin(), member.end());
+    Stmt s(c, "SELECT id, object_id, coa_x, coa_y, coa_z FROM grasps ORDER BY id");
+    auto m = member.begin();
+    while (s.Step() && limited(start)) {
+      const int64_t id = s.Int(0), object = s.Int(1);
+      const double p[3] = {s.Double(2), s.Double(3), s.Double(4)};
+      bool listed = false, covered = false;
+      while (m != member.end() && m->first < id) ++m;
+      for (auto k = m; k != member.end() && k->first == id && !covered; ++k) {
+        const Group& g = groups[k->second];
+        if (g.object != object) continue;
+        listed = true;
+        covered = g.lo[0] <= p[0] && p[0] <= g.hi[0] && g.lo[1] <= p[1] && p[1] <= g.hi[1] && g.lo[2] <= p[2] &&
+                  p[2] <= g.hi[2];
+      }
+      if (!covered) {
+        problems.push_back(StrCat("grasp ", id, ": ", listed ? "R*Tree box does not contain p_OC" : "no R*Tree row"));
+      }
     }
   });
   return problems;

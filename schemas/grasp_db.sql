@@ -23,6 +23,11 @@
 --   5: the physics check (bigrasp validate, docs/physics.md): new tables physics (one verdict per
 --      grasp and protocol) and convex_pieces (the object meshes' convex pieces, cached per mesh).
 --      Migrated in place by creating the two tables (no other table changes).
+--   6: grasps_coa_rtree boxes groups of grasps instead of single grasps: one box per group of up
+--      to 32 grasps of one object (auxiliary columns object_id and ids, the group's grasp ids),
+--      near each other (a k-d split of p_OC; a fraction of the insert cost per grasp; the
+--      R*Tree gains an object dimension); the insert and update triggers add a
+--      one-grasp group. Migrated in place by rebuilding the R*Tree from the grasps.
 
 PRAGMA application_id = 1111970384;  -- 0x42475250, "BGRP"
 
@@ -202,20 +207,24 @@ CREATE VIEW robot_links AS
   SELECT r.id AS robot_id, CAST(l.key AS INTEGER) AS idx, l.value AS name
   FROM robots AS r, json_each(r.contact_links) AS l;
 
--- Spatial index over the Center of Arms positions p_OC (a degenerate box per grasp; R*Tree stores
--- 32-bit floats rounded outwards, so queries filter exactly on grasps.coa_* afterwards).
-CREATE VIRTUAL TABLE grasps_coa_rtree USING rtree (id, min_x, max_x, min_y, max_y, min_z, max_z);
+-- Spatial index over the Center of Arms positions p_OC, one box per group of grasps of one object:
+-- ids = the group's grasp ids, ascending, as decimal text separated by ',' (e.g. '12,40,41'); the
+-- box contains the p_OC of each of them (R*Tree stores 32-bit floats rounded outwards, so queries
+-- filter exactly on grasps.coa_* afterwards). Every grasp is in a group of its object whose box
+-- contains its p_OC; an id may be in more than one group, and an id of a deleted grasp may stay
+-- (readers merge and test every row). GraspDb writes groups of up to 32 grasps near each other
+-- (docs/database.md, "The R*Tree"); the triggers, for every other writer, add a one-grasp group
+-- per inserted or moved grasp. The R*Tree id is the group's own (no grasp id).
+CREATE VIRTUAL TABLE grasps_coa_rtree USING rtree (id, min_x, max_x, min_y, max_y, min_z, max_z,
+                                                   +object_id, +ids);
 
 CREATE TRIGGER grasps_coa_rtree_insert AFTER INSERT ON grasps BEGIN
-  INSERT INTO grasps_coa_rtree (id, min_x, max_x, min_y, max_y, min_z, max_z)
-  VALUES (NEW.id, NEW.coa_x, NEW.coa_x, NEW.coa_y, NEW.coa_y, NEW.coa_z, NEW.coa_z);
+  INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, object_id, ids)
+  VALUES (NEW.coa_x, NEW.coa_x, NEW.coa_y, NEW.coa_y, NEW.coa_z, NEW.coa_z, NEW.object_id, CAST(NEW.id AS TEXT));
 END;
-CREATE TRIGGER grasps_coa_rtree_update AFTER UPDATE OF coa_x, coa_y, coa_z ON grasps BEGIN
-  UPDATE grasps_coa_rtree SET min_x = NEW.coa_x, max_x = NEW.coa_x, min_y = NEW.coa_y,
-         max_y = NEW.coa_y, min_z = NEW.coa_z, max_z = NEW.coa_z WHERE id = NEW.id;
-END;
-CREATE TRIGGER grasps_coa_rtree_delete AFTER DELETE ON grasps BEGIN
-  DELETE FROM grasps_coa_rtree WHERE id = OLD.id;
+CREATE TRIGGER grasps_coa_rtree_update AFTER UPDATE OF coa_x, coa_y, coa_z, object_id ON grasps BEGIN
+  INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, object_id, ids)
+  VALUES (NEW.coa_x, NEW.coa_x, NEW.coa_y, NEW.coa_y, NEW.coa_z, NEW.coa_z, NEW.object_id, CAST(NEW.id AS TEXT));
 END;
 
-PRAGMA user_version = 5;
+PRAGMA user_version = 6;

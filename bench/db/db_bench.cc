@@ -173,13 +173,18 @@ BENCHMARK(BM_InsertGrasps)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark
 // validation) on the schema-4 file, the production INSERT statement with blobs of the production
 // sizes (160-byte joints, 96-byte extents, 324-byte contacts) bound SQLITE_STATIC, 1000 grasps per
 // transaction, p_OC and epsilon random. state.range(0):
-//   0  as GraspDb does it: triggers off on the connection, the R*Tree rows inserted after the batch
+//   0  as GraspDb does it (schema 6): triggers off on the connection, one R*Tree group row per 32
+//      grasps (box and id list) inserted after the batch (the grasps in batch order, not in Morton
+//      order: the cost of the row, not of the grouping, which GraspDb adds)
 //   1  no R*Tree rows at all
 //   2  as 0 without the epsilon index
-//   3  the R*Tree through the schema's insert trigger, fired per row (what GraspDb did before)
+//   3  one R*Tree row per grasp through the schema's insert trigger, fired per row (what another
+//      writer gets; GraspDb before schema 4's change)
 //   4  the bare row: no R*Tree, no epsilon index, a grasps table without UNIQUE, plain INSERT
-// So 0 - 1 = the R*Tree, 0 - 2 = the epsilon index, 1 - 4 (minus the epsilon index) = UNIQUE, and
-// BM_InsertGrasps/1000 - 0 = GraspDb's own work (validation, joint order, link names, encoding).
+//   5  one R*Tree row per grasp inserted after the batch (GraspDb at schema 5)
+// So 0 - 1 = the R*Tree, 0 - 2 = the epsilon index, 1 - 4 (minus the epsilon index) = UNIQUE, 5 - 0
+// = what grouping saves, and BM_InsertGrasps/1000 - 0 = GraspDb's own work (validation, joint order,
+// link names, encoding).
 void BM_InsertCost(benchmark::State& state) {
   const int variant = static_cast<int>(state.range(0));
   const std::string path = ScratchPath("cost_" + std::to_string(variant));
@@ -224,8 +229,10 @@ void BM_InsertCost(benchmark::State& state) {
   sqlite3_stmt* ins = nullptr;
   sqlite3_stmt* rt = nullptr;
   if (sqlite3_prepare_v3(db, insert.c_str(), -1, SQLITE_PREPARE_PERSISTENT, &ins, nullptr) != SQLITE_OK ||
-      sqlite3_prepare_v3(db, "INSERT INTO grasps_coa_rtree VALUES (?1, ?2, ?2, ?3, ?3, ?4, ?4)", -1,
-                         SQLITE_PREPARE_PERSISTENT, &rt, nullptr) != SQLITE_OK) {
+      sqlite3_prepare_v3(db,
+                         "INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, object_id, "
+                         "ids) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
+                         -1, SQLITE_PREPARE_PERSISTENT, &rt, nullptr) != SQLITE_OK) {
     return fail(sqlite3_errmsg(db));
   }
   const std::vector<unsigned char> joints(160, 0x3f), extents(96, 0x3f), contacts(324, 0x3f);
@@ -261,10 +268,23 @@ void BM_InsertCost(benchmark::State& state) {
       sqlite3_reset(ins);
       stored.push_back(sqlite3_last_insert_rowid(db));
     }
-    if (variant == 0 || variant == 2) {
-      for (size_t k = 0; k < rows.size(); ++k) {
-        sqlite3_bind_int64(rt, 1, stored[k]);
-        for (int d = 0; d < 3; ++d) sqlite3_bind_double(rt, 2 + d, rows[k].v[14 + d]);  // coa_x..z
+    if (variant == 0 || variant == 2 || variant == 5) {
+      const size_t group = variant == 5 ? 1 : 32;
+      for (size_t k = 0; k < rows.size(); k += group) {
+        const size_t end = std::min(rows.size(), k + group);
+        for (int d = 0; d < 3; ++d) {  // coa_x..z
+          double lo = rows[k].v[14 + d], hi = lo;
+          for (size_t j = k + 1; j < end; ++j) {
+            lo = std::min(lo, rows[j].v[14 + d]);
+            hi = std::max(hi, rows[j].v[14 + d]);
+          }
+          sqlite3_bind_double(rt, 1 + 2 * d, lo);
+          sqlite3_bind_double(rt, 2 + 2 * d, hi);
+        }
+        sqlite3_bind_int64(rt, 7, ids.object);
+        std::string list;  // the group's ids as decimal text (the schema's format)
+        for (size_t j = k; j < end; ++j) list += (j > k ? "," : "") + std::to_string(stored[j]);
+        sqlite3_bind_text(rt, 8, list.c_str(), static_cast<int>(list.size()), SQLITE_TRANSIENT);
         if (sqlite3_step(rt) != SQLITE_DONE) return fail(sqlite3_errmsg(db));
         sqlite3_reset(rt);
       }
@@ -281,7 +301,7 @@ void BM_InsertCost(benchmark::State& state) {
   state.counters["us/grasp (cpu)"] = 1e6 * cpu_s / static_cast<double>(std::max<int64_t>(total, 1));
   RemoveDb(path);
 }
-BENCHMARK(BM_InsertCost)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_InsertCost)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // GraspWriter end to end: state.range(0) producer threads push 10-grasp chunks; one iteration =
 // 10000 grasps pushed and flushed (includes queueing and sorting, excludes record generation).

@@ -15,8 +15,8 @@ int64_t GraspSummaryReader::CountObjectGrasps(int64_t object_id, std::optional<d
   return db_->CountObjectGrasps(object_id, min_epsilon, rest_poses);
 }
 
-int64_t GraspSummaryReader::CountRtreeBox(const db::Box3& box_O, int64_t limit) const {
-  return db_->CountCoaRtreeBox(box_O, limit);
+int64_t GraspSummaryReader::CountRtreeBox(int64_t object_id, const db::Box3& box_O, int64_t limit) const {
+  return db_->CountCoaRtreeBox(object_id, box_O, limit);
 }
 
 void GraspSummaryReader::ForEach(int64_t object_id, std::optional<double> min_epsilon,

@@ -33,13 +33,14 @@ class GraspSummaryReader {
   /// The same count restricted to grasps without a resting pose or with rest_pose in `rest_poses`.
   int64_t CountObjectGrasps(int64_t object_id, std::optional<double> min_epsilon,
                             const std::vector<int64_t>& rest_poses) const;
-  /// Entries of the R*Tree (all objects) in the box, counted up to `limit` (the count stops there,
-  /// so deciding "fewer than the object's grasps?" costs at most `limit` entries). R*Tree only.
-  int64_t CountRtreeBox(const db::Box3& box_O, int64_t limit) const;
+  /// Grasp ids listed by the object's R*Tree groups that meet the box (what the R*Tree path reads
+  /// at most), counted up to `limit`.
+  int64_t CountRtreeBox(int64_t object_id, const db::Box3& box_O, int64_t limit) const;
 
   /// Grasps of object_id with epsilon >= min_epsilon (if set) and p_OC in box_O (closed; if set),
-  /// in ascending id order. use_rtree: the box goes through the R*Tree (cost ~ entries of all objects
-  /// in the box); else the object's rows are scanned and tested (cost ~ the object's grasps). Same rows.
+  /// in ascending id order. use_rtree: the box goes through the R*Tree (cost ~ the grasps listed by
+  /// the object's groups meeting the box); else the object's rows are scanned and tested
+  /// (cost ~ the object's grasps). Same rows.
   void ForEach(int64_t object_id, std::optional<double> min_epsilon, const std::optional<db::Box3>& box_O,
                bool use_rtree, const std::function<void(const GraspSummary&)>& visit) const;
 

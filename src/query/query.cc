@@ -271,10 +271,10 @@ QueryResult RunQueryInSnapshot(const db::GraspDb& db, const RobotProfile& profil
     result.stats.object_grasps = o.rest_poses ? reader.CountObjectGrasps(obj.id, o.min_epsilon, *o.rest_poses)
                                               : reader.CountObjectGrasps(obj.id, o.min_epsilon);
     if ((box_B.min.array() <= box_B.max.array()).all() && result.stats.object_grasps > 0) {
-      // Cost-based: the R*Tree join touches every entry in the box (of all objects), the scan every
-      // grasp of the object; both counts are index-only, and the box count stops at the object's
-      // count (all the decision needs). Both give the same rows (exact box test).
-      const int64_t in_box = reader.CountRtreeBox(result.stats.box_O, result.stats.object_grasps);
+      // Cost-based: the R*Tree path reads the id ranges of the object's groups that meet the box,
+      // the scan every grasp of the object; the box count stops at the object's count (all the
+      // decision needs). Both give the same rows (exact box test).
+      const int64_t in_box = reader.CountRtreeBox(obj.id, result.stats.box_O, result.stats.object_grasps);
       result.stats.rtree_used = in_box < result.stats.object_grasps;
       if (in_box > 0) reader.ForEach(obj.id, o.min_epsilon, result.stats.box_O, result.stats.rtree_used, visit);
     }

@@ -373,7 +373,7 @@ TEST(GraspDb, ForeignSqliteFileIsRejected) {
   RawExec(path, "CREATE TABLE grasps(a, b); INSERT INTO grasps VALUES (1, 2);");
   for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
-              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 5)");
+              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 6)");
   }
   // The foreign file was not modified.
   RawExec(path, "SELECT a FROM grasps");
@@ -428,16 +428,16 @@ TEST(GraspDb, OtherSchemaVersionIsRejected) {
   ScratchDir dir("version");
   const std::string path = dir.File("v.db");
   GraspDb::Open(path, OpenMode::kCreate);
-  RawExec(path, "PRAGMA user_version = 6");
+  RawExec(path, "PRAGMA user_version = 7");
   for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
-              "database '" + path + "' has schema version 6, newer than this bigrasp's 5; use a newer bigrasp");
+              "database '" + path + "' has schema version 7, newer than this bigrasp's 6; use a newer bigrasp");
   }
   RawExec(path, "PRAGMA user_version = 0");  // a bigrasp application id with no version
   for (OpenMode mode : {OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
               "open grasp db '" + path +
-                  "': schema version 0 is not supported (expected 5); written by another bigrasp version");
+                  "': schema version 0 is not supported (expected 6); written by another bigrasp version");
   }
 }
 
@@ -446,7 +446,7 @@ TEST(GraspDb, EmptyFileIsInitialisedByCreate) {
   const std::string path = dir.File("e.db");
   std::ofstream(path).close();
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, OpenMode::kReadWrite); }),
-            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 5)");
+            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 6)");
   GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
   EXPECT_TRUE(db.Verify().empty());
   // Reopening with kCreate keeps the content.
@@ -636,10 +636,14 @@ TEST(GraspDb, SummariesEqualTheWrittenGrasps) {
       }
     }
     if (box) {
-      int64_t in_box = 0;  // every object: the R*Tree has no object dimension
-      for (const auto& g : grasps) in_box += box->Contains(Vec3(g.X_OC.x, g.X_OC.y, g.X_OC.z));
-      EXPECT_GE(db.CountCoaRtreeBox(*box, 100000), in_box);  // float boxes contain the doubles
-      EXPECT_LE(db.CountCoaRtreeBox(*box, 3), 3);
+      for (int64_t object : {s.object_id, other_id}) {
+        int64_t in_box = 0;  // the object's grasps in the box: all in the ranges the count sums
+        for (const auto& g : grasps) {
+          in_box += g.object_id == object && box->Contains(Vec3(g.X_OC.x, g.X_OC.y, g.X_OC.z));
+        }
+        EXPECT_GE(db.CountCoaRtreeBox(object, *box, 100000), in_box);  // float boxes contain the doubles
+        EXPECT_LE(db.CountCoaRtreeBox(object, *box, 3), 3);
+      }
     }
   }
   // Entry 1 of the float64[12] blob made inf (bytes 9..16), then a blob of the wrong length (written
@@ -681,7 +685,12 @@ TEST(GraspDb, VerifyReportsEachKindOfDamage) {
                 "UPDATE grasps SET cluster_extents = X'00' WHERE id = " + id(2) + ";"
                 "PRAGMA ignore_check_constraints = OFF;"
                 "UPDATE grasps SET cluster_volume = 0 WHERE id = " + id(3) + ";"
-                "DELETE FROM grasps_coa_rtree WHERE id = " + id(4) + ";"
+                // The R*Tree's groups replaced by one per grasp: none for grasp 4, grasp 8's 1 m off.
+                "DELETE FROM grasps_coa_rtree;"
+                "INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, object_id, ids) "
+                "SELECT coa_x + d, coa_x + d, coa_y, coa_y, coa_z, coa_z, object_id, CAST(id AS TEXT) "
+                "FROM (SELECT *, CASE id WHEN " + id(8) + " THEN 1.0 ELSE 0.0 END AS d FROM grasps) "
+                "WHERE id <> " + id(4) + ";"
                 "UPDATE grasps SET epsilon = 'abc' WHERE id = " + id(5) + ";"
                 "UPDATE grasps SET joints = CAST(substr(joints, 1, 8) || X'000000000000F87F' || substr(joints, 17) AS BLOB) "
                 "WHERE id = " + id(6) + ";"
@@ -696,12 +705,13 @@ TEST(GraspDb, VerifyReportsEachKindOfDamage) {
   EXPECT_TRUE(Contains(problems, "grasp " + id(2) + ": cluster_extents is not a blob of 12 float64"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(3) + ": cluster_volume 0 is not > 0"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(4) + ": no R*Tree row"));
+  EXPECT_TRUE(Contains(problems, "grasp " + id(8) + ": R*Tree box does not contain p_OC"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(5) + ": epsilon is not a finite number"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(6) + ": joint 'l_arm_joint_1' is not a finite number (nan)"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(0) + ": contact 0: normal is not unit"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(7) + ": contact 0: link index 65535 is not in its robot's "
                                  "contact_links (12)"));
-  EXPECT_EQ(problems.size(), 9u) << ::testing::PrintToString(problems);
+  EXPECT_EQ(problems.size(), 10u) << ::testing::PrintToString(problems);
   // The read paths name the damage too.
   EXPECT_EQ(ErrorOf([&] { db.ReadGrasp(grasps[6].id); }),
             "read grasp from '" + path + "': grasp " + id(6) + ": joint 'l_arm_joint_1' is nan, not a finite number "
@@ -950,7 +960,7 @@ TEST(GraspDbMigration, Version1FileIsMigratedInPlaceKeepingIdsAndRows) {
     orphan.attempt = 100;
     EXPECT_NE(ErrorOf([&] { db.InsertGrasps({orphan}); }).find("FOREIGN KEY constraint failed"), std::string::npos);
   }
-  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 5);  // 1 -> 2 -> 3 -> 4 -> 5 in one open
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), GraspDb::SchemaVersion());  // 1 -> 2 -> ... -> current in one open
   EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE name = 'objects_v2'"), 0);
   // The migrated tables are the ones a new file gets.
   const std::string fresh = dir.File("fresh.db");
@@ -962,7 +972,7 @@ TEST(GraspDbMigration, Version1FileIsMigratedInPlaceKeepingIdsAndRows) {
             RawInt(fresh, "SELECT count(*) FROM sqlite_master WHERE tbl_name = 'objects'"));
   EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master"), RawInt(fresh, "SELECT count(*) FROM sqlite_master"));
   // Opening again does nothing more.
-  EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadWrite).schema_version_at_open(), 5);
+  EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadWrite).schema_version_at_open(), GraspDb::SchemaVersion());
   EXPECT_EQ(GraspDb::Open(f.v1, OpenMode::kReadOnly).ReadObject(f.bowl)->status, ObjectStatus::kExhausted);
 }
 
@@ -971,7 +981,7 @@ TEST(GraspDbMigration, Version2GainsCandidateKindsAndRestPoses) {
   ScratchDir dir("migrate_v2");
   const V1Fixture f = MakeVersion1File(dir, 2);
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
-            "open grasp db '" + f.v1 + "': schema version 2 is older than this bigrasp's 5; migrate it "
+            "open grasp db '" + f.v1 + "': schema version 2 is older than this bigrasp's 6; migrate it "
             "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
   {
     GraspDb db = GraspDb::Open(f.v1, OpenMode::kReadWrite);
@@ -991,7 +1001,7 @@ TEST(GraspDbMigration, Version2GainsCandidateKindsAndRestPoses) {
     db.SetRestPoses(f.vase, {rp});
     EXPECT_EQ(db.ReadRestPoses(f.vase).size(), 1u);
   }
-  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 5);
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), GraspDb::SchemaVersion());
   const std::string fresh = dir.File("fresh.db");
   GraspDb::Open(fresh, OpenMode::kCreate);
   for (const char* table : {"robots", "objects", "grasps", "rest_poses"}) {
@@ -1006,7 +1016,7 @@ TEST(GraspDbMigration, Version3GetsCompactRowsKeepingEveryValue) {
   const V1Fixture f = MakeVersion1File(dir, 3);
   ASSERT_EQ(RawInt(f.v1, "SELECT count(*) FROM contacts"), 9 * 12);
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
-            "open grasp db '" + f.v1 + "': schema version 3 is older than this bigrasp's 5; migrate it "
+            "open grasp db '" + f.v1 + "': schema version 3 is older than this bigrasp's 6; migrate it "
             "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
   {
     GraspDb db = GraspDb::Open(f.v1, OpenMode::kReadWrite);
@@ -1033,7 +1043,7 @@ TEST(GraspDbMigration, Version3GetsCompactRowsKeepingEveryValue) {
     db.InsertGrasps({RandomGrasp(rng, f.grasps[0].run_id, f.vase, 1000)});
     EXPECT_TRUE(db.Verify().empty());
   }
-  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 5);
+  EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), GraspDb::SchemaVersion());
   EXPECT_EQ(RawInt(f.v1, "SELECT count(*) FROM sqlite_master WHERE name IN ('contacts', 'contacts_grasp', "
                          "'grasps_v4')"),
             0);
@@ -1069,7 +1079,7 @@ TEST(GraspDbMigration, ReadOnlyOpenOfVersion1AsksForMigrationAndChangesNothing) 
   ScratchDir dir("migrate_ro");
   const V1Fixture f = MakeVersion1File(dir);
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
-            "open grasp db '" + f.v1 + "': schema version 1 is older than this bigrasp's 5; migrate it "
+            "open grasp db '" + f.v1 + "': schema version 1 is older than this bigrasp's 6; migrate it "
             "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
   EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 1);
 }

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/rng.h"
 #include "db/digest.h"
@@ -37,6 +39,18 @@ void Raw(const std::string& path, const std::string& sql) {
   sqlite3_close(db);
 }
 
+int64_t RawCount(const std::string& path, const char* sql) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* s = nullptr;
+  sqlite3_prepare_v2(db, sql, -1, &s, nullptr);
+  const int64_t n = sqlite3_step(s) == SQLITE_ROW ? sqlite3_column_int64(s, 0) : -1;
+  sqlite3_finalize(s);
+  sqlite3_close(db);
+  return n;
+}
+constexpr int kCoaGroupSizeForTest = 32;  // db/grasp_db_internal.h, kCoaGroupSize
+
 // The table definitions (sqlite_master.sql, sorted) of a file.
 std::string Tables(const std::string& path) {
   sqlite3* db = nullptr;
@@ -50,6 +64,25 @@ std::string Tables(const std::string& path) {
   sqlite3_finalize(s);
   sqlite3_close(db);
   return out;
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream text;
+  text << f.rdbuf();
+  return text.str();
+}
+
+// SQL that puts the version-5 Center of Arms R*Tree (one row per grasp, id = grasp id) and its
+// three triggers, as the stored version-5 schema defines them, in place of the current grouped one.
+std::string Version5CoaRtreeSql() {
+  const std::string v5 = Slurp(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v5.sql");
+  const size_t a = v5.find("CREATE VIRTUAL TABLE grasps_coa_rtree");
+  const size_t b = v5.find("PRAGMA user_version = 5;");
+  EXPECT_TRUE(a != std::string::npos && b != std::string::npos);
+  return "DROP TRIGGER grasps_coa_rtree_insert; DROP TRIGGER grasps_coa_rtree_update; DROP TABLE grasps_coa_rtree;" +
+         v5.substr(a, b - a) +
+         "INSERT INTO grasps_coa_rtree SELECT id, coa_x, coa_x, coa_y, coa_y, coa_z, coa_z FROM grasps;";
 }
 
 PhysicsRecord Verdict(int64_t grasp_id, const std::string& protocol, bool holds) {
@@ -131,11 +164,8 @@ TEST(PhysicsTable, Version4FileGainsThePhysicsTablesKeepingEveryRow) {
     db.InsertGrasps(&g);
     digest = FormatDigest(ContentDigest(db));
   }
-  Raw(v4, "DROP TABLE physics; DROP TABLE convex_pieces; PRAGMA user_version = 4;");
-  std::ifstream f(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v4.sql");
-  std::stringstream sql;
-  sql << f.rdbuf();
-  Raw(ref, sql.str());
+  Raw(v4, Version5CoaRtreeSql() + "DROP TABLE physics; DROP TABLE convex_pieces; PRAGMA user_version = 4;");
+  Raw(ref, Slurp(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v4.sql"));
   ASSERT_EQ(Tables(v4), Tables(ref));
   EXPECT_NE(ErrorOf([&] { GraspDb::Open(v4, OpenMode::kReadOnly); }).find("schema version 4 is older"),
             std::string::npos);
@@ -152,6 +182,56 @@ TEST(PhysicsTable, Version4FileGainsThePhysicsTablesKeepingEveryRow) {
   const std::string fresh = Path("fresh.db");
   GraspDb::Open(fresh, OpenMode::kCreate);
   EXPECT_EQ(Tables(v4), Tables(fresh));
+}
+
+TEST(SchemaMigration, Version5FileGetsTheGroupedRtreeKeepingEveryRow) {
+  // A version-5 file: made by this code, its R*Tree put back to version 5's (one row per grasp); its
+  // definitions must equal the stored version-5 schema's. Migrated, the R*Tree groups the grasps in
+  // id order and the box query still finds exactly the grasps in the box.
+  const std::string v5 = Path("v5.db"), ref = Path("v5_reference.db");
+  std::string digest;
+  std::vector<GraspRecord> g;
+  int64_t other_id = 0;
+  {
+    GraspDb db = GraspDb::Open(v5, OpenMode::kCreate);
+    const auto s = Seed(db);
+    ObjectRecord other;
+    other.name = "bicycle";
+    other_id = db.UpsertObject(other);
+    Rng rng(12);
+    for (int a = 0; a < 200; ++a) g.push_back(RandomGrasp(rng, s.run_id, a % 5 == 0 ? other_id : s.object_id, a, 1));
+    db.InsertGrasps(&g);
+    digest = FormatDigest(ContentDigest(db));
+  }
+  Raw(v5, Version5CoaRtreeSql() + "PRAGMA user_version = 5;");
+  Raw(ref, Slurp(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v5.sql"));
+  ASSERT_EQ(Tables(v5), Tables(ref));
+  GraspDb db = GraspDb::Open(v5, OpenMode::kReadWrite);
+  EXPECT_EQ(db.schema_version_at_open(), 5);
+  EXPECT_EQ(FormatDigest(ContentDigest(db)), digest);
+  EXPECT_TRUE(db.Verify().empty()) << ::testing::PrintToString(db.Verify());
+  // 160 + 40 grasps of two objects interleaved by id: groups end at every change of object.
+  EXPECT_GE(RawCount(v5, "SELECT count(*) FROM grasps_coa_rtree"), 200 / kCoaGroupSizeForTest);
+  EXPECT_LT(RawCount(v5, "SELECT count(*) FROM grasps_coa_rtree"), 200);
+  Rng rng(13);
+  for (int q = 0; q < 50; ++q) {
+    Box3 box;
+    for (int k = 0; k < 3; ++k) {
+      const double a = rng.Uniform(-1.1, 1.1), b = rng.Uniform(-1.1, 1.1);
+      box.min[k] = std::min(a, b);
+      box.max[k] = std::max(a, b);
+    }
+    for (const int64_t object : {g[1].object_id, other_id}) {
+      std::vector<int64_t> expected;
+      for (const auto& r : g)
+        if (r.object_id == object && box.Contains(Vec3(r.X_OC.x, r.X_OC.y, r.X_OC.z))) expected.push_back(r.id);
+      std::sort(expected.begin(), expected.end());
+      EXPECT_EQ(db.QueryCoaBox(object, box), expected) << "query " << q;
+    }
+  }
+  const std::string fresh = Path("fresh5.db");
+  GraspDb::Open(fresh, OpenMode::kCreate);
+  EXPECT_EQ(Tables(v5), Tables(fresh));
 }
 
 TEST(PhysicsTable, ConvexPiecesCacheByMeshScaleRepairAndMethod) {
