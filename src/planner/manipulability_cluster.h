@@ -4,7 +4,9 @@
 // arm can no longer keep its hand on its grasp within its joint limits (or `feasible` fails, e.g.
 // a collision). The 12 extents define a 6D ellipsoid (semi-axes (e- + e+)/2 per axis); its volume
 // pi^3/6 * prod(a_i) (units m^3 rad^3) is the cluster size. A zero extent on any axis gives zero
-// volume: the planner discards such grasps (Algorithm 1, line 15).
+// volume: the planner discards such grasps (Algorithm 1, line 15), so the search tries the first
+// step of all 12 directions before sweeping any further and stops when an axis is blocked both ways
+// (same extents and volumes as sweeping one direction after the other).
 #pragma once
 
 #include <array>
