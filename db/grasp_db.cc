@@ -107,7 +107,7 @@ GraspDb GraspDb::Open(const std::string& path, OpenMode mode) {
     c.Throw(StrCat("not a bigrasp database (user_version ", version, ", expected ",
                            kGraspDbSchemaVersion, ")"));
   }
-  static_assert(kGraspDbSchemaVersion == 6, "add the migration from the previous schema version");
+  static_assert(kGraspDbSchemaVersion == 7, "add the migration from the previous schema version");
   impl->version_at_open = static_cast<int>(version);
   if (version >= 1 && version < kGraspDbSchemaVersion && mode != OpenMode::kReadOnly) {
     MigrateToCurrent(c);

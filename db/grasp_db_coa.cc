@@ -1,6 +1,7 @@
-// The Center of Arms R*Tree of schema 6 (schemas/grasp_db.sql, docs/database.md "The R*Tree"): one
-// box per group of up to kCoaGroupSize grasps of one object, the group's ids as decimal text.
-// Written by InsertGrasps (per batch) and by the 5 -> 6 migration (per object): each object's
+// The Center of Arms R*Tree of schema 7 (schemas/grasp_db.sql, docs/database.md "The R*Tree"): one
+// box per group of up to kCoaGroupSize grasps of one object (the object its fourth dimension), the
+// group's ids as decimal text.
+// Written by InsertGrasps (per batch) and by the migration to 7 (per object): each object's
 // grasps split at the median of the longest side until a part has at most kCoaGroupSize (a k-d
 // split); read as sorted id runs.
 #include <algorithm>
@@ -49,8 +50,8 @@ void SplitCoa(const std::vector<CoaEntry>& e, std::vector<size_t>& idx, size_t b
 }  // namespace
 
 const char* CoaGroupInsertSql() {
-  return "INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, object_id, ids) "
-         "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)";
+  return "INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, min_object, max_object, object_id, "
+         "ids) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?7, ?7, ?8)";
 }
 
 void InsertCoaGroups(Stmt& insert, const std::vector<CoaEntry>& entries) {
@@ -115,7 +116,8 @@ bool ParseCoaIds(const char* text, std::vector<int64_t>* out) {
 std::vector<std::pair<int64_t, int64_t>> CoaRuns(const Conn& c, int64_t object_id, const Box3& b) {
   Stmt s(c,
          "SELECT ids FROM grasps_coa_rtree WHERE max_x >= ?1 AND min_x <= ?2 "
-         "AND max_y >= ?3 AND min_y <= ?4 AND max_z >= ?5 AND min_z <= ?6 AND object_id = ?7");
+         "AND max_y >= ?3 AND min_y <= ?4 AND max_z >= ?5 AND min_z <= ?6 AND max_object >= ?7 AND min_object <= ?7 "
+         "AND object_id = ?7");
   for (int i = 0; i < 3; ++i) s.Bind(1 + 2 * i, b.min[i]).Bind(2 + 2 * i, b.max[i]);
   s.Bind(7, object_id);
   std::vector<int64_t> ids;

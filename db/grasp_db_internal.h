@@ -167,8 +167,8 @@ struct RobotNames {
 // Throws Error naming the robot if a column is not a JSON array of strings.
 bool LoadRobotNames(const Conn& c, int64_t robot_id, RobotNames* out);
 
-// The Center of Arms R*Tree (schema 6, grasp_db_coa.cc): one box per group of up to kCoaGroupSize
-// grasps of one object; the group's ids as ascending decimal text, ',' between.
+// The Center of Arms R*Tree (schema 7, grasp_db_coa.cc): one box per group of up to kCoaGroupSize
+// grasps of one object (its fourth dimension); the group's ids as ascending decimal text, ',' between.
 inline constexpr int kCoaGroupSize = 32;
 struct CoaEntry {
   int64_t id = 0, object_id = 0;

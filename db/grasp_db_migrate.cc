@@ -229,8 +229,8 @@ void Migrate3To4(Conn& c) {
   c.Exec("DROP TABLE grasps");    // and its index and triggers
   c.Exec("ALTER TABLE grasps_v4 RENAME TO grasps");
   c.Exec(CurrentStatementSql("CREATE INDEX grasps_object_epsilon", ";").c_str());
-  // The R*Tree's triggers went with the old table; 5 -> 6 (which always follows) rebuilds the R*Tree
-  // and creates them.
+  // The R*Tree's triggers went with the old table; RebuildCoaRtree (which always follows) rebuilds
+  // the R*Tree and creates them.
   for (const char* view : {"CREATE VIEW robot_joints", "CREATE VIEW robot_links"}) {
     c.Exec(CurrentStatementSql(view, ";").c_str());
   }
@@ -244,11 +244,12 @@ void Migrate4To5(Conn& c) {
   c.Exec(CurrentTableSql("convex_pieces").c_str());
 }
 
-// Schema version 5 -> 6: the Center of Arms R*Tree boxes groups of grasps (up to kCoaGroupSize
-// of one object near each other) instead of single grasps. The old R*Tree and
-// its triggers are dropped; the new one is filled object by object, each object's grasps grouped as
-// InsertGrasps groups a batch (the ids stay); the triggers come from the embedded schema.
-void Migrate5To6(Conn& c) {
+// Schema version 5 or 6 -> 7: the Center of Arms R*Tree as the current schema defines it (6:
+// groups of up to kCoaGroupSize grasps of one object near each other instead of single grasps; 7:
+// the object as its fourth dimension). The old R*Tree and its triggers are dropped; the new one is
+// filled object by object, each object's grasps grouped as InsertGrasps groups a batch (the ids
+// stay); the triggers come from the embedded schema.
+void RebuildCoaRtree(Conn& c) {
   for (const char* trigger : {"grasps_coa_rtree_insert", "grasps_coa_rtree_update", "grasps_coa_rtree_delete"}) {
     c.Exec(StrCat("DROP TRIGGER IF EXISTS ", trigger).c_str());
   }
@@ -278,7 +279,7 @@ void Migrate5To6(Conn& c) {
 // step, user_version = the current one. Any failure rolls everything back and leaves the file as it
 // was.
 void MigrateToCurrent(Conn& c) {
-  static_assert(kGraspDbSchemaVersion == 6, "add the step from the previous schema version");
+  static_assert(kGraspDbSchemaVersion == 7, "add the step from the previous schema version");
   c.Exec("PRAGMA foreign_keys = OFF");
   c.Exec("BEGIN IMMEDIATE");
   try {
@@ -288,7 +289,7 @@ void MigrateToCurrent(Conn& c) {
       if (from <= 2) Migrate2To3(c);
       if (from <= 3) Migrate3To4(c);
       if (from <= 4) Migrate4To5(c);
-      if (from <= 5) Migrate5To6(c);
+      if (from <= 6) RebuildCoaRtree(c);  // 5 -> 6 and 6 -> 7
       c.Exec(StrCat("PRAGMA user_version = ", kGraspDbSchemaVersion).c_str());
     }
     c.Exec("COMMIT");

@@ -222,7 +222,8 @@ std::vector<std::string> GraspDb::Verify() const {
   });
   check("rtree", [&] {
     // Every grasp is covered: in a group of its object whose box holds its p_OC (the readers'
-    // guarantee, grasp_db_coa.cc); every group has a valid id list and an existing object. The
+    // guarantee, grasp_db_coa.cc); every group has a valid id list, an existing object and an object
+    // range (the fourth dimension) holding it. The
     // (grasp id, group) pairs in memory, sorted by id (one pass over each table).
     const size_t start = problems.size();
     struct Group {
@@ -234,7 +235,8 @@ std::vector<std::string> GraspDb::Verify() const {
     std::vector<int64_t> ids;
     Stmt r(c,
            "SELECT id, ids, object_id, min_x, max_x, min_y, max_y, min_z, max_z, typeof(object_id) = 'integer', "
-           "object_id IN (SELECT id FROM objects), typeof(ids) = 'text' FROM grasps_coa_rtree");
+           "object_id IN (SELECT id FROM objects), typeof(ids) = 'text', "
+           "min_object <= object_id AND object_id <= max_object, min_object, max_object FROM grasps_coa_rtree");
     while (r.Step()) {
       ids.clear();
       if (!r.Int(9) || !r.Int(11) || !detail::ParseCoaIds(reinterpret_cast<const char*>(sqlite3_column_text(r.raw(), 1)), &ids)) {
@@ -243,6 +245,12 @@ std::vector<std::string> GraspDb::Verify() const {
       }
       if (!r.Int(10) && limited(start)) {
         problems.push_back(StrCat("R*Tree row ", r.Int(0), ": object ", r.Int(2), " does not exist"));
+      }
+      if (!r.Int(12)) {  // a query for the object does not find this row: it covers nothing
+        if (limited(start))
+          problems.push_back(StrCat("R*Tree row ", r.Int(0), ": object range ", r.Double(13), "..", r.Double(14),
+                                    " does not contain object ", r.Int(2)));
+        continue;
       }
       groups.push_back({r.Int(2), {r.Double(3), r.Double(5), r.Double(7)}, {r.Double(4), r.Double(6), r.Double(8)}});
       for (const int64_t id : ids) member.emplace_back(id, groups.size() - 1);

@@ -28,6 +28,10 @@
 --      near each other (a k-d split of p_OC; a fraction of the insert cost per grasp; the
 --      R*Tree gains an object dimension); the insert and update triggers add a
 --      one-grasp group. Migrated in place by rebuilding the R*Tree from the grasps.
+--   7: grasps_coa_rtree gains the object as a fourth dimension (min_object = max_object = the
+--      group's object id; object_id stays as an auxiliary column, exact): a query for one object
+--      no longer visits the groups of every other object whose box meets its box (at 2000
+--      objects, 1.3 s instead of milliseconds). Migrated in place by rebuilding the R*Tree.
 
 PRAGMA application_id = 1111970384;  -- 0x42475250, "BGRP"
 
@@ -210,21 +214,24 @@ CREATE VIEW robot_links AS
 -- Spatial index over the Center of Arms positions p_OC, one box per group of grasps of one object:
 -- ids = the group's grasp ids, ascending, as decimal text separated by ',' (e.g. '12,40,41'); the
 -- box contains the p_OC of each of them (R*Tree stores 32-bit floats rounded outwards, so queries
--- filter exactly on grasps.coa_* afterwards). Every grasp is in a group of its object whose box
+-- filter exactly on grasps.coa_* afterwards). The fourth dimension is the object: min_object =
+-- max_object = object_id (exact up to 2^24, wider rounded above: readers also test object_id). Every grasp is in a group of its object whose box
 -- contains its p_OC; an id may be in more than one group, and an id of a deleted grasp may stay
 -- (readers merge and test every row). GraspDb writes groups of up to 32 grasps near each other
 -- (docs/database.md, "The R*Tree"); the triggers, for every other writer, add a one-grasp group
 -- per inserted or moved grasp. The R*Tree id is the group's own (no grasp id).
 CREATE VIRTUAL TABLE grasps_coa_rtree USING rtree (id, min_x, max_x, min_y, max_y, min_z, max_z,
-                                                   +object_id, +ids);
+                                                   min_object, max_object, +object_id, +ids);
 
 CREATE TRIGGER grasps_coa_rtree_insert AFTER INSERT ON grasps BEGIN
-  INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, object_id, ids)
-  VALUES (NEW.coa_x, NEW.coa_x, NEW.coa_y, NEW.coa_y, NEW.coa_z, NEW.coa_z, NEW.object_id, CAST(NEW.id AS TEXT));
+  INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, min_object, max_object, object_id, ids)
+  VALUES (NEW.coa_x, NEW.coa_x, NEW.coa_y, NEW.coa_y, NEW.coa_z, NEW.coa_z, NEW.object_id, NEW.object_id,
+          NEW.object_id, CAST(NEW.id AS TEXT));
 END;
 CREATE TRIGGER grasps_coa_rtree_update AFTER UPDATE OF coa_x, coa_y, coa_z, object_id ON grasps BEGIN
-  INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, object_id, ids)
-  VALUES (NEW.coa_x, NEW.coa_x, NEW.coa_y, NEW.coa_y, NEW.coa_z, NEW.coa_z, NEW.object_id, CAST(NEW.id AS TEXT));
+  INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, min_object, max_object, object_id, ids)
+  VALUES (NEW.coa_x, NEW.coa_x, NEW.coa_y, NEW.coa_y, NEW.coa_z, NEW.coa_z, NEW.object_id, NEW.object_id,
+          NEW.object_id, CAST(NEW.id AS TEXT));
 END;
 
-PRAGMA user_version = 6;
+PRAGMA user_version = 7;

@@ -373,7 +373,7 @@ TEST(GraspDb, ForeignSqliteFileIsRejected) {
   RawExec(path, "CREATE TABLE grasps(a, b); INSERT INTO grasps VALUES (1, 2);");
   for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
-              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 6)");
+              "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 7)");
   }
   // The foreign file was not modified.
   RawExec(path, "SELECT a FROM grasps");
@@ -428,16 +428,16 @@ TEST(GraspDb, OtherSchemaVersionIsRejected) {
   ScratchDir dir("version");
   const std::string path = dir.File("v.db");
   GraspDb::Open(path, OpenMode::kCreate);
-  RawExec(path, "PRAGMA user_version = 7");
+  RawExec(path, "PRAGMA user_version = 8");
   for (OpenMode mode : {OpenMode::kCreate, OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
-              "database '" + path + "' has schema version 7, newer than this bigrasp's 6; use a newer bigrasp");
+              "database '" + path + "' has schema version 8, newer than this bigrasp's 7; use a newer bigrasp");
   }
   RawExec(path, "PRAGMA user_version = 0");  // a bigrasp application id with no version
   for (OpenMode mode : {OpenMode::kReadWrite, OpenMode::kReadOnly}) {
     EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, mode); }),
               "open grasp db '" + path +
-                  "': schema version 0 is not supported (expected 6); written by another bigrasp version");
+                  "': schema version 0 is not supported (expected 7); written by another bigrasp version");
   }
 }
 
@@ -446,7 +446,7 @@ TEST(GraspDb, EmptyFileIsInitialisedByCreate) {
   const std::string path = dir.File("e.db");
   std::ofstream(path).close();
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(path, OpenMode::kReadWrite); }),
-            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 6)");
+            "open grasp db '" + path + "': not a bigrasp database (user_version 0, expected 7)");
   GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
   EXPECT_TRUE(db.Verify().empty());
   // Reopening with kCreate keeps the content.
@@ -670,11 +670,12 @@ TEST(GraspDb, VerifyReportsEachKindOfDamage) {
     GraspDb db = GraspDb::Open(path, OpenMode::kCreate);
     auto s = Seed(db);
     Rng rng(10);
-    for (int a = 0; a < 9; ++a) grasps.push_back(RandomGrasp(rng, s.run_id, s.object_id, a));
+    for (int a = 0; a < 10; ++a) grasps.push_back(RandomGrasp(rng, s.run_id, s.object_id, a));
     db.InsertGrasps(&grasps);
     ASSERT_TRUE(db.Verify().empty());
   }
   auto id = [&](int i) { return std::to_string(grasps[i].id); };
+  const std::string object = std::to_string(grasps[0].object_id), next = std::to_string(grasps[0].object_id + 1);
   // Blob damage by byte offsets of the documented layouts (docs/database.md, "Blob layouts"): the
   // joints' value 1 (bytes 9..16) made NaN; contact 0's nx (float32 at bytes 16..19) made 5.0;
   // contact 0's link index (uint16 at bytes 2..3) made 65535; a cluster_extents blob of the wrong
@@ -685,11 +686,15 @@ TEST(GraspDb, VerifyReportsEachKindOfDamage) {
                 "UPDATE grasps SET cluster_extents = X'00' WHERE id = " + id(2) + ";"
                 "PRAGMA ignore_check_constraints = OFF;"
                 "UPDATE grasps SET cluster_volume = 0 WHERE id = " + id(3) + ";"
-                // The R*Tree's groups replaced by one per grasp: none for grasp 4, grasp 8's 1 m off.
+                // The R*Tree's groups replaced by one per grasp: none for grasp 4, grasp 8's 1 m off,
+                // grasp 9's in the next object's range (the fourth dimension) with its own object_id.
                 "DELETE FROM grasps_coa_rtree;"
-                "INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, object_id, ids) "
-                "SELECT coa_x + d, coa_x + d, coa_y, coa_y, coa_z, coa_z, object_id, CAST(id AS TEXT) "
-                "FROM (SELECT *, CASE id WHEN " + id(8) + " THEN 1.0 ELSE 0.0 END AS d FROM grasps) "
+                "INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, min_object, max_object, "
+                "object_id, ids) "
+                "SELECT coa_x + d, coa_x + d, coa_y, coa_y, coa_z, coa_z, object_id + o, object_id + o, object_id, "
+                "CAST(id AS TEXT) "
+                "FROM (SELECT *, CASE id WHEN " + id(8) + " THEN 1.0 ELSE 0.0 END AS d, "
+                "CASE id WHEN " + id(9) + " THEN 1 ELSE 0 END AS o FROM grasps) "
                 "WHERE id <> " + id(4) + ";"
                 "UPDATE grasps SET epsilon = 'abc' WHERE id = " + id(5) + ";"
                 "UPDATE grasps SET joints = CAST(substr(joints, 1, 8) || X'000000000000F87F' || substr(joints, 17) AS BLOB) "
@@ -706,12 +711,16 @@ TEST(GraspDb, VerifyReportsEachKindOfDamage) {
   EXPECT_TRUE(Contains(problems, "grasp " + id(3) + ": cluster_volume 0 is not > 0"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(4) + ": no R*Tree row"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(8) + ": R*Tree box does not contain p_OC"));
+  const int64_t row9 = RawInt(path, "SELECT id FROM grasps_coa_rtree WHERE ids = '" + id(9) + "'");
+  EXPECT_TRUE(Contains(problems, "R*Tree row " + std::to_string(row9) + ": object range " + next + ".." + next +
+                                     " does not contain object " + object));
+  EXPECT_TRUE(Contains(problems, "grasp " + id(9) + ": no R*Tree row"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(5) + ": epsilon is not a finite number"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(6) + ": joint 'l_arm_joint_1' is not a finite number (nan)"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(0) + ": contact 0: normal is not unit"));
   EXPECT_TRUE(Contains(problems, "grasp " + id(7) + ": contact 0: link index 65535 is not in its robot's "
                                  "contact_links (12)"));
-  EXPECT_EQ(problems.size(), 10u) << ::testing::PrintToString(problems);
+  EXPECT_EQ(problems.size(), 12u) << ::testing::PrintToString(problems);
   // The read paths name the damage too.
   EXPECT_EQ(ErrorOf([&] { db.ReadGrasp(grasps[6].id); }),
             "read grasp from '" + path + "': grasp " + id(6) + ": joint 'l_arm_joint_1' is nan, not a finite number "
@@ -981,7 +990,7 @@ TEST(GraspDbMigration, Version2GainsCandidateKindsAndRestPoses) {
   ScratchDir dir("migrate_v2");
   const V1Fixture f = MakeVersion1File(dir, 2);
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
-            "open grasp db '" + f.v1 + "': schema version 2 is older than this bigrasp's 6; migrate it "
+            "open grasp db '" + f.v1 + "': schema version 2 is older than this bigrasp's 7; migrate it "
             "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
   {
     GraspDb db = GraspDb::Open(f.v1, OpenMode::kReadWrite);
@@ -1016,7 +1025,7 @@ TEST(GraspDbMigration, Version3GetsCompactRowsKeepingEveryValue) {
   const V1Fixture f = MakeVersion1File(dir, 3);
   ASSERT_EQ(RawInt(f.v1, "SELECT count(*) FROM contacts"), 9 * 12);
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
-            "open grasp db '" + f.v1 + "': schema version 3 is older than this bigrasp's 6; migrate it "
+            "open grasp db '" + f.v1 + "': schema version 3 is older than this bigrasp's 7; migrate it "
             "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
   {
     GraspDb db = GraspDb::Open(f.v1, OpenMode::kReadWrite);
@@ -1079,7 +1088,7 @@ TEST(GraspDbMigration, ReadOnlyOpenOfVersion1AsksForMigrationAndChangesNothing) 
   ScratchDir dir("migrate_ro");
   const V1Fixture f = MakeVersion1File(dir);
   EXPECT_EQ(ErrorOf([&] { GraspDb::Open(f.v1, OpenMode::kReadOnly); }),
-            "open grasp db '" + f.v1 + "': schema version 1 is older than this bigrasp's 6; migrate it "
+            "open grasp db '" + f.v1 + "': schema version 1 is older than this bigrasp's 7; migrate it "
             "in place with 'bigrasp db migrate " + f.v1 + "' (any plan into it does the same)");
   EXPECT_EQ(RawInt(f.v1, "PRAGMA user_version"), 1);
 }

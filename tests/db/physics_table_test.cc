@@ -73,16 +73,21 @@ std::string Slurp(const std::string& path) {
   return text.str();
 }
 
-// SQL that puts the version-5 Center of Arms R*Tree (one row per grasp, id = grasp id) and its
-// three triggers, as the stored version-5 schema defines them, in place of the current grouped one.
-std::string Version5CoaRtreeSql() {
-  const std::string v5 = Slurp(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v5.sql");
-  const size_t a = v5.find("CREATE VIRTUAL TABLE grasps_coa_rtree");
-  const size_t b = v5.find("PRAGMA user_version = 5;");
+// SQL that puts the version-`version` Center of Arms R*Tree and its triggers, as the stored schema of
+// that version defines them, in place of the current one, filled as that version's writers could:
+// version 5 one row per grasp (id = grasp id), version 6 one group per grasp (what its triggers add).
+std::string OldCoaRtreeSql(int version) {
+  const std::string v = std::to_string(version);
+  const std::string old = Slurp(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v" + v + ".sql");
+  const size_t a = old.find("CREATE VIRTUAL TABLE grasps_coa_rtree");
+  const size_t b = old.find("PRAGMA user_version = " + v + ";");
   EXPECT_TRUE(a != std::string::npos && b != std::string::npos);
+  const std::string fill =
+      version == 5 ? "INSERT INTO grasps_coa_rtree SELECT id, coa_x, coa_x, coa_y, coa_y, coa_z, coa_z FROM grasps;"
+                   : "INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, object_id, ids) "
+                     "SELECT coa_x, coa_x, coa_y, coa_y, coa_z, coa_z, object_id, CAST(id AS TEXT) FROM grasps;";
   return "DROP TRIGGER grasps_coa_rtree_insert; DROP TRIGGER grasps_coa_rtree_update; DROP TABLE grasps_coa_rtree;" +
-         v5.substr(a, b - a) +
-         "INSERT INTO grasps_coa_rtree SELECT id, coa_x, coa_x, coa_y, coa_y, coa_z, coa_z FROM grasps;";
+         old.substr(a, b - a) + fill;
 }
 
 PhysicsRecord Verdict(int64_t grasp_id, const std::string& protocol, bool holds) {
@@ -164,7 +169,7 @@ TEST(PhysicsTable, Version4FileGainsThePhysicsTablesKeepingEveryRow) {
     db.InsertGrasps(&g);
     digest = FormatDigest(ContentDigest(db));
   }
-  Raw(v4, Version5CoaRtreeSql() + "DROP TABLE physics; DROP TABLE convex_pieces; PRAGMA user_version = 4;");
+  Raw(v4, OldCoaRtreeSql(5) + "DROP TABLE physics; DROP TABLE convex_pieces; PRAGMA user_version = 4;");
   Raw(ref, Slurp(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v4.sql"));
   ASSERT_EQ(Tables(v4), Tables(ref));
   EXPECT_NE(ErrorOf([&] { GraspDb::Open(v4, OpenMode::kReadOnly); }).find("schema version 4 is older"),
@@ -184,11 +189,13 @@ TEST(PhysicsTable, Version4FileGainsThePhysicsTablesKeepingEveryRow) {
   EXPECT_EQ(Tables(v4), Tables(fresh));
 }
 
-TEST(SchemaMigration, Version5FileGetsTheGroupedRtreeKeepingEveryRow) {
-  // A version-5 file: made by this code, its R*Tree put back to version 5's (one row per grasp); its
-  // definitions must equal the stored version-5 schema's. Migrated, the R*Tree groups the grasps in
-  // id order and the box query still finds exactly the grasps in the box.
-  const std::string v5 = Path("v5.db"), ref = Path("v5_reference.db");
+// A file of schema `version` (5 or 6): made by this code, its R*Tree put back to that version's
+// (OldCoaRtreeSql); its definitions must equal the stored schema's. Migrated, the R*Tree groups the
+// grasps of each object (with the object as its fourth dimension) and the box query still finds
+// exactly the grasps in the box.
+void CheckRtreeMigration(int version) {
+  const std::string v = std::to_string(version);
+  const std::string v5 = Path("v" + v + ".db"), ref = Path("v" + v + "_reference.db");
   std::string digest;
   std::vector<GraspRecord> g;
   int64_t other_id = 0;
@@ -203,11 +210,11 @@ TEST(SchemaMigration, Version5FileGetsTheGroupedRtreeKeepingEveryRow) {
     db.InsertGrasps(&g);
     digest = FormatDigest(ContentDigest(db));
   }
-  Raw(v5, Version5CoaRtreeSql() + "PRAGMA user_version = 5;");
-  Raw(ref, Slurp(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v5.sql"));
+  Raw(v5, OldCoaRtreeSql(version) + "PRAGMA user_version = " + v + ";");
+  Raw(ref, Slurp(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v" + v + ".sql"));
   ASSERT_EQ(Tables(v5), Tables(ref));
   GraspDb db = GraspDb::Open(v5, OpenMode::kReadWrite);
-  EXPECT_EQ(db.schema_version_at_open(), 5);
+  EXPECT_EQ(db.schema_version_at_open(), version);
   EXPECT_EQ(FormatDigest(ContentDigest(db)), digest);
   EXPECT_TRUE(db.Verify().empty()) << ::testing::PrintToString(db.Verify());
   // 160 + 40 grasps of two objects interleaved by id: groups end at every change of object.
@@ -229,10 +236,14 @@ TEST(SchemaMigration, Version5FileGetsTheGroupedRtreeKeepingEveryRow) {
       EXPECT_EQ(db.QueryCoaBox(object, box), expected) << "query " << q;
     }
   }
-  const std::string fresh = Path("fresh5.db");
+  const std::string fresh = Path("fresh" + v + ".db");
   GraspDb::Open(fresh, OpenMode::kCreate);
   EXPECT_EQ(Tables(v5), Tables(fresh));
 }
+
+TEST(SchemaMigration, Version5FileGetsTheGroupedRtreeKeepingEveryRow) { CheckRtreeMigration(5); }
+
+TEST(SchemaMigration, Version6FileGetsTheObjectDimensionKeepingEveryRow) { CheckRtreeMigration(6); }
 
 TEST(PhysicsTable, ConvexPiecesCacheByMeshScaleRepairAndMethod) {
   const std::string path = Path("pieces.db");

@@ -35,13 +35,13 @@ TEST(DbCli, MigrateUpgradesAVersion1FileInPlace) {
   const int info = test::RunBigrasp({"db", "info", path}, dir + "/info.out", dir + "/info.err");
   EXPECT_TRUE(WIFEXITED(info) && WEXITSTATUS(info) == 1);
   EXPECT_EQ(Slurp(dir + "/info.err"), "bigrasp: error: open grasp db '" + path +
-                                          "': schema version 1 is older than this bigrasp's 6; migrate it in "
+                                          "': schema version 1 is older than this bigrasp's 7; migrate it in "
                                           "place with 'bigrasp db migrate " +
                                           path + "' (any plan into it does the same)\n");
   EXPECT_EQ(test::RunBigrasp({"db", "migrate", path}, dir + "/m1.out"), 0);
-  EXPECT_EQ(Slurp(dir + "/m1.out"), path + ": migrated schema version 1 -> 6\n");
+  EXPECT_EQ(Slurp(dir + "/m1.out"), path + ": migrated schema version 1 -> 7\n");
   EXPECT_EQ(test::RunBigrasp({"db", "migrate", path}, dir + "/m2.out"), 0);
-  EXPECT_EQ(Slurp(dir + "/m2.out"), path + ": schema version 6, nothing to migrate\n");
+  EXPECT_EQ(Slurp(dir + "/m2.out"), path + ": schema version 7, nothing to migrate\n");
   const db::GraspDb gdb = db::GraspDb::Open(path, db::OpenMode::kReadOnly);
   EXPECT_TRUE(gdb.Verify().empty());
   ASSERT_TRUE(gdb.FindObject("vase").has_value());

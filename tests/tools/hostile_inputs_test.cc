@@ -480,9 +480,9 @@ TEST(HostileInputs, NewerSchemaIsRefusedByEveryCommandAndLeftAsItIs) {
   const Planned& p = PlannedVase();
   const std::string dir = Scratch(), db = dir + "/newer.db";
   fs::copy_file(p.db, db, fs::copy_options::overwrite_existing);
-  Sql(db, "PRAGMA user_version = 7");
+  Sql(db, "PRAGMA user_version = 8");
   const FileState before = StateOf(db);
-  const std::string line = "database '" + db + "' has schema version 7, newer than this bigrasp's 6; use a newer bigrasp";
+  const std::string line = "database '" + db + "' has schema version 8, newer than this bigrasp's 7; use a newer bigrasp";
   const std::vector<std::vector<std::string>> commands = {
       {"db", "info", db},
       {"db", "verify", db},
