@@ -109,6 +109,18 @@ db::RunObjectStats StatsAfter(const db::RunObjectStats& prev, const RunSummary& 
   return stats;
 }
 
+// extra.setup_s: the object's setup profile, phase -> wall seconds, summed over the sessions that
+// set it up (a resumed object is set up again); extra.triangles: its repaired mesh's triangles.
+db::RunObjectStats WithSetupTimes(db::RunObjectStats stats, const PhaseTimes& times, size_t triangles) {
+  nlohmann::json extra = ParseStatsExtra(stats);
+  extra["triangles"] = triangles;  // of the repaired mesh, for reading the profile
+  nlohmann::json& at = extra["setup_s"];
+  if (!at.is_object()) at = nlohmann::json::object();
+  for (const auto& [name, s] : times.phases()) at[name] = at.value(name, 0.0) + s;
+  stats.extra_json = extra.dump();
+  return stats;
+}
+
 const char* StopKey(RunStop s) {
   switch (s) {
     case RunStop::kTarget: return "target";
@@ -529,7 +541,10 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   if (!std::filesystem::is_regular_file(entry.path)) Fail("load mesh '", entry.path, "': no such file");
   // Complete already (the same decision as MPI rank 0's): nothing to set up, nothing written.
   // The file's hash, once: the completeness test here and the object's row (MakeBegin).
+  PhaseTimes setup_times;  // the object's setup profile (extra.setup_s)
+  PhaseClock clock(&setup_times);
   const std::string mesh_sha256 = Sha256File(entry.path);
+  clock.Lap("hash");
   if (const std::optional<int64_t> stored = sink.Complete({setup.robot, setup.params_json, spec.seed, res.name,
                                                            mesh_sha256, entry.scale, spec.grasps})) {
     log.Info(StrPrintf("object %s: complete (%lld grasps stored for this run): nothing to plan", res.name.c_str(),
@@ -540,6 +555,8 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
     return res;
   }
   PreparedObject obj = PrepareObject(entry.path, *profile, oopt, res.name);
+  clock = PhaseClock(&setup_times);  // PrepareObject's own phases instead
+  setup_times.Merge(obj.times);
   res.name = obj.name;
   log.Info(StrPrintf("object %s: %zu triangles, %zu medial spheres, %zu candidates (%d axis, %d rim, %d shell rim, %d "
                      "palm), %.2f s",
@@ -562,13 +579,18 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
         oopt.candidates.min_neighbors);
   }
   PlannerOptions popt = spec.planner;
+  clock.Lap("log");
   const RestPlan rest = PlanRestSlots(setup, obj, log, &popt);
+  clock.Lap("rest");
   std::shared_ptr<VerdictsByAttempt> verdicts;
   if (spec.validate.enabled) {
     verdicts = std::make_shared<VerdictsByAttempt>();
     SetPhysicsCheck(setup, obj, log, &popt, verdicts);
+    clock.Lap("physics");
   }
   PlannerContext context(profile, obj.mesh, obj.candidates, setup.arms_map, popt);
+  clock = PhaseClock(&setup_times);
+  setup_times.Merge(context.setup_times(), "context.");
 
   const ObjectBegin begin = MakeBegin(setup, entry, obj, mesh_sha256, context, rest.stable);
   // The storage under the database failed (disk full, file size limit): not this object's fault
@@ -585,6 +607,9 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
   } catch (const db::StorageError& e) {
     throw storage_failed(e);
   }
+  clock.Lap("begin");
+  log.Info(StrPrintf("object %s: setup %.3f s: %s", res.name.c_str(), setup_times.Total(),
+                     FormatPhaseTimes(setup_times).c_str()));
   res.run_id = rs.run_id;
   res.object_id = rs.object_id;
   if (rs.first_attempt > 0)
@@ -595,7 +620,7 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
 
   // From here on the object is 'running': every way out sets its final status.
   try {
-    db::RunObjectStats stats = rs.prev;
+    db::RunObjectStats stats = WithSetupTimes(rs.prev, setup_times, obj.mesh.NumTriangles());
     stats.run_id = rs.run_id;
     stats.object_id = rs.object_id;
     RunSummary& sum = res.session;

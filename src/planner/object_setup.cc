@@ -1,7 +1,6 @@
 #include "planner/object_setup.h"
 
 #include <algorithm>
-#include <chrono>
 
 #include "core/strings.h"
 #include "geometry/mesh_io.h"
@@ -11,16 +10,20 @@ namespace bigrasp {
 
 PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& profile,
                              const ObjectSetupOptions& options, const std::string& name) {
-  const auto t0 = std::chrono::steady_clock::now();
   PreparedObject po;
+  PhaseClock clock(&po.times);
   po.name = name.empty() ? FileStem(mesh_path) : name;
   po.mesh_path = mesh_path;
   po.scale = options.scale;
   MeshLoadOptions lo;
   lo.scale = options.scale;
   lo.max_triangles = options.max_triangles;
-  po.mesh = LoadRepairedMesh(mesh_path, lo, options.repair, &po.repair);
+  po.mesh = LoadMesh(mesh_path, lo);
+  clock.Lap("load");
+  po.repair = RepairObjectMesh(&po.mesh, options.repair);
+  clock.Lap("repair");
   po.medial = ComputeMedialAxis(po.mesh, options.medial, options.seed);
+  clock.Lap("medial");
   // Medial candidates are closed on by the hands with fingers (a palm-only hand only presses).
   const bool palm_only[2] = {profile.hand(Side::kLeft).palm_only(), profile.hand(Side::kRight).palm_only()};
   CandidateOptions co = options.candidates;
@@ -32,6 +35,7 @@ PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& p
     // A thin shell's open rims (holes the repair left open): the medial axis has no sphere there.
     const auto rims = ComputeShellRimCandidates(po.mesh, po.repair.open_loops, co, &po.candidate_stats);
     po.candidates.insert(po.candidates.end(), rims.begin(), rims.end());
+    clock.Lap("candidates");
   }
   if (options.palm.enabled) {
     PalmCandidateOptions pc = options.palm;
@@ -40,8 +44,9 @@ PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& p
     const RayScene scene(po.mesh);
     const auto palms = ComputePalmCandidates(po.mesh, scene, pc, &po.palm_stats);
     po.candidates.insert(po.candidates.end(), palms.begin(), palms.end());
+    clock.Lap("palm");
   }
-  po.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  po.seconds = po.times.Total();
   return po;
 }
 

@@ -2,6 +2,7 @@
 // medial spheres and the single-hand grasp candidates for a robot's hands.
 #pragma once
 
+#include "core/phase_times.h"
 #include "core/strings.h"  // FileStem
 
 #include <cstdint>
@@ -44,7 +45,8 @@ struct PreparedObject {
   std::vector<GraspCandidate> candidates;  ///< medial candidates first, then palm candidates
   CandidateStats candidate_stats;
   PalmCandidateStats palm_stats;
-  double seconds = 0.0;     ///< load + medial axis + candidates
+  double seconds = 0.0;     ///< load + medial axis + candidates (times.Total())
+  PhaseTimes times;         ///< load, repair, medial, candidates, palm (wall s)
 };
 
 /// Loads `mesh_path` (LoadRepairedMesh with options.repair) and computes its candidates. The candidates' radius limit is the smaller of

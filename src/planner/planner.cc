@@ -87,6 +87,9 @@ void AttemptStats::Add(const AttemptStats& o) {
 }
 
 struct PlannerContext::Impl {
+  // First, so the laps below time the members in their order of construction.
+  PhaseTimes times;
+  PhaseClock clock{&times};
   std::shared_ptr<const RobotProfile> profile;
   PlannerOptions options;
   std::vector<GraspCandidate> candidates;
@@ -150,11 +153,13 @@ struct PlannerContext::Impl {
         base_chain(profile->BaseChain()),
         hands{HandModel::Build(*profile, Side::kLeft, opt.hand_model),
               HandModel::Build(*profile, Side::kRight, opt.hand_model)},
-        object(obj),
-        closing(obj, opt.closing_object),
-        hand_collider(obj),
-        scene(*profile, obj),
-        object_geometry(CollisionGeometry::FromMesh(obj)) {
+        // (a, b) laps the member before, then constructs this one from b
+        object((clock.Lap("robot"), obj)),
+        closing((clock.Lap("copy"), obj), opt.closing_object),
+        hand_collider((clock.Lap("closing"), obj)),
+        scene((clock.Lap("collider"), *profile), obj),
+        object_geometry((clock.Lap("scene"), CollisionGeometry::FromMesh(obj))) {
+    clock.Lap("object_geometry");
     const int n = static_cast<int>(candidates.size());
     for (int h = 0; h < 2; ++h) {
       const OpenHandClearance clearance(hands[h], closing, obj);
@@ -178,6 +183,7 @@ struct PlannerContext::Impl {
                                      &X_OG[h][k]);
       });
     }
+    clock.Lap("placement");
     for (int h = 0; h < 2; ++h) {
       hand_geometry[h].resize(hands[h].num_links());
       for (int li : hands[h].collision_links())
@@ -192,6 +198,7 @@ struct PlannerContext::Impl {
     rho = 0.0;
     for (const auto& v : obj.vertices) rho = std::max(rho, (v - com).norm());
     if (!(rho > 0)) Fail("plan: object '", obj.source, "' has zero extent");
+    clock.Lap("hand_geometry");
   }
 };
 
@@ -212,6 +219,7 @@ double PlannerContext::torque_scale() const { return impl_->rho; }
 const ReachMap* PlannerContext::arms_map() const { return impl_->arms_map.get(); }
 const HandModel& PlannerContext::hand(int h) const { return impl_->hands[h]; }
 const ClosingObject& PlannerContext::closing_object() const { return impl_->closing; }
+const PhaseTimes& PlannerContext::setup_times() const { return impl_->times; }
 bool PlannerContext::closing_first() const { return impl_->closing_first; }
 
 struct PlannerWorkspace::Impl {

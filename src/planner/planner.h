@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "core/phase_times.h"
 #include "core/types.h"
 #include "geometry/mesh.h"
 #include "grasp/contact.h"
@@ -212,6 +213,9 @@ class PlannerContext {
   /// The hand model of the left (0) or right (1) hand, as the planner closes it.
   const HandModel& hand(int h) const;
   /// The object as the hands close on it (ray scene, feature points, distance bound).
+  /// Wall time of this context's construction by part (robot models, closing object, colliders,
+  /// open-hand placement of every candidate, ...): the "context.*" phases of the setup profile.
+  const PhaseTimes& setup_times() const;
   const ClosingObject& closing_object() const;
   /// The order of the checks every attempt on this object uses (AttemptStats::closing_first),
   /// known before the first attempt: a progress line printed before any attempt ends shows it.
