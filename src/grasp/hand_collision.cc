@@ -126,16 +126,43 @@ const Eigen::AlignedBox3d& MeshCollider::bounds() const { return impl_->bounds; 
 
 bool MeshCollider::Intersects(const TriangleMesh& mesh_F, const Pose& X_OF) const {
   const TriangleMesh& obj = impl_->mesh;
+  // The vertices in O once (a vertex is shared by about six triangles), and their box: the object
+  // triangles whose box meets it are the only ones any triangle of mesh_F can meet. A pair is
+  // tested exactly when the two triangles' boxes overlap, as a descent per triangle would test it,
+  // so the answer is the same; only the order of the tests differs.
+  std::vector<Vec3> v(mesh_F.vertices.size());
+  Eigen::AlignedBox3d all;
+  for (size_t i = 0; i < v.size(); ++i) {
+    v[i] = X_OF * mesh_F.vertices[i];
+    all.extend(v[i]);
+  }
+  if (!impl_->bounds.intersects(all)) return false;
+  constexpr size_t kMaxNear = 64;  // more near triangles: descend the BVH per triangle instead
+  std::vector<int> near;
+  bool many = false;
+  impl_->ForOverlapping(all, [&](int o) {
+    near.push_back(o);
+    many = near.size() > kMaxNear;
+    return many;
+  });
+  if (near.empty()) return false;
   for (size_t t = 0; t < mesh_F.NumTriangles(); ++t) {
-    const Vec3 a0 = X_OF * mesh_F.Corner(t, 0), a1 = X_OF * mesh_F.Corner(t, 1), a2 = X_OF * mesh_F.Corner(t, 2);
+    const auto& tri = mesh_F.triangles[t];
+    const Vec3 &a0 = v[tri[0]], &a1 = v[tri[1]], &a2 = v[tri[2]];
     Eigen::AlignedBox3d box(a0);
     box.extend(a1);
     box.extend(a2);
     if (!impl_->bounds.intersects(box)) continue;
-    const bool hit = impl_->ForOverlapping(box, [&](int o) {
+    auto test = [&](int o) {
       return TrianglesIntersect(a0, a1, a2, obj.Corner(o, 0), obj.Corner(o, 1), obj.Corner(o, 2));
-    });
-    if (hit) return true;
+    };
+    if (many) {
+      if (impl_->ForOverlapping(box, test)) return true;
+      continue;
+    }
+    for (const int o : near) {
+      if (impl_->tri_box[o].intersects(box) && test(o)) return true;
+    }
   }
   return false;
 }

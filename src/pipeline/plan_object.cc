@@ -162,6 +162,7 @@ PlanSetup MakePlanSetup(const RunSpec& spec_in, const PlanLog& log, std::shared_
   spec.object.palm.mu = spec.planner.wrench.mu;  // the opposing walls' cone is the run's friction cone
   setup.profile = std::make_shared<const RobotProfile>(RobotProfile::Load(spec.robot));
   const RobotProfile& profile = *setup.profile;
+  setup.planner_robot = std::make_shared<const PlannerRobot>(setup.profile, spec.planner.hand_model);
   if (rest.enabled()) {
     const ReachMap base = LoadRobotReachMap(rest.base_map, profile, ReachChainKind::kBase);
     spec.rest.base_map_sha256 = Sha256File(rest.base_map);
@@ -588,7 +589,7 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
     SetPhysicsCheck(setup, obj, log, &popt, verdicts);
     clock.Lap("physics");
   }
-  PlannerContext context(profile, obj.mesh, obj.candidates, setup.arms_map, popt);
+  PlannerContext context(profile, obj.mesh, obj.candidates, setup.arms_map, popt, setup.planner_robot);
   clock = PhaseClock(&setup_times);
   setup_times.Merge(context.setup_times(), "context.");
 

@@ -46,6 +46,9 @@ struct PlanSetup {
   /// plan --rest: the base map projected onto (height, up direction in C), built once per run
   /// from spec.rest.base_map (reach/rest_reach.h); null without --rest.
   std::shared_ptr<const RestReachMap> rest_reach;
+  /// The planner's robot part (chains, hand models, hand link geometry), built once and shared by
+  /// every object's PlannerContext.
+  std::shared_ptr<const PlannerRobot> planner_robot;
 };
 
 /// Checks the spec's values, loads the robot, (with --rest) loads spec.rest.base_map and projects

@@ -86,6 +86,49 @@ void AttemptStats::Add(const AttemptStats& o) {
   collision_checks += o.collision_checks;
 }
 
+struct PlannerRobot::Impl {
+  Impl(std::shared_ptr<const RobotProfile> p, const HandModelOptions& o)
+      : profile(std::move(p)),
+        hand_options(o),
+        chains(BimanualChains::FromProfile(*profile)),
+        base_chain(profile->BaseChain()),
+        hands{HandModel::Build(*profile, Side::kLeft, o), HandModel::Build(*profile, Side::kRight, o)} {
+    // Collision geometry of each hand link with a mesh (index: HandModel link), for the closed
+    // hands' overlap test.
+    for (int h = 0; h < 2; ++h) {
+      hand_geometry[h].resize(hands[h].num_links());
+      for (int li : hands[h].collision_links())
+        hand_geometry[h][li] = std::make_unique<CollisionGeometry>(CollisionGeometry::FromMesh(hands[h].links()[li].mesh_K));
+    }
+  }
+  std::shared_ptr<const RobotProfile> profile;
+  HandModelOptions hand_options;
+  BimanualChains chains;
+  Chain base_chain;
+  HandModel hands[2];
+  std::vector<std::unique_ptr<CollisionGeometry>> hand_geometry[2];
+};
+
+PlannerRobot::PlannerRobot(std::shared_ptr<const RobotProfile> profile, const HandModelOptions& hand_model)
+    : impl_(std::make_unique<const Impl>(std::move(profile), hand_model)) {}
+PlannerRobot::~PlannerRobot() = default;
+const RobotProfile& PlannerRobot::profile() const { return *impl_->profile; }
+bool PlannerRobot::Fits(const RobotProfile& profile, const HandModelOptions& o) const {
+  const HandModelOptions& m = impl_->hand_options;
+  return &profile == impl_->profile.get() && m.sample_spacing == o.sample_spacing &&
+         m.sample_group_cell == o.sample_group_cell && m.sample_cluster_cell == o.sample_cluster_cell &&
+         m.cylinder_segments == o.cylinder_segments && m.sphere_subdivisions == o.sphere_subdivisions &&
+         m.seed == o.seed;
+}
+
+namespace {
+std::shared_ptr<const PlannerRobot> RobotFor(std::shared_ptr<const RobotProfile> profile, const HandModelOptions& o,
+                                             std::shared_ptr<const PlannerRobot> given) {
+  if (given && given->Fits(*profile, o)) return given;
+  return std::make_shared<const PlannerRobot>(std::move(profile), o);
+}
+}  // namespace
+
 struct PlannerContext::Impl {
   // First, so the laps below time the members in their order of construction.
   PhaseTimes times;
@@ -96,9 +139,14 @@ struct PlannerContext::Impl {
   std::vector<Pose> X_OG[2];
   std::vector<char> usable[2];
   std::shared_ptr<const ReachMap> arms_map;
-  BimanualChains chains;
-  Chain base_chain;
-  HandModel hands[2];
+  // The robot's part (shared by the objects of a run) and views of it.
+  std::shared_ptr<const PlannerRobot> robot;
+  const BimanualChains& chains;
+  const Chain& base_chain;
+  const HandModel* hands;  // [2]
+  // Collision geometry of each hand link with a mesh (index: HandModel link), for the closed
+  // hands' overlap test.
+  const std::vector<std::unique_ptr<CollisionGeometry>>* hand_geometry;  // [2]
   TriangleMesh object;
   ClosingObject closing;       // Embree scene, feature points and distance bound for hand closing
   MeshCollider hand_collider;  // exact open-hand vs object test
@@ -111,9 +159,6 @@ struct PlannerContext::Impl {
   mutable std::vector<ClosingResult> closed[2];
   // The closings come before the IK (RunAttempt) when the hands have few usable candidates.
   bool closing_first = false;
-  // Collision geometry of each hand link with a mesh (index: HandModel link), for the closed
-  // hands' overlap test.
-  std::vector<std::unique_ptr<CollisionGeometry>> hand_geometry[2];
   // The object for point distances (stored contacts on the object, stored_contact_tolerance).
   CollisionGeometry object_geometry;
   CollisionGeometry point = CollisionGeometry::Sphere(1e-6);
@@ -144,15 +189,16 @@ struct PlannerContext::Impl {
 
   Impl(std::shared_ptr<const RobotProfile> p, const TriangleMesh& obj,
        std::vector<GraspCandidate> cands, std::shared_ptr<const ReachMap> map,
-       const PlannerOptions& opt)
+       const PlannerOptions& opt, std::shared_ptr<const PlannerRobot> given)
       : profile(std::move(p)),
         options(opt),
         candidates(std::move(cands)),
         arms_map(std::move(map)),
-        chains(BimanualChains::FromProfile(*profile)),
-        base_chain(profile->BaseChain()),
-        hands{HandModel::Build(*profile, Side::kLeft, opt.hand_model),
-              HandModel::Build(*profile, Side::kRight, opt.hand_model)},
+        robot(RobotFor(profile, opt.hand_model, std::move(given))),
+        chains(robot->impl().chains),
+        base_chain(robot->impl().base_chain),
+        hands(robot->impl().hands),
+        hand_geometry(robot->impl().hand_geometry),
         // (a, b) laps the member before, then constructs this one from b
         object((clock.Lap("robot"), obj)),
         closing((clock.Lap("copy"), obj), opt.closing_object),
@@ -185,9 +231,6 @@ struct PlannerContext::Impl {
     }
     clock.Lap("placement");
     for (int h = 0; h < 2; ++h) {
-      hand_geometry[h].resize(hands[h].num_links());
-      for (int li : hands[h].collision_links())
-        hand_geometry[h][li] = std::make_unique<CollisionGeometry>(CollisionGeometry::FromMesh(hands[h].links()[li].mesh_K));
       closed[h].resize(n);
       closed_once[h] = std::make_unique<std::once_flag[]>(static_cast<size_t>(std::max(n, 1)));
     }
@@ -198,16 +241,16 @@ struct PlannerContext::Impl {
     rho = 0.0;
     for (const auto& v : obj.vertices) rho = std::max(rho, (v - com).norm());
     if (!(rho > 0)) Fail("plan: object '", obj.source, "' has zero extent");
-    clock.Lap("hand_geometry");
+    clock.Lap("closed");
   }
 };
 
 PlannerContext::PlannerContext(std::shared_ptr<const RobotProfile> profile,
                                const TriangleMesh& object_O, std::vector<GraspCandidate> candidates,
                                std::shared_ptr<const ReachMap> arms_map,
-                               const PlannerOptions& options)
+                               const PlannerOptions& options, std::shared_ptr<const PlannerRobot> robot)
     : impl_(std::make_unique<Impl>(std::move(profile), object_O, std::move(candidates),
-                                   std::move(arms_map), options)) {}
+                                   std::move(arms_map), options, std::move(robot))) {}
 PlannerContext::~PlannerContext() = default;
 const RobotProfile& PlannerContext::profile() const { return *impl_->profile; }
 const PlannerOptions& PlannerContext::options() const { return impl_->options; }

@@ -187,15 +187,39 @@ struct AttemptResult {
 /// surface (area centroid). Frame of the mesh. Throws Error for a mesh without area.
 Vec3 ObjectCenterOfMass(const TriangleMesh& mesh);
 
+/// The object-independent part of a PlannerContext: the bimanual and base chains, both hand models
+/// (HandModel::Build with `hand_model`: link meshes loaded and sampled) and the hand links'
+/// collision geometry. About 0.2 s for ARMAR-III, so a library run builds it once
+/// (pipeline::PlanSetup) and gives it to every object's context. Immutable; shared by threads.
+class PlannerRobot {
+ public:
+  PlannerRobot(std::shared_ptr<const RobotProfile> profile, const HandModelOptions& hand_model);
+  ~PlannerRobot();
+  PlannerRobot(const PlannerRobot&) = delete;
+  PlannerRobot& operator=(const PlannerRobot&) = delete;
+  const RobotProfile& profile() const;
+  /// Whether a context for `profile` with `hand_model` may use this one (same profile object, same
+  /// hand model options).
+  bool Fits(const RobotProfile& profile, const HandModelOptions& hand_model) const;
+
+  struct Impl;
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<const Impl> impl_;
+};
+
 /// Everything the attempts share (immutable; safe to use from many threads). Built once per
 /// (robot, object).
 class PlannerContext {
  public:
   /// object_O: the object mesh in its frame O (after scaling). candidates: its single-hand
   /// candidates. arms_map may be null (then use_reach_map is ignored). Copies what it needs.
+  /// robot: the robot's part built before (PlannerRobot), used when it Fits(profile,
+  /// options.hand_model), else (or when null) built here; the results are the same either way.
   PlannerContext(std::shared_ptr<const RobotProfile> profile, const TriangleMesh& object_O,
                  std::vector<GraspCandidate> candidates, std::shared_ptr<const ReachMap> arms_map,
-                 const PlannerOptions& options);
+                 const PlannerOptions& options, std::shared_ptr<const PlannerRobot> robot = nullptr);
   ~PlannerContext();
   PlannerContext(const PlannerContext&) = delete;
   PlannerContext& operator=(const PlannerContext&) = delete;
@@ -212,10 +236,10 @@ class PlannerContext {
   const ReachMap* arms_map() const;
   /// The hand model of the left (0) or right (1) hand, as the planner closes it.
   const HandModel& hand(int h) const;
-  /// The object as the hands close on it (ray scene, feature points, distance bound).
   /// Wall time of this context's construction by part (robot models, closing object, colliders,
   /// open-hand placement of every candidate, ...): the "context.*" phases of the setup profile.
   const PhaseTimes& setup_times() const;
+  /// The object as the hands close on it (ray scene, feature points, distance bound).
   const ClosingObject& closing_object() const;
   /// The order of the checks every attempt on this object uses (AttemptStats::closing_first),
   /// known before the first attempt: a progress line printed before any attempt ends shows it.

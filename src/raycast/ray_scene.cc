@@ -14,6 +14,7 @@ struct RayScene::Impl {
   RTCScene scene = nullptr;
   TriangleMesh mesh;
   std::vector<Vec3> unit_normals;
+  double crossing_step = 0.0;  // CountCrossings' step past a hit: 1e-6 x max(1 m, the mesh's largest side)
   ~Impl() {
     if (scene != nullptr) rtcReleaseScene(scene);
     if (device != nullptr) rtcReleaseDevice(device);
@@ -24,6 +25,7 @@ RayScene::RayScene(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
   if (mesh.triangles.empty() || mesh.vertices.empty()) Fail("build ray scene for '", mesh.source, "': 0 triangles");
   Impl& m = *impl_;
   m.mesh = mesh;
+  m.crossing_step = 1e-6 * std::max(1.0, mesh.Bounds().sizes().maxCoeff());
   m.device = rtcNewDevice(nullptr);
   BIGRASP_CHECK(m.device != nullptr, "rtcNewDevice failed: ", static_cast<int>(rtcGetDeviceError(nullptr)));
   m.scene = rtcNewScene(m.device);
@@ -110,7 +112,7 @@ int RayScene::CountCrossings(const Vec3& origin, const Vec3& dir_in, double tmax
   const double len = dir_in.norm();
   if (!(len > 0)) return 0;
   const Vec3 dir = dir_in / len;
-  const double eps = 1e-6 * std::max(1.0, impl_->mesh.Bounds().sizes().maxCoeff());
+  const double eps = impl_->crossing_step;
   int n = 0;
   double t = 0.0;
   while (n < 100000) {
