@@ -105,12 +105,15 @@ if tf:
         print("| %s | %.1f | %.1f %% |" % (label, v, 100 * v / tf[0]))
 
 
+def base(name):  # a real mesh's objects are named MESH_s<scale>
+    return name.rsplit("_s", 1)[0]
+
+
 def cls(o):
     k = kinds.get(o["name"], "?")
-    n = o["triangles"] or 0
     if k == "real":
-        k = "real meshes"
-    return "%s, %s triangles" % (k, "<= 200" if n <= 200 else "201-1200" if n <= 1200 else "1201-8000" if n <= 8000 else "> 8000")
+        return "`%s`" % base(o["name"])
+    return "generated %s" % k
 
 
 groups = {}
@@ -143,11 +146,11 @@ print()
 print("All phases, summed over the library (s): " + ", ".join("%s %.1f" % (k, tot[k]) for k in phases))
 
 scans = [sum(o["setup"].values()) for o in objs if kinds.get(o["name"]) == "scan"]
-big = [sum(o["setup"].values()) for o in objs if (o["triangles"] or 0) > 8000]
+big = [sum(o["setup"].values()) for o in objs if o["name"].startswith("ycb_")]
 print()
-print("Targets (issue 31, item 5): setup <= 0.3 s per 800-triangle scan: the %d generated scans (832 triangles "
-      "before repair) take %.3f s mean, %.3f s p90; <= 1 s per 16 k-triangle scan: the %d objects over 8000 "
-      "triangles take %.3f s mean, %.3f s p90." % (
+print("Targets (issue 31, item 5): setup <= 0.3 s per 800-triangle scan: the %d generated scans (832 triangles) "
+      "take %.3f s mean, %.3f s p90; <= 1 s per 16 k-triangle scan: the %d objects of the two YCB scans (16 k "
+      "triangles each) take %.3f s mean, %.3f s p90." % (
           len(scans), statistics.mean(scans) if scans else float("nan"), pct(scans, 0.9), len(big),
           statistics.mean(big) if big else float("nan"), pct(big, 0.9)))
 
@@ -176,8 +179,8 @@ if tf:
     print()
     print("| model | 6000 x 1500 on 64 cores |")
     print("|---|---|")
-    print("| core-seconds held (setup on one core of two, as now) | %.1f h |" % (proj / 3600))
-    print("| setup on one core while the other plans (not built yet) | %.1f h |" % (proj_1 / 3600))
+    print("| core-seconds held (setup on one core of two, as now) | %.2f h |" % (proj / 3600))
+    print("| setup on one core while the other plans (not built yet) | %.2f h |" % (proj_1 / 3600))
     print()
     print("Per-grasp cost at 1500 grasps per object is extrapolated from %d; the writer (one rank, >= 100 k inserts "
           "per CPU second, docs/bench/db.md) stores 9 M grasps in ~90 s, not a limit." % grasps_asked)
