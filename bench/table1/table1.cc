@@ -67,6 +67,7 @@ ObjectCase ParseCase(const std::string& spec) {
 
 struct Row {
   std::string object, optimizer;
+  bool palm = false;  // palm candidates on (plan's default) or off (--no-palm: the paper's method)
   PaperRow paper;
   int threads = 0, grasps = 0;
   uint64_t attempts = 0;
@@ -137,29 +138,35 @@ int main(int argc, char** argv) try {
   }
   std::vector<Row> rows;
   for (const ObjectCase& oc : cases) {
-    ObjectSetupOptions oo;
-    oo.scale = oc.scale;
-    // Table I reproduces the paper's method: its medial candidates only (no palm candidates, which
-    // bigrasp adds for parts too big for one hand; `plan --no-palm` does the same).
-    oo.palm.enabled = false;
-    const auto t0 = std::chrono::steady_clock::now();
-    const PreparedObject obj = PrepareObject(oc.path, *profile, oo);
-    for (const char* optimizer : {"nullspace", "paper"}) {
-      PlannerOptions po;
-      po.manip.optimizer = ParseManipOptimizer(optimizer);
-      const bool paper = std::string(optimizer) == "paper";
-      for (int threads : paper ? std::vector<int>{2} : std::vector<int>{1, 2}) {
-        // A fresh context per run, as `plan` has: its per-candidate closings are computed on first
-        // use, and a context reused from the previous run would start with them all done.
-        PlannerContext ctx(profile, obj.mesh, obj.candidates, map, po);
-        const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        Row r = RunCase(ctx, oc.label, threads, paper ? paper_grasps : grasps, 1);
-        r.candidates = obj.candidates.size();
-        r.paper = oc.paper;
-        r.setup_s = setup_s;
-        std::fprintf(stderr, "%s %s %d threads: %d grasps in %.2f s\n", oc.label.c_str(), optimizer,
-                     threads, r.grasps, r.wall_s);
-        rows.push_back(r);
+    // Table I reproduces the paper's method: its medial candidates only (palm off, as `plan
+    // --no-palm`); plan's default adds palm candidates for parts too big for one hand (palm on).
+    for (const bool palm : {false, true}) {
+      ObjectSetupOptions oo;
+      oo.scale = oc.scale;
+      oo.palm.enabled = palm;
+      oo.palm.mu = PlannerOptions{}.wrench.mu;  // as plan sets it: the run's friction
+      const auto t0 = std::chrono::steady_clock::now();
+      const PreparedObject obj = PrepareObject(oc.path, *profile, oo);
+      for (const char* optimizer : {"nullspace", "paper"}) {
+        PlannerOptions po;
+        po.manip.optimizer = ParseManipOptimizer(optimizer);
+        const bool paper = std::string(optimizer) == "paper";
+        if (paper && palm) continue;  // the paper's Algorithm 2 with the paper's candidates only
+        for (int threads : paper ? std::vector<int>{2} : std::vector<int>{1, 2}) {
+          // A fresh context per run, as `plan` has: its per-candidate closings are computed on
+          // first use, and a context reused from the previous run would start with them all done.
+          PlannerContext ctx(profile, obj.mesh, obj.candidates, map, po);
+          const double setup_s =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          Row r = RunCase(ctx, oc.label, threads, paper ? paper_grasps : grasps, 1);
+          r.candidates = obj.candidates.size();
+          r.paper = oc.paper;
+          r.setup_s = setup_s;
+          r.palm = palm;
+          std::fprintf(stderr, "%s %s %s %d threads: %d grasps in %.2f s\n", oc.label.c_str(),
+                       palm ? "palm" : "no-palm", optimizer, threads, r.grasps, r.wall_s);
+          rows.push_back(r);
+        }
       }
     }
   }
@@ -172,20 +179,23 @@ int main(int argc, char** argv) try {
      << (arms_map.empty() ? "build" : "load") << "). Paper row per object: ";
   for (size_t c = 0; c < cases.size(); ++c) md << (c ? ", " : "") << cases[c].label << " -> " << cases[c].paper.name;
   md << ".\n\n"
-     << "| object | optimiser | threads | grasps | wall ms/grasp | grasps/s | thread ms/grasp | paper ms/grasp | "
-        "cands/grasp (paper) | hyp/grasp (paper) | cluster ms/hyp (paper) | wrench ms/hyp (paper) | "
+     << "| object | candidates | optimiser | threads | grasps | wall ms/grasp | grasps/s | thread "
+        "ms/grasp | paper ms/grasp | "
+        "cands/grasp (paper) | hyp/grasp (paper) | cluster ms/hyp (paper) | wrench ms/hyp (paper) "
+        "| "
         "collision ms/check (paper) | close ms/hyp |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   char buf[1024];
   for (const Row& r : rows) {
     const PaperRow& p = r.paper;
     const std::string paper_ms = p.ms_per_grasp > 0 ? std::to_string(p.ms_per_grasp) : "-";
     std::snprintf(buf, sizeof(buf),
-                  "| %s | %s | %d | %d | %.1f | %.1f | %.1f | %s | %.1f (%s) | %.2f (%s) | %.2f (%s) | %.2f (%s) | %.4f (%s) | %.2f |\n",
-                  r.object.c_str(), r.optimizer.c_str(), r.threads, r.grasps,
-                  1e3 * Div(r.wall_s, r.grasps), Div(r.grasps, r.wall_s),
-                  1e3 * Div(r.st.t_total, r.grasps), paper_ms.c_str(), Div(r.st.pairs, r.grasps),
-                  p.cands, Div(r.st.hypotheses, r.grasps), p.hyp,
+                  "| %s | %s | %s | %d | %d | %.1f | %.1f | %.1f | %s | %.1f (%s) | %.2f (%s) | "
+                  "%.2f (%s) | %.2f (%s) | %.4f (%s) | %.2f |\n",
+                  r.object.c_str(), r.palm ? "medial + palm (default)" : "medial (--no-palm)",
+                  r.optimizer.c_str(), r.threads, r.grasps, 1e3 * Div(r.wall_s, r.grasps),
+                  Div(r.grasps, r.wall_s), 1e3 * Div(r.st.t_total, r.grasps), paper_ms.c_str(),
+                  Div(r.st.pairs, r.grasps), p.cands, Div(r.st.hypotheses, r.grasps), p.hyp,
                   1e3 * Div(r.st.t_cluster + r.st.t_optimize, r.st.clusters), p.cluster_ms,
                   1e3 * Div(r.st.t_wrench, r.st.hypotheses), p.wrench_ms,
                   1e3 * Div(r.st.t_collision, r.st.ik_solved), p.collision_ms,
@@ -195,14 +205,16 @@ int main(int argc, char** argv) try {
   md << "\nFunnel per object (default optimiser, 2 threads): attempts, first-candidate draws, "
         "reachable right-hand candidates after the map filter (line 3), pairs tried, IK solved, "
         "collision-free, force closure, clusters, zero-volume clusters discarded.\n\n"
-     << "| object | candidates | attempts | draws | reachable | pairs | IK solved | collision-free | force closure | clusters | zero volume |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "| object | palm | candidates | attempts | draws | reachable | pairs | IK solved | "
+        "collision-free | force closure | clusters | zero volume |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows) {
     if (r.optimizer != "nullspace" || r.threads != 2) continue;
-    std::snprintf(buf, sizeof(buf), "| %s | %zu | %llu | %d | %d | %d | %d | %d | %d | %d | %d |\n",
-                  r.object.c_str(), r.candidates, static_cast<unsigned long long>(r.attempts),
-                  r.st.first_draws, r.st.reachable, r.st.pairs, r.st.ik_solved, r.st.hypotheses,
-                  r.st.force_closure, r.st.clusters, r.st.zero_volume);
+    std::snprintf(
+        buf, sizeof(buf), "| %s | %s | %zu | %llu | %d | %d | %d | %d | %d | %d | %d | %d |\n",
+        r.object.c_str(), r.palm ? "on" : "off", r.candidates,
+        static_cast<unsigned long long>(r.attempts), r.st.first_draws, r.st.reachable, r.st.pairs,
+        r.st.ik_solved, r.st.hypotheses, r.st.force_closure, r.st.clusters, r.st.zero_volume);
     md << buf;
   }
   md << "\n![Table I](table1.png)\n";
@@ -211,7 +223,10 @@ int main(int argc, char** argv) try {
   // Bar chart: valid grasps per second (log scale) per object, 1 and 2 threads, vs the paper.
   const int W = 1100, H = 520, left = 90, bottom = 430, top = 70;
   render::Image img(W, H);
-  render::DrawText(&img, left, 20, "valid bimanual grasps per second (log scale): paper (grey) vs bigrasp 1 thread, 2 threads, paper's Algorithm 2", Vec3(0, 0, 0), 2);
+  render::DrawText(&img, left, 20,
+                   "valid bimanual grasps per second (log scale): paper (grey) vs bigrasp "
+                   "--no-palm 1, 2 threads, paper's Algorithm 2; default (palm) 1, 2 threads",
+                   Vec3(0, 0, 0), 1);
   const double lo = -1.0, hi = 3.0;  // 0.1 .. 1000 grasps/s
   auto ypix = [&](double v) { return bottom - (std::log10(std::max(v, 0.1)) - lo) / (hi - lo) * (bottom - top); };
   for (int e = -1; e <= 3; ++e) {
@@ -226,7 +241,9 @@ int main(int argc, char** argv) try {
     if (cases[c].paper.ms_per_grasp > 0) bars.push_back({1000.0 / cases[c].paper.ms_per_grasp, Vec3(0.6, 0.6, 0.6)});
     for (const Row& r : rows) {
       if (r.object != cases[c].label) continue;
-      const Vec3 col = r.optimizer == "paper" ? render::CategoryColor(3) : render::CategoryColor(r.threads - 1);
+      const Vec3 col = r.optimizer == "paper" ? render::CategoryColor(3)
+                       : r.palm               ? render::CategoryColor(3 + r.threads)
+                                              : render::CategoryColor(r.threads - 1);
       bars.push_back({Div(r.grasps, r.wall_s), col});
     }
     const int bw = (group_w - 30) / static_cast<int>(bars.size());
