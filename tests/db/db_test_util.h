@@ -1,6 +1,9 @@
-// Shared helpers for the db tests: random but valid records and a scratch directory.
+// Shared helpers for the db tests: random but valid records, scratch directories and paths, raw
+// SQLite reads.
 #pragma once
 
+#include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -108,6 +111,41 @@ inline SeededDb Seed(GraspDb& db, const std::string& object_name = "vase") {
   run.seed = 42;
   s.run_id = db.BeginRun(run);
   return s;
+}
+
+/// A fresh path for `name` in ::testing::TempDir()/dir: the directory made, the file and its -wal
+/// and -shm removed.
+inline std::string FreshPath(const std::string& dir, const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/" + dir;
+  std::filesystem::create_directories(d);
+  const std::string p = d + "/" + name;
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(p + suffix);
+  return p;
+}
+
+/// Runs `sql` on a raw SQLite connection to `path` (to build foreign files and to tamper with a
+/// database); a failing open or statement fails the test.
+inline void RawExec(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* msg = nullptr;
+  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &msg);
+  EXPECT_EQ(rc, SQLITE_OK) << (msg ? msg : "");
+  sqlite3_free(msg);
+  sqlite3_close(db);
+}
+
+/// The first column of the first row that `sql` gives on the file `path`, opened read-only with
+/// SQLite itself (not GraspDb), or -1 without a row; a failing open or statement fails the test.
+inline int64_t RawInt(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  const int64_t v = sqlite3_step(st) == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -1;
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return v;
 }
 
 /// The message of the bigrasp::Error that f() throws, or "" if it throws none.

@@ -22,13 +22,7 @@ using testing::ErrorOf;
 using testing::RandomGrasp;
 using testing::Seed;
 
-std::string Path(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "/grasp_columns";
-  std::filesystem::create_directories(d);
-  const std::string p = d + "/" + name;
-  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(p + suffix);
-  return p;
-}
+std::string Path(const std::string& name) { return testing::FreshPath("grasp_columns", name); }
 
 // Every column of row i equals the record's fields (the record read is the reference).
 void ExpectRowEquals(const GraspColumns& c, size_t i, const GraspRecord& g, size_t* contact) {

@@ -17,23 +17,11 @@ namespace bigrasp::db {
 namespace {
 
 using testing::ErrorOf;
-
 using testing::RandomGrasp;
+using testing::RawExec;
+using testing::RawInt;
 using testing::ScratchDir;
 using testing::Seed;
-
-// Runs SQL on a raw connection (to build foreign files and to tamper with a database).
-void RawExec(const std::string& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  char* msg = nullptr;
-  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &msg);
-  EXPECT_EQ(rc, SQLITE_OK) << (msg ? msg : "");
-  sqlite3_free(msg);
-  sqlite3_close(db);
-}
-
-int64_t RawInt(const std::string& path, const std::string& sql);  // below, with the migration tests
 
 bool Contains(const std::vector<std::string>& lines, const std::string& needle) {
   for (const auto& l : lines) {
@@ -896,17 +884,6 @@ V1Fixture MakeVersion1File(const ScratchDir& dir, int version = 1) {
                 "COMMIT; DETACH src;");
   WriteOldGrasps(f.v1, version, f.grasps);  // the trigger fills the R*Tree
   return f;
-}
-
-int64_t RawInt(const std::string& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
-  sqlite3_stmt* st = nullptr;
-  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
-  const int64_t v = sqlite3_step(st) == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -1;
-  sqlite3_finalize(st);
-  sqlite3_close(db);
-  return v;
 }
 
 // The column list (name, type, notnull, default, pk) of a table, as one string.

@@ -19,36 +19,13 @@ namespace bigrasp::db {
 namespace {
 
 using testing::ErrorOf;
+using testing::RawExec;
+using testing::RawInt;
 using testing::RandomGrasp;
 using testing::Seed;
 
-std::string Path(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "/physics_table";
-  std::filesystem::create_directories(d);
-  const std::string p = d + "/" + name;
-  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(p + suffix);
-  return p;
-}
+std::string Path(const std::string& name) { return testing::FreshPath("physics_table", name); }
 
-void Raw(const std::string& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  char* err = nullptr;
-  EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
-  sqlite3_free(err);
-  sqlite3_close(db);
-}
-
-int64_t RawCount(const std::string& path, const char* sql) {
-  sqlite3* db = nullptr;
-  EXPECT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  sqlite3_stmt* s = nullptr;
-  sqlite3_prepare_v2(db, sql, -1, &s, nullptr);
-  const int64_t n = sqlite3_step(s) == SQLITE_ROW ? sqlite3_column_int64(s, 0) : -1;
-  sqlite3_finalize(s);
-  sqlite3_close(db);
-  return n;
-}
 constexpr int kCoaGroupSizeForTest = 32;  // db/grasp_db_internal.h, kCoaGroupSize
 
 // The table definitions (sqlite_master.sql, sorted) of a file.
@@ -169,8 +146,8 @@ TEST(PhysicsTable, Version4FileGainsThePhysicsTablesKeepingEveryRow) {
     db.InsertGrasps(&g);
     digest = FormatDigest(ContentDigest(db));
   }
-  Raw(v4, OldCoaRtreeSql(5) + "DROP TABLE physics; DROP TABLE convex_pieces; PRAGMA user_version = 4;");
-  Raw(ref, Slurp(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v4.sql"));
+  RawExec(v4, OldCoaRtreeSql(5) + "DROP TABLE physics; DROP TABLE convex_pieces; PRAGMA user_version = 4;");
+  RawExec(ref, Slurp(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v4.sql"));
   ASSERT_EQ(Tables(v4), Tables(ref));
   EXPECT_NE(ErrorOf([&] { GraspDb::Open(v4, OpenMode::kReadOnly); }).find("schema version 4 is older"),
             std::string::npos);
@@ -210,16 +187,16 @@ void CheckRtreeMigration(int version) {
     db.InsertGrasps(&g);
     digest = FormatDigest(ContentDigest(db));
   }
-  Raw(v5, OldCoaRtreeSql(version) + "PRAGMA user_version = " + v + ";");
-  Raw(ref, Slurp(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v" + v + ".sql"));
+  RawExec(v5, OldCoaRtreeSql(version) + "PRAGMA user_version = " + v + ";");
+  RawExec(ref, Slurp(std::string(BIGRASP_SOURCE_DIR) + "/tests/db/data/grasp_db_v" + v + ".sql"));
   ASSERT_EQ(Tables(v5), Tables(ref));
   GraspDb db = GraspDb::Open(v5, OpenMode::kReadWrite);
   EXPECT_EQ(db.schema_version_at_open(), version);
   EXPECT_EQ(FormatDigest(ContentDigest(db)), digest);
   EXPECT_TRUE(db.Verify().empty()) << ::testing::PrintToString(db.Verify());
   // 160 + 40 grasps of two objects interleaved by id: groups end at every change of object.
-  EXPECT_GE(RawCount(v5, "SELECT count(*) FROM grasps_coa_rtree"), 200 / kCoaGroupSizeForTest);
-  EXPECT_LT(RawCount(v5, "SELECT count(*) FROM grasps_coa_rtree"), 200);
+  EXPECT_GE(RawInt(v5, "SELECT count(*) FROM grasps_coa_rtree"), 200 / kCoaGroupSizeForTest);
+  EXPECT_LT(RawInt(v5, "SELECT count(*) FROM grasps_coa_rtree"), 200);
   Rng rng(13);
   for (int q = 0; q < 50; ++q) {
     Box3 box;
