@@ -173,8 +173,8 @@ BENCHMARK(BM_InsertGrasps)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark
 // validation) on the schema-4 file, the production INSERT statement with blobs of the production
 // sizes (160-byte joints, 96-byte extents, 324-byte contacts) bound SQLITE_STATIC, 1000 grasps per
 // transaction, p_OC and epsilon random. state.range(0):
-//   0  as GraspDb does it (schema 6): triggers off on the connection, one R*Tree group row per 32
-//      grasps (box and id list) inserted after the batch (the grasps in batch order, not in Morton
+//   0  as GraspDb does it (schema 7): triggers off on the connection, one R*Tree group row per 32
+//      grasps (box, object range and id list) inserted after the batch (the grasps in batch order, not in Morton
 //      order: the cost of the row, not of the grouping, which GraspDb adds)
 //   1  no R*Tree rows at all
 //   2  as 0 without the epsilon index
@@ -230,8 +230,8 @@ void BM_InsertCost(benchmark::State& state) {
   sqlite3_stmt* rt = nullptr;
   if (sqlite3_prepare_v3(db, insert.c_str(), -1, SQLITE_PREPARE_PERSISTENT, &ins, nullptr) != SQLITE_OK ||
       sqlite3_prepare_v3(db,
-                         "INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, object_id, "
-                         "ids) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
+                         "INSERT INTO grasps_coa_rtree (min_x, max_x, min_y, max_y, min_z, max_z, min_object, "
+                         "max_object, object_id, ids) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?7, ?7, ?8)",
                          -1, SQLITE_PREPARE_PERSISTENT, &rt, nullptr) != SQLITE_OK) {
     return fail(sqlite3_errmsg(db));
   }
