@@ -32,12 +32,7 @@ class PhaseTimes {
     for (const auto& p : phases_) t += p.second;
     return t;
   }
-  double Get(std::string_view name) const {
-    for (const auto& [n, s] : phases_) if (n == name) return s;
-    return 0.0;
-  }
   const std::vector<std::pair<std::string, double>>& phases() const { return phases_; }
-  bool empty() const { return phases_.empty(); }
 
  private:
   std::vector<std::pair<std::string, double>> phases_;

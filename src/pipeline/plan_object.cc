@@ -563,7 +563,7 @@ ObjectResult PlanObject(const PlanSetup& setup, const LibraryEntry& entry, Grasp
                      "palm), %.2f s",
                      obj.name.c_str(), obj.mesh.NumTriangles(), obj.medial.spheres.size(), obj.candidates.size(),
                      obj.candidate_stats.axis_candidates, obj.candidate_stats.rim_candidates,
-                     obj.candidate_stats.shell_rim_candidates, obj.palm_stats.candidates, obj.seconds));
+                     obj.candidate_stats.shell_rim_candidates, obj.palm_stats.candidates, obj.times.Total()));
   if (obj.repair.triangles_reversed > 0 || obj.repair.holes > 0) {
     for (const std::string& line : obj.repair.Lines()) log.Info(StrPrintf("object %s: mesh %s", obj.name.c_str(), line.c_str()));
   }

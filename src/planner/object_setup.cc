@@ -46,7 +46,6 @@ PreparedObject PrepareObject(const std::string& mesh_path, const RobotProfile& p
     po.candidates.insert(po.candidates.end(), palms.begin(), palms.end());
     clock.Lap("palm");
   }
-  po.seconds = po.times.Total();
   return po;
 }
 

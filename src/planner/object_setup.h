@@ -45,8 +45,7 @@ struct PreparedObject {
   std::vector<GraspCandidate> candidates;  ///< medial candidates first, then palm candidates
   CandidateStats candidate_stats;
   PalmCandidateStats palm_stats;
-  double seconds = 0.0;     ///< load + medial axis + candidates (times.Total())
-  PhaseTimes times;         ///< load, repair, medial, candidates, palm (wall s)
+  PhaseTimes times;         ///< wall s of load, repair, medial, candidates, palm (Total(): all of it)
 };
 
 /// Loads `mesh_path` (LoadRepairedMesh with options.repair) and computes its candidates. The candidates' radius limit is the smaller of

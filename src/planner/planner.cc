@@ -112,7 +112,6 @@ struct PlannerRobot::Impl {
 PlannerRobot::PlannerRobot(std::shared_ptr<const RobotProfile> profile, const HandModelOptions& hand_model)
     : impl_(std::make_unique<const Impl>(std::move(profile), hand_model)) {}
 PlannerRobot::~PlannerRobot() = default;
-const RobotProfile& PlannerRobot::profile() const { return *impl_->profile; }
 bool PlannerRobot::Fits(const RobotProfile& profile, const HandModelOptions& o) const {
   const HandModelOptions& m = impl_->hand_options;
   return &profile == impl_->profile.get() && m.sample_spacing == o.sample_spacing &&

@@ -197,7 +197,6 @@ class PlannerRobot {
   ~PlannerRobot();
   PlannerRobot(const PlannerRobot&) = delete;
   PlannerRobot& operator=(const PlannerRobot&) = delete;
-  const RobotProfile& profile() const;
   /// Whether a context for `profile` with `hand_model` may use this one (same profile object, same
   /// hand model options).
   bool Fits(const RobotProfile& profile, const HandModelOptions& hand_model) const;
